@@ -1,0 +1,57 @@
+//! Inverse models of the isolator: the current that makes the MRE mounts give a wanted force.
+//!
+//! Input convention: the wanted force is the MRE part only (N). A two-stage controller whose
+//! primary law asks for a whole isolator force `u` passes `u − F_BTU(ẋ_r1)` here, since the
+//! rolling resistance of the ball transfer units cannot be controlled.
+
+use mre_model::{Isolator, Real};
+
+/// What an inverse model returns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InverseOutput<T> {
+    /// Current (A), clamped into `[0, I_safe(x)]`.
+    pub current: T,
+    /// The model was asked outside the range it knows (e.g. a network's training range).
+    pub out_of_range: bool,
+    /// The safety clamp lowered the current.
+    pub clamped: bool,
+}
+
+/// A secondary stage: wanted MRE force → coil current, one call per control period.
+///
+/// Implementations keep what they need of the past (e.g. the deflection one period ago).
+pub trait InverseModel<T: Real> {
+    /// Current for the wanted MRE force `force` (N) at deflection `x` (m), velocity `v` (m/s).
+    fn current(&mut self, x: T, v: T, force: T) -> InverseOutput<T>;
+
+    /// Forgets the past.
+    fn reset(&mut self);
+}
+
+/// The closed-form inverse of the isolator model (DESIGN §2): the current in
+/// `[0, I_safe(x)]` whose force is nearest the wanted one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AnalyticInverse<T> {
+    /// The isolator model it inverts.
+    pub isolator: Isolator<T>,
+}
+
+impl<T: Real> AnalyticInverse<T> {
+    /// The analytic inverse of an isolator.
+    pub fn new(isolator: Isolator<T>) -> Self {
+        Self { isolator }
+    }
+}
+
+impl<T: Real> InverseModel<T> for AnalyticInverse<T> {
+    fn current(&mut self, x: T, v: T, force: T) -> InverseOutput<T> {
+        let current = self.isolator.inverse(x, v, force);
+        InverseOutput {
+            current,
+            out_of_range: false,
+            clamped: false,
+        }
+    }
+
+    fn reset(&mut self) {}
+}

@@ -1,0 +1,18 @@
+//! # mre-control: controllers for the BTU-MRE isolator (no_std core)
+//!
+//! The article's two-stage controller (DESIGN §5): a primary law gives the desired isolator
+//! force, a secondary inverse model turns it into a coil current, and a safety clamp keeps the
+//! current where the isolator model stays stiff. Every controller implements [`Controller`].
+//!
+//! Table of contents:
+//! - [`controller`]: the measurement, the command and the [`Controller`] trait;
+//! - [`inverse`]: inverse models (force → current) behind [`InverseModel`], the analytic one here.
+#![cfg_attr(not(feature = "std"), no_std)]
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod controller;
+pub mod inverse;
+
+pub use controller::{Command, Controller, Diagnostics, Fallback, Measurement, SolveStatus};
+pub use inverse::{AnalyticInverse, InverseModel, InverseOutput};

@@ -1,0 +1,1 @@
+//! # mre-sim: records, closed-loop runs, campaigns, identification, training, reports

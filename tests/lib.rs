@@ -1,0 +1,1 @@
+//! Workspace-level integration tests; see the `[[test]]` targets in Cargo.toml.
