@@ -6,13 +6,16 @@
 //!
 //! Table of contents:
 //! - [`controller`]: the measurement, the command and the [`Controller`] trait;
-//! - [`inverse`]: inverse models (force → current) behind [`InverseModel`], the analytic one here.
+//! - [`inverse`]: inverse models (force → current) behind [`InverseModel`], the analytic one here;
+//! - [`two_stage`]: a [`PrimaryLaw`] (desired force) joined to an inverse model and the safety clamp.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod controller;
 pub mod inverse;
+pub mod two_stage;
 
 pub use controller::{Command, Controller, Diagnostics, Fallback, Measurement, SolveStatus};
 pub use inverse::{AnalyticInverse, InverseModel, InverseOutput};
+pub use two_stage::{PrimaryLaw, TwoStage};

@@ -28,7 +28,9 @@ pub fn input_power<T: Real, const N: usize, P: Plant<T, N>>(
     ag: T,
 ) -> T {
     let m = plant.building().masses();
-    m.iter().zip(s.v.iter()).fold(T::zero(), |p, (&mi, &vi)| p - mi * ag * vi)
+    m.iter()
+        .zip(s.v.iter())
+        .fold(T::zero(), |p, (&mi, &vi)| p - mi * ag * vi)
 }
 
 /// Power (W) dissipated by the storey dampers.

@@ -434,7 +434,10 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        let mut p = IsolatorParams::<f64> { k0: -1.0, ..Default::default() };
+        let mut p = IsolatorParams::<f64> {
+            k0: -1.0,
+            ..Default::default()
+        };
         assert!(matches!(
             Isolator::new(p, IsolatorLimits::default()),
             Err(ModelError::NotPositive { .. })
