@@ -1,0 +1,22 @@
+//! The `mre-sim` command line: one module per subcommand, each with its `clap::Args` struct
+//! and a `run` function; `main.rs` only dispatches.
+
+use clap::{Parser, Subcommand};
+
+/// Semi-active BTU-MRE seismic isolation: simulations, data campaigns, identification, training.
+#[derive(Debug, Parser)]
+#[command(name = "mre-sim", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {}
+
+/// Runs the parsed command line.
+pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {}
+}
