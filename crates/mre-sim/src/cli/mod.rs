@@ -3,6 +3,8 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod run;
+
 /// Semi-active BTU-MRE seismic isolation: simulations, data campaigns, identification, training.
 #[derive(Debug, Parser)]
 #[command(name = "mre-sim", version, about)]
@@ -14,9 +16,14 @@ pub struct Cli {
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Simulate one controller (or the fixed base) on a record.
+    Run(run::RunArgs),
+}
 
 /// Runs the parsed command line.
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {}
+    match cli.command {
+        Command::Run(a) => run::run(&a),
+    }
 }

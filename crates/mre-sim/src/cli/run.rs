@@ -1,0 +1,97 @@
+//! `mre-sim run`: one scenario, one controller (or the fixed base); prints the peak-response
+//! table and writes `summary.json` and `timeseries.csv`.
+
+use std::path::PathBuf;
+
+use crate::config::Config;
+use crate::scenario::Scenario;
+
+/// Options shared by `run` and `compare`: record, steps, configuration.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ScenarioArgs {
+    /// Ground motion: `elcentro` (PEER NGA RSN 6, N-S), `elcentro-chopra` (0.02 s digitization),
+    /// or a path to a PEER .AT2 or a two-column .csv file. Overrides the config.
+    #[arg(long)]
+    pub record: Option<String>,
+    /// Scale factor on the record's accelerations. Overrides the config (default 1.0).
+    #[arg(long)]
+    pub scale: Option<f64>,
+    /// Duration to simulate (s); default the whole record.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Plant integration step (s), default 0.001.
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Control period (s), a multiple of dt, default 0.005.
+    #[arg(long)]
+    pub ts: Option<f64>,
+    /// TOML configuration (structure, isolator, limits, btu, record, sim, controllers).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Identified isolator parameters (`params.json` from `mre-sim identify`).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+}
+
+impl ScenarioArgs {
+    /// The configuration: file (or defaults), then command-line overrides.
+    pub fn config(&self) -> anyhow::Result<Config> {
+        let mut cfg = match &self.config {
+            Some(p) => Config::read(p)?,
+            None => Config::default(),
+        };
+        if let Some(p) = &self.params {
+            cfg.load_params_json(p)?;
+        }
+        if let Some(r) = &self.record {
+            cfg.record.name = r.clone();
+        }
+        if let Some(s) = self.scale {
+            cfg.record.scale = s;
+        }
+        if let Some(d) = self.duration {
+            cfg.record.duration = Some(d);
+        }
+        if let Some(dt) = self.dt {
+            cfg.sim.dt = dt;
+        }
+        if let Some(ts) = self.ts {
+            cfg.sim.ts = ts;
+        }
+        Ok(cfg)
+    }
+}
+
+/// `mre-sim run`.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Scenario options.
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// `fixed-base`, or a controller of the isolated cabinet (see `mre-sim list`).
+    #[arg(long, default_value = "passive")]
+    pub controller: String,
+    /// Constant current (A) for `--controller passive`. Overrides the config (default 0).
+    #[arg(long)]
+    pub current: Option<f64>,
+    /// Output folder for summary.json and timeseries.csv (default `out/<controller>`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Runs `mre-sim run`.
+pub fn run(args: &RunArgs) -> anyhow::Result<()> {
+    let mut cfg = args.scenario.config()?;
+    if let Some(i) = args.current {
+        cfg.controllers.passive.current = i;
+    }
+    let scenario = Scenario::new(cfg)?;
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&args.controller));
+    let (summary, _) = scenario.run_to_dir(&args.controller, &dir)?;
+    print!("{}", summary.table());
+    println!("wrote {}/summary.json and timeseries.csv", dir.display());
+    Ok(())
+}

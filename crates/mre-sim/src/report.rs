@@ -1,0 +1,256 @@
+//! What a run reports (DESIGN §6): `summary.json`, `timeseries.csv` and the printed table.
+//!
+//! The file names and keys are an output contract other tools read: keep them.
+
+use std::io::Write;
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::sim::{Counters, RunOutput};
+
+/// Identifies a run in its summary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunInfo {
+    /// Controller name (`fixed-base` for the fixed-base plant).
+    pub controller: String,
+    /// Record name.
+    pub record: String,
+    /// Record scale factor (–).
+    pub scale: f64,
+    /// Duration simulated (s).
+    pub duration_s: f64,
+    /// Plant step (s).
+    pub dt_s: f64,
+    /// Control period (s).
+    pub ts_s: f64,
+    /// Identification envelope of the isolator (m); `None` on a fixed base.
+    pub envelope_m: Option<f64>,
+}
+
+/// The contents of `summary.json`. Per-floor arrays start at floor 1; storey 1 is floor 1 − ground.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct Summary {
+    /// Controller name.
+    pub controller: String,
+    /// Record name.
+    pub record: String,
+    /// Record scale factor.
+    pub scale: f64,
+    /// Duration simulated (s).
+    pub duration_s: f64,
+    /// Plant step (s).
+    pub dt_s: f64,
+    /// Control period (s).
+    pub ts_s: f64,
+    /// Peak absolute acceleration per floor (m/s²).
+    pub peak_abs_accel_mps2: Vec<f64>,
+    /// RMS absolute acceleration per floor (m/s²).
+    pub rms_abs_accel_mps2: Vec<f64>,
+    /// Peak displacement relative to the ground per floor (m).
+    pub peak_rel_disp_m: Vec<f64>,
+    /// Peak inter-storey drift per storey (m).
+    pub peak_drift_m: Vec<f64>,
+    /// Peak isolator stroke |x_r1| (m); null on a fixed base.
+    pub peak_isolator_stroke_m: Option<f64>,
+    /// Whether the stroke left the identification envelope; null on a fixed base.
+    pub left_envelope: Option<bool>,
+    /// Peak coil current (A); null on a fixed base.
+    pub peak_current_a: Option<f64>,
+    /// RMS coil current (A); null on a fixed base.
+    pub rms_current_a: Option<f64>,
+    /// RMS of desired − produced isolator force (N) over the steps with a desired force.
+    pub rms_force_error_n: Option<f64>,
+    /// Peak |desired − produced| isolator force (N).
+    pub peak_force_error_n: Option<f64>,
+    /// Control steps whose optimisation did not end solved.
+    pub solver_failures: u64,
+    /// Control steps that used a fallback command.
+    pub fallbacks: u64,
+    /// Control steps where the network was asked outside its training range.
+    pub nn_out_of_range_steps: u64,
+    /// Time (s) at which the run diverged; null if it did not.
+    pub diverged_at_s: Option<f64>,
+    /// Wall time of the simulation (s).
+    pub wall_time_s: f64,
+}
+
+fn peak(it: impl Iterator<Item = f64>) -> f64 {
+    it.fold(0.0, |m, v| m.max(v.abs()))
+}
+
+fn rms(it: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = it.fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1));
+    if n == 0 {
+        0.0
+    } else {
+        (s / n as f64).sqrt()
+    }
+}
+
+impl Summary {
+    /// Computes the summary of a run.
+    pub fn new<const N: usize>(info: &RunInfo, out: &RunOutput<N>) -> Self {
+        let tr = &out.trace;
+        let per_floor = |f: &dyn Fn(usize) -> f64| (0..N).map(f).collect::<Vec<_>>();
+        let peak_abs_accel_mps2 = per_floor(&|i| peak(tr.a.iter().map(|a| a[i])));
+        let rms_abs_accel_mps2 = per_floor(&|i| rms(tr.a.iter().map(|a| a[i])));
+        let peak_rel_disp_m = per_floor(&|i| peak(tr.x.iter().map(|x| x[i])));
+        let peak_drift_m = per_floor(&|i| {
+            peak(
+                tr.x.iter()
+                    .map(|x| if i == 0 { x[0] } else { x[i] - x[i - 1] }),
+            )
+        });
+        let isolated = info.envelope_m.is_some();
+        let stroke = isolated.then(|| peak_rel_disp_m.first().copied().unwrap_or(0.0));
+        let currents: Vec<f64> = tr.current.iter().flatten().copied().collect();
+        let errors: Vec<f64> = tr
+            .f_desired
+            .iter()
+            .zip(&tr.f_isolator)
+            .filter_map(|(d, p)| Some(d.as_ref()? - p.as_ref()?))
+            .collect();
+        let has_current = isolated && !currents.is_empty();
+        let Counters {
+            solver_failures,
+            fallbacks,
+            inverse_out_of_range_steps,
+            ..
+        } = out.counters;
+        Summary {
+            controller: info.controller.clone(),
+            record: info.record.clone(),
+            scale: info.scale,
+            duration_s: info.duration_s,
+            dt_s: info.dt_s,
+            ts_s: info.ts_s,
+            peak_abs_accel_mps2,
+            rms_abs_accel_mps2,
+            peak_rel_disp_m,
+            peak_drift_m,
+            peak_isolator_stroke_m: stroke,
+            left_envelope: stroke.zip(info.envelope_m).map(|(s, e)| s > e),
+            peak_current_a: has_current.then(|| peak(currents.iter().copied())),
+            rms_current_a: has_current.then(|| rms(currents.iter().copied())),
+            rms_force_error_n: (!errors.is_empty()).then(|| rms(errors.iter().copied())),
+            peak_force_error_n: (!errors.is_empty()).then(|| peak(errors.iter().copied())),
+            solver_failures,
+            fallbacks,
+            nn_out_of_range_steps: inverse_out_of_range_steps,
+            diverged_at_s: out.diverged_at_s,
+            wall_time_s: out.wall_time_s,
+        }
+    }
+
+    /// Writes `summary.json` (pretty-printed).
+    pub fn write_json(&self, path: &Path) -> std::io::Result<()> {
+        let text = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
+        std::fs::write(path, text + "\n")
+    }
+
+    /// Reads a `summary.json`.
+    pub fn read_json(path: &Path) -> anyhow::Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+    }
+
+    /// The peak-response table as fixed-width text.
+    pub fn table(&self) -> String {
+        let mut s = String::new();
+        let n = self.peak_abs_accel_mps2.len();
+        s.push_str(&format!(
+            "controller {}  record {} x{}  {:.2} s  (dt {} s, ts {} s)\n",
+            self.controller, self.record, self.scale, self.duration_s, self.dt_s, self.ts_s
+        ));
+        s.push_str("floor  peak |a| (m/s2)  rms a (m/s2)  peak |x_r| (mm)  peak drift (mm)\n");
+        for i in 0..n {
+            s.push_str(&format!(
+                "{:>5}  {:>15.4}  {:>12.4}  {:>15.3}  {:>15.3}\n",
+                i + 1,
+                self.peak_abs_accel_mps2[i],
+                self.rms_abs_accel_mps2[i],
+                self.peak_rel_disp_m[i] * 1e3,
+                self.peak_drift_m[i] * 1e3
+            ));
+        }
+        if let Some(st) = self.peak_isolator_stroke_m {
+            s.push_str(&format!(
+                "isolator stroke {:.3} mm{}",
+                st * 1e3,
+                if self.left_envelope == Some(true) {
+                    " (LEFT the identification envelope)"
+                } else {
+                    ""
+                }
+            ));
+            if let (Some(p), Some(r)) = (self.peak_current_a, self.rms_current_a) {
+                s.push_str(&format!(", current peak {p:.3} A rms {r:.3} A"));
+            }
+            s.push('\n');
+        }
+        if let (Some(r), Some(p)) = (self.rms_force_error_n, self.peak_force_error_n) {
+            s.push_str(&format!(
+                "force error (desired - produced): rms {r:.2} N, peak {p:.2} N\n"
+            ));
+        }
+        if self.solver_failures + self.fallbacks + self.nn_out_of_range_steps > 0 {
+            s.push_str(&format!(
+                "solver failures {}, fallbacks {}, network out-of-range steps {}\n",
+                self.solver_failures, self.fallbacks, self.nn_out_of_range_steps
+            ));
+        }
+        if let Some(t) = self.diverged_at_s {
+            s.push_str(&format!(
+                "DIVERGED at t = {t:.3} s: the run was stopped there\n"
+            ));
+        }
+        s.push_str(&format!("wall time {:.3} s\n", self.wall_time_s));
+        s
+    }
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map(|x| format!("{x:e}")).unwrap_or_default()
+}
+
+/// Writes `timeseries.csv`: `t_s, ag_mps2, x1_m.., v1_mps.., a1_mps2.., current_a, f_desired_n,
+/// f_isolator_n`, one row per plant step (empty cells where a value does not apply).
+pub fn write_timeseries<const N: usize>(path: &Path, out: &RunOutput<N>) -> std::io::Result<()> {
+    let f = std::fs::File::create(path)?;
+    let mut w = std::io::BufWriter::new(f);
+    let mut header = vec!["t_s".to_string(), "ag_mps2".to_string()];
+    header.extend((1..=N).map(|i| format!("x{i}_m")));
+    header.extend((1..=N).map(|i| format!("v{i}_mps")));
+    header.extend((1..=N).map(|i| format!("a{i}_mps2")));
+    header.extend(["current_a", "f_desired_n", "f_isolator_n"].map(String::from));
+    writeln!(w, "{}", header.join(","))?;
+    let tr = &out.trace;
+    let mut line = String::with_capacity(256);
+    for k in 0..tr.len() {
+        line.clear();
+        use std::fmt::Write as _;
+        let _ = write!(line, "{},{:e}", fmt_time(tr.t[k]), tr.ag[k]);
+        for arr in [&tr.x[k], &tr.v[k], &tr.a[k]] {
+            for v in arr.iter() {
+                let _ = write!(line, ",{v:e}");
+            }
+        }
+        let _ = write!(
+            line,
+            ",{},{},{}",
+            opt(tr.current[k]),
+            opt(tr.f_desired[k]),
+            opt(tr.f_isolator[k])
+        );
+        writeln!(w, "{line}")?;
+    }
+    w.flush()
+}
+
+fn fmt_time(t: f64) -> String {
+    // Times are multiples of dt: print them short and exact enough.
+    let s = format!("{t:.6}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}

@@ -1,0 +1,415 @@
+//! The closed loop: a plant integrated by fixed-step RK4 at `dt`, a controller sampled every
+//! `ts` with its command held in between (DESIGN §3), ground acceleration linearly interpolated.
+
+use std::time::Instant;
+
+use mre_control::{Command, Controller, Fallback, Measurement};
+use mre_model::{Actuation, FixedBasePlant, IsolatedPlant, Plant, State};
+
+/// Errors in the settings of a run.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SimError {
+    /// A step size or duration that is not a positive finite number.
+    #[error("{what} must be a positive finite number, got {value}")]
+    NotPositive {
+        /// Which setting.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// The control period is not a whole number of plant steps.
+    #[error("control period ts = {ts} s must be a whole multiple of the plant step dt = {dt} s")]
+    PeriodNotMultiple {
+        /// Control period (s).
+        ts: f64,
+        /// Plant step (s).
+        dt: f64,
+    },
+    /// The ground motion is empty or has a bad time step.
+    #[error("ground motion: {0}")]
+    Ground(String),
+}
+
+/// Step sizes and limits of a run.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimSettings {
+    /// Plant integration step (s); DESIGN §3: 1 ms.
+    pub dt: f64,
+    /// Control period (s), a multiple of `dt`; DESIGN §3: 5 ms.
+    pub ts: f64,
+    /// Isolator stroke (m) at which the run is declared diverged (the mechanical stop): 50 mm.
+    pub stop_stroke_m: f64,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        Self {
+            dt: 1e-3,
+            ts: 5e-3,
+            stop_stroke_m: 0.05,
+        }
+    }
+}
+
+impl SimSettings {
+    /// Checks the step sizes; returns the number of plant steps per control period.
+    pub fn validate(&self) -> Result<usize, SimError> {
+        for (what, value) in [
+            ("dt (s)", self.dt),
+            ("ts (s)", self.ts),
+            ("stop_stroke_m (m)", self.stop_stroke_m),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(SimError::NotPositive { what, value });
+            }
+        }
+        let ratio = (self.ts / self.dt).round();
+        if ratio < 1.0 || ((ratio * self.dt - self.ts) / self.ts).abs() > 1e-9 {
+            return Err(SimError::PeriodNotMultiple {
+                ts: self.ts,
+                dt: self.dt,
+            });
+        }
+        Ok(ratio as usize)
+    }
+}
+
+/// A ground acceleration sampled at a uniform step, linearly interpolated (0 outside).
+#[derive(Debug, Clone, Copy)]
+pub struct Ground<'a> {
+    /// Sample step (s).
+    pub dt: f64,
+    /// Acceleration samples (m/s²), already scaled.
+    pub accel: &'a [f64],
+}
+
+impl Ground<'_> {
+    /// Acceleration (m/s²) at time `t` (s): linear between samples, 0 before the first and after
+    /// the last.
+    pub fn at(&self, t: f64) -> f64 {
+        if t < 0.0 || self.accel.is_empty() {
+            return 0.0;
+        }
+        let s = t / self.dt;
+        let i = s.floor() as usize;
+        if i + 1 >= self.accel.len() {
+            return if i + 1 == self.accel.len() && (s - i as f64) < 1e-9 {
+                self.accel[i]
+            } else {
+                0.0
+            };
+        }
+        let f = s - i as f64;
+        self.accel[i] * (1.0 - f) + self.accel[i + 1] * f
+    }
+
+    /// Record length (s), `(n − 1)·dt`.
+    pub fn duration(&self) -> f64 {
+        self.accel.len().saturating_sub(1) as f64 * self.dt
+    }
+
+    fn validate(&self) -> Result<(), SimError> {
+        if self.accel.is_empty() {
+            return Err(SimError::Ground("empty record".into()));
+        }
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(SimError::Ground(format!("bad time step {}", self.dt)));
+        }
+        if let Some(i) = self.accel.iter().position(|a| !a.is_finite()) {
+            return Err(SimError::Ground(format!("sample {i} is not finite")));
+        }
+        Ok(())
+    }
+}
+
+/// Counters of what happened in the controller over a run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Counters {
+    /// Control steps.
+    pub control_steps: u64,
+    /// Steps whose optimisation did not end solved.
+    pub solver_failures: u64,
+    /// Steps that used a fallback command.
+    pub fallbacks: u64,
+    /// Steps where the inverse model was asked outside its training range.
+    pub inverse_out_of_range_steps: u64,
+    /// Steps where the safety clamp lowered the current.
+    pub clamped_steps: u64,
+    /// Steps with a non-finite measurement.
+    pub input_not_finite_steps: u64,
+    /// Solver iterations, summed.
+    pub iterations: u64,
+}
+
+impl Counters {
+    fn add(&mut self, c: &Command<f64>) {
+        self.control_steps += 1;
+        let d = &c.diag;
+        self.solver_failures += u64::from(!d.status.is_ok());
+        self.fallbacks += u64::from(d.fallback != Fallback::None);
+        self.inverse_out_of_range_steps += u64::from(d.inverse_out_of_range);
+        self.clamped_steps += u64::from(d.clamped);
+        self.input_not_finite_steps += u64::from(d.input_not_finite);
+        self.iterations += u64::from(d.iterations);
+    }
+}
+
+/// The time histories of a run, one entry per plant step (columns of `timeseries.csv`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trace<const N: usize> {
+    /// Time (s).
+    pub t: Vec<f64>,
+    /// Ground acceleration (m/s²).
+    pub ag: Vec<f64>,
+    /// Floor displacements relative to the ground (m).
+    pub x: Vec<[f64; N]>,
+    /// Floor velocities relative to the ground (m/s).
+    pub v: Vec<[f64; N]>,
+    /// Absolute floor accelerations (m/s²).
+    pub a: Vec<[f64; N]>,
+    /// Coil current (A); `None` on a fixed base.
+    pub current: Vec<Option<f64>>,
+    /// Desired isolator force (N), where a controller asks for one.
+    pub f_desired: Vec<Option<f64>>,
+    /// Isolator force produced (N); `None` on a fixed base.
+    pub f_isolator: Vec<Option<f64>>,
+}
+
+impl<const N: usize> Trace<N> {
+    fn with_capacity(n: usize) -> Self {
+        Self {
+            t: Vec::with_capacity(n),
+            ag: Vec::with_capacity(n),
+            x: Vec::with_capacity(n),
+            v: Vec::with_capacity(n),
+            a: Vec::with_capacity(n),
+            current: Vec::with_capacity(n),
+            f_desired: Vec::with_capacity(n),
+            f_isolator: Vec::with_capacity(n),
+        }
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether the trace has no rows.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+}
+
+/// What a run gives: its time histories, counters, divergence time and wall time.
+#[derive(Debug, Clone)]
+pub struct RunOutput<const N: usize> {
+    /// Time histories.
+    pub trace: Trace<N>,
+    /// Controller counters (all zero on a fixed base).
+    pub counters: Counters,
+    /// Time (s) at which the run diverged (non-finite state or stroke beyond the stop).
+    pub diverged_at_s: Option<f64>,
+    /// Wall time of the integration (s).
+    pub wall_time_s: f64,
+}
+
+/// How the isolator is driven in an isolated run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Actuator {
+    /// The real device: the controller's current drives the MRE model.
+    #[default]
+    Device,
+    /// An ideal actuator producing exactly the desired force (for testing primary laws).
+    Ideal,
+}
+
+fn ground_triplet(g: &Ground<'_>, t: f64, dt: f64) -> [f64; 3] {
+    [g.at(t), g.at(t + 0.5 * dt), g.at(t + dt)]
+}
+
+/// Runs the fixed-base structure through the ground motion for `duration` (s).
+pub fn run_fixed_base<const N: usize>(
+    plant: &FixedBasePlant<f64, N>,
+    ground: Ground<'_>,
+    duration: f64,
+    settings: &SimSettings,
+) -> Result<RunOutput<N>, SimError> {
+    settings.validate()?;
+    ground.validate()?;
+    check_duration(duration)?;
+    let start = Instant::now();
+    let n = (duration / settings.dt + 1e-9).floor() as usize;
+    let mut trace = Trace::with_capacity(n + 1);
+    let mut s = State::<f64, N>::rest();
+    let act = Actuation::Force(0.0);
+    let mut diverged = None;
+    for k in 0..=n {
+        let t = k as f64 * settings.dt;
+        let ag = ground.at(t);
+        if !s.is_finite() {
+            diverged = Some(t);
+            break;
+        }
+        let a = plant.absolute_accel(&s, ag, act);
+        push_row(&mut trace, t, ag, &s, &a, None, None, None);
+        if k < n {
+            s = plant.rk4_step(
+                &s,
+                settings.dt,
+                ground_triplet(&ground, t, settings.dt),
+                act,
+            );
+        }
+    }
+    Ok(RunOutput {
+        trace,
+        counters: Counters::default(),
+        diverged_at_s: diverged,
+        wall_time_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Runs the isolated structure in closed loop with a controller for `duration` (s).
+///
+/// The controller sees the state and the ground acceleration at each control instant; its
+/// current (or, with [`Actuator::Ideal`], its desired force) is held until the next one.
+pub fn run_isolated<const N: usize>(
+    plant: &IsolatedPlant<f64, N>,
+    controller: &mut dyn Controller<f64, N>,
+    ground: Ground<'_>,
+    duration: f64,
+    settings: &SimSettings,
+    actuator: Actuator,
+) -> Result<RunOutput<N>, SimError> {
+    let ratio = settings.validate()?;
+    ground.validate()?;
+    check_duration(duration)?;
+    let start = Instant::now();
+    let n = (duration / settings.dt + 1e-9).floor() as usize;
+    let mut trace = Trace::with_capacity(n + 1);
+    let mut counters = Counters::default();
+    let mut s = State::<f64, N>::rest();
+    let mut cmd = Command {
+        current: 0.0,
+        force_desired: None,
+        diag: Default::default(),
+    };
+    let mut diverged = None;
+    controller.reset();
+    for k in 0..=n {
+        let t = k as f64 * settings.dt;
+        let ag = ground.at(t);
+        if !s.is_finite() || s.x[0].abs() > settings.stop_stroke_m {
+            diverged = Some(t);
+            break;
+        }
+        if k % ratio == 0 {
+            cmd = controller.step(&Measurement { t, state: s, ag });
+            counters.add(&cmd);
+        }
+        let act = match (actuator, cmd.force_desired) {
+            (Actuator::Ideal, Some(f)) => Actuation::Force(f),
+            _ => Actuation::Current(cmd.current),
+        };
+        let a = plant.absolute_accel(&s, ag, act);
+        let f_iso = plant.isolator_force(&s, act);
+        let current = match act {
+            Actuation::Current(i) => Some(i),
+            Actuation::Force(_) => None,
+        };
+        push_row(
+            &mut trace,
+            t,
+            ag,
+            &s,
+            &a,
+            current,
+            cmd.force_desired,
+            Some(f_iso),
+        );
+        if k < n {
+            s = plant.rk4_step(
+                &s,
+                settings.dt,
+                ground_triplet(&ground, t, settings.dt),
+                act,
+            );
+        }
+    }
+    Ok(RunOutput {
+        trace,
+        counters,
+        diverged_at_s: diverged,
+        wall_time_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+fn check_duration(duration: f64) -> Result<(), SimError> {
+    if duration.is_finite() && duration > 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::NotPositive {
+            what: "duration (s)",
+            value: duration,
+        })
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn push_row<const N: usize>(
+    tr: &mut Trace<N>,
+    t: f64,
+    ag: f64,
+    s: &State<f64, N>,
+    a: &nalgebra::SVector<f64, N>,
+    current: Option<f64>,
+    f_desired: Option<f64>,
+    f_isolator: Option<f64>,
+) {
+    tr.t.push(t);
+    tr.ag.push(ag);
+    tr.x.push(s.x.into());
+    tr.v.push(s.v.into());
+    tr.a.push((*a).into());
+    tr.current.push(current);
+    tr.f_desired.push(f_desired);
+    tr.f_isolator.push(f_isolator);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ground_interpolates_and_is_zero_outside() {
+        let acc = [0.0, 1.0, 3.0];
+        let g = Ground {
+            dt: 0.01,
+            accel: &acc,
+        };
+        assert_eq!(g.at(-1.0), 0.0);
+        assert!((g.at(0.005) - 0.5).abs() < 1e-12);
+        assert!((g.at(0.015) - 2.0).abs() < 1e-12);
+        assert!((g.at(0.02) - 3.0).abs() < 1e-12);
+        assert_eq!(g.at(0.03), 0.0);
+    }
+
+    #[test]
+    fn settings_are_checked() {
+        assert_eq!(SimSettings::default().validate(), Ok(5));
+        let bad = SimSettings {
+            ts: 4.5e-3,
+            ..Default::default()
+        };
+        assert!(matches!(
+            bad.validate(),
+            Err(SimError::PeriodNotMultiple { .. })
+        ));
+        let bad = SimSettings {
+            dt: -1.0,
+            ..Default::default()
+        };
+        assert!(matches!(bad.validate(), Err(SimError::NotPositive { .. })));
+    }
+}
