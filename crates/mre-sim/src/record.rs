@@ -1,0 +1,635 @@
+//! Ground-motion records: a uniformly sampled ground acceleration in m/s², read from PEER AT2
+//! files or two-column CSV files with a stated unit, validated (DESIGN §4).
+//!
+//! The two bundled El Centro 1940 records (`data/elcentro/`, see `data/README.md`) are compiled
+//! into the binary, so [`resolve`]`("elcentro")` works from any directory.
+
+use std::path::{Path, PathBuf};
+
+use mre_model::G;
+
+/// Record name that selects the bundled PEER NGA-West2 RSN 6 El Centro record (the default).
+pub const ELCENTRO: &str = "elcentro";
+/// Record name that selects the bundled 0.02 s Chopra digitization of El Centro.
+pub const ELCENTRO_CHOPRA: &str = "elcentro-chopra";
+/// The default record specification for [`resolve`].
+pub const DEFAULT_RECORD: &str = ELCENTRO;
+
+/// The bundled PEER AT2 file, byte for byte (`data/elcentro/RSN6_IMPVALL.I_I-ELC180-hor1.AT2`).
+pub const ELCENTRO_AT2: &str =
+    include_str!("../../../data/elcentro/RSN6_IMPVALL.I_I-ELC180-hor1.AT2");
+/// The bundled Chopra CSV file, byte for byte (`data/elcentro/elcentro_chopra.csv`).
+pub const ELCENTRO_CHOPRA_CSV: &str = include_str!("../../../data/elcentro/elcentro_chopra.csv");
+
+/// Relative tolerance on the CSV time step: each step may differ from the mean step by this
+/// fraction of it (absorbs the rounding of printed times).
+pub const DT_REL_TOL: f64 = 1e-6;
+
+/// Everything that can be wrong with a record. `file` is the path or the name given to the
+/// string parser; `line` numbers are 1-based lines of the file.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// The file could not be read.
+    #[error("cannot read record file {}: {source}", path.display())]
+    Io {
+        /// The path that was asked for.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The file has no acceleration values.
+    #[error("{file}: the record is empty (no acceleration values)")]
+    Empty {
+        /// File or record name.
+        file: String,
+    },
+    /// A CSV record with a single row: no time step can be derived.
+    #[error("{file}: only {found} sample(s); at least two rows are needed to know the time step")]
+    TooFewSamples {
+        /// File or record name.
+        file: String,
+        /// Number of samples found.
+        found: usize,
+    },
+    /// A value parsed as NaN or ±infinity.
+    #[error("{file}, line {line}: value `{value}` is not finite")]
+    NonFinite {
+        /// File or record name.
+        file: String,
+        /// Line of the value.
+        line: usize,
+        /// The text of the value.
+        value: String,
+    },
+    /// A token that is not a number.
+    #[error("{file}, line {line}: cannot parse `{token}` as a number")]
+    Parse {
+        /// File or record name.
+        file: String,
+        /// Line of the token.
+        line: usize,
+        /// The offending text.
+        token: String,
+    },
+    /// The AT2 header is missing or malformed (no `NPTS=` / `DT=` line, bad NPTS).
+    #[error("{file}, line {line}: {message}")]
+    Header {
+        /// File or record name.
+        file: String,
+        /// Line where the header was expected or found.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The time step is missing, not a number, zero or negative.
+    #[error("{file}, line {line}: bad time step: {message}")]
+    BadDt {
+        /// File or record name.
+        file: String,
+        /// Line of the time step (AT2 header line, or the CSV row).
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The AT2 header announces a number of points that differs from the values present.
+    #[error(
+        "{file}, line {line}: header says NPTS = {header} but the file holds {found} values \
+         (truncated or padded file?)"
+    )]
+    NptsMismatch {
+        /// File or record name.
+        file: String,
+        /// Line of the header.
+        line: usize,
+        /// NPTS from the header.
+        header: usize,
+        /// Values actually read.
+        found: usize,
+    },
+    /// The CSV time column is not uniformly spaced.
+    #[error(
+        "{file}, line {line}: non-uniform time step: step {found} s, expected {expected} s \
+         (the first step; tolerance {tol:e} relative)"
+    )]
+    NonUniformStep {
+        /// File or record name.
+        file: String,
+        /// Line of the row whose step breaks uniformity.
+        line: usize,
+        /// The first step of the record (s).
+        expected: f64,
+        /// The step that ends on this row (s).
+        found: f64,
+        /// Relative tolerance applied.
+        tol: f64,
+    },
+    /// The CSV acceleration header does not state a unit this reader knows.
+    #[error(
+        "{file}, line 1: acceleration column header `{header}` states no known unit; put the \
+         unit in the header, e.g. `acc (g)`, `accel_mps2`, `a [m/s^2]` or `a (cm/s2)` \
+         (known: g, m/s2, m/s^2, mps2, cm/s2, gal)"
+    )]
+    UnknownUnit {
+        /// File or record name.
+        file: String,
+        /// The header text.
+        header: String,
+    },
+    /// A malformed CSV row (wrong number of columns, bad quoting).
+    #[error("{file}, line {line}: {message}")]
+    Csv {
+        /// File or record name.
+        file: String,
+        /// Line of the row.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The file extension names no supported format.
+    #[error(
+        "{}: unsupported record format; use a PEER `.AT2` file or a two-column `.csv` \
+         (time, acceleration with unit), or `elcentro` / `elcentro-chopra`",
+        path.display()
+    )]
+    UnsupportedFormat {
+        /// The path given.
+        path: PathBuf,
+    },
+    /// A scale factor that is not finite.
+    #[error("record scale factor {factor} is not finite")]
+    InvalidScale {
+        /// The factor given.
+        factor: f64,
+    },
+    /// A truncation duration that is not finite and positive.
+    #[error("record duration {duration_s} s must be finite and positive")]
+    InvalidDuration {
+        /// The duration given (s).
+        duration_s: f64,
+    },
+}
+
+/// A uniformly sampled ground acceleration; sample `i` is at `t = i·dt`, the first at t = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroundMotion {
+    /// Short name (e.g. `elcentro`, or the file stem).
+    pub name: String,
+    /// Time step (s).
+    pub dt: f64,
+    /// Ground acceleration samples (m/s²).
+    pub accel: Vec<f64>,
+    /// Where the record came from (path, or bundled file and its provenance).
+    pub source: String,
+}
+
+impl GroundMotion {
+    /// A validated record: `dt` finite and positive, at least one sample, every sample finite.
+    pub fn new(
+        name: impl Into<String>,
+        dt: f64,
+        accel: Vec<f64>,
+        source: impl Into<String>,
+    ) -> Result<Self, RecordError> {
+        let name = name.into();
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(RecordError::BadDt {
+                file: name,
+                line: 0,
+                message: format!("dt = {dt} s must be finite and positive"),
+            });
+        }
+        if accel.is_empty() {
+            return Err(RecordError::Empty { file: name });
+        }
+        if let Some(i) = accel.iter().position(|a| !a.is_finite()) {
+            return Err(RecordError::NonFinite {
+                file: name,
+                line: 0,
+                value: format!("sample {i} = {}", accel[i]),
+            });
+        }
+        Ok(Self {
+            name,
+            dt,
+            accel,
+            source: source.into(),
+        })
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.accel.len()
+    }
+
+    /// True when there are no samples (never for a record built by this module).
+    pub fn is_empty(&self) -> bool {
+        self.accel.is_empty()
+    }
+
+    /// Time of the last sample, (n − 1)·dt (s).
+    pub fn duration(&self) -> f64 {
+        self.accel.len().saturating_sub(1) as f64 * self.dt
+    }
+
+    /// Time of sample `i`, i·dt (s).
+    pub fn time(&self, i: usize) -> f64 {
+        i as f64 * self.dt
+    }
+
+    /// Index of the largest |a| (the first one if several are equal).
+    fn peak_index(&self) -> usize {
+        let mut best = 0;
+        for (i, a) in self.accel.iter().enumerate() {
+            if a.abs() > self.accel[best].abs() {
+                best = i;
+            }
+        }
+        best
+    }
+
+    /// Peak ground acceleration max |a| (m/s²).
+    pub fn pga(&self) -> f64 {
+        self.accel.get(self.peak_index()).map_or(0.0, |a| a.abs())
+    }
+
+    /// Peak ground acceleration in g (g = 9.80665 m/s²).
+    pub fn pga_g(&self) -> f64 {
+        self.pga() / G
+    }
+
+    /// Time of the peak |a| (s).
+    pub fn peak_time(&self) -> f64 {
+        self.time(self.peak_index())
+    }
+
+    /// Ground acceleration at time `t` (m/s²), linearly interpolated between samples.
+    /// Before t = 0, after the last sample and for a non-finite `t` it is 0: the ground is at
+    /// rest outside the record.
+    pub fn accel_at(&self, t: f64) -> f64 {
+        if !t.is_finite() || t < 0.0 || self.accel.is_empty() {
+            return 0.0;
+        }
+        let s = t / self.dt;
+        let i = s.floor() as usize;
+        let n = self.accel.len();
+        if i + 1 < n {
+            let frac = s - i as f64;
+            self.accel[i] + frac * (self.accel[i + 1] - self.accel[i])
+        } else if i + 1 == n && s - i as f64 <= 1e-9 {
+            // Exactly on the last sample (within rounding of t / dt).
+            self.accel[n - 1]
+        } else {
+            0.0
+        }
+    }
+
+    /// The record multiplied by `factor` (dimensionless); an error if it is not finite.
+    pub fn scaled(&self, factor: f64) -> Result<Self, RecordError> {
+        if !factor.is_finite() {
+            return Err(RecordError::InvalidScale { factor });
+        }
+        Ok(Self {
+            accel: self.accel.iter().map(|a| a * factor).collect(),
+            ..self.clone()
+        })
+    }
+
+    /// The first `duration_s` seconds: samples with t ≤ duration_s (one sample of rounding
+    /// slack, 1e-9·dt). A duration beyond the record returns it whole.
+    pub fn truncated(&self, duration_s: f64) -> Result<Self, RecordError> {
+        if !(duration_s.is_finite() && duration_s > 0.0) {
+            return Err(RecordError::InvalidDuration { duration_s });
+        }
+        let keep = ((duration_s / self.dt + 1e-9).floor() as usize).saturating_add(1);
+        Ok(Self {
+            accel: self.accel.iter().take(keep).copied().collect(),
+            ..self.clone()
+        })
+    }
+
+    /// Parses a PEER AT2 record (values in g) from text; `name` names it in errors.
+    pub fn from_at2_str(text: &str, name: &str) -> Result<Self, RecordError> {
+        parse_at2(text, name, name)
+    }
+
+    /// Reads a PEER AT2 file.
+    pub fn read_at2(path: &Path) -> Result<Self, RecordError> {
+        let text = read_text(path)?;
+        parse_at2(&text, &path.display().to_string(), &stem(path))
+    }
+
+    /// Parses a two-column CSV: a header row, then time (s) and acceleration in the unit the
+    /// second header states (`g`, `m/s2`, `m/s^2`, `mps2`, `cm/s2`, `gal`, `mm/s2`, e.g.
+    /// `acc (g)`). The time step must be uniform; the first row is taken as t = 0.
+    pub fn from_csv_str(text: &str, name: &str) -> Result<Self, RecordError> {
+        parse_csv(text, name, name)
+    }
+
+    /// Reads a two-column CSV file.
+    pub fn read_csv(path: &Path) -> Result<Self, RecordError> {
+        let text = read_text(path)?;
+        parse_csv(&text, &path.display().to_string(), &stem(path))
+    }
+
+    /// Reads a file by its extension: `.at2` (any case) → AT2, `.csv` → CSV.
+    pub fn read(path: &Path) -> Result<Self, RecordError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("at2") => Self::read_at2(path),
+            Some("csv") => Self::read_csv(path),
+            _ => Err(RecordError::UnsupportedFormat {
+                path: path.to_path_buf(),
+            }),
+        }
+    }
+}
+
+/// Resolves a record specification: `elcentro` (the default, PEER NGA-West2 RSN 6),
+/// `elcentro-chopra` (the 0.02 s digitization), anything else a file path (see
+/// [`GroundMotion::read`]).
+pub fn resolve(spec: &str) -> Result<GroundMotion, RecordError> {
+    match spec {
+        ELCENTRO => {
+            let mut gm = parse_at2(ELCENTRO_AT2, "bundled elcentro (AT2)", ELCENTRO)?;
+            gm.source = "bundled data/elcentro/RSN6_IMPVALL.I_I-ELC180-hor1.AT2 \
+                         (PEER NGA-West2 RSN 6, El Centro 1940 N-S)"
+                .into();
+            Ok(gm)
+        }
+        ELCENTRO_CHOPRA => {
+            let mut gm = parse_csv(
+                ELCENTRO_CHOPRA_CSV,
+                "bundled elcentro-chopra (CSV)",
+                ELCENTRO_CHOPRA,
+            )?;
+            gm.source = "bundled data/elcentro/elcentro_chopra.csv \
+                         (El Centro 1940 N-S, 0.02 s digitization, Chopra App. 6)"
+                .into();
+            Ok(gm)
+        }
+        path => GroundMotion::read(Path::new(path)),
+    }
+}
+
+fn read_text(path: &Path) -> Result<String, RecordError> {
+    std::fs::read_to_string(path).map_err(|source| RecordError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+fn stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| path.display().to_string())
+}
+
+/// Parses one number token; Fortran `D` exponents are accepted.
+fn number(token: &str, file: &str, line: usize) -> Result<f64, RecordError> {
+    let t = token.trim();
+    let v: f64 = match t.parse() {
+        Ok(v) => v,
+        Err(_) => t
+            .replace(['D', 'd'], "E")
+            .parse()
+            .map_err(|_| RecordError::Parse {
+                file: file.into(),
+                line,
+                token: t.into(),
+            })?,
+    };
+    if !v.is_finite() {
+        return Err(RecordError::NonFinite {
+            file: file.into(),
+            line,
+            value: t.into(),
+        });
+    }
+    Ok(v)
+}
+
+/// How many leading lines are searched for the AT2 `NPTS`/`DT` line.
+const AT2_HEADER_SEARCH: usize = 10;
+
+/// The AT2 header line: `NPTS= n, DT= dt SEC` (NGA-West2 and old PEER, any spacing), or the
+/// NGA-West1 form `n dt NPTS, DT`. Returns (npts, dt).
+fn parse_npts_dt(line: &str, file: &str, lineno: usize) -> Result<(usize, f64), RecordError> {
+    let upper = line.to_ascii_uppercase();
+    let value_after = |key: &str| -> Option<String> {
+        let at = upper.find(key)? + key.len();
+        let rest = upper[at..].trim_start_matches([' ', '\t', '=']);
+        let end = rest
+            .find(|c: char| !(c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'E' | 'D')))
+            .unwrap_or(rest.len());
+        Some(rest[..end].to_string())
+    };
+    let (npts_txt, dt_txt) = if upper.contains("NPTS=") || upper.contains("NPTS =") {
+        (value_after("NPTS"), value_after("DT"))
+    } else {
+        // NGA-West1: "  2688    0.0100    NPTS, DT"
+        let nums: Vec<&str> = upper
+            .split(|c: char| c.is_whitespace() || c == ',')
+            .filter(|s| !s.is_empty())
+            .take(2)
+            .collect();
+        (
+            nums.first().map(|s| s.to_string()),
+            nums.get(1).map(|s| s.to_string()),
+        )
+    };
+    let npts_txt = npts_txt
+        .filter(|s| !s.is_empty())
+        .ok_or_else(|| RecordError::Header {
+            file: file.into(),
+            line: lineno,
+            message: "no number after NPTS".into(),
+        })?;
+    let npts: usize = npts_txt.parse().map_err(|_| RecordError::Header {
+        file: file.into(),
+        line: lineno,
+        message: format!("NPTS `{npts_txt}` is not a whole number"),
+    })?;
+    let dt_txt = dt_txt
+        .filter(|s| !s.is_empty())
+        .ok_or_else(|| RecordError::BadDt {
+            file: file.into(),
+            line: lineno,
+            message: "no value after DT=".into(),
+        })?;
+    let dt: f64 = dt_txt.parse().map_err(|_| RecordError::BadDt {
+        file: file.into(),
+        line: lineno,
+        message: format!("`{dt_txt}` is not a number"),
+    })?;
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(RecordError::BadDt {
+            file: file.into(),
+            line: lineno,
+            message: format!("DT = {dt} s must be finite and positive"),
+        });
+    }
+    Ok((npts, dt))
+}
+
+fn parse_at2(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordError> {
+    if text.trim().is_empty() {
+        return Err(RecordError::Empty { file: file.into() });
+    }
+    let lines: Vec<&str> = text.lines().collect();
+    let header_idx = lines
+        .iter()
+        .take(AT2_HEADER_SEARCH)
+        .position(|l| {
+            let u = l.to_ascii_uppercase();
+            u.contains("NPTS") && u.contains("DT")
+        })
+        .ok_or_else(|| RecordError::Header {
+            file: file.into(),
+            line: lines.len().min(4),
+            message: format!(
+                "no `NPTS=..., DT=...` line in the first {AT2_HEADER_SEARCH} lines \
+                 (PEER AT2 puts it on line 4)"
+            ),
+        })?;
+    let header_line = header_idx + 1;
+    let (npts, dt) = parse_npts_dt(lines[header_idx], file, header_line)?;
+    let mut accel = Vec::with_capacity(npts);
+    for (k, line) in lines.iter().enumerate().skip(header_idx + 1) {
+        for token in line.split(|c: char| c.is_whitespace() || c == ',') {
+            if !token.is_empty() {
+                accel.push(number(token, file, k + 1)? * G);
+            }
+        }
+    }
+    if accel.is_empty() {
+        return Err(RecordError::Empty { file: file.into() });
+    }
+    if accel.len() != npts {
+        return Err(RecordError::NptsMismatch {
+            file: file.into(),
+            line: header_line,
+            header: npts,
+            found: accel.len(),
+        });
+    }
+    Ok(GroundMotion {
+        name: name.into(),
+        dt,
+        accel,
+        source: file.into(),
+    })
+}
+
+/// Unit of a CSV acceleration column, as its conversion factor to m/s².
+fn unit_factor(header: &str) -> Option<f64> {
+    let norm = header
+        .to_lowercase()
+        .replace('²', "2")
+        .replace(['^', ' '], "")
+        .replace("**", "");
+    let tokens: Vec<&str> = norm
+        .split(|c: char| !(c.is_ascii_alphanumeric() || c == '/'))
+        .filter(|s| !s.is_empty())
+        .collect();
+    // The unit is usually last (`acc (g)`, `accel_mps2`); search from the end.
+    tokens.iter().rev().find_map(|t| match *t {
+        "g" => Some(G),
+        "m/s2" | "mps2" | "m/s/s" | "ms2" => Some(1.0),
+        "cm/s2" | "cmps2" | "cm/s/s" | "gal" => Some(0.01),
+        "mm/s2" | "mmps2" => Some(0.001),
+        _ => None,
+    })
+}
+
+fn parse_csv(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordError> {
+    if text.trim().is_empty() {
+        return Err(RecordError::Empty { file: file.into() });
+    }
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let headers = reader.headers().map_err(|e| RecordError::Csv {
+        file: file.into(),
+        line: 1,
+        message: format!("cannot read the header row: {e}"),
+    })?;
+    if headers.len() != 2 {
+        return Err(RecordError::Csv {
+            file: file.into(),
+            line: 1,
+            message: format!(
+                "header has {} column(s); expected two: time (s), acceleration with unit",
+                headers.len()
+            ),
+        });
+    }
+    let acc_header = headers.get(1).unwrap_or_default().to_string();
+    let factor = unit_factor(&acc_header).ok_or_else(|| RecordError::UnknownUnit {
+        file: file.into(),
+        header: acc_header.clone(),
+    })?;
+    let mut times = Vec::new();
+    let mut lines = Vec::new();
+    let mut accel = Vec::new();
+    for row in reader.records() {
+        let row = row.map_err(|e| RecordError::Csv {
+            file: file.into(),
+            line: e.position().map_or(0, |p| p.line() as usize),
+            message: format!("malformed row: {e}"),
+        })?;
+        let line = row.position().map_or(0, |p| p.line() as usize);
+        let t = number(row.get(0).unwrap_or_default(), file, line)?;
+        let a = number(row.get(1).unwrap_or_default(), file, line)?;
+        times.push(t);
+        lines.push(line);
+        accel.push(a * factor);
+    }
+    match accel.len() {
+        0 => return Err(RecordError::Empty { file: file.into() }),
+        1 => {
+            return Err(RecordError::TooFewSamples {
+                file: file.into(),
+                found: 1,
+            })
+        }
+        _ => {}
+    }
+    let n = times.len();
+    let dt = (times[n - 1] - times[0]) / (n - 1) as f64;
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(RecordError::BadDt {
+            file: file.into(),
+            line: lines[n - 1],
+            message: format!(
+                "time runs from {} s to {} s: it must increase",
+                times[0],
+                times[n - 1]
+            ),
+        });
+    }
+    // Each step is checked against the first one, so the error names the row where the
+    // spacing changes; the record's dt is then the mean step (least rounding).
+    let first = times[1] - times[0];
+    for i in 1..n {
+        let step = times[i] - times[i - 1];
+        if (step - first).abs() > DT_REL_TOL * first.abs() || step <= 0.0 {
+            return Err(RecordError::NonUniformStep {
+                file: file.into(),
+                line: lines[i],
+                expected: first,
+                found: step,
+                tol: DT_REL_TOL,
+            });
+        }
+    }
+    Ok(GroundMotion {
+        name: name.into(),
+        dt,
+        accel,
+        source: file.into(),
+    })
+}
