@@ -7,12 +7,17 @@
 //! - [`controllers`]: controllers by name;
 //! - [`report`]: `summary.json`, `timeseries.csv` and the printed table;
 //! - [`cli`]: the `mre-sim` command line, one module per subcommand.
+//! - [`record`]: ground-motion records (PEER AT2, CSV with units, the bundled El Centro).
+//! - [`spectrum`]: amplitude spectra and acceleration transmissibility (FFT).
+//! - [`plots`]: SVG figures of panels of line series (plotters).
 #![forbid(unsafe_code)]
 
 pub mod cli;
 pub mod config;
 pub mod controllers;
+pub mod plots;
 pub mod record;
 pub mod report;
 pub mod scenario;
 pub mod sim;
+pub mod spectrum;

@@ -27,7 +27,7 @@ pub struct Scenario {
 impl Scenario {
     /// Loads the record named in the configuration and checks the whole setup.
     pub fn new(config: Config) -> anyhow::Result<Self> {
-        let record = GroundMotion::resolve(&config.record.name)?;
+        let record = crate::record::resolve(&config.record.name)?;
         let scale = config.record.scale;
         let record = record
             .scaled(scale)
