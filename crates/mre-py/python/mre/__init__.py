@@ -1,0 +1,326 @@
+"""mre: semi-active base isolation with a BTU-MRE isolator, from Python.
+
+Thin bindings over the Rust toolkit (crates ``mre-model``, ``mre-control``, ``mre-sim``):
+every number is computed in Rust; this package shapes the results as numpy arrays, and
+offers pandas and matplotlib views when those packages are installed.
+
+Units are SI throughout: m, s, kg, N, A; accelerations in m/s² (records in g are converted
+with g = 9.80665 m/s²). Displacements and velocities are relative to the ground; accelerations
+of the floors are absolute. Floor 1 rests on the isolator.
+
+Quick start::
+
+    import mre
+    result = mre.simulate(mre.el_centro(), controller="passive", current=1.0)
+    print(result.summary["peak_abs_accel_mps2"])
+    fig, axes = result.plot()
+
+Errors: bad input raises :class:`MreError` (a ``ValueError``), an unreadable file
+:class:`MreFileError` (an ``OSError`` and an ``MreError``, with ``filename`` set); the message
+is the Rust one and names what is wrong and where.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from os import PathLike
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from ._mre import (
+    FIXED_BASE,
+    G,
+    Controller,
+    Isolator,
+    MreError,
+    MreFileError,
+    Plant,
+    Record,
+    Structure,
+    __version__,
+    _compare,
+    _simulate,
+    controllers,
+    el_centro,
+    load_record,
+)
+
+__all__ = [
+    "Comparison",
+    "Controller",
+    "FIXED_BASE",
+    "G",
+    "Isolator",
+    "MreError",
+    "MreFileError",
+    "Plant",
+    "Record",
+    "SimulationResult",
+    "Structure",
+    "__version__",
+    "compare",
+    "controllers",
+    "el_centro",
+    "identify",
+    "load_record",
+    "simulate",
+    "train_inverse",
+]
+
+RecordLike = Union[None, str, "PathLike[str]", Record]
+ConfigLike = Union[None, str, "PathLike[str]", Mapping[str, Any]]
+
+#: The controller `simulate` runs when none is named: MPC with the neural-network inverse
+#: (the article's). Until it is registered in the Rust registry, name one of `controllers()`.
+DEFAULT_CONTROLLER = "mpc-nn"
+
+
+def _require_pandas():
+    try:
+        import pandas as pd
+    except ImportError as e:  # pragma: no cover - exercised only without pandas
+        raise ImportError(
+            "to_pandas() needs pandas, which is not installed: pip install pandas"
+        ) from e
+    return pd
+
+
+def _require_pyplot():
+    try:
+        import matplotlib.pyplot as plt
+    except ImportError as e:  # pragma: no cover - exercised only without matplotlib
+        raise ImportError(
+            "plot() needs matplotlib, which is not installed: pip install matplotlib"
+        ) from e
+    return plt
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """One closed-loop run (python-control style: one object, documented orientation).
+
+    Every time history has one row per plant step (``dt``, 1 ms by default): ``time`` has
+    shape ``(n_steps,)``; ``displacement``, ``velocity`` and ``acceleration`` have shape
+    ``(n_steps, n_floors)`` (C-contiguous, float64, column ``i`` is floor ``i + 1``).
+
+    Attributes:
+        controller: the controller name (or ``"fixed-base"``).
+        time: time (s), ``(n_steps,)``.
+        ground_accel: ground acceleration (m/s²), ``(n_steps,)``.
+        displacement: floor displacements relative to the ground (m), ``(n_steps, n_floors)``.
+        velocity: floor velocities relative to the ground (m/s), ``(n_steps, n_floors)``.
+        acceleration: absolute floor accelerations (m/s²), ``(n_steps, n_floors)``.
+        current: coil current (A), ``(n_steps,)``; NaN on the fixed base.
+        force_desired: isolator force the controller asked for (N); NaN where it asks none.
+        force_isolator: isolator force produced, MRE plus rolling resistance (N); NaN on the
+            fixed base.
+        summary: the ``summary.json`` of the run as a dict (same keys and values as the CLI).
+        counters: controller counters (control steps, clamped steps, solver failures, ...).
+        diverged_at_s: time (s) the run was stopped for divergence, or None.
+    """
+
+    controller: str
+    time: np.ndarray
+    ground_accel: np.ndarray
+    displacement: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    current: np.ndarray
+    force_desired: np.ndarray
+    force_isolator: np.ndarray
+    summary: Dict[str, Any]
+    counters: Dict[str, int] = field(default_factory=dict)
+    diverged_at_s: Optional[float] = None
+
+    @property
+    def n_steps(self) -> int:
+        """Number of rows (plant steps, including t = 0)."""
+        return int(self.time.shape[0])
+
+    @property
+    def n_floors(self) -> int:
+        """Number of floors."""
+        return int(self.displacement.shape[1])
+
+    @property
+    def states(self) -> np.ndarray:
+        """The state ``[x1..xn, v1..vn]`` (m, m/s) per step, ``(n_steps, 2·n_floors)``."""
+        return np.ascontiguousarray(np.hstack([self.displacement, self.velocity]))
+
+    def to_pandas(self):
+        """The time histories as a ``pandas.DataFrame`` indexed by ``t_s``, with the columns
+        of ``timeseries.csv`` (``ag_mps2``, ``x1_m``…, ``v1_mps``…, ``a1_mps2``…,
+        ``current_a``, ``f_desired_n``, ``f_isolator_n``). Needs pandas."""
+        pd = _require_pandas()
+        cols: Dict[str, np.ndarray] = {"ag_mps2": self.ground_accel}
+        for name, arr, unit in (
+            ("x", self.displacement, "m"),
+            ("v", self.velocity, "mps"),
+            ("a", self.acceleration, "mps2"),
+        ):
+            for i in range(self.n_floors):
+                cols[f"{name}{i + 1}_{unit}"] = arr[:, i]
+        cols["current_a"] = self.current
+        cols["f_desired_n"] = self.force_desired
+        cols["f_isolator_n"] = self.force_isolator
+        return pd.DataFrame(cols, index=pd.Index(self.time, name="t_s"))
+
+    def plot(self, floors: Optional[Sequence[int]] = None):
+        """Plots ground acceleration, floor displacements (mm), absolute floor accelerations and,
+        on the isolator, current and forces, against time. ``floors`` are 1-based (default all).
+        Returns ``(fig, axes)``. Needs matplotlib; works headless (``MPLBACKEND=Agg``)."""
+        plt = _require_pyplot()
+        floors = list(floors) if floors is not None else list(range(1, self.n_floors + 1))
+        for f in floors:
+            if not 1 <= f <= self.n_floors:
+                raise MreError(f"floor {f} out of range 1..{self.n_floors}")
+        isolated = bool(np.isfinite(self.current).any())
+        n = 4 if isolated else 3
+        fig, axes = plt.subplots(n, 1, sharex=True, figsize=(9, 2.2 * n), squeeze=False)
+        axes = axes[:, 0]
+        t = self.time
+        axes[0].plot(t, self.ground_accel, color="0.3", lw=0.8)
+        axes[0].set_ylabel("ground a (m/s²)")
+        for f in floors:
+            axes[1].plot(t, 1e3 * self.displacement[:, f - 1], lw=0.8, label=f"floor {f}")
+            axes[2].plot(t, self.acceleration[:, f - 1], lw=0.8, label=f"floor {f}")
+        axes[1].set_ylabel("x rel. (mm)")
+        axes[2].set_ylabel("a abs. (m/s²)")
+        axes[1].legend(loc="upper right", fontsize="small")
+        if isolated:
+            ax = axes[3]
+            ax.plot(t, self.current, lw=0.8, color="tab:red", label="current (A)")
+            ax.set_ylabel("current (A)")
+            ax2 = ax.twinx()
+            ax2.plot(t, self.force_isolator, lw=0.6, color="tab:blue", label="force (N)")
+            if np.isfinite(self.force_desired).any():
+                ax2.plot(t, self.force_desired, lw=0.6, ls="--", color="tab:green",
+                         label="desired (N)")
+            ax2.set_ylabel("force (N)")
+        axes[-1].set_xlabel("time (s)")
+        fig.suptitle(
+            f"{self.controller} — {self.summary.get('record', '')} ×{self.summary.get('scale', '')}"
+        )
+        fig.tight_layout()
+        return fig, axes
+
+    def __repr__(self) -> str:
+        return (
+            f"SimulationResult(controller={self.controller!r}, n_steps={self.n_steps}, "
+            f"n_floors={self.n_floors}, peak_abs_accel_mps2={self.summary['peak_abs_accel_mps2']})"
+        )
+
+
+def simulate(
+    record: RecordLike = None,
+    controller: str = DEFAULT_CONTROLLER,
+    scale: Optional[float] = None,
+    duration: Optional[float] = None,
+    config: ConfigLike = None,
+    **settings: Any,
+) -> SimulationResult:
+    """Runs one closed loop (or the fixed base) and returns a :class:`SimulationResult`.
+
+    Args:
+        record: ``None`` (the configuration's record, El Centro PEER by default),
+            ``"elcentro"``, ``"elcentro-chopra"``, a path to a ``.AT2``/``.csv`` file, or a
+            :class:`Record`.
+        controller: a name from :func:`controllers` (``"fixed-base"`` for the plant without
+            isolator). The default ``"mpc-nn"`` is the article's controller.
+        scale: factor on the record's accelerations (–); default the configuration's (1.0).
+        duration: seconds to simulate; default the whole record.
+        config: a TOML file path or a dict of the same layout
+            (``{"isolator": {"k0": 5e4}, "sim": {"ts": 0.01}}``).
+        **settings: ``dt``, ``ts``, ``stop_stroke_m`` (s, s, m) for the simulator; any other key
+            goes to the controller's settings table (e.g. ``current=1.0`` A for ``passive``).
+
+    The integration runs in Rust with the GIL released. Raises :class:`MreError` for bad input
+    (unknown controller or setting, bad numbers) and :class:`MreFileError` for unreadable files.
+    """
+    raw = _simulate(controller, record, scale, duration, config, settings or None)
+    summary = json.loads(raw.pop("summary_json"))
+    return SimulationResult(summary=summary, **raw)
+
+
+class Comparison(dict):
+    """The result of :func:`compare`: controller name → summary dict (the ``summary.json``
+    keys), in run order, with a DataFrame view and a bar chart."""
+
+    def to_pandas(self):
+        """One row per configuration; per-floor lists become columns ``<key>_<floor>``
+        (``peak_abs_accel_mps2_1`` …). Needs pandas."""
+        pd = _require_pandas()
+        rows = []
+        for name, s in self.items():
+            row: Dict[str, Any] = {}
+            for k, v in s.items():
+                if isinstance(v, list):
+                    for i, x in enumerate(v):
+                        row[f"{k}_{i + 1}"] = x
+                else:
+                    row[k] = v
+            rows.append(row)
+        df = pd.DataFrame(rows, index=pd.Index(list(self.keys()), name="configuration"))
+        return df.drop(columns=["controller"], errors="ignore")
+
+    def plot(self, key: str = "peak_abs_accel_mps2"):
+        """Grouped bars of a per-floor summary key (default the peak absolute acceleration,
+        m/s²) for every configuration. Returns ``(fig, ax)``. Needs matplotlib."""
+        plt = _require_pyplot()
+        names = list(self.keys())
+        if not names:
+            raise MreError("nothing to plot: the comparison is empty")
+        values = np.array([self[n][key] for n in names], dtype=float)
+        n_conf, n_floor = values.shape
+        width = 0.8 / n_conf
+        fig, ax = plt.subplots(figsize=(7, 4))
+        x = np.arange(n_floor)
+        for j, name in enumerate(names):
+            ax.bar(x + (j - (n_conf - 1) / 2) * width, values[j], width, label=name)
+        ax.set_xticks(x, [f"floor {i + 1}" for i in range(n_floor)])
+        ax.set_ylabel(key)
+        ax.legend(fontsize="small")
+        fig.tight_layout()
+        return fig, ax
+
+
+def compare(
+    record: RecordLike = None,
+    controllers: Optional[Sequence[str]] = None,
+    scale: Optional[float] = None,
+    duration: Optional[float] = None,
+    config: ConfigLike = None,
+    **settings: Any,
+) -> Comparison:
+    """Runs several configurations on one record; returns a :class:`Comparison`
+    (name → summary dict; ``.to_pandas()`` gives the table).
+
+    ``controllers`` defaults to the fixed base and every registered controller
+    (``mre.controllers()``). Arguments as for :func:`simulate`; a controller setting applies to
+    every listed controller that has it. The runs go in Rust with the GIL released.
+    """
+    names = list(controllers) if controllers is not None else None
+    runs = _compare(names, record, scale, duration, config, settings or None)
+    return Comparison((name, json.loads(text)) for name, text in runs)
+
+
+def identify(*args: Any, **kwargs: Any):
+    """Identifies the eight isolator parameters from force–displacement tests (DESIGN §5.4:
+    GA + Levenberg–Marquardt). Not available yet: the Rust identification (``mre-sim``
+    ``identify``, branch ``ident``) has not landed; this raises ``NotImplementedError``."""
+    raise NotImplementedError(
+        "mre.identify: the Rust identification routine (mre-sim identify, hybrid GA + "
+        "Levenberg-Marquardt) is not in this build yet"
+    )
+
+
+def train_inverse(*args: Any, **kwargs: Any):
+    """Trains the neural-network inverse model (DESIGN §5.2: 4–50–1 MLP, Levenberg–Marquardt).
+    Not available yet: the Rust training (branch ``nn``) has not landed; this raises
+    ``NotImplementedError``."""
+    raise NotImplementedError(
+        "mre.train_inverse: the Rust network training (mre-sim train, 4-50-1 MLP with "
+        "Levenberg-Marquardt) is not in this build yet"
+    )

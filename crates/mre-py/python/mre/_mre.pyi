@@ -1,0 +1,172 @@
+"""Type stubs of the native extension ``mre._mre`` (Rust, pyo3). Units are SI."""
+
+from os import PathLike
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union, overload
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+#: Name of the fixed-base configuration (a plant, not a controller).
+FIXED_BASE: str
+#: Standard gravity (m/s²).
+G: float
+
+ArrayLike = npt.ArrayLike
+FloatOrArray = Union[float, npt.NDArray[np.float64]]
+ConfigLike = Union[None, str, PathLike[str], Mapping[str, Any]]
+
+class MreError(ValueError):
+    """Bad input: the message names what is wrong and where."""
+
+class MreFileError(OSError, MreError):
+    """A file that cannot be read; ``filename`` holds the path."""
+
+class Record:
+    """A uniformly sampled ground acceleration (m/s²), sample ``i`` at ``t = i·dt``."""
+
+    def __init__(self, accel: ArrayLike, dt: float, name: str = "custom") -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def dt(self) -> float:
+        """Sample step (s)."""
+    @property
+    def accel(self) -> npt.NDArray[np.float64]:
+        """Samples (m/s²)."""
+    @property
+    def time(self) -> npt.NDArray[np.float64]:
+        """Sample times (s)."""
+    @property
+    def pga_g(self) -> float:
+        """Peak ground acceleration (g)."""
+    @property
+    def pga(self) -> float:
+        """Peak ground acceleration (m/s²)."""
+    @property
+    def duration(self) -> float:
+        """(n − 1)·dt (s)."""
+    @property
+    def source(self) -> str: ...
+    def scaled(self, factor: float) -> Record: ...
+    def truncated(self, duration: float) -> Record: ...
+    def accel_at(self, t: ArrayLike) -> FloatOrArray:
+        """Acceleration (m/s²) at times ``t`` (s), interpolated as the simulator does."""
+    def __len__(self) -> int: ...
+
+def load_record(path: Union[str, PathLike[str]]) -> Record:
+    """Reads a PEER ``.AT2`` (g) or a two-column ``.csv`` with a stated unit."""
+
+def el_centro(version: str = "peer") -> Record:
+    """The bundled El Centro 1940 N–S record: ``"peer"`` (0.01 s) or ``"chopra"`` (0.02 s)."""
+
+class Isolator:
+    """The MRE mounts: ``F = k(I)·x + c(I)·v + α(I)·x³``; every method broadcasts."""
+
+    def __init__(
+        self,
+        *,
+        k1: float = 6.44e3,
+        k0: float = 46.82e3,
+        sigma2: float = -0.41,
+        sigma1: float = 14.0,
+        sigma0: float = 100.4,
+        alpha2: float = -0.12e9,
+        alpha1: float = -0.09e9,
+        alpha0: float = 1.80e9,
+        i_max: float = 6.0,
+        min_stiffness_ratio: float = 0.5,
+        envelope_m: float = 5e-3,
+    ) -> None: ...
+    @property
+    def params(self) -> Dict[str, float]: ...
+    @property
+    def limits(self) -> Dict[str, float]: ...
+    def force(self, x: ArrayLike, v: ArrayLike, current: ArrayLike) -> FloatOrArray:
+        """MRE force (N) at deflection x (m), velocity v (m/s), current (A)."""
+    def tangent_stiffness(self, x: ArrayLike, current: ArrayLike) -> FloatOrArray:
+        """∂F/∂x (N/m)."""
+    def band(self, x: ArrayLike, v: ArrayLike) -> Tuple[FloatOrArray, FloatOrArray]:
+        """Achievable (f_min, f_max) (N) over the safe currents."""
+    def inverse(self, x: ArrayLike, v: ArrayLike, force: ArrayLike) -> FloatOrArray:
+        """Current (A) in [0, safe_current(x)] giving the force nearest ``force`` (N)."""
+    def safe_current(self, x: ArrayLike) -> FloatOrArray:
+        """Largest current (A) keeping the tangent stiffness ≥ ratio·k0."""
+    def clamp_current(self, x: ArrayLike, current: ArrayLike) -> FloatOrArray:
+        """Current (A) clamped into [0, safe_current(x)]."""
+
+class Structure:
+    """Shear building of 1–6 floors: masses (kg), storey stiffness (N/m), damping (N·s/m)."""
+
+    def __init__(
+        self,
+        masses: Sequence[float] = ...,
+        stiffness: Sequence[float] = ...,
+        damping: Sequence[float] = ...,
+    ) -> None: ...
+    @property
+    def n_floors(self) -> int: ...
+    @property
+    def masses(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def stiffness(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def damping(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def total_mass(self) -> float: ...
+    def modal_frequencies(self, base_stiffness: Optional[float] = None) -> npt.NDArray[np.float64]:
+        """Undamped natural frequencies (Hz), ascending; fixed base by default."""
+    def mass_matrix(self) -> npt.NDArray[np.float64]: ...
+    def stiffness_matrix(self, base: str = "fixed") -> npt.NDArray[np.float64]: ...
+    def damping_matrix(self, base: str = "fixed") -> npt.NDArray[np.float64]: ...
+
+class Controller:
+    """A registered controller stepped from Python (state [x1, x2, x3, v1, v2, v3])."""
+
+    def __init__(self, name: str, config: ConfigLike = None, **settings: Any) -> None: ...
+    @property
+    def name(self) -> str: ...
+    def step(
+        self, state: ArrayLike, ground_accel: float, t: float = 0.0
+    ) -> Tuple[float, Optional[float], Dict[str, Any]]:
+        """(current A, desired force N or None, info) for one control period."""
+    def reset(self) -> None: ...
+
+class Plant:
+    """The RK4 plant of the simulator: isolated (default) or fixed base."""
+
+    def __init__(self, config: ConfigLike = None, base: str = "isolated") -> None: ...
+    @property
+    def n_floors(self) -> int: ...
+    def step(
+        self,
+        state: ArrayLike,
+        dt: float,
+        ground_accel: Sequence[float],
+        current: float = 0.0,
+    ) -> npt.NDArray[np.float64]:
+        """One RK4 step of dt (s) with the ground acceleration at t, t + dt/2, t + dt."""
+    def absolute_accel(
+        self, state: ArrayLike, ground_accel: float, current: float = 0.0
+    ) -> npt.NDArray[np.float64]: ...
+    def isolator_force(self, state: ArrayLike, current: float = 0.0) -> float: ...
+
+def controllers() -> List[str]:
+    """``fixed-base`` and the registered controller names."""
+
+def _simulate(
+    controller: str,
+    record: Any = None,
+    scale: Optional[float] = None,
+    duration: Optional[float] = None,
+    config: ConfigLike = None,
+    settings: Optional[Dict[str, Any]] = None,
+) -> Dict[str, Any]: ...
+def _compare(
+    controllers: Optional[List[str]] = None,
+    record: Any = None,
+    scale: Optional[float] = None,
+    duration: Optional[float] = None,
+    config: ConfigLike = None,
+    settings: Optional[Dict[str, Any]] = None,
+) -> List[Tuple[str, str]]: ...

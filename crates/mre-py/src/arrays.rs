@@ -1,0 +1,161 @@
+//! numpy helpers: element-wise maps over broadcast arrays, finiteness checks, and conversions
+//! of traces to arrays.
+
+use numpy::ndarray::{ArrayD, ArrayViewD, Dimension, IxDyn, Zip};
+use numpy::{AllowTypeChange, IntoPyArray, PyArrayLikeDyn};
+use pyo3::prelude::*;
+use pyo3::types::PyFloat;
+
+use crate::errors::value_error;
+
+/// Any array-like of floats (numbers, lists, arrays of any numeric dtype).
+pub type Floats<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
+
+/// The numpy broadcast shape of several shapes, or an error naming them.
+pub fn broadcast_shape(named: &[(&str, &[usize])]) -> PyResult<Vec<usize>> {
+    let ndim = named.iter().map(|(_, s)| s.len()).max().unwrap_or(0);
+    let mut out = vec![1usize; ndim];
+    for (_, shape) in named {
+        let off = ndim - shape.len();
+        for (k, &d) in shape.iter().enumerate() {
+            let o = &mut out[off + k];
+            if *o == 1 {
+                *o = d;
+            } else if d != 1 && d != *o {
+                let desc: Vec<String> = named.iter().map(|(n, s)| format!("{n} {s:?}")).collect();
+                return Err(value_error(format!(
+                    "shapes do not broadcast: {}",
+                    desc.join(", ")
+                )));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Fails with the argument name and the index of the first NaN or infinite element.
+pub fn check_finite(name: &str, a: &ArrayViewD<'_, f64>) -> PyResult<()> {
+    if let Some((idx, v)) = a.indexed_iter().find(|(_, v)| !v.is_finite()) {
+        let idx: Vec<usize> = idx.slice().to_vec();
+        let at = if idx.is_empty() {
+            String::new()
+        } else {
+            format!(" at index {idx:?}")
+        };
+        return Err(value_error(format!("{name} must be finite: found {v}{at}")));
+    }
+    Ok(())
+}
+
+/// The inputs broadcast to one shape, checked finite.
+pub fn broadcast<'a>(
+    inputs: &'a [(&str, ArrayViewD<'a, f64>)],
+) -> PyResult<(Vec<usize>, Vec<ArrayViewD<'a, f64>>)> {
+    for (n, a) in inputs {
+        check_finite(n, a)?;
+    }
+    let named: Vec<(&str, &[usize])> = inputs.iter().map(|(n, a)| (*n, a.shape())).collect();
+    let shape = broadcast_shape(&named)?;
+    let views = inputs
+        .iter()
+        .map(|(n, a)| {
+            a.broadcast(IxDyn(&shape))
+                .ok_or_else(|| value_error(format!("{n} cannot broadcast to {shape:?}")))
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    Ok((shape, views))
+}
+
+/// A result array as Python: a float for a 0-d result (all inputs scalars), else an ndarray.
+pub fn to_python<'py>(py: Python<'py>, a: ArrayD<f64>) -> Bound<'py, PyAny> {
+    if a.ndim() == 0 {
+        let v = a.iter().next().copied().unwrap_or(f64::NAN);
+        PyFloat::new(py, v).into_any()
+    } else {
+        a.into_pyarray(py).into_any()
+    }
+}
+
+/// `f` over one broadcast input.
+pub fn map1<'py>(
+    py: Python<'py>,
+    a: (&str, &Floats<'py>),
+    f: impl Fn(f64) -> f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let inputs = [(a.0, a.1.as_array())];
+    let (_, v) = broadcast(&inputs)?;
+    Ok(to_python(py, v[0].mapv(f)))
+}
+
+/// `f` over two broadcast inputs.
+pub fn map2<'py>(
+    py: Python<'py>,
+    a: (&str, &Floats<'py>),
+    b: (&str, &Floats<'py>),
+    f: impl Fn(f64, f64) -> f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let inputs = [(a.0, a.1.as_array()), (b.0, b.1.as_array())];
+    let (shape, v) = broadcast(&inputs)?;
+    let mut out = ArrayD::<f64>::zeros(IxDyn(&shape));
+    Zip::from(&mut out)
+        .and(&v[0])
+        .and(&v[1])
+        .for_each(|o, &x, &y| *o = f(x, y));
+    Ok(to_python(py, out))
+}
+
+/// `f` over three broadcast inputs.
+pub fn map3<'py>(
+    py: Python<'py>,
+    a: (&str, &Floats<'py>),
+    b: (&str, &Floats<'py>),
+    c: (&str, &Floats<'py>),
+    f: impl Fn(f64, f64, f64) -> f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let inputs = [
+        (a.0, a.1.as_array()),
+        (b.0, b.1.as_array()),
+        (c.0, c.1.as_array()),
+    ];
+    let (shape, v) = broadcast(&inputs)?;
+    let mut out = ArrayD::<f64>::zeros(IxDyn(&shape));
+    Zip::from(&mut out)
+        .and(&v[0])
+        .and(&v[1])
+        .and(&v[2])
+        .for_each(|o, &x, &y, &z| *o = f(x, y, z));
+    Ok(to_python(py, out))
+}
+
+/// `f` giving a pair over two broadcast inputs: two results of the broadcast shape.
+pub fn map2_pair<'py>(
+    py: Python<'py>,
+    a: (&str, &Floats<'py>),
+    b: (&str, &Floats<'py>),
+    f: impl Fn(f64, f64) -> (f64, f64),
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let inputs = [(a.0, a.1.as_array()), (b.0, b.1.as_array())];
+    let (shape, v) = broadcast(&inputs)?;
+    let mut lo = ArrayD::<f64>::zeros(IxDyn(&shape));
+    let mut hi = ArrayD::<f64>::zeros(IxDyn(&shape));
+    Zip::from(&mut lo)
+        .and(&mut hi)
+        .and(&v[0])
+        .and(&v[1])
+        .for_each(|l, h, &x, &y| (*l, *h) = f(x, y));
+    Ok((to_python(py, lo), to_python(py, hi)))
+}
+
+/// A list of fixed-size rows as a C-contiguous `(n, N)` float64 array.
+pub fn rows_to_array<'py, const N: usize>(py: Python<'py>, rows: &[[f64; N]]) -> Bound<'py, PyAny> {
+    let flat: Vec<f64> = rows.iter().flat_map(|r| r.iter().copied()).collect();
+    let arr = numpy::ndarray::Array2::from_shape_vec((rows.len(), N), flat)
+        .unwrap_or_else(|_| numpy::ndarray::Array2::zeros((0, N)));
+    arr.into_pyarray(py).into_any()
+}
+
+/// Optional values as a float64 array, NaN where absent.
+pub fn options_to_array<'py>(py: Python<'py>, v: &[Option<f64>]) -> Bound<'py, PyAny> {
+    let flat: Vec<f64> = v.iter().map(|o| o.unwrap_or(f64::NAN)).collect();
+    flat.into_pyarray(py).into_any()
+}

@@ -1,0 +1,168 @@
+//! The run configuration from Python: a TOML file path or a dict with the same layout
+//! (`{"isolator": {"k0": 5e4}, "sim": {"ts": 0.01}}`), then keyword settings. Everything is
+//! parsed by `mre_sim::config::Config` (unknown keys are errors naming the key).
+
+use std::path::PathBuf;
+
+use mre_sim::config::Config;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use toml::{Table, Value};
+
+use crate::errors::{value_error, FileError, IntoPy};
+
+/// Keyword settings that go to the `[sim]` table.
+pub const SIM_KEYS: [&str; 3] = ["dt", "ts", "stop_stroke_m"];
+
+/// A Python value as TOML (`None` → absent). Dict keys must be strings.
+fn to_toml(path: &str, obj: &Bound<'_, PyAny>) -> PyResult<Option<Value>> {
+    if obj.is_none() {
+        return Ok(None);
+    }
+    if obj.is_instance_of::<PyBool>() {
+        return Ok(Some(Value::Boolean(obj.extract()?)));
+    }
+    if obj.is_instance_of::<PyInt>() {
+        return Ok(Some(Value::Integer(obj.extract()?)));
+    }
+    if obj.is_instance_of::<PyFloat>() {
+        return Ok(Some(Value::Float(obj.extract()?)));
+    }
+    if obj.is_instance_of::<PyString>() {
+        return Ok(Some(Value::String(obj.extract()?)));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        return Ok(Some(Value::Table(dict_to_table(path, d)?)));
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        let mut out = Vec::new();
+        for (i, item) in obj.try_iter()?.enumerate() {
+            let item = item?;
+            match to_toml(&format!("{path}[{i}]"), &item)? {
+                Some(v) => out.push(v),
+                None => return Err(value_error(format!("{path}[{i}] is None"))),
+            }
+        }
+        return Ok(Some(Value::Array(out)));
+    }
+    // numpy scalars and arrays, pathlib paths.
+    if let Ok(p) = obj.extract::<PathBuf>() {
+        return Ok(Some(Value::String(p.display().to_string())));
+    }
+    if let Ok(v) = obj.extract::<f64>() {
+        return Ok(Some(Value::Float(v)));
+    }
+    if let Ok(v) = obj.extract::<Vec<f64>>() {
+        return Ok(Some(Value::Array(
+            v.into_iter().map(Value::Float).collect(),
+        )));
+    }
+    Err(value_error(format!(
+        "config value {path} = {} ({}) has no TOML equivalent",
+        obj.repr()?,
+        obj.get_type().name()?
+    )))
+}
+
+fn dict_to_table(path: &str, d: &Bound<'_, PyDict>) -> PyResult<Table> {
+    let mut t = Table::new();
+    for (k, v) in d.iter() {
+        let key: String = k.extract().map_err(|_| {
+            value_error(format!("config keys must be strings, got {} in {path}", k))
+        })?;
+        let sub = if path.is_empty() {
+            key.clone()
+        } else {
+            format!("{path}.{key}")
+        };
+        if let Some(val) = to_toml(&sub, &v)? {
+            t.insert(key, val);
+        }
+    }
+    Ok(t)
+}
+
+/// Reads the `config` argument: `None` (the DESIGN defaults), a TOML path, or a dict.
+pub fn base_config(py: Python<'_>, config: Option<&Bound<'_, PyAny>>) -> PyResult<Config> {
+    let Some(obj) = config.filter(|o| !o.is_none()) else {
+        return Ok(Config::default());
+    };
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let table = dict_to_table("", d)?;
+        let text = toml::to_string(&table).map_err(|e| value_error(format!("config: {e}")))?;
+        return Config::from_toml(&text).map_err(|e| value_error(format!("config dict: {e}")));
+    }
+    let path: PathBuf = obj.extract().map_err(|_| {
+        value_error("config must be None, a path to a TOML file, or a dict".to_string())
+    })?;
+    let text = std::fs::read_to_string(&path)
+        .map_err(|source| {
+            anyhow::Error::new(FileError {
+                path: path.clone(),
+                source,
+            })
+        })
+        .py_err(py)?;
+    Config::from_toml(&text).map_err(|e| value_error(format!("config {}: {e}", path.display())))
+}
+
+/// The table name of a controller's settings (`[controllers.<name>]`, dashes as underscores).
+fn controller_table<'t>(controllers: &'t Table, name: &str) -> Option<&'t str> {
+    let alt = name.replace('-', "_");
+    controllers
+        .keys()
+        .find(|k| k.as_str() == name || **k == alt)
+        .map(String::as_str)
+}
+
+/// Applies keyword settings: `dt`, `ts`, `stop_stroke_m` to `[sim]`, any other key to the
+/// settings table of each of `controllers` that has it. A key nobody takes is an error
+/// listing the keys that exist.
+pub fn apply_settings(
+    cfg: Config,
+    settings: Option<&Bound<'_, PyDict>>,
+    controllers: &[&str],
+) -> PyResult<Config> {
+    let Some(settings) = settings.filter(|s| !s.is_empty()) else {
+        return Ok(cfg);
+    };
+    let mut root = Table::try_from(&cfg).map_err(|e| value_error(format!("config: {e}")))?;
+    for (k, v) in settings.iter() {
+        let key: String = k.extract()?;
+        let Some(val) = to_toml(&key, &v)? else {
+            continue;
+        };
+        if SIM_KEYS.contains(&key.as_str()) {
+            if let Some(Value::Table(sim)) = root.get_mut("sim") {
+                sim.insert(key, val);
+            }
+            continue;
+        }
+        let mut taken = false;
+        let mut known: Vec<String> = SIM_KEYS.iter().map(|s| s.to_string()).collect();
+        if let Some(Value::Table(ctl)) = root.get_mut("controllers") {
+            for name in controllers {
+                let Some(tname) = controller_table(ctl, name).map(str::to_string) else {
+                    continue;
+                };
+                if let Some(Value::Table(t)) = ctl.get_mut(&tname) {
+                    if t.contains_key(&key) {
+                        t.insert(key.clone(), val.clone());
+                        taken = true;
+                    } else {
+                        known.extend(t.keys().map(|k| format!("{k} ({name})")));
+                    }
+                }
+            }
+        }
+        if !taken {
+            return Err(value_error(format!(
+                "unknown setting `{key}` for controller(s) {}; known settings: {}",
+                controllers.join(", "),
+                known.join(", ")
+            )));
+        }
+    }
+    let text = toml::to_string(&root).map_err(|e| value_error(format!("config: {e}")))?;
+    Config::from_toml(&text).map_err(|e| value_error(format!("settings: {e}")))
+}

@@ -1,0 +1,249 @@
+//! Step-by-step use from Python: `mre.Controller` (a registered controller, stepped once per
+//! control period) and `mre.Plant` (the same RK4 plant the simulator integrates).
+
+use mre_control::{Command, Controller, Measurement};
+use mre_model::{Actuation, FixedBasePlant, IsolatedPlant, Plant, State};
+use mre_sim::config::Config;
+use mre_sim::controllers::{self, FIXED_BASE};
+use mre_sim::scenario::FLOORS;
+use nalgebra::SVector;
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::{value_error, IntoPy};
+use crate::simulate::call_config;
+
+/// State size of the reference cabinet: [x1, x2, x3, v1, v2, v3].
+const STATES: usize = 2 * FLOORS;
+
+/// Reads `[x1..xN, v1..vN]` (m, m/s) from a float64 array or any sequence of numbers.
+fn read_state(obj: &Bound<'_, PyAny>) -> PyResult<State<f64, FLOORS>> {
+    let mut z = [0.0; STATES];
+    if let Ok(a) = obj.extract::<PyReadonlyArray1<'_, f64>>() {
+        let v = a.as_array();
+        if v.len() != STATES {
+            return Err(state_len(v.len()));
+        }
+        for (o, x) in z.iter_mut().zip(v.iter()) {
+            *o = *x;
+        }
+    } else {
+        let v: Vec<f64> = obj.extract().map_err(|_| {
+            value_error(format!(
+                "state must be {STATES} numbers [x1, x2, x3, v1, v2, v3] (m, m/s)"
+            ))
+        })?;
+        if v.len() != STATES {
+            return Err(state_len(v.len()));
+        }
+        z.copy_from_slice(&v);
+    }
+    Ok(State {
+        x: SVector::from_column_slice(&z[..FLOORS]),
+        v: SVector::from_column_slice(&z[FLOORS..]),
+    })
+}
+
+fn state_len(n: usize) -> PyErr {
+    value_error(format!(
+        "state must have {STATES} entries [x1, x2, x3, v1, v2, v3] (m, m/s), got {n}"
+    ))
+}
+
+fn state_array<'py>(py: Python<'py>, s: &State<f64, FLOORS>) -> Bound<'py, PyArray1<f64>> {
+    let mut z = Vec::with_capacity(STATES);
+    z.extend(s.x.iter().copied());
+    z.extend(s.v.iter().copied());
+    z.into_pyarray(py)
+}
+
+fn info<'py>(py: Python<'py>, c: &Command<f64>) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("status", format!("{:?}", c.diag.status))?;
+    d.set_item("iterations", c.diag.iterations)?;
+    d.set_item("fallback", format!("{:?}", c.diag.fallback))?;
+    d.set_item("input_not_finite", c.diag.input_not_finite)?;
+    d.set_item("inverse_out_of_range", c.diag.inverse_out_of_range)?;
+    d.set_item("clamped", c.diag.clamped)?;
+    Ok(d)
+}
+
+/// A registered controller (see `mre.controllers()`), built from the configuration and
+/// settings as `simulate` builds it, stepped from Python.
+#[pyclass(module = "mre", name = "Controller", unsendable)]
+pub struct PyController {
+    name: String,
+    ctl: Box<dyn Controller<f64, FLOORS>>,
+}
+
+#[pymethods]
+impl PyController {
+    /// `Controller(name, config=None, **settings)`: settings as for `simulate`.
+    #[new]
+    #[pyo3(signature = (name, config = None, **settings))]
+    fn new(
+        py: Python<'_>,
+        name: &str,
+        config: Option<&Bound<'_, PyAny>>,
+        settings: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        if name == FIXED_BASE {
+            return Err(value_error(format!(
+                "`{FIXED_BASE}` is a plant, not a controller; known controllers: {}",
+                controllers::NAMES.join(", ")
+            )));
+        }
+        let cfg = call_config(py, config, None, None, settings, &[name])?;
+        let ctl = controllers::build(name, &cfg).py_err(py)?;
+        Ok(Self {
+            name: name.to_string(),
+            ctl,
+        })
+    }
+
+    /// The controller's name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// One control step: state [x1, x2, x3, v1, v2, v3] (m, m/s, relative to the ground),
+    /// ground acceleration (m/s²), time `t` (s). Returns `(current A, force_desired N or None,
+    /// info)`. A non-finite measurement gives the safe command (0 A) with
+    /// `info["input_not_finite"]` set, as on the firmware.
+    #[pyo3(signature = (state, ground_accel, t = 0.0))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        state: &Bound<'py, PyAny>,
+        ground_accel: f64,
+        t: f64,
+    ) -> PyResult<(f64, Option<f64>, Bound<'py, PyDict>)> {
+        let state = read_state(state)?;
+        let c = self.ctl.step(&Measurement {
+            t,
+            state,
+            ag: ground_accel,
+        });
+        Ok((c.current, c.force_desired, info(py, &c)?))
+    }
+
+    /// Forgets the internal state (previous plan, previous deflection, …).
+    fn reset(&mut self) {
+        self.ctl.reset();
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Controller({:?})", self.name)
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+enum PlantKind {
+    Isolated(IsolatedPlant<f64, FLOORS>),
+    Fixed(FixedBasePlant<f64, FLOORS>),
+}
+
+/// The plant the simulator integrates (isolated, or the fixed base), for a user's own loop.
+#[pyclass(module = "mre", name = "Plant", frozen)]
+pub struct PyPlant {
+    plant: PlantKind,
+}
+
+fn plant_of(cfg: &Config, base: &str) -> anyhow::Result<PlantKind> {
+    let building = cfg.building::<FLOORS>()?;
+    match base {
+        "isolated" => Ok(PlantKind::Isolated(IsolatedPlant {
+            building,
+            isolator: cfg.isolator()?,
+            btu: cfg.btu(building.total_mass())?,
+        })),
+        "fixed" => Ok(PlantKind::Fixed(FixedBasePlant { building })),
+        other => anyhow::bail!("base must be \"isolated\" or \"fixed\", got {other:?}"),
+    }
+}
+
+impl PyPlant {
+    fn act(&self, current: f64) -> Actuation<f64> {
+        match self.plant {
+            PlantKind::Isolated(_) => Actuation::Current(current),
+            PlantKind::Fixed(_) => Actuation::Force(0.0),
+        }
+    }
+}
+
+#[pymethods]
+impl PyPlant {
+    /// `Plant(config=None, base="isolated")`: the cabinet of the configuration on the
+    /// isolator, or on its storey 1 (`base="fixed"`).
+    #[new]
+    #[pyo3(signature = (config = None, base = "isolated"))]
+    fn new(py: Python<'_>, config: Option<&Bound<'_, PyAny>>, base: &str) -> PyResult<Self> {
+        let cfg = call_config(py, config, None, None, None, &[])?;
+        Ok(Self {
+            plant: plant_of(&cfg, base).py_err(py)?,
+        })
+    }
+
+    /// Number of floors.
+    #[getter]
+    fn n_floors(&self) -> usize {
+        FLOORS
+    }
+
+    /// One RK4 step of `dt` (s) from `state` with the ground acceleration at `t`, `t + dt/2`
+    /// and `t + dt` (m/s², three numbers) and the coil current held (A; ignored on a fixed
+    /// base). Returns the new state [x1, x2, x3, v1, v2, v3].
+    #[pyo3(signature = (state, dt, ground_accel, current = 0.0))]
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        state: &Bound<'py, PyAny>,
+        dt: f64,
+        ground_accel: [f64; 3],
+        current: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(value_error(format!(
+                "dt must be a positive time step (s), got {dt}"
+            )));
+        }
+        let s = read_state(state)?;
+        let act = self.act(current);
+        let next = match &self.plant {
+            PlantKind::Isolated(p) => p.rk4_step(&s, dt, ground_accel, act),
+            PlantKind::Fixed(p) => p.rk4_step(&s, dt, ground_accel, act),
+        };
+        Ok(state_array(py, &next))
+    }
+
+    /// Absolute floor accelerations (m/s²) at a state, ground acceleration (m/s²) and current (A).
+    #[pyo3(signature = (state, ground_accel, current = 0.0))]
+    fn absolute_accel<'py>(
+        &self,
+        py: Python<'py>,
+        state: &Bound<'py, PyAny>,
+        ground_accel: f64,
+        current: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = read_state(state)?;
+        let act = self.act(current);
+        let a = match &self.plant {
+            PlantKind::Isolated(p) => p.absolute_accel(&s, ground_accel, act),
+            PlantKind::Fixed(p) => p.absolute_accel(&s, ground_accel, act),
+        };
+        Ok(a.iter().copied().collect::<Vec<_>>().into_pyarray(py))
+    }
+
+    /// Isolator force on floor 1 (N): MRE mounts plus rolling resistance; 0 on a fixed base.
+    #[pyo3(signature = (state, current = 0.0))]
+    fn isolator_force(&self, state: &Bound<'_, PyAny>, current: f64) -> PyResult<f64> {
+        let s = read_state(state)?;
+        let act = self.act(current);
+        Ok(match &self.plant {
+            PlantKind::Isolated(p) => p.isolator_force(&s, act),
+            PlantKind::Fixed(p) => p.isolator_force(&s, act),
+        })
+    }
+}

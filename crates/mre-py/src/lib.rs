@@ -1,0 +1,44 @@
+//! # mre-py: the `mre` Python module (pyo3 + numpy), thin wrappers over the Rust crates
+//!
+//! No physics is written here: every number comes from `mre_model`, `mre_control` and
+//! `mre_sim`. This crate builds the extension `mre._mre`; the Python package `mre`
+//! (`python/mre/`) adds the result objects, pandas and matplotlib helpers. Table of contents:
+//! - [`errors`]: Rust errors as `mre.MreError` (ValueError) and `mre.MreFileError` (OSError);
+//! - [`arrays`]: broadcasting element-wise maps, finiteness checks, arrays out;
+//! - [`record`]: `Record`, `load_record`, `el_centro`;
+//! - [`model`]: `Isolator` (vectorised), `Structure` (1–6 floors);
+//! - [`config`]: configuration from a TOML path or a dict, keyword settings;
+//! - [`simulate`]: closed-loop runs (`_simulate`, `_compare`), GIL released;
+//! - [`controller`]: `Controller` stepped from Python, `Plant` (the RK4 plant).
+#![forbid(unsafe_code)]
+
+use pyo3::prelude::*;
+
+pub mod arrays;
+pub mod config;
+pub mod controller;
+pub mod errors;
+pub mod model;
+pub mod record;
+pub mod simulate;
+
+#[pymodule]
+fn _mre(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("MreError", py.get_type::<errors::MreError>())?;
+    m.add("MreFileError", errors::file_error_type(py)?)?;
+    m.add("FIXED_BASE", mre_sim::controllers::FIXED_BASE)?;
+    m.add("G", mre_model::G)?;
+    m.add_class::<record::PyRecord>()?;
+    m.add_class::<model::PyIsolator>()?;
+    m.add_class::<model::PyStructure>()?;
+    m.add_class::<controller::PyController>()?;
+    m.add_class::<controller::PyPlant>()?;
+    m.add_function(wrap_pyfunction!(record::load_record, m)?)?;
+    m.add_function(wrap_pyfunction!(record::el_centro, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::simulate_raw, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::compare_raw, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::controllers, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,350 @@
+//! The physics objects: `mre.Isolator` (the MRE mounts, vectorised over numpy arrays) and
+//! `mre.Structure` (the shear building, 1 to 6 floors), thin wrappers over `mre_model`.
+
+use mre_model::isolator::PARAM_NAMES;
+use mre_model::{BaseCondition, Isolator, IsolatorLimits, IsolatorParams, ShearBuilding};
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::arrays::{map1, map2, map2_pair, map3, Floats};
+use crate::errors::{value_error, IntoPy};
+
+/// The BTU-MRE isolator's mounts: `F = k(I)·x + c(I)·v + α(I)·x³` (DESIGN §2), SI units.
+#[pyclass(module = "mre", name = "Isolator", frozen)]
+#[derive(Debug, Clone)]
+pub struct PyIsolator {
+    pub(crate) iso: Isolator<f64>,
+}
+
+#[pymethods]
+impl PyIsolator {
+    /// The eight parameters in SI (defaults: the article's, Section 3) and the limits.
+    #[new]
+    #[pyo3(signature = (*, k1 = 6.44e3, k0 = 46.82e3, sigma2 = -0.41, sigma1 = 14.0,
+        sigma0 = 100.4, alpha2 = -0.12e9, alpha1 = -0.09e9, alpha0 = 1.80e9,
+        i_max = 6.0, min_stiffness_ratio = 0.5, envelope_m = 5e-3))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        k1: f64,
+        k0: f64,
+        sigma2: f64,
+        sigma1: f64,
+        sigma0: f64,
+        alpha2: f64,
+        alpha1: f64,
+        alpha0: f64,
+        i_max: f64,
+        min_stiffness_ratio: f64,
+        envelope_m: f64,
+    ) -> PyResult<Self> {
+        let params = IsolatorParams {
+            k1,
+            k0,
+            sigma2,
+            sigma1,
+            sigma0,
+            alpha2,
+            alpha1,
+            alpha0,
+        };
+        let limits = IsolatorLimits {
+            i_max,
+            min_stiffness_ratio,
+            envelope_m,
+        };
+        Ok(Self {
+            iso: Isolator::new(params, limits).py_err(py)?,
+        })
+    }
+
+    /// The eight parameters (SI) by name: k1 N/(m·A), k0 N/m, sigma2 N·s/(m·A²),
+    /// sigma1 N·s/(m·A), sigma0 N·s/m, alpha2 N/(m³·A²), alpha1 N/(m³·A), alpha0 N/m³.
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (k, v) in PARAM_NAMES.iter().zip(self.iso.params().to_array()) {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+
+    /// The limits: `i_max` (A), `min_stiffness_ratio` (–), `envelope_m` (m).
+    #[getter]
+    fn limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let l = self.iso.limits();
+        let d = PyDict::new(py);
+        d.set_item("i_max", l.i_max)?;
+        d.set_item("min_stiffness_ratio", l.min_stiffness_ratio)?;
+        d.set_item("envelope_m", l.envelope_m)?;
+        Ok(d)
+    }
+
+    /// MRE shear force (N) at deflection `x` (m), velocity `v` (m/s), current (A); broadcasts.
+    fn force<'py>(
+        &self,
+        py: Python<'py>,
+        x: Floats<'py>,
+        v: Floats<'py>,
+        current: Floats<'py>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let iso = self.iso;
+        map3(
+            py,
+            ("x", &x),
+            ("v", &v),
+            ("current", &current),
+            |x, v, i| iso.force(x, v, i),
+        )
+    }
+
+    /// Tangent stiffness `k(I) + 3·α(I)·x²` (N/m) at deflection `x` (m) and current (A).
+    fn tangent_stiffness<'py>(
+        &self,
+        py: Python<'py>,
+        x: Floats<'py>,
+        current: Floats<'py>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let iso = self.iso;
+        map2(py, ("x", &x), ("current", &current), |x, i| {
+            iso.tangent_stiffness(x, i)
+        })
+    }
+
+    /// Achievable force band `(f_min, f_max)` (N) over the safe currents at (x m, v m/s).
+    fn band<'py>(
+        &self,
+        py: Python<'py>,
+        x: Floats<'py>,
+        v: Floats<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let iso = self.iso;
+        map2_pair(py, ("x", &x), ("v", &v), |x, v| iso.band(x, v))
+    }
+
+    /// Analytic inverse: the current (A) in `[0, safe_current(x)]` whose force at (x m, v m/s)
+    /// is nearest `force` (N).
+    fn inverse<'py>(
+        &self,
+        py: Python<'py>,
+        x: Floats<'py>,
+        v: Floats<'py>,
+        force: Floats<'py>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let iso = self.iso;
+        map3(py, ("x", &x), ("v", &v), ("force", &force), |x, v, f| {
+            iso.inverse(x, v, f)
+        })
+    }
+
+    /// Largest current (A) keeping the tangent stiffness ≥ `min_stiffness_ratio·k0` at `x` (m).
+    fn safe_current<'py>(&self, py: Python<'py>, x: Floats<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let iso = self.iso;
+        map1(py, ("x", &x), |x| iso.safe_current(x))
+    }
+
+    /// A requested current (A) clamped into `[0, safe_current(x)]` at deflection `x` (m).
+    fn clamp_current<'py>(
+        &self,
+        py: Python<'py>,
+        x: Floats<'py>,
+        current: Floats<'py>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let iso = self.iso;
+        map2(py, ("x", &x), ("current", &current), |x, i| {
+            iso.clamp_current(x, i)
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        let p: Vec<String> = PARAM_NAMES
+            .iter()
+            .zip(self.iso.params().to_array())
+            .map(|(k, v)| format!("{k}={v:e}"))
+            .collect();
+        format!("Isolator({})", p.join(", "))
+    }
+}
+
+/// A shear building of 1 to 6 floors (the Rust type is const-generic: one arm per size).
+#[derive(Debug, Clone, Copy)]
+enum Building {
+    F1(ShearBuilding<f64, 1>),
+    F2(ShearBuilding<f64, 2>),
+    F3(ShearBuilding<f64, 3>),
+    F4(ShearBuilding<f64, 4>),
+    F5(ShearBuilding<f64, 5>),
+    F6(ShearBuilding<f64, 6>),
+}
+
+/// Runs `$body` with `$b` bound to the building of whichever size.
+macro_rules! with_building {
+    ($self:expr, $b:ident => $body:expr) => {
+        match $self {
+            Building::F1($b) => $body,
+            Building::F2($b) => $body,
+            Building::F3($b) => $body,
+            Building::F4($b) => $body,
+            Building::F5($b) => $body,
+            Building::F6($b) => $body,
+        }
+    };
+}
+
+/// Largest number of floors `mre.Structure` supports.
+pub const MAX_FLOORS: usize = 6;
+
+fn build<const N: usize>(m: &[f64], k: &[f64], c: &[f64]) -> Result<ShearBuilding<f64, N>, PyErr> {
+    let arr = |v: &[f64]| <[f64; N]>::try_from(v).map_err(|_| value_error("length mismatch"));
+    ShearBuilding::new(arr(m)?, arr(k)?, arr(c)?).map_err(|e| value_error(e.to_string()))
+}
+
+/// The shear building: floor masses (kg), storey stiffnesses (N/m), storey dampings (N·s/m);
+/// index 0 is floor/storey 1 (storey 1 ties floor 1 to the ground on a fixed base).
+#[pyclass(module = "mre", name = "Structure", frozen)]
+#[derive(Debug, Clone)]
+pub struct PyStructure {
+    b: Building,
+}
+
+#[pymethods]
+impl PyStructure {
+    /// Defaults: the reference rack cabinet (DESIGN §3), 3 × 30 kg, 2.15e5 N/m, 228 N·s/m.
+    #[new]
+    #[pyo3(signature = (masses = vec![30.0; 3], stiffness = vec![2.15e5; 3], damping = vec![228.0; 3]))]
+    fn new(masses: Vec<f64>, stiffness: Vec<f64>, damping: Vec<f64>) -> PyResult<Self> {
+        let n = masses.len();
+        if stiffness.len() != n || damping.len() != n {
+            return Err(value_error(format!(
+                "masses ({n}), stiffness ({}) and damping ({}) must have the same length",
+                stiffness.len(),
+                damping.len()
+            )));
+        }
+        let (m, k, c) = (&masses[..], &stiffness[..], &damping[..]);
+        let b = match n {
+            1 => Building::F1(build(m, k, c)?),
+            2 => Building::F2(build(m, k, c)?),
+            3 => Building::F3(build(m, k, c)?),
+            4 => Building::F4(build(m, k, c)?),
+            5 => Building::F5(build(m, k, c)?),
+            6 => Building::F6(build(m, k, c)?),
+            _ => {
+                return Err(value_error(format!(
+                    "mre.Structure supports 1 to {MAX_FLOORS} floors, got {n}"
+                )))
+            }
+        };
+        Ok(Self { b })
+    }
+
+    /// Number of floors.
+    #[getter]
+    fn n_floors(&self) -> usize {
+        with_building!(&self.b, b => b.masses().len())
+    }
+
+    /// Floor masses (kg).
+    #[getter]
+    fn masses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        with_building!(&self.b, b => b.masses().to_vec()).into_pyarray(py)
+    }
+
+    /// Storey stiffnesses (N/m).
+    #[getter]
+    fn stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        with_building!(&self.b, b => b.stiffnesses().to_vec()).into_pyarray(py)
+    }
+
+    /// Storey dampings (N·s/m).
+    #[getter]
+    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        with_building!(&self.b, b => b.dampings().to_vec()).into_pyarray(py)
+    }
+
+    /// Total mass (kg).
+    #[getter]
+    fn total_mass(&self) -> f64 {
+        with_building!(&self.b, b => b.total_mass())
+    }
+
+    /// Undamped natural frequencies (Hz), ascending. Fixed base by default (storey 1 to the
+    /// ground); `base_stiffness` (N/m) replaces storey 1's spring, 0 gives the free structure.
+    #[pyo3(signature = (base_stiffness = None))]
+    fn modal_frequencies<'py>(
+        &self,
+        py: Python<'py>,
+        base_stiffness: Option<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if let Some(k) = base_stiffness {
+            if !(k.is_finite() && k >= 0.0) {
+                return Err(value_error(format!(
+                    "base_stiffness must be a finite stiffness >= 0 N/m, got {k}"
+                )));
+            }
+        }
+        let f = with_building!(&self.b, b => match base_stiffness {
+            None => b.modal_frequencies_hz().to_vec(),
+            Some(k) => b.modal_frequencies_with_base_hz(k).to_vec(),
+        });
+        Ok(f.into_pyarray(py))
+    }
+
+    /// Mass matrix (kg), n × n.
+    fn mass_matrix<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let rows = with_building!(&self.b, b => matrix_rows(&b.mass_matrix()));
+        rows_matrix(py, rows)
+    }
+
+    /// Stiffness matrix (N/m), n × n, for `base` = "fixed" or "isolated" (storey 1 removed).
+    #[pyo3(signature = (base = "fixed"))]
+    fn stiffness_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        base: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let bc = base_condition(base)?;
+        let rows = with_building!(&self.b, b => matrix_rows(&b.stiffness_matrix(bc)));
+        rows_matrix(py, rows)
+    }
+
+    /// Damping matrix (N·s/m), n × n, for `base` = "fixed" or "isolated".
+    #[pyo3(signature = (base = "fixed"))]
+    fn damping_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        base: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let bc = base_condition(base)?;
+        let rows = with_building!(&self.b, b => matrix_rows(&b.damping_matrix(bc)));
+        rows_matrix(py, rows)
+    }
+
+    fn __repr__(&self) -> String {
+        with_building!(&self.b, b => format!(
+            "Structure(masses={:?}, stiffness={:?}, damping={:?})",
+            b.masses(), b.stiffnesses(), b.dampings()
+        ))
+    }
+}
+
+fn base_condition(base: &str) -> PyResult<BaseCondition> {
+    match base {
+        "fixed" => Ok(BaseCondition::Fixed),
+        "isolated" => Ok(BaseCondition::Isolated),
+        other => Err(value_error(format!(
+            "base must be \"fixed\" or \"isolated\", got {other:?}"
+        ))),
+    }
+}
+
+fn matrix_rows<const N: usize>(m: &nalgebra::SMatrix<f64, N, N>) -> Vec<Vec<f64>> {
+    (0..N)
+        .map(|i| (0..N).map(|j| m[(i, j)]).collect())
+        .collect()
+}
+
+fn rows_matrix(py: Python<'_>, rows: Vec<Vec<f64>>) -> PyResult<Bound<'_, PyArray2<f64>>> {
+    PyArray2::from_vec2(py, &rows).map_err(|e| value_error(e.to_string()))
+}

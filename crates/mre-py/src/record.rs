@@ -1,0 +1,157 @@
+//! Ground-motion records: `mre.Record`, `mre.load_record`, `mre.el_centro` over
+//! `mre_sim::record` (PEER AT2 and CSV readers, the bundled El Centro).
+
+use std::path::PathBuf;
+
+use mre_sim::record::{self, GroundMotion};
+use mre_sim::sim::Ground;
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+
+use crate::arrays::{map1, Floats};
+use crate::errors::{value_error, IntoPy};
+
+/// A uniformly sampled ground acceleration: sample `i` at `t = i·dt` (s), in m/s².
+#[pyclass(module = "mre", name = "Record", frozen)]
+#[derive(Debug, Clone)]
+pub struct PyRecord {
+    pub(crate) gm: GroundMotion,
+}
+
+#[pymethods]
+impl PyRecord {
+    /// A record from samples (m/s²) at a uniform step `dt` (s); NaN/inf, an empty array or a
+    /// non-positive `dt` raise `MreError`.
+    #[new]
+    #[pyo3(signature = (accel, dt, name = "custom"))]
+    fn new(py: Python<'_>, accel: Floats<'_>, dt: f64, name: &str) -> PyResult<Self> {
+        let a = accel.as_array();
+        if a.ndim() != 1 {
+            return Err(value_error(format!(
+                "accel must be one-dimensional, got shape {:?}",
+                a.shape()
+            )));
+        }
+        let gm =
+            GroundMotion::new(name, dt, a.iter().copied().collect(), "from Python").py_err(py)?;
+        Ok(Self { gm })
+    }
+
+    /// Short name (`elcentro`, `elcentro-chopra`, or the file stem).
+    #[getter]
+    fn name(&self) -> &str {
+        &self.gm.name
+    }
+
+    /// Sample step (s).
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.gm.dt
+    }
+
+    /// Ground acceleration samples (m/s²), a new float64 array.
+    #[getter]
+    fn accel<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.gm.accel.clone().into_pyarray(py)
+    }
+
+    /// Sample times `i·dt` (s), a new float64 array.
+    #[getter]
+    fn time<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        (0..self.gm.len())
+            .map(|i| self.gm.time(i))
+            .collect::<Vec<_>>()
+            .into_pyarray(py)
+    }
+
+    /// Peak ground acceleration (g, with g = 9.80665 m/s²).
+    #[getter]
+    fn pga_g(&self) -> f64 {
+        self.gm.pga_g()
+    }
+
+    /// Peak ground acceleration (m/s²).
+    #[getter]
+    fn pga(&self) -> f64 {
+        self.gm.pga()
+    }
+
+    /// Time of the last sample, (n − 1)·dt (s).
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.gm.duration()
+    }
+
+    /// Where the record came from (path, or the bundled file and its provenance).
+    #[getter]
+    fn source(&self) -> &str {
+        &self.gm.source
+    }
+
+    /// The record with every sample multiplied by `factor` (–).
+    fn scaled(&self, py: Python<'_>, factor: f64) -> PyResult<Self> {
+        Ok(Self {
+            gm: self.gm.scaled(factor).py_err(py)?,
+        })
+    }
+
+    /// The samples with `t ≤ duration` (s).
+    fn truncated(&self, py: Python<'_>, duration: f64) -> PyResult<Self> {
+        Ok(Self {
+            gm: self.gm.truncated(duration).py_err(py)?,
+        })
+    }
+
+    /// Ground acceleration (m/s²) at times `t` (s), interpolated exactly as the simulator does
+    /// (linear between samples, 0 outside the record).
+    fn accel_at<'py>(&self, py: Python<'py>, t: Floats<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let g = Ground {
+            dt: self.gm.dt,
+            accel: &self.gm.accel,
+        };
+        map1(py, ("t", &t), |t| g.at(t))
+    }
+
+    fn __len__(&self) -> usize {
+        self.gm.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Record(name={:?}, dt={} s, n={}, duration={:.2} s, pga={:.4} g)",
+            self.gm.name,
+            self.gm.dt,
+            self.gm.len(),
+            self.gm.duration(),
+            self.gm.pga_g()
+        )
+    }
+}
+
+/// Reads a record file: PEER `.AT2` (values in g) or a two-column `.csv` whose header states
+/// the unit. A missing file raises `MreFileError` (an `OSError`) with the path; a malformed one
+/// `MreError` (a `ValueError`) naming the line.
+#[pyfunction]
+pub fn load_record(py: Python<'_>, path: PathBuf) -> PyResult<PyRecord> {
+    let gm = py.detach(|| GroundMotion::read(&path)).py_err(py)?;
+    Ok(PyRecord { gm })
+}
+
+/// The bundled 1940 El Centro N–S record: `"peer"` (PEER NGA-West2 RSN 6, dt = 0.01 s,
+/// PGA 0.2808 g) or `"chopra"` (the 0.02 s digitization, PGA 0.3188 g).
+#[pyfunction]
+#[pyo3(signature = (version = "peer"))]
+pub fn el_centro(py: Python<'_>, version: &str) -> PyResult<PyRecord> {
+    let spec = match version {
+        "peer" => record::ELCENTRO,
+        "chopra" => record::ELCENTRO_CHOPRA,
+        other => {
+            return Err(value_error(format!(
+                "unknown El Centro version `{other}`; known: peer, chopra"
+            )))
+        }
+    };
+    Ok(PyRecord {
+        gm: record::resolve(spec).py_err(py)?,
+    })
+}

@@ -1,0 +1,197 @@
+//! Closed-loop runs from Python: `simulate` and `compare` over `mre_sim::scenario::Scenario`.
+//! The integration runs with the GIL released; results come back as numpy arrays and the
+//! `summary.json` text (the Python layer wraps them in `SimulationResult`).
+
+use std::path::PathBuf;
+
+use mre_sim::config::Config;
+use mre_sim::controllers::{FIXED_BASE, NAMES};
+use mre_sim::record::{self, GroundMotion};
+use mre_sim::scenario::{Scenario, FLOORS};
+use mre_sim::sim::RunOutput;
+use numpy::IntoPyArray;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::arrays::{options_to_array, rows_to_array};
+use crate::config::{apply_settings, base_config};
+use crate::errors::{value_error, IntoPy};
+use crate::record::PyRecord;
+
+/// What the `record` argument names: the configuration's record, a name or path, or data.
+pub enum RecordArg {
+    /// Keep `[record] name` of the configuration (`elcentro` by default).
+    FromConfig,
+    /// `elcentro`, `elcentro-chopra` or a file path.
+    Spec(String),
+    /// A record given as data.
+    Data(GroundMotion),
+}
+
+impl RecordArg {
+    /// Reads the Python argument: `None`, a `str`, a path-like or an `mre.Record`.
+    pub fn from_py(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let Some(obj) = obj.filter(|o| !o.is_none()) else {
+            return Ok(Self::FromConfig);
+        };
+        if let Ok(r) = obj.cast::<PyRecord>() {
+            return Ok(Self::Data(r.get().gm.clone()));
+        }
+        if let Ok(s) = obj.extract::<String>() {
+            return Ok(Self::Spec(s));
+        }
+        if let Ok(p) = obj.extract::<PathBuf>() {
+            return Ok(Self::Spec(p.display().to_string()));
+        }
+        Err(value_error(
+            "record must be None, \"elcentro\", \"elcentro-chopra\", a file path or an mre.Record",
+        ))
+    }
+}
+
+/// The scenario of a configuration and a record argument; every check of `Scenario::new`.
+pub fn scenario(mut cfg: Config, rec: RecordArg) -> anyhow::Result<Scenario> {
+    match rec {
+        RecordArg::FromConfig => Scenario::new(cfg),
+        RecordArg::Spec(s) => {
+            cfg.record.name = s;
+            Scenario::new(cfg)
+        }
+        RecordArg::Data(gm) => {
+            // Validate the configuration with the bundled record, then put the data in.
+            let mut probe = cfg.clone();
+            probe.record.name = record::ELCENTRO.into();
+            let mut sc = Scenario::new(probe)?;
+            let rec = gm
+                .scaled(cfg.record.scale)
+                .map_err(|e| anyhow::anyhow!("record scale: {e}"))?;
+            sc.duration = match cfg.record.duration {
+                None => rec.duration(),
+                Some(d) => d.min(rec.duration()),
+            };
+            cfg.record.name = rec.name.clone();
+            sc.record = rec;
+            sc.config = cfg;
+            Ok(sc)
+        }
+    }
+}
+
+/// The configuration of a call: `config`, then `scale` and `duration`, then the settings.
+pub fn call_config(
+    py: Python<'_>,
+    config: Option<&Bound<'_, PyAny>>,
+    scale: Option<f64>,
+    duration: Option<f64>,
+    settings: Option<&Bound<'_, PyDict>>,
+    controllers: &[&str],
+) -> PyResult<Config> {
+    let mut cfg = base_config(py, config)?;
+    if let Some(s) = scale {
+        cfg.record.scale = s;
+    }
+    if let Some(d) = duration {
+        cfg.record.duration = Some(d);
+    }
+    apply_settings(cfg, settings, controllers)
+}
+
+fn counters<'py>(py: Python<'py>, out: &RunOutput<FLOORS>) -> PyResult<Bound<'py, PyDict>> {
+    let c = &out.counters;
+    let d = PyDict::new(py);
+    d.set_item("control_steps", c.control_steps)?;
+    d.set_item("solver_failures", c.solver_failures)?;
+    d.set_item("fallbacks", c.fallbacks)?;
+    d.set_item("inverse_out_of_range_steps", c.inverse_out_of_range_steps)?;
+    d.set_item("clamped_steps", c.clamped_steps)?;
+    d.set_item("input_not_finite_steps", c.input_not_finite_steps)?;
+    d.set_item("iterations", c.iterations)?;
+    Ok(d)
+}
+
+/// One run: the fixed base or a controller by name (see `controllers()`), with its time
+/// histories as arrays and its summary as the `summary.json` text.
+#[pyfunction]
+#[pyo3(name = "_simulate", signature = (controller, record = None, scale = None, duration = None, config = None, settings = None))]
+pub fn simulate_raw<'py>(
+    py: Python<'py>,
+    controller: &str,
+    record: Option<&Bound<'py, PyAny>>,
+    scale: Option<f64>,
+    duration: Option<f64>,
+    config: Option<&Bound<'py, PyAny>>,
+    settings: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let rec = RecordArg::from_py(record)?;
+    let cfg = call_config(py, config, scale, duration, settings, &[controller])?;
+    let name = controller.to_string();
+    let (summary, out) = py
+        .detach(move || -> anyhow::Result<_> {
+            let sc = scenario(cfg, rec)?;
+            sc.run(&name)
+        })
+        .py_err(py)?;
+    let tr = &out.trace;
+    let d = PyDict::new(py);
+    d.set_item("controller", controller)?;
+    d.set_item("time", tr.t.clone().into_pyarray(py))?;
+    d.set_item("ground_accel", tr.ag.clone().into_pyarray(py))?;
+    d.set_item("displacement", rows_to_array(py, &tr.x))?;
+    d.set_item("velocity", rows_to_array(py, &tr.v))?;
+    d.set_item("acceleration", rows_to_array(py, &tr.a))?;
+    d.set_item("current", options_to_array(py, &tr.current))?;
+    d.set_item("force_desired", options_to_array(py, &tr.f_desired))?;
+    d.set_item("force_isolator", options_to_array(py, &tr.f_isolator))?;
+    d.set_item("counters", counters(py, &out)?)?;
+    d.set_item("diverged_at_s", out.diverged_at_s)?;
+    let json = serde_json::to_string(&summary).map_err(|e| value_error(e.to_string()))?;
+    d.set_item("summary_json", json)?;
+    Ok(d)
+}
+
+/// Several runs on one record: `[(name, summary.json text)]` in the order given (default: the
+/// fixed base, then every registered controller).
+#[pyfunction]
+#[pyo3(name = "_compare", signature = (controllers = None, record = None, scale = None, duration = None, config = None, settings = None))]
+pub fn compare_raw<'py>(
+    py: Python<'py>,
+    controllers: Option<Vec<String>>,
+    record: Option<&Bound<'py, PyAny>>,
+    scale: Option<f64>,
+    duration: Option<f64>,
+    config: Option<&Bound<'py, PyAny>>,
+    settings: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyList>> {
+    let names: Vec<String> = controllers.unwrap_or_else(|| {
+        std::iter::once(FIXED_BASE)
+            .chain(NAMES.iter().copied())
+            .map(String::from)
+            .collect()
+    });
+    if names.is_empty() {
+        return Err(value_error("compare needs at least one controller"));
+    }
+    let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    let rec = RecordArg::from_py(record)?;
+    let cfg = call_config(py, config, scale, duration, settings, &refs)?;
+    let runs = py
+        .detach(move || -> anyhow::Result<Vec<(String, String)>> {
+            let sc = scenario(cfg, rec)?;
+            let mut out = Vec::with_capacity(names.len());
+            for n in &names {
+                let (s, _) = sc.run(n).map_err(|e| anyhow::anyhow!("{n}: {e:#}"))?;
+                out.push((n.clone(), serde_json::to_string(&s)?));
+            }
+            Ok(out)
+        })
+        .py_err(py)?;
+    PyList::new(py, runs)
+}
+
+/// The names `simulate` accepts: the fixed base, then the registered controllers.
+#[pyfunction]
+pub fn controllers() -> Vec<&'static str> {
+    std::iter::once(FIXED_BASE)
+        .chain(NAMES.iter().copied())
+        .collect()
+}
