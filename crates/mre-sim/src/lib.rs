@@ -2,6 +2,7 @@
 //!
 //! The host side of the toolkit (`std`). Table of contents:
 //! - [`config`]: the TOML run configuration;
+//! - [`compare`]: every controller against the fixed base, the peak-response table;
 //! - [`sim`]: the closed loop (RK4 plant, sampled controller, held command);
 //! - [`scenario`]: a configuration with its record, run by controller name;
 //! - [`controllers`]: controllers by name;
@@ -10,6 +11,7 @@
 #![forbid(unsafe_code)]
 
 pub mod cli;
+pub mod compare;
 pub mod config;
 pub mod controllers;
 pub mod record;

@@ -3,6 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod compare;
 pub mod run;
 
 /// Semi-active BTU-MRE seismic isolation: simulations, data campaigns, identification, training.
@@ -19,11 +20,14 @@ pub struct Cli {
 pub enum Command {
     /// Simulate one controller (or the fixed base) on a record.
     Run(run::RunArgs),
+    /// The main job: fixed base, passive and every controller on one record, with tables and plots.
+    Compare(compare::CompareArgs),
 }
 
 /// Runs the parsed command line.
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Run(a) => run::run(&a),
+        Command::Compare(a) => compare::run(&a),
     }
 }

@@ -1,0 +1,95 @@
+//! `mre-sim compare`: the main job — fixed base, passive currents and every controller on one
+//! record; writes each run, `table.md`, `table.csv` and the plots.
+
+use std::path::PathBuf;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::cli::run::ScenarioArgs;
+use crate::compare::{self, Variant};
+use crate::controllers::{self, FIXED_BASE};
+
+/// `mre-sim compare`.
+#[derive(Debug, clap::Args)]
+pub struct CompareArgs {
+    /// Scenario options (as for `run`).
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Output folder.
+    #[arg(long, default_value = "out/compare")]
+    pub out: PathBuf,
+    /// Only these variants (comma-separated labels); default all.
+    #[arg(long, value_delimiter = ',')]
+    pub only: Vec<String>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The variants of the comparison, in table order.
+pub fn variants(cfg: &crate::config::Config) -> anyhow::Result<Vec<Variant>> {
+    let i_hi = compare::highest_safe_constant_current(cfg)?;
+    let mut v = vec![
+        Variant::plain(FIXED_BASE),
+        Variant {
+            label: "passive-0A".into(),
+            controller: "passive".into(),
+            tweak: Box::new(|c| c.controllers.passive.current = 0.0),
+        },
+        Variant {
+            label: format!("passive-{i_hi:.2}A"),
+            controller: "passive".into(),
+            tweak: Box::new(move |c| c.controllers.passive.current = i_hi),
+        },
+    ];
+    for name in controllers::NAMES.iter().filter(|n| **n != "passive") {
+        v.push(Variant::plain(name));
+    }
+    Ok(v)
+}
+
+/// Runs `mre-sim compare`.
+pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
+    let cfg = args.scenario.config()?;
+    let mut vs = variants(&cfg)?;
+    if !args.only.is_empty() {
+        let known: Vec<String> = vs.iter().map(|v| v.label.clone()).collect();
+        for o in &args.only {
+            if !known.contains(o) {
+                anyhow::bail!("--only: unknown variant `{o}`; known: {}", known.join(", "));
+            }
+        }
+        if !args.only.iter().any(|o| o == FIXED_BASE) {
+            anyhow::bail!("--only must include {FIXED_BASE}: the reductions are against it");
+        }
+        vs.retain(|v| args.only.contains(&v.label));
+    }
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(vs.len() as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} [{elapsed}]")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let start = std::time::Instant::now();
+    let entries = compare::run_all(&cfg, &vs, |label| {
+        bar.set_message(label.to_string());
+        bar.inc(1);
+    })?;
+    bar.finish_and_clear();
+    let title = format!(
+        "{} x{} ({:.2} s)",
+        entries[0].summary.record, entries[0].summary.scale, entries[0].summary.duration_s
+    );
+    let rows = compare::write_outputs(&args.out, &entries, &title)?;
+    print!("{}", compare::table_markdown(&rows, &title));
+    println!(
+        "wrote {} runs, table.md and table.csv to {} in {:.2} s",
+        entries.len(),
+        args.out.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
