@@ -1,12 +1,15 @@
 //! # mre-sim: records, closed-loop runs, campaigns, identification, training, reports
 //!
 //! The host side of the toolkit (`std`). Table of contents:
+//! - [`record`]: ground-motion records (PEER AT2, CSV with units, the bundled El Centro);
 //! - [`config`]: the TOML run configuration;
-//! - [`compare`]: every controller against the fixed base, the peak-response table;
 //! - [`sim`]: the closed loop (RK4 plant, sampled controller, held command);
 //! - [`scenario`]: a configuration with its record, run by controller name;
 //! - [`controllers`]: controllers by name;
 //! - [`report`]: `summary.json`, `timeseries.csv` and the printed table;
+//! - [`compare`]: every controller against the fixed base, the peak-response table;
+//! - [`spectrum`]: amplitude spectra and acceleration transmissibility (FFT);
+//! - [`plots`]: SVG figures of panels of line series (plotters);
 //! - [`cli`]: the `mre-sim` command line, one module per subcommand.
 #![forbid(unsafe_code)]
 
@@ -14,7 +17,9 @@ pub mod cli;
 pub mod compare;
 pub mod config;
 pub mod controllers;
+pub mod plots;
 pub mod record;
 pub mod report;
 pub mod scenario;
 pub mod sim;
+pub mod spectrum;

@@ -8,7 +8,7 @@ use crate::config::Config;
 use crate::controllers::{self, FIXED_BASE};
 use crate::record::GroundMotion;
 use crate::report::{write_timeseries, RunInfo, Summary};
-use crate::sim::{run_fixed_base, run_isolated, Actuator, Ground, RunOutput};
+use crate::sim::{run_fixed_base, run_isolated, Actuator, RunOutput};
 
 /// Floors of the reference cabinet, the case the command line runs.
 pub const FLOORS: usize = mre_model::CABINET_FLOORS;
@@ -27,7 +27,7 @@ pub struct Scenario {
 impl Scenario {
     /// Loads the record named in the configuration and checks the whole setup.
     pub fn new(config: Config) -> anyhow::Result<Self> {
-        let record = GroundMotion::resolve(&config.record.name)?;
+        let record = crate::record::resolve(&config.record.name)?;
         let scale = config.record.scale;
         let record = record
             .scaled(scale)
@@ -76,10 +76,7 @@ impl Scenario {
     ) -> anyhow::Result<(Summary, RunOutput<FLOORS>)> {
         let cfg = &self.config;
         let building = cfg.building::<FLOORS>()?;
-        let ground = Ground {
-            dt: self.record.dt,
-            accel: &self.record.accel,
-        };
+        let ground = &self.record;
         if controller == FIXED_BASE {
             let out = run_fixed_base(
                 &FixedBasePlant { building },
