@@ -7,11 +7,13 @@
 //! Table of contents:
 //! - [`controller`]: the measurement, the command and the [`Controller`] trait;
 //! - [`inverse`]: inverse models (force → current) behind [`InverseModel`], the analytic one here;
-//! - [`two_stage`]: a [`PrimaryLaw`] (desired force) joined to an inverse model and the safety clamp.
+//! - [`two_stage`]: a [`PrimaryLaw`] (desired force) joined to an inverse model and the safety clamp;
+//! - [`baselines`]: the literature's controllers (passive, on-off, Lyapunov, clipped-optimal, LQR + inverse, sliding mode).
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod baselines;
 pub mod controller;
 pub mod inverse;
 pub mod two_stage;
