@@ -115,8 +115,10 @@ fn bad_settings_are_refused_with_their_name() {
         Err(BaselineError::Setting { field, .. }) => assert_eq!(field, "w_deflection"),
         other => panic!("{other:?}"),
     }
-    let mut s = LqrSettings::<f64>::default();
-    s.force_ref_n = f64::NAN;
+    let s = LqrSettings::<f64> {
+        force_ref_n: f64::NAN,
+        ..Default::default()
+    };
     let e = lqr_design::<f64, 3, 6>(&b, 5e-3, &s, "lqr-inverse").unwrap_err();
     assert!(format!("{e}").contains("force_ref_n"), "{e}");
     // Wrong state size and bad period come back from the model.
