@@ -259,3 +259,28 @@ fn config_parses_from_toml_and_rejects_unknown_fields() {
     let e = build::<f64, 3, 6>("sliding-mode", iso, btu, bld, 5e-3, &cfg).unwrap_err();
     assert!(format!("{e}").contains("boundary_m_s"), "{e}");
 }
+
+#[test]
+fn every_baseline_builds_and_steps_in_f32() {
+    let bld = ShearBuilding::<f32, 3>::cabinet();
+    let iso = Isolator::<f32>::default();
+    let btu = Btu::for_mass(bld.total_mass()).unwrap();
+    let cfg = BaselineConfig::<f32>::default();
+    for name in NAMES {
+        let mut c = build::<f32, 3, 6>(name, iso, btu, bld, 5e-3, &cfg)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let m = Measurement {
+            t: 0.0,
+            state: State {
+                x: SVector::from([1e-3_f32, 1.1e-3, 1.2e-3]),
+                v: SVector::from([0.05_f32, 0.05, 0.06]),
+            },
+            ag: 0.3,
+        };
+        let cmd = c.step(&m);
+        assert!(
+            cmd.current >= 0.0 && cmd.current <= iso.safe_current(1e-3),
+            "{name}"
+        );
+    }
+}
