@@ -12,12 +12,12 @@
 //! - [`linalg`]: fixed-size solvers used at construction: discrete Riccati (doubling),
 //!   continuous Lyapunov (Smith doubling), spectral-radius bound;
 //! - [`weights`]: the quadratic cost on the physical outputs shared by the LQR and Lyapunov designs;
-//! - [`passive`]: constant current;
-//! - [`on_off`]: stiffen when moving away from the centre (Liao et al. 2011; Zhu and Rui 2014);
-//! - [`lyapunov`]: Lyapunov-function bang-bang (Behrooz et al. 2014a, b);
+//! - [`passive`](mod@passive): constant current;
+//! - [`on_off`](mod@on_off): stiffen when moving away from the centre (Liao et al. 2011; Zhu and Rui 2014);
+//! - [`lyapunov`](mod@lyapunov): Lyapunov-function bang-bang (Behrooz et al. 2014a, b);
 //! - [`lqr`]: discrete LQR design and the LQR primary law + inverse (Gu et al. 2017);
-//! - [`clipped_optimal`]: LQR desired force, clipped (Dyke et al. 1996; Opie and Yim 2011);
-//! - [`sliding_mode`]: sliding-mode primary law + analytic inverse (Nguyen et al. 2018b);
+//! - [`clipped_optimal`](mod@clipped_optimal): LQR desired force, clipped (Dyke et al. 1996; Opie and Yim 2011);
+//! - [`sliding_mode`](mod@sliding_mode): sliding-mode primary law + analytic inverse (Nguyen et al. 2018b);
 //! - [`registry`]: the names, one settings table for all, and a build-by-name enum.
 
 pub mod clipped_optimal;
