@@ -7,6 +7,11 @@
 //! absolute accelerations feed the input through, hence the cross term `2 zᵀ n u` of the
 //! Riccati equation (`n = Cᵀ W D`). The gain comes from [`solve_dare`], which checks the
 //! residual and the closed-loop stability.
+//!
+//! With the default weights the gain asks for a soft isolator (rigid-body stiffness about
+//! 14 kN/m against the device's 46.8 kN/m at 0 A), a force the semi-active device mostly
+//! cannot make; where the stroke is large the inverse then raises the current to *lower*
+//! the force (α(I) falls with current), so the isolator softens where it should stiffen.
 
 use mre_model::{c, zoh, BaseCondition, Btu, Discrete, Isolator, Real, ShearBuilding};
 use nalgebra::SVector;

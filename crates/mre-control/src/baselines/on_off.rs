@@ -2,8 +2,12 @@
 //! back (Liao et al. 2011; Zhu and Rui 2014, as cited in the article's Introduction):
 //! `I = I_high` when `x_r1·ẋ_r1 > 0`, else `I_low`, then the safety clamp.
 //!
-//! On this isolator the law can pump energy in at large strokes: α(I) falls with current
-//! (DESIGN §2), so above ≈ 3 mm "stiff" is in fact softer than "soft" in the cubic term.
+//! On this isolator the law pumps energy in at large strokes: α(I) falls with current
+//! (DESIGN §2), so the elastic force at current I is below the 0 A force once
+//! `|x| > √(k1 / (−α1 − α2·I))` (≈ 2.8 mm at 6 A, 3.4 mm at 4 A). Beyond that, "stiff on the way
+//! out, soft on the way back" runs the force–deflection loop backwards: a prescribed 8 mm
+//! cycle at 1–4 Hz gives negative absorbed work (test `on_off_pumps_energy_beyond_the_envelope`),
+//! and under a 3 m/s² synthetic record the closed loop reaches the 50 mm stop in about 2 s.
 
 use mre_model::{Btu, Isolator, Real, ShearBuilding};
 use serde::{Deserialize, Serialize};
