@@ -28,7 +28,7 @@ fn current() -> serde_json::Value {
         ("passive-2A", "passive", 2.0),
     ] {
         let mut cfg = Config::default();
-        cfg.controllers.passive.current = current;
+        cfg.controllers.passive.current_a = current;
         let (s, _) = Scenario::new(cfg).unwrap().run(ctl).unwrap();
         out.insert(label.into(), serde_json::json!(figures(&s)));
     }

@@ -298,7 +298,7 @@ pub fn highest_safe_constant_current(base: &Config) -> anyhow::Result<f64> {
     for k in (0..=steps).rev() {
         let i = k as f64 * 0.25;
         let mut cfg = base.clone();
-        cfg.controllers.passive.current = i;
+        cfg.controllers.passive.current_a = i;
         let (s, out) = Scenario::new(cfg)?.run("passive")?;
         if out.counters.clamped_steps == 0 && s.diverged_at_s.is_none() {
             return Ok(i);

@@ -1,94 +1,84 @@
 //! Controllers by name, built from the configuration: the one place the CLI, `compare` and the
 //! Python module turn a name into a [`Controller`].
 
-use mre_control::{Command, Controller, Diagnostics, Measurement};
-use mre_model::{Isolator, Real};
+use mre_control::baselines::{
+    self, BaselineConfig, ClippedOptimalSettings, LqrSettings, LyapunovSettings, OnOffSettings,
+    PassiveSettings, SlidingModeSettings,
+};
+use mre_control::Controller;
 use serde::{Deserialize, Serialize};
+
+use crate::config::Config;
+use crate::scenario::FLOORS;
 
 /// The name of the fixed-base configuration (a plant, not a controller).
 pub const FIXED_BASE: &str = "fixed-base";
 
-/// Settings of the constant-current controller.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PassiveConfig {
-    /// Coil current (A), clamped to the safe range at every step.
-    pub current: f64,
-}
+/// State size of the reference cabinet.
+const STATES: usize = 2 * FLOORS;
 
-impl Default for PassiveConfig {
-    fn default() -> Self {
-        Self { current: 0.0 }
-    }
-}
-
-/// Controller settings, one table per controller (`[controllers.passive]`, …).
+/// Controller settings, one table per controller (`[controllers.passive]`,
+/// `[controllers.on_off]`, …); every table and field is optional.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControllersConfig {
-    /// `passive`.
-    pub passive: PassiveConfig,
+    /// `passive`: constant current.
+    pub passive: PassiveSettings<f64>,
+    /// `on-off`.
+    pub on_off: OnOffSettings<f64>,
+    /// `lyapunov`.
+    pub lyapunov: LyapunovSettings<f64>,
+    /// `clipped-optimal`.
+    pub clipped_optimal: ClippedOptimalSettings<f64>,
+    /// `lqr-inverse`.
+    pub lqr_inverse: LqrSettings<f64>,
+    /// `sliding-mode`.
+    pub sliding_mode: SlidingModeSettings<f64>,
 }
 
-/// Names accepted by [`build`] (plus [`FIXED_BASE`] for the plant).
-pub const NAMES: &[&str] = &["passive"];
-
-/// A constant current through the safety clamp.
-#[derive(Debug, Clone, Copy)]
-pub struct ConstantCurrent<T> {
-    isolator: Isolator<T>,
-    current: T,
-}
-
-impl<T: Real> ConstantCurrent<T> {
-    /// A constant-current controller (A).
-    pub fn new(isolator: Isolator<T>, current: T) -> Self {
-        Self { isolator, current }
-    }
-}
-
-impl<T: Real, const N: usize> Controller<T, N> for ConstantCurrent<T> {
-    fn name(&self) -> &'static str {
-        "passive"
-    }
-
-    fn step(&mut self, m: &Measurement<T, N>) -> Command<T> {
-        if !m.is_finite() {
-            return Command::safe();
-        }
-        let i = self.isolator.clamp_current(m.state.x[0], self.current);
-        Command {
-            current: i,
-            force_desired: None,
-            diag: Diagnostics {
-                clamped: i < self.current,
-                ..Default::default()
-            },
+impl ControllersConfig {
+    fn baselines(&self) -> BaselineConfig<f64> {
+        BaselineConfig {
+            passive: self.passive,
+            on_off: self.on_off,
+            lyapunov: self.lyapunov,
+            clipped_optimal: self.clipped_optimal,
+            lqr_inverse: self.lqr_inverse,
+            sliding_mode: self.sliding_mode,
         }
     }
-
-    fn reset(&mut self) {}
 }
+
+/// Names accepted by [`build`] (plus [`FIXED_BASE`] for the plant), in table order.
+pub const NAMES: &[&str] = &[
+    baselines::PASSIVE,
+    baselines::ON_OFF,
+    baselines::LYAPUNOV,
+    baselines::CLIPPED_OPTIMAL,
+    baselines::LQR_INVERSE,
+    baselines::SLIDING_MODE,
+];
 
 /// Builds a controller by name for the reference cabinet.
-pub fn build(
-    name: &str,
-    cfg: &crate::config::Config,
-) -> anyhow::Result<Box<dyn Controller<f64, 3>>> {
+pub fn build(name: &str, cfg: &Config) -> anyhow::Result<Box<dyn Controller<f64, FLOORS>>> {
     let iso = cfg.isolator()?;
-    match name {
-        "passive" => {
-            let c = cfg.controllers.passive.current;
-            if !(c.is_finite() && c >= 0.0) {
-                anyhow::bail!(
-                    "controllers.passive.current must be a finite current >= 0 A, got {c}"
-                );
-            }
-            Ok(Box::new(ConstantCurrent::new(iso, c)))
-        }
-        other => anyhow::bail!(
-            "unknown controller `{other}`; known: {FIXED_BASE}, {}",
-            NAMES.join(", ")
-        ),
+    let building = cfg.building::<FLOORS>()?;
+    let btu = cfg.btu(building.total_mass())?;
+    let ts = cfg.sim.ts;
+    if baselines::NAMES.contains(&name) {
+        let c = baselines::build::<f64, FLOORS, STATES>(
+            name,
+            iso,
+            btu,
+            building,
+            ts,
+            &cfg.controllers.baselines(),
+        )
+        .map_err(|e| anyhow::anyhow!("controller {name}: {e}"))?;
+        return Ok(Box::new(c));
     }
+    anyhow::bail!(
+        "unknown controller `{name}`; known: {FIXED_BASE}, {}",
+        NAMES.join(", ")
+    )
 }

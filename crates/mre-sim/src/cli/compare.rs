@@ -34,12 +34,12 @@ pub fn variants(cfg: &crate::config::Config) -> anyhow::Result<Vec<Variant>> {
         Variant {
             label: "passive-0A".into(),
             controller: "passive".into(),
-            tweak: Box::new(|c| c.controllers.passive.current = 0.0),
+            tweak: Box::new(|c| c.controllers.passive.current_a = 0.0),
         },
         Variant {
             label: format!("passive-{i_hi:.2}A"),
             controller: "passive".into(),
-            tweak: Box::new(move |c| c.controllers.passive.current = i_hi),
+            tweak: Box::new(move |c| c.controllers.passive.current_a = i_hi),
         },
     ];
     for name in controllers::NAMES.iter().filter(|n| **n != "passive") {

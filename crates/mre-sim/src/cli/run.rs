@@ -83,7 +83,7 @@ pub struct RunArgs {
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let mut cfg = args.scenario.config()?;
     if let Some(i) = args.current {
-        cfg.controllers.passive.current = i;
+        cfg.controllers.passive.current_a = i;
     }
     let scenario = Scenario::new(cfg)?;
     let dir = args
