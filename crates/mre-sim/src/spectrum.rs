@@ -21,6 +21,20 @@ pub struct Spectrum {
 }
 
 impl Spectrum {
+    /// The part with `f_lo_hz ≤ f ≤ f_hi_hz`, e.g. to leave out bins where a band-limited
+    /// record (the PEER El Centro has about 1e-5 of its energy above 20 Hz) has too little
+    /// ground energy for the ratio to mean anything.
+    pub fn band(&self, f_lo_hz: f64, f_hi_hz: f64) -> Spectrum {
+        let (freq_hz, ratio) = self
+            .freq_hz
+            .iter()
+            .zip(&self.ratio)
+            .filter(|(f, _)| (f_lo_hz..=f_hi_hz).contains(*f))
+            .map(|(f, r)| (*f, *r))
+            .unzip();
+        Spectrum { freq_hz, ratio }
+    }
+
     /// The largest ratio and its frequency, (f in Hz, ratio); `None` when empty.
     pub fn peak(&self) -> Option<(f64, f64)> {
         self.freq_hz
@@ -305,6 +319,9 @@ mod tests {
         assert!((s.freq_hz[0] - 1.0 / (1024.0 * 0.01)).abs() < 1e-12);
         assert!((s.freq_hz[511] - 50.0).abs() < 1e-9);
         assert!(s.ratio.iter().all(|r| (r - 2.0).abs() < 1e-9));
+        let b = s.band(1.0, 2.0);
+        assert!(b.freq_hz.iter().all(|f| (1.0..=2.0).contains(f)));
+        assert_eq!(b.freq_hz.len(), 10); // bins k = 11 … 20 of 0.09765625 Hz
         let sm = smoothed_transmissibility(&ag, &a, 0.01, 10).unwrap();
         assert!(sm.freq_hz.len() > 20);
         assert!(sm.ratio.iter().all(|r| (r - 2.0).abs() < 1e-9));
