@@ -108,7 +108,7 @@ pub enum RecordError {
     },
     /// The CSV time column is not uniformly spaced.
     #[error(
-        "{file}, line {line}: non-uniform time step: step {found} s, expected {expected} s \
+        "{file}, line {line}: non-uniform time step: step {found:.6} s, expected {expected:.6} s \
          (the first step; tolerance {tol:e} relative)"
     )]
     NonUniformStep {
@@ -155,6 +155,14 @@ pub enum RecordError {
         /// The path given.
         path: PathBuf,
     },
+    /// A record built in memory ([`GroundMotion::new`]) with a bad step or bad samples.
+    #[error("record `{name}`: {message}")]
+    Invalid {
+        /// Record name.
+        name: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A scale factor that is not finite.
     #[error("record scale factor {factor} is not finite")]
     InvalidScale {
@@ -191,22 +199,20 @@ impl GroundMotion {
         source: impl Into<String>,
     ) -> Result<Self, RecordError> {
         let name = name.into();
+        let invalid = |message: String| RecordError::Invalid {
+            name: name.clone(),
+            message,
+        };
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(RecordError::BadDt {
-                file: name,
-                line: 0,
-                message: format!("dt = {dt} s must be finite and positive"),
-            });
+            return Err(invalid(format!(
+                "time step {dt} s must be finite and positive"
+            )));
         }
         if accel.is_empty() {
-            return Err(RecordError::Empty { file: name });
+            return Err(invalid("no samples".into()));
         }
         if let Some(i) = accel.iter().position(|a| !a.is_finite()) {
-            return Err(RecordError::NonFinite {
-                file: name,
-                line: 0,
-                value: format!("sample {i} = {}", accel[i]),
-            });
+            return Err(invalid(format!("sample {i} = {} is not finite", accel[i])));
         }
         Ok(Self {
             name,
@@ -234,6 +240,11 @@ impl GroundMotion {
     /// Time of sample `i`, i·dt (s).
     pub fn time(&self, i: usize) -> f64 {
         i as f64 * self.dt
+    }
+
+    /// The sample times i·dt (s), one per sample.
+    pub fn times(&self) -> Vec<f64> {
+        (0..self.accel.len()).map(|i| self.time(i)).collect()
     }
 
     /// Index of the largest |a| (the first one if several are equal).
@@ -266,12 +277,14 @@ impl GroundMotion {
     /// Before t = 0, after the last sample and for a non-finite `t` it is 0: the ground is at
     /// rest outside the record.
     pub fn accel_at(&self, t: f64) -> f64 {
-        if !t.is_finite() || t < 0.0 || self.accel.is_empty() {
+        let n = self.accel.len();
+        // Beyond the last sample (with rounding slack) the ground is at rest; this also keeps
+        // the index below from overflowing for huge t.
+        if !t.is_finite() || t < 0.0 || n == 0 || t / self.dt > (n - 1) as f64 + 1e-9 {
             return 0.0;
         }
         let s = t / self.dt;
         let i = s.floor() as usize;
-        let n = self.accel.len();
         if i + 1 < n {
             let frac = s - i as f64;
             self.accel[i] + frac * (self.accel[i + 1] - self.accel[i])
@@ -320,7 +333,8 @@ impl GroundMotion {
 
     /// Parses a two-column CSV: a header row, then time (s) and acceleration in the unit the
     /// second header states (`g`, `m/s2`, `m/s^2`, `mps2`, `cm/s2`, `gal`, `mm/s2`, e.g.
-    /// `acc (g)`). The time step must be uniform; the first row is taken as t = 0.
+    /// `acc (g)`). Times are in seconds, or milliseconds if the first header says `ms`. The
+    /// time step must be uniform; the first row is taken as t = 0.
     pub fn from_csv_str(text: &str, name: &str) -> Result<Self, RecordError> {
         parse_csv(text, name, name)
     }
@@ -523,25 +537,42 @@ fn parse_at2(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordE
     })
 }
 
-/// Unit of a CSV acceleration column, as its conversion factor to m/s².
-fn unit_factor(header: &str) -> Option<f64> {
-    let norm = header
+/// The words of a header, lower case, `²` as `2`, `^` and spaces removed, split at anything
+/// but letters, digits and `/`.
+fn header_tokens(header: &str) -> Vec<String> {
+    header
         .to_lowercase()
         .replace('²', "2")
         .replace(['^', ' '], "")
-        .replace("**", "");
-    let tokens: Vec<&str> = norm
+        .replace("**", "")
         .split(|c: char| !(c.is_ascii_alphanumeric() || c == '/'))
         .filter(|s| !s.is_empty())
-        .collect();
+        .map(str::to_string)
+        .collect()
+}
+
+/// Unit of the CSV time column as its factor to s: `ms` if the header says so, else seconds.
+fn time_unit_factor(header: &str) -> f64 {
+    if header_tokens(header).iter().any(|t| t == "ms") {
+        1e-3
+    } else {
+        1.0
+    }
+}
+
+/// Unit of a CSV acceleration column, as its conversion factor to m/s².
+fn unit_factor(header: &str) -> Option<f64> {
     // The unit is usually last (`acc (g)`, `accel_mps2`); search from the end.
-    tokens.iter().rev().find_map(|t| match *t {
-        "g" => Some(G),
-        "m/s2" | "mps2" | "m/s/s" | "ms2" => Some(1.0),
-        "cm/s2" | "cmps2" | "cm/s/s" | "gal" => Some(0.01),
-        "mm/s2" | "mmps2" => Some(0.001),
-        _ => None,
-    })
+    header_tokens(header)
+        .iter()
+        .rev()
+        .find_map(|t| match t.as_str() {
+            "g" => Some(G),
+            "m/s2" | "mps2" | "m/s/s" => Some(1.0),
+            "cm/s2" | "cmps2" | "cm/s/s" | "gal" => Some(0.01),
+            "mm/s2" | "mmps2" => Some(0.001),
+            _ => None,
+        })
 }
 
 fn parse_csv(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordError> {
@@ -567,6 +598,8 @@ fn parse_csv(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordE
             ),
         });
     }
+    let time_header = headers.get(0).unwrap_or_default().to_string();
+    let time_factor = time_unit_factor(&time_header);
     let acc_header = headers.get(1).unwrap_or_default().to_string();
     let factor = unit_factor(&acc_header).ok_or_else(|| RecordError::UnknownUnit {
         file: file.into(),
@@ -582,7 +615,7 @@ fn parse_csv(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordE
             message: format!("malformed row: {e}"),
         })?;
         let line = row.position().map_or(0, |p| p.line() as usize);
-        let t = number(row.get(0).unwrap_or_default(), file, line)?;
+        let t = number(row.get(0).unwrap_or_default(), file, line)? * time_factor;
         let a = number(row.get(1).unwrap_or_default(), file, line)?;
         times.push(t);
         lines.push(line);

@@ -291,6 +291,10 @@ fn accel_at_interpolates_a_ramp_exactly() {
     assert_eq!(gm.accel_at(-0.01), 0.0);
     assert_eq!(gm.accel_at(2.0001), 0.0);
     assert_eq!(gm.accel_at(f64::NAN), 0.0);
+    assert_eq!(gm.accel_at(1e300), 0.0);
+    assert_eq!(gm.accel_at(f64::INFINITY), 0.0);
+    assert_eq!(gm.times().len(), 9);
+    assert_eq!(gm.times()[8], 2.0);
     assert_eq!(gm.time(4), 1.0);
     assert_eq!(gm.duration(), 2.0);
 }
@@ -318,7 +322,14 @@ fn scaled_and_truncated() {
         ));
     }
     // Validation in the constructor.
-    assert!(GroundMotion::new("x", 0.0, vec![1.0], "t").is_err());
-    assert!(GroundMotion::new("x", 0.01, vec![], "t").is_err());
-    assert!(GroundMotion::new("x", 0.01, vec![1.0, f64::NAN], "t").is_err());
+    for (dt, accel, what) in [
+        (0.0, vec![1.0], "time step"),
+        (f64::NAN, vec![1.0], "time step"),
+        (0.01, vec![], "no samples"),
+        (0.01, vec![1.0, f64::NAN], "sample 1"),
+    ] {
+        let e = GroundMotion::new("x", dt, accel, "t").unwrap_err();
+        assert!(matches!(e, RecordError::Invalid { .. }), "{e:?}");
+        assert!(e.to_string().contains(what), "{e}");
+    }
 }
