@@ -2,8 +2,8 @@
 //!
 //! Text is written as SVG `<text>` elements and laid out by the viewer, so no font files are
 //! needed (plotters' `ttf` feature stays off; its built-in width estimate places the labels).
-//! Very long series are reduced to at most [`MAX_POINTS_PER_SERIES`] points by keeping the
-//! minimum and maximum of each bucket, so peaks survive. Non-finite points are skipped, and on
+//! Very long series are reduced to a share of [`MAX_POINTS_PER_PANEL`] points (at least
+//! [`MIN_POINTS_PER_SERIES`]) by keeping the minimum and maximum of each bucket, so peaks survive. Non-finite points are skipped, and on
 //! a log axis so are points ≤ 0.
 
 use std::path::{Path, PathBuf};
@@ -12,8 +12,11 @@ use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
-/// Upper bound on the points drawn per series (min/max per bucket beyond it).
-pub const MAX_POINTS_PER_SERIES: usize = 4000;
+/// Budget of points drawn per panel, shared by its series (min/max per bucket beyond it);
+/// a panel is 640 px wide, so this is still several points per pixel column.
+pub const MAX_POINTS_PER_PANEL: usize = 6000;
+/// Each series keeps at least this many points however many share the panel.
+pub const MIN_POINTS_PER_SERIES: usize = 1000;
 /// Size of one panel (px).
 pub const PANEL_SIZE: (u32, u32) = (640, 400);
 /// Height of the figure title strip (px).
@@ -221,6 +224,7 @@ fn prepare(panel: &Panel) -> Result<Vec<Vec<(f64, f64)>>, PlotError> {
             panel: panel.title.clone(),
         });
     }
+    let budget = (MAX_POINTS_PER_PANEL / panel.series.len()).max(MIN_POINTS_PER_SERIES);
     let mut all = Vec::with_capacity(panel.series.len());
     for s in &panel.series {
         if s.x.len() != s.y.len() {
@@ -244,7 +248,7 @@ fn prepare(panel: &Panel) -> Result<Vec<Vec<(f64, f64)>>, PlotError> {
                 .filter(|(x, y)| ok(**x, panel.log_x) && ok(**y, panel.log_y))
                 .map(|(x, y)| (*x, *y))
                 .collect();
-        all.push(downsample(&pts, MAX_POINTS_PER_SERIES));
+        all.push(downsample(&pts, budget));
     }
     if all.iter().all(Vec::is_empty) {
         return Err(PlotError::NothingToDraw {
@@ -603,8 +607,8 @@ mod tests {
         y[12_345] = 9.0;
         y[40_001] = -7.5;
         let pts: Vec<(f64, f64)> = x.iter().copied().zip(y.iter().copied()).collect();
-        let d = downsample(&pts, MAX_POINTS_PER_SERIES);
-        assert!(d.len() <= MAX_POINTS_PER_SERIES && d.len() > MAX_POINTS_PER_SERIES / 2);
+        let d = downsample(&pts, 4000);
+        assert!(d.len() <= 4000 && d.len() > 2000);
         assert!(d.contains(&pts[12_345]) && d.contains(&pts[40_001]));
         assert_eq!((d[0], d[d.len() - 1]), (pts[0], pts[n - 1]));
         assert!(d.windows(2).all(|w| w[1].0 > w[0].0), "order kept");
@@ -624,16 +628,33 @@ mod tests {
         let path = out_path("long.svg");
         save_figure(&path, "long", &[panel], 1).unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();
-        let poly = svg.split("<polyline").nth(1).unwrap();
-        let points = poly
+        // The longest polyline is the series (the axes are short polylines too).
+        let count = svg
             .split("points=\"")
-            .nth(1)
-            .unwrap()
-            .split('"')
-            .next()
+            .skip(1)
+            .map(|p| p.split('"').next().unwrap_or("").split_whitespace().count())
+            .max()
             .unwrap();
-        let count = points.split_whitespace().count();
-        assert!(count <= MAX_POINTS_PER_SERIES, "{count} points");
+        assert!(
+            count > MAX_POINTS_PER_PANEL / 2 && count <= MAX_POINTS_PER_PANEL,
+            "{count} points"
+        );
+    }
+
+    #[test]
+    fn legend_goes_to_the_emptiest_corner() {
+        // A rising line fills the lower left and upper right corners.
+        let rising: Vec<(f64, f64)> = (0..100).map(|i| (i as f64, i as f64)).collect();
+        let c = legend_corner(&[rising], (0.0, 99.0), (0.0, 99.0), (false, false));
+        assert!(matches!(c, Corner::UpperLeft | Corner::LowerRight), "{c:?}");
+        // A decaying spectrum on log axes leaves the upper right free.
+        let decay: Vec<(f64, f64)> = (1..100).map(|i| (i as f64, 100.0 / i as f64)).collect();
+        let c = legend_corner(&[decay], (1.0, 99.0), (1.0, 100.0), (true, true));
+        assert_eq!(c, Corner::UpperRight);
+        // A falling line leaves the upper right and lower left free.
+        let fall: Vec<(f64, f64)> = (0..100).map(|i| (i as f64, 99.0 - i as f64)).collect();
+        let c = legend_corner(&[fall], (0.0, 99.0), (0.0, 99.0), (false, false));
+        assert!(matches!(c, Corner::UpperRight | Corner::LowerLeft), "{c:?}");
     }
 
     #[test]
