@@ -288,11 +288,9 @@ impl GroundMotion {
         if i + 1 < n {
             let frac = s - i as f64;
             self.accel[i] + frac * (self.accel[i + 1] - self.accel[i])
-        } else if i + 1 == n && s - i as f64 <= 1e-9 {
-            // Exactly on the last sample (within rounding of t / dt).
-            self.accel[n - 1]
         } else {
-            0.0
+            // On the last sample (within rounding of t / dt).
+            self.accel[n - 1]
         }
     }
 
