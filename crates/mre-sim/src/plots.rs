@@ -458,10 +458,22 @@ mod tests {
     use crate::record::resolve;
     use crate::spectrum::{smoothed_transmissibility, transmissibility};
 
+    /// A scratch path for a test figure, in a directory of this test process (so parallel
+    /// runs from several worktrees do not collide). Set `MRE_KEEP_PLOTS=1` to keep the files
+    /// for viewing; otherwise [`done`] removes them.
     fn out_path(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join("mre-sim-plot-tests");
+        let dir = std::env::temp_dir().join(format!("mre-sim-plot-tests-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         dir.join(name)
+    }
+
+    fn done(path: &Path) {
+        if std::env::var_os("MRE_KEEP_PLOTS").is_none() {
+            let _ = std::fs::remove_file(path);
+            if let Some(dir) = path.parent() {
+                let _ = std::fs::remove_dir(dir); // only succeeds once empty
+            }
+        }
     }
 
     /// Checks that every tag of `svg` is closed in order (a small well-formedness check) and
@@ -597,6 +609,7 @@ mod tests {
         }
         // A single series has no legend.
         assert!(!svg.contains(">\nI\n<"), "legend drawn for a single series");
+        done(&path);
     }
 
     #[test]
@@ -639,6 +652,7 @@ mod tests {
             count > MAX_POINTS_PER_PANEL / 2 && count <= MAX_POINTS_PER_PANEL,
             "{count} points"
         );
+        done(&path);
     }
 
     #[test]
@@ -688,6 +702,7 @@ mod tests {
         };
         let e = save_figure(&path, "log axes", &[panel], 1).unwrap_err();
         assert!(matches!(e, PlotError::NothingToDraw { .. }), "{e:?}");
+        done(&path);
     }
 
     #[test]
@@ -722,6 +737,8 @@ mod tests {
         };
         let path = out_path("const.svg");
         save_figure(&path, "constant", &[panel], 1).unwrap();
+        check_tags(&std::fs::read_to_string(&path).unwrap());
+        done(&path);
         assert_eq!(
             axis_range([2.5, 2.5].into_iter(), false, 0.05),
             (2.25, 2.75)
