@@ -8,6 +8,7 @@
 //! - [`controllers`]: controllers by name;
 //! - [`report`]: `summary.json`, `timeseries.csv` and the printed table;
 //! - [`compare`]: every controller against the fixed base, the peak-response table;
+//! - [`compare_plots`]: the figures of `compare`;
 //! - [`spectrum`]: amplitude spectra and acceleration transmissibility (FFT);
 //! - [`plots`]: SVG figures of panels of line series (plotters);
 //! - [`cli`]: the `mre-sim` command line, one module per subcommand.
@@ -15,6 +16,7 @@
 
 pub mod cli;
 pub mod compare;
+pub mod compare_plots;
 pub mod config;
 pub mod controllers;
 pub mod plots;

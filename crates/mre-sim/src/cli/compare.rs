@@ -24,6 +24,12 @@ pub struct CompareArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// The variant plotted against the fixed base (default `mpc-nn`, else the last controller).
+    #[arg(long)]
+    pub plot: Option<String>,
+    /// Write no figures.
+    #[arg(long)]
+    pub no_plots: bool,
 }
 
 /// The variants of the comparison, in table order.
@@ -85,6 +91,37 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     );
     let rows = compare::write_outputs(&args.out, &entries, &title)?;
     print!("{}", compare::table_markdown(&rows, &title));
+    if !args.no_plots {
+        let fixed = entries.iter().find(|e| e.label == FIXED_BASE);
+        let chosen = match &args.plot {
+            Some(p) => entries
+                .iter()
+                .find(|e| &e.label == p)
+                .ok_or_else(|| anyhow::anyhow!("--plot: `{p}` is not among the variants run"))?,
+            None => entries
+                .iter()
+                .find(|e| e.label == "mpc-nn")
+                .or_else(|| {
+                    entries
+                        .iter()
+                        .rev()
+                        .find(|e| e.label != FIXED_BASE && e.summary.diverged_at_s.is_none())
+                })
+                .unwrap_or(&entries[0]),
+        };
+        if let Some(fixed) = fixed {
+            let others: Vec<&compare::Entry> = entries
+                .iter()
+                .filter(|e| e.label.starts_with("passive"))
+                .collect();
+            let files = crate::compare_plots::write_plots(&args.out, fixed, chosen, &others)?;
+            println!(
+                "figures ({} vs fixed base): {}",
+                chosen.label,
+                files.join(", ")
+            );
+        }
+    }
     println!(
         "wrote {} runs, table.md and table.csv to {} in {:.2} s",
         entries.len(),
