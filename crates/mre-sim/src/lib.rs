@@ -11,9 +11,11 @@
 //! - [`compare_plots`]: the figures of `compare`;
 //! - [`spectrum`]: amplitude spectra and acceleration transmissibility (FFT);
 //! - [`plots`]: SVG figures of panels of line series (plotters);
+//! - [`campaign`]: the synthetic bench-test campaign (tests.csv, inverse.csv);
 //! - [`cli`]: the `mre-sim` command line, one module per subcommand.
 #![forbid(unsafe_code)]
 
+pub mod campaign;
 pub mod cli;
 pub mod compare;
 pub mod compare_plots;

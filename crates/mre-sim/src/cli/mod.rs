@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 
 pub mod compare;
 pub mod run;
+pub mod campaign;
 
 /// Semi-active BTU-MRE seismic isolation: simulations, data campaigns, identification, training.
 #[derive(Debug, Parser)]
@@ -22,6 +23,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// The main job: fixed base, passive and every controller on one record, with tables and plots.
     Compare(compare::CompareArgs),
+    /// Synthesise the bench-test campaign (tests.csv, inverse.csv, campaign.json).
+    Campaign(campaign::CampaignArgs),
 }
 
 /// Runs the parsed command line.
@@ -29,5 +32,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Run(a) => run::run(&a),
         Command::Compare(a) => compare::run(&a),
+        Command::Campaign(a) => campaign::run(&a),
     }
 }

@@ -1,0 +1,1019 @@
+//! The synthetic bench-test campaign (DESIGN §5.2, §5.4): force–displacement tests of the
+//! MRE mounts synthesised from the isolator model, for identification and for training the
+//! neural-network inverse model.
+//!
+//! The bench drives the mounts alone (no ball transfer units), so the measured force is
+//! `F_MRE(x, v, I)` of [`IsolatorParams::force`] plus Gaussian noise. Every test has:
+//! - a deflection: one sine at constant amplitude (harmonic) or a sum of sines (multi-sine),
+//!   peak 0.5–5 mm, frequencies 0.5–10 Hz (log-uniform);
+//! - a current: constant, from a grid over 0–6 A, or slowly varying (a raised cosine between
+//!   two levels in 0–6 A at 0.1–0.5 Hz);
+//! - force noise: Gaussian, standard deviation `noise × max|F|` with `max|F|` the peak of the
+//!   test's noise-free force (so `noise = 0.015` is 1.5 % of the test's force amplitude).
+//!
+//! Validity rule (DESIGN §2): above about 3.5 A the cubic term is softening and a large stroke
+//! would reach negative tangent stiffness. Each test's peak deflection is therefore capped so
+//! that the test's highest current stays within the safety clamp
+//! [`Isolator::safe_current`] at that deflection (tangent stiffness ≥ 0.5·k(0)); with the
+//! article's parameters that is about 2.6 mm at 6 A and no cap below about 3.6 A.
+//!
+//! Test 0 is always the article's Figure 8 case: harmonic, 4 Hz, 2 mm, 0 A.
+//!
+//! The inverse-model data set (`inverse.csv`) is made of the same tests, one row per sample
+//! after the first (so that `x(t − Ts)` exists), exactly `train_rows + validation_rows` rows.
+//! Validation is drawn from the same distribution: whole tests, spread evenly over the test
+//! list (whose types and currents cycle), are held out and placed last. Training tests share
+//! `train_rows` evenly, validation tests share `validation_rows` evenly.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use mre_model::{Isolator, IsolatorLimits, IsolatorParams};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// Settings of a campaign; every field has a default (DESIGN §5.2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CampaignSettings {
+    /// Sampling period, s (the control period Ts = 5 ms, DESIGN §3).
+    pub ts_s: f64,
+    /// Force noise, relative to each test's noise-free force amplitude (1.5 %).
+    pub noise: f64,
+    /// Number of tests (94: 84 for training, 10 held out for validation).
+    pub tests: usize,
+    /// Rows of `inverse.csv` for training (article: 66,060).
+    pub train_rows: usize,
+    /// Rows of `inverse.csv` for validation (article: 7,540).
+    pub validation_rows: usize,
+    /// Smallest and largest peak deflection, m (0.5–5 mm).
+    pub amplitude_m: [f64; 2],
+    /// Lowest and highest excitation frequency, Hz (0.5–10 Hz).
+    pub frequency_hz: [f64; 2],
+    /// Constant-current grid: 0, `current_step_a`, … up to `current_max_a`, A.
+    pub current_step_a: f64,
+    /// Largest current, A (DESIGN §2: 6 A).
+    pub current_max_a: f64,
+    /// Frequency range of the slowly varying currents, Hz (0.1–0.5 Hz).
+    pub slow_current_hz: [f64; 2],
+    /// Number of sines in a multi-sine deflection (3).
+    pub multisine_components: usize,
+}
+
+impl Default for CampaignSettings {
+    fn default() -> Self {
+        Self {
+            ts_s: 5e-3,
+            noise: 0.015,
+            tests: 94,
+            train_rows: 66_060,
+            validation_rows: 7_540,
+            amplitude_m: [0.5e-3, 5e-3],
+            frequency_hz: [0.5, 10.0],
+            current_step_a: 0.5,
+            current_max_a: 6.0,
+            slow_current_hz: [0.1, 0.5],
+            multisine_components: 3,
+        }
+    }
+}
+
+/// Why a campaign cannot be generated.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum CampaignError {
+    /// A setting is out of its range.
+    #[error("campaign setting `{name}` = {value}: {why}")]
+    Setting {
+        /// The setting.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is required.
+        why: &'static str,
+    },
+    /// The isolator parameters are invalid.
+    #[error("isolator parameters: {0}")]
+    Params(String),
+}
+
+impl CampaignSettings {
+    /// Checks the settings.
+    pub fn validate(&self) -> Result<(), CampaignError> {
+        let bad = |name, value, why| Err(CampaignError::Setting { name, value, why });
+        if !(self.ts_s.is_finite() && self.ts_s > 0.0) {
+            return bad("ts_s", self.ts_s, "must be positive");
+        }
+        if !(self.noise.is_finite() && (0.0..1.0).contains(&self.noise)) {
+            return bad("noise", self.noise, "must lie in [0, 1)");
+        }
+        if self.tests < 3 {
+            return bad("tests", self.tests as f64, "at least 3 tests");
+        }
+        let n_val = self.validation_tests();
+        if n_val == 0 || n_val >= self.tests {
+            return bad(
+                "validation_rows",
+                self.validation_rows as f64,
+                "must give at least one validation and one training test",
+            );
+        }
+        if self.train_rows < 2 * (self.tests - n_val) || self.validation_rows < 2 * n_val {
+            return bad(
+                "train_rows",
+                self.train_rows as f64,
+                "too few rows per test",
+            );
+        }
+        let [a0, a1] = self.amplitude_m;
+        if !(a0.is_finite() && a1.is_finite() && a0 > 0.0 && a1 >= a0) {
+            return bad("amplitude_m", a0, "need 0 < min ≤ max");
+        }
+        let [f0, f1] = self.frequency_hz;
+        if !(f0.is_finite() && f1.is_finite() && f0 > 0.0 && f1 >= f0) {
+            return bad("frequency_hz", f0, "need 0 < min ≤ max");
+        }
+        if f1 * self.ts_s >= 0.5 {
+            return bad("frequency_hz", f1, "must lie below the Nyquist frequency");
+        }
+        let [s0, s1] = self.slow_current_hz;
+        if !(s0.is_finite() && s1.is_finite() && s0 > 0.0 && s1 >= s0) {
+            return bad("slow_current_hz", s0, "need 0 < min ≤ max");
+        }
+        if !(self.current_max_a.is_finite() && self.current_max_a > 0.0) {
+            return bad("current_max_a", self.current_max_a, "must be positive");
+        }
+        if !(self.current_step_a.is_finite()
+            && self.current_step_a > 0.0
+            && self.current_step_a <= self.current_max_a)
+        {
+            return bad(
+                "current_step_a",
+                self.current_step_a,
+                "must lie in (0, current_max_a]",
+            );
+        }
+        if self.multisine_components < 2 {
+            return bad(
+                "multisine_components",
+                self.multisine_components as f64,
+                "at least 2",
+            );
+        }
+        Ok(())
+    }
+
+    /// Number of whole tests held out for validation: the validation share of the rows,
+    /// rounded, at least one.
+    pub fn validation_tests(&self) -> usize {
+        let total = (self.train_rows + self.validation_rows) as f64;
+        let share = self.validation_rows as f64 / total.max(1.0);
+        ((self.tests as f64 * share).round() as usize).max(1)
+    }
+}
+
+/// One sine of a deflection: `a·sin(2π f t + φ)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sine {
+    /// Frequency, Hz.
+    pub frequency_hz: f64,
+    /// Amplitude, m.
+    pub amplitude_m: f64,
+    /// Phase, rad.
+    pub phase_rad: f64,
+}
+
+/// The coil current of a test.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum CurrentProfile {
+    /// Constant current, A.
+    Constant {
+        /// Current, A.
+        current_a: f64,
+    },
+    /// Raised cosine between `low_a` and `high_a`:
+    /// `I(t) = low + (high − low)·(1 − cos(2π f t + φ))/2`.
+    Slow {
+        /// Lowest current, A.
+        low_a: f64,
+        /// Highest current, A.
+        high_a: f64,
+        /// Frequency, Hz.
+        frequency_hz: f64,
+        /// Phase, rad.
+        phase_rad: f64,
+    },
+}
+
+impl CurrentProfile {
+    /// Current at time `t` (s), A.
+    pub fn at(&self, t: f64) -> f64 {
+        match *self {
+            CurrentProfile::Constant { current_a } => current_a,
+            CurrentProfile::Slow {
+                low_a,
+                high_a,
+                frequency_hz,
+                phase_rad,
+            } => {
+                let w = std::f64::consts::TAU * frequency_hz;
+                low_a + (high_a - low_a) * 0.5 * (1.0 - (w * t + phase_rad).cos())
+            }
+        }
+    }
+
+    /// Highest current of the profile, A.
+    pub fn max(&self) -> f64 {
+        match *self {
+            CurrentProfile::Constant { current_a } => current_a,
+            CurrentProfile::Slow { high_a, .. } => high_a,
+        }
+    }
+}
+
+/// Whether a test belongs to the training or the validation part of `inverse.csv`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Role {
+    /// Training rows.
+    Train,
+    /// Validation rows (the last rows of `inverse.csv`).
+    Validation,
+}
+
+/// What a test is: its deflection, current and noise (written to `campaign.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TestSpec {
+    /// Test number (the `test_id` column).
+    pub id: usize,
+    /// `"harmonic"` or `"multisine"`.
+    pub kind: String,
+    /// The sines of the deflection (one for a harmonic test).
+    pub sines: Vec<Sine>,
+    /// Peak |deflection|, m: the amplitude of a harmonic test, the sampled peak of a multi-sine.
+    pub peak_deflection_m: f64,
+    /// The current.
+    pub current: CurrentProfile,
+    /// Number of samples (rows of `tests.csv`).
+    pub samples: usize,
+    /// Peak |F| of the noise-free force, N.
+    pub force_amplitude_n: f64,
+    /// Standard deviation of the force noise, N.
+    pub noise_std_n: f64,
+    /// Training or validation.
+    pub role: Role,
+}
+
+/// One bench test: sampled signals, SI units. `velocity_mps` is `None` when the file had none.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchTest {
+    /// Test identifier (the `test_id` column; any text in a user's file).
+    pub id: String,
+    /// Time, s.
+    pub time_s: Vec<f64>,
+    /// Deflection, m.
+    pub displacement_m: Vec<f64>,
+    /// Velocity, m/s, if measured.
+    pub velocity_mps: Option<Vec<f64>>,
+    /// Coil current, A.
+    pub current_a: Vec<f64>,
+    /// Measured force, N.
+    pub force_n: Vec<f64>,
+}
+
+impl BenchTest {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.time_s.len()
+    }
+
+    /// Whether the test has no samples.
+    pub fn is_empty(&self) -> bool {
+        self.time_s.is_empty()
+    }
+}
+
+/// One row of the inverse-model data: inputs (x(t), x(t − Ts), v(t), F(t)) → output I(t).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct InverseSample {
+    /// Deflection now, m.
+    pub x_m: f64,
+    /// Deflection one period earlier (same test), m.
+    pub x_prev_m: f64,
+    /// Velocity, m/s.
+    pub v_mps: f64,
+    /// Measured force, N.
+    pub force_n: f64,
+    /// Coil current, A.
+    pub current_a: f64,
+}
+
+/// A generated campaign.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Campaign {
+    /// Seed it was made with.
+    pub seed: u64,
+    /// Settings it was made with.
+    pub settings: CampaignSettings,
+    /// Isolator parameters it was made with.
+    pub params: IsolatorParams<f64>,
+    /// What each test is.
+    pub specs: Vec<TestSpec>,
+    /// The tests, in id order.
+    pub tests: Vec<BenchTest>,
+    /// The inverse-model rows: `settings.train_rows` training rows, then the validation rows.
+    pub inverse: Vec<InverseSample>,
+}
+
+impl Campaign {
+    /// The training rows of [`inverse`](Self::inverse).
+    pub fn train(&self) -> &[InverseSample] {
+        &self.inverse[..self.settings.train_rows]
+    }
+
+    /// The validation rows of [`inverse`](Self::inverse).
+    pub fn validation(&self) -> &[InverseSample] {
+        &self.inverse[self.settings.train_rows..]
+    }
+}
+
+/// Largest peak deflection (m, at most `cap`) at which `current` (A) stays within the safety
+/// clamp, found by bisection on [`Isolator::safe_current`].
+fn deflection_cap(iso: &Isolator<f64>, current: f64, cap: f64) -> f64 {
+    if iso.safe_current(cap) >= current {
+        return cap;
+    }
+    let (mut lo, mut hi) = (0.0, cap);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if iso.safe_current(mid) >= current {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// Standard normal deviate (Box–Muller; the second deviate is discarded for simplicity).
+fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+fn log_uniform(rng: &mut ChaCha8Rng, [lo, hi]: [f64; 2]) -> f64 {
+    (lo.ln() + (hi.ln() - lo.ln()) * rng.random::<f64>()).exp()
+}
+
+fn uniform(rng: &mut ChaCha8Rng, [lo, hi]: [f64; 2]) -> f64 {
+    lo + (hi - lo) * rng.random::<f64>()
+}
+
+/// Sample counts per test: training tests share `train_rows`, validation tests
+/// `validation_rows`, each as evenly as possible; one extra sample gives `x(t − Ts)`.
+fn roles_and_rows(s: &CampaignSettings) -> Vec<(Role, usize)> {
+    let n_val = s.validation_tests();
+    let n_train = s.tests - n_val;
+    // Validation tests spread evenly over the list: index ⌊(j + ½)·n/n_val⌋, never test 0.
+    let mut roles = vec![Role::Train; s.tests];
+    for j in 0..n_val {
+        let k = (((j as f64 + 0.5) * s.tests as f64 / n_val as f64) as usize).clamp(1, s.tests - 1);
+        roles[k] = Role::Validation;
+    }
+    let share = |total: usize, n: usize, j: usize| total / n + usize::from(j < total % n);
+    let (mut jt, mut jv) = (0, 0);
+    roles
+        .into_iter()
+        .map(|r| {
+            let rows = match r {
+                Role::Train => {
+                    jt += 1;
+                    share(s.train_rows, n_train, jt - 1)
+                }
+                Role::Validation => {
+                    jv += 1;
+                    share(s.validation_rows, n_val, jv - 1)
+                }
+            };
+            (r, rows)
+        })
+        .collect()
+}
+
+/// Generates the campaign for `params` and `seed` (deterministic: ChaCha8).
+///
+/// Test types cycle harmonic/constant, multi-sine/constant, harmonic/slow, multi-sine/slow;
+/// constant currents cycle through the grid 0, step, …, max.
+pub fn generate(
+    settings: &CampaignSettings,
+    params: &IsolatorParams<f64>,
+    seed: u64,
+) -> Result<Campaign, CampaignError> {
+    settings.validate()?;
+    let iso = Isolator::new(*params, IsolatorLimits::default())
+        .map_err(|e| CampaignError::Params(e.to_string()))?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let s = settings;
+    let grid: Vec<f64> = {
+        let n = (s.current_max_a / s.current_step_a + 1e-9).floor() as usize;
+        (0..=n)
+            .map(|k| (k as f64 * s.current_step_a).min(s.current_max_a))
+            .collect()
+    };
+    let layout = roles_and_rows(s);
+    let mut specs = Vec::with_capacity(s.tests);
+    let mut tests = Vec::with_capacity(s.tests);
+    let mut n_constant = 0usize;
+    for (id, &(role, rows)) in layout.iter().enumerate() {
+        let samples = rows + 1;
+        let slot = id % 4;
+        let multisine = id != 0 && slot % 2 == 1;
+        let current = if id == 0 {
+            CurrentProfile::Constant { current_a: 0.0 }
+        } else if slot < 2 {
+            n_constant += 1;
+            CurrentProfile::Constant {
+                current_a: grid[n_constant % grid.len()],
+            }
+        } else {
+            let a = uniform(&mut rng, [0.0, s.current_max_a]);
+            let b = uniform(&mut rng, [0.0, s.current_max_a]);
+            CurrentProfile::Slow {
+                low_a: a.min(b),
+                high_a: a.max(b),
+                frequency_hz: log_uniform(&mut rng, s.slow_current_hz),
+                phase_rad: uniform(&mut rng, [0.0, std::f64::consts::TAU]),
+            }
+        };
+        let target = if id == 0 {
+            2e-3
+        } else {
+            uniform(&mut rng, s.amplitude_m)
+        };
+        let peak_target = deflection_cap(&iso, current.max(), target);
+        let mut sines: Vec<Sine> = if id == 0 {
+            vec![Sine {
+                frequency_hz: 4.0,
+                amplitude_m: 1.0,
+                phase_rad: 0.0,
+            }]
+        } else {
+            let n = if multisine { s.multisine_components } else { 1 };
+            (0..n)
+                .map(|_| Sine {
+                    frequency_hz: log_uniform(&mut rng, s.frequency_hz),
+                    amplitude_m: uniform(&mut rng, [0.3, 1.0]),
+                    phase_rad: if n == 1 {
+                        0.0
+                    } else {
+                        uniform(&mut rng, [0.0, std::f64::consts::TAU])
+                    },
+                })
+                .collect()
+        };
+        let time: Vec<f64> = (0..samples).map(|k| k as f64 * s.ts_s).collect();
+        let shape = |sines: &[Sine], t: f64| -> (f64, f64) {
+            sines.iter().fold((0.0, 0.0), |(x, v), q| {
+                let w = std::f64::consts::TAU * q.frequency_hz;
+                let ph = w * t + q.phase_rad;
+                (
+                    x + q.amplitude_m * ph.sin(),
+                    v + q.amplitude_m * w * ph.cos(),
+                )
+            })
+        };
+        // Scale so the sampled peak |x| equals the target (for a harmonic test: the amplitude).
+        let raw_peak = if sines.len() == 1 {
+            sines[0].amplitude_m
+        } else {
+            time.iter()
+                .map(|&t| shape(&sines, t).0.abs())
+                .fold(0.0, f64::max)
+        };
+        let scale = peak_target / raw_peak;
+        for q in &mut sines {
+            q.amplitude_m *= scale;
+        }
+        let (mut x, mut v, mut cur, mut f) = (
+            Vec::with_capacity(samples),
+            Vec::with_capacity(samples),
+            Vec::with_capacity(samples),
+            Vec::with_capacity(samples),
+        );
+        for &t in &time {
+            let (xi, vi) = shape(&sines, t);
+            let ii = current.at(t);
+            x.push(xi);
+            v.push(vi);
+            cur.push(ii);
+            f.push(params.force(xi, vi, ii));
+        }
+        let force_amplitude_n = f.iter().fold(0.0_f64, |m, y| m.max(y.abs()));
+        let noise_std_n = s.noise * force_amplitude_n;
+        if noise_std_n > 0.0 {
+            for y in &mut f {
+                *y += noise_std_n * gaussian(&mut rng);
+            }
+        }
+        specs.push(TestSpec {
+            id,
+            kind: if sines.len() == 1 {
+                "harmonic"
+            } else {
+                "multisine"
+            }
+            .to_string(),
+            sines,
+            peak_deflection_m: peak_target,
+            current,
+            samples,
+            force_amplitude_n,
+            noise_std_n,
+            role,
+        });
+        tests.push(BenchTest {
+            id: id.to_string(),
+            time_s: time,
+            displacement_m: x,
+            velocity_mps: Some(v),
+            current_a: cur,
+            force_n: f,
+        });
+    }
+    let mut inverse = Vec::with_capacity(s.train_rows + s.validation_rows);
+    for want in [Role::Train, Role::Validation] {
+        for (spec, test) in specs.iter().zip(&tests) {
+            if spec.role != want {
+                continue;
+            }
+            let v = test.velocity_mps.as_deref().unwrap_or(&[]);
+            let x = &test.displacement_m;
+            for ((xw, &vk), (&fk, &ik)) in x
+                .windows(2)
+                .zip(v.iter().skip(1))
+                .zip(test.force_n.iter().zip(&test.current_a).skip(1))
+            {
+                inverse.push(InverseSample {
+                    x_m: xw[1],
+                    x_prev_m: xw[0],
+                    v_mps: vk,
+                    force_n: fk,
+                    current_a: ik,
+                });
+            }
+        }
+    }
+    Ok(Campaign {
+        seed,
+        settings: settings.clone(),
+        params: *params,
+        specs,
+        tests,
+        inverse,
+    })
+}
+
+/// Why a data file could not be read or written. Line numbers are 1-based and count the header.
+#[derive(Debug, thiserror::Error)]
+pub enum DataError {
+    /// The file could not be opened, read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The CSV structure is broken (e.g. a row with the wrong number of fields).
+    #[error("{path}, line {line}: {msg}")]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// Line.
+        line: u64,
+        /// What is wrong.
+        msg: String,
+    },
+    /// A required column is missing from the header.
+    #[error("{path}: missing column `{column}` (header: {header})")]
+    MissingColumn {
+        /// The file.
+        path: PathBuf,
+        /// The column.
+        column: &'static str,
+        /// The header found.
+        header: String,
+    },
+    /// A cell is not a finite number.
+    #[error("{path}, line {line}, column `{column}`: `{value}` is not a finite number")]
+    BadValue {
+        /// The file.
+        path: PathBuf,
+        /// Line.
+        line: u64,
+        /// Column.
+        column: String,
+        /// The cell.
+        value: String,
+    },
+    /// The file has no data rows.
+    #[error("{path}: no data rows")]
+    Empty {
+        /// The file.
+        path: PathBuf,
+    },
+    /// Something wrong with the data as a whole (time not increasing, a test split in two…).
+    #[error("{path}, line {line}: {msg}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// Line.
+        line: u64,
+        /// What is wrong.
+        msg: String,
+    },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DataError + '_ {
+    move |source| DataError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Shortest decimal text that reads back as the same `f64` (deterministic).
+fn num(out: &mut String, x: f64) {
+    let _ = write!(out, "{x:?}");
+}
+
+fn write_text(path: &Path, text: &str) -> Result<(), DataError> {
+    let mut f = std::fs::File::create(path).map_err(io_err(path))?;
+    f.write_all(text.as_bytes()).map_err(io_err(path))
+}
+
+/// Header of `tests.csv`.
+pub const TESTS_HEADER: [&str; 6] = [
+    "test_id",
+    "time_s",
+    "displacement_m",
+    "velocity_mps",
+    "current_a",
+    "force_n",
+];
+
+/// Header of `inverse.csv`.
+pub const INVERSE_HEADER: [&str; 5] = ["x_m", "x_prev_m", "v_mps", "force_n", "current_a"];
+
+/// Writes tests in the `tests.csv` format; a test without velocity gets empty velocity cells.
+pub fn write_tests_csv(path: &Path, tests: &[BenchTest]) -> Result<(), DataError> {
+    let mut out = String::with_capacity(64 * tests.iter().map(BenchTest::len).sum::<usize>());
+    out.push_str(&TESTS_HEADER.join(","));
+    out.push('\n');
+    for t in tests {
+        for k in 0..t.len() {
+            out.push_str(&t.id);
+            out.push(',');
+            num(&mut out, t.time_s[k]);
+            out.push(',');
+            num(&mut out, t.displacement_m[k]);
+            out.push(',');
+            if let Some(v) = &t.velocity_mps {
+                num(&mut out, v[k]);
+            }
+            out.push(',');
+            num(&mut out, t.current_a[k]);
+            out.push(',');
+            num(&mut out, t.force_n[k]);
+            out.push('\n');
+        }
+    }
+    write_text(path, &out)
+}
+
+/// Writes the inverse-model rows in the `inverse.csv` format.
+pub fn write_inverse_csv(path: &Path, rows: &[InverseSample]) -> Result<(), DataError> {
+    let mut out = String::with_capacity(100 * rows.len());
+    out.push_str(&INVERSE_HEADER.join(","));
+    out.push('\n');
+    for r in rows {
+        for (j, x) in [r.x_m, r.x_prev_m, r.v_mps, r.force_n, r.current_a]
+            .into_iter()
+            .enumerate()
+        {
+            if j > 0 {
+                out.push(',');
+            }
+            num(&mut out, x);
+        }
+        out.push('\n');
+    }
+    write_text(path, &out)
+}
+
+/// The `campaign.json` manifest: how the campaign was made and what each test is.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// Seed.
+    pub seed: u64,
+    /// Force noise (relative to each test's force amplitude).
+    pub noise: f64,
+    /// Isolator parameters used (SI).
+    pub params: IsolatorParams<f64>,
+    /// All settings.
+    pub settings: CampaignSettings,
+    /// Rows of `inverse.csv` for training (first) and validation (last).
+    pub train_rows: usize,
+    /// Validation rows.
+    pub validation_rows: usize,
+    /// The tests.
+    pub tests: Vec<TestSpec>,
+}
+
+impl Campaign {
+    /// The manifest of this campaign.
+    pub fn manifest(&self) -> Manifest {
+        Manifest {
+            seed: self.seed,
+            noise: self.settings.noise,
+            params: self.params,
+            settings: self.settings.clone(),
+            train_rows: self.settings.train_rows,
+            validation_rows: self.settings.validation_rows,
+            tests: self.specs.clone(),
+        }
+    }
+
+    /// Writes `tests.csv`, `inverse.csv` and `campaign.json` into `dir` (created if needed).
+    pub fn write(&self, dir: &Path) -> Result<(), DataError> {
+        std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+        write_tests_csv(&dir.join("tests.csv"), &self.tests)?;
+        write_inverse_csv(&dir.join("inverse.csv"), &self.inverse)?;
+        let path = dir.join("campaign.json");
+        let json = serde_json::to_string_pretty(&self.manifest()).map_err(|e| DataError::Csv {
+            path: path.clone(),
+            line: 0,
+            msg: e.to_string(),
+        })?;
+        write_text(&path, &(json + "\n"))
+    }
+}
+
+/// A CSV file opened with a header, its column positions looked up by name.
+struct Table {
+    path: PathBuf,
+    reader: csv::Reader<std::fs::File>,
+    header: Vec<String>,
+}
+
+impl Table {
+    fn open(path: &Path) -> Result<Self, DataError> {
+        let file = std::fs::File::open(path).map_err(io_err(path))?;
+        let mut reader = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .comment(Some(b'#'))
+            .from_reader(file);
+        let header = reader
+            .headers()
+            .map_err(|e| csv_err(path, &e))?
+            .iter()
+            .map(str::to_string)
+            .collect();
+        Ok(Self {
+            path: path.to_path_buf(),
+            reader,
+            header,
+        })
+    }
+
+    fn column(&self, name: &'static str) -> Result<usize, DataError> {
+        self.optional(name).ok_or_else(|| DataError::MissingColumn {
+            path: self.path.clone(),
+            column: name,
+            header: self.header.join(","),
+        })
+    }
+
+    fn optional(&self, name: &str) -> Option<usize> {
+        self.header
+            .iter()
+            .position(|h| h.eq_ignore_ascii_case(name))
+    }
+}
+
+fn csv_err(path: &Path, e: &csv::Error) -> DataError {
+    let line = e.position().map_or(0, csv::Position::line);
+    DataError::Csv {
+        path: path.to_path_buf(),
+        line,
+        msg: e.to_string(),
+    }
+}
+
+fn parse_cell(path: &Path, line: u64, column: &str, cell: &str) -> Result<f64, DataError> {
+    match cell.parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        _ => Err(DataError::BadValue {
+            path: path.to_path_buf(),
+            line,
+            column: column.to_string(),
+            value: cell.to_string(),
+        }),
+    }
+}
+
+/// Reads a file in the `tests.csv` format (any source, not only ours).
+///
+/// Columns are found by name (any order, case-insensitive; extra columns ignored; `#` starts
+/// a comment line). `velocity_mps` may be absent, or empty in some cells: a test with any
+/// empty velocity cell gets `velocity_mps = None` (to be estimated from the displacement).
+/// Rows of one test must be contiguous with strictly increasing time.
+pub fn read_tests_csv(path: &Path) -> Result<Vec<BenchTest>, DataError> {
+    let mut table = Table::open(path)?;
+    let c_id = table.column("test_id")?;
+    let c_t = table.column("time_s")?;
+    let c_x = table.column("displacement_m")?;
+    let c_v = table.optional("velocity_mps");
+    let c_i = table.column("current_a")?;
+    let c_f = table.column("force_n")?;
+    let mut tests: Vec<BenchTest> = Vec::new();
+    let mut has_v: Vec<bool> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    let path = table.path.clone();
+    for rec in table.reader.records() {
+        let rec = rec.map_err(|e| csv_err(&path, &e))?;
+        let line = rec.position().map_or(0, csv::Position::line);
+        let cell = |c: usize| rec.get(c).unwrap_or("");
+        let get = |c: usize, name: &str| parse_cell(&path, line, name, cell(c));
+        let id = cell(c_id);
+        if id.is_empty() {
+            return Err(DataError::BadValue {
+                path,
+                line,
+                column: "test_id".into(),
+                value: String::new(),
+            });
+        }
+        let t = get(c_t, "time_s")?;
+        let x = get(c_x, "displacement_m")?;
+        let i = get(c_i, "current_a")?;
+        let f = get(c_f, "force_n")?;
+        let v = match c_v.map(&cell) {
+            None | Some("") => None,
+            Some(s) => Some(parse_cell(&path, line, "velocity_mps", s)?),
+        };
+        let new_test = tests.last().is_none_or(|last| last.id != id);
+        if new_test {
+            if !seen.insert(id.to_string()) {
+                return Err(DataError::Invalid {
+                    path,
+                    line,
+                    msg: format!("rows of test `{id}` are not contiguous"),
+                });
+            }
+            tests.push(BenchTest {
+                id: id.to_string(),
+                time_s: Vec::new(),
+                displacement_m: Vec::new(),
+                velocity_mps: Some(Vec::new()),
+                current_a: Vec::new(),
+                force_n: Vec::new(),
+            });
+            has_v.push(true);
+        }
+        let (test, hv) = match (tests.last_mut(), has_v.last_mut()) {
+            (Some(a), Some(b)) => (a, b),
+            _ => unreachable!("a test was pushed above"),
+        };
+        if let Some(&t_prev) = test.time_s.last() {
+            if t <= t_prev {
+                return Err(DataError::Invalid {
+                    path,
+                    line,
+                    msg: format!(
+                        "time {t} s does not increase in test `{id}` (previous {t_prev} s)"
+                    ),
+                });
+            }
+        }
+        test.time_s.push(t);
+        test.displacement_m.push(x);
+        test.current_a.push(i);
+        test.force_n.push(f);
+        match (v, test.velocity_mps.as_mut()) {
+            (Some(v), Some(vs)) => vs.push(v),
+            _ => *hv = false,
+        }
+        if !*hv {
+            test.velocity_mps = None;
+        }
+    }
+    if tests.is_empty() {
+        return Err(DataError::Empty { path });
+    }
+    Ok(tests)
+}
+
+/// Reads a file in the `inverse.csv` format (columns by name, any order).
+pub fn read_inverse_csv(path: &Path) -> Result<Vec<InverseSample>, DataError> {
+    let mut table = Table::open(path)?;
+    let cols = [
+        table.column("x_m")?,
+        table.column("x_prev_m")?,
+        table.column("v_mps")?,
+        table.column("force_n")?,
+        table.column("current_a")?,
+    ];
+    let path = table.path.clone();
+    let mut rows = Vec::new();
+    for rec in table.reader.records() {
+        let rec = rec.map_err(|e| csv_err(&path, &e))?;
+        let line = rec.position().map_or(0, csv::Position::line);
+        let mut v = [0.0; 5];
+        for (j, &c) in cols.iter().enumerate() {
+            v[j] = parse_cell(&path, line, INVERSE_HEADER[j], rec.get(c).unwrap_or(""))?;
+        }
+        rows.push(InverseSample {
+            x_m: v[0],
+            x_prev_m: v[1],
+            v_mps: v[2],
+            force_n: v[3],
+            current_a: v[4],
+        });
+    }
+    if rows.is_empty() {
+        return Err(DataError::Empty { path });
+    }
+    Ok(rows)
+}
+
+/// Keys of an identification result (`params.json`) that are not isolator parameters.
+pub const REPORT_KEYS: [&str; 2] = ["std_error", "report"];
+
+/// Reads isolator parameters (SI) from a JSON file (the top level, as written by
+/// `mre-sim identify`, whose `std_error` and `report` keys are skipped) or a TOML file
+/// (its `[isolator]` table, or the top level if there is none). Missing keys take the
+/// article's values; unknown keys are an error.
+pub fn read_params_file(path: &Path) -> Result<IsolatorParams<f64>, DataError> {
+    let text = std::fs::read_to_string(path).map_err(io_err(path))?;
+    let bad = |msg: String| DataError::Invalid {
+        path: path.to_path_buf(),
+        line: 0,
+        msg,
+    };
+    let is_toml = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    if is_toml {
+        let mut v: toml::Table = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        let t = match v.remove("isolator") {
+            Some(toml::Value::Table(t)) => t,
+            Some(_) => return Err(bad("`isolator` is not a table".into())),
+            None => v,
+        };
+        toml::Value::Table(t)
+            .try_into()
+            .map_err(|e: toml::de::Error| bad(format!("isolator parameters: {e}")))
+    } else {
+        let mut v: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        let obj = v
+            .as_object_mut()
+            .ok_or_else(|| bad("expected a JSON object of isolator parameters".into()))?;
+        for k in REPORT_KEYS {
+            obj.remove(k);
+        }
+        serde_json::from_value(v).map_err(|e| bad(format!("isolator parameters: {e}")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cap_matches_safety_clamp_at_six_amps() {
+        let iso = Isolator::<f64>::default();
+        let x = deflection_cap(&iso, 6.0, 5e-3);
+        assert!(x > 2.0e-3 && x < 3.05e-3, "{x}");
+        assert!((iso.safe_current(x) - 6.0).abs() < 1e-6);
+        assert_eq!(deflection_cap(&iso, 0.0, 5e-3), 5e-3);
+    }
+
+    #[test]
+    fn layout_rows_add_up() {
+        let s = CampaignSettings::default();
+        let l = roles_and_rows(&s);
+        let tr: usize = l.iter().filter(|r| r.0 == Role::Train).map(|r| r.1).sum();
+        let va: usize = l
+            .iter()
+            .filter(|r| r.0 == Role::Validation)
+            .map(|r| r.1)
+            .sum();
+        assert_eq!((tr, va), (66_060, 7_540));
+        assert_eq!(l[0].0, Role::Train);
+        assert_eq!(l.iter().filter(|r| r.0 == Role::Validation).count(), 10);
+    }
+}
