@@ -12,6 +12,7 @@
 //! - [`spectrum`]: amplitude spectra and acceleration transmissibility (FFT);
 //! - [`plots`]: SVG figures of panels of line series (plotters);
 //! - [`campaign`]: the synthetic bench-test campaign (tests.csv, inverse.csv);
+//! - [`identify`]: hybrid-GA identification of the isolator's eight parameters;
 //! - [`cli`]: the `mre-sim` command line, one module per subcommand.
 #![forbid(unsafe_code)]
 
@@ -27,3 +28,4 @@ pub mod report;
 pub mod scenario;
 pub mod sim;
 pub mod spectrum;
+pub mod identify;

@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 pub mod compare;
 pub mod run;
 pub mod campaign;
+pub mod identify;
 
 /// Semi-active BTU-MRE seismic isolation: simulations, data campaigns, identification, training.
 #[derive(Debug, Parser)]
@@ -25,6 +26,8 @@ pub enum Command {
     Compare(compare::CompareArgs),
     /// Synthesise the bench-test campaign (tests.csv, inverse.csv, campaign.json).
     Campaign(campaign::CampaignArgs),
+    /// Identify the isolator's eight parameters from bench tests (GA + Levenberg–Marquardt).
+    Identify(identify::IdentifyArgs),
 }
 
 /// Runs the parsed command line.
@@ -33,5 +36,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Run(a) => run::run(&a),
         Command::Compare(a) => compare::run(&a),
         Command::Campaign(a) => campaign::run(&a),
+        Command::Identify(a) => identify::run(&a),
     }
 }

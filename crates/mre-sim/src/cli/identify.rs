@@ -1,0 +1,129 @@
+//! `mre-sim identify`: hybrid-GA identification of the isolator parameters (DESIGN §5.4).
+
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use mre_model::isolator::PARAM_NAMES;
+use mre_model::IsolatorParams;
+
+use crate::campaign::read_tests_csv;
+use crate::identify::{identify, Bounds, IdentifySettings};
+
+/// Identify the eight isolator parameters from bench tests (tests.csv format).
+#[derive(Debug, clap::Args)]
+pub struct IdentifyArgs {
+    /// Test data: columns test_id, time_s, displacement_m, [velocity_mps], current_a, force_n.
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Output params.json (parameters, std_error, report).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// GA seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Parameter bounds as TOML, `name = [lo, hi]` (SI); default: see `identify::Bounds`.
+    #[arg(long)]
+    pub bounds: Option<PathBuf>,
+    /// GA population.
+    #[arg(long)]
+    pub population: Option<usize>,
+    /// GA generations.
+    #[arg(long)]
+    pub generations: Option<usize>,
+    /// Estimate velocity from displacement for every test, ignoring a velocity column.
+    #[arg(long)]
+    pub estimate_velocity: bool,
+    /// Half-window (samples) of the velocity estimate; default: chosen per test.
+    #[arg(long)]
+    pub velocity_window: Option<usize>,
+}
+
+/// Runs the subcommand.
+pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
+    let t0 = std::time::Instant::now();
+    let tests = read_tests_csv(&args.data)?;
+    let t_read = t0.elapsed();
+    let mut s = IdentifySettings::default();
+    if let Some(p) = &args.bounds {
+        let text = std::fs::read_to_string(p).with_context(|| format!("{}", p.display()))?;
+        s.bounds = Bounds::from_toml(&text)
+            .map_err(anyhow::Error::msg)
+            .with_context(|| format!("{}", p.display()))?;
+    }
+    if let Some(n) = args.population {
+        s.ga.population = n;
+    }
+    if let Some(n) = args.generations {
+        s.ga.generations = n;
+    }
+    s.estimate_velocity = args.estimate_velocity;
+    s.velocity.half_window = args.velocity_window;
+    let t1 = std::time::Instant::now();
+    let id = identify(&tests, &s, args.seed)?;
+    let t_fit = t1.elapsed();
+    let r = &id.result;
+    let json = serde_json::to_string_pretty(r)?;
+    std::fs::write(&args.out, json + "\n").with_context(|| format!("{}", args.out.display()))?;
+
+    let article = IsolatorParams::<f64>::default().to_array();
+    let (p, se) = (r.params.to_array(), r.std_error.to_array());
+    println!(
+        "{:<8} {:>14} {:>12} {:>8} {:>14} {:>8}",
+        "param", "value (SI)", "std error", "rel SE", "article", "ratio"
+    );
+    for k in 0..8 {
+        println!(
+            "{:<8} {:>14.6e} {:>12.3e} {:>7.2}% {:>14.6e} {:>8.4}",
+            PARAM_NAMES[k],
+            p[k],
+            se[k],
+            100.0 * se[k] / p[k].abs().max(f64::MIN_POSITIVE),
+            article[k],
+            p[k] / article[k]
+        );
+    }
+    let rep = &r.report;
+    println!(
+        "J = {:.4e} (GA alone {:.4e}, linear LS {:.4e}); LM {} iterations ({:?}); LM vs linear: {:.2e} std errors",
+        rep.j, rep.j_ga, rep.j_linear, rep.lm_iterations, rep.lm_status, rep.lm_vs_linear_in_std_errors
+    );
+    println!(
+        "force error over {} samples: RMS {:.3} N, peak {:.3} N, worst test peak {:.2} %; residual σ {:.3} N",
+        rep.samples,
+        rep.rms_error_n,
+        rep.peak_abs_error_n,
+        100.0 * rep.peak_rel_error,
+        rep.sigma_n
+    );
+    if !rep.outside_bounds.is_empty() {
+        println!(
+            "warning: outside the GA box: {}",
+            rep.outside_bounds.join(", ")
+        );
+    }
+    println!(
+        "{:<10} {:>7} {:>11} {:>11} {:>9} {:>10}  velocity",
+        "test", "samples", "peak F (N)", "peak e (N)", "peak e %", "RMS e (N)"
+    );
+    for t in &rep.tests {
+        println!(
+            "{:<10} {:>7} {:>11.2} {:>11.3} {:>8.2}% {:>10.3}  {:?}",
+            t.id,
+            t.samples,
+            t.peak_force_n,
+            t.peak_abs_error_n,
+            100.0 * t.peak_rel_error,
+            t.rms_error_n,
+            t.velocity
+        );
+    }
+    println!(
+        "time: read {:.3} s, identify {:.3} s (GA {} evaluations), total {:.3} s -> {}",
+        t_read.as_secs_f64(),
+        t_fit.as_secs_f64(),
+        rep.ga_evaluations,
+        t0.elapsed().as_secs_f64(),
+        args.out.display()
+    );
+    Ok(())
+}

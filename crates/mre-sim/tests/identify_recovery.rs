@@ -1,0 +1,344 @@
+//! Identification recovers known parameters from synthetic campaigns made with parameters
+//! other than the defaults; GA and LM each do their share; velocity estimation; errors.
+#![allow(clippy::needless_range_loop)]
+
+use mre_model::isolator::PARAM_NAMES;
+use mre_model::IsolatorParams;
+use mre_sim::campaign::{generate, read_params_file, BenchTest, Campaign, CampaignSettings};
+use mre_sim::identify::velocity::{estimate_velocity, VelocityOptions};
+use mre_sim::identify::{identify, Bounds, IdentifiedParams, IdentifySettings, Prepared};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Factors applied to the article's parameters (each ±10–30 %).
+const PERTURB_A: [f64; 8] = [1.2, 0.85, 1.3, 0.8, 1.15, 0.75, 1.25, 0.9];
+const PERTURB_B: [f64; 8] = [0.8, 1.25, 0.7, 1.3, 0.9, 1.1, 0.8, 1.2];
+
+fn perturbed(f: [f64; 8]) -> IsolatorParams<f64> {
+    let mut a = IsolatorParams::<f64>::default().to_array();
+    for k in 0..8 {
+        a[k] *= f[k];
+    }
+    IsolatorParams::from_array(a)
+}
+
+/// A campaign of 40 tests (~800 samples each) to keep debug-build tests quick.
+fn campaign(p: &IsolatorParams<f64>, noise: f64, seed: u64) -> Campaign {
+    let s = CampaignSettings {
+        noise,
+        tests: 40,
+        train_rows: 28_000,
+        validation_rows: 3_200,
+        ..Default::default()
+    };
+    generate(&s, p, seed).unwrap()
+}
+
+fn rel_errors(got: &IsolatorParams<f64>, want: &IsolatorParams<f64>) -> [f64; 8] {
+    let (g, w) = (got.to_array(), want.to_array());
+    let mut e = [0.0; 8];
+    for k in 0..8 {
+        e[k] = (g[k] - w[k]).abs() / w[k].abs();
+    }
+    e
+}
+
+#[test]
+fn recovers_perturbed_parameters_without_noise() {
+    for (f, seed) in [(PERTURB_A, 3), (PERTURB_B, 4)] {
+        let truth = perturbed(f);
+        let c = campaign(&truth, 0.0, seed);
+        let id = identify(&c.tests, &IdentifySettings::default(), 1).unwrap();
+        let e = rel_errors(&id.result.params, &truth);
+        for k in 0..8 {
+            assert!(
+                e[k] < 0.01,
+                "{}: relative error {:.2e}",
+                PARAM_NAMES[k],
+                e[k]
+            );
+        }
+        // Noise-free data: LM lands on the exact parameters (to rounding).
+        assert!(e.iter().all(|&x| x < 1e-6), "{e:?}");
+        assert!(id.result.report.j < 1e-12, "J = {}", id.result.report.j);
+    }
+}
+
+#[test]
+fn recovers_with_one_percent_noise_within_three_percent_or_three_std_errors() {
+    for (f, seed) in [(PERTURB_A, 5), (PERTURB_B, 6)] {
+        let truth = perturbed(f);
+        let c = campaign(&truth, 0.01, seed);
+        let id = identify(&c.tests, &IdentifySettings::default(), 2).unwrap();
+        let (got, se, want) = (
+            id.result.params.to_array(),
+            id.result.std_error.to_array(),
+            truth.to_array(),
+        );
+        for k in 0..8 {
+            let tol = (0.03 * want[k].abs()).max(3.0 * se[k]);
+            assert!(
+                (got[k] - want[k]).abs() <= tol,
+                "{}: got {:.5e}, truth {:.5e}, std error {:.3e}",
+                PARAM_NAMES[k],
+                got[k],
+                want[k],
+                se[k]
+            );
+        }
+        // The force is predicted to the noise level: RMS error ≈ RMS of the added noise.
+        let n: usize = c.specs.iter().map(|s| s.samples).sum();
+        let noise_rms = (c
+            .specs
+            .iter()
+            .map(|s| s.noise_std_n.powi(2) * s.samples as f64)
+            .sum::<f64>()
+            / n as f64)
+            .sqrt();
+        let rms = id.result.report.rms_error_n;
+        assert!(
+            (rms / noise_rms - 1.0).abs() < 0.05,
+            "RMS error {rms:.4} N vs noise {noise_rms:.4} N"
+        );
+        // The well-determined stiffness parameters are recovered far better than 3 %.
+        assert!(rel_errors(&id.result.params, &truth)[1] < 0.005);
+    }
+}
+
+#[test]
+fn ga_alone_gets_close_and_lm_finishes_at_the_linear_optimum() {
+    let truth = perturbed(PERTURB_A);
+    let c = campaign(&truth, 0.01, 7);
+    let id = identify(&c.tests, &IdentifySettings::default(), 3).unwrap();
+    let r = &id.result.report;
+    let first = id.ga_history[0];
+    // The GA does the work: from its initial population's best to within 2× the optimum.
+    assert!(r.j_ga < 2.0 * r.j, "GA J {} vs optimum {}", r.j_ga, r.j);
+    // Its excess over the optimum shrinks at least 50-fold from the initial population's best.
+    let shrink = (r.j_ga - r.j) / (first - r.j);
+    assert!(
+        shrink < 0.02,
+        "GA J {} vs initial best {first}, optimum {}",
+        r.j_ga,
+        r.j
+    );
+    assert!(id.ga_history.windows(2).all(|w| w[1] <= w[0]));
+    // LM improves on the GA and agrees with the exact linear least-squares solution.
+    assert!(r.j <= r.j_ga);
+    assert!((r.j - r.j_linear).abs() <= 1e-9 * r.j_linear);
+    assert!(
+        r.lm_vs_linear_in_std_errors < 1e-3,
+        "{}",
+        r.lm_vs_linear_in_std_errors
+    );
+    // Independent optimality check: the gradient of J vanishes at the result.
+    let data = Prepared::new(&c.tests, &VelocityOptions::default(), false).unwrap();
+    let p = id.result.params.to_array();
+    for k in 0..8 {
+        let h = 1e-4 * p[k].abs();
+        let (mut a, mut b) = (p, p);
+        a[k] += h;
+        b[k] -= h;
+        let ja = data.j_direct(&IsolatorParams::from_array(a));
+        let jb = data.j_direct(&IsolatorParams::from_array(b));
+        let j0 = data.j_direct(&id.result.params);
+        // A minimum: both neighbours are higher, symmetrically (no first-order term).
+        assert!(ja >= j0 && jb >= j0, "{}", PARAM_NAMES[k]);
+        assert!(
+            (ja - jb).abs() <= 1e-3 * (ja + jb - 2.0 * j0) + 1e-18,
+            "{}",
+            PARAM_NAMES[k]
+        );
+    }
+}
+
+#[test]
+fn objective_closed_form_equals_direct_sum() {
+    let c = campaign(&perturbed(PERTURB_B), 0.015, 8);
+    let data = Prepared::new(&c.tests, &VelocityOptions::default(), false).unwrap();
+    let obj = mre_sim::identify::Objective::new(&data, Bounds::default().widths());
+    for p in [
+        IsolatorParams::<f64>::default(),
+        perturbed(PERTURB_A),
+        perturbed([0.0; 8]),
+    ] {
+        let (a, b) = (obj.j(&p.to_array()), data.j_direct(&p));
+        assert!((a - b).abs() <= 1e-9 * b.max(1e-6), "{a} vs {b}");
+    }
+    // The regressors reproduce the model force (the law is linear in the parameters).
+    let p = perturbed(PERTURB_A).to_array();
+    for k in (0..data.len()).step_by(97) {
+        let phi = data.regressors(k);
+        let f: f64 = (0..8).map(|j| phi[j] * p[j]).sum();
+        let m = data.model(&IsolatorParams::from_array(p), k);
+        assert!((f - m).abs() <= 1e-9 * m.abs().max(1.0));
+    }
+}
+
+fn strip_velocity(tests: &[BenchTest], x_noise_m: f64, seed: u64) -> Vec<BenchTest> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    tests
+        .iter()
+        .map(|t| {
+            let mut t = t.clone();
+            t.velocity_mps = None;
+            for x in &mut t.displacement_m {
+                // Uniform noise of the given standard deviation.
+                *x += x_noise_m * 3f64.sqrt() * (2.0 * rng.random::<f64>() - 1.0);
+            }
+            t
+        })
+        .collect()
+}
+
+#[test]
+fn velocity_estimate_on_a_noisy_sine_matches_the_derivative() {
+    let ts = 0.005;
+    for (f_hz, amp, noise, tol) in [
+        (10.0, 2e-3, 0.0, 2e-3), // fast: bias only
+        (2.0, 2e-3, 2e-6, 1e-2), // 0.1 % displacement noise
+        (0.5, 1e-3, 2e-6, 2e-2), // slow, 0.2 % noise
+    ] {
+        let w = std::f64::consts::TAU * f_hz;
+        let t: Vec<f64> = (0..800).map(|k| k as f64 * ts).collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let x: Vec<f64> = t
+            .iter()
+            .map(|&s| amp * (w * s).sin() + noise * 3f64.sqrt() * (2.0 * rng.random::<f64>() - 1.0))
+            .collect();
+        let (v, m) = estimate_velocity(&t, &x, &VelocityOptions::default()).unwrap();
+        let vamp = amp * w;
+        let rms = (t
+            .iter()
+            .zip(&v)
+            .map(|(&s, &vk)| (vk - vamp * (w * s).cos()).powi(2))
+            .sum::<f64>()
+            / t.len() as f64)
+            .sqrt();
+        assert!(
+            rms < tol * vamp,
+            "{f_hz} Hz: RMS error {:.3e} of {vamp:.3e} (m = {m})",
+            rms
+        );
+        // Plain differencing of the same data is much worse when there is noise.
+        if noise > 0.0 {
+            let fd: f64 = (1..t.len())
+                .map(|k| ((x[k] - x[k - 1]) / ts - vamp * (w * (t[k] - 0.5 * ts)).cos()).powi(2))
+                .sum::<f64>()
+                / (t.len() - 1) as f64;
+            assert!(
+                fd.sqrt() > 2.0 * rms,
+                "{f_hz} Hz: differencing {:.3e} vs {rms:.3e}",
+                fd.sqrt()
+            );
+        }
+    }
+}
+
+#[test]
+fn identifies_without_a_velocity_column() {
+    let truth = perturbed(PERTURB_A);
+    let c = campaign(&truth, 0.01, 9);
+    // 1 µm RMS displacement noise (a good LVDT), velocity estimated from displacement.
+    let tests = strip_velocity(&c.tests, 1e-6, 2);
+    let id = identify(&tests, &IdentifySettings::default(), 4).unwrap();
+    assert!(id.result.report.tests.iter().all(|t| matches!(
+        t.velocity,
+        mre_sim::identify::VelocitySource::Estimated { .. }
+    )));
+    let (got, se, want) = (
+        id.result.params.to_array(),
+        id.result.std_error.to_array(),
+        truth.to_array(),
+    );
+    for k in 0..8 {
+        let tol = (0.03 * want[k].abs()).max(3.0 * se[k]);
+        assert!(
+            (got[k] - want[k]).abs() <= tol,
+            "{}: got {:.5e}, truth {:.5e}, se {:.2e}",
+            PARAM_NAMES[k],
+            got[k],
+            want[k],
+            se[k]
+        );
+    }
+}
+
+#[test]
+fn deterministic_for_a_seed() {
+    let c = campaign(&perturbed(PERTURB_B), 0.015, 10);
+    let s = IdentifySettings::default();
+    let a = identify(&c.tests, &s, 11).unwrap();
+    let b = identify(&c.tests, &s, 11).unwrap();
+    assert_eq!(
+        serde_json::to_string(&a.result).unwrap(),
+        serde_json::to_string(&b.result).unwrap()
+    );
+    let other = identify(&c.tests, &s, 12).unwrap();
+    assert_ne!(a.ga_best, other.ga_best, "another seed, another GA path");
+    // ...but the same optimum.
+    let e = rel_errors(&other.result.params, &a.result.params);
+    assert!(e.iter().all(|&x| x < 1e-6), "{e:?}");
+}
+
+#[test]
+fn params_json_reads_as_an_isolator_section() {
+    let c = campaign(&perturbed(PERTURB_A), 0.01, 12);
+    let id = identify(&c.tests, &IdentifySettings::default(), 1).unwrap();
+    let json = serde_json::to_string_pretty(&id.result).unwrap();
+    let back: IdentifiedParams = serde_json::from_str(&json).unwrap();
+    assert_eq!(back.isolator_params(), id.result.params);
+    let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let obj = v.as_object_mut().unwrap();
+    for k in PARAM_NAMES {
+        assert!(obj.contains_key(k), "{k} at the top level");
+        assert!(obj["std_error"].get(k).is_some(), "std_error.{k}");
+    }
+    obj.remove("std_error");
+    obj.remove("report");
+    let p: IsolatorParams<f64> = serde_json::from_value(v).unwrap();
+    assert_eq!(p, id.result.params);
+    let path = std::env::temp_dir().join(format!("mre-identify-{}.json", std::process::id()));
+    std::fs::write(&path, &json).unwrap();
+    assert_eq!(read_params_file(&path).unwrap(), id.result.params);
+}
+
+#[test]
+fn bad_inputs_get_clear_errors() {
+    let c = campaign(&IsolatorParams::default(), 0.01, 13);
+    let s = IdentifySettings::default();
+    // A test too short to estimate velocity, named in the message.
+    let mut short = c.tests[..2].to_vec();
+    short[1].id = "tiny".into();
+    short[1].time_s.truncate(3);
+    short[1].displacement_m.truncate(3);
+    short[1].current_a.truncate(3);
+    short[1].force_n.truncate(3);
+    short[1].velocity_mps = None;
+    let e = identify(&short, &s, 1).unwrap_err().to_string();
+    assert!(e.contains("tiny") && e.contains("too few"), "{e}");
+    // All forces zero.
+    let mut zero = c.tests[..2].to_vec();
+    for t in &mut zero {
+        t.force_n.iter_mut().for_each(|f| *f = 0.0);
+    }
+    let e = identify(&zero, &s, 1).unwrap_err().to_string();
+    assert!(e.contains("zero"), "{e}");
+    // Constant zero current cannot determine the current terms.
+    let mut no_current = c.tests.clone();
+    for t in &mut no_current {
+        t.current_a.iter_mut().for_each(|i| *i = 0.0);
+    }
+    let e = identify(&no_current, &s, 1).unwrap_err().to_string();
+    assert!(e.contains("do not determine"), "{e}");
+    // Bounds.
+    let e = Bounds::from_toml("k0 = [1.0, 0.5]\n").unwrap_err();
+    assert!(e.contains("k0"), "{e}");
+    let e = Bounds::from_toml("kappa = [0.0, 1.0]\n").unwrap_err();
+    assert!(e.contains("kappa"), "{e}");
+    let b = Bounds::from_toml("k1 = [0.0, 2.0e4]\n").unwrap();
+    assert_eq!((b.lo.k1, b.hi.k1), (0.0, 2.0e4));
+    assert!(Bounds::default().contains(&perturbed(PERTURB_A)));
+    assert!(Bounds::default().contains(&perturbed(PERTURB_B)));
+    assert!(Bounds::default().contains(&IsolatorParams::default()));
+}
