@@ -126,11 +126,14 @@ fn ga_alone_gets_close_and_lm_finishes_at_the_linear_optimum() {
     // LM improves on the GA and agrees with the exact linear least-squares solution.
     assert!(r.j <= r.j_ga);
     assert!((r.j - r.j_linear).abs() <= 1e-9 * r.j_linear);
-    assert!(
-        r.lm_vs_linear_in_std_errors < 1e-3,
-        "{}",
-        r.lm_vs_linear_in_std_errors
+    assert!(r.lm_vs_linear_rel < 1e-8, "{}", r.lm_vs_linear_rel);
+    // ...and in units of the standard errors the difference is negligible too.
+    let (p, q, se) = (
+        id.result.params.to_array(),
+        id.linear_check.to_array(),
+        id.result.std_error.to_array(),
     );
+    assert!((0..8).all(|k| (p[k] - q[k]).abs() < 1e-4 * se[k]));
     // Independent optimality check: the gradient of J vanishes at the result.
     let data = Prepared::new(&c.tests, &VelocityOptions::default(), false).unwrap();
     let p = id.result.params.to_array();
@@ -317,6 +320,15 @@ fn bad_inputs_get_clear_errors() {
     short[1].velocity_mps = None;
     let e = identify(&short, &s, 1).unwrap_err().to_string();
     assert!(e.contains("tiny") && e.contains("too few"), "{e}");
+    // Mismatched columns and NaN, from library callers.
+    let mut ragged = c.tests[..2].to_vec();
+    ragged[0].force_n.pop();
+    let e = identify(&ragged, &s, 1).unwrap_err().to_string();
+    assert!(e.contains("force_n") && e.contains("samples"), "{e}");
+    let mut nan = c.tests[..2].to_vec();
+    nan[1].displacement_m[5] = f64::NAN;
+    let e = identify(&nan, &s, 1).unwrap_err().to_string();
+    assert!(e.contains("displacement_m sample 5"), "{e}");
     // All forces zero.
     let mut zero = c.tests[..2].to_vec();
     for t in &mut zero {

@@ -84,8 +84,8 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
     }
     let rep = &r.report;
     println!(
-        "J = {:.4e} (GA alone {:.4e}, linear LS {:.4e}); LM {} iterations ({:?}); LM vs linear: {:.2e} std errors",
-        rep.j, rep.j_ga, rep.j_linear, rep.lm_iterations, rep.lm_status, rep.lm_vs_linear_in_std_errors
+        "J = {:.4e} (GA alone {:.4e}, linear LS {:.4e}); LM {} iterations ({:?}); LM vs linear LS: {:.2e} relative",
+        rep.j, rep.j_ga, rep.j_linear, rep.lm_iterations, rep.lm_status, rep.lm_vs_linear_rel
     );
     println!(
         "force error over {} samples: RMS {:.3} N, peak {:.3} N, worst test peak {:.2} %; residual σ {:.3} N",

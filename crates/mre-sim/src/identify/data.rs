@@ -64,9 +64,47 @@ pub enum PrepareError {
         /// Cause.
         source: VelocityError,
     },
+    /// A test's columns differ in length, or hold a non-finite value.
+    #[error("test `{test}`: {msg}")]
+    BadTest {
+        /// Test identifier.
+        test: String,
+        /// What is wrong.
+        msg: String,
+    },
     /// No rows, or all forces zero.
     #[error("no usable data: {0}")]
     NoData(&'static str),
+}
+
+/// Equal column lengths and finite values.
+fn check_test(t: &BenchTest) -> Result<(), PrepareError> {
+    let n = t.time_s.len();
+    let bad = |msg: String| PrepareError::BadTest {
+        test: t.id.clone(),
+        msg,
+    };
+    let mut cols: Vec<(&str, &[f64])> = vec![
+        ("time_s", &t.time_s),
+        ("displacement_m", &t.displacement_m),
+        ("current_a", &t.current_a),
+        ("force_n", &t.force_n),
+    ];
+    if let Some(v) = &t.velocity_mps {
+        cols.push(("velocity_mps", v));
+    }
+    for (name, c) in cols {
+        if c.len() != n {
+            return Err(bad(format!(
+                "column {name} has {} samples, time_s {n}",
+                c.len()
+            )));
+        }
+        if let Some(k) = c.iter().position(|x| !x.is_finite()) {
+            return Err(bad(format!("{name} sample {k} is not finite")));
+        }
+    }
+    Ok(())
 }
 
 impl Prepared {
@@ -79,6 +117,7 @@ impl Prepared {
     ) -> Result<Self, PrepareError> {
         let mut p = Prepared::default();
         for t in tests {
+            check_test(t)?;
             let start = p.x.len();
             let (v, src) = match (&t.velocity_mps, force_estimate) {
                 (Some(v), false) => (v.clone(), VelocitySource::Measured),

@@ -163,8 +163,8 @@ pub struct Report {
     /// J of the linear least-squares solution (the exact optimum, for comparison).
     pub j_linear: f64,
     /// Largest relative difference between LM's and the linear solution's parameters,
-    /// in units of the standard error.
-    pub lm_vs_linear_in_std_errors: f64,
+    /// `max_k |p_k − p_lin,k| / |p_lin,k|`.
+    pub lm_vs_linear_rel: f64,
     /// RMS force error over all samples, N.
     pub rms_error_n: f64,
     /// Peak |F_meas − F_model| over all samples, N.
@@ -339,7 +339,7 @@ pub fn identify(
     let pa = params.to_array();
     let la = linear.to_array();
     let lm_vs_linear = (0..8)
-        .map(|k| (pa[k] - la[k]).abs() / se[k].max(f64::MIN_POSITIVE))
+        .map(|k| (pa[k] - la[k]).abs() / la[k].abs().max(f64::MIN_POSITIVE))
         .fold(0.0, f64::max);
 
     let mut tests_err = Vec::with_capacity(data.tests.len());
@@ -375,7 +375,7 @@ pub fn identify(
         j,
         j_ga,
         j_linear,
-        lm_vs_linear_in_std_errors: lm_vs_linear,
+        lm_vs_linear_rel: lm_vs_linear,
         rms_error_n: (sq / n as f64).sqrt(),
         peak_abs_error_n: peak_abs,
         peak_rel_error: peak_rel,
