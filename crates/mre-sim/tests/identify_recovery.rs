@@ -354,3 +354,67 @@ fn bad_inputs_get_clear_errors() {
     assert!(Bounds::default().contains(&perturbed(PERTURB_B)));
     assert!(Bounds::default().contains(&IsolatorParams::default()));
 }
+
+#[test]
+fn reported_std_errors_match_the_scatter_over_noise_seeds() {
+    // Twelve campaigns that differ only in their noise: the scatter of each estimate around
+    // the truth should match the reported standard error (within sampling error of 12 draws).
+    let truth = perturbed(PERTURB_A);
+    let settings = CampaignSettings {
+        noise: 0.01,
+        tests: 24,
+        train_rows: 9_000,
+        validation_rows: 1_000,
+        ..Default::default()
+    };
+    let s = IdentifySettings {
+        ga: mre_sim::identify::GaSettings {
+            generations: 60,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let runs = 12;
+    let mut z2 = [0.0; 8];
+    for seed in 0..runs {
+        // The test layout depends on the seed, so fix it by reusing seed 0's deflections
+        // and currents and redrawing only the noise.
+        let clean = generate(
+            &CampaignSettings {
+                noise: 0.0,
+                ..settings.clone()
+            },
+            &truth,
+            0,
+        )
+        .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(100 + seed);
+        let mut tests = clean.tests.clone();
+        for (t, spec) in tests.iter_mut().zip(&clean.specs) {
+            let sd = 0.01 * spec.force_amplitude_n;
+            for f in &mut t.force_n {
+                let (u1, u2): (f64, f64) = (1.0 - rng.random::<f64>(), rng.random::<f64>());
+                *f += sd * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+            }
+        }
+        let id = identify(&tests, &s, 1).unwrap();
+        let (g, se, w) = (
+            id.result.params.to_array(),
+            id.result.std_error.to_array(),
+            truth.to_array(),
+        );
+        for k in 0..8 {
+            z2[k] += ((g[k] - w[k]) / se[k]).powi(2) / runs as f64;
+        }
+    }
+    for k in 0..8 {
+        eprintln!("{}: z² = {:.2}", PARAM_NAMES[k], z2[k]);
+        // E[z²] = 1 for calibrated errors; with 12 draws, 0.25…2.5 covers sampling spread.
+        assert!(
+            (0.25..2.5).contains(&z2[k]),
+            "{}: mean squared error / std error² = {:.2}",
+            PARAM_NAMES[k],
+            z2[k]
+        );
+    }
+}
