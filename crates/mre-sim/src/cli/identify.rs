@@ -1,5 +1,7 @@
 //! `mre-sim identify`: hybrid-GA identification of the isolator parameters (DESIGN §5.4).
 
+use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context as _;
@@ -65,14 +67,18 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
     let json = serde_json::to_string_pretty(r)?;
     std::fs::write(&args.out, json + "\n").with_context(|| format!("{}", args.out.display()))?;
 
+    // Written at the end in one go: a closed pipe is an error, not a panic.
+    let mut out = String::new();
     let article = IsolatorParams::<f64>::default().to_array();
     let (p, se) = (r.params.to_array(), r.std_error.to_array());
-    println!(
+    let _ = writeln!(
+        out,
         "{:<8} {:>14} {:>12} {:>8} {:>14} {:>8}",
         "param", "value (SI)", "std error", "rel SE", "article", "ratio"
     );
     for k in 0..8 {
-        println!(
+        let _ = writeln!(
+            out,
             "{:<8} {:>14.6e} {:>12.3e} {:>7.2}% {:>14.6e} {:>8.4}",
             PARAM_NAMES[k],
             p[k],
@@ -83,11 +89,13 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
         );
     }
     let rep = &r.report;
-    println!(
+    let _ = writeln!(
+        out,
         "J = {:.4e} (GA alone {:.4e}, linear LS {:.4e}); LM {} iterations ({:?}); LM vs linear LS: {:.2e} relative",
         rep.j, rep.j_ga, rep.j_linear, rep.lm_iterations, rep.lm_status, rep.lm_vs_linear_rel
     );
-    println!(
+    let _ = writeln!(
+        out,
         "force error over {} samples: RMS {:.3} N, peak {:.3} N, worst test peak {:.2} %; residual σ {:.3} N",
         rep.samples,
         rep.rms_error_n,
@@ -96,17 +104,20 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
         rep.sigma_n
     );
     if !rep.outside_bounds.is_empty() {
-        println!(
+        let _ = writeln!(
+            out,
             "warning: outside the GA box: {}",
             rep.outside_bounds.join(", ")
         );
     }
-    println!(
+    let _ = writeln!(
+        out,
         "{:<10} {:>7} {:>11} {:>11} {:>9} {:>10}  velocity",
         "test", "samples", "peak F (N)", "peak e (N)", "peak e %", "RMS e (N)"
     );
     for t in &rep.tests {
-        println!(
+        let _ = writeln!(
+            out,
             "{:<10} {:>7} {:>11.2} {:>11.3} {:>8.2}% {:>10.3}  {:?}",
             t.id,
             t.samples,
@@ -117,7 +128,8 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
             t.velocity
         );
     }
-    println!(
+    let _ = writeln!(
+        out,
         "time: read {:.3} s, identify {:.3} s (GA {} evaluations), total {:.3} s -> {}",
         t_read.as_secs_f64(),
         t_fit.as_secs_f64(),
@@ -125,5 +137,6 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
         t0.elapsed().as_secs_f64(),
         args.out.display()
     );
+    std::io::stdout().write_all(out.as_bytes())?;
     Ok(())
 }
