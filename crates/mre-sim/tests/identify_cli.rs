@@ -79,6 +79,10 @@ fn campaign_then_identify_recovers_the_given_parameters() {
     ])
     .unwrap();
     assert_eq!(text, std::fs::read_to_string(&out2).unwrap());
+    // The run configuration takes the identified file as its isolator parameters.
+    let mut cfg = mre_sim::config::Config::default();
+    cfg.load_params_json(&out).unwrap();
+    assert_eq!(cfg.isolator, id.isolator_params());
     // The identified file feeds the next campaign as its parameters.
     run(&[
         "campaign",

@@ -3,10 +3,10 @@
 
 use clap::{Parser, Subcommand};
 
-pub mod compare;
-pub mod run;
 pub mod campaign;
+pub mod compare;
 pub mod identify;
+pub mod run;
 
 /// Semi-active BTU-MRE seismic isolation: simulations, data campaigns, identification, training.
 #[derive(Debug, Parser)]
