@@ -4,7 +4,6 @@
 use std::path::PathBuf;
 
 use mre_sim::record::{self, GroundMotion};
-use mre_sim::sim::Ground;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
@@ -105,11 +104,8 @@ impl PyRecord {
     /// Ground acceleration (m/s²) at times `t` (s), interpolated exactly as the simulator does
     /// (linear between samples, 0 outside the record).
     fn accel_at<'py>(&self, py: Python<'py>, t: Floats<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let g = Ground {
-            dt: self.gm.dt,
-            accel: &self.gm.accel,
-        };
-        map1(py, ("t", &t), |t| g.at(t))
+        let g = &self.gm;
+        map1(py, ("t", &t), |t| g.accel_at(t))
     }
 
     fn __len__(&self) -> usize {

@@ -6,6 +6,8 @@ use std::time::Instant;
 use mre_control::{Command, Controller, Fallback, Measurement};
 use mre_model::{Actuation, FixedBasePlant, IsolatedPlant, Plant, State};
 
+use crate::record::GroundMotion;
+
 /// Errors in the settings of a run.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum SimError {
@@ -72,54 +74,6 @@ impl SimSettings {
             });
         }
         Ok(ratio as usize)
-    }
-}
-
-/// A ground acceleration sampled at a uniform step, linearly interpolated (0 outside).
-#[derive(Debug, Clone, Copy)]
-pub struct Ground<'a> {
-    /// Sample step (s).
-    pub dt: f64,
-    /// Acceleration samples (m/s²), already scaled.
-    pub accel: &'a [f64],
-}
-
-impl Ground<'_> {
-    /// Acceleration (m/s²) at time `t` (s): linear between samples, 0 before the first and after
-    /// the last.
-    pub fn at(&self, t: f64) -> f64 {
-        if t < 0.0 || self.accel.is_empty() {
-            return 0.0;
-        }
-        let s = t / self.dt;
-        let i = s.floor() as usize;
-        if i + 1 >= self.accel.len() {
-            return if i + 1 == self.accel.len() && (s - i as f64) < 1e-9 {
-                self.accel[i]
-            } else {
-                0.0
-            };
-        }
-        let f = s - i as f64;
-        self.accel[i] * (1.0 - f) + self.accel[i + 1] * f
-    }
-
-    /// Record length (s), `(n − 1)·dt`.
-    pub fn duration(&self) -> f64 {
-        self.accel.len().saturating_sub(1) as f64 * self.dt
-    }
-
-    fn validate(&self) -> Result<(), SimError> {
-        if self.accel.is_empty() {
-            return Err(SimError::Ground("empty record".into()));
-        }
-        if !(self.dt.is_finite() && self.dt > 0.0) {
-            return Err(SimError::Ground(format!("bad time step {}", self.dt)));
-        }
-        if let Some(i) = self.accel.iter().position(|a| !a.is_finite()) {
-            return Err(SimError::Ground(format!("sample {i} is not finite")));
-        }
-        Ok(())
     }
 }
 
@@ -224,19 +178,38 @@ pub enum Actuator {
     Ideal,
 }
 
-fn ground_triplet(g: &Ground<'_>, t: f64, dt: f64) -> [f64; 3] {
-    [g.at(t), g.at(t + 0.5 * dt), g.at(t + dt)]
+fn ground_triplet(g: &GroundMotion, t: f64, dt: f64) -> [f64; 3] {
+    [g.accel_at(t), g.accel_at(t + 0.5 * dt), g.accel_at(t + dt)]
+}
+
+fn check_ground(g: &GroundMotion) -> Result<(), SimError> {
+    if g.accel.is_empty() {
+        return Err(SimError::Ground(format!("record {} is empty", g.name)));
+    }
+    if !(g.dt.is_finite() && g.dt > 0.0) {
+        return Err(SimError::Ground(format!(
+            "record {} has a bad time step {}",
+            g.name, g.dt
+        )));
+    }
+    if let Some(i) = g.accel.iter().position(|a| !a.is_finite()) {
+        return Err(SimError::Ground(format!(
+            "record {}: sample {i} is not finite",
+            g.name
+        )));
+    }
+    Ok(())
 }
 
 /// Runs the fixed-base structure through the ground motion for `duration` (s).
 pub fn run_fixed_base<const N: usize>(
     plant: &FixedBasePlant<f64, N>,
-    ground: Ground<'_>,
+    ground: &GroundMotion,
     duration: f64,
     settings: &SimSettings,
 ) -> Result<RunOutput<N>, SimError> {
     settings.validate()?;
-    ground.validate()?;
+    check_ground(ground)?;
     check_duration(duration)?;
     let start = Instant::now();
     let n = (duration / settings.dt + 1e-9).floor() as usize;
@@ -246,7 +219,7 @@ pub fn run_fixed_base<const N: usize>(
     let mut diverged = None;
     for k in 0..=n {
         let t = k as f64 * settings.dt;
-        let ag = ground.at(t);
+        let ag = ground.accel_at(t);
         if !s.is_finite() {
             diverged = Some(t);
             break;
@@ -254,12 +227,7 @@ pub fn run_fixed_base<const N: usize>(
         let a = plant.absolute_accel(&s, ag, act);
         push_row(&mut trace, t, ag, &s, &a, None, None, None);
         if k < n {
-            s = plant.rk4_step(
-                &s,
-                settings.dt,
-                ground_triplet(&ground, t, settings.dt),
-                act,
-            );
+            s = plant.rk4_step(&s, settings.dt, ground_triplet(ground, t, settings.dt), act);
         }
     }
     Ok(RunOutput {
@@ -277,13 +245,13 @@ pub fn run_fixed_base<const N: usize>(
 pub fn run_isolated<const N: usize>(
     plant: &IsolatedPlant<f64, N>,
     controller: &mut dyn Controller<f64, N>,
-    ground: Ground<'_>,
+    ground: &GroundMotion,
     duration: f64,
     settings: &SimSettings,
     actuator: Actuator,
 ) -> Result<RunOutput<N>, SimError> {
     let ratio = settings.validate()?;
-    ground.validate()?;
+    check_ground(ground)?;
     check_duration(duration)?;
     let start = Instant::now();
     let n = (duration / settings.dt + 1e-9).floor() as usize;
@@ -299,7 +267,7 @@ pub fn run_isolated<const N: usize>(
     controller.reset();
     for k in 0..=n {
         let t = k as f64 * settings.dt;
-        let ag = ground.at(t);
+        let ag = ground.accel_at(t);
         if !s.is_finite() || s.x[0].abs() > settings.stop_stroke_m {
             diverged = Some(t);
             break;
@@ -329,12 +297,7 @@ pub fn run_isolated<const N: usize>(
             Some(f_iso),
         );
         if k < n {
-            s = plant.rk4_step(
-                &s,
-                settings.dt,
-                ground_triplet(&ground, t, settings.dt),
-                act,
-            );
+            s = plant.rk4_step(&s, settings.dt, ground_triplet(ground, t, settings.dt), act);
         }
     }
     Ok(RunOutput {
@@ -380,20 +343,6 @@ fn push_row<const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn ground_interpolates_and_is_zero_outside() {
-        let acc = [0.0, 1.0, 3.0];
-        let g = Ground {
-            dt: 0.01,
-            accel: &acc,
-        };
-        assert_eq!(g.at(-1.0), 0.0);
-        assert!((g.at(0.005) - 0.5).abs() < 1e-12);
-        assert!((g.at(0.015) - 2.0).abs() < 1e-12);
-        assert!((g.at(0.02) - 3.0).abs() < 1e-12);
-        assert_eq!(g.at(0.03), 0.0);
-    }
 
     #[test]
     fn settings_are_checked() {

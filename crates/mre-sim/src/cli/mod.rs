@@ -3,6 +3,9 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod campaign;
+pub mod compare;
+pub mod identify;
 pub mod run;
 
 /// Semi-active BTU-MRE seismic isolation: simulations, data campaigns, identification, training.
@@ -19,11 +22,20 @@ pub struct Cli {
 pub enum Command {
     /// Simulate one controller (or the fixed base) on a record.
     Run(run::RunArgs),
+    /// The main job: fixed base, passive and every controller on one record, with tables and plots.
+    Compare(compare::CompareArgs),
+    /// Synthesise the bench-test campaign (tests.csv, inverse.csv, campaign.json).
+    Campaign(campaign::CampaignArgs),
+    /// Identify the isolator's eight parameters from bench tests (GA + Levenberg–Marquardt).
+    Identify(identify::IdentifyArgs),
 }
 
 /// Runs the parsed command line.
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Run(a) => run::run(&a),
+        Command::Compare(a) => compare::run(&a),
+        Command::Campaign(a) => campaign::run(&a),
+        Command::Identify(a) => identify::run(&a),
     }
 }
