@@ -64,7 +64,8 @@ fn to_toml(path: &str, obj: &Bound<'_, PyAny>) -> PyResult<Option<Value>> {
     )))
 }
 
-fn dict_to_table(path: &str, d: &Bound<'_, PyDict>) -> PyResult<Table> {
+/// A dict as a TOML table (keys must be strings; `None` values are dropped).
+pub fn dict_to_table(path: &str, d: &Bound<'_, PyDict>) -> PyResult<Table> {
     let mut t = Table::new();
     for (k, v) in d.iter() {
         let key: String = k.extract().map_err(|_| {
@@ -106,12 +107,15 @@ pub fn base_config(py: Python<'_>, config: Option<&Bound<'_, PyAny>>) -> PyResul
     Config::from_toml(&text).map_err(|e| value_error(format!("config {}: {e}", path.display())))
 }
 
-/// The table name of a controller's settings (`[controllers.<name>]`, dashes as underscores).
+/// The table name of a controller's settings: `[controllers.<name>]` (dashes also read as
+/// underscores), else the table of the name's first dash-separated word (`mpc` for `mpc-nn`).
 fn controller_table<'t>(controllers: &'t Table, name: &str) -> Option<&'t str> {
     let alt = name.replace('-', "_");
+    let head = name.split('-').next().unwrap_or(name);
     controllers
         .keys()
         .find(|k| k.as_str() == name || **k == alt)
+        .or_else(|| controllers.keys().find(|k| k.as_str() == head))
         .map(String::as_str)
 }
 

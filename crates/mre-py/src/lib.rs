@@ -9,7 +9,8 @@
 //! - [`model`]: `Isolator` (vectorised), `Structure` (1–6 floors);
 //! - [`config`]: configuration from a TOML path or a dict, keyword settings;
 //! - [`simulate`]: closed-loop runs (`_simulate`, `_compare`), GIL released;
-//! - [`controller`]: `Controller` stepped from Python, `Plant` (the RK4 plant).
+//! - [`controller`]: `Controller` stepped from Python, `Plant` (the RK4 plant);
+//! - [`identify`]: the hybrid-GA identification from a `tests.csv` file.
 #![forbid(unsafe_code)]
 
 use pyo3::prelude::*;
@@ -18,6 +19,7 @@ pub mod arrays;
 pub mod config;
 pub mod controller;
 pub mod errors;
+pub mod identify;
 pub mod model;
 pub mod record;
 pub mod simulate;
@@ -40,5 +42,6 @@ fn _mre(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate::simulate_raw, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::compare_raw, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::controllers, m)?)?;
+    m.add_function(wrap_pyfunction!(identify::identify_raw, m)?)?;
     Ok(())
 }

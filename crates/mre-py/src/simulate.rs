@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use mre_sim::compare::{table_rows, Entry};
 use mre_sim::config::Config;
 use mre_sim::controllers::{FIXED_BASE, NAMES};
 use mre_sim::record::{self, GroundMotion};
@@ -149,8 +150,13 @@ pub fn simulate_raw<'py>(
     Ok(d)
 }
 
-/// Several runs on one record: `[(name, summary.json text)]` in the order given (default: the
-/// fixed base, then every registered controller).
+/// Named summaries (`summary.json` text) and the table rows (JSON text), if any.
+type Runs = (Vec<(String, String)>, Option<String>);
+
+/// Several runs on one record: `([(name, summary.json text)], table.csv rows as JSON text or
+/// None)` in the order given (default: the fixed base, then every registered controller). The
+/// rows (peaks and reductions against the fixed base, `mre_sim::compare::TableRow`) exist when
+/// the fixed base is among the runs.
 #[pyfunction]
 #[pyo3(name = "_compare", signature = (controllers = None, record = None, scale = None, duration = None, config = None, settings = None))]
 pub fn compare_raw<'py>(
@@ -161,7 +167,7 @@ pub fn compare_raw<'py>(
     duration: Option<f64>,
     config: Option<&Bound<'py, PyAny>>,
     settings: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyList>> {
+) -> PyResult<(Bound<'py, PyList>, Option<String>)> {
     let names: Vec<String> = controllers.unwrap_or_else(|| {
         std::iter::once(FIXED_BASE)
             .chain(NAMES.iter().copied())
@@ -175,17 +181,28 @@ pub fn compare_raw<'py>(
     let rec = RecordArg::from_py(record)?;
     let cfg = call_config(py, config, scale, duration, settings, &refs)?;
     let runs = py
-        .detach(move || -> anyhow::Result<Vec<(String, String)>> {
+        .detach(move || -> anyhow::Result<Runs> {
             let sc = scenario(cfg, rec)?;
             let mut out = Vec::with_capacity(names.len());
+            let mut entries = Vec::with_capacity(names.len());
             for n in &names {
-                let (s, _) = sc.run(n).map_err(|e| anyhow::anyhow!("{n}: {e:#}"))?;
-                out.push((n.clone(), serde_json::to_string(&s)?));
+                let (summary, output) = sc.run(n).map_err(|e| anyhow::anyhow!("{n}: {e:#}"))?;
+                out.push((n.clone(), serde_json::to_string(&summary)?));
+                entries.push(Entry {
+                    label: n.clone(),
+                    summary,
+                    output,
+                });
             }
-            Ok(out)
+            let rows = if names.iter().any(|n| n == FIXED_BASE) {
+                Some(serde_json::to_string(&table_rows(&entries)?)?)
+            } else {
+                None
+            };
+            Ok((out, rows))
         })
         .py_err(py)?;
-    PyList::new(py, runs)
+    Ok((PyList::new(py, runs.0)?, runs.1))
 }
 
 /// The names `simulate` accepts: the fixed base, then the registered controllers.

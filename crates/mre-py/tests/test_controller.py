@@ -36,9 +36,9 @@ def python_closed_loop(controller, record, duration, dt=1e-3, ts=5e-3):
 @pytest.mark.parametrize("current", [0.0, 3.0])
 def test_python_loop_matches_the_rust_closed_loop(current):
     rec = mre.el_centro()
-    ctl = mre.Controller("passive", current=current)
+    ctl = mre.Controller("passive", current_a=current)
     xs, acc, cur = python_closed_loop(ctl, rec, duration=3.0)
-    r = mre.simulate(rec, controller="passive", current=current, duration=3.0)
+    r = mre.simulate(rec, controller="passive", current_a=current, duration=3.0)
     # Same arithmetic in the same order: bit-for-bit equal.
     assert np.array_equal(xs, r.displacement)
     assert np.array_equal(acc, r.acceleration)
@@ -46,7 +46,7 @@ def test_python_loop_matches_the_rust_closed_loop(current):
 
 
 def test_step_returns_current_force_and_info():
-    ctl = mre.Controller("passive", current=6.0)
+    ctl = mre.Controller("passive", current_a=6.0)
     i, f, info = ctl.step([0.0] * 6, 0.5)
     assert i == 6.0 and f is None
     assert info["clamped"] is False and info["input_not_finite"] is False
@@ -60,7 +60,7 @@ def test_step_returns_current_force_and_info():
 
 
 def test_non_finite_measurement_gives_the_safe_command():
-    ctl = mre.Controller("passive", current=2.0)
+    ctl = mre.Controller("passive", current_a=2.0)
     i, f, info = ctl.step([np.nan, 0, 0, 0, 0, 0], 0.0)
     assert i == 0.0 and info["input_not_finite"] is True
 

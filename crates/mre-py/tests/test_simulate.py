@@ -19,7 +19,7 @@ SUMMARY_KEYS = {
 
 @pytest.fixture(scope="module")
 def passive():
-    return mre.simulate(mre.el_centro(), controller="passive", current=1.5, duration=6.0)
+    return mre.simulate(mre.el_centro(), controller="passive", current_a=1.5, duration=6.0)
 
 
 def test_shapes_dtypes_and_orientation(passive):
@@ -70,7 +70,7 @@ def _cli(mre_sim_bin, tmp_path, *args):
     "cli_args, kwargs",
     [
         (["--controller", "passive", "--current", "2.0", "--duration", "8"],
-         dict(controller="passive", current=2.0, duration=8.0)),
+         dict(controller="passive", current_a=2.0, duration=8.0)),
         (["--controller", "fixed-base", "--record", "elcentro-chopra", "--scale", "0.5"],
          dict(record="elcentro-chopra", controller="fixed-base", scale=0.5)),
         (["--controller", "passive", "--ts", "0.01", "--duration", "5"],
@@ -114,15 +114,15 @@ def test_scale_is_linear_on_the_fixed_base():
 
 
 def test_config_dict_and_file_are_the_same(tmp_path):
-    cfg = {"isolator": {"k0": 5.0e4}, "sim": {"ts": 0.01}, "controllers": {"passive": {"current": 0.5}}}
+    cfg = {"isolator": {"k0": 5.0e4}, "sim": {"ts": 0.01}, "controllers": {"passive": {"current_a": 0.5}}}
     a = mre.simulate(controller="passive", duration=3.0, config=cfg)
     p = tmp_path / "run.toml"
-    p.write_text("[isolator]\nk0 = 5.0e4\n[sim]\nts = 0.01\n[controllers.passive]\ncurrent = 0.5\n")
+    p.write_text("[isolator]\nk0 = 5.0e4\n[sim]\nts = 0.01\n[controllers.passive]\ncurrent_a = 0.5\n")
     b = mre.simulate(controller="passive", duration=3.0, config=p)
     assert np.array_equal(a.displacement, b.displacement)
     assert a.summary["ts_s"] == 0.01 and np.all(a.current == 0.5)
     # A keyword setting overrides the config.
-    c = mre.simulate(controller="passive", duration=3.0, config=cfg, current=1.0)
+    c = mre.simulate(controller="passive", duration=3.0, config=cfg, current_a=1.0)
     assert np.all(c.current == 1.0)
 
 
@@ -132,7 +132,7 @@ def test_bad_input_raises_value_errors_with_the_rust_message(tmp_path):
     with pytest.raises(ValueError, match="unknown setting `gain`"):
         mre.simulate(controller="passive", duration=1.0, gain=3.0)
     with pytest.raises(ValueError, match="current"):
-        mre.simulate(controller="passive", duration=1.0, current=-1.0)
+        mre.simulate(controller="passive", duration=1.0, current_a=-1.0)
     with pytest.raises(ValueError, match="floor mass"):
         mre.simulate(controller="passive", duration=1.0,
                      config={"structure": {"masses": [30.0, -30.0, 30.0]}})
@@ -160,9 +160,9 @@ def test_default_controller_is_mpc_nn():
 
 
 def test_compare_runs_each_and_matches_simulate():
-    cmp = mre.compare(duration=4.0, current=1.0)
+    cmp = mre.compare(duration=4.0, current_a=1.0)
     assert list(cmp) == mre.controllers()
-    one = mre.simulate(controller="passive", duration=4.0, current=1.0).summary
+    one = mre.simulate(controller="passive", duration=4.0, current_a=1.0).summary
     got = dict(cmp["passive"])
     got.pop("wall_time_s"), one.pop("wall_time_s")
     assert got == one

@@ -8,7 +8,7 @@ import mre
 
 @pytest.fixture(scope="module")
 def result():
-    return mre.simulate(controller="passive", current=1.0, duration=2.0)
+    return mre.simulate(controller="passive", current_a=1.0, duration=2.0)
 
 
 def test_to_pandas_has_the_timeseries_columns(result):
@@ -48,14 +48,42 @@ def test_comparison_table_and_plot(tmp_path):
     cmp = mre.compare(duration=2.0)
     df = cmp.to_pandas()
     assert list(df.index) == list(cmp)
-    assert df.loc["passive", "peak_abs_accel_mps2_3"] == cmp["passive"]["peak_abs_accel_mps2"][2]
-    assert pd.isna(df.loc["fixed-base", "peak_isolator_stroke_m"])
+    assert df.loc["passive", "a3_peak_mps2"] == cmp["passive"]["peak_abs_accel_mps2"][2]
+    assert pd.isna(df.loc["fixed-base", "stroke_peak_m"])
+    fixed = cmp["fixed-base"]["peak_abs_accel_mps2"][2]
+    assert df.loc["passive", "a3_peak_reduction_pct"] == pytest.approx(
+        100 * (1 - cmp["passive"]["peak_abs_accel_mps2"][2] / fixed))
+    # Without the fixed base there is no reference: summaries flattened instead.
+    only = mre.compare(controllers=["passive"], duration=1.0)
+    assert only.table is None
+    assert only.to_pandas().loc["passive", "peak_abs_accel_mps2_3"] == only["passive"][
+        "peak_abs_accel_mps2"][2]
     fig, ax = cmp.plot()
     fig.savefig(tmp_path / "cmp.png")
 
 
-def test_identification_and_training_say_what_is_missing():
-    with pytest.raises(NotImplementedError, match="identif"):
-        mre.identify("tests.csv")
+def test_comparison_table_equals_the_cli(mre_sim_bin, tmp_path):
+    pd = pytest.importorskip("pandas")
+    import subprocess
+
+    out = tmp_path / "cmp"
+    subprocess.run([mre_sim_bin, "compare", "--only", "fixed-base,passive-0A", "--duration", "5",
+                    "--no-plots", "--quiet", "--out", str(out)], check=True, capture_output=True)
+    cli = pd.read_csv(out / "table.csv").set_index("name")
+    py = mre.compare(controllers=["fixed-base", "passive"], duration=5.0, current_a=0.0).to_pandas()
+    py = py.rename(index={"passive": "passive-0A"})
+    assert list(cli.columns) == list(py.columns)
+    for col in cli.columns:
+        a, b = cli[col], py.loc[cli.index, col]
+        if a.dtype == object or b.dtype == object or a.dtype == bool:
+            def text(col_values):
+                return ["" if pd.isna(x) else str(x).lower() for x in col_values]
+
+            assert text(a) == text(b), col
+        else:
+            assert np.array_equal(a.to_numpy(float), b.to_numpy(float), equal_nan=True), col
+
+
+def test_training_says_what_is_missing():
     with pytest.raises(NotImplementedError, match="train"):
         mre.train_inverse("inverse.csv")

@@ -11,7 +11,7 @@ of the floors are absolute. Floor 1 rests on the isolator.
 Quick start::
 
     import mre
-    result = mre.simulate(mre.el_centro(), controller="passive", current=1.0)
+    result = mre.simulate(mre.el_centro(), controller="passive", current_a=1.0)
     print(result.summary["peak_abs_accel_mps2"])
     fig, axes = result.plot()
 
@@ -41,6 +41,7 @@ from ._mre import (
     Structure,
     __version__,
     _compare,
+    _identify,
     _simulate,
     controllers,
     el_centro,
@@ -63,6 +64,7 @@ __all__ = [
     "compare",
     "controllers",
     "el_centro",
+    "Identification",
     "identify",
     "load_record",
     "simulate",
@@ -234,7 +236,7 @@ def simulate(
         config: a TOML file path or a dict of the same layout
             (``{"isolator": {"k0": 5e4}, "sim": {"ts": 0.01}}``).
         **settings: ``dt``, ``ts``, ``stop_stroke_m`` (s, s, m) for the simulator; any other key
-            goes to the controller's settings table (e.g. ``current=1.0`` A for ``passive``).
+            goes to the controller's settings table (e.g. ``current_a=1.0`` A for ``passive``).
 
     The integration runs in Rust with the GIL released. Raises :class:`MreError` for bad input
     (unknown controller or setting, bad numbers) and :class:`MreFileError` for unreadable files.
@@ -246,12 +248,27 @@ def simulate(
 
 class Comparison(dict):
     """The result of :func:`compare`: controller name → summary dict (the ``summary.json``
-    keys), in run order, with a DataFrame view and a bar chart."""
+    keys), in run order, with the comparison table, a DataFrame view and a bar chart.
+
+    Attributes:
+        table: when the fixed base is among the runs, one dict per configuration with the
+            columns of ``mre-sim compare``'s ``table.csv`` (peaks, and reductions in % against
+            the fixed base, computed in Rust); otherwise None.
+    """
+
+    def __init__(self, runs=(), table: Optional[List[Dict[str, Any]]] = None):
+        super().__init__(runs)
+        self.table = table
 
     def to_pandas(self):
-        """One row per configuration; per-floor lists become columns ``<key>_<floor>``
-        (``peak_abs_accel_mps2_1`` …). Needs pandas."""
+        """The table as a ``pandas.DataFrame`` indexed by configuration: the ``table.csv``
+        columns when the fixed base was run (see :attr:`table`), else the summaries with
+        per-floor lists as columns ``<key>_<floor>`` (``peak_abs_accel_mps2_1`` …).
+        Needs pandas."""
         pd = _require_pandas()
+        if self.table is not None:
+            df = pd.DataFrame(self.table)
+            return df.set_index("name").rename_axis("configuration")
         rows = []
         for name, s in self.items():
             row: Dict[str, Any] = {}
@@ -302,18 +319,56 @@ def compare(
     every listed controller that has it. The runs go in Rust with the GIL released.
     """
     names = list(controllers) if controllers is not None else None
-    runs = _compare(names, record, scale, duration, config, settings or None)
-    return Comparison((name, json.loads(text)) for name, text in runs)
-
-
-def identify(*args: Any, **kwargs: Any):
-    """Identifies the eight isolator parameters from force–displacement tests (DESIGN §5.4:
-    GA + Levenberg–Marquardt). Not available yet: the Rust identification (``mre-sim``
-    ``identify``, branch ``ident``) has not landed; this raises ``NotImplementedError``."""
-    raise NotImplementedError(
-        "mre.identify: the Rust identification routine (mre-sim identify, hybrid GA + "
-        "Levenberg-Marquardt) is not in this build yet"
+    runs, table = _compare(names, record, scale, duration, config, settings or None)
+    return Comparison(
+        ((name, json.loads(text)) for name, text in runs),
+        table=json.loads(table) if table is not None else None,
     )
+
+
+class Identification(dict):
+    """The result of :func:`identify`: the content of ``params.json`` as ``mre-sim identify``
+    writes it: the eight parameters (SI) at the top level, ``std_error`` (same keys) and
+    ``report`` (J, LM status, per-test errors, ...)."""
+
+    PARAM_NAMES = ("k1", "k0", "sigma2", "sigma1", "sigma0", "alpha2", "alpha1", "alpha0")
+
+    @property
+    def params(self) -> Dict[str, float]:
+        """The identified parameters (SI), the keyword arguments of :class:`Isolator`."""
+        return {k: self[k] for k in self.PARAM_NAMES}
+
+    def isolator(self, **limits: float) -> Isolator:
+        """An :class:`Isolator` with the identified parameters (limits by keyword)."""
+        return Isolator(**self.params, **limits)
+
+
+def identify(
+    data: Union[str, "PathLike[str]"],
+    seed: int = 1,
+    population: Optional[int] = None,
+    generations: Optional[int] = None,
+    estimate_velocity: bool = False,
+    velocity_window: Optional[int] = None,
+    bounds: Union[None, str, "PathLike[str]", Mapping[str, Sequence[float]]] = None,
+) -> Identification:
+    """Identifies the eight isolator parameters from bench tests (DESIGN §5.4: a genetic
+    algorithm over a box, refined by Levenberg–Marquardt), as ``mre-sim identify`` does.
+
+    Args:
+        data: a ``tests.csv`` file: columns ``test_id``, ``time_s`` (s), ``displacement_m``
+            (m), optional ``velocity_mps`` (m/s), ``current_a`` (A), ``force_n`` (N).
+        seed: GA seed (same seed, same result).
+        population, generations: GA size (defaults 80 and 300).
+        estimate_velocity: estimate the velocity from the displacement for every test.
+        velocity_window: half-window (samples) of that estimate; default chosen per test.
+        bounds: the GA's box: a TOML file or a dict ``{"k0": [lo, hi], ...}`` (SI).
+
+    Runs in Rust with the GIL released. Returns an :class:`Identification`.
+    """
+    text = _identify(data, seed, population, generations, estimate_velocity,
+                     velocity_window, bounds)
+    return Identification(json.loads(text))
 
 
 def train_inverse(*args: Any, **kwargs: Any):

@@ -169,4 +169,13 @@ def _compare(
     duration: Optional[float] = None,
     config: ConfigLike = None,
     settings: Optional[Dict[str, Any]] = None,
-) -> List[Tuple[str, str]]: ...
+) -> Tuple[List[Tuple[str, str]], Optional[str]]: ...
+def _identify(
+    data: Union[str, PathLike[str]],
+    seed: int = 1,
+    population: Optional[int] = None,
+    generations: Optional[int] = None,
+    estimate_velocity: bool = False,
+    velocity_window: Optional[int] = None,
+    bounds: Any = None,
+) -> str: ...
