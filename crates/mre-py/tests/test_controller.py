@@ -17,32 +17,46 @@ def python_closed_loop(controller, record, duration, dt=1e-3, ts=5e-3):
     xs = np.empty((n + 1, 3))
     acc = np.empty((n + 1, 3))
     cur = np.empty(n + 1)
-    current = 0.0
+    fdes = np.full(n + 1, np.nan)
+    current, force = 0.0, None
     controller.reset()
     for k in range(n + 1):
         t = k * dt
         ag = record.accel_at(t)
         if k % ratio == 0:
-            current, _, _ = controller.step(state, ag, t=t)
+            current, force, _ = controller.step(state, ag, t=t)
         xs[k] = state[:3]
+        if force is not None:
+            fdes[k] = force
         acc[k] = plant.absolute_accel(state, ag, current)
         cur[k] = current
         if k < n:
             triplet = [record.accel_at(t), record.accel_at(t + 0.5 * dt), record.accel_at(t + dt)]
             state = plant.step(state, dt, triplet, current)
-    return xs, acc, cur
+    return xs, acc, cur, fdes
 
 
 @pytest.mark.parametrize("current", [0.0, 3.0])
 def test_python_loop_matches_the_rust_closed_loop(current):
     rec = mre.el_centro()
     ctl = mre.Controller("passive", current_a=current)
-    xs, acc, cur = python_closed_loop(ctl, rec, duration=3.0)
+    xs, acc, cur, _ = python_closed_loop(ctl, rec, duration=3.0)
     r = mre.simulate(rec, controller="passive", current_a=current, duration=3.0)
     # Same arithmetic in the same order: bit-for-bit equal.
     assert np.array_equal(xs, r.displacement)
     assert np.array_equal(acc, r.acceleration)
     assert np.array_equal(cur, r.current)
+
+
+@pytest.mark.parametrize("name", [n for n in mre.controllers() if n not in ("fixed-base", "passive")])
+def test_every_registered_controller_stepped_from_python_matches(name):
+    rec = mre.el_centro()
+    r = mre.simulate(rec, controller=name, duration=2.0)
+    xs, acc, cur, fdes = python_closed_loop(mre.Controller(name), rec, duration=2.0)
+    n = r.n_steps  # a diverged run stops early; compare what it ran
+    assert np.array_equal(xs[:n], r.displacement)
+    assert np.array_equal(cur[:n], r.current)
+    assert np.array_equal(fdes[:n], r.force_desired, equal_nan=True)
 
 
 def test_step_returns_current_force_and_info():
