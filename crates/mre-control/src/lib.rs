@@ -7,6 +7,7 @@
 //! Table of contents:
 //! - [`controller`]: the measurement, the command and the [`Controller`] trait;
 //! - [`inverse`]: inverse models (force → current) behind [`InverseModel`], the analytic one here;
+//! - [`nn`]: the neural-network inverse model: fixed-size MLP inference, weights, [`NnInverse`];
 //! - [`two_stage`]: a [`PrimaryLaw`] (desired force) joined to an inverse model and the safety clamp;
 //! - [`baselines`]: the literature's controllers (passive, on-off, Lyapunov, clipped-optimal, LQR + inverse, sliding mode).
 #![cfg_attr(not(feature = "std"), no_std)]
@@ -16,8 +17,10 @@
 pub mod baselines;
 pub mod controller;
 pub mod inverse;
+pub mod nn;
 pub mod two_stage;
 
 pub use controller::{Command, Controller, Diagnostics, Fallback, Measurement, SolveStatus};
 pub use inverse::{AnalyticInverse, InverseModel, InverseOutput};
+pub use nn::NnInverse;
 pub use two_stage::{PrimaryLaw, TwoStage};

@@ -13,6 +13,7 @@
 //! - [`plots`]: SVG figures of panels of line series (plotters);
 //! - [`campaign`]: the synthetic bench-test campaign (tests.csv, inverse.csv);
 //! - [`identify`]: hybrid-GA identification of the isolator's eight parameters;
+//! - [`train`]: Levenberg–Marquardt training of the neural-network inverse model;
 //! - [`cli`]: the `mre-sim` command line, one module per subcommand.
 #![forbid(unsafe_code)]
 
@@ -29,3 +30,4 @@ pub mod report;
 pub mod scenario;
 pub mod sim;
 pub mod spectrum;
+pub mod train;

@@ -5,8 +5,10 @@ use clap::{Parser, Subcommand};
 
 pub mod campaign;
 pub mod compare;
+pub mod gen_weights;
 pub mod identify;
 pub mod run;
+pub mod train;
 
 /// Semi-active BTU-MRE seismic isolation: simulations, data campaigns, identification, training.
 #[derive(Debug, Parser)]
@@ -28,6 +30,10 @@ pub enum Command {
     Campaign(campaign::CampaignArgs),
     /// Identify the isolator's eight parameters from bench tests (GA + Levenberg–Marquardt).
     Identify(identify::IdentifyArgs),
+    /// Train the 4-50-1 neural-network inverse model by Levenberg–Marquardt.
+    Train(train::TrainArgs),
+    /// Write the shipped network as Rust constants from its JSON file.
+    GenWeights(gen_weights::GenWeightsArgs),
 }
 
 /// Runs the parsed command line.
@@ -37,5 +43,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Compare(a) => compare::run(&a),
         Command::Campaign(a) => campaign::run(&a),
         Command::Identify(a) => identify::run(&a),
+        Command::Train(a) => train::run(&a),
+        Command::GenWeights(a) => gen_weights::run(&a),
     }
 }

@@ -1,0 +1,149 @@
+//! `mre-sim train`: trains the 4-50-1 inverse network on `inverse.csv` by Levenberg–Marquardt
+//! and writes the weights file, with the fit and force-error table.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::Context;
+use mre_control::nn::weights::DataInfo;
+use sha2::{Digest, Sha256};
+
+use crate::train::data::ARTICLE_TRAIN_ROWS;
+use crate::train::{train_inverse, InverseData, InverseTrainOptions, LmSettings};
+
+/// Arguments of `mre-sim train`.
+#[derive(Debug, clap::Args)]
+pub struct TrainArgs {
+    /// Training data: CSV with columns x_m, x_prev_m, v_mps, force_n, current_a.
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Weights file to write (JSON).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Seed of the weight initialisation.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Most epochs.
+    #[arg(long, default_value_t = 1000)]
+    pub max_epochs: u32,
+    /// Wall-clock limit in seconds (a run stopped by it is not reproducible).
+    #[arg(long)]
+    pub time_limit_s: Option<f64>,
+    /// Rows used for training; the rest validate (article: 66,060 of 73,600).
+    #[arg(long, default_value_t = ARTICLE_TRAIN_ROWS)]
+    pub train_rows: usize,
+    /// Worker threads (the result does not depend on it).
+    #[arg(long, default_value_t = 2)]
+    pub threads: usize,
+    /// Control period between x_prev and x, s (stored with the weights).
+    #[arg(long, default_value_t = 5e-3)]
+    pub sample_period_s: f64,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Runs `mre-sim train`.
+pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
+    let bytes = std::fs::read(&args.data)
+        .with_context(|| format!("cannot read {}", args.data.display()))?;
+    let data = InverseData::from_csv_reader(&bytes[..], &args.data.display().to_string())?;
+    let info = DataInfo {
+        file: args
+            .data
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        bytes: bytes.len() as u64,
+        sha256: format!("{:x}", Sha256::digest(&bytes)),
+    };
+    let time_limit = match args.time_limit_s {
+        Some(t) if t.is_finite() && t > 0.0 => Some(Duration::from_secs_f64(t)),
+        Some(t) => anyhow::bail!("--time-limit-s must be a positive number of seconds, got {t}"),
+        None => None,
+    };
+    let opts = InverseTrainOptions {
+        lm: LmSettings {
+            seed: args.seed,
+            max_epochs: args.max_epochs,
+            time_limit,
+            threads: args.threads,
+            ..LmSettings::default()
+        },
+        train_rows: args.train_rows,
+        sample_period_s: args.sample_period_s,
+        ..InverseTrainOptions::default()
+    };
+    let bar = if args.quiet || !std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::new(u64::from(args.max_epochs));
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{elapsed:>4} [{bar:30}] epoch {pos} {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        b
+    };
+    let report = train_inverse::<50>(&data, info, &opts, |e| {
+        bar.set_position(u64::from(e.epoch));
+        bar.set_message(format!(
+            "mse {:.3e}  val {:.3e}  mu {:.0e}  fails {}",
+            e.mse,
+            e.val_mse.unwrap_or(f64::NAN),
+            e.mu,
+            e.val_fails
+        ));
+    })?;
+    bar.finish_and_clear();
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    std::fs::write(&args.out, report.weights.to_json_string())
+        .with_context(|| format!("cannot write {}", args.out.display()))?;
+
+    let m = &report.weights.training;
+    let f = &report.force;
+    let r2 = |r: Option<f64>| r.map_or("n/a".to_string(), |r| format!("{r:.4}"));
+    println!(
+        "trained 4-50-1 on {} rows, validated on {} ({} of {})",
+        m.train_samples, m.val_samples, m.data.file, m.data.bytes
+    );
+    println!(
+        "epochs {} (best {}), stop: {}, mu {:.0e}; time {:.1} s, best validation at {:.1} s",
+        m.epochs,
+        m.best_epoch,
+        m.stop_reason,
+        m.mu_final,
+        report.lm.time.as_secs_f64(),
+        report.lm.time_to_best.as_secs_f64()
+    );
+    println!();
+    println!("| current I (A) | MSE (A²) | R² |");
+    println!("|---|---|---|");
+    println!("| training | {:.4e} | {} |", m.train_mse_a2, r2(m.train_r2));
+    println!("| validation | {:.4e} | {} |", m.val_mse_a2, r2(m.val_r2));
+    println!();
+    println!(
+        "force error on validation (produced MRE force at the clamped current vs wanted; wanted force RMS {:.1} N)",
+        f.force_rms_n
+    );
+    println!("| inverse | RMS (N) | peak (N) |");
+    println!("|---|---|---|");
+    println!(
+        "| network (NnInverse) | {:.2} | {:.2} |",
+        f.nn_rms_n, f.nn_peak_n
+    );
+    println!(
+        "| analytic (Isolator::inverse) | {:.2} | {:.2} |",
+        f.analytic_rms_n, f.analytic_peak_n
+    );
+    println!(
+        "network guard: {:.2} % of steps outside the training range, {:.2} % lowered by the safety clamp",
+        100.0 * f.nn_out_of_range_fraction,
+        100.0 * f.nn_clamped_fraction
+    );
+    println!("wrote {}", args.out.display());
+    Ok(())
+}

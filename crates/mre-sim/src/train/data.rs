@@ -1,0 +1,131 @@
+//! The training data of the inverse model: `inverse.csv` with the columns
+//! `x_m, x_prev_m, v_mps, force_n, current_a` (any order, found by header name).
+//!
+//! The article's split: the first 66,060 rows train, the rest (7,540 of 73,600) validate.
+
+use std::path::Path;
+
+use mre_control::nn::weights::{INPUT_NAMES, OUTPUT_NAME};
+
+use super::TrainError;
+
+/// Training rows in the article's split (DESIGN §5.2).
+pub const ARTICLE_TRAIN_ROWS: usize = 66_060;
+/// Validation rows in the article's split (DESIGN §5.2).
+pub const ARTICLE_VAL_ROWS: usize = 7_540;
+
+/// Rows of the inverse-model data in physical units.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct InverseData {
+    /// Inputs per row: x (m), x(t − Ts) (m), v (m/s), MRE force (N).
+    pub inputs: Vec<[f64; 4]>,
+    /// Coil current of each row (A).
+    pub current: Vec<f64>,
+}
+
+impl InverseData {
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.current.len()
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.current.is_empty()
+    }
+
+    /// Appends a row.
+    pub fn push(&mut self, input: [f64; 4], current: f64) {
+        self.inputs.push(input);
+        self.current.push(current);
+    }
+
+    /// Splits into the first `n_train` rows and the rest.
+    pub fn split(&self, n_train: usize) -> Result<(InverseData, InverseData), TrainError> {
+        if n_train == 0 || n_train >= self.len() {
+            return Err(TrainError::Data(format!(
+                "cannot split {} rows into {n_train} training rows and at least one validation row",
+                self.len()
+            )));
+        }
+        let part = |r: std::ops::Range<usize>| InverseData {
+            inputs: self.inputs[r.clone()].to_vec(),
+            current: self.current[r].to_vec(),
+        };
+        Ok((part(0..n_train), part(n_train..self.len())))
+    }
+
+    /// Parses CSV text; `source` names it in errors.
+    pub fn from_csv_reader<R: std::io::Read>(rdr: R, source: &str) -> Result<Self, TrainError> {
+        let mut rdr = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_reader(rdr);
+        let headers = rdr
+            .headers()
+            .map_err(|e| TrainError::Data(format!("{source}: cannot read the header: {e}")))?
+            .clone();
+        let mut cols = [0usize; 5];
+        for (k, name) in INPUT_NAMES.iter().chain([OUTPUT_NAME].iter()).enumerate() {
+            cols[k] = headers.iter().position(|h| h == *name).ok_or_else(|| {
+                TrainError::Data(format!(
+                    "{source}: no column `{name}` (need {}, {OUTPUT_NAME}; found {})",
+                    INPUT_NAMES.join(", "),
+                    headers.iter().collect::<Vec<_>>().join(", ")
+                ))
+            })?;
+        }
+        let mut data = InverseData::default();
+        for (r, rec) in rdr.records().enumerate() {
+            // Line numbers: the header is line 1.
+            let line = r + 2;
+            let rec = rec.map_err(|e| TrainError::Data(format!("{source}: line {line}: {e}")))?;
+            let mut v = [0.0; 5];
+            for k in 0..5 {
+                let field = rec.get(cols[k]).ok_or_else(|| {
+                    TrainError::Data(format!(
+                        "{source}: line {line}: missing field {}",
+                        cols[k] + 1
+                    ))
+                })?;
+                let name = if k < 4 { INPUT_NAMES[k] } else { OUTPUT_NAME };
+                v[k] = field.parse::<f64>().map_err(|_| {
+                    TrainError::Data(format!(
+                        "{source}: line {line}: `{name}` = `{field}` is not a number"
+                    ))
+                })?;
+                if !v[k].is_finite() {
+                    return Err(TrainError::Data(format!(
+                        "{source}: line {line}: `{name}` = `{field}` is not finite"
+                    )));
+                }
+            }
+            data.push([v[0], v[1], v[2], v[3]], v[4]);
+        }
+        if data.is_empty() {
+            return Err(TrainError::Data(format!("{source}: no data rows")));
+        }
+        Ok(data)
+    }
+
+    /// Reads an `inverse.csv` file.
+    pub fn read_csv(path: &Path) -> Result<Self, TrainError> {
+        let f = std::fs::File::open(path)
+            .map_err(|e| TrainError::Data(format!("cannot open {}: {e}", path.display())))?;
+        Self::from_csv_reader(std::io::BufReader::new(f), &path.display().to_string())
+    }
+
+    /// Writes the rows as CSV with the standard header.
+    pub fn write_csv<W: std::io::Write>(&self, w: W) -> Result<(), TrainError> {
+        let mut wtr = csv::Writer::from_writer(w);
+        let io = |e: csv::Error| TrainError::Data(format!("cannot write CSV: {e}"));
+        wtr.write_record(INPUT_NAMES.iter().chain([OUTPUT_NAME].iter()))
+            .map_err(io)?;
+        for (x, i) in self.inputs.iter().zip(&self.current) {
+            let rec = [x[0], x[1], x[2], x[3], *i].map(|v| format!("{v:?}"));
+            wtr.write_record(&rec).map_err(io)?;
+        }
+        wtr.flush()
+            .map_err(|e| TrainError::Data(format!("cannot write CSV: {e}")))?;
+        Ok(())
+    }
+}
