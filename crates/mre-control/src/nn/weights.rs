@@ -162,6 +162,12 @@ pub struct ForceErrorMeta {
     pub analytic_rms_n: f64,
     /// Peak force error of the analytic inverse, N.
     pub analytic_peak_n: f64,
+    /// R² of the analytic inverse's current against the data's current (for comparison with
+    /// the network's validation R²: the current is poorly determined where the force barely
+    /// depends on it), if defined.
+    pub analytic_current_r2: Option<f64>,
+    /// MSE of the analytic inverse's current against the data's current, A².
+    pub analytic_current_mse_a2: f64,
     /// RMS of the wanted force itself, N (for scale).
     pub force_rms_n: f64,
     /// Fraction of validation steps with an input outside the training range.

@@ -27,6 +27,9 @@ pub struct TrainArgs {
     /// Most epochs.
     #[arg(long, default_value_t = 1000)]
     pub max_epochs: u32,
+    /// Early stopping: consecutive epochs without a better validation error (trainlm: 6).
+    #[arg(long, default_value_t = 6)]
+    pub max_fail: u32,
     /// Wall-clock limit in seconds (a run stopped by it is not reproducible).
     #[arg(long)]
     pub time_limit_s: Option<f64>,
@@ -42,6 +45,9 @@ pub struct TrainArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Print one line per epoch to stderr (for logs, where the bar is hidden).
+    #[arg(long)]
+    pub log_epochs: bool,
 }
 
 /// Runs `mre-sim train`.
@@ -67,6 +73,7 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         lm: LmSettings {
             seed: args.seed,
             max_epochs: args.max_epochs,
+            max_fail: args.max_fail,
             time_limit,
             threads: args.threads,
             ..LmSettings::default()
@@ -87,6 +94,18 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         b
     };
     let report = train_inverse::<50>(&data, info, &opts, |e| {
+        if args.log_epochs {
+            eprintln!(
+                "epoch {:4}  mse {:.4e}  val {:.4e}  mu {:.0e}  grad {:.2e}  fails {}  {:.1} s",
+                e.epoch,
+                e.mse,
+                e.val_mse.unwrap_or(f64::NAN),
+                e.mu,
+                e.grad_norm,
+                e.val_fails,
+                e.elapsed.as_secs_f64()
+            );
+        }
         bar.set_position(u64::from(e.epoch));
         bar.set_message(format!(
             "mse {:.3e}  val {:.3e}  mu {:.0e}  fails {}",
@@ -124,6 +143,11 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     println!("|---|---|---|");
     println!("| training | {:.4e} | {} |", m.train_mse_a2, r2(m.train_r2));
     println!("| validation | {:.4e} | {} |", m.val_mse_a2, r2(m.val_r2));
+    println!(
+        "| validation, analytic inverse | {:.4e} | {} |",
+        f.analytic_current_mse_a2,
+        r2(f.analytic_current_r2)
+    );
     println!();
     println!(
         "force error on validation (produced MRE force at the clamped current vs wanted; wanted force RMS {:.1} N)",

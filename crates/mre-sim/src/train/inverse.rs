@@ -108,6 +108,13 @@ pub fn force_error<const H: usize>(nn: &NnInverse<f64, H>, rows: &InverseData) -
         out.current
     });
     let (an_rms, an_peak) = force_error_of(&iso, rows, |x| iso.inverse(x[0], x[2], x[3]));
+    let analytic: Vec<f64> = rows
+        .inputs
+        .iter()
+        .map(|x| iso.inverse(x[0], x[2], x[3]))
+        .collect();
+    let analytic_fit = fit_stats(&analytic, &rows.current);
+    let r2 = analytic_fit.r2;
     let n = rows.len().max(1) as f64;
     let force_rms = (rows.inputs.iter().map(|x| x[3] * x[3]).sum::<f64>() / n).sqrt();
     ForceErrorMeta {
@@ -115,6 +122,8 @@ pub fn force_error<const H: usize>(nn: &NnInverse<f64, H>, rows: &InverseData) -
         nn_peak_n: nn_peak,
         analytic_rms_n: an_rms,
         analytic_peak_n: an_peak,
+        analytic_current_r2: r2.is_finite().then_some(r2),
+        analytic_current_mse_a2: analytic_fit.mse,
         force_rms_n: force_rms,
         nn_out_of_range_fraction: oor as f64 / n,
         nn_clamped_fraction: clamped as f64 / n,
