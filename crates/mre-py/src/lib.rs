@@ -10,7 +10,8 @@
 //! - [`config`]: configuration from a TOML path or a dict, keyword settings;
 //! - [`simulate`]: closed-loop runs (`_simulate`, `_compare`), GIL released;
 //! - [`controller`]: `Controller` stepped from Python, `Plant` (the RK4 plant);
-//! - [`identify`]: the hybrid-GA identification from a `tests.csv` file.
+//! - [`identify`]: the hybrid-GA identification from a `tests.csv` file;
+//! - [`train`]: training the neural-network inverse model.
 #![forbid(unsafe_code)]
 
 use pyo3::prelude::*;
@@ -23,6 +24,7 @@ pub mod identify;
 pub mod model;
 pub mod record;
 pub mod simulate;
+pub mod train;
 
 #[pymodule]
 fn _mre(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -43,5 +45,6 @@ fn _mre(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate::compare_raw, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::controllers, m)?)?;
     m.add_function(wrap_pyfunction!(identify::identify_raw, m)?)?;
+    m.add_function(wrap_pyfunction!(train::train_inverse_raw, m)?)?;
     Ok(())
 }

@@ -82,8 +82,3 @@ def test_comparison_table_equals_the_cli(mre_sim_bin, tmp_path):
             assert text(a) == text(b), col
         else:
             assert np.array_equal(a.to_numpy(float), b.to_numpy(float), equal_nan=True), col
-
-
-def test_training_says_what_is_missing():
-    with pytest.raises(NotImplementedError, match="train"):
-        mre.train_inverse("inverse.csv")

@@ -43,6 +43,7 @@ from ._mre import (
     _compare,
     _identify,
     _simulate,
+    _train_inverse,
     controllers,
     el_centro,
     load_record,
@@ -65,6 +66,7 @@ __all__ = [
     "controllers",
     "el_centro",
     "Identification",
+    "InverseTraining",
     "identify",
     "load_record",
     "simulate",
@@ -371,11 +373,60 @@ def identify(
     return Identification(json.loads(text))
 
 
-def train_inverse(*args: Any, **kwargs: Any):
-    """Trains the neural-network inverse model (DESIGN §5.2: 4–50–1 MLP, Levenberg–Marquardt).
-    Not available yet: the Rust training (branch ``nn``) has not landed; this raises
-    ``NotImplementedError``."""
-    raise NotImplementedError(
-        "mre.train_inverse: the Rust network training (mre-sim train, 4-50-1 MLP with "
-        "Levenberg-Marquardt) is not in this build yet"
-    )
+class InverseTraining(dict):
+    """The result of :func:`train_inverse`: the fit (``train_mse_a2``, ``train_r2``,
+    ``val_mse_a2``, ``val_r2``, ``epochs``, ``best_epoch``, ``stop``, ``time_s``) and
+    ``weights``, the weights file as a dict; :meth:`save` writes it as ``mre-sim train`` does."""
+
+    def __init__(self, raw: Dict[str, Any]):
+        text = raw.pop("weights_json")
+        super().__init__(raw)
+        self["weights"] = json.loads(text)
+        self._text = text
+
+    @property
+    def weights_json(self) -> str:
+        """The weights file's text (pretty JSON, final newline)."""
+        return self._text
+
+    def save(self, path: Union[str, "PathLike[str]"]) -> None:
+        """Writes the weights file (the format ``mre-sim`` and the firmware load)."""
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(self._text)
+
+
+def train_inverse(
+    data: Union[None, str, "PathLike[str]"] = None,
+    *,
+    inputs: Optional[np.ndarray] = None,
+    current: Optional[np.ndarray] = None,
+    seed: int = 1,
+    max_epochs: int = 1000,
+    max_fail: int = 6,
+    train_rows: Optional[int] = None,
+    threads: int = 2,
+    time_limit_s: Optional[float] = None,
+    sample_period_s: float = 5e-3,
+) -> InverseTraining:
+    """Trains the 4-50-1 neural-network inverse model (DESIGN §5.2: tanh hidden layer,
+    Levenberg–Marquardt, early stopping on the validation rows), as ``mre-sim train`` does.
+
+    Args:
+        data: an ``inverse.csv`` file with columns ``x_m``, ``x_prev_m`` (m), ``v_mps`` (m/s),
+            ``force_n`` (N), ``current_a`` (A) — or, instead, ``inputs`` (n × 4:
+            x, x(t − Ts), v, force) and ``current`` (n,) arrays.
+        seed: seed of the weight initialisation (same seed, same weights).
+        max_epochs, max_fail: epoch limit and early-stopping patience.
+        train_rows: the first rows train, the rest validate; default 66,060 (the article's)
+            when there are more rows, else 90 %.
+        threads: worker threads (the result does not depend on them).
+        time_limit_s: wall-clock limit (a run stopped by it is not reproducible).
+        sample_period_s: Ts between ``x_prev`` and ``x`` (s), stored with the weights.
+
+    Runs in Rust with the GIL released.
+    """
+    arr = None if inputs is None else np.ascontiguousarray(inputs, dtype=np.float64)
+    cur = None if current is None else np.asarray(current, dtype=np.float64).tolist()
+    raw = _train_inverse(data, arr, cur, seed, max_epochs, max_fail, train_rows, threads,
+                         time_limit_s, sample_period_s)
+    return InverseTraining(raw)

@@ -179,3 +179,15 @@ def _identify(
     velocity_window: Optional[int] = None,
     bounds: Any = None,
 ) -> str: ...
+def _train_inverse(
+    data: Optional[Union[str, PathLike[str]]] = None,
+    inputs: Optional[npt.NDArray[np.float64]] = None,
+    current: Optional[List[float]] = None,
+    seed: int = 1,
+    max_epochs: int = 1000,
+    max_fail: int = 6,
+    train_rows: Optional[int] = None,
+    threads: int = 2,
+    time_limit_s: Optional[float] = None,
+    sample_period_s: float = 5e-3,
+) -> Dict[str, Any]: ...

@@ -1,0 +1,144 @@
+//! Training from Python: `mre.train_inverse` over `mre_sim::train::train_inverse` (the 4-50-1
+//! inverse network, Levenberg–Marquardt with early stopping, DESIGN §5.2).
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use mre_control::nn::weights::DataInfo;
+use mre_sim::train::data::ARTICLE_TRAIN_ROWS;
+use mre_sim::train::{train_inverse, InverseData, InverseTrainOptions, LmSettings};
+use numpy::PyReadonlyArray2;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use sha2::{Digest, Sha256};
+
+use crate::errors::{value_error, FileError, IntoPy};
+
+/// Hidden units of the article's network (DESIGN §5.2).
+const HIDDEN: usize = 50;
+
+/// The training rows: a CSV file (`x_m, x_prev_m, v_mps, force_n, current_a`) or arrays.
+fn rows(
+    py: Python<'_>,
+    data: Option<PathBuf>,
+    inputs: Option<PyReadonlyArray2<'_, f64>>,
+    current: Option<Vec<f64>>,
+) -> PyResult<(InverseData, DataInfo)> {
+    match (data, inputs, current) {
+        (Some(path), None, None) => {
+            let bytes = std::fs::read(&path)
+                .map_err(|source| {
+                    anyhow::Error::new(FileError {
+                        path: path.clone(),
+                        source,
+                    })
+                })
+                .py_err(py)?;
+            let d = InverseData::from_csv_reader(&bytes[..], &path.display().to_string())
+                .map_err(|e| value_error(e.to_string()))?;
+            let info = DataInfo {
+                file: path
+                    .file_name()
+                    .map(|f| f.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+                bytes: bytes.len() as u64,
+                sha256: format!("{:x}", Sha256::digest(&bytes)),
+            };
+            Ok((d, info))
+        }
+        (None, Some(x), Some(i)) => {
+            let x = x.as_array();
+            if x.ncols() != 4 || x.nrows() != i.len() {
+                return Err(value_error(format!(
+                    "inputs must have shape (n, 4) [x_m, x_prev_m, v_mps, force_n] and current \
+                     shape (n,); got {:?} and ({},)",
+                    x.shape(),
+                    i.len()
+                )));
+            }
+            let mut d = InverseData::default();
+            for (row, &c) in x.rows().into_iter().zip(&i) {
+                let r = [row[0], row[1], row[2], row[3]];
+                if let Some(k) = r.iter().chain([c].iter()).position(|v| !v.is_finite()) {
+                    return Err(value_error(format!(
+                        "training row {} has a non-finite value in column {k}",
+                        d.len()
+                    )));
+                }
+                d.push(r, c);
+            }
+            let info = DataInfo {
+                file: "arrays from Python".into(),
+                ..Default::default()
+            };
+            Ok((d, info))
+        }
+        _ => Err(value_error(
+            "give either data (a CSV path) or both inputs (n x 4) and current (n)",
+        )),
+    }
+}
+
+/// Trains the inverse network; returns the weights file text (as `mre-sim train` writes it)
+/// and the fit.
+#[pyfunction]
+#[pyo3(name = "_train_inverse", signature = (data = None, inputs = None, current = None, seed = 1,
+    max_epochs = 1000, max_fail = 6, train_rows = None, threads = 2, time_limit_s = None,
+    sample_period_s = 5e-3))]
+#[allow(clippy::too_many_arguments)]
+pub fn train_inverse_raw<'py>(
+    py: Python<'py>,
+    data: Option<PathBuf>,
+    inputs: Option<PyReadonlyArray2<'py, f64>>,
+    current: Option<Vec<f64>>,
+    seed: u64,
+    max_epochs: u32,
+    max_fail: u32,
+    train_rows: Option<usize>,
+    threads: usize,
+    time_limit_s: Option<f64>,
+    sample_period_s: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (d, info) = rows(py, data, inputs, current)?;
+    let time_limit = match time_limit_s {
+        Some(t) if t.is_finite() && t > 0.0 => Some(Duration::from_secs_f64(t)),
+        Some(t) => {
+            return Err(value_error(format!(
+                "time_limit_s must be a positive number of seconds, got {t}"
+            )))
+        }
+        None => None,
+    };
+    let train_rows = train_rows.unwrap_or(if d.len() > ARTICLE_TRAIN_ROWS {
+        ARTICLE_TRAIN_ROWS
+    } else {
+        d.len() * 9 / 10
+    });
+    let opts = InverseTrainOptions {
+        lm: LmSettings {
+            seed,
+            max_epochs,
+            max_fail,
+            time_limit,
+            threads,
+            ..LmSettings::default()
+        },
+        train_rows,
+        sample_period_s,
+        ..InverseTrainOptions::default()
+    };
+    let report = py
+        .detach(move || train_inverse::<HIDDEN>(&d, info, &opts, |_| {}))
+        .map_err(|e| value_error(e.to_string()))?;
+    let out = PyDict::new(py);
+    out.set_item("weights_json", report.weights.to_json_string())?;
+    out.set_item("train_mse_a2", report.train.mse)?;
+    out.set_item("train_r2", report.train.r2)?;
+    out.set_item("val_mse_a2", report.val.mse)?;
+    out.set_item("val_r2", report.val.r2)?;
+    out.set_item("epochs", report.lm.epochs)?;
+    out.set_item("best_epoch", report.lm.best_epoch)?;
+    out.set_item("stop", format!("{:?}", report.lm.stop))?;
+    out.set_item("time_s", report.lm.time.as_secs_f64())?;
+    Ok(out)
+}
