@@ -30,13 +30,14 @@ main:
 	$(CARGO) run --release -p mre-sim -- run --controller passive --current 0
 
 # The Python module: build `mre` into a virtual environment and run its pytest suite
-# (crates/mre-py/tests). The CLI-equality tests call the debug `mre-sim` binary.
+# (crates/mre-py/tests). The CLI-equality tests call the debug `mre-sim` binary; mypy checks
+# the stubs (stubtest).
 PY_VENV ?= target/py-venv
 PYTHON ?= python3
 
 py-test:
 	test -x $(PY_VENV)/bin/python || $(PYTHON) -m venv $(PY_VENV)
-	$(PY_VENV)/bin/python -m pip install --quiet --disable-pip-version-check numpy pytest matplotlib pandas
+	$(PY_VENV)/bin/python -m pip install --quiet --disable-pip-version-check numpy pytest matplotlib pandas mypy
 	$(PY_VENV)/bin/python -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps ./crates/mre-py
 	$(CARGO) build -p mre-sim
 	MRE_SIM_BIN=$(CURDIR)/target/debug/mre-sim MPLBACKEND=Agg $(PY_VENV)/bin/python -m pytest crates/mre-py/tests -q

@@ -83,7 +83,7 @@ DEFAULT_CONTROLLER = "mpc-nn"
 
 def _require_pandas():
     try:
-        import pandas as pd
+        import pandas as pd  # type: ignore[import-untyped]
     except ImportError as e:  # pragma: no cover - exercised only without pandas
         raise ImportError(
             "to_pandas() needs pandas, which is not installed: pip install pandas"

@@ -1,20 +1,21 @@
 """Type stubs of the native extension ``mre._mre`` (Rust, pyo3). Units are SI."""
 
 from os import PathLike
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union, overload
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
+__all__: List[str]
 #: Name of the fixed-base configuration (a plant, not a controller).
 FIXED_BASE: str
 #: Standard gravity (m/s²).
 G: float
 
-ArrayLike = npt.ArrayLike
-FloatOrArray = Union[float, npt.NDArray[np.float64]]
-ConfigLike = Union[None, str, PathLike[str], Mapping[str, Any]]
+_ArrayLike = npt.ArrayLike
+_FloatOrArray = Union[float, npt.NDArray[np.float64]]
+_ConfigLike = Union[None, str, PathLike[str], Mapping[str, Any]]
 
 class MreError(ValueError):
     """Bad input: the message names what is wrong and where."""
@@ -22,10 +23,11 @@ class MreError(ValueError):
 class MreFileError(OSError, MreError):
     """A file that cannot be read; ``filename`` holds the path."""
 
+@final
 class Record:
     """A uniformly sampled ground acceleration (m/s²), sample ``i`` at ``t = i·dt``."""
 
-    def __init__(self, accel: ArrayLike, dt: float, name: str = "custom") -> None: ...
+    def __new__(cls, accel: _ArrayLike, dt: float, name: str = "custom") -> Record: ...
     @property
     def name(self) -> str: ...
     @property
@@ -50,7 +52,7 @@ class Record:
     def source(self) -> str: ...
     def scaled(self, factor: float) -> Record: ...
     def truncated(self, duration: float) -> Record: ...
-    def accel_at(self, t: ArrayLike) -> FloatOrArray:
+    def accel_at(self, t: _ArrayLike) -> _FloatOrArray:
         """Acceleration (m/s²) at times ``t`` (s), interpolated as the simulator does."""
     def __len__(self) -> int: ...
 
@@ -60,11 +62,12 @@ def load_record(path: Union[str, PathLike[str]]) -> Record:
 def el_centro(version: str = "peer") -> Record:
     """The bundled El Centro 1940 N–S record: ``"peer"`` (0.01 s) or ``"chopra"`` (0.02 s)."""
 
+@final
 class Isolator:
     """The MRE mounts: ``F = k(I)·x + c(I)·v + α(I)·x³``; every method broadcasts."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         k1: float = 6.44e3,
         k0: float = 46.82e3,
@@ -77,33 +80,34 @@ class Isolator:
         i_max: float = 6.0,
         min_stiffness_ratio: float = 0.5,
         envelope_m: float = 5e-3,
-    ) -> None: ...
+    ) -> Isolator: ...
     @property
     def params(self) -> Dict[str, float]: ...
     @property
     def limits(self) -> Dict[str, float]: ...
-    def force(self, x: ArrayLike, v: ArrayLike, current: ArrayLike) -> FloatOrArray:
+    def force(self, x: _ArrayLike, v: _ArrayLike, current: _ArrayLike) -> _FloatOrArray:
         """MRE force (N) at deflection x (m), velocity v (m/s), current (A)."""
-    def tangent_stiffness(self, x: ArrayLike, current: ArrayLike) -> FloatOrArray:
+    def tangent_stiffness(self, x: _ArrayLike, current: _ArrayLike) -> _FloatOrArray:
         """∂F/∂x (N/m)."""
-    def band(self, x: ArrayLike, v: ArrayLike) -> Tuple[FloatOrArray, FloatOrArray]:
+    def band(self, x: _ArrayLike, v: _ArrayLike) -> Tuple[_FloatOrArray, _FloatOrArray]:
         """Achievable (f_min, f_max) (N) over the safe currents."""
-    def inverse(self, x: ArrayLike, v: ArrayLike, force: ArrayLike) -> FloatOrArray:
+    def inverse(self, x: _ArrayLike, v: _ArrayLike, force: _ArrayLike) -> _FloatOrArray:
         """Current (A) in [0, safe_current(x)] giving the force nearest ``force`` (N)."""
-    def safe_current(self, x: ArrayLike) -> FloatOrArray:
+    def safe_current(self, x: _ArrayLike) -> _FloatOrArray:
         """Largest current (A) keeping the tangent stiffness ≥ ratio·k0."""
-    def clamp_current(self, x: ArrayLike, current: ArrayLike) -> FloatOrArray:
+    def clamp_current(self, x: _ArrayLike, current: _ArrayLike) -> _FloatOrArray:
         """Current (A) clamped into [0, safe_current(x)]."""
 
+@final
 class Structure:
     """Shear building of 1–6 floors: masses (kg), storey stiffness (N/m), damping (N·s/m)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         masses: Sequence[float] = ...,
         stiffness: Sequence[float] = ...,
         damping: Sequence[float] = ...,
-    ) -> None: ...
+    ) -> Structure: ...
     @property
     def n_floors(self) -> int: ...
     @property
@@ -120,36 +124,38 @@ class Structure:
     def stiffness_matrix(self, base: str = "fixed") -> npt.NDArray[np.float64]: ...
     def damping_matrix(self, base: str = "fixed") -> npt.NDArray[np.float64]: ...
 
+@final
 class Controller:
     """A registered controller stepped from Python (state [x1, x2, x3, v1, v2, v3])."""
 
-    def __init__(self, name: str, config: ConfigLike = None, **settings: Any) -> None: ...
+    def __new__(cls, name: str, config: _ConfigLike = None, **settings: Any) -> Controller: ...
     @property
     def name(self) -> str: ...
     def step(
-        self, state: ArrayLike, ground_accel: float, t: float = 0.0
+        self, state: _ArrayLike, ground_accel: float, t: float = 0.0
     ) -> Tuple[float, Optional[float], Dict[str, Any]]:
         """(current A, desired force N or None, info) for one control period."""
     def reset(self) -> None: ...
 
+@final
 class Plant:
     """The RK4 plant of the simulator: isolated (default) or fixed base."""
 
-    def __init__(self, config: ConfigLike = None, base: str = "isolated") -> None: ...
+    def __new__(cls, config: _ConfigLike = None, base: str = "isolated") -> Plant: ...
     @property
     def n_floors(self) -> int: ...
     def step(
         self,
-        state: ArrayLike,
+        state: _ArrayLike,
         dt: float,
         ground_accel: Sequence[float],
         current: float = 0.0,
     ) -> npt.NDArray[np.float64]:
         """One RK4 step of dt (s) with the ground acceleration at t, t + dt/2, t + dt."""
     def absolute_accel(
-        self, state: ArrayLike, ground_accel: float, current: float = 0.0
+        self, state: _ArrayLike, ground_accel: float, current: float = 0.0
     ) -> npt.NDArray[np.float64]: ...
-    def isolator_force(self, state: ArrayLike, current: float = 0.0) -> float: ...
+    def isolator_force(self, state: _ArrayLike, current: float = 0.0) -> float: ...
 
 def controllers() -> List[str]:
     """``fixed-base`` and the registered controller names."""
@@ -159,7 +165,7 @@ def _simulate(
     record: Any = None,
     scale: Optional[float] = None,
     duration: Optional[float] = None,
-    config: ConfigLike = None,
+    config: _ConfigLike = None,
     settings: Optional[Dict[str, Any]] = None,
 ) -> Dict[str, Any]: ...
 def _compare(
@@ -167,7 +173,7 @@ def _compare(
     record: Any = None,
     scale: Optional[float] = None,
     duration: Optional[float] = None,
-    config: ConfigLike = None,
+    config: _ConfigLike = None,
     settings: Optional[Dict[str, Any]] = None,
 ) -> Tuple[List[Tuple[str, str]], Optional[str]]: ...
 def _identify(
