@@ -5,8 +5,9 @@ Run from the repository root after `pip install ./crates/mre-py` (plus pandas, m
     python examples/compare.py                   # whole record, out/compare.png
     python examples/compare.py --duration 20 --scale 0.5 --out fig.png
 
-Prints the peak-response table (one row per configuration) and saves a figure: peak absolute
-floor accelerations per configuration, and the top-floor acceleration against time.
+Prints the peak-response table (one row per configuration, reductions against the fixed base)
+and saves a figure: peak absolute floor accelerations per configuration, and the top-floor
+acceleration against time for the fixed base and the configuration with the lowest peak.
 """
 
 import argparse
@@ -32,10 +33,12 @@ def main() -> None:
     args = ap.parse_args()
 
     names = args.controllers or mre.controllers()
+    if mre.FIXED_BASE not in names:  # the reference of the reductions
+        names = [mre.FIXED_BASE, *names]
     table = mre.compare(args.record, names, scale=args.scale, duration=args.duration)
-    df = table.to_pandas()
-    cols = [c for c in df.columns if c.startswith(("peak_abs_accel", "peak_rel_disp"))]
-    cols += ["peak_isolator_stroke_m", "peak_current_a"]
+    df = table.to_pandas()  # the table.csv layout of `mre-sim compare`
+    cols = ["a1_peak_mps2", "a2_peak_mps2", "a3_peak_mps2", "x3_peak_m", "stroke_peak_m",
+            "current_peak_a", "a3_peak_reduction_pct", "x3_peak_reduction_pct", "diverged_at_s"]
     print(df[cols].to_string(float_format=lambda v: f"{v:.4g}"))
 
     fig, (ax_bar, ax_t) = plt.subplots(2, 1, figsize=(9, 7))
@@ -45,9 +48,13 @@ def main() -> None:
         xs = [i + (j - (len(names) - 1) / 2) * width for i in range(len(v))]
         ax_bar.bar(xs, v, width, label=name)
     ax_bar.set_xticks(range(len(values[0])), [f"floor {i + 1}" for i in range(len(values[0]))])
-    ax_bar.set_ylabel("peak |a| (m/s²)")
-    ax_bar.legend(fontsize="small")
-    for name in names:
+    ax_bar.set_ylabel("peak |a| (m/s², log scale)")
+    ax_bar.set_yscale("log")
+    ax_bar.legend(fontsize="small", ncol=2)
+    # Time histories: the fixed base and the configuration with the lowest top-floor peak.
+    best = min((n for n in names if n != mre.FIXED_BASE),
+               key=lambda n: table[n]["peak_abs_accel_mps2"][-1], default=None)
+    for name in [mre.FIXED_BASE] + ([best] if best else []):
         r = mre.simulate(args.record, controller=name, scale=args.scale, duration=args.duration)
         ax_t.plot(r.time, r.acceleration[:, -1], lw=0.6, label=name)
     ax_t.set_xlabel("time (s)")

@@ -82,3 +82,16 @@ def test_comparison_table_equals_the_cli(mre_sim_bin, tmp_path):
             assert text(a) == text(b), col
         else:
             assert np.array_equal(a.to_numpy(float), b.to_numpy(float), equal_nan=True), col
+
+
+def test_example_compare_script_saves_a_figure(repo_root, tmp_path):
+    pytest.importorskip("pandas")
+    pytest.importorskip("matplotlib")
+    import subprocess
+    import sys
+
+    out = tmp_path / "fig.png"
+    r = subprocess.run([sys.executable, str(repo_root / "examples" / "compare.py"),
+                        "--duration", "2", "--out", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "a3_peak_reduction_pct" in r.stdout and out.stat().st_size > 1000
