@@ -4,7 +4,7 @@ THUMB := thumbv7em-none-eabihf
 
 .PHONY: test fmt clippy unit thumb main py-test
 
-test: fmt clippy unit thumb
+test: fmt clippy unit thumb py-test
 
 fmt:
 	$(CARGO) fmt --all -- --check
