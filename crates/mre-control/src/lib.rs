@@ -9,7 +9,8 @@
 //! - [`inverse`]: inverse models (force → current) behind [`InverseModel`], the analytic one here;
 //! - [`nn`]: the neural-network inverse model: fixed-size MLP inference, weights, [`NnInverse`];
 //! - [`two_stage`]: a [`PrimaryLaw`] (desired force) joined to an inverse model and the safety clamp;
-//! - [`baselines`]: the literature's controllers (passive, on-off, Lyapunov, clipped-optimal, LQR + inverse, sliding mode).
+//! - [`baselines`]: the literature's controllers (passive, on-off, Lyapunov, clipped-optimal, LQR + inverse, sliding mode);
+//! - [`mpc`]: the constrained MPC primary law, with a Clarabel and a fixed-size backend.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -17,6 +18,7 @@
 pub mod baselines;
 pub mod controller;
 pub mod inverse;
+pub mod mpc;
 pub mod nn;
 pub mod two_stage;
 

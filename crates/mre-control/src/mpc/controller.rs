@@ -1,0 +1,306 @@
+//! The MPC primary law: each period, the condensed QP gives the desired isolator force.
+//!
+//! Failure handling (DESIGN §5.1): a step whose QP is not solved (iteration cap, numerical
+//! trouble, an empty band row) never leaves the loop without a command. The law falls back to
+//! the last good plan's next move (clamped to `±u_max`), and once that plan is used up, to the
+//! passive force (what the isolator gives at 0 A plus the rolling resistance). Each such step
+//! counts in [`Mpc::failures`] and [`Mpc::fallbacks`] and is flagged in the diagnostics.
+
+use mre_model::{c, Btu, Isolator, Real, ShearBuilding};
+use nalgebra::{SMatrix, SVector};
+
+use super::fixed::{FixedOptions, FixedQp};
+use super::prediction::{OutputWeights, Prediction};
+use super::qp::{CondensedQp, QpSolution, QpSolver};
+use super::settings::{BandMode, MpcError, MpcSettings, Preview};
+use crate::controller::{Diagnostics, Fallback, Measurement, SolveStatus};
+use crate::two_stage::PrimaryLaw;
+
+/// The constrained MPC over `N` future forces for an `F`-floor building (`S = 2F` states),
+/// solved by backend `B`.
+#[derive(Debug, Clone)]
+pub struct Mpc<T, const F: usize, const S: usize, const N: usize, B> {
+    pred: Prediction<T, F, S, N>,
+    qp: CondensedQp<T, N>,
+    sol: QpSolution<T, N>,
+    solver: B,
+    isolator: Isolator<T>,
+    btu: Btu<T>,
+    u_max: T,
+    du_max: T,
+    band: BandMode,
+    preview: Preview,
+    relax_rate: bool,
+    rate_relaxed: u64,
+    /// Last good plan, its predicted states `z_1 … z_N`, and how many periods ago it was made.
+    plan: [T; N],
+    traj: [SVector<T, S>; N],
+    plan_age: usize,
+    have_plan: bool,
+    /// Force applied over the last period (N), if known.
+    last_applied: Option<T>,
+    failures: u64,
+    fallbacks: u64,
+}
+
+/// The MPC on the fixed-size solver (`no_std`, heap-free).
+pub type FixedMpc<T, const F: usize, const S: usize, const N: usize> =
+    Mpc<T, F, S, N, FixedQp<T, N>>;
+
+impl<T: Real, const F: usize, const S: usize, const N: usize> FixedMpc<T, F, S, N> {
+    /// The MPC with the fixed-size solver. The settings' horizon must equal `N`.
+    pub fn fixed(
+        settings: &MpcSettings,
+        building: &ShearBuilding<T, F>,
+        isolator: Isolator<T>,
+        btu: Btu<T>,
+    ) -> Result<Self, MpcError> {
+        let tol_frac = settings
+            .feas_tol
+            .max(100.0 * mre_model::real::to_f64(T::default_epsilon()));
+        let opts = FixedOptions {
+            max_iter: settings.max_iter,
+            tol: c::<T>(tol_frac * settings.u_max),
+        };
+        Self::with_solver(settings, building, isolator, btu, |h| FixedQp::new(h, opts))
+    }
+}
+
+impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
+    Mpc<T, F, S, N, B>
+{
+    /// Builds the prediction and QP, then the solver from the Hessian by `make`.
+    /// Checks the settings (and that their horizon is `N`, and `S = 2F`).
+    pub fn with_solver(
+        settings: &MpcSettings,
+        building: &ShearBuilding<T, F>,
+        isolator: Isolator<T>,
+        btu: Btu<T>,
+        make: impl FnOnce(&SMatrix<T, N, N>) -> Result<B, MpcError>,
+    ) -> Result<Self, MpcError> {
+        let mut s = *settings;
+        // The backend is chosen by the type here, not by the setting.
+        s.backend = super::settings::MpcBackend::Fixed;
+        s.validate()?;
+        if settings.horizon != N {
+            return Err(MpcError::Horizon {
+                got: settings.horizon,
+                expected: "the const-generic horizon N of the Mpc type",
+            });
+        }
+        let ss = building.state_space::<S>(mre_model::BaseCondition::Isolated)?;
+        let model = mre_model::zoh(&ss, c::<T>(settings.ts))?;
+        let pred = Prediction::new(model, OutputWeights::from_settings(settings));
+        let solver = make(&pred.h)?;
+        let (u_max, du_max) = (c::<T>(settings.u_max), c::<T>(settings.du_max));
+        Ok(Self {
+            qp: CondensedQp::new(pred.h, u_max, du_max),
+            pred,
+            sol: QpSolution::default(),
+            solver,
+            isolator,
+            btu,
+            u_max,
+            du_max,
+            band: settings.band,
+            preview: settings.preview,
+            relax_rate: settings.relax_rate_to_band,
+            rate_relaxed: 0,
+            plan: [T::zero(); N],
+            traj: [SVector::zeros(); N],
+            plan_age: 0,
+            have_plan: false,
+            last_applied: None,
+            failures: 0,
+            fallbacks: 0,
+        })
+    }
+
+    /// The condensed prediction (Hessian, maps to `g`, the discrete model).
+    pub fn prediction(&self) -> &Prediction<T, F, S, N> {
+        &self.pred
+    }
+
+    /// The QP of the last step (its data even if the solve failed).
+    pub fn last_qp(&self) -> &CondensedQp<T, N> {
+        &self.qp
+    }
+
+    /// The solver's answer at the last step.
+    pub fn last_solution(&self) -> &QpSolution<T, N> {
+        &self.sol
+    }
+
+    /// The last good plan `u_0 … u_{N−1}` (N) and how many periods ago it was made
+    /// (0: this step's), or `None` before the first good solve.
+    pub fn predicted_plan(&self) -> Option<(&[T; N], usize)> {
+        self.have_plan.then_some((&self.plan, self.plan_age))
+    }
+
+    /// The states `z_1 … z_N` the last good plan predicts (relative displacements then
+    /// velocities, m and m/s).
+    pub fn predicted_states(&self) -> &[SVector<T, S>; N] {
+        &self.traj
+    }
+
+    /// The solver.
+    pub fn solver(&self) -> &B {
+        &self.solver
+    }
+
+    /// Steps whose QP was not solved.
+    pub fn failures(&self) -> u64 {
+        self.failures
+    }
+
+    /// Steps that used a fallback command.
+    pub fn fallbacks(&self) -> u64 {
+        self.fallbacks
+    }
+
+    /// Steps whose first move was pinned to the band edge because the band had moved more
+    /// than `du_max` away from the last force (see `MpcSettings::relax_rate_to_band`).
+    pub fn rate_relaxed(&self) -> u64 {
+        self.rate_relaxed
+    }
+
+    /// Passive force (N): the isolator at 0 A plus the rolling resistance.
+    fn passive(&self, x: T, v: T) -> T {
+        self.isolator.force(x, v, T::zero()) + self.btu.force(v)
+    }
+
+    /// Whole-isolator force band `[F_min, F_max]` (N) at deflection `x`, velocity `v`.
+    fn band_at(&self, x: T, v: T) -> (T, T) {
+        let (lo, hi) = self.isolator.band(x, v);
+        let f = self.btu.force(v);
+        (lo + f, hi + f)
+    }
+
+    /// Fills the QP data of this step.
+    fn build_qp(&mut self, z0: &SVector<T, S>, w: T, u_prev: T) {
+        self.pred.linear_term(z0, w, u_prev, &mut self.qp.g);
+        for j in 0..N {
+            self.qp.lo[j] = -self.u_max;
+            self.qp.hi[j] = self.u_max;
+            self.qp.rate_lo[j] = -self.du_max;
+            self.qp.rate_hi[j] = self.du_max;
+        }
+        self.qp.lo[0] = self.qp.lo[0].max(u_prev - self.du_max);
+        self.qp.hi[0] = self.qp.hi[0].min(u_prev + self.du_max);
+        if self.band == BandMode::None {
+            return;
+        }
+        let (lo, hi) = self.band_at(z0[0], z0[F]);
+        let (lo, hi) = (lo.max(-self.u_max), hi.min(self.u_max));
+        if self.relax_rate && lo <= hi && (self.qp.lo[0] > hi || self.qp.hi[0] < lo) {
+            // The band moved more than Δu_max away from u_{−1} (its passive part follows the
+            // motion): pin u_0 to the band edge nearest u_{−1}, the smallest change possible.
+            let edge = if self.qp.lo[0] > hi { hi } else { lo };
+            self.qp.lo[0] = edge;
+            self.qp.hi[0] = edge;
+            self.rate_relaxed += 1;
+        } else {
+            self.qp.lo[0] = self.qp.lo[0].max(lo);
+            self.qp.hi[0] = self.qp.hi[0].min(hi);
+        }
+        if self.band == BandMode::Horizon && self.have_plan {
+            // Move j applies from t_{k+j}; the old plan, made `age + 1` periods ago, predicted
+            // that state as its z_{j+age+1} = traj[j + age].
+            for j in 1..N {
+                let i = j + self.plan_age;
+                if i >= N {
+                    break;
+                }
+                let z = &self.traj[i];
+                let (lo, hi) = self.band_at(z[0], z[F]);
+                self.qp.lo[j] = self.qp.lo[j].max(lo);
+                self.qp.hi[j] = self.qp.hi[j].min(hi);
+            }
+        }
+    }
+
+    fn step(&mut self, m: &Measurement<T, F>) -> (T, Diagnostics) {
+        let mut diag = Diagnostics::default();
+        if !m.is_finite() {
+            // Nothing sensible can be predicted: ask for no force and flag it.
+            self.failures += 1;
+            self.fallbacks += 1;
+            self.last_applied = None;
+            diag.status = SolveStatus::NumericalError;
+            diag.fallback = Fallback::Passive;
+            diag.input_not_finite = true;
+            return (T::zero(), diag);
+        }
+        let mut z0 = SVector::<T, S>::zeros();
+        for i in 0..F {
+            z0[i] = m.state.x[i];
+            z0[F + i] = m.state.v[i];
+        }
+        let (x, v) = (m.state.x[0], m.state.v[0]);
+        let w = match self.preview {
+            Preview::Zero => T::zero(),
+            Preview::Hold => m.ag,
+        };
+        let u_prev = match self.last_applied {
+            Some(u) => u,
+            None => self.passive(x, v).max(-self.u_max).min(self.u_max),
+        };
+        self.build_qp(&z0, w, u_prev);
+        if self.qp.empty_row().is_some() {
+            self.sol.status = SolveStatus::Infeasible;
+            self.sol.iterations = 0;
+        } else {
+            self.solver.solve_step(&self.qp, &mut self.sol);
+        }
+        diag.status = self.sol.status;
+        diag.iterations = self.sol.iterations;
+        let u = if self.sol.status.is_ok() {
+            self.plan = self.sol.u;
+            self.plan_age = 0;
+            self.have_plan = true;
+            self.pred.simulate(&z0, w, &self.plan, &mut self.traj);
+            self.plan[0]
+        } else {
+            self.failures += 1;
+            self.fallbacks += 1;
+            if self.have_plan && self.plan_age + 1 < N {
+                self.plan_age += 1;
+                diag.fallback = Fallback::PreviousPlan;
+                self.plan[self.plan_age].max(-self.u_max).min(self.u_max)
+            } else {
+                self.have_plan = false;
+                diag.fallback = Fallback::Passive;
+                // As a command, the 0-A force is bounded like any other (far outside the
+                // envelope the cubic model's force is not physical).
+                self.passive(x, v).max(-self.u_max).min(self.u_max)
+            }
+        };
+        self.last_applied = Some(u);
+        (u, diag)
+    }
+}
+
+impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>> PrimaryLaw<T, F>
+    for Mpc<T, F, S, N, B>
+{
+    fn desired_force(&mut self, m: &Measurement<T, F>) -> (T, Diagnostics) {
+        self.step(m)
+    }
+
+    fn observe_applied(&mut self, force: T) {
+        if force.is_finite() {
+            self.last_applied = Some(force);
+        }
+    }
+
+    fn reset(&mut self) {
+        self.solver.reset();
+        self.have_plan = false;
+        self.plan_age = 0;
+        self.last_applied = None;
+        self.failures = 0;
+        self.fallbacks = 0;
+        self.rate_relaxed = 0;
+        self.sol = QpSolution::default();
+    }
+}

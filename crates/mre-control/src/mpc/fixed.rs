@@ -1,0 +1,505 @@
+//! The fixed-size, heap-free QP solver: a dual active-set method (Goldfarb–Idnani), `no_std`.
+//!
+//! Why this method: the QP is small and dense (N variables), strictly convex, and its
+//! constraint normals are sparse (`e_j` or `e_j − e_{j−1}`). With `M = H⁻¹` computed once at
+//! setup, the unconstrained minimiser is `−M g`, and each change of the active set `W` costs a
+//! few `N`-vectors plus a Cholesky factor of the small Schur complement `N_Wᵀ M N_W`.
+//! The method keeps dual feasibility (multipliers ≥ 0) and removes primal infeasibility one
+//! constraint at a time, so it ends in a finite number of steps; warm-started from the
+//! previous step's active set shifted by one step, it usually needs 0–2 changes.
+//!
+//! Storage is `[T; N]` and `N × N` arrays only: no heap, any float (`f32`, `f64`).
+
+use mre_model::{c, Real};
+use nalgebra::SMatrix;
+
+use super::qp::{CondensedQp, QpSolution, QpSolver};
+use super::settings::MpcError;
+use crate::controller::SolveStatus;
+
+/// A constraint with a side: row `row` (`< N` box, `≥ N` rate row `row − N + 1`), `upper`
+/// or lower bound. Its normal is `n = ±a_row`, and it reads `nᵀu ≤ b`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+struct Cons {
+    row: usize,
+    upper: bool,
+}
+
+/// Where a solve starts from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WarmStart {
+    /// From the unconstrained minimiser.
+    Cold,
+    /// From the active set of the previous solve, as it was (a repeated or perturbed QP).
+    Same,
+    /// From the previous active set shifted one step earlier (receding horizon).
+    Shifted,
+}
+
+/// Options of the fixed-size solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FixedOptions<T> {
+    /// Cap on active-set changes per solve.
+    pub max_iter: u32,
+    /// Primal feasibility tolerance (N, the unit of `u`).
+    pub tol: T,
+}
+
+/// The solver and its workspace. Build once per Hessian with [`FixedQp::new`].
+#[derive(Debug, Clone)]
+pub struct FixedQp<T, const N: usize> {
+    minv: SMatrix<T, N, N>,
+    opts: FixedOptions<T>,
+    /// Active constraints, their multipliers and `M n_k`.
+    act: [Cons; N],
+    lam: [T; N],
+    mn: [[T; N]; N],
+    q: usize,
+    /// Lower Cholesky factor of `N_Wᵀ M N_W`, row-major.
+    l: [[T; N]; N],
+    /// Side of each box / rate row in the active set: 0 none, 1 upper, −1 lower.
+    in_box: [i8; N],
+    in_rate: [i8; N],
+    /// The previous solution's active set.
+    prev: [Cons; N],
+    prev_q: usize,
+    /// Relative threshold below which a new normal counts as dependent on the active ones.
+    eps_dep: T,
+}
+
+impl<T: Real, const N: usize> FixedQp<T, N> {
+    /// Sets the solver up for Hessian `h` (symmetric positive definite, else
+    /// [`MpcError::NotPositiveDefinite`]).
+    pub fn new(h: &SMatrix<T, N, N>, opts: FixedOptions<T>) -> Result<Self, MpcError> {
+        if N == 0 || !h.iter().all(|v| v.is_finite()) {
+            return Err(MpcError::NotPositiveDefinite);
+        }
+        let chol = nalgebra::Cholesky::new(*h).ok_or(MpcError::NotPositiveDefinite)?;
+        let minv = chol.inverse();
+        if !minv.iter().all(|v| v.is_finite()) {
+            return Err(MpcError::NotPositiveDefinite);
+        }
+        Ok(Self {
+            minv,
+            opts,
+            act: [Cons::default(); N],
+            lam: [T::zero(); N],
+            mn: [[T::zero(); N]; N],
+            q: 0,
+            l: [[T::zero(); N]; N],
+            in_box: [0; N],
+            in_rate: [0; N],
+            prev: [Cons::default(); N],
+            prev_q: 0,
+            eps_dep: T::default_epsilon() * c::<T>(1e4),
+        })
+    }
+
+    /// The options.
+    pub fn options(&self) -> &FixedOptions<T> {
+        &self.opts
+    }
+
+    /// Changes the options (iteration cap, tolerance).
+    pub fn set_options(&mut self, opts: FixedOptions<T>) {
+        self.opts = opts;
+    }
+
+    /// Forgets the previous active set.
+    pub fn forget(&mut self) {
+        self.prev_q = 0;
+    }
+
+    /// `nᵀ v` for a constraint.
+    #[inline]
+    fn ndot(cn: Cons, v: &[T; N]) -> T {
+        let d = if cn.row < N {
+            v[cn.row]
+        } else {
+            let j = cn.row - N + 1;
+            v[j] - v[j - 1]
+        };
+        if cn.upper {
+            d
+        } else {
+            -d
+        }
+    }
+
+    /// The right-hand side `b` of `nᵀu ≤ b`.
+    #[inline]
+    fn bound(qp: &CondensedQp<T, N>, cn: Cons) -> T {
+        let (lo, hi) = qp.row_bounds(cn.row);
+        if cn.upper {
+            hi
+        } else {
+            -lo
+        }
+    }
+
+    /// `M n` for a constraint.
+    #[inline]
+    fn m_n(&self, cn: Cons, out: &mut [T; N]) {
+        let sgn = if cn.upper { T::one() } else { -T::one() };
+        if cn.row < N {
+            let col = self.minv.column(cn.row);
+            for i in 0..N {
+                out[i] = sgn * col[i];
+            }
+        } else {
+            let j = cn.row - N + 1;
+            let a = self.minv.column(j);
+            let b = self.minv.column(j - 1);
+            for i in 0..N {
+                out[i] = sgn * (a[i] - b[i]);
+            }
+        }
+    }
+
+    fn mark(&mut self, cn: Cons, side: i8) {
+        if cn.row < N {
+            self.in_box[cn.row] = side;
+        } else {
+            self.in_rate[cn.row - N + 1] = side;
+        }
+    }
+
+    /// Solves `L w = d` in place (first `q` entries).
+    fn forward(&self, d: &mut [T; N]) {
+        for i in 0..self.q {
+            let mut s = d[i];
+            for k in 0..i {
+                s -= self.l[i][k] * d[k];
+            }
+            d[i] = s / self.l[i][i];
+        }
+    }
+
+    /// Solves `Lᵀ r = w` in place (first `q` entries).
+    fn backward(&self, w: &mut [T; N]) {
+        for i in (0..self.q).rev() {
+            let mut s = w[i];
+            for k in (i + 1)..self.q {
+                s -= self.l[k][i] * w[k];
+            }
+            w[i] = s / self.l[i][i];
+        }
+    }
+
+    /// Factorises `N_Wᵀ M N_W` for the active set from scratch; false on a non-positive pivot.
+    fn refactor(&mut self) -> bool {
+        for i in 0..self.q {
+            for j in 0..=i {
+                let mut s = Self::ndot(self.act[i], &self.mn[j]);
+                for k in 0..j {
+                    s -= self.l[i][k] * self.l[j][k];
+                }
+                if i == j {
+                    if s.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
+                        return false;
+                    }
+                    self.l[i][i] = s.sqrt();
+                } else {
+                    self.l[i][j] = s / self.l[j][j];
+                }
+            }
+        }
+        true
+    }
+
+    /// Removes active constraint `k` (keeping the order of the others); refactors.
+    fn remove(&mut self, k: usize) -> bool {
+        self.mark(self.act[k], 0);
+        for i in k..self.q - 1 {
+            self.act[i] = self.act[i + 1];
+            self.lam[i] = self.lam[i + 1];
+            self.mn[i] = self.mn[i + 1];
+        }
+        self.q -= 1;
+        self.refactor()
+    }
+
+    /// Appends constraint `cn` with `M n` = `mn`, `d = N_Wᵀ M n` already forward-solved into
+    /// `w`, and squared pivot `piv2 > 0`.
+    fn append(&mut self, cn: Cons, mn: &[T; N], w: &[T; N], piv2: T, lam: T) {
+        let q = self.q;
+        self.l[q][..q].copy_from_slice(&w[..q]);
+        self.l[q][q] = piv2.sqrt();
+        self.act[q] = cn;
+        self.lam[q] = lam;
+        self.mn[q] = *mn;
+        self.q += 1;
+        self.mark(cn, if cn.upper { 1 } else { -1 });
+    }
+
+    /// The most violated inactive constraint at `u`, and its violation.
+    fn most_violated(&self, qp: &CondensedQp<T, N>, u: &[T; N]) -> (Cons, T) {
+        let mut best = (Cons::default(), T::zero());
+        for i in 0..CondensedQp::<T, N>::ROWS {
+            let side = if i < N {
+                self.in_box[i]
+            } else {
+                self.in_rate[i - N + 1]
+            };
+            if side != 0 {
+                continue;
+            }
+            let (lo, hi) = qp.row_bounds(i);
+            let v = qp.row_value(i, u);
+            if v - hi > best.1 {
+                best = (
+                    Cons {
+                        row: i,
+                        upper: true,
+                    },
+                    v - hi,
+                );
+            }
+            if lo - v > best.1 {
+                best = (
+                    Cons {
+                        row: i,
+                        upper: false,
+                    },
+                    lo - v,
+                );
+            }
+        }
+        best
+    }
+
+    /// Solves one QP (its `h` must be the Hessian given to [`FixedQp::new`]).
+    pub fn solve(&mut self, qp: &CondensedQp<T, N>, warm: WarmStart, out: &mut QpSolution<T, N>) {
+        out.iterations = 0;
+        out.y_box = [T::zero(); N];
+        out.y_rate = [T::zero(); N];
+        let status = self.run(qp, warm, out);
+        out.status = status;
+        if status == SolveStatus::Solved {
+            for k in 0..self.q {
+                let cn = self.act[k];
+                let y = if cn.upper { self.lam[k] } else { -self.lam[k] };
+                if cn.row < N {
+                    out.y_box[cn.row] = y;
+                } else {
+                    out.y_rate[cn.row - N + 1] = y;
+                }
+            }
+            self.prev = self.act;
+            self.prev_q = self.q;
+        } else {
+            self.prev_q = 0;
+        }
+    }
+
+    fn run(
+        &mut self,
+        qp: &CondensedQp<T, N>,
+        warm: WarmStart,
+        out: &mut QpSolution<T, N>,
+    ) -> SolveStatus {
+        if !qp.is_finite() {
+            return SolveStatus::NumericalError;
+        }
+        if qp.empty_row().is_some() {
+            return SolveStatus::Infeasible;
+        }
+        // Unconstrained minimiser u* = −M g.
+        let mut u0 = [T::zero(); N];
+        for i in 0..N {
+            let mut s = T::zero();
+            for j in 0..N {
+                s -= self.minv[(i, j)] * qp.g[j];
+            }
+            u0[i] = s;
+        }
+        self.q = 0;
+        self.in_box = [0; N];
+        self.in_rate = [0; N];
+        let mut iters = 0u32;
+        let mut tmp = [T::zero(); N];
+        let mut w = [T::zero(); N];
+        // Warm start: the equality-constrained minimiser on the previous active set, with
+        // constraints of negative multiplier dropped until all are ≥ 0 (a dual-feasible start).
+        let n_prev = if warm == WarmStart::Cold {
+            0
+        } else {
+            self.prev_q
+        };
+        for k in 0..n_prev {
+            let mut cn = self.prev[k];
+            if warm == WarmStart::Shifted {
+                if cn.row == 0 || cn.row == N {
+                    continue; // moved out of the horizon (or onto box row 0)
+                }
+                cn.row -= 1;
+            }
+            if self.q >= N {
+                break;
+            }
+            self.m_n(cn, &mut tmp);
+            for i in 0..self.q {
+                w[i] = Self::ndot(self.act[i], &tmp);
+            }
+            self.forward(&mut w);
+            let mut piv2 = Self::ndot(cn, &tmp);
+            let scale = piv2;
+            for i in 0..self.q {
+                piv2 -= w[i] * w[i];
+            }
+            if piv2 > self.eps_dep * scale {
+                let mn = tmp;
+                self.append(cn, &mn, &w, piv2, T::zero());
+            }
+        }
+        loop {
+            if self.q == 0 {
+                break;
+            }
+            // λ = S⁻¹ (N_Wᵀ u* − b_W)
+            for i in 0..self.q {
+                w[i] = Self::ndot(self.act[i], &u0) - Self::bound(qp, self.act[i]);
+            }
+            self.forward(&mut w);
+            self.backward(&mut w);
+            let mut worst = (usize::MAX, T::zero());
+            for i in 0..self.q {
+                self.lam[i] = w[i];
+                if w[i] < worst.1 {
+                    worst = (i, w[i]);
+                }
+            }
+            if worst.0 == usize::MAX {
+                break;
+            }
+            iters += 1;
+            if !self.remove(worst.0) {
+                out.iterations = iters;
+                return SolveStatus::NumericalError;
+            }
+        }
+        let mut u = u0;
+        for k in 0..self.q {
+            for i in 0..N {
+                u[i] -= self.lam[k] * self.mn[k][i];
+            }
+        }
+        let tol = self.opts.tol;
+        let status = 'outer: loop {
+            let (p, mut viol) = self.most_violated(qp, &u);
+            if viol <= tol {
+                break SolveStatus::Solved;
+            }
+            let mut lam_p = T::zero();
+            let mut mp = [T::zero(); N];
+            self.m_n(p, &mut mp);
+            let npmnp = Self::ndot(p, &mp);
+            loop {
+                if iters >= self.opts.max_iter {
+                    break 'outer SolveStatus::MaxIterations;
+                }
+                iters += 1;
+                // r = S⁻¹ N_Wᵀ M n_p; z = M n_p − Σ r_k M n_k
+                for i in 0..self.q {
+                    w[i] = Self::ndot(self.act[i], &mp);
+                }
+                self.forward(&mut w);
+                let fw = w;
+                self.backward(&mut w);
+                let mut z = mp;
+                for k in 0..self.q {
+                    for i in 0..N {
+                        z[i] -= w[k] * self.mn[k][i];
+                    }
+                }
+                let nz = Self::ndot(p, &z);
+                let full = if nz > self.eps_dep * npmnp {
+                    Some(viol / nz)
+                } else {
+                    None
+                };
+                let mut partial: Option<(usize, T)> = None;
+                for k in 0..self.q {
+                    if w[k] > T::zero() {
+                        let t = self.lam[k] / w[k];
+                        if partial.is_none_or(|(_, tb)| t < tb) {
+                            partial = Some((k, t));
+                        }
+                    }
+                }
+                let (t, drop) = match (full, partial) {
+                    (None, None) => break 'outer SolveStatus::Infeasible,
+                    (Some(tf), Some((k, td))) if td < tf => (td, Some(k)),
+                    (Some(tf), _) => (tf, None),
+                    (None, Some((k, td))) => (td, Some(k)),
+                };
+                if full.is_some() {
+                    for i in 0..N {
+                        u[i] -= t * z[i];
+                    }
+                }
+                for k in 0..self.q {
+                    self.lam[k] -= t * w[k];
+                }
+                lam_p += t;
+                match drop {
+                    None => {
+                        if self.q >= N {
+                            break 'outer SolveStatus::NumericalError;
+                        }
+                        self.append(p, &mp, &fw, nz, lam_p);
+                        continue 'outer;
+                    }
+                    Some(k) => {
+                        self.lam[k] = T::zero();
+                        if !self.remove(k) {
+                            break 'outer SolveStatus::NumericalError;
+                        }
+                        viol = Self::ndot(p, &u) - Self::bound(qp, p);
+                        if viol <= tol {
+                            // The partial step already made p feasible; it joins with its
+                            // multiplier only if that is positive, else it stays out.
+                            if lam_p > T::zero() {
+                                let mut wn = [T::zero(); N];
+                                for i in 0..self.q {
+                                    wn[i] = Self::ndot(self.act[i], &mp);
+                                }
+                                self.forward(&mut wn);
+                                let mut piv2 = npmnp;
+                                for i in 0..self.q {
+                                    piv2 -= wn[i] * wn[i];
+                                }
+                                if piv2 > self.eps_dep * npmnp && self.q < N {
+                                    self.append(p, &mp, &wn, piv2, lam_p);
+                                } else {
+                                    break 'outer SolveStatus::NumericalError;
+                                }
+                            }
+                            continue 'outer;
+                        }
+                    }
+                }
+            }
+        };
+        out.iterations = iters;
+        out.u = u;
+        if !u.iter().all(|v| v.is_finite()) {
+            return SolveStatus::NumericalError;
+        }
+        status
+    }
+}
+
+impl<T: Real, const N: usize> QpSolver<T, N> for FixedQp<T, N> {
+    fn name(&self) -> &'static str {
+        "fixed"
+    }
+
+    fn solve_step(&mut self, qp: &CondensedQp<T, N>, out: &mut QpSolution<T, N>) {
+        self.solve(qp, WarmStart::Shifted, out);
+    }
+
+    fn reset(&mut self) {
+        self.forget();
+    }
+}

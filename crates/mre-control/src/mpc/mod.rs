@@ -1,0 +1,42 @@
+//! Model-predictive control, the primary stage of the article's controller (DESIGN §5.1).
+//!
+//! Every control period the law solves a condensed QP over the next `N` isolator forces and
+//! applies the first. Two backends solve the same QP: Clarabel on a host (`std`) and a
+//! fixed-size dual active-set solver that links into firmware (`no_std`, no heap).
+//!
+//! Table of contents:
+//! - [`settings`]: [`MpcSettings`] (serde, documented defaults), validation, [`MpcError`];
+//! - [`prediction`]: the outputs, weights and condensed prediction (`H`, maps to `g`);
+//! - [`qp`]: the QP of one step, a backend's solution, the [`QpSolver`] trait, plain-data export;
+//! - [`fixed`]: the fixed-size, heap-free solver;
+//! - [`clarabel_backend`]: the Clarabel solver (`std`);
+//! - [`kkt`]: an independent optimality (KKT) check of any solution;
+//! - [`controller`]: the [`Mpc`] primary law with its fallbacks;
+//! - [`runtime`]: an MPC whose horizon and backend are chosen at run time (`std`).
+
+// Dense linear algebra on fixed arrays reads best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+pub mod controller;
+pub mod fixed;
+pub mod kkt;
+pub mod prediction;
+pub mod qp;
+pub mod settings;
+
+#[cfg(feature = "std")]
+pub mod clarabel_backend;
+#[cfg(feature = "std")]
+pub mod runtime;
+
+pub use controller::{FixedMpc, Mpc};
+pub use fixed::{FixedOptions, FixedQp, WarmStart};
+pub use qp::{CondensedQp, QpSolution, QpSolver};
+pub use settings::{BandMode, MpcBackend, MpcError, MpcSettings, Preview, SUPPORTED_HORIZONS};
+
+#[cfg(feature = "std")]
+pub use clarabel_backend::{ClarabelMpc, ClarabelQp};
+#[cfg(feature = "std")]
+pub use qp::QpRecord;
+#[cfg(feature = "std")]
+pub use runtime::{AnyMpc, AnySolver};

@@ -1,0 +1,335 @@
+//! The MPC's settings (serde, with documented defaults) and their validation.
+//!
+//! Every physical field is in SI units. The output references turn each output into a
+//! dimensionless number (the output divided by a scale that is "large" for this cabinet), so a
+//! unit weight means "an output at its reference scale costs 1 per step", whatever its unit.
+
+use core::fmt;
+
+use mre_model::ModelError;
+
+/// Which moves are held inside the force band the semi-active isolator can produce
+/// (DESIGN §2: `[F_min, F_max]` over `0 ≤ I ≤ I_safe(x)`, plus the rolling resistance).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BandMode {
+    /// No band: only `|u| ≤ u_max` and `|Δu| ≤ Δu_max` (an active actuator).
+    None,
+    /// The first move inside the band of the present deflection and velocity.
+    First,
+    /// The first move as in `First`, and every later move `u_j` inside the band evaluated at
+    /// the previous plan's predicted deflection and velocity for that step.
+    Horizon,
+}
+
+/// What the prediction assumes for the ground acceleration over the horizon (DESIGN §5.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preview {
+    /// Future ground acceleration zero (DESIGN §5.1 default).
+    Zero,
+    /// The last measured ground acceleration held over the horizon.
+    Hold,
+}
+
+/// Which QP solver a run-time built MPC uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MpcBackend {
+    /// The fixed-size, heap-free dual active-set solver ([`crate::mpc::fixed`]).
+    Fixed,
+    /// Clarabel's interior-point solver (needs the `std` feature).
+    Clarabel,
+}
+
+/// Settings of the MPC primary law (DESIGN §5.1). All fields have defaults; unknown keys in a
+/// TOML or JSON file are an error.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MpcSettings {
+    /// Control period Ts (s). Default 5 ms: the controller period of DESIGN §3.
+    pub ts: f64,
+    /// Prediction horizon N (steps). Default 20 (100 ms, DESIGN §5.1): more than half a period
+    /// of the 6 Hz fixed-base mode and about a third of the 0-A isolated mode (3.6 Hz).
+    pub horizon: usize,
+    /// Reference floor-1 (isolator) deflection (m). Default 5 mm: the edge of the isolator
+    /// model's identification envelope (DESIGN §2).
+    pub deflection_ref: f64,
+    /// Reference inter-storey drift (m). Default 1 mm: 215 N of storey force at
+    /// κ = 2.15e5 N/m (DESIGN §3), about 7 m/s² on a 30 kg floor.
+    pub drift_ref: f64,
+    /// Reference relative velocity (floor-1 velocity and velocity differences, m/s).
+    /// Default 0.1 m/s: a 5 mm stroke at about 3 Hz.
+    pub velocity_ref: f64,
+    /// Reference absolute floor acceleration (m/s²). Default 1 m/s² (≈ 0.1 g), a third of the
+    /// El Centro peak ground acceleration (0.28 g).
+    pub accel_ref: f64,
+    /// Weight on the normalised floor-1 deflection (–). Default 1.
+    pub deflection_weight: f64,
+    /// Weight on the normalised drifts `x_{i} − x_{i−1}`, i ≥ 2 (–). Default 1.
+    pub drift_weight: f64,
+    /// Weight on the normalised velocities `ẋ_1`, `ẋ_i − ẋ_{i−1}` (–). Default 0.1: velocity
+    /// is penalised mainly to damp the plan, deflection and acceleration are the goals.
+    pub velocity_weight: f64,
+    /// Weight on the normalised absolute floor accelerations (–). Default 1: acceleration is
+    /// what the isolator is for (the article's headline is an 80 % reduction).
+    pub accel_weight: f64,
+    /// Weight on the force, `R = force_weight / u_max²` (–). Default 1e-3: a semi-active
+    /// device dissipates, its force costs no supplied energy, so R only regularises.
+    pub force_weight: f64,
+    /// Weight on the force change, `S = rate_weight / du_max²` (–). Default 1e-2: smooths the
+    /// plan against chattering between band edges without dominating the outputs.
+    pub rate_weight: f64,
+    /// Bound on the isolator force |u_j| (N). Default 500 N: about the largest force the
+    /// isolator makes inside its envelope (459 N at 5 mm and 0 A, plus damping and the
+    /// 8.8 N rolling resistance of the 90 kg cabinet).
+    pub u_max: f64,
+    /// Bound on the force change per period |u_j − u_{j−1}| (N). Default 50 N: the 193 N
+    /// controllable span at 5 mm (k1·x·6 A) swept in about 20 ms, an MRE coil's response time.
+    pub du_max: f64,
+    /// Semi-active band constraint. Default `first`: the move that is applied can be made.
+    pub band: BandMode,
+    /// With a band: when the band of the present state lies more than `du_max` away from the
+    /// last force, pin the first move to the band edge nearest it instead of declaring the
+    /// QP infeasible. Default true: a semi-active force has a passive part (k·x + c·v) that
+    /// follows the motion by itself, so near a velocity reversal the band moves by more than
+    /// the command's rate limit within one period (on El Centro this happens within the
+    /// first few seconds); the rate bound is meant for the command, not for the motion.
+    /// False gives the strict formulation (an empty first row is infeasible → fallback).
+    pub relax_rate_to_band: bool,
+    /// Ground-acceleration preview. Default `zero` (DESIGN §5.1).
+    pub preview: Preview,
+    /// QP solver for a run-time built MPC. Default `clarabel` with `std` (DESIGN §5.1),
+    /// `fixed` without.
+    pub backend: MpcBackend,
+    /// Iteration cap of the fixed-size solver (added or dropped constraints). Default 100:
+    /// a cold start needs at most a few times the 2N − 1 rows.
+    pub max_iter: u32,
+    /// Primal feasibility tolerance of the fixed-size solver, as a fraction of `u_max` (–).
+    /// Default 1e-9 (5e-7 N), well under the 1e-3·u_max agreement required with Clarabel.
+    /// With `f32` the solver uses at least 1e-5.
+    pub feas_tol: f64,
+    /// Clarabel's iteration cap. Default 50: the tuned solver needs 8–12 on these QPs.
+    pub clarabel_max_iter: u32,
+    /// Clarabel's gap and feasibility tolerance (relative and absolute, –). Default 1e-7:
+    /// first moves within 1e-5·u_max of the exact solution, a few iterations fewer than 1e-8.
+    pub clarabel_tol: f64,
+}
+
+impl Default for MpcSettings {
+    fn default() -> Self {
+        Self {
+            ts: 5e-3,
+            horizon: 20,
+            deflection_ref: 5e-3,
+            drift_ref: 1e-3,
+            velocity_ref: 0.1,
+            accel_ref: 1.0,
+            deflection_weight: 1.0,
+            drift_weight: 1.0,
+            velocity_weight: 0.1,
+            accel_weight: 1.0,
+            force_weight: 1e-3,
+            rate_weight: 1e-2,
+            u_max: 500.0,
+            du_max: 50.0,
+            band: BandMode::First,
+            relax_rate_to_band: true,
+            preview: Preview::Zero,
+            backend: if cfg!(feature = "std") {
+                MpcBackend::Clarabel
+            } else {
+                MpcBackend::Fixed
+            },
+            max_iter: 100,
+            feas_tol: 1e-9,
+            clarabel_max_iter: 50,
+            clarabel_tol: 1e-7,
+        }
+    }
+}
+
+/// Horizons a run-time built MPC supports (each is a const-generic instance).
+pub const SUPPORTED_HORIZONS: [usize; 5] = [5, 10, 20, 30, 50];
+
+/// What is wrong with an MPC's settings or setup.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MpcError {
+    /// A setting that must be strictly positive and finite is not.
+    NotPositive {
+        /// The setting's name and unit.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A setting that must be non-negative and finite is not.
+    Negative {
+        /// The setting's name and unit.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// The horizon does not match the const-generic one, or is not among the supported ones.
+    Horizon {
+        /// Horizon asked for (steps).
+        got: usize,
+        /// What was expected, e.g. `"one of 5, 10, 20, 30, 50"`.
+        expected: &'static str,
+    },
+    /// Every weight is zero: the cost does not determine the forces.
+    NotPositiveDefinite,
+    /// The Clarabel backend was asked for without the `std` feature.
+    BackendUnavailable,
+    /// The model could not be built or discretised.
+    Model(ModelError),
+    /// Clarabel refused the problem at setup.
+    Solver(&'static str),
+}
+
+impl fmt::Display for MpcError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            MpcError::NotPositive { what, value } => {
+                write!(f, "mpc setting {what} must be finite and > 0, got {value}")
+            }
+            MpcError::Negative { what, value } => {
+                write!(f, "mpc setting {what} must be finite and >= 0, got {value}")
+            }
+            MpcError::Horizon { got, expected } => {
+                write!(f, "mpc horizon {got} not supported: expected {expected}")
+            }
+            MpcError::NotPositiveDefinite => write!(
+                f,
+                "mpc cost is not positive definite: give force_weight, rate_weight or \
+                 accel_weight a positive value"
+            ),
+            MpcError::BackendUnavailable => write!(
+                f,
+                "mpc backend \"clarabel\" needs the std feature of mre-control; use \"fixed\""
+            ),
+            MpcError::Model(e) => write!(f, "mpc model: {e}"),
+            MpcError::Solver(e) => write!(f, "mpc solver setup: {e}"),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for MpcError {}
+
+impl From<ModelError> for MpcError {
+    fn from(e: ModelError) -> Self {
+        MpcError::Model(e)
+    }
+}
+
+fn positive(what: &'static str, value: f64) -> Result<(), MpcError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(MpcError::NotPositive { what, value })
+    }
+}
+
+fn non_negative(what: &'static str, value: f64) -> Result<(), MpcError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(MpcError::Negative { what, value })
+    }
+}
+
+impl MpcSettings {
+    /// Checks every field; the first bad one is named in the error.
+    pub fn validate(&self) -> Result<(), MpcError> {
+        positive("ts (s)", self.ts)?;
+        if self.horizon == 0 {
+            return Err(MpcError::Horizon {
+                got: 0,
+                expected: "at least 1 step",
+            });
+        }
+        positive("deflection_ref (m)", self.deflection_ref)?;
+        positive("drift_ref (m)", self.drift_ref)?;
+        positive("velocity_ref (m/s)", self.velocity_ref)?;
+        positive("accel_ref (m/s^2)", self.accel_ref)?;
+        non_negative("deflection_weight (-)", self.deflection_weight)?;
+        non_negative("drift_weight (-)", self.drift_weight)?;
+        non_negative("velocity_weight (-)", self.velocity_weight)?;
+        non_negative("accel_weight (-)", self.accel_weight)?;
+        non_negative("force_weight (-)", self.force_weight)?;
+        non_negative("rate_weight (-)", self.rate_weight)?;
+        positive("u_max (N)", self.u_max)?;
+        positive("du_max (N per period)", self.du_max)?;
+        if self.max_iter == 0 {
+            return Err(MpcError::NotPositive {
+                what: "max_iter",
+                value: 0.0,
+            });
+        }
+        positive("feas_tol (-)", self.feas_tol)?;
+        if self.clarabel_max_iter == 0 {
+            return Err(MpcError::NotPositive {
+                what: "clarabel_max_iter",
+                value: 0.0,
+            });
+        }
+        positive("clarabel_tol (-)", self.clarabel_tol)?;
+        // The force enters the cost through R, S and the accelerations (D_a ≠ 0); with all
+        // three zero the Hessian is singular.
+        if self.force_weight == 0.0 && self.rate_weight == 0.0 && self.accel_weight == 0.0 {
+            return Err(MpcError::NotPositiveDefinite);
+        }
+        if self.backend == MpcBackend::Clarabel && !cfg!(feature = "std") {
+            return Err(MpcError::BackendUnavailable);
+        }
+        Ok(())
+    }
+
+    /// Checks that the horizon is one of [`SUPPORTED_HORIZONS`].
+    pub fn validate_supported_horizon(&self) -> Result<(), MpcError> {
+        if SUPPORTED_HORIZONS.contains(&self.horizon) {
+            Ok(())
+        } else {
+            Err(MpcError::Horizon {
+                got: self.horizon,
+                expected: "one of 5, 10, 20, 30, 50",
+            })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_bad_values_named() {
+        assert!(MpcSettings::default().validate().is_ok());
+        let bad = MpcSettings {
+            u_max: -1.0,
+            ..Default::default()
+        };
+        match bad.validate() {
+            Err(MpcError::NotPositive { what, .. }) => assert!(what.contains("u_max")),
+            other => panic!("{other:?}"),
+        }
+        let bad = MpcSettings {
+            ts: f64::NAN,
+            ..Default::default()
+        };
+        assert!(bad.validate().is_err());
+        let bad = MpcSettings {
+            force_weight: 0.0,
+            rate_weight: 0.0,
+            accel_weight: 0.0,
+            ..Default::default()
+        };
+        assert_eq!(bad.validate(), Err(MpcError::NotPositiveDefinite));
+        let odd = MpcSettings {
+            horizon: 7,
+            ..Default::default()
+        };
+        assert!(odd.validate().is_ok());
+        assert!(odd.validate_supported_horizon().is_err());
+    }
+}
