@@ -55,6 +55,9 @@ pub fn stock_settings() -> DefaultSettings<f64> {
     }
 }
 
+/// Half-width (scaled units) given to rows whose bounds coincide.
+const PIN_WIDTH: f64 = 1e-7;
+
 /// The condensed QP on Clarabel. `N` is the horizon.
 pub struct ClarabelQp<const N: usize> {
     solver: DefaultSolver<f64>,
@@ -164,8 +167,16 @@ impl<const N: usize> ClarabelQp<N> {
         }
         for i in 0..m0 {
             let (lo, hi) = qp.row_bounds(i);
-            self.b[i] = hi / self.u_scale;
-            self.b[m0 + i] = -lo / self.u_scale;
+            let (mut lo, mut hi) = (lo / self.u_scale, hi / self.u_scale);
+            if hi - lo < 2.0 * PIN_WIDTH && lo <= hi {
+                // A pinned row (lo = hi) leaves an interior-point method no interior: give it
+                // a width of 2e-7·u_s (1e-4 N at u_s = 500 N), far below the agreement needed.
+                let mid = 0.5 * (lo + hi);
+                lo = mid - PIN_WIDTH;
+                hi = mid + PIN_WIDTH;
+            }
+            self.b[i] = hi;
+            self.b[m0 + i] = -lo;
         }
         if self.solver.update_q(&self.q).is_err() || self.solver.update_b(&self.b).is_err() {
             out.status = SolveStatus::NumericalError;

@@ -190,18 +190,28 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
         if self.band == BandMode::None {
             return;
         }
-        let (lo, hi) = self.band_at(z0[0], z0[F]);
-        let (lo, hi) = (lo.max(-self.u_max), hi.min(self.u_max));
-        if self.relax_rate && lo <= hi && (self.qp.lo[0] > hi || self.qp.hi[0] < lo) {
-            // The band moved more than Δu_max away from u_{−1} (its passive part follows the
-            // motion): pin u_0 to the band edge nearest u_{−1}, the smallest change possible.
-            let edge = if self.qp.lo[0] > hi { hi } else { lo };
-            self.qp.lo[0] = edge;
-            self.qp.hi[0] = edge;
-            self.rate_relaxed += 1;
+        let (blo, bhi) = self.band_at(z0[0], z0[F]);
+        let (lo, hi) = (self.qp.lo[0].max(blo), self.qp.hi[0].min(bhi));
+        if lo <= hi || !self.relax_rate {
+            self.qp.lo[0] = lo;
+            self.qp.hi[0] = hi;
         } else {
-            self.qp.lo[0] = self.qp.lo[0].max(lo);
-            self.qp.hi[0] = self.qp.hi[0].min(hi);
+            // The band has moved more than Δu_max away from u_{−1} (its passive part k·x + c·v
+            // follows the motion), or lies beyond ±u_max (the passive force at a large
+            // stroke): the band is physics and wins. Pin u_0 to the band point nearest
+            // u_{−1}, the smallest change the device can make.
+            let pin = u_prev.max(blo).min(bhi);
+            self.qp.lo[0] = pin;
+            self.qp.hi[0] = pin;
+            self.rate_relaxed += 1;
+        }
+        if self.relax_rate {
+            // Keep a constant plan from u_0 feasible: later boxes reach the first row.
+            let (lo0, hi0) = (self.qp.lo[0], self.qp.hi[0]);
+            for j in 1..N {
+                self.qp.lo[j] = self.qp.lo[j].min(lo0);
+                self.qp.hi[j] = self.qp.hi[j].max(hi0);
+            }
         }
         if self.band == BandMode::Horizon && self.have_plan {
             // Move j applies from t_{k+j}; the old plan, made `age + 1` periods ago, predicted
@@ -212,9 +222,15 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
                     break;
                 }
                 let z = &self.traj[i];
-                let (lo, hi) = self.band_at(z[0], z[F]);
-                self.qp.lo[j] = self.qp.lo[j].max(lo);
-                self.qp.hi[j] = self.qp.hi[j].min(hi);
+                let (blo, bhi) = self.band_at(z[0], z[F]);
+                let (lo, hi) = (self.qp.lo[j].max(blo), self.qp.hi[j].min(bhi));
+                if lo <= hi || !self.relax_rate {
+                    self.qp.lo[j] = lo;
+                    self.qp.hi[j] = hi;
+                } else {
+                    self.qp.lo[j] = blo;
+                    self.qp.hi[j] = bhi;
+                }
             }
         }
     }

@@ -74,7 +74,8 @@ impl<T: Real, const N: usize> CondensedQp<T, N> {
     pub fn empty_row(&self) -> Option<usize> {
         (0..Self::ROWS).find(|&i| {
             let (lo, hi) = self.row_bounds(i);
-            lo.partial_cmp(&hi).is_none_or(|o| o == core::cmp::Ordering::Greater)
+            lo.partial_cmp(&hi)
+                .is_none_or(|o| o == core::cmp::Ordering::Greater)
         })
     }
 

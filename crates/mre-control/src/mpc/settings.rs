@@ -89,13 +89,16 @@ pub struct MpcSettings {
     pub du_max: f64,
     /// Semi-active band constraint. Default `first`: the move that is applied can be made.
     pub band: BandMode,
-    /// With a band: when the band of the present state lies more than `du_max` away from the
-    /// last force, pin the first move to the band edge nearest it instead of declaring the
-    /// QP infeasible. Default true: a semi-active force has a passive part (k·x + c·v) that
-    /// follows the motion by itself, so near a velocity reversal the band moves by more than
-    /// the command's rate limit within one period (on El Centro this happens within the
-    /// first few seconds); the rate bound is meant for the command, not for the motion.
-    /// False gives the strict formulation (an empty first row is infeasible → fallback).
+    /// With a band: when the band of a move does not meet its `u_max` and `du_max` bounds, the
+    /// band wins (it is what the device can do): the first move is pinned to the band point
+    /// nearest the last force, a later move (`horizon`) takes the band alone, and later boxes
+    /// are widened to reach the first row. Default true: a semi-active force has a passive
+    /// part (k·x + c·v) that follows the motion by itself, so near a velocity reversal the band
+    /// moves by more than the command's rate limit within one period, and at strokes beyond
+    /// the envelope the 0-A force alone exceeds u_max (on El Centro both happen within the
+    /// first seconds, and the strict form then fails on most steps). Pinned steps are counted
+    /// (`Mpc::rate_relaxed`). False gives the strict formulation: an empty row is infeasible
+    /// and the step falls back.
     pub relax_rate_to_band: bool,
     /// Ground-acceleration preview. Default `zero` (DESIGN §5.1).
     pub preview: Preview,

@@ -1,0 +1,174 @@
+//! MPC benchmarks: one QP solve of each backend at N = 10, 20, 50 on QPs recorded from an
+//! El Centro closed loop, and one whole controller step (MPC + analytic inverse, TwoStage).
+//!
+//! Run briefly: `cargo bench -p mre-benches --bench mpc -- --warm-up-time 1 --measurement-time 3`.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use mre_control::mpc::clarabel_backend::{stock_settings, tuned_settings};
+use mre_control::mpc::{
+    BandMode, ClarabelQp, CondensedQp, FixedMpc, FixedQp, MpcSettings, QpSolution, QpSolver,
+};
+use mre_control::{AnalyticInverse, Controller, Measurement, PrimaryLaw, TwoStage};
+use mre_model::{Actuation, IsolatedPlant, Isolator, Plant, ShearBuilding, State};
+use std::hint::black_box;
+
+fn elcentro() -> Vec<f64> {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../data/elcentro/RSN6_IMPVALL.I_I-ELC180-hor1.AT2"
+    );
+    std::fs::read_to_string(path)
+        .expect("El Centro record")
+        .lines()
+        .skip(4)
+        .flat_map(|l| l.split_whitespace())
+        .map(|v| v.parse::<f64>().expect("AT2 value") * mre_model::G)
+        .collect()
+}
+
+fn ag_at(rec: &[f64], t: f64) -> f64 {
+    let s = t / 0.01;
+    let i = s.floor() as usize;
+    if i + 1 >= rec.len() {
+        return 0.0;
+    }
+    rec[i] + (rec[i + 1] - rec[i]) * (s - i as f64)
+}
+
+fn settings(n: usize) -> MpcSettings {
+    MpcSettings {
+        horizon: n,
+        band: BandMode::First,
+        ..Default::default()
+    }
+}
+
+/// Measurements and QPs of 2.0–3.0 s of an El Centro closed loop (ideal actuator), N = `N`.
+fn record<const N: usize>(rec: &[f64]) -> (Vec<Measurement<f64, 3>>, Vec<CondensedQp<f64, N>>) {
+    let iso = Isolator::default();
+    let plant = IsolatedPlant::new(ShearBuilding::cabinet(), iso).unwrap();
+    let mut mpc =
+        FixedMpc::<f64, 3, 6, N>::fixed(&settings(N), &plant.building, iso, plant.btu).unwrap();
+    let mut s = State::<f64, 3>::rest();
+    let (mut ms, mut qps) = (Vec::new(), Vec::new());
+    for k in 0..600 {
+        let t = k as f64 * 5e-3;
+        let m = Measurement {
+            t,
+            state: s,
+            ag: ag_at(rec, t),
+        };
+        let (u, d) = mpc.desired_force(&m);
+        if k >= 400 {
+            ms.push(m);
+            if d.status.is_ok() {
+                qps.push(mpc.last_qp().clone());
+            }
+        }
+        for i in 0..5 {
+            let t0 = t + i as f64 * 1e-3;
+            let ag = [t0, t0 + 5e-4, t0 + 1e-3].map(|tt| ag_at(rec, tt));
+            s = plant.rk4_step(&s, 1e-3, ag, Actuation::Force(u));
+        }
+    }
+    (ms, qps)
+}
+
+fn bench_solves<const N: usize>(c: &mut Criterion, rec: &[f64]) {
+    let (_, qps) = record::<N>(rec);
+    let s = settings(N);
+    let mut g = c.benchmark_group("mpc_solve");
+    let mut sol = QpSolution::default();
+    let mut fixed = FixedQp::new(
+        &qps[0].h,
+        mre_control::mpc::FixedOptions {
+            max_iter: s.max_iter,
+            tol: s.feas_tol * s.u_max,
+        },
+    )
+    .unwrap();
+    let mut i = 0;
+    g.bench_function(BenchmarkId::new("fixed", N), |b| {
+        b.iter(|| {
+            fixed.solve_step(black_box(&qps[i % qps.len()]), &mut sol);
+            i += 1;
+            black_box(sol.u[0])
+        })
+    });
+    let mut clar = ClarabelQp::<N>::from_settings(&qps[0].h, &s).unwrap();
+    let mut i = 0;
+    g.bench_function(BenchmarkId::new("clarabel", N), |b| {
+        b.iter(|| {
+            clar.solve_step(black_box(&qps[i % qps.len()]), &mut sol);
+            i += 1;
+            black_box(sol.u[0])
+        })
+    });
+    if N == 20 {
+        let mut stock = ClarabelQp::<N>::new(&qps[0].h, s.u_max, stock_settings()).unwrap();
+        let mut i = 0;
+        g.bench_function(BenchmarkId::new("clarabel-stock", N), |b| {
+            b.iter(|| {
+                stock.solve_step(black_box(&qps[i % qps.len()]), &mut sol);
+                i += 1;
+                black_box(sol.u[0])
+            })
+        });
+        let _ = tuned_settings;
+    }
+    g.finish();
+}
+
+fn bench_step(c: &mut Criterion, rec: &[f64]) {
+    let (ms, _) = record::<20>(rec);
+    let iso = Isolator::default();
+    let plant = IsolatedPlant::new(ShearBuilding::cabinet(), iso).unwrap();
+    let s = settings(20);
+    let mpc = FixedMpc::<f64, 3, 6, 20>::fixed(&s, &plant.building, iso, plant.btu).unwrap();
+    let mut ctl = TwoStage::new(
+        "mpc-analytic",
+        mpc,
+        AnalyticInverse::new(iso),
+        iso,
+        plant.btu,
+    );
+    let mut i = 0;
+    let mut g = c.benchmark_group("controller_step");
+    g.bench_function("mpc-analytic fixed N=20", |b| {
+        b.iter(|| {
+            let cmd = Controller::<f64, 3>::step(&mut ctl, black_box(&ms[i % ms.len()]));
+            i += 1;
+            black_box(cmd.current)
+        })
+    });
+    let mpc =
+        mre_control::mpc::ClarabelMpc::<3, 6, 20>::clarabel(&s, &plant.building, iso, plant.btu)
+            .unwrap();
+    let mut ctl = TwoStage::new(
+        "mpc-analytic",
+        mpc,
+        AnalyticInverse::new(iso),
+        iso,
+        plant.btu,
+    );
+    let mut i = 0;
+    g.bench_function("mpc-analytic clarabel N=20", |b| {
+        b.iter(|| {
+            let cmd = Controller::<f64, 3>::step(&mut ctl, black_box(&ms[i % ms.len()]));
+            i += 1;
+            black_box(cmd.current)
+        })
+    });
+    g.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    let rec = elcentro();
+    bench_solves::<10>(c, &rec);
+    bench_solves::<20>(c, &rec);
+    bench_solves::<50>(c, &rec);
+    bench_step(c, &rec);
+}
+
+criterion_group!(mpc, benches);
+criterion_main!(mpc);

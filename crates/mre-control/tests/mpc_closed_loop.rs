@@ -1,0 +1,139 @@
+//! Closed loop on El Centro with an ideal actuator (isolator force = desired force): the two
+//! backends' first moves agree within 1e-3·u_max at every step, and no constraint is violated.
+
+mod mpc_support;
+
+use mpc_support::*;
+use mre_control::mpc::{BandMode, ClarabelQp, FixedMpc, MpcSettings, QpSolution};
+use mre_model::{Isolator, ShearBuilding};
+
+struct Tally {
+    steps: usize,
+    solved: usize,
+    worst_gap: f64,
+    rate_active: usize,
+    box_active: usize,
+    outside: usize,
+}
+
+fn run(settings: MpcSettings, seconds: f64) -> (Tally, u64, u64) {
+    let rec = elcentro();
+    let band = settings.band;
+    let (u_max, du_max) = (settings.u_max, settings.du_max);
+    let mut mpc = FixedMpc::<f64, 3, 6, 20>::fixed(
+        &settings,
+        &ShearBuilding::cabinet(),
+        Isolator::default(),
+        btu(),
+    )
+    .unwrap();
+    let mut clar = ClarabelQp::<20>::from_settings(&mpc.prediction().h, &settings).unwrap();
+    let mut sc = QpSolution::default();
+    let mut t = Tally {
+        steps: 0,
+        solved: 0,
+        worst_gap: 0.0,
+        rate_active: 0,
+        box_active: 0,
+        outside: 0,
+    };
+    let mut u_before: Option<f64> = None;
+    let tol = 1e-6 * u_max;
+    run_ideal(&mut mpc, &rec, seconds, |law, st| {
+        t.steps += 1;
+        assert!(st.u.is_finite(), "step {}", st.k);
+        if band == BandMode::None || !settings.relax_rate_to_band {
+            assert!(st.u.abs() <= u_max + tol, "step {}: |u| {}", st.k, st.u);
+        }
+        if !st.diag.status.is_ok() {
+            return;
+        }
+        if band != BandMode::None && st.m.state.x[0].abs() > 5e-3 {
+            // Beyond the envelope the pinned band edge is the cubic model's passive force; held
+            // over 5 ms by the ideal actuator it is not a meaningful test of the solvers.
+            t.outside += 1;
+            return;
+        }
+        t.solved += 1;
+        let qp = law.last_qp();
+        let plan = &law.last_solution().u;
+        // Every row of the QP as posed holds at the plan.
+        for i in 0..(2 * 20 - 1) {
+            let (lo, hi) = qp.row_bounds(i);
+            let v = qp.row_value(i, plan);
+            assert!(
+                v >= lo - tol && v <= hi + tol,
+                "step {} row {i}: {lo} <= {v} <= {hi}",
+                st.k
+            );
+        }
+        if band == BandMode::None {
+            // Without a band the first move also keeps the rate bound to the applied force.
+            if let Some(b) = u_before {
+                assert!(
+                    (st.u - b).abs() <= du_max + tol,
+                    "step {}: du {}",
+                    st.k,
+                    st.u - b
+                );
+            }
+        }
+        t.rate_active += (1..20)
+            .filter(|&j| ((plan[j] - plan[j - 1]).abs() - du_max).abs() < 1e-6 * u_max)
+            .count();
+        t.box_active += active_rows(qp, plan, 1e-6 * u_max);
+        clar.solve(qp, &mut sc);
+        assert!(sc.status.is_ok(), "step {}: clarabel {:?}", st.k, sc.status);
+        let gap = (sc.u[0] - st.u).abs();
+        assert!(
+            gap <= 1e-3 * u_max,
+            "step {}: fixed {} clarabel {}",
+            st.k,
+            st.u,
+            sc.u[0]
+        );
+        t.worst_gap = t.worst_gap.max(gap);
+        u_before = Some(st.u);
+    });
+    (t, mpc.failures(), mpc.fallbacks())
+}
+
+#[test]
+fn active_case_backends_agree_and_constraints_hold() {
+    // Bounds tighter than the defaults so that both constraints bind during the record.
+    let settings = MpcSettings {
+        band: BandMode::None,
+        u_max: 150.0,
+        du_max: 10.0,
+        ..Default::default()
+    };
+    let (t, failures, fallbacks) = run(settings, 20.0);
+    println!(
+        "band none: {} steps, worst first-move gap {:.3e} N, {} rate-active and {} active rows",
+        t.steps, t.worst_gap, t.rate_active, t.box_active
+    );
+    assert_eq!((failures, fallbacks), (0, 0));
+    assert_eq!(t.solved, t.steps);
+    // The run exercises the rate constraint, so agreement is not only on interior solutions.
+    assert!(t.rate_active > 100, "{}", t.rate_active);
+    assert!(t.box_active > t.rate_active, "{}", t.box_active);
+}
+
+#[test]
+fn semi_active_band_backends_agree_where_solved() {
+    for band in [BandMode::First, BandMode::Horizon] {
+        let settings = MpcSettings {
+            band,
+            ..Default::default()
+        };
+        let (t, failures, fallbacks) = run(settings, 4.0);
+        println!(
+            "band {band:?}: {} steps, {} solved, {} failures / {} fallbacks, {} beyond the \
+             envelope, worst gap {:.3e} N",
+            t.steps, t.solved, failures, fallbacks, t.outside, t.worst_gap
+        );
+        assert_eq!(failures as usize, t.steps - t.solved - t.outside);
+        assert_eq!(failures, fallbacks);
+        assert!(t.solved > t.steps / 2, "{} of {}", t.solved, t.steps);
+    }
+}
