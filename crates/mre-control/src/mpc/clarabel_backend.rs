@@ -153,6 +153,11 @@ impl<const N: usize> ClarabelQp<N> {
         )
     }
 
+    /// The Clarabel solver inside (e.g. to compare its own allocations with this wrapper's).
+    pub fn inner_mut(&mut self) -> &mut DefaultSolver<f64> {
+        &mut self.solver
+    }
+
     /// Solves one QP; `qp.h` must be the Hessian given at setup.
     pub fn solve(&mut self, qp: &CondensedQp<f64, N>, out: &mut QpSolution<f64, N>) {
         out.iterations = 0;
