@@ -20,13 +20,15 @@ use super::qp::{CondensedQp, QpSolution, QpSolver};
 use super::settings::{MpcError, MpcSettings};
 use crate::controller::SolveStatus;
 
-/// Clarabel settings tuned for this QP family (about 2× faster than stock here, with first
-/// moves within 1e-5·u_max of the exact solution):
-/// - tolerances `tol` (default 1e-7) on gap and feasibility instead of 1e-8;
-/// - no equilibration (the problem is pre-scaled to order one);
-/// - no iterative refinement (the KKT system is small and well conditioned after scaling;
-///   static regularisation stays on);
-/// - `qdldl` direct solver, no printing, presolve and zero-dropping off (needed for updates).
+/// Clarabel settings tuned for this QP family. Measured on 400 El Centro QPs at N = 20
+/// (`tests/mpc_tune.rs`, release, same run): stock 146 µs median (7.9 iterations), these
+/// 75 µs (6.7 iterations), first moves within 0.23 N (5e-4·u_max) of the fixed-size solver.
+/// - duality-gap tolerance `tol` (default 1e-6, absolute and relative) instead of 1e-8, and
+///   feasibility tolerance `tol/10`: one iteration fewer;
+/// - no iterative refinement of the KKT solves (35 % of the time; the pre-scaled KKT system
+///   is well conditioned, static regularisation stays on);
+/// - no equilibration (the problem is pre-scaled to order one), step fraction 0.995;
+/// - `qdldl`, no printing, presolve and zero-dropping off (needed for in-place updates).
 pub fn tuned_settings(tol: f64, max_iter: u32) -> DefaultSettings<f64> {
     let mut s = DefaultSettingsBuilder::<f64>::default()
         .verbose(false)
@@ -37,8 +39,9 @@ pub fn tuned_settings(tol: f64, max_iter: u32) -> DefaultSettings<f64> {
     s.max_iter = max_iter;
     s.tol_gap_abs = tol;
     s.tol_gap_rel = tol;
-    s.tol_feas = tol;
+    s.tol_feas = tol * 0.1;
     s.tol_ktratio = tol.max(1e-6);
+    s.max_step_fraction = 0.995;
     s.equilibrate_enable = false;
     s.iterative_refinement_enable = false;
     s.direct_solve_method = "qdldl".to_string();

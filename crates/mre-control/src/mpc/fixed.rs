@@ -186,37 +186,35 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
         }
     }
 
-    /// Factorises `N_Wᵀ M N_W` for the active set from scratch; false on a non-positive pivot.
-    fn refactor(&mut self) -> bool {
-        for i in 0..self.q {
-            for j in 0..=i {
-                let mut s = Self::ndot(self.act[i], &self.mn[j]);
-                for k in 0..j {
-                    s -= self.l[i][k] * self.l[j][k];
-                }
-                if i == j {
-                    if s.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
-                        return false;
-                    }
-                    self.l[i][i] = s.sqrt();
-                } else {
-                    self.l[i][j] = s / self.l[j][j];
-                }
-            }
-        }
-        true
-    }
-
-    /// Removes active constraint `k` (keeping the order of the others); refactors.
+    /// Removes active constraint `k` (keeping the order of the others) and updates the
+    /// Cholesky factor by Givens rotations (`O(q²)`); false on a breakdown.
     fn remove(&mut self, k: usize) -> bool {
         self.mark(self.act[k], 0);
-        for i in k..self.q - 1 {
+        let q = self.q;
+        for i in k..q - 1 {
             self.act[i] = self.act[i + 1];
             self.lam[i] = self.lam[i + 1];
             self.mn[i] = self.mn[i + 1];
+            self.l[i] = self.l[i + 1];
         }
         self.q -= 1;
-        self.refactor()
+        // Rows k.. now carry one entry right of the diagonal: rotate columns (i, i+1) away.
+        for i in k..self.q {
+            let a = self.l[i][i];
+            let b = self.l[i][i + 1];
+            let rho = (a * a + b * b).sqrt();
+            if rho.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
+                return false;
+            }
+            let (cs, sn) = (a / rho, b / rho);
+            for r in i..self.q {
+                let x = self.l[r][i];
+                let y = self.l[r][i + 1];
+                self.l[r][i] = cs * x + sn * y;
+                self.l[r][i + 1] = cs * y - sn * x;
+            }
+        }
+        true
     }
 
     /// Appends constraint `cn` with `M n` = `mn`, `d = N_Wᵀ M n` already forward-solved into

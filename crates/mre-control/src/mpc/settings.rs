@@ -112,10 +112,11 @@ pub struct MpcSettings {
     /// Default 1e-9 (5e-7 N), well under the 1e-3·u_max agreement required with Clarabel.
     /// With `f32` the solver uses at least 1e-5.
     pub feas_tol: f64,
-    /// Clarabel's iteration cap. Default 50: the tuned solver needs 8–12 on these QPs.
+    /// Clarabel's iteration cap. Default 50: the tuned solver needs 5–10 on these QPs.
     pub clarabel_max_iter: u32,
-    /// Clarabel's gap and feasibility tolerance (relative and absolute, –). Default 1e-7:
-    /// first moves within 1e-5·u_max of the exact solution, a few iterations fewer than 1e-8.
+    /// Clarabel's duality-gap tolerance (relative and absolute, –; feasibility uses a tenth
+    /// of it). Default 1e-6: first moves within 5e-4·u_max of the exact solution on El Centro
+    /// QPs (the MPC needs 1e-3·u_max), one iteration fewer than 1e-8 (see `tuned_settings`).
     pub clarabel_tol: f64,
 }
 
@@ -147,7 +148,7 @@ impl Default for MpcSettings {
             max_iter: 100,
             feas_tol: 1e-9,
             clarabel_max_iter: 50,
-            clarabel_tol: 1e-7,
+            clarabel_tol: 1e-6,
         }
     }
 }
