@@ -230,6 +230,34 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
         self.mark(cn, if cn.upper { 1 } else { -1 });
     }
 
+    /// Adds a warm-start candidate with a zero multiplier, unless its row is already active,
+    /// the set is full, or its normal depends on the active ones.
+    fn warm_add(&mut self, cn: Cons) {
+        let side = if cn.row < N {
+            self.in_box[cn.row]
+        } else {
+            self.in_rate[cn.row - N + 1]
+        };
+        if side != 0 || self.q >= N {
+            return;
+        }
+        let mut mn = [T::zero(); N];
+        self.m_n(cn, &mut mn);
+        let mut w = [T::zero(); N];
+        for i in 0..self.q {
+            w[i] = Self::ndot(self.act[i], &mn);
+        }
+        self.forward(&mut w);
+        let scale = Self::ndot(cn, &mn);
+        let mut piv2 = scale;
+        for i in 0..self.q {
+            piv2 -= w[i] * w[i];
+        }
+        if piv2 > self.eps_dep * scale {
+            self.append(cn, &mn, &w, piv2, T::zero());
+        }
+    }
+
     /// The most violated inactive constraint at `u`, and its violation.
     fn most_violated(&self, qp: &CondensedQp<T, N>, u: &[T; N]) -> (Cons, T) {
         let mut best = (Cons::default(), T::zero());
@@ -315,10 +343,20 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
         self.in_box = [0; N];
         self.in_rate = [0; N];
         let mut iters = 0u32;
-        let mut tmp = [T::zero(); N];
         let mut w = [T::zero(); N];
         // Warm start: the equality-constrained minimiser on the previous active set, with
         // constraints of negative multiplier dropped until all are ≥ 0 (a dual-feasible start).
+        // Pinned rows (lo = hi) are active at any solution: start with them, on the side
+        // the unconstrained minimiser lies beyond.
+        for i in 0..N {
+            if qp.lo[i] == qp.hi[i] {
+                let cn = Cons {
+                    row: i,
+                    upper: u0[i] > qp.hi[i],
+                };
+                self.warm_add(cn);
+            }
+        }
         let n_prev = if warm == WarmStart::Cold {
             0
         } else {
@@ -332,23 +370,7 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
                 }
                 cn.row -= 1;
             }
-            if self.q >= N {
-                break;
-            }
-            self.m_n(cn, &mut tmp);
-            for i in 0..self.q {
-                w[i] = Self::ndot(self.act[i], &tmp);
-            }
-            self.forward(&mut w);
-            let mut piv2 = Self::ndot(cn, &tmp);
-            let scale = piv2;
-            for i in 0..self.q {
-                piv2 -= w[i] * w[i];
-            }
-            if piv2 > self.eps_dep * scale {
-                let mn = tmp;
-                self.append(cn, &mn, &w, piv2, T::zero());
-            }
+            self.warm_add(cn);
         }
         loop {
             if self.q == 0 {
