@@ -1,7 +1,9 @@
 //! The MPC primary law: each period, the condensed QP gives the desired isolator force.
 //!
 //! Failure handling (DESIGN §5.1): a step whose QP is not solved (iteration cap, numerical
-//! trouble, an empty band row) never leaves the loop without a command. The law falls back to
+//! trouble, an empty band row) never leaves the loop without a command. In `horizon` band mode
+//! an infeasible QP is first solved again with the first move's band only. Then the law falls
+//! back to
 //! the last good plan's next move (clamped to `±u_max`), and once that plan is used up, to the
 //! passive force (what the isolator gives at 0 A plus the rolling resistance). Each such step
 //! counts in [`Mpc::failures`] and [`Mpc::fallbacks`] and is flagged in the diagnostics.
@@ -32,6 +34,10 @@ pub struct Mpc<T, const F: usize, const S: usize, const N: usize, B> {
     preview: Preview,
     relax_rate: bool,
     rate_relaxed: u64,
+    horizon_retries: u64,
+    /// Wall time of the last solve, by our own clock (Clarabel's `solve_time` includes setup).
+    #[cfg(feature = "std")]
+    solve_time: std::time::Duration,
     /// Last good plan, its predicted states `z_1 … z_N`, and how many periods ago it was made.
     plan: [T; N],
     traj: [SVector<T, S>; N],
@@ -106,6 +112,9 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
             preview: settings.preview,
             relax_rate: settings.relax_rate_to_band,
             rate_relaxed: 0,
+            horizon_retries: 0,
+            #[cfg(feature = "std")]
+            solve_time: std::time::Duration::ZERO,
             plan: [T::zero(); N],
             traj: [SVector::zeros(); N],
             plan_age: 0,
@@ -158,6 +167,18 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
         self.fallbacks
     }
 
+    /// Steps in `horizon` band mode whose QP was infeasible and was solved again with the
+    /// first move's band only.
+    pub fn horizon_retries(&self) -> u64 {
+        self.horizon_retries
+    }
+
+    /// Wall time of the last step's solve(s) (`std` only; measured with `Instant`).
+    #[cfg(feature = "std")]
+    pub fn last_solve_time(&self) -> std::time::Duration {
+        self.solve_time
+    }
+
     /// Steps whose first move was pinned to the band edge because the band had moved more
     /// than `du_max` away from the last force (see `MpcSettings::relax_rate_to_band`).
     pub fn rate_relaxed(&self) -> u64 {
@@ -177,7 +198,7 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
     }
 
     /// Fills the QP data of this step.
-    fn build_qp(&mut self, z0: &SVector<T, S>, w: T, u_prev: T) {
+    fn build_qp(&mut self, z0: &SVector<T, S>, w: T, u_prev: T, band: BandMode) {
         self.pred.linear_term(z0, w, u_prev, &mut self.qp.g);
         for j in 0..N {
             self.qp.lo[j] = -self.u_max;
@@ -187,7 +208,7 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
         }
         self.qp.lo[0] = self.qp.lo[0].max(u_prev - self.du_max);
         self.qp.hi[0] = self.qp.hi[0].min(u_prev + self.du_max);
-        if self.band == BandMode::None {
+        if band == BandMode::None {
             return;
         }
         let (blo, bhi) = self.band_at(z0[0], z0[F]);
@@ -213,7 +234,7 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
                 self.qp.hi[j] = self.qp.hi[j].max(hi0);
             }
         }
-        if self.band == BandMode::Horizon && self.have_plan {
+        if band == BandMode::Horizon && self.have_plan {
             // Move j applies from t_{k+j}; the old plan, made `age + 1` periods ago, predicted
             // that state as its z_{j+age+1} = traj[j + age].
             for j in 1..N {
@@ -232,6 +253,22 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
                     self.qp.hi[j] = bhi;
                 }
             }
+        }
+    }
+
+    /// Solves the QP in `self.qp` (an empty row is infeasible without calling the solver).
+    fn solve(&mut self) {
+        #[cfg(feature = "std")]
+        let t0 = std::time::Instant::now();
+        if self.qp.empty_row().is_some() {
+            self.sol.status = SolveStatus::Infeasible;
+            self.sol.iterations = 0;
+        } else {
+            self.solver.solve_step(&self.qp, &mut self.sol);
+        }
+        #[cfg(feature = "std")]
+        {
+            self.solve_time = t0.elapsed();
         }
     }
 
@@ -261,15 +298,19 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
             Some(u) => u,
             None => self.passive(x, v).max(-self.u_max).min(self.u_max),
         };
-        self.build_qp(&z0, w, u_prev);
-        if self.qp.empty_row().is_some() {
-            self.sol.status = SolveStatus::Infeasible;
-            self.sol.iterations = 0;
-        } else {
-            self.solver.solve_step(&self.qp, &mut self.sol);
+        self.build_qp(&z0, w, u_prev, self.band);
+        self.solve();
+        let mut iterations = self.sol.iterations;
+        if self.band == BandMode::Horizon && self.sol.status == SolveStatus::Infeasible {
+            // The bands along the old prediction need not be reachable from one another
+            // within Δu_max: keep the first move's band only before falling back.
+            self.horizon_retries += 1;
+            self.build_qp(&z0, w, u_prev, BandMode::First);
+            self.solve();
+            iterations += self.sol.iterations;
         }
         diag.status = self.sol.status;
-        diag.iterations = self.sol.iterations;
+        diag.iterations = iterations;
         let u = if self.sol.status.is_ok() {
             self.plan = self.sol.u;
             self.plan_age = 0;
@@ -317,6 +358,7 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
         self.failures = 0;
         self.fallbacks = 0;
         self.rate_relaxed = 0;
+        self.horizon_retries = 0;
         self.sol = QpSolution::default();
     }
 }

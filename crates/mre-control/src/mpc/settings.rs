@@ -18,7 +18,8 @@ pub enum BandMode {
     /// The first move inside the band of the present deflection and velocity.
     First,
     /// The first move as in `First`, and every later move `u_j` inside the band evaluated at
-    /// the previous plan's predicted deflection and velocity for that step.
+    /// the previous plan's predicted deflection and velocity for that step. Where those bands
+    /// cannot be joined within `du_max`, the step is solved again as `First`.
     Horizon,
 }
 
