@@ -74,6 +74,17 @@ fn clarabel_settings() {
     println!("{} QPs", q.len());
     time("stock", &q, stock_settings());
     time("tuned (defaults)", &q, tuned_settings(1e-6, 50));
+    let mut t = tuned_settings(1e-6, 50);
+    t.static_regularization_enable = false;
+    time("tuned, no static reg", &q, t.clone());
+    t.dynamic_regularization_enable = false;
+    time("tuned, no static/dynamic reg", &q, t.clone());
+    let mut t = tuned_settings(1e-6, 50);
+    t.max_step_fraction = 0.999;
+    time("tuned, step 0.999", &q, t.clone());
+    if std::env::var("MPC_TUNE_ALL").is_err() {
+        return;
+    }
     for (tol, feas, kt, step) in [
         (1e-7, 1e-7, 1e-6, 0.99),
         (1e-7, 1e-7, 1e-6, 0.995),

@@ -6,6 +6,11 @@
 //! `u_s = u_max` and the objective divided by `u_s²·max_i H_ii`, so that every number Clarabel
 //! sees is of order one (this lets equilibration be switched off, see [`tuned_settings`]).
 //!
+//! Speed (f64, release, shared 2-core machine, 2026-12-13): N = 20 criterion 96 µs against
+//! 220 µs stock in the same run (N = 10: 44 µs, N = 50: 525 µs); per solve by `Instant`,
+//! 75 µs median against 146 µs stock. Most of the time is qdldl's factorisation and solves
+//! and the dense `P` products; the 60 µs target was not reached on this (loaded) machine.
+//!
 //! Allocations: this wrapper allocates nothing per step (it writes into vectors made at
 //! setup). Clarabel 0.11.1's `solve()` itself allocates for its timers: measured with a
 //! counting allocator (`tests/alloc_mpc.rs`), one step makes 1 allocation.
@@ -250,4 +255,24 @@ impl<const F: usize, const S: usize, const N: usize> ClarabelMpc<F, S, N> {
             ClarabelQp::from_settings(h, settings)
         })
     }
+}
+
+/// The QP of a step with both backends' solutions, as plain data (for JSON-lines export).
+/// Sets both solvers up afresh (cold fixed-size solve, tuned Clarabel): for export, not for
+/// the loop.
+pub fn record_both<const N: usize>(
+    qp: &CondensedQp<f64, N>,
+    s: &MpcSettings,
+) -> Result<super::qp::QpRecord, MpcError> {
+    let mut rec = super::qp::QpRecord::from_qp(qp);
+    let mut sol = QpSolution::default();
+    let opts = super::fixed::FixedOptions {
+        max_iter: s.max_iter,
+        tol: s.feas_tol.max(100.0 * f64::EPSILON) * s.u_max,
+    };
+    super::fixed::FixedQp::new(&qp.h, opts)?.solve(qp, super::fixed::WarmStart::Cold, &mut sol);
+    rec.push_solution("fixed", &sol);
+    ClarabelQp::from_settings(&qp.h, s)?.solve(qp, &mut sol);
+    rec.push_solution("clarabel", &sol);
+    Ok(rec)
 }
