@@ -2,9 +2,12 @@
 //! El Centro closed loop, and one whole controller step (MPC + analytic inverse, TwoStage).
 //!
 //! Run briefly: `cargo bench -p mre-benches --bench mpc -- --warm-up-time 1 --measurement-time 3`.
+//! The QPs are solved in the order the loop made them, so the fixed-size solver's warm start
+//! (previous active set, shifted) works as in the loop. Criterion reports batch means; the
+//! per-solve median and 90th percentile come from `crates/mre-control/tests/mpc_tune.rs`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use mre_control::mpc::clarabel_backend::{stock_settings, tuned_settings};
+use mre_control::mpc::clarabel_backend::stock_settings;
 use mre_control::mpc::{
     BandMode, ClarabelQp, CondensedQp, FixedMpc, FixedQp, MpcSettings, QpSolution, QpSolver,
 };
@@ -114,7 +117,6 @@ fn bench_solves<const N: usize>(c: &mut Criterion, rec: &[f64]) {
                 black_box(sol.u[0])
             })
         });
-        let _ = tuned_settings;
     }
     g.finish();
 }
