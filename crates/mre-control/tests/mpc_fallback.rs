@@ -192,3 +192,28 @@ fn runtime_built_mpc_matches_the_const_generic_one() {
         AnyMpc::<3, 6>::new(&s, &ShearBuilding::cabinet(), Isolator::default(), btu()).is_err()
     );
 }
+
+#[test]
+fn huge_finite_states_give_a_finite_command() {
+    for band in [BandMode::None, BandMode::First, BandMode::Horizon] {
+        let mut law = mpc(MpcSettings {
+            band,
+            ..Default::default()
+        });
+        for (x, v) in [
+            (1e200, -1e307),
+            (-1e30, 1e30),
+            (1.0, 50.0),
+            (f64::MAX, f64::MAX),
+        ] {
+            let (u, d) = law.desired_force(&at(x, v));
+            assert!(u.is_finite(), "{band:?} x={x} v={v}: {u} {d:?}");
+            if band == BandMode::None {
+                // With a band, u may follow the band beyond u_max (relax_rate_to_band).
+                assert!(u.abs() <= 500.0, "{band:?} x={x} v={v}: {u}");
+            }
+        }
+        let (u, _) = law.desired_force(&at(1e-3, 0.0));
+        assert!(u.is_finite());
+    }
+}
