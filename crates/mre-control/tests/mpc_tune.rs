@@ -145,7 +145,11 @@ fn fixed_solver_profile() {
         times[times.len() * 9 / 10]
     );
     let mut times: Vec<f64> = Vec::new();
-    for _ in 0..20 {
+    let reps: usize = std::env::var("MPC_TUNE_REPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20);
+    for _ in 0..reps {
         for qp in &q {
             let t0 = Instant::now();
             f.solve_step(qp, &mut s);

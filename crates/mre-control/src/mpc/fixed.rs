@@ -337,13 +337,10 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
             return SolveStatus::Infeasible;
         }
         // Unconstrained minimiser u* = −M g.
+        // M is symmetric: row i is column i, which is contiguous (column-major storage).
         let mut u0 = [T::zero(); N];
         for i in 0..N {
-            let mut s = T::zero();
-            for j in 0..N {
-                s -= self.minv[(i, j)] * qp.g[j];
-            }
-            u0[i] = s;
+            u0[i] = -self.minv.column(i).dot(&qp.g);
         }
         self.q = 0;
         self.in_box = [0; N];
