@@ -5,7 +5,9 @@ use mre_control::baselines::{
     self, BaselineConfig, ClippedOptimalSettings, LqrSettings, LyapunovSettings, OnOffSettings,
     PassiveSettings, SlidingModeSettings,
 };
-use mre_control::Controller;
+use mre_control::mpc::{AnyMpc, BandMode, MpcSettings};
+use mre_control::nn::NnInverse;
+use mre_control::{AnalyticInverse, Controller, TwoStage};
 use serde::{Deserialize, Serialize};
 
 use crate::config::Config;
@@ -34,6 +36,19 @@ pub struct ControllersConfig {
     pub lqr_inverse: LqrSettings<f64>,
     /// `sliding-mode`.
     pub sliding_mode: SlidingModeSettings<f64>,
+    /// The MPC of `mpc-nn` and `mpc-analytic` (its `ts` is the run's `[sim] ts`).
+    pub mpc: MpcSettings,
+    /// The neural-network inverse of `mpc-nn`.
+    pub nn: NnConfig,
+}
+
+/// Settings of the neural-network inverse model.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NnConfig {
+    /// Weights file (JSON from `mre-sim train`); default the network compiled in from
+    /// `data/nn_inverse.json`.
+    pub weights: Option<std::path::PathBuf>,
 }
 
 impl ControllersConfig {
@@ -49,8 +64,15 @@ impl ControllersConfig {
     }
 }
 
+/// The article's controller: MPC desired force, neural-network inverse (DESIGN §5).
+pub const MPC_NN: &str = "mpc-nn";
+/// MPC desired force, analytic inverse of the isolator model (DESIGN §2, §5.1).
+pub const MPC_ANALYTIC: &str = "mpc-analytic";
+
 /// Names accepted by [`build`] (plus [`FIXED_BASE`] for the plant), in table order.
 pub const NAMES: &[&str] = &[
+    MPC_NN,
+    MPC_ANALYTIC,
     baselines::PASSIVE,
     baselines::ON_OFF,
     baselines::LYAPUNOV,
@@ -77,8 +99,44 @@ pub fn build(name: &str, cfg: &Config) -> anyhow::Result<Box<dyn Controller<f64,
         .map_err(|e| anyhow::anyhow!("controller {name}: {e}"))?;
         return Ok(Box::new(c));
     }
+    if name == MPC_NN || name == MPC_ANALYTIC {
+        let mut ms = cfg.controllers.mpc;
+        if ms.ts != MpcSettings::default().ts && (ms.ts - ts).abs() > 1e-12 {
+            anyhow::bail!(
+                "controllers.mpc.ts = {} s differs from sim.ts = {ts} s: set the control period once, in [sim]",
+                ms.ts
+            );
+        }
+        ms.ts = ts;
+        let mpc = AnyMpc::<FLOORS, STATES>::new(&ms, &building, iso, btu)
+            .map_err(|e| anyhow::anyhow!("controller {name}: {e}"))?;
+        if name == MPC_ANALYTIC {
+            return Ok(Box::new(TwoStage::new(
+                MPC_ANALYTIC,
+                mpc,
+                AnalyticInverse::new(iso),
+                iso,
+                btu,
+            )));
+        }
+        let nn = match &cfg.controllers.nn.weights {
+            None => NnInverse::<f64>::default_network_with(iso),
+            Some(p) => NnInverse::<f64>::load(p, iso)
+                .map_err(|e| anyhow::anyhow!("controller {name}: {e}"))?,
+        };
+        return Ok(Box::new(TwoStage::new(MPC_NN, mpc, nn, iso, btu)));
+    }
     anyhow::bail!(
         "unknown controller `{name}`; known: {FIXED_BASE}, {}",
         NAMES.join(", ")
     )
+}
+
+/// The semi-active band option of the MPC, for labels such as `mpc-nn-band-none`.
+pub fn band_label(b: BandMode) -> &'static str {
+    match b {
+        BandMode::None => "none",
+        BandMode::First => "first",
+        BandMode::Horizon => "horizon",
+    }
 }
