@@ -81,6 +81,9 @@ pub struct Diagnostics {
     pub inverse_out_of_range: bool,
     /// The safety clamp lowered the current.
     pub clamped: bool,
+    /// The primary law let a physical constraint (the semi-active band) override a design
+    /// bound (`|u| ≤ u_max`, `|Δu| ≤ Δu_max`) this step; see `MpcSettings::relax_rate_to_band`.
+    pub bounds_relaxed: bool,
 }
 
 /// What the controller asks for.

@@ -69,6 +69,12 @@ pub struct Summary {
     pub fallbacks: u64,
     /// Control steps where the network was asked outside its training range.
     pub nn_out_of_range_steps: u64,
+    /// Control steps where the semi-active band overrode the MPC's |u| or |Δu| bound.
+    #[serde(default)]
+    pub bounds_relaxed_steps: u64,
+    /// Solver iterations over the run, summed.
+    #[serde(default)]
+    pub solver_iterations: u64,
     /// Time (s) at which the run diverged; null if it did not.
     pub diverged_at_s: Option<f64>,
     /// Wall time of the simulation (s).
@@ -116,6 +122,8 @@ impl Summary {
             solver_failures,
             fallbacks,
             inverse_out_of_range_steps,
+            bounds_relaxed_steps,
+            iterations,
             ..
         } = out.counters;
         Summary {
@@ -138,6 +146,8 @@ impl Summary {
             solver_failures,
             fallbacks,
             nn_out_of_range_steps: inverse_out_of_range_steps,
+            bounds_relaxed_steps,
+            solver_iterations: iterations,
             diverged_at_s: out.diverged_at_s,
             wall_time_s: out.wall_time_s,
         }

@@ -92,6 +92,8 @@ pub struct Counters {
     pub clamped_steps: u64,
     /// Steps with a non-finite measurement.
     pub input_not_finite_steps: u64,
+    /// Steps where the semi-active band overrode the MPC's |u| or |Δu| bound.
+    pub bounds_relaxed_steps: u64,
     /// Solver iterations, summed.
     pub iterations: u64,
 }
@@ -105,6 +107,7 @@ impl Counters {
         self.inverse_out_of_range_steps += u64::from(d.inverse_out_of_range);
         self.clamped_steps += u64::from(d.clamped);
         self.input_not_finite_steps += u64::from(d.input_not_finite);
+        self.bounds_relaxed_steps += u64::from(d.bounds_relaxed);
         self.iterations += u64::from(d.iterations);
     }
 }

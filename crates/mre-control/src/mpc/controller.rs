@@ -274,6 +274,7 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
 
     fn step(&mut self, m: &Measurement<T, F>) -> (T, Diagnostics) {
         let mut diag = Diagnostics::default();
+        let relaxed_before = self.rate_relaxed;
         if !m.is_finite() {
             // Nothing sensible can be predicted: ask for no force and flag it.
             self.failures += 1;
@@ -311,6 +312,7 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
         }
         diag.status = self.sol.status;
         diag.iterations = iterations;
+        diag.bounds_relaxed = self.rate_relaxed > relaxed_before;
         let u = if self.sol.status.is_ok() {
             self.plan = self.sol.u;
             self.plan_age = 0;

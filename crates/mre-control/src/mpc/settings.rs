@@ -65,7 +65,12 @@ pub struct MpcSettings {
     /// Reference absolute floor acceleration (m/s²). Default 1 m/s² (≈ 0.1 g), a third of the
     /// El Centro peak ground acceleration (0.28 g).
     pub accel_ref: f64,
-    /// Weight on the normalised floor-1 deflection (–). Default 1.
+    /// Weight on the normalised floor-1 deflection (–). Default 100: the isolator model is only
+    /// valid within a few millimetres (DESIGN §2), and at weight 1 the plan trades stroke for
+    /// acceleration until the stroke leaves the envelope and the device (whose α(I) falls with
+    /// current) pumps energy in. Chosen by a sweep on El Centro at scales 0.5 and 1.0
+    /// (weights 1, 10, 100, 300, 1000; README "MPC tuning"): 100 gave the lowest RMS
+    /// accelerations at both scales, and no divergence.
     pub deflection_weight: f64,
     /// Weight on the normalised drifts `x_{i} − x_{i−1}`, i ≥ 2 (–). Default 1.
     pub drift_weight: f64,
@@ -130,7 +135,7 @@ impl Default for MpcSettings {
             drift_ref: 1e-3,
             velocity_ref: 0.1,
             accel_ref: 1.0,
-            deflection_weight: 1.0,
+            deflection_weight: 100.0,
             drift_weight: 1.0,
             velocity_weight: 0.1,
             accel_weight: 1.0,

@@ -7,6 +7,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::cli::run::ScenarioArgs;
 use crate::compare::{self, Variant};
+use mre_control::mpc::BandMode;
+
 use crate::controllers::{self, FIXED_BASE};
 
 /// `mre-sim compare`.
@@ -50,6 +52,16 @@ pub fn variants(cfg: &crate::config::Config) -> anyhow::Result<Vec<Variant>> {
     ];
     for name in controllers::NAMES.iter().filter(|n| **n != "passive") {
         v.push(Variant::plain(name));
+        if *name == controllers::MPC_NN {
+            // The semi-active band options of the MPC (its default is `first`).
+            for band in [BandMode::None, BandMode::Horizon] {
+                v.push(Variant {
+                    label: format!("{name}-band-{}", controllers::band_label(band)),
+                    controller: name.to_string(),
+                    tweak: Box::new(move |c| c.controllers.mpc.band = band),
+                });
+            }
+        }
     }
     Ok(v)
 }
