@@ -27,7 +27,7 @@ endif
 
 # The main job: the El Centro comparison with the bundled data.
 main:
-	$(CARGO) run --release -p mre-sim -- run --controller passive --current 0
+	$(CARGO) run --release -p mre-sim -- compare --out out/compare
 
 # The Python module: build `mre` into a virtual environment and run its pytest suite
 # (crates/mre-py/tests). The CLI-equality tests call the debug `mre-sim` binary; mypy checks
