@@ -32,7 +32,8 @@ pub struct Discrete<T, const N: usize, const S: usize> {
     pub da: SVector<T, N>,
 }
 
-fn norm1<T: Real, const S: usize>(a: &SMatrix<T, S, S>) -> T {
+/// Induced 1-norm of a square matrix (largest column sum of absolute values).
+pub fn norm1<T: Real, const S: usize>(a: &SMatrix<T, S, S>) -> T {
     let mut best = T::zero();
     for j in 0..S {
         let mut s = T::zero();

@@ -7,18 +7,7 @@ use nalgebra::{SMatrix, SVector};
 
 use super::error::BaselineError;
 
-/// Induced 1-norm (largest column sum of absolute values).
-pub fn norm1<T: Real, const S: usize>(a: &SMatrix<T, S, S>) -> T {
-    let mut best = T::zero();
-    for j in 0..S {
-        let mut s = T::zero();
-        for i in 0..S {
-            s += a[(i, j)].abs();
-        }
-        best = best.max(s);
-    }
-    best
-}
+pub use mre_model::discretize::norm1;
 
 fn all_finite<T: Real, const R: usize, const C: usize>(a: &SMatrix<T, R, C>) -> bool {
     a.iter().all(|v| v.is_finite())
