@@ -86,7 +86,7 @@ def test_bad_controller_input():
         mre.Controller("passive").step("abc", 0.0)
     with pytest.raises(ValueError, match="plant, not a controller"):
         mre.Controller("fixed-base")
-    with pytest.raises(ValueError, match="known: fixed-base, passive"):
+    with pytest.raises(ValueError, match="known: fixed-base, mpc-nn"):
         mre.Controller("mpc-nonexistent")
     with pytest.raises(ValueError, match="unknown setting"):
         mre.Controller("passive", gain=1.0)

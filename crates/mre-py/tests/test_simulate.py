@@ -13,7 +13,7 @@ SUMMARY_KEYS = {
     "rms_abs_accel_mps2", "peak_rel_disp_m", "peak_drift_m", "peak_isolator_stroke_m",
     "left_envelope", "peak_current_a", "rms_current_a", "rms_force_error_n",
     "peak_force_error_n", "solver_failures", "fallbacks", "nn_out_of_range_steps",
-    "diverged_at_s", "wall_time_s",
+    "bounds_relaxed_steps", "solver_iterations", "diverged_at_s", "wall_time_s",
 }
 
 
@@ -127,7 +127,7 @@ def test_config_dict_and_file_are_the_same(tmp_path):
 
 
 def test_bad_input_raises_value_errors_with_the_rust_message(tmp_path):
-    with pytest.raises(ValueError, match="known: fixed-base, passive"):
+    with pytest.raises(ValueError, match="known: fixed-base, mpc-nn"):
         mre.simulate(controller="no-such-controller", duration=1.0)
     with pytest.raises(ValueError, match="unknown setting `gain`"):
         mre.simulate(controller="passive", duration=1.0, gain=3.0)
