@@ -2,7 +2,7 @@
 CARGO ?= cargo
 THUMB := thumbv7em-none-eabihf
 
-.PHONY: test fmt clippy unit thumb main py-test
+.PHONY: test fmt clippy unit thumb main py-test bench-peers
 
 test: fmt clippy unit thumb py-test
 
@@ -41,3 +41,14 @@ py-test:
 	$(PY_VENV)/bin/python -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps ./crates/mre-py
 	$(CARGO) build -p mre-sim
 	MRE_SIM_BIN=$(CURDIR)/target/debug/mre-sim MPLBACKEND=Agg $(PY_VENV)/bin/python -m pytest crates/mre-py/tests -q
+
+# Peer comparison (BENCHMARKS.md): the exported El Centro MPC QPs against OSQP, the NN against
+# numpy, LM training against scipy, side-by-side tables. Reuses the py-test environment if it
+# exists; the script itself installs nothing. PEERS_ARGS passes options (e.g. --duration 10).
+PEERS_ARGS ?=
+
+bench-peers:
+	test -x $(PY_VENV)/bin/python || $(PYTHON) -m venv $(PY_VENV)
+	$(PY_VENV)/bin/python -m pip install --quiet --disable-pip-version-check numpy scipy osqp
+	$(CARGO) build --release -p mre-sim -p mre-benches --bin mre-sim --bin mre-peers
+	$(PY_VENV)/bin/python benches/peers/peers.py --json target/peers/results.json $(PEERS_ARGS)

@@ -13,6 +13,7 @@
 //! - [`plots`]: SVG figures of panels of line series (plotters);
 //! - [`campaign`]: the synthetic bench-test campaign (tests.csv, inverse.csv);
 //! - [`identify`]: hybrid-GA identification of the isolator's eight parameters;
+//! - [`export`]: the MPC QPs of a closed-loop run as JSON lines (for peer solvers);
 //! - [`train`]: Levenberg–Marquardt training of the neural-network inverse model;
 //! - [`cli`]: the `mre-sim` command line, one module per subcommand.
 #![forbid(unsafe_code)]
@@ -23,6 +24,7 @@ pub mod compare;
 pub mod compare_plots;
 pub mod config;
 pub mod controllers;
+pub mod export;
 pub mod identify;
 pub mod plots;
 pub mod record;

@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 
 pub mod campaign;
 pub mod compare;
+pub mod export_qps;
 pub mod gen_weights;
 pub mod identify;
 pub mod run;
@@ -34,6 +35,8 @@ pub enum Command {
     Train(train::TrainArgs),
     /// Write the shipped network as Rust constants from its JSON file.
     GenWeights(gen_weights::GenWeightsArgs),
+    /// Export the condensed MPC QPs of an El Centro `mpc-nn` run as JSON lines.
+    ExportQps(export_qps::ExportQpsArgs),
 }
 
 /// Runs the parsed command line.
@@ -45,5 +48,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Identify(a) => identify::run(&a),
         Command::Train(a) => train::run(&a),
         Command::GenWeights(a) => gen_weights::run(&a),
+        Command::ExportQps(a) => export_qps::run(&a),
     }
 }

@@ -1,0 +1,38 @@
+//! Identification of the isolator's eight parameters (hybrid GA + Levenberg–Marquardt,
+//! `mre_sim::identify::identify`) on the default synthetic campaign (seed 1, 94 bench tests),
+//! default settings (GA population 80 × 300 generations), seed 1.
+//!
+//! `cargo bench -p mre-benches --bench identify`.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use mre_model::IsolatorParams;
+use mre_sim::campaign::{generate, CampaignSettings};
+use mre_sim::identify::{identify, IdentifySettings};
+
+fn benches(c: &mut Criterion) {
+    let camp = generate(&CampaignSettings::default(), &IsolatorParams::default(), 1)
+        .expect("default campaign");
+    let s = IdentifySettings::default();
+    let mut g = c.benchmark_group("identify");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_millis(100))
+        .measurement_time(Duration::from_secs(10));
+    g.bench_function("default campaign ga+lm", |b| {
+        b.iter(|| {
+            black_box(
+                identify(&camp.tests, &s, 1)
+                    .expect("identify")
+                    .result
+                    .report
+                    .j,
+            )
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(identification, benches);
+criterion_main!(identification);
