@@ -73,6 +73,25 @@ fn benches(c: &mut Criterion) {
     }
     let allocs = ALLOCS.load(Ordering::Relaxed) - before;
     println!("control_step: heap allocations in 1000 mpc-nn fixed N=20 steps: {allocs}");
+    // Per-step median and p99 (criterion reports batch means): each step timed alone
+    // (the clock adds some 20-40 ns).
+    let mut t_ns: Vec<f64> = ms
+        .iter()
+        .cycle()
+        .take(4 * ms.len())
+        .map(|m| {
+            let t0 = std::time::Instant::now();
+            black_box(Controller::<f64, 3>::step(&mut fixed, black_box(m)));
+            t0.elapsed().as_secs_f64() * 1e9
+        })
+        .collect();
+    t_ns.sort_by(f64::total_cmp);
+    println!(
+        "control_step: mpc-nn fixed N=20 f64 per step over {} steps: median {:.0} ns, p99 {:.0} ns",
+        t_ns.len(),
+        t_ns[t_ns.len() / 2],
+        t_ns[t_ns.len() * 99 / 100]
+    );
 
     let mut g = c.benchmark_group("control_step");
     g.warm_up_time(Duration::from_millis(500))
