@@ -1,7 +1,7 @@
 //! MPC benchmarks: one QP solve of each backend at N = 10, 20, 50 on QPs recorded from an
 //! El Centro closed loop, and one whole controller step (MPC + analytic inverse, TwoStage).
 //!
-//! Run briefly: `cargo bench -p mre-benches --bench mpc -- --warm-up-time 1 --measurement-time 3`.
+//! `cargo bench -p mre-benches --bench mpc` (1 s warm-up, 2 s measurement per benchmark).
 //! The QPs are solved in the order the loop made them, so the fixed-size solver's warm start
 //! (previous active set, shifted) works as in the loop. Criterion reports batch means; the
 //! per-solve median and 90th percentile come from `crates/mre-control/tests/mpc_tune.rs`.
@@ -81,6 +81,8 @@ fn bench_solves<const N: usize>(c: &mut Criterion, rec: &[f64]) {
     let (_, qps) = record::<N>(rec);
     let s = settings(N);
     let mut g = c.benchmark_group("mpc_solve");
+    g.warm_up_time(std::time::Duration::from_secs(1))
+        .measurement_time(std::time::Duration::from_secs(2));
     let mut sol = QpSolution::default();
     let mut fixed = FixedQp::new(
         &qps[0].h,
@@ -136,6 +138,8 @@ fn bench_step(c: &mut Criterion, rec: &[f64]) {
     );
     let mut i = 0;
     let mut g = c.benchmark_group("controller_step");
+    g.warm_up_time(std::time::Duration::from_secs(1))
+        .measurement_time(std::time::Duration::from_secs(2));
     g.bench_function("mpc-analytic fixed N=20", |b| {
         b.iter(|| {
             let cmd = Controller::<f64, 3>::step(&mut ctl, black_box(&ms[i % ms.len()]));
