@@ -275,3 +275,56 @@ pub fn export_qps(
         n => anyhow::bail!("--horizon {n}: supported horizons are 5, 10, 20, 30, 50"),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn qp() -> CondensedQp<f64, 3> {
+        let mut h = nalgebra::SMatrix::<f64, 3, 3>::identity() * 2.0;
+        h[(0, 1)] = 0.5;
+        h[(1, 0)] = 0.5;
+        let mut q = CondensedQp::new(h, 10.0, 4.0);
+        q.g = nalgebra::SVector::from([1.0, -2.0, 3.0]);
+        q.lo[0] = -1.5;
+        q.hi[0] = 2.5;
+        q.rate_lo[2] = -3.0;
+        q.rate_hi[1] = 1.0;
+        q
+    }
+
+    #[test]
+    fn line_round_trips_to_the_solvers_form() {
+        let q = qp();
+        let s = QpSolution::<f64, 3> {
+            u: [0.1, 0.2, 0.3],
+            status: mre_control::SolveStatus::Solved,
+            ..Default::default()
+        };
+        let line = QpLine::new(7, 0.035, &q, &s, &s);
+        assert_eq!(line.a.len(), 5);
+        assert_eq!(line.a[3], vec![-1.0, 1.0, 0.0]);
+        assert_eq!(line.lb[0], -1.5);
+        assert_eq!(line.ub[3], 1.0);
+        let text = serde_json::to_string(&line).unwrap();
+        assert!(text.contains("\"H\":[[2.0,0.5,0.0]"), "{text}");
+        let back: QpLine = serde_json::from_str(&text).unwrap();
+        let q2 = back.to_qp::<3>(4.0).unwrap();
+        assert_eq!(q2, q);
+    }
+
+    #[test]
+    fn wrong_sizes_are_named() {
+        let s = QpSolution::<f64, 3>::default();
+        let mut line = QpLine::new(7, 0.035, &qp(), &s, &s);
+        let e = line.to_qp::<5>(4.0).unwrap_err().to_string();
+        assert!(e.contains("n = 3, expected 5"), "{e}");
+        line.lb.pop();
+        let e = line.to_qp::<3>(4.0).unwrap_err().to_string();
+        assert!(e.contains("lb/ub"), "{e}");
+        let mut line = QpLine::new(7, 0.035, &qp(), &s, &s);
+        line.h[1].push(0.0);
+        let e = line.to_qp::<3>(4.0).unwrap_err().to_string();
+        assert!(e.contains("H row 1"), "{e}");
+    }
+}
