@@ -35,7 +35,7 @@ pub enum Command {
     Train(train::TrainArgs),
     /// Write the shipped network as Rust constants from its JSON file.
     GenWeights(gen_weights::GenWeightsArgs),
-    /// Export the condensed MPC QPs of an El Centro `mpc-nn` run as JSON lines.
+    /// Export the condensed MPC QPs of an `mpc-nn` run (Clarabel in the loop, NN inverse, device) as JSON lines.
     ExportQps(export_qps::ExportQpsArgs),
 }
 
