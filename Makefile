@@ -52,3 +52,12 @@ bench-peers:
 	$(PY_VENV)/bin/python -m pip install --quiet --disable-pip-version-check numpy scipy osqp
 	$(CARGO) build --release -p mre-sim -p mre-benches --bin mre-sim --bin mre-peers
 	$(PY_VENV)/bin/python benches/peers/peers.py --json target/peers/results.json $(PEERS_ARGS)
+
+# Regenerates the shipped network byte for byte: campaign (seed 1), LM training (seed 6),
+# and the compiled-in constants.
+.PHONY: nn-weights
+nn-weights:
+	$(CARGO) build --release -p mre-sim
+	target/release/mre-sim campaign --out target/campaign --seed 1
+	target/release/mre-sim train --data target/campaign/inverse.csv --out data/nn_inverse.json --seed 6 --quiet
+	target/release/mre-sim gen-weights --weights data/nn_inverse.json --out crates/mre-control/src/nn/default_weights.rs
