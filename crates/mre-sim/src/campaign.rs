@@ -762,19 +762,26 @@ impl Campaign {
 }
 
 /// A CSV file opened with a header, its column positions looked up by name.
-struct Table {
+struct Table<R> {
     path: PathBuf,
-    reader: csv::Reader<std::fs::File>,
+    reader: csv::Reader<R>,
     header: Vec<String>,
 }
 
-impl Table {
+impl Table<std::fs::File> {
     fn open(path: &Path) -> Result<Self, DataError> {
         let file = std::fs::File::open(path).map_err(io_err(path))?;
+        Table::from_reader(file, path)
+    }
+}
+
+impl<R: std::io::Read> Table<R> {
+    /// Reads the header of CSV text from `rdr`; `path` names the source in errors.
+    fn from_reader(rdr: R, path: &Path) -> Result<Self, DataError> {
         let mut reader = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
             .comment(Some(b'#'))
-            .from_reader(file);
+            .from_reader(rdr);
         let header = reader
             .headers()
             .map_err(|e| csv_err(path, &e))?
@@ -918,7 +925,18 @@ pub fn read_tests_csv(path: &Path) -> Result<Vec<BenchTest>, DataError> {
 
 /// Reads a file in the `inverse.csv` format (columns by name, any order).
 pub fn read_inverse_csv(path: &Path) -> Result<Vec<InverseSample>, DataError> {
-    let mut table = Table::open(path)?;
+    inverse_rows(Table::open(path)?)
+}
+
+/// Parses CSV text in the `inverse.csv` format from `rdr`; `source` names it in errors.
+pub fn parse_inverse_csv<R: std::io::Read>(
+    rdr: R,
+    source: &Path,
+) -> Result<Vec<InverseSample>, DataError> {
+    inverse_rows(Table::from_reader(rdr, source)?)
+}
+
+fn inverse_rows<R: std::io::Read>(mut table: Table<R>) -> Result<Vec<InverseSample>, DataError> {
     let cols = [
         table.column("x_m")?,
         table.column("x_prev_m")?,

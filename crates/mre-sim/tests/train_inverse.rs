@@ -151,13 +151,21 @@ fn csv_reader_takes_columns_by_name_and_names_bad_fields() {
 
     let missing = "x_m,x_prev_m,v_mps,current_a\n0,0,0,0\n";
     let e = InverseData::from_csv_reader(missing.as_bytes(), "m.csv").unwrap_err();
-    assert!(e.to_string().contains("no column `force_n`"), "{e}");
+    assert!(e.to_string().contains("missing column `force_n`"), "{e}");
     let nan = "x_m,x_prev_m,v_mps,force_n,current_a\n0,0,0,0,0\n0,0,NaN,0,0\n";
     let e = InverseData::from_csv_reader(nan.as_bytes(), "n.csv").unwrap_err();
-    assert!(e.to_string().contains("n.csv: line 3: `v_mps`"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("n.csv, line 3, column `v_mps`: `NaN`"),
+        "{e}"
+    );
     let word = "x_m,x_prev_m,v_mps,force_n,current_a\n0,0,0,zero,0\n";
     let e = InverseData::from_csv_reader(word.as_bytes(), "w.csv").unwrap_err();
-    assert!(e.to_string().contains("`zero` is not a number"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("w.csv, line 2, column `force_n`: `zero` is not a finite number"),
+        "{e}"
+    );
     let empty = "x_m,x_prev_m,v_mps,force_n,current_a\n";
     let e = InverseData::from_csv_reader(empty.as_bytes(), "e.csv").unwrap_err();
     assert!(e.to_string().contains("no data rows"), "{e}");

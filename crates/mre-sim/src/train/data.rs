@@ -1,5 +1,6 @@
 //! The training data of the inverse model: `inverse.csv` with the columns
-//! `x_m, x_prev_m, v_mps, force_n, current_a` (any order, found by header name).
+//! `x_m, x_prev_m, v_mps, force_n, current_a` (any order, found by header name), read by
+//! the one `inverse.csv` parser in [`crate::campaign`].
 //!
 //! The article's split: the first 66,060 rows train, the rest (7,540 of 73,600) validate.
 
@@ -8,6 +9,7 @@ use std::path::Path;
 use mre_control::nn::weights::{INPUT_NAMES, OUTPUT_NAME};
 
 use super::TrainError;
+use crate::campaign::{parse_inverse_csv, InverseSample};
 
 /// Training rows in the article's split (DESIGN §5.2).
 pub const ARTICLE_TRAIN_ROWS: usize = 66_060;
@@ -21,6 +23,16 @@ pub struct InverseData {
     pub inputs: Vec<[f64; 4]>,
     /// Coil current of each row (A).
     pub current: Vec<f64>,
+}
+
+impl From<&[InverseSample]> for InverseData {
+    fn from(rows: &[InverseSample]) -> Self {
+        let mut data = InverseData::default();
+        for r in rows {
+            data.push([r.x_m, r.x_prev_m, r.v_mps, r.force_n], r.current_a);
+        }
+        data
+    }
 }
 
 impl InverseData {
@@ -55,56 +67,12 @@ impl InverseData {
         Ok((part(0..n_train), part(n_train..self.len())))
     }
 
-    /// Parses CSV text; `source` names it in errors.
+    /// Parses CSV text in the `inverse.csv` format (the parser of
+    /// [`crate::campaign::parse_inverse_csv`]); `source` names it in errors.
     pub fn from_csv_reader<R: std::io::Read>(rdr: R, source: &str) -> Result<Self, TrainError> {
-        let mut rdr = csv::ReaderBuilder::new()
-            .trim(csv::Trim::All)
-            .from_reader(rdr);
-        let headers = rdr
-            .headers()
-            .map_err(|e| TrainError::Data(format!("{source}: cannot read the header: {e}")))?
-            .clone();
-        let mut cols = [0usize; 5];
-        for (k, name) in INPUT_NAMES.iter().chain([OUTPUT_NAME].iter()).enumerate() {
-            cols[k] = headers.iter().position(|h| h == *name).ok_or_else(|| {
-                TrainError::Data(format!(
-                    "{source}: no column `{name}` (need {}, {OUTPUT_NAME}; found {})",
-                    INPUT_NAMES.join(", "),
-                    headers.iter().collect::<Vec<_>>().join(", ")
-                ))
-            })?;
-        }
-        let mut data = InverseData::default();
-        for (r, rec) in rdr.records().enumerate() {
-            // Line numbers: the header is line 1.
-            let line = r + 2;
-            let rec = rec.map_err(|e| TrainError::Data(format!("{source}: line {line}: {e}")))?;
-            let mut v = [0.0; 5];
-            for k in 0..5 {
-                let field = rec.get(cols[k]).ok_or_else(|| {
-                    TrainError::Data(format!(
-                        "{source}: line {line}: missing field {}",
-                        cols[k] + 1
-                    ))
-                })?;
-                let name = if k < 4 { INPUT_NAMES[k] } else { OUTPUT_NAME };
-                v[k] = field.parse::<f64>().map_err(|_| {
-                    TrainError::Data(format!(
-                        "{source}: line {line}: `{name}` = `{field}` is not a number"
-                    ))
-                })?;
-                if !v[k].is_finite() {
-                    return Err(TrainError::Data(format!(
-                        "{source}: line {line}: `{name}` = `{field}` is not finite"
-                    )));
-                }
-            }
-            data.push([v[0], v[1], v[2], v[3]], v[4]);
-        }
-        if data.is_empty() {
-            return Err(TrainError::Data(format!("{source}: no data rows")));
-        }
-        Ok(data)
+        let rows = parse_inverse_csv(rdr, Path::new(source))
+            .map_err(|e| TrainError::Data(e.to_string()))?;
+        Ok(Self::from(&rows[..]))
     }
 
     /// Reads an `inverse.csv` file.
