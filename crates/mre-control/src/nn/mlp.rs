@@ -51,29 +51,48 @@ impl<const I: usize, const H: usize> MlpParams<I, H> {
         check_finite("input_max", &self.input_max)?;
         check_finite("output_min", &[self.output_min])?;
         check_finite("output_max", &[self.output_max])?;
-        for i in 0..I {
-            if self.input_max[i] <= self.input_min[i] {
-                return Err(NnError::EmptyRange {
-                    what: "input normalisation",
-                    index: i,
-                    lo: self.input_min[i],
-                    hi: self.input_max[i],
-                });
-            }
-        }
-        if self.output_max <= self.output_min {
-            return Err(NnError::EmptyRange {
-                what: "output normalisation",
-                index: 0,
-                lo: self.output_min,
-                hi: self.output_max,
-            });
-        }
-        Ok(())
+        check_minmax(
+            ["input normalisation", "output normalisation"],
+            &self.input_min,
+            &self.input_max,
+            self.output_min,
+            self.output_max,
+        )
     }
 }
 
-fn check_finite(what: &'static str, v: &[f64]) -> Result<(), NnError> {
+/// Checks a min/max normalisation: each input's max must exceed its min (error named
+/// `what[0]`, indexed by input), then the output's (named `what[1]`, index 0).
+pub(super) fn check_minmax(
+    what: [&'static str; 2],
+    input_min: &[f64],
+    input_max: &[f64],
+    output_min: f64,
+    output_max: f64,
+) -> Result<(), NnError> {
+    for (i, (&lo, &hi)) in input_min.iter().zip(input_max).enumerate() {
+        if hi <= lo {
+            return Err(NnError::EmptyRange {
+                what: what[0],
+                index: i,
+                lo,
+                hi,
+            });
+        }
+    }
+    if output_max <= output_min {
+        return Err(NnError::EmptyRange {
+            what: what[1],
+            index: 0,
+            lo: output_min,
+            hi: output_max,
+        });
+    }
+    Ok(())
+}
+
+/// Checks that every value of `v` is finite (the error names `what` and the index).
+pub(super) fn check_finite(what: &'static str, v: &[f64]) -> Result<(), NnError> {
     match v.iter().position(|x| !x.is_finite()) {
         Some(i) => Err(NnError::NotFinite {
             what,

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use mre_model::{Isolator, Real};
 use serde::{Deserialize, Serialize};
 
-use super::mlp::MlpParams;
+use super::mlp::{check_finite, check_minmax, MlpParams};
 use super::nn_inverse::{NnInverse, NN_INPUTS};
 use super::NnError;
 
@@ -393,33 +393,16 @@ impl NnWeights {
                 core::slice::from_ref(&n.output_max),
             ),
         ] {
-            if let Some(i) = v.iter().position(|w| !w.is_finite()) {
-                return Err(NnError::NotFinite {
-                    what,
-                    index: i,
-                    sub: None,
-                });
-            }
+            check_finite(what, v)?;
         }
-        for i in 0..NN_INPUTS {
-            if n.input_max[i] <= n.input_min[i] {
-                return Err(NnError::EmptyRange {
-                    what: "normalisation.input",
-                    index: i,
-                    lo: n.input_min[i],
-                    hi: n.input_max[i],
-                });
-            }
-        }
-        if n.output_max <= n.output_min {
-            return Err(NnError::EmptyRange {
-                what: "normalisation.output",
-                index: 0,
-                lo: n.output_min,
-                hi: n.output_max,
-            });
-        }
-        Ok(())
+        // Lengths were checked above, so the pairs cover all NN_INPUTS inputs.
+        check_minmax(
+            ["normalisation.input", "normalisation.output"],
+            &n.input_min,
+            &n.input_max,
+            n.output_min,
+            n.output_max,
+        )
     }
 
     /// The fixed-size parameters for a network of `H` hidden units (checked against the file).
