@@ -82,20 +82,35 @@ impl Network {
     /// Output for one normalised input row, with parameters `p` (same layout as `self.params`).
     #[inline]
     pub fn output_with(&self, p: &[f64], xn: &[f64]) -> f64 {
+        let (w1, b1, w2, b2) = self.layers(p);
+        let mut y = b2[0];
+        // `w2` has one weight per hidden unit.
+        for (h, w) in w2.iter().enumerate() {
+            y += w * tanh(self.pre_activation(w1, b1, h, xn));
+        }
+        y
+    }
+
+    /// `p` (same layout as `self.params`) split into its `w1`, `b1`, `w2` and `b2` parts.
+    #[inline]
+    fn layers<'a>(&self, p: &'a [f64]) -> (&'a [f64], &'a [f64], &'a [f64], &'a [f64]) {
         let (i_n, h_n) = (self.inputs, self.hidden);
         let (w1, rest) = p.split_at(h_n * i_n);
         let (b1, rest) = rest.split_at(h_n);
         let (w2, b2) = rest.split_at(h_n);
-        let mut y = b2[0];
-        for h in 0..h_n {
-            let row = &w1[h * i_n..(h + 1) * i_n];
-            let mut a = b1[h];
-            for (w, x) in row.iter().zip(xn) {
-                a += w * x;
-            }
-            y += w2[h] * tanh(a);
+        (w1, b1, w2, b2)
+    }
+
+    /// Pre-activation of hidden unit `h`: `b1[h] + Σ_i w1[h][i]·xn[i]`, summed in input order.
+    #[inline]
+    fn pre_activation(&self, w1: &[f64], b1: &[f64], h: usize, xn: &[f64]) -> f64 {
+        let i_n = self.inputs;
+        let row = &w1[h * i_n..(h + 1) * i_n];
+        let mut a = b1[h];
+        for (w, x) in row.iter().zip(xn) {
+            a += w * x;
         }
-        y
+        a
     }
 
     /// Output for one normalised input row.
@@ -109,21 +124,13 @@ impl Network {
     #[inline]
     pub fn output_and_jacobian(&self, xn: &[f64], jac: &mut [f64]) -> f64 {
         let (i_n, h_n) = (self.inputs, self.hidden);
-        let p = &self.params;
-        let (w1, rest) = p.split_at(h_n * i_n);
-        let (b1, rest) = rest.split_at(h_n);
-        let (w2, b2) = rest.split_at(h_n);
+        let (w1, b1, w2, b2) = self.layers(&self.params);
         let (j_w1, j_rest) = jac.split_at_mut(h_n * i_n);
         let (j_b1, j_rest) = j_rest.split_at_mut(h_n);
         let (j_w2, j_b2) = j_rest.split_at_mut(h_n);
         let mut y = b2[0];
         for h in 0..h_n {
-            let row = &w1[h * i_n..(h + 1) * i_n];
-            let mut a = b1[h];
-            for (w, x) in row.iter().zip(xn) {
-                a += w * x;
-            }
-            let t = tanh(a);
+            let t = tanh(self.pre_activation(w1, b1, h, xn));
             y += w2[h] * t;
             // ∂y/∂a_h = w2_h · (1 − tanh²(a_h)).
             let d = w2[h] * (1.0 - t * t);
