@@ -1,10 +1,7 @@
 //! `mre-sim compare` on a shortened record: every output exists and parses, every controller ran.
 
-use std::path::PathBuf;
-
-use clap::Parser;
 use mre_control::mpc::MpcSettings;
-use mre_sim::cli::{dispatch, Cli};
+use mre_tests::{run_cli, tmp};
 
 /// Control steps of a run whose desired force breaks |u| ≤ u_max or |u − u_prev| ≤ Δu_max,
 /// with u_prev the force the isolator produced at the previous control instant (what the MPC
@@ -33,17 +30,10 @@ fn mpc_violations(run_dir: &std::path::Path, ratio: usize) -> (usize, serde_json
     (bad, s)
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mre-tests-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
 #[test]
 fn compare_writes_every_run_table_and_figure() {
     let dir = tmp("compare");
     let args = [
-        "mre-sim",
         "compare",
         "--duration",
         "4",
@@ -51,7 +41,7 @@ fn compare_writes_every_run_table_and_figure() {
         "--out",
         dir.to_str().unwrap(),
     ];
-    dispatch(Cli::try_parse_from(args).unwrap()).unwrap();
+    run_cli(&args).unwrap();
 
     let mut rd = csv::Reader::from_path(dir.join("table.csv")).unwrap();
     let headers = rd.headers().unwrap().clone();
@@ -133,7 +123,6 @@ fn strict_mpc_never_breaks_its_bounds_without_a_fallback() {
     for ctl in ["mpc-analytic", "mpc-nn"] {
         let out = dir.join(ctl);
         let args = [
-            "mre-sim",
             "run",
             "--controller",
             ctl,
@@ -146,7 +135,7 @@ fn strict_mpc_never_breaks_its_bounds_without_a_fallback() {
             "--out",
             out.to_str().unwrap(),
         ];
-        dispatch(Cli::try_parse_from(args).unwrap()).unwrap();
+        run_cli(&args).unwrap();
         let (bad, s) = mpc_violations(&out, 5);
         assert_eq!(s["bounds_relaxed_steps"].as_u64().unwrap(), 0, "{ctl}");
         let fallbacks = s["fallbacks"].as_u64().unwrap();

@@ -1,21 +1,8 @@
 //! The `mre-sim run` command and its output contract (summary.json, timeseries.csv).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use clap::Parser;
-use mre_sim::cli::{dispatch, Cli};
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mre-tests-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn run_cli(args: &[&str]) -> anyhow::Result<()> {
-    let mut v = vec!["mre-sim"];
-    v.extend_from_slice(args);
-    dispatch(Cli::try_parse_from(v)?)
-}
+use mre_tests::{run_cli, tmp};
 
 fn summary(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()

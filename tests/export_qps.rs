@@ -2,25 +2,10 @@
 //! documented `[I; D]`, and both stored solutions satisfy the KKT conditions (checked by
 //! `mre_control::mpc::kkt`, written apart from both solvers) and agree on the objective.
 
-use std::path::PathBuf;
-
-use clap::Parser;
 use mre_control::mpc::kkt;
 use mre_control::mpc::MpcSettings;
-use mre_sim::cli::{dispatch, Cli};
+use mre_tests::{run_cli, tmp};
 use serde_json::Value;
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mre-tests-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn run_cli(args: &[&str]) -> anyhow::Result<()> {
-    let mut v = vec!["mre-sim"];
-    v.extend_from_slice(args);
-    dispatch(Cli::try_parse_from(v)?)
-}
 
 fn vector(v: &Value, key: &str, len: usize, line: usize) -> Vec<f64> {
     let a = v[key]
