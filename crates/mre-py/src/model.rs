@@ -106,10 +106,7 @@ impl PyIsolator {
         x: Floats<'py>,
         current: Floats<'py>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let iso = self.iso;
-        map2(py, ("x", &x), ("current", &current), |x, i| {
-            iso.tangent_stiffness(x, i)
-        })
+        self.map_x_current(py, &x, &current, Isolator::tangent_stiffness)
     }
 
     /// Achievable force band `(f_min, f_max)` (N) over the safe currents at (x m, v m/s).
@@ -151,10 +148,7 @@ impl PyIsolator {
         x: Floats<'py>,
         current: Floats<'py>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let iso = self.iso;
-        map2(py, ("x", &x), ("current", &current), |x, i| {
-            iso.clamp_current(x, i)
-        })
+        self.map_x_current(py, &x, &current, Isolator::clamp_current)
     }
 
     fn __repr__(&self) -> String {
@@ -164,6 +158,20 @@ impl PyIsolator {
             .map(|(k, v)| format!("{k}={v:e}"))
             .collect();
         format!("Isolator({})", p.join(", "))
+    }
+}
+
+impl PyIsolator {
+    /// `f(isolator, x, current)` over broadcast arrays of deflection `x` (m) and current (A).
+    fn map_x_current<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Floats<'py>,
+        current: &Floats<'py>,
+        f: fn(&Isolator<f64>, f64, f64) -> f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let iso = self.iso;
+        map2(py, ("x", x), ("current", current), |x, i| f(&iso, x, i))
     }
 }
 
