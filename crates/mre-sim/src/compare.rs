@@ -249,9 +249,15 @@ pub fn table_markdown(rows: &[TableRow], title: &str) -> String {
     let _ = writeln!(s, "| configuration | peak a1 | peak a2 | peak a3 | rms a1 | rms a2 | rms a3 | peak x3 | peak drift |");
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
     for r in rows.iter().filter(|r| r.stroke_peak_m.is_some()) {
+        // A diverged run's figures stop at the divergence: flag them, they are no reduction.
+        let mark = if r.diverged_at_s.is_some() {
+            " **(diverged)**"
+        } else {
+            ""
+        };
         let _ = writeln!(
             s,
-            "| {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
+            "| {}{mark} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
             r.name,
             r.a1_peak_reduction_pct,
             r.a2_peak_reduction_pct,
