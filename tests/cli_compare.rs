@@ -49,13 +49,13 @@ fn compare_writes_every_run_table_and_figure() {
     let names: Vec<String> = rows.iter().map(|r| r[0].to_string()).collect();
     // Fixed base, two passive currents, every registered controller but passive, and the two
     // extra band options of mpc-nn.
-    let expected = 5 + mre_sim::controllers::NAMES
+    let expected = 5 + mre_control::registry::NAMES
         .iter()
         .filter(|n| **n != "passive")
         .count();
     assert_eq!(rows.len(), expected, "{names:?}");
     assert_eq!(names[0], "fixed-base");
-    for n in mre_sim::controllers::NAMES
+    for n in mre_control::registry::NAMES
         .iter()
         .filter(|n| **n != "passive")
     {

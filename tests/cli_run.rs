@@ -112,9 +112,11 @@ fn bad_arguments_give_clear_errors() {
         tmp("w").to_str().unwrap(),
     ])
     .unwrap_err();
+    // As the CLI prints it: the error and its causes.
+    let msg = format!("{e:#}");
     assert!(
-        e.to_string().contains("floor mass") && e.to_string().contains("[2]"),
-        "{e}"
+        msg.contains("structure") && msg.contains("floor mass") && msg.contains("[2]"),
+        "{msg}"
     );
 }
 

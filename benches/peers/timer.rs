@@ -84,7 +84,7 @@ fn qps_n<const N: usize>(lines: &[QpLine], repeat: usize) -> anyhow::Result<serd
     let qps: Vec<CondensedQp<f64, N>> = lines
         .iter()
         .map(|l| l.to_qp::<N>(s.du_max))
-        .collect::<anyhow::Result<_>>()?;
+        .collect::<mre_sim::Result<_>>()?;
     let u0: Vec<(f64, f64)> = lines
         .iter()
         .map(|l| (l.u_clarabel[0], l.u_fixed[0]))

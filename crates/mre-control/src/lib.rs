@@ -10,7 +10,11 @@
 //! - [`nn`]: the neural-network inverse model: fixed-size MLP inference, weights, [`NnInverse`];
 //! - [`two_stage`]: a [`PrimaryLaw`] (desired force) joined to an inverse model and the safety clamp;
 //! - [`baselines`]: the literature's controllers (passive, on-off, Lyapunov, clipped-optimal, LQR + inverse, sliding mode);
-//! - [`mpc`]: the constrained MPC primary law, with a Clarabel and a fixed-size backend.
+//! - [`mpc`]: the constrained MPC primary law, with a fixed-size and a Clarabel backend;
+//! - [`registry`] (`std`): every controller by name, one settings table, one builder.
+//!
+//! Features: `std` (host conveniences, the run-time MPC, the registry), `clarabel` (the
+//! Clarabel backend; implies `std`). Without both the crate is `no_std` and heap-free.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -20,6 +24,8 @@ pub mod controller;
 pub mod inverse;
 pub mod mpc;
 pub mod nn;
+#[cfg(feature = "std")]
+pub mod registry;
 pub mod two_stage;
 
 pub use controller::{Command, Controller, Diagnostics, Fallback, Measurement, SolveStatus};

@@ -45,3 +45,6 @@ pub const G: f64 = 9.80665;
 pub const CABINET_FLOORS: usize = 3;
 /// State dimension of the reference cabinet (displacements and velocities).
 pub const CABINET_STATES: usize = 2 * CABINET_FLOORS;
+/// Most floors a structure may have where the size is chosen at run time (configuration
+/// files, Python): each size from 1 to this is a const-generic instance of the core.
+pub const MAX_FLOORS: usize = 6;

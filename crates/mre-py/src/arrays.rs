@@ -147,10 +147,10 @@ pub fn map2_pair<'py>(
 }
 
 /// A list of fixed-size rows as a C-contiguous `(n, N)` float64 array.
-pub fn rows_to_array<'py, const N: usize>(py: Python<'py>, rows: &[[f64; N]]) -> Bound<'py, PyAny> {
-    let flat: Vec<f64> = rows.iter().flat_map(|r| r.iter().copied()).collect();
-    let arr = numpy::ndarray::Array2::from_shape_vec((rows.len(), N), flat)
-        .unwrap_or_else(|_| numpy::ndarray::Array2::zeros((0, N)));
+pub fn rows_to_array<'py>(py: Python<'py>, flat: &[f64], cols: usize) -> Bound<'py, PyAny> {
+    let rows = flat.len().checked_div(cols).unwrap_or(0);
+    let arr = numpy::ndarray::Array2::from_shape_vec((rows, cols), flat.to_vec())
+        .unwrap_or_else(|_| numpy::ndarray::Array2::zeros((0, cols)));
     arr.into_pyarray(py).into_any()
 }
 

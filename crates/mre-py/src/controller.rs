@@ -1,11 +1,11 @@
 //! Step-by-step use from Python: `mre.Controller` (a registered controller, stepped once per
 //! control period) and `mre.Plant` (the same RK4 plant the simulator integrates).
 
+use mre_control::registry::{self, FIXED_BASE};
 use mre_control::{Command, Controller, Measurement};
 use mre_model::{Actuation, FixedBasePlant, IsolatedPlant, Plant, State};
+use mre_model::{CABINET_FLOORS as FLOORS, CABINET_STATES as STATES};
 use mre_sim::config::Config;
-use mre_sim::controllers::{self, FIXED_BASE};
-use mre_sim::scenario::FLOORS;
 use nalgebra::SVector;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -13,9 +13,6 @@ use pyo3::types::PyDict;
 
 use crate::errors::{value_error, IntoPy};
 use crate::simulate::call_config;
-
-/// State size of the reference cabinet: [x1, x2, x3, v1, v2, v3].
-const STATES: usize = 2 * FLOORS;
 
 /// Reads `[x1..xN, v1..vN]` (m, m/s) from a float64 array or any sequence of numbers.
 fn read_state(obj: &Bound<'_, PyAny>) -> PyResult<State<f64, FLOORS>> {
@@ -91,11 +88,11 @@ impl PyController {
         if name == FIXED_BASE {
             return Err(value_error(format!(
                 "`{FIXED_BASE}` is a plant, not a controller; known controllers: {}",
-                controllers::NAMES.join(", ")
+                registry::NAMES.join(", ")
             )));
         }
         let cfg = call_config(py, config, None, None, settings, &[name])?;
-        let ctl = controllers::build(name, &cfg).py_err(py)?;
+        let ctl = build(&cfg, name).py_err(py)?;
         Ok(Self {
             name: name.to_string(),
             ctl,
@@ -149,6 +146,22 @@ enum PlantKind {
 #[pyclass(module = "mre", name = "Plant", frozen)]
 pub struct PyPlant {
     plant: PlantKind,
+}
+
+/// A registered controller for the reference cabinet, from the configuration.
+fn build(cfg: &Config, name: &str) -> mre_sim::Result<Box<dyn Controller<f64, FLOORS>>> {
+    let building = cfg.building::<FLOORS>()?;
+    let isolator = cfg.isolator()?;
+    let btu = cfg.btu(building.total_mass())?;
+    let c = registry::build::<FLOORS, STATES>(
+        name,
+        &cfg.controllers,
+        isolator,
+        btu,
+        building,
+        cfg.sim.ts,
+    )?;
+    Ok(Box::new(c))
 }
 
 fn plant_of(cfg: &Config, base: &str) -> anyhow::Result<PlantKind> {

@@ -111,7 +111,23 @@ impl<T> IntoPy<T> for anyhow::Result<T> {
 
 impl<T> IntoPy<T> for Result<T, mre_sim::record::RecordError> {
     fn py_err(self, py: Python<'_>) -> PyResult<T> {
-        self.map_err(|e| to_py(py, &anyhow::Error::new(e)))
+        self.map_err(|e| sim_to_py(py, &mre_sim::Error::from(e)))
+    }
+}
+
+impl<T> IntoPy<T> for Result<T, mre_sim::Error> {
+    fn py_err(self, py: Python<'_>) -> PyResult<T> {
+        self.map_err(|e| sim_to_py(py, &e))
+    }
+}
+
+/// A library error as a Python exception: a file that cannot be read or written becomes
+/// `MreFileError` (with errno and filename from the typed error), anything else `MreError`.
+pub fn sim_to_py(py: Python<'_>, err: &mre_sim::Error) -> PyErr {
+    let msg = mre_sim::error::report(err);
+    match (err.path(), err.io_error()) {
+        (Some(path), Some(io)) => file_error(py, io.raw_os_error(), msg, path),
+        _ => value_error(msg),
     }
 }
 

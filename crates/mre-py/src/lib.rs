@@ -32,7 +32,7 @@ fn _mre(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MreError", py.get_type::<errors::MreError>())?;
     m.add("MreFileError", errors::file_error_type(py)?)?;
-    m.add("FIXED_BASE", mre_sim::controllers::FIXED_BASE)?;
+    m.add("FIXED_BASE", mre_control::registry::FIXED_BASE)?;
     m.add("G", mre_model::G)?;
     m.add_class::<record::PyRecord>()?;
     m.add_class::<model::PyIsolator>()?;

@@ -4,11 +4,11 @@
 
 use std::path::PathBuf;
 
+use mre_control::registry::{FIXED_BASE, NAMES};
 use mre_sim::compare::{table_rows, Entry};
 use mre_sim::config::Config;
-use mre_sim::controllers::{FIXED_BASE, NAMES};
-use mre_sim::record::{self, GroundMotion};
-use mre_sim::scenario::{Scenario, FLOORS};
+use mre_sim::record::GroundMotion;
+use mre_sim::scenario::Scenario;
 use mre_sim::sim::RunOutput;
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
@@ -51,7 +51,7 @@ impl RecordArg {
 }
 
 /// The scenario of a configuration and a record argument; every check of `Scenario::new`.
-pub fn scenario(mut cfg: Config, rec: RecordArg) -> anyhow::Result<Scenario> {
+pub fn scenario(mut cfg: Config, rec: RecordArg) -> mre_sim::Result<Scenario> {
     match rec {
         RecordArg::FromConfig => Scenario::new(cfg),
         RecordArg::Spec(s) => {
@@ -59,21 +59,8 @@ pub fn scenario(mut cfg: Config, rec: RecordArg) -> anyhow::Result<Scenario> {
             Scenario::new(cfg)
         }
         RecordArg::Data(gm) => {
-            // Validate the configuration with the bundled record, then put the data in.
-            let mut probe = cfg.clone();
-            probe.record.name = record::ELCENTRO.into();
-            let mut sc = Scenario::new(probe)?;
-            let rec = gm
-                .scaled(cfg.record.scale)
-                .map_err(|e| anyhow::anyhow!("record scale: {e}"))?;
-            sc.duration = match cfg.record.duration {
-                None => rec.duration(),
-                Some(d) => d.min(rec.duration()),
-            };
-            cfg.record.name = rec.name.clone();
-            sc.record = rec;
-            sc.config = cfg;
-            Ok(sc)
+            cfg.record.name = gm.name.clone();
+            Scenario::with_record(cfg, gm)
         }
     }
 }
@@ -97,7 +84,7 @@ pub fn call_config(
     apply_settings(cfg, settings, controllers)
 }
 
-fn counters<'py>(py: Python<'py>, out: &RunOutput<FLOORS>) -> PyResult<Bound<'py, PyDict>> {
+fn counters<'py>(py: Python<'py>, out: &RunOutput) -> PyResult<Bound<'py, PyDict>> {
     let c = &out.counters;
     let d = PyDict::new(py);
     d.set_item("control_steps", c.control_steps)?;
@@ -127,7 +114,7 @@ pub fn simulate_raw<'py>(
     let cfg = call_config(py, config, scale, duration, settings, &[controller])?;
     let name = controller.to_string();
     let (summary, out) = py
-        .detach(move || -> anyhow::Result<_> {
+        .detach(move || -> mre_sim::Result<_> {
             let sc = scenario(cfg, rec)?;
             sc.run(&name)
         })
@@ -137,9 +124,9 @@ pub fn simulate_raw<'py>(
     d.set_item("controller", controller)?;
     d.set_item("time", tr.t.clone().into_pyarray(py))?;
     d.set_item("ground_accel", tr.ag.clone().into_pyarray(py))?;
-    d.set_item("displacement", rows_to_array(py, &tr.x))?;
-    d.set_item("velocity", rows_to_array(py, &tr.v))?;
-    d.set_item("acceleration", rows_to_array(py, &tr.a))?;
+    d.set_item("displacement", rows_to_array(py, &tr.x, tr.floors))?;
+    d.set_item("velocity", rows_to_array(py, &tr.v, tr.floors))?;
+    d.set_item("acceleration", rows_to_array(py, &tr.a, tr.floors))?;
     d.set_item("current", options_to_array(py, &tr.current))?;
     d.set_item("force_desired", options_to_array(py, &tr.f_desired))?;
     d.set_item("force_isolator", options_to_array(py, &tr.f_isolator))?;
@@ -181,13 +168,14 @@ pub fn compare_raw<'py>(
     let rec = RecordArg::from_py(record)?;
     let cfg = call_config(py, config, scale, duration, settings, &refs)?;
     let runs = py
-        .detach(move || -> anyhow::Result<Runs> {
+        .detach(move || -> mre_sim::Result<Runs> {
             let sc = scenario(cfg, rec)?;
             let mut out = Vec::with_capacity(names.len());
             let mut entries = Vec::with_capacity(names.len());
+            let json = |e: serde_json::Error| mre_sim::Error::Compare(e.to_string());
             for n in &names {
-                let (summary, output) = sc.run(n).map_err(|e| anyhow::anyhow!("{n}: {e:#}"))?;
-                out.push((n.clone(), serde_json::to_string(&summary)?));
+                let (summary, output) = sc.run(n)?;
+                out.push((n.clone(), serde_json::to_string(&summary).map_err(json)?));
                 entries.push(Entry {
                     label: n.clone(),
                     summary,
@@ -195,7 +183,7 @@ pub fn compare_raw<'py>(
                 });
             }
             let rows = if names.iter().any(|n| n == FIXED_BASE) {
-                Some(serde_json::to_string(&table_rows(&entries)?)?)
+                Some(serde_json::to_string(&table_rows(&entries)?).map_err(json)?)
             } else {
                 None
             };

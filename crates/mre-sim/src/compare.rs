@@ -7,8 +7,9 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::config::Config;
+use crate::error::{Error, Result};
 use crate::report::Summary;
-use crate::scenario::{write_run, Scenario, FLOORS};
+use crate::scenario::{write_run, Scenario};
 use crate::sim::RunOutput;
 
 /// One column of the comparison: a label, the controller it runs, and a tweak of the config.
@@ -40,36 +41,24 @@ pub struct Entry {
     /// Its summary.
     pub summary: Summary,
     /// Its time histories.
-    pub output: RunOutput<FLOORS>,
+    pub output: RunOutput,
 }
 
 /// A row of `table.csv`: the summary's peaks and the reductions against the fixed base (%).
-#[derive(Debug, Clone, Serialize)]
+/// Per-floor vectors start at floor 1; `drift_peak_m` starts at storey 2 (the first storey
+/// above the isolator).
+#[derive(Debug, Clone, PartialEq)]
 pub struct TableRow {
     /// Variant label.
     pub name: String,
-    /// Peak absolute acceleration, floors 1–3 (m/s²).
-    pub a1_peak_mps2: f64,
-    /// Floor 2.
-    pub a2_peak_mps2: f64,
-    /// Floor 3.
-    pub a3_peak_mps2: f64,
-    /// RMS absolute acceleration, floors 1–3 (m/s²).
-    pub a1_rms_mps2: f64,
-    /// Floor 2.
-    pub a2_rms_mps2: f64,
-    /// Floor 3.
-    pub a3_rms_mps2: f64,
-    /// Peak displacement relative to the ground, floors 1–3 (m).
-    pub x1_peak_m: f64,
-    /// Floor 2.
-    pub x2_peak_m: f64,
-    /// Floor 3.
-    pub x3_peak_m: f64,
-    /// Peak drift of storey 2 (x2 − x1) (m).
-    pub drift2_peak_m: f64,
-    /// Peak drift of storey 3 (x3 − x2) (m).
-    pub drift3_peak_m: f64,
+    /// Peak absolute acceleration per floor (m/s²).
+    pub a_peak_mps2: Vec<f64>,
+    /// RMS absolute acceleration per floor (m/s²).
+    pub a_rms_mps2: Vec<f64>,
+    /// Peak displacement relative to the ground per floor (m).
+    pub x_peak_m: Vec<f64>,
+    /// Peak drift of storeys 2 … n (x_i − x_{i−1}) (m).
+    pub drift_peak_m: Vec<f64>,
     /// Peak isolator stroke (m); empty on the fixed base.
     pub stroke_peak_m: Option<f64>,
     /// Stroke beyond the identification envelope.
@@ -80,21 +69,14 @@ pub struct TableRow {
     pub current_rms_a: Option<f64>,
     /// RMS desired − produced force (N).
     pub force_error_rms_n: Option<f64>,
-    /// Reduction of the peak absolute acceleration against the fixed base, floors 1–3 (%).
-    pub a1_peak_reduction_pct: f64,
-    /// Floor 2.
-    pub a2_peak_reduction_pct: f64,
-    /// Floor 3.
-    pub a3_peak_reduction_pct: f64,
-    /// Reduction of the RMS absolute acceleration, floors 1–3 (%).
-    pub a1_rms_reduction_pct: f64,
-    /// Floor 2.
-    pub a2_rms_reduction_pct: f64,
-    /// Floor 3.
-    pub a3_rms_reduction_pct: f64,
-    /// Reduction of the peak relative displacement of floor 3 (%).
-    pub x3_peak_reduction_pct: f64,
-    /// Reduction of the largest storey drift above the isolator, max(d2, d3) (%).
+    /// Reduction of the peak absolute acceleration against the fixed base, per floor (%).
+    pub a_peak_reduction_pct: Vec<f64>,
+    /// Reduction of the RMS absolute acceleration, per floor (%).
+    pub a_rms_reduction_pct: Vec<f64>,
+    /// Reduction of the peak relative displacement of the top floor (%).
+    pub x_top_peak_reduction_pct: f64,
+    /// Reduction of the largest storey drift above the isolator, max over storeys 2 … n (%;
+    /// 0 for a one-floor structure, which has none).
     pub drift_peak_reduction_pct: f64,
     /// Time of divergence (s), if the run diverged.
     pub diverged_at_s: Option<f64>,
@@ -108,46 +90,119 @@ fn reduction(value: f64, reference: f64) -> f64 {
     }
 }
 
+fn max_of(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(*x))
+}
+
 impl TableRow {
-    /// The row of a summary against the fixed-base summary.
+    /// The row of a summary against the fixed-base summary (of the same structure).
     pub fn new(name: &str, s: &Summary, fixed: &Summary) -> Self {
-        let a = &s.peak_abs_accel_mps2;
-        let r = &s.rms_abs_accel_mps2;
-        let x = &s.peak_rel_disp_m;
-        let d = &s.peak_drift_m;
-        let (fa, fr, fx, fd) = (
-            &fixed.peak_abs_accel_mps2,
-            &fixed.rms_abs_accel_mps2,
-            &fixed.peak_rel_disp_m,
-            &fixed.peak_drift_m,
-        );
+        let red = |v: &[f64], f: &[f64]| -> Vec<f64> {
+            v.iter().zip(f).map(|(v, f)| reduction(*v, *f)).collect()
+        };
+        let top = |v: &[f64]| v.last().copied().unwrap_or(0.0);
+        let above = |d: &[f64]| d.get(1..).unwrap_or(&[]).to_vec();
+        let drift = above(&s.peak_drift_m);
+        let fixed_drift = above(&fixed.peak_drift_m);
         Self {
             name: name.into(),
-            a1_peak_mps2: a[0],
-            a2_peak_mps2: a[1],
-            a3_peak_mps2: a[2],
-            a1_rms_mps2: r[0],
-            a2_rms_mps2: r[1],
-            a3_rms_mps2: r[2],
-            x1_peak_m: x[0],
-            x2_peak_m: x[1],
-            x3_peak_m: x[2],
-            drift2_peak_m: d[1],
-            drift3_peak_m: d[2],
+            a_peak_mps2: s.peak_abs_accel_mps2.clone(),
+            a_rms_mps2: s.rms_abs_accel_mps2.clone(),
+            x_peak_m: s.peak_rel_disp_m.clone(),
             stroke_peak_m: s.peak_isolator_stroke_m,
             left_envelope: s.left_envelope,
             current_peak_a: s.peak_current_a,
             current_rms_a: s.rms_current_a,
             force_error_rms_n: s.rms_force_error_n,
-            a1_peak_reduction_pct: reduction(a[0], fa[0]),
-            a2_peak_reduction_pct: reduction(a[1], fa[1]),
-            a3_peak_reduction_pct: reduction(a[2], fa[2]),
-            a1_rms_reduction_pct: reduction(r[0], fr[0]),
-            a2_rms_reduction_pct: reduction(r[1], fr[1]),
-            a3_rms_reduction_pct: reduction(r[2], fr[2]),
-            x3_peak_reduction_pct: reduction(x[2], fx[2]),
-            drift_peak_reduction_pct: reduction(d[1].max(d[2]), fd[1].max(fd[2])),
+            a_peak_reduction_pct: red(&s.peak_abs_accel_mps2, &fixed.peak_abs_accel_mps2),
+            a_rms_reduction_pct: red(&s.rms_abs_accel_mps2, &fixed.rms_abs_accel_mps2),
+            x_top_peak_reduction_pct: reduction(
+                top(&s.peak_rel_disp_m),
+                top(&fixed.peak_rel_disp_m),
+            ),
+            drift_peak_reduction_pct: reduction(max_of(&drift), max_of(&fixed_drift)),
+            drift_peak_m: drift,
             diverged_at_s: s.diverged_at_s,
+        }
+    }
+
+    /// Number of floors.
+    pub fn floors(&self) -> usize {
+        self.a_peak_mps2.len()
+    }
+
+    /// The `table.csv` header for `n` floors.
+    pub fn csv_header(n: usize) -> Vec<String> {
+        let mut h = vec!["name".to_string()];
+        h.extend((1..=n).map(|i| format!("a{i}_peak_mps2")));
+        h.extend((1..=n).map(|i| format!("a{i}_rms_mps2")));
+        h.extend((1..=n).map(|i| format!("x{i}_peak_m")));
+        h.extend((2..=n).map(|i| format!("drift{i}_peak_m")));
+        h.extend(
+            [
+                "stroke_peak_m",
+                "left_envelope",
+                "current_peak_a",
+                "current_rms_a",
+                "force_error_rms_n",
+            ]
+            .map(String::from),
+        );
+        h.extend((1..=n).map(|i| format!("a{i}_peak_reduction_pct")));
+        h.extend((1..=n).map(|i| format!("a{i}_rms_reduction_pct")));
+        h.push(format!("x{n}_peak_reduction_pct"));
+        h.extend(["drift_peak_reduction_pct", "diverged_at_s"].map(String::from));
+        h
+    }
+
+    fn csv_cells(&self) -> Vec<Cell<'_>> {
+        let mut c = vec![Cell::Text(&self.name)];
+        let nums = |v: &[f64]| v.iter().map(|x| Cell::Num(Some(*x))).collect::<Vec<_>>();
+        c.extend(nums(&self.a_peak_mps2));
+        c.extend(nums(&self.a_rms_mps2));
+        c.extend(nums(&self.x_peak_m));
+        c.extend(nums(&self.drift_peak_m));
+        c.push(Cell::Num(self.stroke_peak_m));
+        c.push(Cell::Flag(self.left_envelope));
+        c.push(Cell::Num(self.current_peak_a));
+        c.push(Cell::Num(self.current_rms_a));
+        c.push(Cell::Num(self.force_error_rms_n));
+        c.extend(nums(&self.a_peak_reduction_pct));
+        c.extend(nums(&self.a_rms_reduction_pct));
+        c.push(Cell::Num(Some(self.x_top_peak_reduction_pct)));
+        c.push(Cell::Num(Some(self.drift_peak_reduction_pct)));
+        c.push(Cell::Num(self.diverged_at_s));
+        c
+    }
+}
+
+impl Serialize for TableRow {
+    /// A map with the `table.csv` column names as keys.
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let header = Self::csv_header(self.floors());
+        let cells = self.csv_cells();
+        let mut m = s.serialize_map(Some(header.len()))?;
+        for (k, v) in header.iter().zip(&cells) {
+            m.serialize_entry(k, v)?;
+        }
+        m.end()
+    }
+}
+
+/// One cell of `table.csv`, written by the csv crate's own number and empty-cell formats.
+enum Cell<'a> {
+    Text(&'a str),
+    Num(Option<f64>),
+    Flag(Option<bool>),
+}
+
+impl Serialize for Cell<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Cell::Text(t) => s.serialize_str(t),
+            Cell::Num(v) => v.serialize(s),
+            Cell::Flag(v) => v.serialize(s),
         }
     }
 }
@@ -157,15 +212,13 @@ pub fn run_all(
     base: &Config,
     variants: &[Variant],
     mut progress: impl FnMut(&str),
-) -> anyhow::Result<Vec<Entry>> {
+) -> Result<Vec<Entry>> {
     let mut out = Vec::with_capacity(variants.len());
     for v in variants {
         let mut cfg = base.clone();
         (v.tweak)(&mut cfg);
         let sc = Scenario::new(cfg)?;
-        let (mut summary, output) = sc
-            .run(&v.controller)
-            .map_err(|e| anyhow::anyhow!("{}: {e:#}", v.label))?;
+        let (mut summary, output) = sc.run(&v.controller)?;
         summary.controller = v.label.clone();
         progress(&v.label);
         out.push(Entry {
@@ -178,11 +231,13 @@ pub fn run_all(
 }
 
 /// The table rows, against the entry labelled `fixed-base`.
-pub fn table_rows(entries: &[Entry]) -> anyhow::Result<Vec<TableRow>> {
+pub fn table_rows(entries: &[Entry]) -> Result<Vec<TableRow>> {
     let fixed = entries
         .iter()
         .find(|e| e.summary.peak_isolator_stroke_m.is_none())
-        .ok_or_else(|| anyhow::anyhow!("the comparison needs the fixed-base run as reference"))?;
+        .ok_or_else(|| {
+            Error::Compare("the comparison needs the fixed-base run as reference".into())
+        })?;
     Ok(entries
         .iter()
         .map(|e| TableRow::new(&e.label, &e.summary, &fixed.summary))
@@ -196,47 +251,53 @@ fn o(v: Option<f64>, scale: f64, prec: usize) -> String {
 
 /// The comparison as Markdown: peaks, then reductions against the fixed base.
 pub fn table_markdown(rows: &[TableRow], title: &str) -> String {
+    let n = rows.first().map_or(0, TableRow::floors);
     let mut s = String::new();
     let _ = writeln!(s, "### {title}\n");
-    let _ = writeln!(
-        s,
-        "| configuration | peak a1 | peak a2 | peak a3 | rms a1 | rms a2 | rms a3 | peak x1 | peak x2 | peak x3 | drift 2 | drift 3 | stroke | I peak | I rms | F err rms |"
-    );
-    let _ = writeln!(
-        s,
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-    );
-    let _ = writeln!(
-        s,
-        "| | m/s² | m/s² | m/s² | m/s² | m/s² | m/s² | mm | mm | mm | mm | mm | mm | A | A | N |"
-    );
+    let mut head = String::from("| configuration |");
+    let mut units = String::from("| |");
+    for (what, unit, from) in [
+        ("peak a", "m/s²", 1),
+        ("rms a", "m/s²", 1),
+        ("peak x", "mm", 1),
+        ("drift ", "mm", 2),
+    ] {
+        for i in from..=n {
+            let _ = write!(head, " {what}{i} |");
+            let _ = write!(units, " {unit} |");
+        }
+    }
+    head.push_str(" stroke | I peak | I rms | F err rms |");
+    units.push_str(" mm | A | A | N |");
+    let cols = head.matches('|').count() - 1;
+    let _ = writeln!(s, "{head}");
+    let _ = writeln!(s, "|{}", "---|".repeat(cols));
+    let _ = writeln!(s, "{units}");
     for r in rows {
         let mark = match (r.diverged_at_s, r.left_envelope) {
             (Some(t), _) => format!(" **DIVERGED at {t:.2} s**"),
             (None, Some(true)) => " †".to_string(),
             _ => String::new(),
         };
-        let _ = writeln!(
-            s,
-            "| {}{} | {:.2} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {} | {} | {} | {} |",
-            r.name,
-            mark,
-            r.a1_peak_mps2,
-            r.a2_peak_mps2,
-            r.a3_peak_mps2,
-            r.a1_rms_mps2,
-            r.a2_rms_mps2,
-            r.a3_rms_mps2,
-            r.x1_peak_m * 1e3,
-            r.x2_peak_m * 1e3,
-            r.x3_peak_m * 1e3,
-            r.drift2_peak_m * 1e3,
-            r.drift3_peak_m * 1e3,
+        let mut line = format!("| {}{} |", r.name, mark);
+        for v in &r.a_peak_mps2 {
+            let _ = write!(line, " {v:.2} |");
+        }
+        for v in &r.a_rms_mps2 {
+            let _ = write!(line, " {v:.3} |");
+        }
+        for v in r.x_peak_m.iter().chain(&r.drift_peak_m) {
+            let _ = write!(line, " {:.2} |", v * 1e3);
+        }
+        let _ = write!(
+            line,
+            " {} | {} | {} | {} |",
             o(r.stroke_peak_m, 1e3, 2),
             o(r.current_peak_a, 1.0, 2),
             o(r.current_rms_a, 1.0, 2),
             o(r.force_error_rms_n, 1.0, 1),
         );
+        let _ = writeln!(s, "{line}");
     }
     let _ = writeln!(
         s,
@@ -246,8 +307,16 @@ pub fn table_markdown(rows: &[TableRow], title: &str) -> String {
         s,
         "Reductions against the fixed base (%; negative = worse):\n"
     );
-    let _ = writeln!(s, "| configuration | peak a1 | peak a2 | peak a3 | rms a1 | rms a2 | rms a3 | peak x3 | peak drift |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    let mut head = String::from("| configuration |");
+    for what in ["peak a", "rms a"] {
+        for i in 1..=n {
+            let _ = write!(head, " {what}{i} |");
+        }
+    }
+    let _ = write!(head, " peak x{n} | peak drift |");
+    let cols = head.matches('|').count() - 1;
+    let _ = writeln!(s, "{head}");
+    let _ = writeln!(s, "|{}", "---|".repeat(cols));
     for r in rows.iter().filter(|r| r.stroke_peak_m.is_some()) {
         // A diverged run's figures stop at the divergence: flag them, they are no reduction.
         let mark = if r.diverged_at_s.is_some() {
@@ -255,50 +324,52 @@ pub fn table_markdown(rows: &[TableRow], title: &str) -> String {
         } else {
             ""
         };
-        let _ = writeln!(
-            s,
-            "| {}{mark} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
-            r.name,
-            r.a1_peak_reduction_pct,
-            r.a2_peak_reduction_pct,
-            r.a3_peak_reduction_pct,
-            r.a1_rms_reduction_pct,
-            r.a2_rms_reduction_pct,
-            r.a3_rms_reduction_pct,
-            r.x3_peak_reduction_pct,
-            r.drift_peak_reduction_pct,
-        );
+        let mut line = format!("| {}{mark} |", r.name);
+        for v in r
+            .a_peak_reduction_pct
+            .iter()
+            .chain(&r.a_rms_reduction_pct)
+            .chain([&r.x_top_peak_reduction_pct, &r.drift_peak_reduction_pct])
+        {
+            let _ = write!(line, " {v:.1} |");
+        }
+        let _ = writeln!(s, "{line}");
     }
     s
 }
 
 /// Writes `table.csv`.
-pub fn write_table_csv(path: &Path, rows: &[TableRow]) -> anyhow::Result<()> {
-    let mut w = csv::Writer::from_path(path)
-        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+pub fn write_table_csv(path: &Path, rows: &[TableRow]) -> Result<()> {
+    let werr = |e: csv::Error| Error::write(path, std::io::Error::other(e));
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_path(path)
+        .map_err(werr)?;
+    let n = rows.first().map_or(0, TableRow::floors);
+    w.write_record(TableRow::csv_header(n)).map_err(werr)?;
     for r in rows {
-        w.serialize(r)?;
+        w.serialize(r.csv_cells()).map_err(werr)?;
     }
-    w.flush()?;
+    w.flush().map_err(|e| Error::write(path, e))?;
     Ok(())
 }
 
 /// Writes each entry's run folder `dir/<label>/`, `table.md` and `table.csv`.
-pub fn write_outputs(dir: &Path, entries: &[Entry], title: &str) -> anyhow::Result<Vec<TableRow>> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
+pub fn write_outputs(dir: &Path, entries: &[Entry], title: &str) -> Result<Vec<TableRow>> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
     for e in entries {
         write_run(&dir.join(&e.label), &e.summary, &e.output)?;
     }
     let rows = table_rows(entries)?;
-    std::fs::write(dir.join("table.md"), table_markdown(&rows, title))?;
+    let md = dir.join("table.md");
+    std::fs::write(&md, table_markdown(&rows, title)).map_err(|e| Error::write(&md, e))?;
     write_table_csv(&dir.join("table.csv"), &rows)?;
     Ok(rows)
 }
 
 /// The highest constant current (A, on a 0.25 A grid) that the safety clamp never has to lower
 /// over the whole run and that does not diverge: "passive at the highest safe constant current".
-pub fn highest_safe_constant_current(base: &Config) -> anyhow::Result<f64> {
+pub fn highest_safe_constant_current(base: &Config) -> Result<f64> {
     let i_max = base.limits.i_max;
     let steps = (i_max / 0.25).floor() as usize;
     for k in (0..=steps).rev() {

@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use crate::compare::Entry;
+use crate::error::Result;
 use crate::plots::{save_figure, Panel, Series};
 use crate::spectrum::smoothed_transmissibility;
 
@@ -12,10 +13,6 @@ use crate::spectrum::smoothed_transmissibility;
 const BANDS_PER_DECADE: usize = 24;
 /// Frequency range plotted (Hz): the filtered PEER record has almost no energy outside it.
 const F_RANGE_HZ: (f64, f64) = (0.1, 20.0);
-
-fn column<const N: usize>(rows: &[[f64; N]], i: usize) -> Vec<f64> {
-    rows.iter().map(|r| r[i]).collect()
-}
 
 fn scaled(v: &[f64], k: f64) -> Vec<f64> {
     v.iter().map(|x| x * k).collect()
@@ -28,27 +25,35 @@ pub fn write_plots(
     fixed: &Entry,
     chosen: &Entry,
     others: &[&Entry],
-) -> anyhow::Result<Vec<String>> {
+) -> Result<Vec<String>> {
     let mut written = Vec::new();
     let (tf, tc) = (&fixed.output.trace, &chosen.output.trace);
     let name = chosen.label.as_str();
+    let n = tc.floors;
 
     // Floor accelerations, displacements and drifts.
-    let acc: Vec<(Vec<f64>, Vec<f64>)> = (0..3)
-        .map(|i| (column(&tf.a, i), column(&tc.a, i)))
+    let acc: Vec<(Vec<f64>, Vec<f64>)> = (0..n)
+        .map(|i| (tf.a_floor(i).collect(), tc.a_floor(i).collect()))
         .collect();
-    let disp: Vec<(Vec<f64>, Vec<f64>)> = (0..3)
+    let disp: Vec<(Vec<f64>, Vec<f64>)> = (0..n)
         .map(|i| {
             (
-                scaled(&column(&tf.x, i), 1e3),
-                scaled(&column(&tc.x, i), 1e3),
+                scaled(&tf.x_floor(i).collect::<Vec<_>>(), 1e3),
+                scaled(&tc.x_floor(i).collect::<Vec<_>>(), 1e3),
             )
         })
         .collect();
-    let drift = |tr: &crate::sim::Trace<3>, i: usize, j: usize| -> Vec<f64> {
-        tr.x.iter().map(|x| (x[i] - x[j]) * 1e3).collect()
+    let drift = |tr: &crate::sim::Trace, i: usize, j: usize| -> Vec<f64> {
+        (0..tr.len())
+            .map(|k| (tr.x_row(k)[i] - tr.x_row(k)[j]) * 1e3)
+            .collect()
     };
-    let pairs = [(2usize, 0usize), (2, 1), (1, 0)];
+    // The top floor against floor 1, then each storey above the isolator from the top down.
+    let mut pairs: Vec<(usize, usize)> = Vec::new();
+    if n >= 3 {
+        pairs.push((n - 1, 0));
+    }
+    pairs.extend((1..n).rev().map(|i| (i, i - 1)));
     let drifts: Vec<(Vec<f64>, Vec<f64>)> = pairs
         .iter()
         .map(|&(i, j)| (drift(tf, i, j), drift(tc, i, j)))
@@ -76,6 +81,9 @@ pub fn write_plots(
             "pair",
         ),
     ] {
+        if data.is_empty() {
+            continue; // a one-floor structure has no storey above the isolator
+        }
         let panels: Vec<Panel> = data
             .iter()
             .enumerate()
@@ -125,8 +133,9 @@ pub fn write_plots(
         let tr = &e.output.trace;
         let dt = tr.t.get(1).copied().unwrap_or(1e-3) - tr.t[0];
         let mut per_floor = Vec::new();
-        for i in 0..3 {
-            let s = smoothed_transmissibility(&tr.ag, &column(&tr.a, i), dt, BANDS_PER_DECADE)?;
+        for i in 0..n {
+            let a: Vec<f64> = tr.a_floor(i).collect();
+            let s = smoothed_transmissibility(&tr.ag, &a, dt, BANDS_PER_DECADE)?;
             per_floor.push(s.band(F_RANGE_HZ.0, F_RANGE_HZ.1));
         }
         let label = if std::ptr::eq(e, fixed) {
@@ -138,7 +147,7 @@ pub fn write_plots(
             curves.push((label, per_floor));
         }
     }
-    let panels: Vec<Panel> = (0..3)
+    let panels: Vec<Panel> = (0..n)
         .map(|i| Panel {
             title: format!("floor {}", i + 1),
             x_label: "f (Hz)".into(),

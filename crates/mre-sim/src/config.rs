@@ -1,11 +1,14 @@
 //! The TOML run configuration: structure, isolator, rolling supports, record, step sizes and
-//! controller settings. Every field is optional over the DESIGN defaults; unknown keys are errors.
+//! controller settings. Every field is optional over the DESIGN defaults; unknown keys are
+//! errors. Pure data: the models are built from it on demand, nothing here runs.
 
 use std::path::Path;
 
+use mre_control::registry::ControllersConfig;
 use mre_model::{Btu, Isolator, IsolatorLimits, IsolatorParams, ShearBuilding};
 use serde::{Deserialize, Serialize};
 
+use crate::error::{toml_error, Error, Result};
 use crate::sim::SimSettings;
 
 /// The structure above the isolator (DESIGN §3); index 0 is floor/storey 1.
@@ -89,47 +92,93 @@ pub struct Config {
     /// Step sizes and the divergence stop.
     pub sim: SimSettings,
     /// Controller settings, one table per controller.
-    pub controllers: crate::controllers::ControllersConfig,
+    pub controllers: ControllersConfig,
 }
 
+/// Most floors a structure may have: the const-generic core is instantiated for 1 to
+/// [`MAX_FLOORS`](mre_model::MAX_FLOORS) floors.
+pub use mre_model::MAX_FLOORS;
+
 impl Config {
-    /// Reads a TOML file; errors name the file and the offending key.
-    pub fn read(path: &Path) -> anyhow::Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| anyhow::anyhow!("cannot read config {}: {e}", path.display()))?;
-        Self::from_toml(&text).map_err(|e| anyhow::anyhow!("config {}: {e}", path.display()))
+    /// Reads a TOML file; errors name the file, the line and the offending key.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::read(path, e))?;
+        Self::from_toml(&text).map_err(|e| toml_error(path, &text, &e))
     }
 
-    /// Parses TOML text.
+    /// Parses TOML text (errors carry the span; see [`Config::read`] for located errors).
     pub fn from_toml(text: &str) -> Result<Self, toml::de::Error> {
         toml::from_str(text)
     }
 
+    /// Parses TOML text given under the name `name` (used in errors instead of a path).
+    pub fn from_toml_named(text: &str, name: &str) -> Result<Self> {
+        Self::from_toml(text).map_err(|e| toml_error(Path::new(name), text, &e))
+    }
+
     /// Replaces the isolator parameters by those of an identified `params.json` (its eight
     /// top-level keys; other keys such as `std_error` are ignored).
-    pub fn load_params_json(&mut self, path: &Path) -> anyhow::Result<()> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| anyhow::anyhow!("cannot read parameters {}: {e}", path.display()))?;
-        let v: serde_json::Value = serde_json::from_str(&text)
-            .map_err(|e| anyhow::anyhow!("parameters {}: {e}", path.display()))?;
+    pub fn load_params_json(&mut self, path: &Path) -> Result<()> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::read(path, e))?;
+        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::Json {
+            path: path.to_path_buf(),
+            line: Some(e.line()),
+            column: Some(e.column()),
+            message: e.to_string(),
+        })?;
         let mut arr = [0.0; 8];
         for (slot, key) in arr.iter_mut().zip(mre_model::isolator::PARAM_NAMES) {
-            *slot = v.get(key).and_then(|x| x.as_f64()).ok_or_else(|| {
-                anyhow::anyhow!("parameters {}: missing number `{key}`", path.display())
-            })?;
+            *slot = v
+                .get(key)
+                .and_then(|x| x.as_f64())
+                .ok_or_else(|| Error::Params {
+                    path: path.to_path_buf(),
+                    message: format!("missing number `{key}`"),
+                })?;
         }
         self.isolator = IsolatorParams::from_array(arr);
         Ok(())
     }
 
-    /// The structure with `N` floors; errors if the arrays have another length or bad values.
-    pub fn building<const N: usize>(&self) -> anyhow::Result<ShearBuilding<f64, N>> {
+    /// Number of floors of the structure: the common length of `masses`, `stiffness` and
+    /// `damping`, from 1 to [`MAX_FLOORS`].
+    pub fn floors(&self) -> Result<usize> {
         let s = &self.structure;
-        let arr = |v: &Vec<f64>, what: &str| -> anyhow::Result<[f64; N]> {
+        let n = s.masses.len();
+        for (key, len) in [
+            ("structure.stiffness", s.stiffness.len()),
+            ("structure.damping", s.damping.len()),
+        ] {
+            if len != n {
+                return Err(Error::config(
+                    key,
+                    format!(
+                        "has {len} entries; masses, stiffness and damping must all have one \
+                         per floor (masses has {n})"
+                    ),
+                ));
+            }
+        }
+        if !(1..=MAX_FLOORS).contains(&n) {
+            return Err(Error::config(
+                "structure.masses",
+                format!("has {n} entries; a structure has 1 to {MAX_FLOORS} floors"),
+            ));
+        }
+        Ok(n)
+    }
+
+    /// The structure with `N` floors; errors if the arrays have another length or bad values.
+    pub fn building<const N: usize>(&self) -> Result<ShearBuilding<f64, N>> {
+        let s = &self.structure;
+        let arr = |v: &Vec<f64>, what: &str| -> Result<[f64; N]> {
             <[f64; N]>::try_from(v.as_slice()).map_err(|_| {
-                anyhow::anyhow!(
-                    "structure.{what} has {} entries; masses, stiffness and damping must all have {N}",
-                    v.len()
+                Error::config(
+                    format!("structure.{what}"),
+                    format!(
+                        "has {} entries; masses, stiffness and damping must all have {N}",
+                        v.len()
+                    ),
                 )
             })
         };
@@ -138,18 +187,55 @@ impl Config {
             arr(&s.stiffness, "stiffness")?,
             arr(&s.damping, "damping")?,
         )
-        .map_err(|e| anyhow::anyhow!("structure: {e}"))
+        .map_err(|source| Error::Model {
+            section: "structure",
+            source,
+        })
     }
 
     /// The isolator (parameters and limits), validated.
-    pub fn isolator(&self) -> anyhow::Result<Isolator<f64>> {
-        Isolator::new(self.isolator, self.limits).map_err(|e| anyhow::anyhow!("isolator: {e}"))
+    pub fn isolator(&self) -> Result<Isolator<f64>> {
+        Isolator::new(self.isolator, self.limits).map_err(|source| Error::Model {
+            section: "isolator",
+            source,
+        })
     }
 
     /// The rolling supports carrying the structure.
-    pub fn btu(&self, total_mass_kg: f64) -> anyhow::Result<Btu<f64>> {
-        Btu::new(self.btu.mu, total_mass_kg * mre_model::G, self.btu.v_eps)
-            .map_err(|e| anyhow::anyhow!("btu: {e}"))
+    pub fn btu(&self, total_mass_kg: f64) -> Result<Btu<f64>> {
+        Btu::new(self.btu.mu, total_mass_kg * mre_model::G, self.btu.v_eps).map_err(|source| {
+            Error::Model {
+                section: "btu",
+                source,
+            }
+        })
+    }
+
+    /// Sets one value by its dotted key, e.g. `("record.scale", 0.5)` or
+    /// `("controllers.passive.current_a", 3.0)`, with the same checks as a TOML file
+    /// (unknown keys and wrong types are errors naming the key).
+    pub fn set(&mut self, key: &str, value: impl Into<toml::Value>) -> Result<()> {
+        let mut tree = toml::Value::try_from(&*self)
+            .map_err(|e| Error::config(key, format!("cannot represent the configuration: {e}")))?;
+        let mut slot = &mut tree;
+        let parts: Vec<&str> = key.split('.').collect();
+        for (i, part) in parts.iter().enumerate() {
+            let table = slot.as_table_mut().ok_or_else(|| {
+                Error::config(key, format!("`{}` is not a table", parts[..i].join(".")))
+            })?;
+            if i + 1 == parts.len() {
+                table.insert(part.to_string(), value.into());
+                break;
+            }
+            slot = table
+                .entry(part.to_string())
+                .or_insert_with(|| toml::Value::Table(Default::default()));
+        }
+        let cfg: Config = tree
+            .try_into()
+            .map_err(|e: toml::de::Error| Error::config(key, e.message().trim().to_string()))?;
+        *self = cfg;
+        Ok(())
     }
 }
 
@@ -182,7 +268,7 @@ mod tests {
         assert!(e.to_string().contains("k9"), "{e}");
         let c = Config::from_toml("[structure]\nmasses = [30.0, -30.0, 30.0]\n").unwrap();
         let e = c.building::<3>().unwrap_err();
-        assert!(e.to_string().contains("floor mass"), "{e}");
+        assert!(crate::error::report(&e).contains("floor mass"), "{e}");
         let c = Config::from_toml("[structure]\nmasses = [30.0, 30.0]\n").unwrap();
         assert!(c
             .building::<3>()
@@ -191,10 +277,42 @@ mod tests {
             .contains("2 entries"));
         let c = Config::from_toml("[structure]\nmasses = [300.0, 300.0, 300.0]\n").unwrap();
         let b = c.building::<3>().unwrap();
-        assert!(c
-            .btu(b.total_mass())
-            .unwrap_err()
-            .to_string()
-            .contains("retract"));
+        let e = c.btu(b.total_mass()).unwrap_err();
+        assert!(crate::error::report(&e).contains("retract"), "{e}");
+    }
+
+    #[test]
+    fn floors_are_counted_and_bounded() {
+        assert_eq!(Config::default().floors().unwrap(), 3);
+        let c = Config::from_toml(
+            "[structure]\nmasses = [30.0]\nstiffness = [2e5]\ndamping = [200.0]\n",
+        )
+        .unwrap();
+        assert_eq!(c.floors().unwrap(), 1);
+        let c = Config::from_toml("[structure]\nmasses = [30.0, 30.0]\n").unwrap();
+        let e = c.floors().unwrap_err();
+        assert!(e.to_string().starts_with("structure.stiffness"), "{e}");
+        let seven = "[structure]\nmasses = [1.0,1.0,1.0,1.0,1.0,1.0,1.0]\n\
+                     stiffness = [1.0,1.0,1.0,1.0,1.0,1.0,1.0]\n\
+                     damping = [1.0,1.0,1.0,1.0,1.0,1.0,1.0]\n";
+        let e = Config::from_toml(seven).unwrap().floors().unwrap_err();
+        assert!(e.to_string().contains("1 to 6 floors"), "{e}");
+    }
+
+    #[test]
+    fn set_checks_keys_and_types() {
+        let mut c = Config::default();
+        c.set("record.scale", 0.5).unwrap();
+        c.set("controllers.passive.current_a", 3.0).unwrap();
+        assert_eq!(c.record.scale, 0.5);
+        assert_eq!(c.controllers.passive.current_a, 3.0);
+        let e = c.set("record.scael", 0.5).unwrap_err();
+        assert!(e.to_string().contains("scael"), "{e}");
+        let e = c.set("sim.dt", "fast").unwrap_err();
+        assert!(e.to_string().starts_with("sim.dt"), "{e}");
+        assert_eq!(
+            c.sim.dt, 1e-3,
+            "a refused value leaves the config as it was"
+        );
     }
 }

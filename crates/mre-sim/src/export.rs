@@ -21,10 +21,12 @@ use mre_control::{Command, Controller, Measurement, NnInverse, TwoStage};
 use mre_model::IsolatedPlant;
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::{Scenario, FLOORS};
-use crate::sim::{run_isolated, Actuator};
+use mre_control::registry::{RegistryError, MPC_NN};
+use mre_model::{CABINET_FLOORS as FLOORS, CABINET_STATES as STATES};
 
-const STATES: usize = 2 * FLOORS;
+use crate::error::{Error, Result};
+use crate::scenario::Scenario;
+use crate::sim::{run_isolated, Actuator};
 
 /// One exported QP (a line of the file).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -114,18 +116,28 @@ impl QpLine {
 
     /// The QP back in the solvers' form. `du_max` fills the unused rate entry 0.
     /// Errors name the field whose size does not fit `N`.
-    pub fn to_qp<const N: usize>(&self, du_max: f64) -> anyhow::Result<CondensedQp<f64, N>> {
+    pub fn to_qp<const N: usize>(&self, du_max: f64) -> Result<CondensedQp<f64, N>> {
         let rows = 2 * N - 1;
         if self.n != N || self.g.len() != N || self.h.len() != N {
-            anyhow::bail!("QP of step {}: n = {}, expected {N}", self.k, self.n);
+            return Err(Error::Export(format!(
+                "QP of step {}: n = {}, expected {N}",
+                self.k, self.n
+            )));
         }
         if self.lb.len() != rows || self.ub.len() != rows {
-            anyhow::bail!("QP of step {}: lb/ub must have {rows} entries", self.k);
+            return Err(Error::Export(format!(
+                "QP of step {}: lb/ub must have {rows} entries",
+                self.k
+            )));
         }
         let mut qp = CondensedQp::<f64, N>::new(nalgebra::SMatrix::zeros(), 1.0, du_max);
         for (i, row) in self.h.iter().enumerate() {
             if row.len() != N {
-                anyhow::bail!("QP of step {}: H row {i} has {} entries", self.k, row.len());
+                return Err(Error::Export(format!(
+                    "QP of step {}: H row {i} has {} entries",
+                    self.k,
+                    row.len()
+                )));
             }
             for (j, v) in row.iter().enumerate() {
                 qp.h[(i, j)] = *v;
@@ -203,25 +215,31 @@ fn export_n<const N: usize>(
     sc: &Scenario,
     settings: &MpcSettings,
     out: &mut dyn Write,
-) -> anyhow::Result<ExportStats> {
+) -> Result<ExportStats> {
     let cfg = &sc.config;
     let iso = cfg.isolator()?;
     let building = cfg.building::<FLOORS>()?;
     let btu = cfg.btu(building.total_mass())?;
-    let mpc = ClarabelMpc::<FLOORS, STATES, N>::clarabel(settings, &building, iso, btu)
-        .map_err(|e| anyhow::anyhow!("MPC: {e}"))?;
+    let mpc = ClarabelMpc::<FLOORS, STATES, N>::clarabel(settings, &building, iso, btu).map_err(
+        |source| RegistryError::Mpc {
+            name: MPC_NN,
+            source,
+        },
+    )?;
     let nn = match &cfg.controllers.nn.weights {
         None => NnInverse::<f64>::default_network_with(iso),
         Some(p) => {
-            NnInverse::<f64>::load(p, iso).map_err(|e| anyhow::anyhow!("NN inverse: {e}"))?
+            NnInverse::<f64>::load(p, iso).map_err(|source| RegistryError::Weights { source })?
         }
     };
     let opts = FixedOptions {
         max_iter: settings.max_iter,
         tol: settings.feas_tol.max(100.0 * f64::EPSILON) * settings.u_max,
     };
-    let fixed = FixedQp::new(&mpc.last_qp().h, opts)
-        .map_err(|e| anyhow::anyhow!("fixed-size solver: {e}"))?;
+    let fixed = FixedQp::new(&mpc.last_qp().h, opts).map_err(|source| RegistryError::Mpc {
+        name: MPC_NN,
+        source,
+    })?;
     let mut rec = Recorder::<N> {
         ctl: TwoStage::new("mpc-nn", mpc, nn, iso, btu),
         fixed,
@@ -249,30 +267,36 @@ fn export_n<const N: usize>(
         Actuator::Device,
     )?;
     if let Some(e) = rec.error {
-        return Err(anyhow::anyhow!("writing the QPs: {e}"));
+        return Err(Error::write("the QP output", e));
     }
     Ok(rec.stats)
 }
 
 /// Runs `mpc-nn` (Clarabel in the loop, NN inverse, device actuator) on the scenario with
 /// horizon `horizon` (5, 10, 20, 30 or 50) and writes each step's QP to `out` as a JSON line.
-pub fn export_qps(
-    sc: &Scenario,
-    horizon: usize,
-    out: &mut dyn Write,
-) -> anyhow::Result<ExportStats> {
+pub fn export_qps(sc: &Scenario, horizon: usize, out: &mut dyn Write) -> Result<ExportStats> {
+    if sc.floors() != FLOORS {
+        return Err(Error::Export(format!(
+            "the QP export runs the {FLOORS}-floor cabinet; this structure has {} floors",
+            sc.floors()
+        )));
+    }
     let mut s = sc.config.controllers.mpc;
     s.horizon = horizon;
     s.ts = sc.config.sim.ts;
-    s.validate()
-        .map_err(|e| anyhow::anyhow!("MPC settings: {e}"))?;
+    s.validate().map_err(|source| RegistryError::Mpc {
+        name: MPC_NN,
+        source,
+    })?;
     match horizon {
         5 => export_n::<5>(sc, &s, out),
         10 => export_n::<10>(sc, &s, out),
         20 => export_n::<20>(sc, &s, out),
         30 => export_n::<30>(sc, &s, out),
         50 => export_n::<50>(sc, &s, out),
-        n => anyhow::bail!("--horizon {n}: supported horizons are 5, 10, 20, 30, 50"),
+        n => Err(Error::Export(format!(
+            "horizon {n}: supported horizons are 5, 10, 20, 30, 50"
+        ))),
     }
 }
 

@@ -1,31 +1,38 @@
-//! # mre-sim: records, closed-loop runs, campaigns, identification, training, reports
+//! # mre-sim: records, closed-loop runs, comparisons and reports
 //!
 //! The host side of the toolkit (`std`). Table of contents:
+//! - [`error`]: the library's [`Error`] (path, line, key and cause kept) and [`error::report`];
 //! - [`record`]: ground-motion records (PEER AT2, CSV with units, the bundled El Centro);
-//! - [`config`]: the TOML run configuration;
+//! - [`config`]: the TOML run configuration (pure data);
 //! - [`sim`]: the closed loop (RK4 plant, sampled controller, held command);
-//! - [`scenario`]: a configuration with its record, run by controller name;
-//! - [`controllers`]: controllers by name;
+//! - [`scenario`]: a configuration with its record, run by controller name, 1–6 floors;
 //! - [`report`]: `summary.json`, `timeseries.csv` and the printed table;
 //! - [`compare`]: every controller against the fixed base, the peak-response table;
-//! - [`compare_plots`]: the figures of `compare`;
 //! - [`spectrum`]: amplitude spectra and acceleration transmissibility (FFT);
-//! - [`plots`]: SVG figures of panels of line series (plotters);
-//! - [`campaign`]: the synthetic bench-test campaign (tests.csv, inverse.csv);
-//! - [`identify`]: hybrid-GA identification of the isolator's eight parameters;
 //! - [`export`]: the MPC QPs of a closed-loop run as JSON lines (for peer solvers);
-//! - [`train`]: Levenberg–Marquardt training of the neural-network inverse model;
-//! - [`cli`]: the `mre-sim` command line, one module per subcommand.
+//! - [`plots`], [`compare_plots`] (feature `plots`): SVG figures (plotters);
+//! - `cli` (feature `cli`): the `mre-sim` command line; not public API.
+//!
+//! Controllers are built by name by [`mre_control::registry`]; the bench-test campaign,
+//! identification and training live in `mre-fit`.
+//!
+//! Features: `plots` (plotters) and `cli` (clap, indicatif, anyhow; implies `plots`), both on
+//! by default. A library user such as the Python module turns both off.
 #![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
 pub mod campaign;
+#[cfg(feature = "cli")]
+#[doc(hidden)]
 pub mod cli;
 pub mod compare;
+#[cfg(feature = "plots")]
 pub mod compare_plots;
 pub mod config;
-pub mod controllers;
+pub mod error;
 pub mod export;
 pub mod identify;
+#[cfg(feature = "plots")]
 pub mod plots;
 pub mod record;
 pub mod report;
@@ -33,3 +40,5 @@ pub mod scenario;
 pub mod sim;
 pub mod spectrum;
 pub mod train;
+
+pub use error::{Error, Result};

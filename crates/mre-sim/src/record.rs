@@ -30,7 +30,7 @@ pub const DT_REL_TOL: f64 = 1e-6;
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
     /// The file could not be read.
-    #[error("cannot read record file {}: {source}", path.display())]
+    #[error("cannot read record file {}", path.display())]
     Io {
         /// The path that was asked for.
         path: PathBuf,

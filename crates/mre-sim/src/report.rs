@@ -7,6 +7,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
+use crate::error::Error;
 use crate::sim::{Counters, RunOutput};
 
 /// Identifies a run in its summary.
@@ -96,18 +97,13 @@ fn rms(it: impl Iterator<Item = f64>) -> f64 {
 
 impl Summary {
     /// Computes the summary of a run.
-    pub fn new<const N: usize>(info: &RunInfo, out: &RunOutput<N>) -> Self {
+    pub fn new(info: &RunInfo, out: &RunOutput) -> Self {
         let tr = &out.trace;
-        let per_floor = |f: &dyn Fn(usize) -> f64| (0..N).map(f).collect::<Vec<_>>();
-        let peak_abs_accel_mps2 = per_floor(&|i| peak(tr.a.iter().map(|a| a[i])));
-        let rms_abs_accel_mps2 = per_floor(&|i| rms(tr.a.iter().map(|a| a[i])));
-        let peak_rel_disp_m = per_floor(&|i| peak(tr.x.iter().map(|x| x[i])));
-        let peak_drift_m = per_floor(&|i| {
-            peak(
-                tr.x.iter()
-                    .map(|x| if i == 0 { x[0] } else { x[i] - x[i - 1] }),
-            )
-        });
+        let per_floor = |f: &dyn Fn(usize) -> f64| (0..tr.floors).map(f).collect::<Vec<_>>();
+        let peak_abs_accel_mps2 = per_floor(&|i| peak(tr.a_floor(i)));
+        let rms_abs_accel_mps2 = per_floor(&|i| rms(tr.a_floor(i)));
+        let peak_rel_disp_m = per_floor(&|i| peak(tr.x_floor(i)));
+        let peak_drift_m = per_floor(&|i| peak(tr.drift(i)));
         let isolated = info.envelope_m.is_some();
         let stroke = isolated.then(|| peak_rel_disp_m.first().copied().unwrap_or(0.0));
         let currents: Vec<f64> = tr.current.iter().flatten().copied().collect();
@@ -160,10 +156,14 @@ impl Summary {
     }
 
     /// Reads a `summary.json`.
-    pub fn read_json(path: &Path) -> anyhow::Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
-        serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+    pub fn read_json(path: &Path) -> crate::error::Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::read(path, e))?;
+        serde_json::from_str(&text).map_err(|e| Error::Json {
+            path: path.to_path_buf(),
+            line: Some(e.line()),
+            column: Some(e.column()),
+            message: e.to_string(),
+        })
     }
 
     /// The peak-response table as fixed-width text.
@@ -227,13 +227,14 @@ fn opt(v: Option<f64>) -> String {
 
 /// Writes `timeseries.csv`: `t_s, ag_mps2, x1_m.., v1_mps.., a1_mps2.., current_a, f_desired_n,
 /// f_isolator_n`, one row per plant step (empty cells where a value does not apply).
-pub fn write_timeseries<const N: usize>(path: &Path, out: &RunOutput<N>) -> std::io::Result<()> {
+pub fn write_timeseries(path: &Path, out: &RunOutput) -> std::io::Result<()> {
+    let n = out.trace.floors;
     let f = std::fs::File::create(path)?;
     let mut w = std::io::BufWriter::new(f);
     let mut header = vec!["t_s".to_string(), "ag_mps2".to_string()];
-    header.extend((1..=N).map(|i| format!("x{i}_m")));
-    header.extend((1..=N).map(|i| format!("v{i}_mps")));
-    header.extend((1..=N).map(|i| format!("a{i}_mps2")));
+    header.extend((1..=n).map(|i| format!("x{i}_m")));
+    header.extend((1..=n).map(|i| format!("v{i}_mps")));
+    header.extend((1..=n).map(|i| format!("a{i}_mps2")));
     header.extend(["current_a", "f_desired_n", "f_isolator_n"].map(String::from));
     writeln!(w, "{}", header.join(","))?;
     let tr = &out.trace;
@@ -242,7 +243,7 @@ pub fn write_timeseries<const N: usize>(path: &Path, out: &RunOutput<N>) -> std:
         line.clear();
         use std::fmt::Write as _;
         let _ = write!(line, "{},{:e}", fmt_time(tr.t[k]), tr.ag[k]);
-        for arr in [&tr.x[k], &tr.v[k], &tr.a[k]] {
+        for arr in [tr.x_row(k), tr.v_row(k), tr.a_row(k)] {
             for v in arr.iter() {
                 let _ = write!(line, ",{v:e}");
             }

@@ -1,17 +1,37 @@
 //! A scenario: the configuration with its record loaded, ready to run any controller on it.
+//!
+//! The structure's number of floors (1 to [`MAX_FLOORS`]) is known only at run time; it
+//! is turned into the const generics of the core in one place, [`Scenario::run_with`].
 
 use std::path::Path;
 
-use mre_model::{FixedBasePlant, IsolatedPlant};
+use mre_control::registry::{self, FIXED_BASE};
+use mre_model::{FixedBasePlant, IsolatedPlant, MAX_FLOORS};
 
 use crate::config::Config;
-use crate::controllers::{self, FIXED_BASE};
+use crate::error::{Error, Result};
 use crate::record::GroundMotion;
 use crate::report::{write_timeseries, RunInfo, Summary};
 use crate::sim::{run_fixed_base, run_isolated, Actuator, RunOutput};
 
-/// Floors of the reference cabinet, the case the command line runs.
-pub const FLOORS: usize = mre_model::CABINET_FLOORS;
+/// Calls `f::<N, 2N>(args…)` for the run-time floor count `n` (1 to [`MAX_FLOORS`]): the one
+/// place where the size of the structure becomes a const generic.
+macro_rules! with_floors {
+    ($n:expr, $f:ident($($arg:expr),*)) => {
+        match $n {
+            1 => $f::<1, 2>($($arg),*),
+            2 => $f::<2, 4>($($arg),*),
+            3 => $f::<3, 6>($($arg),*),
+            4 => $f::<4, 8>($($arg),*),
+            5 => $f::<5, 10>($($arg),*),
+            6 => $f::<6, 12>($($arg),*),
+            n => Err(Error::config(
+                "structure.masses",
+                format!("has {n} entries; a structure has 1 to {MAX_FLOORS} floors"),
+            )),
+        }
+    };
+}
 
 /// A configuration with its record loaded and scaled.
 #[derive(Debug, Clone)]
@@ -22,33 +42,48 @@ pub struct Scenario {
     pub record: GroundMotion,
     /// Duration to simulate (s).
     pub duration: f64,
+    floors: usize,
 }
 
 impl Scenario {
     /// Loads the record named in the configuration and checks the whole setup.
-    pub fn new(config: Config) -> anyhow::Result<Self> {
+    pub fn new(config: Config) -> Result<Self> {
         let record = crate::record::resolve(&config.record.name)?;
-        let scale = config.record.scale;
-        let record = record
-            .scaled(scale)
-            .map_err(|e| anyhow::anyhow!("record scale: {e}"))?;
+        Self::with_record(config, record)
+    }
+
+    /// A scenario on a record given as data (its name is kept); the configuration's
+    /// `record.scale` and `record.duration` apply to it, `record.name` is not used.
+    pub fn with_record(config: Config, record: GroundMotion) -> Result<Self> {
+        let record = record.scaled(config.record.scale)?;
         let duration = match config.record.duration {
             None => record.duration(),
             Some(d) if d.is_finite() && d > 0.0 => d.min(record.duration()),
             Some(d) => {
-                anyhow::bail!("record duration must be a positive number of seconds, got {d}")
+                return Err(Error::config(
+                    "record.duration",
+                    format!("must be a positive number of seconds, got {d}"),
+                ))
             }
         };
         config.sim.validate()?;
+        let floors = config.floors()?;
         // Check the plant once here so that every run below reports the same error.
-        let b = config.building::<FLOORS>()?;
+        let mass: f64 = config.structure.masses.iter().sum();
+        check_structure(&config, floors)?;
         config.isolator()?;
-        config.btu(b.total_mass())?;
+        config.btu(mass)?;
         Ok(Self {
             config,
             record,
             duration,
+            floors,
         })
+    }
+
+    /// Number of floors of the structure.
+    pub fn floors(&self) -> usize {
+        self.floors
     }
 
     fn info(&self, controller: &str, envelope: Option<f64>) -> RunInfo {
@@ -64,68 +99,76 @@ impl Scenario {
     }
 
     /// Runs the fixed base or a named controller on the isolator.
-    pub fn run(&self, controller: &str) -> anyhow::Result<(Summary, RunOutput<FLOORS>)> {
+    pub fn run(&self, controller: &str) -> Result<(Summary, RunOutput)> {
         self.run_with(controller, Actuator::Device)
     }
 
     /// As [`run`](Self::run), choosing the actuator (the ideal one imposes the desired force).
-    pub fn run_with(
-        &self,
-        controller: &str,
-        actuator: Actuator,
-    ) -> anyhow::Result<(Summary, RunOutput<FLOORS>)> {
-        let cfg = &self.config;
-        let building = cfg.building::<FLOORS>()?;
-        let ground = &self.record;
-        if controller == FIXED_BASE {
-            let out = run_fixed_base(
-                &FixedBasePlant { building },
-                ground,
-                self.duration,
-                &cfg.sim,
-            )?;
-            return Ok((Summary::new(&self.info(controller, None), &out), out));
+    pub fn run_with(&self, controller: &str, actuator: Actuator) -> Result<(Summary, RunOutput)> {
+        if !registry::is_known(controller) {
+            return Err(registry::RegistryError::Unknown {
+                name: controller.into(),
+            }
+            .into());
         }
-        let isolator = cfg.isolator()?;
-        let plant = IsolatedPlant {
-            building,
-            isolator,
-            btu: cfg.btu(building.total_mass())?,
-        };
-        let mut ctl = controllers::build(controller, cfg)?;
-        let out = run_isolated(
-            &plant,
-            ctl.as_mut(),
-            ground,
-            self.duration,
-            &cfg.sim,
-            actuator,
-        )?;
-        let info = self.info(controller, Some(isolator.limits().envelope_m));
-        Ok((Summary::new(&info, &out), out))
+        with_floors!(self.floors, run_sized(self, controller, actuator))
     }
 
     /// Runs and writes `summary.json` and `timeseries.csv` into `dir` (created if needed).
-    pub fn run_to_dir(
-        &self,
-        controller: &str,
-        dir: &Path,
-    ) -> anyhow::Result<(Summary, RunOutput<FLOORS>)> {
+    pub fn run_to_dir(&self, controller: &str, dir: &Path) -> Result<(Summary, RunOutput)> {
         let (summary, out) = self.run(controller)?;
         write_run(dir, &summary, &out)?;
         Ok((summary, out))
     }
 }
 
+fn check_structure(cfg: &Config, floors: usize) -> Result<()> {
+    fn check<const N: usize, const S: usize>(cfg: &Config) -> Result<()> {
+        cfg.building::<N>().map(|_| ())
+    }
+    with_floors!(floors, check(cfg))
+}
+
+fn run_sized<const N: usize, const S: usize>(
+    sc: &Scenario,
+    controller: &str,
+    actuator: Actuator,
+) -> Result<(Summary, RunOutput)> {
+    let cfg = &sc.config;
+    let building = cfg.building::<N>()?;
+    let ground = &sc.record;
+    if controller == FIXED_BASE {
+        let out = run_fixed_base(&FixedBasePlant { building }, ground, sc.duration, &cfg.sim)?;
+        return Ok((Summary::new(&sc.info(controller, None), &out), out));
+    }
+    let isolator = cfg.isolator()?;
+    let btu = cfg.btu(building.total_mass())?;
+    let plant = IsolatedPlant {
+        building,
+        isolator,
+        btu,
+    };
+    let mut ctl = registry::build::<N, S>(
+        controller,
+        &cfg.controllers,
+        isolator,
+        btu,
+        building,
+        cfg.sim.ts,
+    )?;
+    let out = run_isolated(&plant, &mut ctl, ground, sc.duration, &cfg.sim, actuator)?;
+    let info = sc.info(controller, Some(isolator.limits().envelope_m));
+    Ok((Summary::new(&info, &out), out))
+}
+
 /// Writes a run's `summary.json` and `timeseries.csv` into `dir`.
-pub fn write_run(dir: &Path, summary: &Summary, out: &RunOutput<FLOORS>) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
+pub fn write_run(dir: &Path, summary: &Summary, out: &RunOutput) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
+    let path = dir.join("summary.json");
     summary
-        .write_json(&dir.join("summary.json"))
-        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", dir.join("summary.json").display()))?;
-    write_timeseries(&dir.join("timeseries.csv"), out).map_err(|e| {
-        anyhow::anyhow!("cannot write {}: {e}", dir.join("timeseries.csv").display())
-    })?;
+        .write_json(&path)
+        .map_err(|e| Error::write(&path, e))?;
+    let path = dir.join("timeseries.csv");
+    write_timeseries(&path, out).map_err(|e| Error::write(&path, e))?;
     Ok(())
 }

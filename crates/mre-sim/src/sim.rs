@@ -113,18 +113,23 @@ impl Counters {
 }
 
 /// The time histories of a run, one entry per plant step (columns of `timeseries.csv`).
+///
+/// The per-floor signals are stored row-major, `floors` values per step: row `k` of the
+/// displacements is [`x_row(k)`](Self::x_row), floor `i` over time [`x_floor(i)`](Self::x_floor).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Trace<const N: usize> {
+pub struct Trace {
+    /// Number of floors (values per row of `x`, `v`, `a`).
+    pub floors: usize,
     /// Time (s).
     pub t: Vec<f64>,
     /// Ground acceleration (m/s²).
     pub ag: Vec<f64>,
-    /// Floor displacements relative to the ground (m).
-    pub x: Vec<[f64; N]>,
-    /// Floor velocities relative to the ground (m/s).
-    pub v: Vec<[f64; N]>,
-    /// Absolute floor accelerations (m/s²).
-    pub a: Vec<[f64; N]>,
+    /// Floor displacements relative to the ground (m), row-major.
+    pub x: Vec<f64>,
+    /// Floor velocities relative to the ground (m/s), row-major.
+    pub v: Vec<f64>,
+    /// Absolute floor accelerations (m/s²), row-major.
+    pub a: Vec<f64>,
     /// Coil current (A); `None` on a fixed base.
     pub current: Vec<Option<f64>>,
     /// Desired isolator force (N), where a controller asks for one.
@@ -133,14 +138,15 @@ pub struct Trace<const N: usize> {
     pub f_isolator: Vec<Option<f64>>,
 }
 
-impl<const N: usize> Trace<N> {
-    fn with_capacity(n: usize) -> Self {
+impl Trace {
+    fn with_capacity(floors: usize, n: usize) -> Self {
         Self {
+            floors,
             t: Vec::with_capacity(n),
             ag: Vec::with_capacity(n),
-            x: Vec::with_capacity(n),
-            v: Vec::with_capacity(n),
-            a: Vec::with_capacity(n),
+            x: Vec::with_capacity(n * floors),
+            v: Vec::with_capacity(n * floors),
+            a: Vec::with_capacity(n * floors),
             current: Vec::with_capacity(n),
             f_desired: Vec::with_capacity(n),
             f_isolator: Vec::with_capacity(n),
@@ -156,13 +162,63 @@ impl<const N: usize> Trace<N> {
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }
+
+    fn row<'a>(&self, data: &'a [f64], k: usize) -> &'a [f64] {
+        &data[k * self.floors..(k + 1) * self.floors]
+    }
+
+    fn floor<'a>(&self, data: &'a [f64], i: usize) -> impl Iterator<Item = f64> + 'a {
+        data.iter().skip(i).step_by(self.floors.max(1)).copied()
+    }
+
+    /// Displacements of every floor at row `k` (m).
+    pub fn x_row(&self, k: usize) -> &[f64] {
+        self.row(&self.x, k)
+    }
+
+    /// Velocities of every floor at row `k` (m/s).
+    pub fn v_row(&self, k: usize) -> &[f64] {
+        self.row(&self.v, k)
+    }
+
+    /// Absolute accelerations of every floor at row `k` (m/s²).
+    pub fn a_row(&self, k: usize) -> &[f64] {
+        self.row(&self.a, k)
+    }
+
+    /// Displacement of floor `i` (0-based) over time (m).
+    pub fn x_floor(&self, i: usize) -> impl Iterator<Item = f64> + '_ {
+        self.floor(&self.x, i)
+    }
+
+    /// Velocity of floor `i` (0-based) over time (m/s).
+    pub fn v_floor(&self, i: usize) -> impl Iterator<Item = f64> + '_ {
+        self.floor(&self.v, i)
+    }
+
+    /// Absolute acceleration of floor `i` (0-based) over time (m/s²).
+    pub fn a_floor(&self, i: usize) -> impl Iterator<Item = f64> + '_ {
+        self.floor(&self.a, i)
+    }
+
+    /// Drift of storey `i` (0-based; storey 0 is floor 1 − ground) over time (m).
+    pub fn drift(&self, i: usize) -> impl Iterator<Item = f64> + '_ {
+        (0..self.len()).map(move |k| {
+            let x = self.x_row(k);
+            if i == 0 {
+                x[0]
+            } else {
+                x[i] - x[i - 1]
+            }
+        })
+    }
 }
 
 /// What a run gives: its time histories, counters, divergence time and wall time.
 #[derive(Debug, Clone)]
-pub struct RunOutput<const N: usize> {
+pub struct RunOutput {
     /// Time histories.
-    pub trace: Trace<N>,
+    pub trace: Trace,
     /// Controller counters (all zero on a fixed base).
     pub counters: Counters,
     /// Time (s) at which the run diverged (non-finite state or stroke beyond the stop).
@@ -210,13 +266,13 @@ pub fn run_fixed_base<const N: usize>(
     ground: &GroundMotion,
     duration: f64,
     settings: &SimSettings,
-) -> Result<RunOutput<N>, SimError> {
+) -> Result<RunOutput, SimError> {
     settings.validate()?;
     check_ground(ground)?;
     check_duration(duration)?;
     let start = Instant::now();
     let n = (duration / settings.dt + 1e-9).floor() as usize;
-    let mut trace = Trace::with_capacity(n + 1);
+    let mut trace = Trace::with_capacity(N, n + 1);
     let mut s = State::<f64, N>::rest();
     let act = Actuation::Force(0.0);
     let mut diverged = None;
@@ -252,13 +308,13 @@ pub fn run_isolated<const N: usize>(
     duration: f64,
     settings: &SimSettings,
     actuator: Actuator,
-) -> Result<RunOutput<N>, SimError> {
+) -> Result<RunOutput, SimError> {
     let ratio = settings.validate()?;
     check_ground(ground)?;
     check_duration(duration)?;
     let start = Instant::now();
     let n = (duration / settings.dt + 1e-9).floor() as usize;
-    let mut trace = Trace::with_capacity(n + 1);
+    let mut trace = Trace::with_capacity(N, n + 1);
     let mut counters = Counters::default();
     let mut s = State::<f64, N>::rest();
     let mut cmd = Command {
@@ -324,7 +380,7 @@ fn check_duration(duration: f64) -> Result<(), SimError> {
 
 #[allow(clippy::too_many_arguments)]
 fn push_row<const N: usize>(
-    tr: &mut Trace<N>,
+    tr: &mut Trace,
     t: f64,
     ag: f64,
     s: &State<f64, N>,
@@ -335,9 +391,9 @@ fn push_row<const N: usize>(
 ) {
     tr.t.push(t);
     tr.ag.push(ag);
-    tr.x.push(s.x.into());
-    tr.v.push(s.v.into());
-    tr.a.push((*a).into());
+    tr.x.extend(s.x.iter());
+    tr.v.extend(s.v.iter());
+    tr.a.extend(a.iter());
     tr.current.push(current);
     tr.f_desired.push(f_desired);
     tr.f_isolator.push(f_isolator);

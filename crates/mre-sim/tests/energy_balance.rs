@@ -10,17 +10,17 @@ use mre_sim::scenario::Scenario;
 use mre_sim::sim::RunOutput;
 use nalgebra::SVector;
 
-fn state(out: &RunOutput<3>, k: usize) -> State<f64, 3> {
+fn state(out: &RunOutput, k: usize) -> State<f64, 3> {
     State {
-        x: SVector::from(out.trace.x[k]),
-        v: SVector::from(out.trace.v[k]),
+        x: SVector::from_column_slice(out.trace.x_row(k)),
+        v: SVector::from_column_slice(out.trace.v_row(k)),
     }
 }
 
 /// Trapezoidal integrals of input and dissipated power, and the stored energy at the end.
 fn balance<P: Plant<f64, 3>>(
     plant: &P,
-    out: &RunOutput<3>,
+    out: &RunOutput,
     dissipation: impl Fn(&State<f64, 3>) -> f64,
     stored: impl Fn(&State<f64, 3>) -> f64,
 ) -> (f64, f64, f64) {

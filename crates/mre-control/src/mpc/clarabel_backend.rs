@@ -152,13 +152,20 @@ impl<const N: usize> ClarabelQp<N> {
         })
     }
 
-    /// Sets Clarabel up from the MPC settings (tuned settings, `u_scale = u_max`).
+    /// Sets Clarabel up from the MPC settings (`u_scale = u_max`): the stock settings at
+    /// `clarabel_tol` and `clarabel_max_iter`, or the tuned ones with `clarabel_tuned`.
     pub fn from_settings(h: &SMatrix<f64, N, N>, s: &MpcSettings) -> Result<Self, MpcError> {
-        Self::new(
-            h,
-            s.u_max,
-            tuned_settings(s.clarabel_tol, s.clarabel_max_iter),
-        )
+        let settings = if s.clarabel_tuned {
+            tuned_settings(s.clarabel_tol, s.clarabel_max_iter)
+        } else {
+            let mut st = stock_settings();
+            st.max_iter = s.clarabel_max_iter;
+            st.tol_gap_abs = s.clarabel_tol;
+            st.tol_gap_rel = s.clarabel_tol;
+            st.tol_feas = s.clarabel_tol;
+            st
+        };
+        Self::new(h, s.u_max, settings)
     }
 
     /// The Clarabel solver inside (e.g. to compare its own allocations with this wrapper's).

@@ -1,7 +1,7 @@
 //! Model-predictive control, the primary stage of the article's controller (DESIGN §5.1).
 //!
 //! Every control period the law solves a condensed QP over the next `N` isolator forces and
-//! applies the first. Two backends solve the same QP: Clarabel on a host (`std`) and a
+//! applies the first. Two backends solve the same QP: Clarabel on a host (feature `clarabel`) and a
 //! fixed-size dual active-set solver that links into firmware (`no_std`, no heap).
 //!
 //! Table of contents:
@@ -9,7 +9,7 @@
 //! - [`prediction`]: the outputs, weights and condensed prediction (`H`, maps to `g`);
 //! - [`qp`]: the QP of one step, a backend's solution, the [`QpSolver`] trait, plain-data export;
 //! - [`fixed`]: the fixed-size, heap-free solver;
-//! - [`clarabel_backend`]: the Clarabel solver (`std`);
+//! - [`clarabel_backend`]: the Clarabel solver (feature `clarabel`);
 //! - [`kkt`]: an independent optimality (KKT) check of any solution;
 //! - [`controller`]: the [`Mpc`] primary law with its fallbacks;
 //! - [`runtime`]: an MPC whose horizon and backend are chosen at run time (`std`).
@@ -24,7 +24,7 @@ pub mod prediction;
 pub mod qp;
 pub mod settings;
 
-#[cfg(feature = "std")]
+#[cfg(feature = "clarabel")]
 pub mod clarabel_backend;
 #[cfg(feature = "std")]
 pub mod runtime;
@@ -34,7 +34,7 @@ pub use fixed::{FixedOptions, FixedQp, WarmStart};
 pub use qp::{CondensedQp, QpSolution, QpSolver};
 pub use settings::{BandMode, MpcBackend, MpcError, MpcSettings, Preview, SUPPORTED_HORIZONS};
 
-#[cfg(feature = "std")]
+#[cfg(feature = "clarabel")]
 pub use clarabel_backend::{ClarabelMpc, ClarabelQp};
 #[cfg(feature = "std")]
 pub use qp::QpRecord;

@@ -7,6 +7,7 @@
 
 use mre_model::{Btu, Isolator, ShearBuilding};
 
+#[cfg(feature = "clarabel")]
 use super::clarabel_backend::ClarabelQp;
 use super::controller::Mpc;
 use super::fixed::{FixedOptions, FixedQp};
@@ -20,7 +21,8 @@ use crate::two_stage::PrimaryLaw;
 pub enum AnySolver<const N: usize> {
     /// The fixed-size solver.
     Fixed(FixedQp<f64, N>),
-    /// Clarabel.
+    /// Clarabel (feature `clarabel`).
+    #[cfg(feature = "clarabel")]
     Clarabel(Box<ClarabelQp<N>>),
 }
 
@@ -28,6 +30,7 @@ impl<const N: usize> QpSolver<f64, N> for AnySolver<N> {
     fn name(&self) -> &'static str {
         match self {
             AnySolver::Fixed(s) => s.name(),
+            #[cfg(feature = "clarabel")]
             AnySolver::Clarabel(s) => s.name(),
         }
     }
@@ -35,6 +38,7 @@ impl<const N: usize> QpSolver<f64, N> for AnySolver<N> {
     fn solve_step(&mut self, qp: &CondensedQp<f64, N>, out: &mut QpSolution<f64, N>) {
         match self {
             AnySolver::Fixed(s) => s.solve_step(qp, out),
+            #[cfg(feature = "clarabel")]
             AnySolver::Clarabel(s) => s.solve_step(qp, out),
         }
     }
@@ -42,6 +46,7 @@ impl<const N: usize> QpSolver<f64, N> for AnySolver<N> {
     fn reset(&mut self) {
         match self {
             AnySolver::Fixed(s) => QpSolver::reset(s),
+            #[cfg(feature = "clarabel")]
             AnySolver::Clarabel(s) => QpSolver::reset(s.as_mut()),
         }
     }
@@ -94,9 +99,12 @@ fn build_n<const F: usize, const S: usize, const N: usize>(
             )
             .map(AnySolver::Fixed)
         }
+        #[cfg(feature = "clarabel")]
         MpcBackend::Clarabel => {
             ClarabelQp::from_settings(h, s).map(|c| AnySolver::Clarabel(Box::new(c)))
         }
+        #[cfg(not(feature = "clarabel"))]
+        MpcBackend::Clarabel => Err(MpcError::BackendUnavailable),
     })?;
     Ok(Box::new(m))
 }

@@ -108,8 +108,9 @@ pub struct MpcSettings {
     pub relax_rate_to_band: bool,
     /// Ground-acceleration preview. Default `zero` (DESIGN §5.1).
     pub preview: Preview,
-    /// QP solver for a run-time built MPC. Default `clarabel` with `std` (DESIGN §5.1),
-    /// `fixed` without.
+    /// QP solver for a run-time built MPC. Default `fixed`: it solves the same QP exactly (an
+    /// active-set method ends on the optimum, not near it) about 100× faster than Clarabel,
+    /// heap-free. `clarabel` (feature `clarabel`) is the interior-point reference.
     pub backend: MpcBackend,
     /// Iteration cap of the fixed-size solver (added or dropped constraints). Default 100:
     /// a cold start needs at most a few times the 2N − 1 rows.
@@ -118,12 +119,16 @@ pub struct MpcSettings {
     /// Default 1e-9 (5e-7 N), well under the 1e-3·u_max agreement required with Clarabel.
     /// With `f32` the solver uses at least 1e-5.
     pub feas_tol: f64,
-    /// Clarabel's iteration cap. Default 50: the tuned solver needs 5–10 on these QPs.
+    /// Clarabel's iteration cap. Default 200, Clarabel's own.
     pub clarabel_max_iter: u32,
-    /// Clarabel's duality-gap tolerance (relative and absolute, –; feasibility uses a tenth
-    /// of it). Default 1e-6: first moves within 5e-4·u_max of the exact solution on El Centro
-    /// QPs (the MPC needs 1e-3·u_max), one iteration fewer than 1e-8 (see `tuned_settings`).
+    /// Clarabel's duality-gap tolerance (relative and absolute, –; feasibility uses the same).
+    /// Default 1e-8, Clarabel's own: the reference solves to its stock accuracy.
     pub clarabel_tol: f64,
+    /// Clarabel's preset. Default false: the stock settings (equilibration and iterative
+    /// refinement on), so the backend is a reference. True: the settings tuned for speed on
+    /// this QP family (`clarabel_backend::tuned_settings`: about 2× faster, objective gaps
+    /// near 1e-4 relative late in the El Centro record).
+    pub clarabel_tuned: bool,
 }
 
 impl Default for MpcSettings {
@@ -146,15 +151,12 @@ impl Default for MpcSettings {
             band: BandMode::First,
             relax_rate_to_band: true,
             preview: Preview::Zero,
-            backend: if cfg!(feature = "std") {
-                MpcBackend::Clarabel
-            } else {
-                MpcBackend::Fixed
-            },
+            backend: MpcBackend::Fixed,
             max_iter: 100,
             feas_tol: 1e-9,
-            clarabel_max_iter: 50,
-            clarabel_tol: 1e-6,
+            clarabel_max_iter: 200,
+            clarabel_tol: 1e-8,
+            clarabel_tuned: false,
         }
     }
 }
@@ -188,7 +190,7 @@ pub enum MpcError {
     },
     /// Every weight is zero: the cost does not determine the forces.
     NotPositiveDefinite,
-    /// The Clarabel backend was asked for without the `std` feature.
+    /// The Clarabel backend was asked for in a build without the `clarabel` feature.
     BackendUnavailable,
     /// The model could not be built or discretised.
     Model(ModelError),
@@ -215,7 +217,7 @@ impl fmt::Display for MpcError {
             ),
             MpcError::BackendUnavailable => write!(
                 f,
-                "mpc backend \"clarabel\" needs the std feature of mre-control; use \"fixed\""
+                "mpc backend \"clarabel\" needs the clarabel feature of mre-control; use \"fixed\""
             ),
             MpcError::Model(e) => write!(f, "mpc model: {e}"),
             MpcError::Solver(e) => write!(f, "mpc solver setup: {e}"),
@@ -289,7 +291,7 @@ impl MpcSettings {
         if self.force_weight == 0.0 && self.rate_weight == 0.0 && self.accel_weight == 0.0 {
             return Err(MpcError::NotPositiveDefinite);
         }
-        if self.backend == MpcBackend::Clarabel && !cfg!(feature = "std") {
+        if self.backend == MpcBackend::Clarabel && !cfg!(feature = "clarabel") {
             return Err(MpcError::BackendUnavailable);
         }
         Ok(())

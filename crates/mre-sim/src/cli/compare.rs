@@ -5,11 +5,11 @@ use std::path::PathBuf;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
+use mre_control::mpc::BandMode;
+use mre_control::registry::{self, FIXED_BASE, MPC_NN};
+
 use crate::cli::run::ScenarioArgs;
 use crate::compare::{self, Variant};
-use mre_control::mpc::BandMode;
-
-use crate::controllers::{self, FIXED_BASE};
 
 /// `mre-sim compare`.
 #[derive(Debug, clap::Args)]
@@ -50,13 +50,13 @@ pub fn variants(cfg: &crate::config::Config) -> anyhow::Result<Vec<Variant>> {
             tweak: Box::new(move |c| c.controllers.passive.current_a = i_hi),
         },
     ];
-    for name in controllers::NAMES.iter().filter(|n| **n != "passive") {
+    for name in registry::NAMES.iter().filter(|n| **n != "passive") {
         v.push(Variant::plain(name));
-        if *name == controllers::MPC_NN {
+        if *name == MPC_NN {
             // The semi-active band options of the MPC (its default is `first`).
             for band in [BandMode::None, BandMode::Horizon] {
                 v.push(Variant {
-                    label: format!("{name}-band-{}", controllers::band_label(band)),
+                    label: format!("{name}-band-{}", registry::band_label(band)),
                     controller: name.to_string(),
                     tweak: Box::new(move |c| c.controllers.mpc.band = band),
                 });

@@ -1,0 +1,319 @@
+//! Every controller by name (`std`): one settings table ([`ControllersConfig`]), one list of
+//! names ([`NAMES`]) and one builder ([`build`]) for the command line, the studies and Python.
+//!
+//! The builder is const-generic in the number of floors `F` (and states `S = 2F`), like the
+//! laws themselves; a caller that learns the size at run time dispatches once, above it.
+
+use core::fmt;
+use std::path::PathBuf;
+
+use mre_model::{Btu, Isolator, ShearBuilding};
+use serde::{Deserialize, Serialize};
+
+use crate::baselines::{
+    self, Baseline, BaselineConfig, BaselineError, ClippedOptimalSettings, LqrSettings,
+    LyapunovSettings, OnOffSettings, PassiveSettings, SlidingModeSettings,
+};
+use crate::controller::{Command, Controller, Measurement};
+use crate::inverse::AnalyticInverse;
+use crate::mpc::{AnyMpc, BandMode, MpcError, MpcSettings};
+use crate::nn::{LoadError, NnInverse};
+use crate::two_stage::TwoStage;
+
+/// The article's controller: MPC desired force, neural-network inverse (DESIGN §5).
+pub const MPC_NN: &str = "mpc-nn";
+/// MPC desired force, analytic inverse of the isolator model (DESIGN §2, §5.1).
+pub const MPC_ANALYTIC: &str = "mpc-analytic";
+/// The name of the fixed-base configuration: a plant (storey 1 instead of the isolator), not
+/// a controller; accepted wherever a controller name is.
+pub const FIXED_BASE: &str = "fixed-base";
+
+/// Every controller name [`build`] accepts, in table order (the fixed base is not one).
+pub const NAMES: [&str; 8] = [
+    MPC_NN,
+    MPC_ANALYTIC,
+    baselines::PASSIVE,
+    baselines::ON_OFF,
+    baselines::LYAPUNOV,
+    baselines::CLIPPED_OPTIMAL,
+    baselines::LQR_INVERSE,
+    baselines::SLIDING_MODE,
+];
+
+/// Whether `name` is a controller [`build`] knows or the fixed base.
+pub fn is_known(name: &str) -> bool {
+    name == FIXED_BASE || NAMES.contains(&name)
+}
+
+/// The known names as one comma-separated list (fixed base first), for error messages.
+pub fn known_names() -> String {
+    let mut s = String::from(FIXED_BASE);
+    for n in NAMES {
+        s.push_str(", ");
+        s.push_str(n);
+    }
+    s
+}
+
+/// Settings of every controller, one table each (`[controllers.passive]`, `[controllers.mpc]`,
+/// …); every table and field is optional and unknown keys are errors.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllersConfig {
+    /// `passive`: constant current.
+    pub passive: PassiveSettings<f64>,
+    /// `on-off`.
+    pub on_off: OnOffSettings<f64>,
+    /// `lyapunov`.
+    pub lyapunov: LyapunovSettings<f64>,
+    /// `clipped-optimal`.
+    pub clipped_optimal: ClippedOptimalSettings<f64>,
+    /// `lqr-inverse`.
+    pub lqr_inverse: LqrSettings<f64>,
+    /// `sliding-mode`.
+    pub sliding_mode: SlidingModeSettings<f64>,
+    /// The MPC of `mpc-nn` and `mpc-analytic` (its `ts` is the run's control period).
+    pub mpc: MpcSettings,
+    /// The neural-network inverse of `mpc-nn`.
+    pub nn: NnConfig,
+}
+
+/// Settings of the neural-network inverse model.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NnConfig {
+    /// Weights file (JSON from `mre-sim train`); default the network compiled in from
+    /// `data/nn_inverse.json`.
+    pub weights: Option<PathBuf>,
+}
+
+impl ControllersConfig {
+    /// The baselines' part of the table.
+    pub fn baselines(&self) -> BaselineConfig<f64> {
+        BaselineConfig {
+            passive: self.passive,
+            on_off: self.on_off,
+            lyapunov: self.lyapunov,
+            clipped_optimal: self.clipped_optimal,
+            lqr_inverse: self.lqr_inverse,
+            sliding_mode: self.sliding_mode,
+        }
+    }
+}
+
+/// What went wrong while building a controller by name.
+#[derive(Debug)]
+pub enum RegistryError {
+    /// The name is neither a controller nor the fixed base.
+    Unknown {
+        /// The name asked for.
+        name: String,
+    },
+    /// The fixed base was asked for as a controller: it is a plant.
+    FixedBaseIsAPlant,
+    /// The MPC's own `ts` disagrees with the run's control period.
+    PeriodMismatch {
+        /// `controllers.mpc.ts` (s).
+        mpc_ts: f64,
+        /// The run's control period (s).
+        ts: f64,
+    },
+    /// A baseline's settings or design failed.
+    Baseline {
+        /// Controller name.
+        name: &'static str,
+        /// Why.
+        source: BaselineError,
+    },
+    /// The MPC's settings or setup failed.
+    Mpc {
+        /// Controller name.
+        name: &'static str,
+        /// Why.
+        source: MpcError,
+    },
+    /// The network's weights file could not be loaded.
+    Weights {
+        /// Why (names the file).
+        source: LoadError,
+    },
+}
+
+impl fmt::Display for RegistryError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RegistryError::Unknown { name } => {
+                write!(f, "unknown controller `{name}`; known: {}", known_names())
+            }
+            RegistryError::FixedBaseIsAPlant => write!(
+                f,
+                "`{FIXED_BASE}` is a plant configuration, not a controller: run it as a plant"
+            ),
+            RegistryError::PeriodMismatch { mpc_ts, ts } => write!(
+                f,
+                "controllers.mpc.ts = {mpc_ts} s differs from the control period ts = {ts} s: \
+                 set the control period once, in [sim]"
+            ),
+            RegistryError::Baseline { name, source } => write!(f, "controller {name}: {source}"),
+            RegistryError::Mpc { name, source } => write!(f, "controller {name}: {source}"),
+            RegistryError::Weights { source } => write!(f, "controller {MPC_NN}: {source}"),
+        }
+    }
+}
+
+impl std::error::Error for RegistryError {}
+
+/// Any controller of [`NAMES`], for `F` floors and `S = 2F` states (no boxing of the laws).
+#[derive(Debug)]
+#[allow(clippy::large_enum_variant)]
+pub enum AnyController<const F: usize, const S: usize> {
+    /// One of the baselines.
+    Baseline(Baseline<f64, F, S>),
+    /// `mpc-nn`.
+    MpcNn(TwoStage<AnyMpc<F, S>, NnInverse<f64>, f64>),
+    /// `mpc-analytic`.
+    MpcAnalytic(TwoStage<AnyMpc<F, S>, AnalyticInverse<f64>, f64>),
+}
+
+impl<const F: usize, const S: usize> Controller<f64, F> for AnyController<F, S> {
+    fn name(&self) -> &'static str {
+        match self {
+            AnyController::Baseline(c) => Controller::<f64, F>::name(c),
+            AnyController::MpcNn(c) => Controller::<f64, F>::name(c),
+            AnyController::MpcAnalytic(c) => Controller::<f64, F>::name(c),
+        }
+    }
+
+    fn step(&mut self, m: &Measurement<f64, F>) -> Command<f64> {
+        match self {
+            AnyController::Baseline(c) => c.step(m),
+            AnyController::MpcNn(c) => c.step(m),
+            AnyController::MpcAnalytic(c) => c.step(m),
+        }
+    }
+
+    fn reset(&mut self) {
+        match self {
+            AnyController::Baseline(c) => Controller::<f64, F>::reset(c),
+            AnyController::MpcNn(c) => Controller::<f64, F>::reset(c),
+            AnyController::MpcAnalytic(c) => Controller::<f64, F>::reset(c),
+        }
+    }
+}
+
+/// Builds the controller called `name` (one of [`NAMES`]) for the structure `building` on the
+/// isolator `isolator` with rolling supports `btu`, sampled every `ts` seconds.
+///
+/// The MPC takes `ts` as its period: a `controllers.mpc.ts` set to another value is an error
+/// (the period is set once, for the run).
+pub fn build<const F: usize, const S: usize>(
+    name: &str,
+    cfg: &ControllersConfig,
+    isolator: Isolator<f64>,
+    btu: Btu<f64>,
+    building: ShearBuilding<f64, F>,
+    ts: f64,
+) -> Result<AnyController<F, S>, RegistryError> {
+    if let Some(&known) = baselines::NAMES.iter().find(|n| **n == name) {
+        return baselines::build::<f64, F, S>(known, isolator, btu, building, ts, &cfg.baselines())
+            .map(AnyController::Baseline)
+            .map_err(|source| RegistryError::Baseline {
+                name: known,
+                source,
+            });
+    }
+    let mpc_name = match name {
+        MPC_NN => MPC_NN,
+        MPC_ANALYTIC => MPC_ANALYTIC,
+        FIXED_BASE => return Err(RegistryError::FixedBaseIsAPlant),
+        _ => return Err(RegistryError::Unknown { name: name.into() }),
+    };
+    let mut ms = cfg.mpc;
+    if ms.ts != MpcSettings::default().ts && (ms.ts - ts).abs() > 1e-12 {
+        return Err(RegistryError::PeriodMismatch { mpc_ts: ms.ts, ts });
+    }
+    ms.ts = ts;
+    let mpc = AnyMpc::<F, S>::new(&ms, &building, isolator, btu).map_err(|source| {
+        RegistryError::Mpc {
+            name: mpc_name,
+            source,
+        }
+    })?;
+    if mpc_name == MPC_ANALYTIC {
+        let inv = AnalyticInverse::new(isolator);
+        return Ok(AnyController::MpcAnalytic(TwoStage::new(
+            MPC_ANALYTIC,
+            mpc,
+            inv,
+            isolator,
+            btu,
+        )));
+    }
+    let nn = match &cfg.nn.weights {
+        None => NnInverse::<f64>::default_network_with(isolator),
+        Some(p) => NnInverse::<f64>::load(p, isolator)
+            .map_err(|source| RegistryError::Weights { source })?,
+    };
+    Ok(AnyController::MpcNn(TwoStage::new(
+        MPC_NN, mpc, nn, isolator, btu,
+    )))
+}
+
+/// The semi-active band option of the MPC, for labels such as `mpc-nn-band-none`.
+pub fn band_label(b: BandMode) -> &'static str {
+    match b {
+        BandMode::None => "none",
+        BandMode::First => "first",
+        BandMode::Horizon => "horizon",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cabinet() -> (Isolator<f64>, Btu<f64>, ShearBuilding<f64, 3>) {
+        let b = ShearBuilding::new([30.0; 3], [2.15e5; 3], [228.0; 3]).unwrap();
+        let iso = Isolator::new(Default::default(), Default::default()).unwrap();
+        let btu = Btu::new(0.01, b.total_mass() * mre_model::G, 1e-3).unwrap();
+        (iso, btu, b)
+    }
+
+    #[test]
+    fn every_name_builds_and_reports_its_name() {
+        let (iso, btu, b) = cabinet();
+        let cfg = ControllersConfig::default();
+        for name in NAMES {
+            let c = build::<3, 6>(name, &cfg, iso, btu, b, 5e-3).unwrap();
+            assert_eq!(c.name(), name);
+        }
+    }
+
+    #[test]
+    fn unknown_names_and_period_mismatch_are_errors() {
+        let (iso, btu, b) = cabinet();
+        let cfg = ControllersConfig::default();
+        let e = build::<3, 6>("pid", &cfg, iso, btu, b, 5e-3).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("`pid`") && msg.contains("sliding-mode"),
+            "{msg}"
+        );
+        assert!(matches!(
+            build::<3, 6>(FIXED_BASE, &cfg, iso, btu, b, 5e-3),
+            Err(RegistryError::FixedBaseIsAPlant)
+        ));
+        let mut cfg = ControllersConfig::default();
+        cfg.mpc.ts = 0.01;
+        let e = build::<3, 6>(MPC_NN, &cfg, iso, btu, b, 5e-3).unwrap_err();
+        assert!(matches!(e, RegistryError::PeriodMismatch { .. }), "{e}");
+    }
+
+    #[test]
+    fn config_refuses_unknown_keys() {
+        let e = toml::from_str::<ControllersConfig>("[pasive]\ncurrent_a = 1.0\n").unwrap_err();
+        assert!(e.to_string().contains("pasive"), "{e}");
+        let c: ControllersConfig = toml::from_str("[passive]\ncurrent_a = 2.0\n").unwrap();
+        assert_eq!(c.passive.current_a, 2.0);
+    }
+}

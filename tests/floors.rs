@@ -1,0 +1,161 @@
+//! Structures of 1 to 6 floors, chosen at run time, through every controller; the 3-floor
+//! default through the run-time dispatch gives the same numbers as the const-generic core.
+
+use mre_control::registry::{self, FIXED_BASE, NAMES};
+use mre_model::{FixedBasePlant, IsolatedPlant};
+use mre_sim::config::Config;
+use mre_sim::scenario::Scenario;
+use mre_sim::sim::{run_fixed_base, run_isolated, Actuator};
+use mre_tests::{run_cli, tmp};
+
+fn structure(n: usize) -> Config {
+    let mut c = Config::default();
+    // A cabinet of n floors of 90/n kg each, the storeys as stiff and damped as the reference.
+    c.structure.masses = vec![90.0 / n as f64; n];
+    c.structure.stiffness = vec![2.15e5; n];
+    c.structure.damping = vec![228.0; n];
+    c.record.duration = Some(6.0);
+    c.record.scale = 0.5;
+    c
+}
+
+#[test]
+fn one_and_five_floors_run_under_every_controller() {
+    for n in [1usize, 5] {
+        let sc = Scenario::new(structure(n)).unwrap();
+        assert_eq!(sc.floors(), n);
+        let i_max = sc.config.limits.i_max;
+        for name in std::iter::once(FIXED_BASE).chain(NAMES) {
+            let (s, out) = sc
+                .run(name)
+                .unwrap_or_else(|e| panic!("{n} floors, {name}: {e}"));
+            assert_eq!(out.trace.floors, n);
+            assert_eq!(out.trace.x.len(), n * out.trace.len(), "{name}");
+            assert_eq!(s.peak_abs_accel_mps2.len(), n, "{name}");
+            assert_eq!(s.peak_drift_m.len(), n, "{name}");
+            assert!(
+                s.peak_abs_accel_mps2
+                    .iter()
+                    .all(|a| a.is_finite() && *a > 0.0),
+                "{n} floors, {name}: {:?}",
+                s.peak_abs_accel_mps2
+            );
+            // Every current the loop applied lies in [0, i_max] (the safety clamp holds).
+            for c in out.trace.current.iter().flatten() {
+                assert!((0.0..=i_max).contains(c), "{n} floors, {name}: current {c}");
+            }
+            if name == FIXED_BASE {
+                assert!(out.trace.current.iter().all(Option::is_none));
+            } else {
+                assert!(out.counters.control_steps > 1000, "{name}");
+            }
+        }
+    }
+}
+
+#[test]
+fn three_floors_through_the_dispatch_equal_the_const_generic_core() {
+    let mut cfg = Config::default();
+    cfg.record.duration = Some(8.0);
+    let sc = Scenario::new(cfg.clone()).unwrap();
+    let b = cfg.building::<3>().unwrap();
+    let iso = cfg.isolator().unwrap();
+    let btu = cfg.btu(b.total_mass()).unwrap();
+    let plant = IsolatedPlant {
+        building: b,
+        isolator: iso,
+        btu,
+    };
+    for name in ["passive", "mpc-nn", "sliding-mode"] {
+        let (_, via) = sc.run(name).unwrap();
+        let mut ctl =
+            registry::build::<3, 6>(name, &cfg.controllers, iso, btu, b, cfg.sim.ts).unwrap();
+        let direct = run_isolated(
+            &plant,
+            &mut ctl,
+            &sc.record,
+            sc.duration,
+            &cfg.sim,
+            Actuator::Device,
+        )
+        .unwrap();
+        assert_eq!(via.trace, direct.trace, "{name}");
+        assert_eq!(via.counters, direct.counters, "{name}");
+    }
+    let (_, via) = sc.run(FIXED_BASE).unwrap();
+    let direct = run_fixed_base(
+        &FixedBasePlant { building: b },
+        &sc.record,
+        sc.duration,
+        &cfg.sim,
+    )
+    .unwrap();
+    assert_eq!(via.trace, direct.trace);
+}
+
+#[test]
+fn a_five_floor_toml_runs_from_the_command_line() {
+    let dir = tmp("floors5");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("five.toml");
+    std::fs::write(
+        &cfg,
+        "[structure]\nmasses = [18.0, 18.0, 18.0, 18.0, 18.0]\n\
+         stiffness = [2.15e5, 2.15e5, 2.15e5, 2.15e5, 2.15e5]\n\
+         damping = [228.0, 228.0, 228.0, 228.0, 228.0]\n",
+    )
+    .unwrap();
+    let out = dir.join("run");
+    run_cli(&[
+        "run",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--controller",
+        "mpc-analytic",
+        "--duration",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .unwrap();
+    let ts = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let header = ts.lines().next().unwrap();
+    assert!(
+        header.contains("x5_m") && header.contains("a5_mps2"),
+        "{header}"
+    );
+    assert!(!header.contains("x6_m"), "{header}");
+    let cmp = dir.join("cmp");
+    run_cli(&[
+        "compare",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--duration",
+        "2",
+        "--only",
+        "fixed-base,passive-0A,mpc-nn",
+        "--quiet",
+        "--out",
+        cmp.to_str().unwrap(),
+    ])
+    .unwrap();
+    let md = std::fs::read_to_string(cmp.join("table.md")).unwrap();
+    assert!(md.contains("peak a5") && md.contains("drift 5"), "{md}");
+    let csv = std::fs::read_to_string(cmp.join("table.csv")).unwrap();
+    assert!(csv
+        .lines()
+        .next()
+        .unwrap()
+        .contains("x5_peak_reduction_pct"));
+    assert_eq!(csv.lines().count(), 4);
+}
+
+#[test]
+fn seven_floors_and_unequal_lengths_are_refused_naming_the_key() {
+    let mut c = structure(3);
+    c.structure.masses.push(30.0);
+    let e = Scenario::new(c).unwrap_err();
+    assert!(e.to_string().starts_with("structure.stiffness"), "{e}");
+    let e = Scenario::new(structure(7)).unwrap_err();
+    assert!(e.to_string().contains("1 to 6 floors"), "{e}");
+}
