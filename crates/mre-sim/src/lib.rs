@@ -2,7 +2,8 @@
 //!
 //! The host side of the toolkit (`std`). Table of contents:
 //! - [`error`]: the library's [`Error`] (path, line, key and cause kept) and [`error::report`];
-//! - [`record`]: ground-motion records (PEER AT2, CSV with units, the bundled El Centro);
+//! - [`record`]: ground-motion records (PEER AT2, CSV with units), resolved by name or path;
+//! - [`catalogue`]: the bundled records, their provenance and the tuning / held-out split;
 //! - [`config`]: the TOML run configuration (pure data);
 //! - [`sim`]: the closed loop (RK4 plant, sampled controller, held command);
 //! - [`scenario`]: a configuration with its record, run by controller name, 1–6 floors;
@@ -22,6 +23,7 @@
 #![warn(missing_docs)]
 
 pub mod campaign;
+pub mod catalogue;
 #[cfg(feature = "cli")]
 #[doc(hidden)]
 pub mod cli;

@@ -16,10 +16,9 @@ pub const ELCENTRO_CHOPRA: &str = "elcentro-chopra";
 pub const DEFAULT_RECORD: &str = ELCENTRO;
 
 /// The bundled PEER AT2 file, byte for byte (`data/elcentro/RSN6_IMPVALL.I_I-ELC180-hor1.AT2`).
-pub const ELCENTRO_AT2: &str =
-    include_str!("../../../data/elcentro/RSN6_IMPVALL.I_I-ELC180-hor1.AT2");
+pub const ELCENTRO_AT2: &str = crate::catalogue::BUNDLED[0].text;
 /// The bundled Chopra CSV file, byte for byte (`data/elcentro/elcentro_chopra.csv`).
-pub const ELCENTRO_CHOPRA_CSV: &str = include_str!("../../../data/elcentro/elcentro_chopra.csv");
+pub const ELCENTRO_CHOPRA_CSV: &str = crate::catalogue::BUNDLED[2].text;
 
 /// Relative tolerance on the CSV time step: each step may differ from the mean step by this
 /// fraction of it (absorbs the rounding of printed times).
@@ -168,6 +167,17 @@ pub enum RecordError {
     InvalidScale {
         /// The factor given.
         factor: f64,
+    },
+    /// A name that is neither a bundled record nor a file.
+    #[error(
+        "unknown record `{name}`: not a bundled record and no such file; bundled records: \
+         {known} (or give a path to a .AT2 or .csv file)"
+    )]
+    UnknownName {
+        /// The name given.
+        name: String,
+        /// The bundled names.
+        known: String,
     },
     /// A truncation duration that is not finite and positive.
     #[error("record duration {duration_s} s must be finite and positive")]
@@ -359,31 +369,22 @@ impl GroundMotion {
     }
 }
 
-/// Resolves a record specification: `elcentro` (the default, PEER NGA-West2 RSN 6),
-/// `elcentro-chopra` (the 0.02 s digitization), anything else a file path (see
-/// [`GroundMotion::read`]).
+/// Resolves a record specification: a bundled record by its short name (see
+/// [`catalogue::BUNDLED`](crate::catalogue::BUNDLED): `elcentro`, the default, `elcentro-270`,
+/// `corralitos-000`, …), else a file path (see [`GroundMotion::read`]). A bare word that is
+/// neither is an error listing the bundled names.
 pub fn resolve(spec: &str) -> Result<GroundMotion, RecordError> {
-    match spec {
-        ELCENTRO => {
-            let mut gm = parse_at2(ELCENTRO_AT2, "bundled elcentro (AT2)", ELCENTRO)?;
-            gm.source = "bundled data/elcentro/RSN6_IMPVALL.I_I-ELC180-hor1.AT2 \
-                         (PEER NGA-West2 RSN 6, El Centro 1940 N-S)"
-                .into();
-            Ok(gm)
-        }
-        ELCENTRO_CHOPRA => {
-            let mut gm = parse_csv(
-                ELCENTRO_CHOPRA_CSV,
-                "bundled elcentro-chopra (CSV)",
-                ELCENTRO_CHOPRA,
-            )?;
-            gm.source = "bundled data/elcentro/elcentro_chopra.csv \
-                         (El Centro 1940 N-S, 0.02 s digitization, Chopra App. 6)"
-                .into();
-            Ok(gm)
-        }
-        path => GroundMotion::read(Path::new(path)),
+    if let Some(b) = crate::catalogue::find(spec) {
+        return b.load();
     }
+    let path = Path::new(spec);
+    if path.extension().is_none() && path.components().count() == 1 && !path.exists() {
+        return Err(RecordError::UnknownName {
+            name: spec.into(),
+            known: crate::catalogue::known_names(),
+        });
+    }
+    GroundMotion::read(path)
 }
 
 fn read_text(path: &Path) -> Result<String, RecordError> {
@@ -486,7 +487,7 @@ fn parse_npts_dt(line: &str, file: &str, lineno: usize) -> Result<(usize, f64), 
     Ok((npts, dt))
 }
 
-fn parse_at2(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordError> {
+pub(crate) fn parse_at2(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordError> {
     if text.trim().is_empty() {
         return Err(RecordError::Empty { file: file.into() });
     }
@@ -573,7 +574,7 @@ fn unit_factor(header: &str) -> Option<f64> {
         })
 }
 
-fn parse_csv(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordError> {
+pub(crate) fn parse_csv(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordError> {
     if text.trim().is_empty() {
         return Err(RecordError::Empty { file: file.into() });
     }

@@ -28,7 +28,7 @@ fn readme_hash(file: &str) -> String {
     let readme = std::fs::read_to_string(data_dir().join("../README.md")).expect("data/README.md");
     let line = readme
         .lines()
-        .find(|l| l.trim_end().ends_with(&format!("elcentro/{file}")))
+        .find(|l| l.trim_end().ends_with(&format!("  {file}")))
         .unwrap_or_else(|| panic!("no hash line for {file} in data/README.md"));
     line.split_whitespace().next().unwrap().to_string()
 }
@@ -36,7 +36,8 @@ fn readme_hash(file: &str) -> String {
 #[test]
 fn bundled_files_match_readme_sha256() {
     for file in ["RSN6_IMPVALL.I_I-ELC180-hor1.AT2", "elcentro_chopra.csv"] {
-        let bytes = std::fs::read(data_dir().join(file)).unwrap();
+        let file = &format!("elcentro/{file}");
+        let bytes = std::fs::read(data_dir().join("..").join(file)).unwrap();
         let expected = readme_hash(file);
         assert_eq!(expected.len(), 64, "{file}: README hash malformed");
         assert_eq!(sha256_hex(&bytes), expected, "{file}");
@@ -44,12 +45,63 @@ fn bundled_files_match_readme_sha256() {
     // The compiled-in copies are the same bytes.
     assert_eq!(
         sha256_hex(ELCENTRO_AT2.as_bytes()),
-        readme_hash("RSN6_IMPVALL.I_I-ELC180-hor1.AT2")
+        readme_hash("elcentro/RSN6_IMPVALL.I_I-ELC180-hor1.AT2")
     );
     assert_eq!(
         sha256_hex(ELCENTRO_CHOPRA_CSV.as_bytes()),
-        readme_hash("elcentro_chopra.csv")
+        readme_hash("elcentro/elcentro_chopra.csv")
     );
+}
+
+/// Every bundled record: the file under data/ and the compiled-in text are the bytes whose
+/// sha256 data/README.md lists, and the parsed record has the dt, points and PGA listed there.
+#[test]
+fn every_bundled_record_matches_readme() {
+    let readme = std::fs::read_to_string(data_dir().join("../README.md")).unwrap();
+    for b in mre_sim::catalogue::BUNDLED {
+        let on_disk = std::fs::read(data_dir().join("..").join(b.file)).unwrap();
+        let expected = readme_hash(b.file);
+        assert_eq!(sha256_hex(&on_disk), expected, "{}", b.file);
+        assert_eq!(
+            sha256_hex(b.text.as_bytes()),
+            expected,
+            "{} compiled in",
+            b.file
+        );
+        let g = resolve(b.name).unwrap();
+        if let Some(row) = readme
+            .lines()
+            .find(|l| l.starts_with(&format!("| `{}` |", b.name)))
+        {
+            let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+            let dt: f64 = cells[5].parse().unwrap();
+            let points: usize = cells[6].parse().unwrap();
+            let pga: f64 = cells[7].parse().unwrap();
+            assert_eq!(g.dt, dt, "{}", b.name);
+            assert_eq!(g.len(), points, "{}", b.name);
+            assert!(
+                (g.pga_g() - pga).abs() < 5e-5,
+                "{}: {} vs {pga}",
+                b.name,
+                g.pga_g()
+            );
+        }
+    }
+}
+
+#[test]
+fn unknown_record_names_list_the_bundled_ones() {
+    let e = resolve("elcentro-90").unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("`elcentro-90`")
+            && msg.contains("pacoima-254")
+            && msg.contains("corralitos-000"),
+        "{msg}"
+    );
+    // A path-like name is still read as a file.
+    let e = resolve("no/such/record.AT2").unwrap_err();
+    assert!(matches!(e, RecordError::Io { .. }), "{e}");
 }
 
 #[test]
