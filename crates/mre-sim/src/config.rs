@@ -61,6 +61,9 @@ pub struct RecordConfig {
     pub name: String,
     /// Scale factor on the accelerations (–).
     pub scale: f64,
+    /// Target peak ground acceleration (g): the record is scaled to it (then `scale` must
+    /// stay 1). Absent: `scale` applies.
+    pub pga_g: Option<f64>,
     /// Duration to simulate (s); the whole record when absent.
     pub duration: Option<f64>,
 }
@@ -70,7 +73,26 @@ impl Default for RecordConfig {
         Self {
             name: "elcentro".into(),
             scale: 1.0,
+            pga_g: None,
             duration: None,
+        }
+    }
+}
+
+/// The coil of the isolator's electromagnet.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CoilConfig {
+    /// Coil resistance (Ω), for the coil energy ∫R·I² dt. Default 2.0 Ω: the article's coil,
+    /// 1000 turns of AWG 20 (0.821 mm, 33.3 mΩ/m) at a mean turn of 60 mm, is about 60 m of
+    /// wire (DESIGN §10: a few ohms for turns of 50–70 mm).
+    pub resistance_ohm: f64,
+}
+
+impl Default for CoilConfig {
+    fn default() -> Self {
+        Self {
+            resistance_ohm: 2.0,
         }
     }
 }
@@ -87,6 +109,8 @@ pub struct Config {
     pub limits: IsolatorLimits<f64>,
     /// Rolling supports.
     pub btu: BtuConfig,
+    /// The coil.
+    pub coil: CoilConfig,
     /// Ground motion.
     pub record: RecordConfig,
     /// Step sizes and the divergence stop.

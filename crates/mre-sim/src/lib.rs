@@ -5,13 +5,16 @@
 //! - [`record`]: ground-motion records (PEER AT2, CSV with units), resolved by name or path;
 //! - [`catalogue`]: the bundled records, their provenance and the tuning / held-out split;
 //! - [`config`]: the TOML run configuration (pure data);
+//! - [`intensity`]: PGA, PGV, Arias intensity, scaling to a PGA, response spectra;
 //! - [`sim`]: the closed loop (RK4 plant, sampled controller, held command);
 //! - [`scenario`]: a configuration with its record, run by controller name, 1–6 floors;
 //! - [`report`]: `summary.json`, `timeseries.csv` and the printed table;
 //! - [`compare`]: every controller against the fixed base, the peak-response table;
+//! - [`suite`]: every controller × record × intensity, the indices J1–J12, `suite.csv`;
 //! - [`spectrum`]: amplitude spectra and acceleration transmissibility (FFT);
 //! - [`export`]: the MPC QPs of a closed-loop run as JSON lines (for peer solvers);
-//! - [`plots`], [`compare_plots`] (feature `plots`): SVG figures (plotters);
+//! - [`plots`], [`heatmap`], [`compare_plots`], [`suite_plots`] (feature `plots`): SVG
+//!   figures (plotters);
 //! - `cli` (feature `cli`): the `mre-sim` command line; not public API.
 //!
 //! Controllers are built by name by [`mre_control::registry`]; the bench-test campaign,
@@ -33,7 +36,10 @@ pub mod compare_plots;
 pub mod config;
 pub mod error;
 pub mod export;
+#[cfg(feature = "plots")]
+pub mod heatmap;
 pub mod identify;
+pub mod intensity;
 #[cfg(feature = "plots")]
 pub mod plots;
 pub mod record;
@@ -41,6 +47,9 @@ pub mod report;
 pub mod scenario;
 pub mod sim;
 pub mod spectrum;
+pub mod suite;
+#[cfg(feature = "plots")]
+pub mod suite_plots;
 pub mod train;
 
 pub use error::{Error, Result};

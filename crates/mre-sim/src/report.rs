@@ -27,6 +27,12 @@ pub struct RunInfo {
     pub ts_s: f64,
     /// Identification envelope of the isolator (m); `None` on a fixed base.
     pub envelope_m: Option<f64>,
+    /// Peak ground acceleration of the record as run, after scaling (g).
+    pub pga_g: f64,
+    /// Floor masses (kg), for the base shear.
+    pub masses: Vec<f64>,
+    /// Coil resistance (Ω), for the coil energy; `None` on a fixed base.
+    pub coil_resistance_ohm: Option<f64>,
 }
 
 /// The contents of `summary.json`. Per-floor arrays start at floor 1; storey 1 is floor 1 − ground.
@@ -36,8 +42,11 @@ pub struct Summary {
     pub controller: String,
     /// Record name.
     pub record: String,
-    /// Record scale factor.
+    /// Record scale factor (the factor applied, also when a target PGA was given).
     pub scale: f64,
+    /// Peak ground acceleration of the record as run (g).
+    #[serde(default)]
+    pub pga_g: f64,
     /// Duration simulated (s).
     pub duration_s: f64,
     /// Plant step (s).
@@ -60,6 +69,19 @@ pub struct Summary {
     pub peak_current_a: Option<f64>,
     /// RMS coil current (A); null on a fixed base.
     pub rms_current_a: Option<f64>,
+    /// Total variation of the current per second, Σ|ΔI| / duration (A/s): chattering.
+    #[serde(default)]
+    pub current_tv_a_per_s: Option<f64>,
+    /// Energy dissipated in the coil, ∫R·I² dt (J), at the configured coil resistance.
+    #[serde(default)]
+    pub coil_energy_j: Option<f64>,
+    /// Time the isolator stroke spent beyond the identification envelope (s).
+    #[serde(default)]
+    pub time_outside_envelope_s: Option<f64>,
+    /// Peak base shear |Σ m_i·a_i| (N): the force the isolator (or storey 1) passes to the
+    /// structure.
+    #[serde(default)]
+    pub peak_base_shear_n: f64,
     /// RMS of desired − produced isolator force (N) over the steps with a desired force.
     pub rms_force_error_n: Option<f64>,
     /// Peak |desired − produced| isolator force (N).
@@ -114,6 +136,30 @@ impl Summary {
             .filter_map(|(d, p)| Some(d.as_ref()? - p.as_ref()?))
             .collect();
         let has_current = isolated && !currents.is_empty();
+        let dt = info.dt_s;
+        let duration = (tr.len().saturating_sub(1)) as f64 * dt;
+        let tv = currents
+            .windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .sum::<f64>();
+        let energy = info.coil_resistance_ohm.map(|r| {
+            // The current is held over each plant step: the rectangle rule is exact.
+            currents
+                .iter()
+                .take(currents.len().saturating_sub(1))
+                .map(|i| r * i * i * dt)
+                .sum::<f64>()
+        });
+        let outside = info
+            .envelope_m
+            .map(|e| tr.x_floor(0).filter(|x| x.abs() > e).count() as f64 * dt);
+        let base_shear = peak((0..tr.len()).map(|k| {
+            tr.a_row(k)
+                .iter()
+                .zip(&info.masses)
+                .map(|(a, m)| a * m)
+                .sum::<f64>()
+        }));
         let Counters {
             solver_failures,
             fallbacks,
@@ -126,6 +172,7 @@ impl Summary {
             controller: info.controller.clone(),
             record: info.record.clone(),
             scale: info.scale,
+            pga_g: info.pga_g,
             duration_s: info.duration_s,
             dt_s: info.dt_s,
             ts_s: info.ts_s,
@@ -137,6 +184,10 @@ impl Summary {
             left_envelope: stroke.zip(info.envelope_m).map(|(s, e)| s > e),
             peak_current_a: has_current.then(|| peak(currents.iter().copied())),
             rms_current_a: has_current.then(|| rms(currents.iter().copied())),
+            current_tv_a_per_s: (has_current && duration > 0.0).then(|| tv / duration),
+            coil_energy_j: energy.filter(|_| has_current),
+            time_outside_envelope_s: outside,
+            peak_base_shear_n: base_shear,
             rms_force_error_n: (!errors.is_empty()).then(|| rms(errors.iter().copied())),
             peak_force_error_n: (!errors.is_empty()).then(|| peak(errors.iter().copied())),
             solver_failures,
@@ -171,8 +222,14 @@ impl Summary {
         let mut s = String::new();
         let n = self.peak_abs_accel_mps2.len();
         s.push_str(&format!(
-            "controller {}  record {} x{}  {:.2} s  (dt {} s, ts {} s)\n",
-            self.controller, self.record, self.scale, self.duration_s, self.dt_s, self.ts_s
+            "controller {}  record {} x{} (PGA {:.3} g)  {:.2} s  (dt {} s, ts {} s)\n",
+            self.controller,
+            self.record,
+            self.scale,
+            self.pga_g,
+            self.duration_s,
+            self.dt_s,
+            self.ts_s
         ));
         s.push_str("floor  peak |a| (m/s2)  rms a (m/s2)  peak |x_r| (mm)  peak drift (mm)\n");
         for i in 0..n {

@@ -42,6 +42,8 @@ pub struct Scenario {
     pub record: GroundMotion,
     /// Duration to simulate (s).
     pub duration: f64,
+    /// The factor the record was scaled by (from `record.scale` or `record.pga_g`).
+    pub scale: f64,
     floors: usize,
 }
 
@@ -55,7 +57,17 @@ impl Scenario {
     /// A scenario on a record given as data (its name is kept); the configuration's
     /// `record.scale` and `record.duration` apply to it, `record.name` is not used.
     pub fn with_record(config: Config, record: GroundMotion) -> Result<Self> {
-        let record = record.scaled(config.record.scale)?;
+        let scale = match config.record.pga_g {
+            None => config.record.scale,
+            Some(_) if config.record.scale != 1.0 => {
+                return Err(Error::config(
+                    "record.pga_g",
+                    "give either a scale factor or a target PGA, not both",
+                ))
+            }
+            Some(target) => crate::intensity::factor_for_pga(&record, target)?,
+        };
+        let record = record.scaled(scale)?;
         let duration = match config.record.duration {
             None => record.duration(),
             Some(d) if d.is_finite() && d > 0.0 => d.min(record.duration()),
@@ -67,6 +79,13 @@ impl Scenario {
             }
         };
         config.sim.validate()?;
+        let r = config.coil.resistance_ohm;
+        if !(r.is_finite() && r >= 0.0) {
+            return Err(Error::config(
+                "coil.resistance_ohm",
+                format!("must be a finite resistance >= 0 (ohm), got {r}"),
+            ));
+        }
         let floors = config.floors()?;
         // Check the plant once here so that every run below reports the same error.
         let mass: f64 = config.structure.masses.iter().sum();
@@ -77,6 +96,7 @@ impl Scenario {
             config,
             record,
             duration,
+            scale,
             floors,
         })
     }
@@ -90,12 +110,31 @@ impl Scenario {
         RunInfo {
             controller: controller.to_string(),
             record: self.record.name.clone(),
-            scale: self.config.record.scale,
+            scale: self.scale,
             duration_s: self.duration,
             dt_s: self.config.sim.dt,
             ts_s: self.config.sim.ts,
             envelope_m: envelope,
+            pga_g: self.record.pga_g(),
+            masses: self.config.structure.masses.clone(),
+            coil_resistance_ohm: envelope.map(|_| self.config.coil.resistance_ohm),
         }
+    }
+
+    /// First-mode periods (s): on the fixed base, and on the isolator at 0 A and at i_max
+    /// (the isolator as a linear spring of its initial stiffness k(I) = k0 + k1·I).
+    pub fn first_periods(&self) -> Result<FirstPeriods> {
+        fn periods<const N: usize, const S: usize>(cfg: &Config) -> Result<FirstPeriods> {
+            let b = cfg.building::<N>()?;
+            let p = &cfg.isolator;
+            let t = |k: f64| 1.0 / b.modal_frequencies_with_base_hz(k)[0];
+            Ok(FirstPeriods {
+                fixed_base_s: 1.0 / b.modal_frequencies_hz()[0],
+                isolated_0a_s: t(p.k0),
+                isolated_imax_s: t(p.k0 + p.k1 * cfg.limits.i_max),
+            })
+        }
+        with_floors!(self.floors, periods(&self.config))
     }
 
     /// Runs the fixed base or a named controller on the isolator.
@@ -159,6 +198,17 @@ fn run_sized<const N: usize, const S: usize>(
     let out = run_isolated(&plant, &mut ctl, ground, sc.duration, &cfg.sim, actuator)?;
     let info = sc.info(controller, Some(isolator.limits().envelope_m));
     Ok((Summary::new(&info, &out), out))
+}
+
+/// First-mode periods of the structure (s), see [`Scenario::first_periods`].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct FirstPeriods {
+    /// On the fixed base (storey 1 to the ground).
+    pub fixed_base_s: f64,
+    /// On the isolator at 0 A.
+    pub isolated_0a_s: f64,
+    /// On the isolator at the largest current.
+    pub isolated_imax_s: f64,
 }
 
 /// Writes a run's `summary.json` and `timeseries.csv` into `dir`.

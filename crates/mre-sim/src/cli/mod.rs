@@ -8,7 +8,9 @@ pub mod compare;
 pub mod export_qps;
 pub mod gen_weights;
 pub mod identify;
+pub mod record;
 pub mod run;
+pub mod suite;
 pub mod train;
 
 /// Semi-active BTU-MRE seismic isolation: simulations, data campaigns, identification, training.
@@ -27,12 +29,17 @@ pub enum Command {
     Run(run::RunArgs),
     /// The main job: fixed base, passive and every controller on one record, with tables and plots.
     Compare(compare::CompareArgs),
+    /// The evaluation suite: every controller × record × intensity, against the fixed base
+    /// and the best constant current (suite.csv, summary.md, figures).
+    Suite(suite::SuiteArgs),
     /// Synthesise the bench-test campaign (tests.csv, inverse.csv, campaign.json).
     Campaign(campaign::CampaignArgs),
     /// Identify the isolator's eight parameters from bench tests (GA + Levenberg–Marquardt).
     Identify(identify::IdentifyArgs),
     /// Train the 4-50-1 neural-network inverse model by Levenberg–Marquardt.
     Train(train::TrainArgs),
+    /// A record's PGA, PGV, Arias intensity, and its 5 %-damped response spectrum (CSV, SVG).
+    Record(record::RecordArgs),
     /// Write the shipped network as Rust constants from its JSON file.
     GenWeights(gen_weights::GenWeightsArgs),
     /// Export the condensed MPC QPs of an `mpc-nn` run (Clarabel in the loop, NN inverse, device) as JSON lines.
@@ -44,9 +51,11 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Run(a) => run::run(&a),
         Command::Compare(a) => compare::run(&a),
+        Command::Suite(a) => suite::run(&a),
         Command::Campaign(a) => campaign::run(&a),
         Command::Identify(a) => identify::run(&a),
         Command::Train(a) => train::run(&a),
+        Command::Record(a) => record::run(&a),
         Command::GenWeights(a) => gen_weights::run(&a),
         Command::ExportQps(a) => export_qps::run(&a),
     }

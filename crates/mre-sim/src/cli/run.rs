@@ -9,13 +9,18 @@ use crate::scenario::Scenario;
 /// Options shared by `run` and `compare`: record, steps, configuration.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ScenarioArgs {
-    /// Ground motion: `elcentro` (PEER NGA RSN 6, N-S), `elcentro-chopra` (0.02 s digitization),
-    /// or a path to a PEER .AT2 or a two-column .csv file. Overrides the config.
+    /// Ground motion: a bundled record (`elcentro`, `elcentro-270`, `elcentro-chopra`,
+    /// `corralitos-000`, `corralitos-090`, `sylmar-090`, `sylmar-360`, `pacoima-164`,
+    /// `pacoima-254`; see `mre-sim record`) or a path to a PEER .AT2 or a two-column .csv file.
+    /// Overrides the config.
     #[arg(long)]
     pub record: Option<String>,
     /// Scale factor on the record's accelerations. Overrides the config (default 1.0).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "pga")]
     pub scale: Option<f64>,
+    /// Target peak ground acceleration (g): scale the record to it (instead of --scale).
+    #[arg(long, allow_negative_numbers = true)]
+    pub pga: Option<f64>,
     /// Duration to simulate (s); default the whole record.
     #[arg(long)]
     pub duration: Option<f64>,
@@ -48,6 +53,11 @@ impl ScenarioArgs {
         }
         if let Some(s) = self.scale {
             cfg.record.scale = s;
+            cfg.record.pga_g = None;
+        }
+        if let Some(p) = self.pga {
+            cfg.record.pga_g = Some(p);
+            cfg.record.scale = 1.0;
         }
         if let Some(d) = self.duration {
             cfg.record.duration = Some(d);

@@ -1,0 +1,674 @@
+//! The evaluation suite (DESIGN §9, after the smart base-isolated benchmark of Narasimhan et
+//! al., 2006): every controller × every record × every intensity, each against the fixed base
+//! and against the best constant current of the same record and level.
+//!
+//! The runs are independent and run in parallel (rayon); each is deterministic and the rows
+//! keep the order of the job list, so the results do not depend on the number of threads.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use mre_control::registry::{self, FIXED_BASE};
+use rayon::prelude::*;
+
+use crate::catalogue::{self, RecordSet};
+use crate::config::Config;
+use crate::error::{Error, Result};
+use crate::report::Summary;
+use crate::scenario::Scenario;
+
+/// Step of the constant-current sweep that finds the best passive setting (A).
+pub const SWEEP_STEP_A: f64 = 0.25;
+/// Default intensities: target peak ground accelerations (g).
+pub const DEFAULT_LEVELS_G: [f64; 3] = [0.1, 0.2, 0.3];
+
+/// What to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SuiteSpec {
+    /// Record names (bundled names or paths).
+    pub records: Vec<String>,
+    /// Controller names (of [`registry::NAMES`]).
+    pub controllers: Vec<String>,
+    /// Target PGAs (g).
+    pub levels_g: Vec<f64>,
+}
+
+impl Default for SuiteSpec {
+    /// Every bundled record, every controller but `passive` (the constant-current sweep runs
+    /// it at every current), PGA 0.1, 0.2 and 0.3 g.
+    fn default() -> Self {
+        Self {
+            records: catalogue::BUNDLED.iter().map(|b| b.name.into()).collect(),
+            controllers: registry::NAMES
+                .iter()
+                .filter(|n| **n != mre_control::baselines::PASSIVE)
+                .map(|n| n.to_string())
+                .collect(),
+            levels_g: DEFAULT_LEVELS_G.to_vec(),
+        }
+    }
+}
+
+/// The role of a run in its case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// The fixed-base reference.
+    FixedBase,
+    /// A constant current of the sweep.
+    Sweep,
+    /// The sweep's best constant current (lowest J1, the floor-peak acceleration).
+    BestConstant,
+    /// A controller.
+    Controller,
+}
+
+impl Role {
+    /// Label in `suite.csv`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Role::FixedBase => "fixed-base",
+            Role::Sweep => "sweep",
+            Role::BestConstant => "best-constant",
+            Role::Controller => "controller",
+        }
+    }
+}
+
+/// The evaluation indices of one run (SI units).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Indices {
+    /// J1: peak absolute floor acceleration, max over floors (m/s²).
+    pub peak_accel: f64,
+    /// J2: RMS absolute floor acceleration, max over floors (m/s²).
+    pub rms_accel: f64,
+    /// J3: peak inter-storey drift of the storeys above floor 1, max over them (m).
+    pub peak_drift: f64,
+    /// J4: peak isolator stroke (m); 0 on the fixed base.
+    pub peak_stroke: f64,
+    /// J5: RMS isolator stroke (m).
+    pub rms_stroke: f64,
+    /// J6: peak base shear |Σ m_i a_i| (N).
+    pub peak_base_shear: f64,
+    /// J7: peak current (A).
+    pub peak_current: f64,
+    /// J8: RMS current (A).
+    pub rms_current: f64,
+    /// J9: current total variation per second (A/s).
+    pub current_tv: f64,
+    /// J10: coil energy ∫R·I² dt (J).
+    pub coil_energy: f64,
+    /// J11: time beyond the identification envelope (s).
+    pub time_outside: f64,
+    /// J12: whether the run diverged.
+    pub diverged: bool,
+}
+
+/// Names and definitions of the indices, J1 … J12, for tables.
+pub const INDEX_NAMES: [(&str, &str, &str); 12] = [
+    (
+        "J1",
+        "peak absolute floor acceleration, max over floors",
+        "m/s²",
+    ),
+    (
+        "J2",
+        "RMS absolute floor acceleration, max over floors",
+        "m/s²",
+    ),
+    (
+        "J3",
+        "peak inter-storey drift above floor 1, max over storeys",
+        "mm",
+    ),
+    ("J4", "peak isolator stroke", "mm"),
+    ("J5", "RMS isolator stroke", "mm"),
+    ("J6", "peak base shear |Σ m_i a_i|", "N"),
+    ("J7", "peak coil current", "A"),
+    ("J8", "RMS coil current", "A"),
+    (
+        "J9",
+        "current total variation per second (chattering)",
+        "A/s",
+    ),
+    ("J10", "coil energy ∫R·I² dt", "J"),
+    ("J11", "time beyond the identification envelope", "s"),
+    ("J12", "diverged (1) or not (0)", "–"),
+];
+
+impl Indices {
+    /// The indices of a run from its summary and time histories.
+    pub fn of(s: &Summary, trace: &crate::sim::Trace) -> Self {
+        let max = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(*x));
+        let rms_stroke = if s.peak_isolator_stroke_m.is_some() && !trace.is_empty() {
+            (trace.x_floor(0).map(|x| x * x).sum::<f64>() / trace.len() as f64).sqrt()
+        } else {
+            0.0
+        };
+        Self {
+            peak_accel: max(&s.peak_abs_accel_mps2),
+            rms_accel: max(&s.rms_abs_accel_mps2),
+            peak_drift: max(s.peak_drift_m.get(1..).unwrap_or(&[])),
+            peak_stroke: s.peak_isolator_stroke_m.unwrap_or(0.0),
+            rms_stroke,
+            peak_base_shear: s.peak_base_shear_n,
+            peak_current: s.peak_current_a.unwrap_or(0.0),
+            rms_current: s.rms_current_a.unwrap_or(0.0),
+            current_tv: s.current_tv_a_per_s.unwrap_or(0.0),
+            coil_energy: s.coil_energy_j.unwrap_or(0.0),
+            time_outside: s.time_outside_envelope_s.unwrap_or(0.0),
+            diverged: s.diverged_at_s.is_some(),
+        }
+    }
+
+    /// The twelve values in table order (J3–J5 in mm, J12 as 0 or 1).
+    pub fn values(&self) -> [f64; 12] {
+        [
+            self.peak_accel,
+            self.rms_accel,
+            self.peak_drift * 1e3,
+            self.peak_stroke * 1e3,
+            self.rms_stroke * 1e3,
+            self.peak_base_shear,
+            self.peak_current,
+            self.rms_current,
+            self.current_tv,
+            self.coil_energy,
+            self.time_outside,
+            f64::from(u8::from(self.diverged)),
+        ]
+    }
+}
+
+/// One row of `suite.csv`: one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Record name.
+    pub record: String,
+    /// Tuning or held-out (user records count as held-out).
+    pub set: RecordSet,
+    /// Target PGA (g).
+    pub level_g: f64,
+    /// Scale factor applied to the record.
+    pub scale: f64,
+    /// Configuration label (`fixed-base`, `passive-1.25A`, a controller name).
+    pub configuration: String,
+    /// Role in the case.
+    pub role: Role,
+    /// The constant current of a sweep run (A).
+    pub current_a: Option<f64>,
+    /// Time of divergence (s).
+    pub diverged_at_s: Option<f64>,
+    /// The indices.
+    pub j: Indices,
+    /// J1, J2, J3, J6 divided by the fixed base's.
+    pub vs_fixed: [f64; 4],
+    /// J1, J2, J3, J4, J5, J6 divided by the best constant current's.
+    pub vs_passive: [f64; 6],
+}
+
+/// The result of a suite.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SuiteResult {
+    /// Every run, case by case (record, then level), in job order.
+    pub rows: Vec<Row>,
+}
+
+#[derive(Debug, Clone)]
+enum Job {
+    FixedBase,
+    Sweep(f64),
+    Controller(String),
+}
+
+fn ratio(a: f64, b: f64) -> f64 {
+    if b > 0.0 {
+        a / b
+    } else {
+        f64::NAN
+    }
+}
+
+/// Runs the suite on the base configuration `base` (structure, isolator, settings); `progress`
+/// is called once per finished run with the number of runs in all.
+pub fn run_suite(
+    base: &Config,
+    spec: &SuiteSpec,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<SuiteResult> {
+    if spec.records.is_empty() || spec.controllers.is_empty() || spec.levels_g.is_empty() {
+        return Err(Error::config(
+            "suite",
+            "needs at least one record, one controller and one level",
+        ));
+    }
+    for c in &spec.controllers {
+        if !registry::NAMES.contains(&c.as_str()) {
+            return Err(registry::RegistryError::Unknown { name: c.clone() }.into());
+        }
+    }
+    for &l in &spec.levels_g {
+        if !(l.is_finite() && l > 0.0) {
+            return Err(Error::config(
+                "suite.levels",
+                format!("a target PGA must be a positive finite number of g, got {l}"),
+            ));
+        }
+    }
+    let i_max = base.limits.i_max;
+    let sweep: Vec<f64> = (0..=((i_max / SWEEP_STEP_A + 1e-9).floor() as usize))
+        .map(|k| k as f64 * SWEEP_STEP_A)
+        .collect();
+    let mut jobs: Vec<Job> = vec![Job::FixedBase];
+    jobs.extend(sweep.iter().map(|&i| Job::Sweep(i)));
+    jobs.extend(spec.controllers.iter().cloned().map(Job::Controller));
+    // One scenario per case, checked up front (a bad record fails before any run).
+    let mut cases = Vec::new();
+    for r in &spec.records {
+        let record = crate::record::resolve(r)?;
+        let set = catalogue::find(r).map_or(RecordSet::HeldOut, |b| b.set);
+        for &level in &spec.levels_g {
+            let mut cfg = base.clone();
+            cfg.record.scale = 1.0;
+            cfg.record.pga_g = Some(level);
+            let sc = Scenario::with_record(cfg, record.clone())?;
+            cases.push((r.clone(), set, level, sc));
+        }
+    }
+    let total = cases.len() * jobs.len();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let work: Vec<(usize, &Job)> = (0..cases.len())
+        .flat_map(|c| jobs.iter().map(move |j| (c, j)))
+        .collect();
+    let results: Vec<Result<(Summary, Indices)>> = work
+        .par_iter()
+        .map(|&(c, job)| {
+            let sc = &cases[c].3;
+            let r = match job {
+                Job::FixedBase => sc.run(FIXED_BASE),
+                Job::Sweep(i) => {
+                    let mut s2 = sc.clone();
+                    s2.config.controllers.passive.current_a = *i;
+                    s2.run(mre_control::baselines::PASSIVE)
+                }
+                Job::Controller(name) => sc.run(name),
+            }
+            .map(|(s, out)| {
+                let j = Indices::of(&s, &out.trace);
+                (s, j)
+            });
+            let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(total.max(n));
+            r
+        })
+        .collect();
+    let mut rows = Vec::with_capacity(total);
+    for (c, chunk) in results.chunks(jobs.len()).enumerate() {
+        let (record, set, level, sc) = &cases[c];
+        let mut runs = Vec::with_capacity(chunk.len());
+        for r in chunk {
+            runs.push(
+                r.as_ref()
+                    .map_err(|e| {
+                        Error::Compare(format!(
+                            "{record} at {level} g: {}",
+                            crate::error::report(e)
+                        ))
+                    })?
+                    .clone(),
+            );
+        }
+        let fixed = runs[0].1;
+        // The best constant current: lowest J1 among the runs that did not diverge
+        // (ties to the lower current).
+        let best = (1..=sweep.len())
+            .filter(|&k| !runs[k].1.diverged)
+            .min_by(|&a, &b| runs[a].1.peak_accel.total_cmp(&runs[b].1.peak_accel))
+            .unwrap_or(1);
+        let passive = runs[best].1;
+        for (k, (s, j)) in runs.iter().enumerate() {
+            let (configuration, role, current_a) = match &jobs[k] {
+                Job::FixedBase => (FIXED_BASE.to_string(), Role::FixedBase, None),
+                Job::Sweep(i) => (
+                    format!("passive-{i:.2}A"),
+                    if k == best {
+                        Role::BestConstant
+                    } else {
+                        Role::Sweep
+                    },
+                    Some(*i),
+                ),
+                Job::Controller(n) => (n.clone(), Role::Controller, None),
+            };
+            rows.push(Row {
+                record: record.clone(),
+                set: *set,
+                level_g: *level,
+                scale: sc.scale,
+                configuration,
+                role,
+                current_a,
+                diverged_at_s: s.diverged_at_s,
+                j: *j,
+                vs_fixed: [
+                    ratio(j.peak_accel, fixed.peak_accel),
+                    ratio(j.rms_accel, fixed.rms_accel),
+                    ratio(j.peak_drift, fixed.peak_drift),
+                    ratio(j.peak_base_shear, fixed.peak_base_shear),
+                ],
+                vs_passive: [
+                    ratio(j.peak_accel, passive.peak_accel),
+                    ratio(j.rms_accel, passive.rms_accel),
+                    ratio(j.peak_drift, passive.peak_drift),
+                    ratio(j.peak_stroke, passive.peak_stroke),
+                    ratio(j.rms_stroke, passive.rms_stroke),
+                    ratio(j.peak_base_shear, passive.peak_base_shear),
+                ],
+            });
+        }
+    }
+    Ok(SuiteResult { rows })
+}
+
+/// `suite.csv` header.
+pub fn csv_header() -> Vec<String> {
+    let mut h: Vec<String> = [
+        "record",
+        "set",
+        "level_g",
+        "scale",
+        "configuration",
+        "role",
+        "current_a",
+        "diverged_at_s",
+    ]
+    .map(String::from)
+    .to_vec();
+    let keys = [
+        "J1_peak_accel_mps2",
+        "J2_rms_accel_mps2",
+        "J3_peak_drift_mm",
+        "J4_peak_stroke_mm",
+        "J5_rms_stroke_mm",
+        "J6_peak_base_shear_n",
+        "J7_peak_current_a",
+        "J8_rms_current_a",
+        "J9_current_tv_a_per_s",
+        "J10_coil_energy_j",
+        "J11_time_outside_envelope_s",
+        "J12_diverged",
+    ];
+    h.extend(keys.map(String::from));
+    h.extend(["J1", "J2", "J3", "J6"].map(|j| format!("{j}_vs_fixed")));
+    h.extend(["J1", "J2", "J3", "J4", "J5", "J6"].map(|j| format!("{j}_vs_best_constant")));
+    h
+}
+
+fn num(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:e}")
+    } else {
+        String::new()
+    }
+}
+
+/// The rows as `suite.csv` text (one row per run, tidy).
+pub fn csv_text(res: &SuiteResult) -> String {
+    let mut s = csv_header().join(",");
+    s.push('\n');
+    for r in &res.rows {
+        let mut cells = vec![
+            r.record.clone(),
+            r.set.label().into(),
+            format!("{}", r.level_g),
+            num(r.scale),
+            r.configuration.clone(),
+            r.role.label().into(),
+            r.current_a.map_or(String::new(), |i| format!("{i}")),
+            r.diverged_at_s.map_or(String::new(), num),
+        ];
+        cells.extend(r.j.values().iter().map(|v| num(*v)));
+        cells.extend(r.vs_fixed.iter().chain(&r.vs_passive).map(|v| num(*v)));
+        let _ = writeln!(s, "{}", cells.join(","));
+    }
+    s
+}
+
+/// Median (of the finite values; NaN if none).
+pub fn median(v: &[f64]) -> f64 {
+    let mut v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// The configurations reported in the tables: the controllers, the best constant current and
+/// the fixed base, in that order.
+fn reported(res: &SuiteResult) -> Vec<String> {
+    let mut names: Vec<String> = Vec::new();
+    for r in &res.rows {
+        if r.role == Role::Controller && !names.contains(&r.configuration) {
+            names.push(r.configuration.clone());
+        }
+    }
+    names.push("best-constant".into());
+    names.push(FIXED_BASE.into());
+    names
+}
+
+fn label_of(r: &Row) -> &str {
+    match r.role {
+        Role::BestConstant => "best-constant",
+        _ => &r.configuration,
+    }
+}
+
+/// Aggregates over the records of `set` at `level`: per configuration, the median and worst
+/// (largest) of J1 and J2 against the best constant current, medians of J1, J2, J9, J10, and
+/// the count of divergences. Rows: (configuration, values).
+pub fn aggregate(res: &SuiteResult, set: RecordSet, level: f64) -> Vec<(String, [f64; 9])> {
+    reported(res)
+        .into_iter()
+        .filter_map(|name| {
+            let rows: Vec<&Row> = res
+                .rows
+                .iter()
+                .filter(|r| r.set == set && r.level_g == level && label_of(r) == name)
+                .collect();
+            if rows.is_empty() {
+                return None;
+            }
+            let col = |f: &dyn Fn(&Row) -> f64| rows.iter().map(|r| f(r)).collect::<Vec<_>>();
+            let worst = |v: Vec<f64>| v.iter().copied().fold(f64::NAN, f64::max);
+            let div = rows.iter().filter(|r| r.j.diverged).count() as f64;
+            Some((
+                name,
+                [
+                    median(&col(&|r| r.j.peak_accel)),
+                    median(&col(&|r| r.vs_passive[0])),
+                    worst(col(&|r| r.vs_passive[0])),
+                    median(&col(&|r| r.j.rms_accel)),
+                    median(&col(&|r| r.vs_passive[1])),
+                    worst(col(&|r| r.vs_passive[1])),
+                    median(&col(&|r| r.j.current_tv)),
+                    median(&col(&|r| r.j.coil_energy)),
+                    div,
+                ],
+            ))
+        })
+        .collect()
+}
+
+fn f(v: f64, p: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.p$}")
+    } else {
+        "–".into()
+    }
+}
+
+/// `summary.md`: the aggregates per set and level, then every record and level.
+pub fn summary_markdown(res: &SuiteResult, levels: &[f64]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# Evaluation suite\n");
+    let _ = writeln!(
+        s,
+        "Each record scaled to each target PGA; every controller against the fixed base and \
+         against the **best constant current** of the same record and level (sweep 0 to i_max \
+         in {SWEEP_STEP_A} A steps, lowest J1 among the runs that did not diverge). Ratios \
+         below 1 beat the best constant current. Indices:\n"
+    );
+    let _ = writeln!(s, "| index | definition | unit |\n|---|---|---|");
+    for (j, d, u) in INDEX_NAMES {
+        let _ = writeln!(s, "| {j} | {d} | {u} |");
+    }
+    for set in [RecordSet::HeldOut, RecordSet::Tuning] {
+        let records: Vec<&str> = {
+            let mut v: Vec<&str> = Vec::new();
+            for r in res.rows.iter().filter(|r| r.set == set) {
+                if !v.contains(&r.record.as_str()) {
+                    v.push(&r.record);
+                }
+            }
+            v
+        };
+        if records.is_empty() {
+            continue;
+        }
+        let _ = writeln!(
+            s,
+            "\n## {} records ({}): median and worst over records\n",
+            set.label(),
+            records.join(", ")
+        );
+        for &level in levels {
+            let _ = writeln!(s, "\n### PGA {level} g\n");
+            let _ = writeln!(
+                s,
+                "| configuration | J1 median (m/s²) | J1/best median | J1/best worst | J2 median (m/s²) | J2/best median | J2/best worst | J9 median (A/s) | J10 median (J) | diverged |"
+            );
+            let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+            for (name, v) in aggregate(res, set, level) {
+                let _ = writeln!(
+                    s,
+                    "| {name} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                    f(v[0], 2),
+                    f(v[1], 3),
+                    f(v[2], 3),
+                    f(v[3], 3),
+                    f(v[4], 3),
+                    f(v[5], 3),
+                    f(v[6], 1),
+                    f(v[7], 1),
+                    v[8]
+                );
+            }
+        }
+    }
+    let _ = writeln!(s, "\n## Every record and level\n");
+    let mut cases: Vec<(&str, f64)> = Vec::new();
+    for r in &res.rows {
+        if !cases.contains(&(r.record.as_str(), r.level_g)) {
+            cases.push((&r.record, r.level_g));
+        }
+    }
+    for (record, level) in cases {
+        let rows: Vec<&Row> = res
+            .rows
+            .iter()
+            .filter(|r| r.record == record && r.level_g == level && r.role != Role::Sweep)
+            .collect();
+        let best = rows
+            .iter()
+            .find(|r| r.role == Role::BestConstant)
+            .and_then(|r| r.current_a)
+            .unwrap_or(f64::NAN);
+        let _ = writeln!(
+            s,
+            "\n### {record} at PGA {level} g (scale {:.3}; best constant current {best:.2} A)\n",
+            rows.first().map_or(f64::NAN, |r| r.scale)
+        );
+        let _ = writeln!(
+            s,
+            "| configuration | J1 | J2 | J3 | J4 | J6 | J8 | J9 | J10 | J11 | J1/fixed | J2/fixed | J1/best | J2/best |"
+        );
+        let _ = writeln!(
+            s,
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        );
+        for r in rows {
+            let v = r.j.values();
+            let mark = if r.j.diverged { " **diverged**" } else { "" };
+            let _ = writeln!(
+                s,
+                "| {}{mark} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                label_of(r),
+                f(v[0], 2),
+                f(v[1], 3),
+                f(v[2], 2),
+                f(v[3], 2),
+                f(v[5], 0),
+                f(v[7], 2),
+                f(v[8], 1),
+                f(v[9], 1),
+                f(v[10], 2),
+                f(r.vs_fixed[0], 3),
+                f(r.vs_fixed[1], 3),
+                f(r.vs_passive[0], 3),
+                f(r.vs_passive[1], 3),
+            );
+        }
+    }
+    s
+}
+
+/// Writes `suite.csv` and `summary.md` into `dir`.
+pub fn write_outputs(dir: &Path, res: &SuiteResult, levels: &[f64]) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
+    let p = dir.join("suite.csv");
+    std::fs::write(&p, csv_text(res)).map_err(|e| Error::write(&p, e))?;
+    let p = dir.join("summary.md");
+    std::fs::write(&p, summary_markdown(res, levels)).map_err(|e| Error::write(&p, e))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn median_of_odd_even_and_nan() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0, 2.0, 3.0]), 2.5);
+        assert_eq!(median(&[f64::NAN, 1.0]), 1.0);
+        assert!(median(&[]).is_nan());
+    }
+
+    #[test]
+    fn bad_specs_are_refused() {
+        let cfg = Config::default();
+        let spec = SuiteSpec {
+            levels_g: vec![0.0],
+            ..Default::default()
+        };
+        let e = run_suite(&cfg, &spec, &|_| {}).unwrap_err();
+        assert!(e.to_string().contains("positive"), "{e}");
+        let spec = SuiteSpec {
+            controllers: vec!["pid".into()],
+            ..Default::default()
+        };
+        assert!(run_suite(&cfg, &spec, &|_| {}).is_err());
+        let spec = SuiteSpec {
+            records: vec!["atlantis".into()],
+            ..Default::default()
+        };
+        let e = run_suite(&cfg, &spec, &|_| {}).unwrap_err();
+        assert!(e.to_string().contains("pacoima-164"), "{e}");
+    }
+}
