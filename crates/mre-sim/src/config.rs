@@ -239,6 +239,7 @@ impl Config {
     /// `("controllers.passive.current_a", 3.0)`, with the same checks as a TOML file
     /// (unknown keys and wrong types are errors naming the key).
     pub fn set(&mut self, key: &str, value: impl Into<toml::Value>) -> Result<()> {
+        let value: toml::Value = value.into();
         let mut tree = toml::Value::try_from(&*self)
             .map_err(|e| Error::config(key, format!("cannot represent the configuration: {e}")))?;
         let mut slot = &mut tree;
@@ -248,7 +249,14 @@ impl Config {
                 Error::config(key, format!("`{}` is not a table", parts[..i].join(".")))
             })?;
             if i + 1 == parts.len() {
-                table.insert(part.to_string(), value.into());
+                let mut value = value;
+                // An integer given for a number field is that number (`10` for 10.0).
+                if let (Some(toml::Value::Float(_)), toml::Value::Integer(n)) =
+                    (table.get(*part), &value)
+                {
+                    value = toml::Value::Float(*n as f64);
+                }
+                table.insert(part.to_string(), value);
                 break;
             }
             slot = table
@@ -327,7 +335,7 @@ mod tests {
     fn set_checks_keys_and_types() {
         let mut c = Config::default();
         c.set("record.scale", 0.5).unwrap();
-        c.set("controllers.passive.current_a", 3.0).unwrap();
+        c.set("controllers.passive.current_a", 3).unwrap();
         assert_eq!(c.record.scale, 0.5);
         assert_eq!(c.controllers.passive.current_a, 3.0);
         let e = c.set("record.scael", 0.5).unwrap_err();

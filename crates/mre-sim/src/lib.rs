@@ -11,6 +11,7 @@
 //! - [`report`]: `summary.json`, `timeseries.csv` and the printed table;
 //! - [`compare`]: every controller against the fixed base, the peak-response table;
 //! - [`suite`]: every controller × record × intensity, the indices J1–J12, `suite.csv`;
+//! - [`tune`]: a grid over a controller's settings on the tuning records, the choice as TOML;
 //! - [`spectrum`]: amplitude spectra and acceleration transmissibility (FFT);
 //! - [`export`]: the MPC QPs of a closed-loop run as JSON lines (for peer solvers);
 //! - [`plots`], [`heatmap`], [`compare_plots`], [`suite_plots`] (feature `plots`): SVG
@@ -51,5 +52,6 @@ pub mod suite;
 #[cfg(feature = "plots")]
 pub mod suite_plots;
 pub mod train;
+pub mod tune;
 
 pub use error::{Error, Result};

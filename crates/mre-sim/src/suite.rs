@@ -228,6 +228,49 @@ fn ratio(a: f64, b: f64) -> f64 {
     }
 }
 
+/// One record at one level, ready to run.
+#[derive(Debug, Clone)]
+pub struct Case {
+    /// Record name.
+    pub record: String,
+    /// Its set.
+    pub set: RecordSet,
+    /// Target PGA (g).
+    pub level_g: f64,
+    /// The scenario: `base` with the record scaled to the level.
+    pub scenario: Scenario,
+}
+
+/// The cases of `records` × `levels` on the base configuration, each checked (a bad record or
+/// level fails here, before any run).
+pub fn cases(base: &Config, records: &[String], levels: &[f64]) -> Result<Vec<Case>> {
+    let mut out = Vec::new();
+    for r in records {
+        let record = crate::record::resolve(r)?;
+        let set = catalogue::find(r).map_or(RecordSet::HeldOut, |b| b.set);
+        for &level in levels {
+            let mut cfg = base.clone();
+            cfg.record.scale = 1.0;
+            cfg.record.pga_g = Some(level);
+            let scenario = Scenario::with_record(cfg, record.clone())?;
+            out.push(Case {
+                record: r.clone(),
+                set,
+                level_g: level,
+                scenario,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The constant currents of the sweep, 0 to `i_max` in [`SWEEP_STEP_A`] steps (A).
+pub fn sweep_currents(i_max: f64) -> Vec<f64> {
+    (0..=((i_max / SWEEP_STEP_A + 1e-9).floor() as usize))
+        .map(|k| k as f64 * SWEEP_STEP_A)
+        .collect()
+}
+
 /// Runs the suite on the base configuration `base` (structure, isolator, settings); `progress`
 /// is called once per finished run with the number of runs in all.
 pub fn run_suite(
@@ -255,25 +298,15 @@ pub fn run_suite(
         }
     }
     let i_max = base.limits.i_max;
-    let sweep: Vec<f64> = (0..=((i_max / SWEEP_STEP_A + 1e-9).floor() as usize))
-        .map(|k| k as f64 * SWEEP_STEP_A)
-        .collect();
+    let sweep = sweep_currents(i_max);
     let mut jobs: Vec<Job> = vec![Job::FixedBase];
     jobs.extend(sweep.iter().map(|&i| Job::Sweep(i)));
     jobs.extend(spec.controllers.iter().cloned().map(Job::Controller));
-    // One scenario per case, checked up front (a bad record fails before any run).
-    let mut cases = Vec::new();
-    for r in &spec.records {
-        let record = crate::record::resolve(r)?;
-        let set = catalogue::find(r).map_or(RecordSet::HeldOut, |b| b.set);
-        for &level in &spec.levels_g {
-            let mut cfg = base.clone();
-            cfg.record.scale = 1.0;
-            cfg.record.pga_g = Some(level);
-            let sc = Scenario::with_record(cfg, record.clone())?;
-            cases.push((r.clone(), set, level, sc));
-        }
-    }
+    let cases: Vec<(String, RecordSet, f64, Scenario)> =
+        cases(base, &spec.records, &spec.levels_g)?
+            .into_iter()
+            .map(|c| (c.record, c.set, c.level_g, c.scenario))
+            .collect();
     let total = cases.len() * jobs.len();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let work: Vec<(usize, &Job)> = (0..cases.len())

@@ -12,6 +12,7 @@ pub mod record;
 pub mod run;
 pub mod suite;
 pub mod train;
+pub mod tune;
 
 /// Semi-active BTU-MRE seismic isolation: simulations, data campaigns, identification, training.
 #[derive(Debug, Parser)]
@@ -32,6 +33,8 @@ pub enum Command {
     /// The evaluation suite: every controller × record × intensity, against the fixed base
     /// and the best constant current (suite.csv, summary.md, figures).
     Suite(suite::SuiteArgs),
+    /// Tune a controller's settings on the tuning records only (a grid); writes tuned.toml.
+    Tune(tune::TuneArgs),
     /// Synthesise the bench-test campaign (tests.csv, inverse.csv, campaign.json).
     Campaign(campaign::CampaignArgs),
     /// Identify the isolator's eight parameters from bench tests (GA + Levenberg–Marquardt).
@@ -52,6 +55,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Run(a) => run::run(&a),
         Command::Compare(a) => compare::run(&a),
         Command::Suite(a) => suite::run(&a),
+        Command::Tune(a) => tune::run(&a),
         Command::Campaign(a) => campaign::run(&a),
         Command::Identify(a) => identify::run(&a),
         Command::Train(a) => train::run(&a),

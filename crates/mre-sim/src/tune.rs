@@ -1,0 +1,365 @@
+//! Tuning on the tuning records only (DESIGN §9): a grid over named settings of one
+//! controller, each candidate judged by the median, over the tuning records and levels, of an
+//! index divided by the best constant current's. The choice is written as TOML, so it can be
+//! reproduced and used (`--config`).
+
+use std::fmt::Write as _;
+
+use mre_control::baselines::PASSIVE;
+use rayon::prelude::*;
+
+use crate::catalogue::{self, RecordSet};
+use crate::config::Config;
+use crate::error::{Error, Result};
+use crate::suite::{cases, median, sweep_currents, Indices};
+
+/// The index a candidate is judged by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Objective {
+    /// J1, the peak floor acceleration.
+    PeakAccel,
+    /// J2, the RMS floor acceleration (the default: semi-active control wins on RMS first).
+    RmsAccel,
+}
+
+impl Objective {
+    fn of(self, j: &Indices) -> f64 {
+        match self {
+            Objective::PeakAccel => j.peak_accel,
+            Objective::RmsAccel => j.rms_accel,
+        }
+    }
+
+    /// `J1` or `J2`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Objective::PeakAccel => "J1",
+            Objective::RmsAccel => "J2",
+        }
+    }
+}
+
+/// What to tune.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TuneSpec {
+    /// Controller name.
+    pub controller: String,
+    /// Settings and the values to try: dotted configuration keys (see [`Config::set`]).
+    pub grid: Vec<(String, Vec<toml::Value>)>,
+    /// Records (default: the tuning set).
+    pub records: Vec<String>,
+    /// Target PGAs (g).
+    pub levels_g: Vec<f64>,
+    /// The index to minimise.
+    pub objective: Objective,
+}
+
+/// The default grid of a controller, if it has one.
+pub fn default_grid(controller: &str) -> Option<Vec<(String, Vec<toml::Value>)>> {
+    let f = |v: &[f64]| v.iter().map(|x| toml::Value::Float(*x)).collect::<Vec<_>>();
+    let s = |v: &[&str]| {
+        v.iter()
+            .map(|x| toml::Value::String(x.to_string()))
+            .collect::<Vec<_>>()
+    };
+    match controller {
+        "mpc-nn" | "mpc-analytic" => Some(vec![
+            (
+                "controllers.mpc.deflection_weight".into(),
+                f(&[10.0, 30.0, 100.0, 300.0, 1000.0]),
+            ),
+            (
+                "controllers.mpc.band".into(),
+                s(&["none", "first", "horizon"]),
+            ),
+        ]),
+        "lqr-inverse" => Some(vec![(
+            "controllers.lqr_inverse.weights.w_deflection".into(),
+            f(&[1.0, 10.0, 100.0, 1000.0]),
+        )]),
+        "sliding-mode" => Some(vec![(
+            "controllers.sliding_mode.lambda_1_s".into(),
+            f(&[5.0, 10.0, 20.0, 40.0, 80.0]),
+        )]),
+        _ => None,
+    }
+}
+
+impl TuneSpec {
+    /// The default tuning of `controller`: its default grid, on the tuning records, at PGA
+    /// 0.1, 0.2 and 0.3 g, by J2.
+    pub fn new(controller: &str) -> Result<Self> {
+        let grid = default_grid(controller).ok_or_else(|| {
+            Error::config(
+                "tune",
+                format!("`{controller}` has no default grid: give the settings to try"),
+            )
+        })?;
+        Ok(Self::with_grid(controller, grid))
+    }
+
+    /// The tuning of `controller` over `grid`, on the tuning records, at PGA 0.1, 0.2 and
+    /// 0.3 g, by J2.
+    pub fn with_grid(controller: &str, grid: Vec<(String, Vec<toml::Value>)>) -> Self {
+        Self {
+            controller: controller.into(),
+            grid,
+            records: catalogue::names_in(RecordSet::Tuning)
+                .into_iter()
+                .map(String::from)
+                .collect(),
+            levels_g: crate::suite::DEFAULT_LEVELS_G.to_vec(),
+            objective: Objective::RmsAccel,
+        }
+    }
+}
+
+/// One candidate of the grid and how it did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Candidate {
+    /// The settings, key by key.
+    pub settings: Vec<(String, toml::Value)>,
+    /// Median over the cases of the objective divided by the best constant current's.
+    pub score: f64,
+    /// Worst (largest) of those ratios.
+    pub worst: f64,
+    /// Runs that diverged.
+    pub diverged: usize,
+}
+
+/// The result of a tuning.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TuneResult {
+    /// Every candidate, in grid order.
+    pub candidates: Vec<Candidate>,
+    /// Index of the chosen one: no divergence first, then the lowest score (grid order on ties).
+    pub best: usize,
+}
+
+fn grid_points(grid: &[(String, Vec<toml::Value>)]) -> Vec<Vec<(String, toml::Value)>> {
+    let mut out: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
+    for (key, values) in grid {
+        let mut next = Vec::new();
+        for p in &out {
+            for v in values {
+                let mut q = p.clone();
+                q.push((key.clone(), v.clone()));
+                next.push(q);
+            }
+        }
+        out = next;
+    }
+    out
+}
+
+/// Runs the grid. Every candidate configuration is checked before any run.
+pub fn tune(
+    base: &Config,
+    spec: &TuneSpec,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<TuneResult> {
+    if spec.grid.iter().any(|(_, v)| v.is_empty()) || spec.grid.is_empty() {
+        return Err(Error::config(
+            "tune",
+            "every setting needs at least one value",
+        ));
+    }
+    for r in &spec.records {
+        if catalogue::find(r).is_some_and(|b| b.set == RecordSet::HeldOut) {
+            return Err(Error::config(
+                "tune",
+                format!("`{r}` is a held-out record: tune on the tuning records only"),
+            ));
+        }
+    }
+    let cs = cases(base, &spec.records, &spec.levels_g)?;
+    let points = grid_points(&spec.grid);
+    let configs: Vec<Config> = points
+        .iter()
+        .map(|p| {
+            let mut c = base.clone();
+            for (k, v) in p {
+                c.set(k, v.clone())?;
+            }
+            Ok(c)
+        })
+        .collect::<Result<_>>()?;
+    let sweep = sweep_currents(base.limits.i_max);
+    let total = cs.len() * (sweep.len() + configs.len());
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let tick = || {
+        let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        progress(total.max(n));
+    };
+    // The reference of each case: the objective of the best constant current (the lowest
+    // J1 among the sweep runs that did not diverge, as in the suite).
+    let refs: Vec<f64> = cs
+        .par_iter()
+        .map(|case| {
+            let mut choice = (f64::INFINITY, f64::NAN);
+            for &i in &sweep {
+                let mut sc = case.scenario.clone();
+                sc.config.controllers.passive.current_a = i;
+                let (s, out) = sc.run(PASSIVE)?;
+                tick();
+                let j = Indices::of(&s, &out.trace);
+                if !j.diverged && j.peak_accel < choice.0 {
+                    choice = (j.peak_accel, spec.objective.of(&j));
+                }
+            }
+            Ok(choice.1)
+        })
+        .collect::<Result<_>>()?;
+    let work: Vec<(usize, usize)> = (0..configs.len())
+        .flat_map(|k| (0..cs.len()).map(move |c| (k, c)))
+        .collect();
+    let runs: Vec<Indices> = work
+        .par_iter()
+        .map(|&(k, c)| {
+            let mut sc = cs[c].scenario.clone();
+            sc.config = configs[k].clone();
+            sc.config.record = cs[c].scenario.config.record.clone();
+            let (s, out) = sc.run(&spec.controller)?;
+            tick();
+            Ok(Indices::of(&s, &out.trace))
+        })
+        .collect::<Result<_>>()?;
+    let candidates: Vec<Candidate> = points
+        .into_iter()
+        .enumerate()
+        .map(|(k, settings)| {
+            let js = &runs[k * cs.len()..(k + 1) * cs.len()];
+            let ratios: Vec<f64> = js
+                .iter()
+                .zip(&refs)
+                .map(|(j, r)| spec.objective.of(j) / r)
+                .collect();
+            Candidate {
+                settings,
+                score: median(&ratios),
+                worst: ratios.iter().copied().fold(f64::NAN, f64::max),
+                diverged: js.iter().filter(|j| j.diverged).count(),
+            }
+        })
+        .collect();
+    let best = (0..candidates.len())
+        .min_by(|&a, &b| {
+            let (x, y) = (&candidates[a], &candidates[b]);
+            x.diverged
+                .cmp(&y.diverged)
+                .then(x.score.total_cmp(&y.score))
+        })
+        .unwrap_or(0);
+    Ok(TuneResult { candidates, best })
+}
+
+/// The chosen settings as a TOML configuration fragment.
+pub fn chosen_toml(spec: &TuneSpec, res: &TuneResult) -> String {
+    let c = &res.candidates[res.best];
+    let mut root = toml::Table::new();
+    for (key, value) in &c.settings {
+        let parts: Vec<&str> = key.split('.').collect();
+        let mut t = &mut root;
+        for p in &parts[..parts.len() - 1] {
+            t = t
+                .entry(p.to_string())
+                .or_insert_with(|| toml::Value::Table(Default::default()))
+                .as_table_mut()
+                .expect("tables only");
+        }
+        t.insert(parts[parts.len() - 1].to_string(), value.clone());
+    }
+    format!(
+        "# Chosen by `mre-sim tune {}` on {} at PGA {:?} g: median {}/best constant current \
+         {:.4} (worst {:.4}, {} diverged runs).\n{}",
+        spec.controller,
+        spec.records.join(", "),
+        spec.levels_g,
+        spec.objective.label(),
+        c.score,
+        c.worst,
+        c.diverged,
+        toml::to_string(&root).unwrap_or_default()
+    )
+}
+
+/// The candidates as a Markdown table, best first.
+pub fn table_markdown(spec: &TuneSpec, res: &TuneResult) -> String {
+    let mut order: Vec<usize> = (0..res.candidates.len()).collect();
+    order.sort_by(|&a, &b| {
+        let (x, y) = (&res.candidates[a], &res.candidates[b]);
+        x.diverged
+            .cmp(&y.diverged)
+            .then(x.score.total_cmp(&y.score))
+    });
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# Tuning of {} on {} (PGA {:?} g), by {} / best constant current\n",
+        spec.controller,
+        spec.records.join(", "),
+        spec.levels_g,
+        spec.objective.label()
+    );
+    let keys: Vec<&str> = spec.grid.iter().map(|(k, _)| k.as_str()).collect();
+    let _ = writeln!(s, "| {} | median | worst | diverged |", keys.join(" | "));
+    let _ = writeln!(s, "|{}", "---|".repeat(keys.len() + 3));
+    for k in order {
+        let c = &res.candidates[k];
+        let vals: Vec<String> = c.settings.iter().map(|(_, v)| v.to_string()).collect();
+        let mark = if k == res.best { " **chosen**" } else { "" };
+        let _ = writeln!(
+            s,
+            "| {} | {:.4}{mark} | {:.4} | {} |",
+            vals.join(" | "),
+            c.score,
+            c.worst,
+            c.diverged
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_is_the_cartesian_product_in_order() {
+        let g = vec![
+            (
+                "a".to_string(),
+                vec![toml::Value::Integer(1), toml::Value::Integer(2)],
+            ),
+            (
+                "b".to_string(),
+                vec![
+                    toml::Value::from("x"),
+                    toml::Value::from("y"),
+                    toml::Value::from("z"),
+                ],
+            ),
+        ];
+        let p = grid_points(&g);
+        assert_eq!(p.len(), 6);
+        assert_eq!(p[0][0].1, toml::Value::Integer(1));
+        assert_eq!(p[1][1].1, toml::Value::from("y"));
+        assert_eq!(p[3][0].1, toml::Value::Integer(2));
+    }
+
+    #[test]
+    fn held_out_records_and_bad_keys_are_refused() {
+        let mut spec = TuneSpec::new("mpc-nn").unwrap();
+        spec.records = vec!["elcentro".into()];
+        let e = tune(&Config::default(), &spec, &|_| {}).unwrap_err();
+        assert!(e.to_string().contains("held-out"), "{e}");
+        let mut spec = TuneSpec::new("mpc-nn").unwrap();
+        spec.grid = vec![(
+            "controllers.mpc.no_such".into(),
+            vec![toml::Value::Float(1.0)],
+        )];
+        let e = tune(&Config::default(), &spec, &|_| {}).unwrap_err();
+        assert!(e.to_string().contains("no_such"), "{e}");
+        assert!(TuneSpec::new("on-off").is_err());
+    }
+}
