@@ -1,5 +1,5 @@
 //! Identification of the isolator's eight parameters (hybrid GA + Levenberg–Marquardt,
-//! `mre_sim::identify::identify`) on the default synthetic campaign (seed 1, 94 bench tests),
+//! `mre_fit::identify::identify`) on the default synthetic campaign (seed 1, 94 bench tests),
 //! default settings (GA population 80 × 300 generations), seed 1.
 //!
 //! `cargo bench -p mre-benches --bench identify`.
@@ -8,9 +8,9 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use mre_fit::campaign::{generate, CampaignSettings};
+use mre_fit::identify::{identify, IdentifySettings};
 use mre_model::IsolatorParams;
-use mre_sim::campaign::{generate, CampaignSettings};
-use mre_sim::identify::{identify, IdentifySettings};
 
 fn benches(c: &mut Criterion) {
     let camp = generate(&CampaignSettings::default(), &IsolatorParams::default(), 1)

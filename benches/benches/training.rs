@@ -1,4 +1,4 @@
-//! One Levenberg–Marquardt epoch of the 4-50-1 inverse network (`mre_sim::train::lm`) on the
+//! One Levenberg–Marquardt epoch of the 4-50-1 inverse network (`mre_fit::train::lm`) on the
 //! default campaign's inverse rows (seed 1: 66,060 training, 7,540 validation rows, 301
 //! parameters), from the seeded Nguyen–Widrow start: setup, one normal-equation accumulation,
 //! the damped step(s) and the validation MSE. Two worker threads, as `mre-sim train`.
@@ -10,9 +10,9 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use mre_fit::campaign::{generate, CampaignSettings, InverseSample};
+use mre_fit::train::lm::{train, LmSettings, Samples};
 use mre_model::IsolatorParams;
-use mre_sim::campaign::{generate, CampaignSettings, InverseSample};
-use mre_sim::train::lm::{train, LmSettings, Samples};
 
 fn row(s: &InverseSample) -> [f64; 5] {
     [s.x_m, s.x_prev_m, s.v_mps, s.force_n, s.current_a]

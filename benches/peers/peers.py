@@ -11,7 +11,7 @@ user would otherwise pick, on the same problems, in one run (`make bench-peers`)
    (`mre-peers nn`), per sample.
 3. LM training: the same subset of `inverse.csv`, the same normalisation and the same seeded
    Nguyen–Widrow start, `scipy.optimize.least_squares(method="lm")` with the analytic Jacobian
-   against `mre_sim::train::lm::train` (`mre-peers train`): time to the same validation MSE.
+   against `mre_fit::train::lm::train` (`mre-peers train`): time to the same validation MSE.
 
 The script installs nothing: the Makefile target runs it in a virtual environment with numpy,
 scipy and osqp. Binaries: `target/release/mre-sim` and `target/release/mre-peers` (built by the

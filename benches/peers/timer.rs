@@ -11,7 +11,7 @@
 //!   writes the f64 outputs to OUT for the numerical comparison.
 //! - `train DATA PREFIX N_TRAIN N_VAL EPOCHS THREADS`: a strided subset of `inverse.csv`,
 //!   min-max normalised from its training rows, written to `PREFIX_{train,val}.csv` with the
-//!   seeded Nguyen–Widrow start in `PREFIX_init.json`; trains it by `mre_sim::train::lm::train`
+//!   seeded Nguyen–Widrow start in `PREFIX_init.json`; trains it by `mre_fit::train::lm::train`
 //!   (no early stop) and prints the validation MSE after every epoch with the elapsed time.
 
 use std::hint::black_box;
@@ -23,9 +23,9 @@ use mre_control::mpc::{
     ClarabelQp, CondensedQp, FixedOptions, FixedQp, MpcSettings, QpSolution, QpSolver,
 };
 use mre_control::nn::{Mlp, NnWeights};
+use mre_fit::train::lm::{self, LmSettings, Samples};
+use mre_fit::train::{InverseData, Network};
 use mre_sim::export::QpLine;
-use mre_sim::train::lm::{self, LmSettings, Samples};
-use mre_sim::train::{InverseData, Network};
 use rand::SeedableRng;
 use serde_json::json;
 
@@ -213,7 +213,7 @@ fn train(
 ) -> anyhow::Result<serde_json::Value> {
     let all = InverseData::read_csv(data.as_ref()).map_err(|e| anyhow::anyhow!("{e}"))?;
     let (tr, va) = all
-        .split(mre_sim::train::data::ARTICLE_TRAIN_ROWS.min(all.len() * 9 / 10))
+        .split(mre_fit::train::data::ARTICLE_TRAIN_ROWS.min(all.len() * 9 / 10))
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let (tr, va) = (strided(&tr, n_train), strided(&va, n_val));
     let mut lo = [f64::INFINITY; 5];

@@ -70,7 +70,7 @@ pub fn to_py(py: Python<'_>, err: &anyhow::Error) -> PyErr {
         if let Some(mre_sim::record::RecordError::Io { path, source }) = cause.downcast_ref() {
             return file_error(py, source.raw_os_error(), msg, path);
         }
-        if let Some(mre_sim::campaign::DataError::Io { path, source }) = cause.downcast_ref() {
+        if let Some(mre_fit::campaign::DataError::Io { path, source }) = cause.downcast_ref() {
             return file_error(py, source.raw_os_error(), msg, path);
         }
         if let Some(FileError { path, source }) = cause.downcast_ref() {

@@ -1,10 +1,10 @@
-//! Identification from Python: `mre.identify` over `mre_sim::identify` (hybrid GA +
+//! Identification from Python: `mre.identify` over `mre_fit::identify` (hybrid GA +
 //! Levenberg–Marquardt, DESIGN §5.4), reading bench tests in the `tests.csv` format.
 
 use std::path::PathBuf;
 
-use mre_sim::campaign::read_tests_csv;
-use mre_sim::identify::{identify, Bounds, IdentifySettings};
+use mre_fit::campaign::read_tests_csv;
+use mre_fit::identify::{identify, Bounds, IdentifySettings};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 

@@ -1,12 +1,12 @@
-//! Training from Python: `mre.train_inverse` over `mre_sim::train::train_inverse` (the 4-50-1
+//! Training from Python: `mre.train_inverse` over `mre_fit::train::train_inverse` (the 4-50-1
 //! inverse network, Levenberg–Marquardt with early stopping, DESIGN §5.2).
 
 use std::path::PathBuf;
 use std::time::Duration;
 
 use mre_control::nn::weights::DataInfo;
-use mre_sim::train::data::ARTICLE_TRAIN_ROWS;
-use mre_sim::train::{train_inverse, InverseData, InverseTrainOptions, LmSettings};
+use mre_fit::train::data::ARTICLE_TRAIN_ROWS;
+use mre_fit::train::{train_inverse, InverseData, InverseTrainOptions, LmSettings};
 use numpy::PyReadonlyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

@@ -1,4 +1,4 @@
-//! # mre-sim: records, closed-loop runs, campaigns, identification, training, reports
+//! # mre-sim: records, closed-loop runs, reports, the CLI
 //!
 //! The host side of the toolkit (`std`). Table of contents:
 //! - [`record`]: ground-motion records (PEER AT2, CSV with units, the bundled El Centro);
@@ -11,25 +11,20 @@
 //! - [`compare_plots`]: the figures of `compare`;
 //! - [`spectrum`]: amplitude spectra and acceleration transmissibility (FFT);
 //! - [`plots`]: SVG figures of panels of line series (plotters);
-//! - [`campaign`]: the synthetic bench-test campaign (tests.csv, inverse.csv);
-//! - [`identify`]: hybrid-GA identification of the isolator's eight parameters;
 //! - [`export`]: the MPC QPs of a closed-loop run as JSON lines (for peer solvers);
-//! - [`train`]: Levenberg–Marquardt training of the neural-network inverse model;
-//! - [`cli`]: the `mre-sim` command line, one module per subcommand.
+//! - [`cli`]: the `mre-sim` command line, one module per subcommand (`campaign`, `identify`,
+//!   `train` and `gen-weights` run the offline pipelines of the `mre-fit` crate).
 #![forbid(unsafe_code)]
 
-pub mod campaign;
 pub mod cli;
 pub mod compare;
 pub mod compare_plots;
 pub mod config;
 pub mod controllers;
 pub mod export;
-pub mod identify;
 pub mod plots;
 pub mod record;
 pub mod report;
 pub mod scenario;
 pub mod sim;
 pub mod spectrum;
-pub mod train;

@@ -4,8 +4,8 @@
 use std::path::PathBuf;
 
 use clap::Parser;
+use mre_fit::identify::IdentifiedParams;
 use mre_sim::cli::{dispatch, Cli};
-use mre_sim::identify::IdentifiedParams;
 
 fn run(args: &[&str]) -> anyhow::Result<()> {
     let mut v = vec!["mre-sim"];
@@ -52,7 +52,7 @@ fn campaign_then_identify_recovers_the_given_parameters() {
     .unwrap();
     let text = std::fs::read_to_string(&out).unwrap();
     let id: IdentifiedParams = serde_json::from_str(&text).unwrap();
-    let want = mre_sim::campaign::read_params_file(&truth)
+    let want = mre_fit::campaign::read_params_file(&truth)
         .unwrap()
         .to_array();
     let got = id.isolator_params().to_array();

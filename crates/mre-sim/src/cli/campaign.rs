@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Context as _;
 use mre_model::IsolatorParams;
 
-use crate::campaign::{generate, read_params_file, CampaignSettings};
+use mre_fit::campaign::{generate, read_params_file, CampaignSettings};
 
 /// Synthesise bench tests (tests.csv), the inverse-model data (inverse.csv) and campaign.json.
 #[derive(Debug, clap::Args)]

@@ -6,7 +6,7 @@ use anyhow::Context;
 use mre_control::nn::NnWeights;
 use sha2::{Digest, Sha256};
 
-use crate::train::codegen::default_weights_source;
+use mre_fit::train::codegen::default_weights_source;
 
 /// Arguments of `mre-sim gen-weights`.
 #[derive(Debug, clap::Args)]

@@ -8,8 +8,8 @@ use anyhow::Context as _;
 use mre_model::isolator::PARAM_NAMES;
 use mre_model::IsolatorParams;
 
-use crate::campaign::read_tests_csv;
-use crate::identify::{identify, Bounds, IdentifySettings};
+use mre_fit::campaign::read_tests_csv;
+use mre_fit::identify::{identify, Bounds, IdentifySettings};
 
 /// Identify the eight isolator parameters from bench tests (tests.csv format).
 #[derive(Debug, clap::Args)]

@@ -9,8 +9,8 @@ use anyhow::Context;
 use mre_control::nn::weights::DataInfo;
 use sha2::{Digest, Sha256};
 
-use crate::train::data::ARTICLE_TRAIN_ROWS;
-use crate::train::{train_inverse, InverseData, InverseTrainOptions, LmSettings};
+use mre_fit::train::data::ARTICLE_TRAIN_ROWS;
+use mre_fit::train::{train_inverse, InverseData, InverseTrainOptions, LmSettings};
 
 /// Arguments of `mre-sim train`.
 #[derive(Debug, clap::Args)]

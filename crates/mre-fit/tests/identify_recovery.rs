@@ -2,11 +2,11 @@
 //! other than the defaults; GA and LM each do their share; velocity estimation; errors.
 #![allow(clippy::needless_range_loop)]
 
+use mre_fit::campaign::{generate, read_params_file, BenchTest, Campaign, CampaignSettings};
+use mre_fit::identify::velocity::{estimate_velocity, VelocityOptions};
+use mre_fit::identify::{identify, Bounds, IdentifiedParams, IdentifySettings, Prepared};
 use mre_model::isolator::PARAM_NAMES;
 use mre_model::IsolatorParams;
-use mre_sim::campaign::{generate, read_params_file, BenchTest, Campaign, CampaignSettings};
-use mre_sim::identify::velocity::{estimate_velocity, VelocityOptions};
-use mre_sim::identify::{identify, Bounds, IdentifiedParams, IdentifySettings, Prepared};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -159,7 +159,7 @@ fn ga_alone_gets_close_and_lm_finishes_at_the_linear_optimum() {
 fn objective_closed_form_equals_direct_sum() {
     let c = campaign(&perturbed(PERTURB_B), 0.015, 8);
     let data = Prepared::new(&c.tests, &VelocityOptions::default(), false).unwrap();
-    let obj = mre_sim::identify::Objective::new(&data, Bounds::default().widths());
+    let obj = mre_fit::identify::Objective::new(&data, Bounds::default().widths());
     for p in [
         IsolatorParams::<f64>::default(),
         perturbed(PERTURB_A),
@@ -247,7 +247,7 @@ fn identifies_without_a_velocity_column() {
     let id = identify(&tests, &IdentifySettings::default(), 4).unwrap();
     assert!(id.result.report.tests.iter().all(|t| matches!(
         t.velocity,
-        mre_sim::identify::VelocitySource::Estimated { .. }
+        mre_fit::identify::VelocitySource::Estimated { .. }
     )));
     let (got, se, want) = (
         id.result.params.to_array(),
@@ -368,7 +368,7 @@ fn reported_std_errors_match_the_scatter_over_noise_seeds() {
         ..Default::default()
     };
     let s = IdentifySettings {
-        ga: mre_sim::identify::GaSettings {
+        ga: mre_fit::identify::GaSettings {
             generations: 60,
             ..Default::default()
         },

@@ -1,8 +1,8 @@
 //! The Levenberg–Marquardt trainer: Jacobian, normal equations, convergence, early stopping,
 //! determinism.
 
-use mre_sim::train::lm::{self, normal_equations, LmSettings, Samples, StopReason};
-use mre_sim::train::net::{n_params, Network};
+use mre_fit::train::lm::{self, normal_equations, LmSettings, Samples, StopReason};
+use mre_fit::train::net::{n_params, Network};
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

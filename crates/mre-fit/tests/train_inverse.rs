@@ -1,11 +1,11 @@
-//! The inverse-model pipeline on small data made from the isolator model in the test, the
-//! CSV reader, and the CLI end to end.
+//! The inverse-model pipeline on small data made from the isolator model in the test, and the
+//! CSV reader (the CLI end to end: `crates/mre-sim/tests/train_cli.rs`).
 
 use mre_control::nn::weights::DataInfo;
 use mre_control::nn::{NnInverse, NnWeights};
+use mre_fit::train::inverse::{force_error, train_inverse, InverseTrainOptions};
+use mre_fit::train::{InverseData, LmSettings};
 use mre_model::Isolator;
-use mre_sim::train::inverse::{force_error, train_inverse, InverseTrainOptions};
-use mre_sim::train::{InverseData, LmSettings};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -169,57 +169,4 @@ fn csv_reader_takes_columns_by_name_and_names_bad_fields() {
     let empty = "x_m,x_prev_m,v_mps,force_n,current_a\n";
     let e = InverseData::from_csv_reader(empty.as_bytes(), "e.csv").unwrap_err();
     assert!(e.to_string().contains("no data rows"), "{e}");
-}
-
-#[test]
-fn train_subcommand_writes_a_loadable_file() {
-    let dir = std::env::temp_dir().join(format!("mre-train-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let csv = dir.join("inverse.csv");
-    let data = isolator_rows(8, 75, 4);
-    data.write_csv(std::fs::File::create(&csv).unwrap())
-        .unwrap();
-    let out = dir.join("w.json");
-    let args = mre_sim::cli::train::TrainArgs {
-        data: csv.clone(),
-        out: out.clone(),
-        seed: 2,
-        max_epochs: 3,
-        max_fail: 6,
-        time_limit_s: None,
-        train_rows: 500,
-        threads: 2,
-        sample_period_s: TS,
-        quiet: true,
-        log_epochs: false,
-    };
-    mre_sim::cli::train::run(&args).unwrap();
-    let w = NnWeights::load(&out).unwrap();
-    assert_eq!(w.training.seed, 2);
-    assert_eq!(w.training.data.file, "inverse.csv");
-    assert_eq!(
-        w.training.data.bytes,
-        std::fs::metadata(&csv).unwrap().len()
-    );
-    assert_eq!(
-        (w.training.train_samples, w.training.val_samples),
-        (500, 100)
-    );
-    assert!(NnInverse::<f32>::load(&out, Isolator::default()).is_ok());
-    // gen-weights writes constants from it.
-    let rs = dir.join("dw.rs");
-    mre_sim::cli::gen_weights::run(&mre_sim::cli::gen_weights::GenWeightsArgs {
-        weights: out.clone(),
-        out: rs.clone(),
-    })
-    .unwrap();
-    let src = std::fs::read_to_string(&rs).unwrap();
-    assert!(src.contains("pub const PARAMS: MlpParams<4, 50>"));
-    let e = mre_sim::cli::train::run(&mre_sim::cli::train::TrainArgs {
-        data: dir.join("missing.csv"),
-        ..args
-    })
-    .unwrap_err();
-    assert!(format!("{e:#}").contains("missing.csv"), "{e:#}");
-    std::fs::remove_dir_all(&dir).ok();
 }

@@ -1,7 +1,7 @@
 //! The compiled-in constants are exactly what `mre-sim gen-weights` makes of the shipped file.
 
 use mre_control::nn::NnWeights;
-use mre_sim::train::codegen::default_weights_source;
+use mre_fit::train::codegen::default_weights_source;
 use sha2::{Digest, Sha256};
 
 const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");

@@ -4,11 +4,11 @@
 
 use std::path::{Path, PathBuf};
 
-use mre_model::{Isolator, IsolatorParams};
-use mre_sim::campaign::{
+use mre_fit::campaign::{
     generate, read_inverse_csv, read_params_file, read_tests_csv, CampaignSettings, CurrentProfile,
     DataError, Role,
 };
+use mre_model::{Isolator, IsolatorParams};
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("mre-campaign-{}-{name}", std::process::id()));
@@ -114,7 +114,7 @@ fn validation_is_a_mix_of_test_types() {
         "{constant} constant-current of 10"
     );
     // The current range of validation resembles training's.
-    let range = |rows: &[mre_sim::campaign::InverseSample]| {
+    let range = |rows: &[mre_fit::campaign::InverseSample]| {
         let m = rows.iter().map(|r| r.current_a).sum::<f64>() / rows.len() as f64;
         let hi = rows.iter().map(|r| r.current_a).fold(0.0, f64::max);
         (m, hi)
