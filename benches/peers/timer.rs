@@ -211,10 +211,9 @@ fn train(
     epochs: u32,
     threads: usize,
 ) -> anyhow::Result<serde_json::Value> {
-    let all = InverseData::read_csv(data.as_ref()).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let (tr, va) = all
-        .split(mre_fit::train::data::ARTICLE_TRAIN_ROWS.min(all.len() * 9 / 10))
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let all = InverseData::read_csv(data.as_ref())?;
+    // The split `mre-sim train` and `mre.train_inverse` use by default.
+    let (tr, va) = all.split_by(mre_fit::train::TrainSplit::default())?;
     let (tr, va) = (strided(&tr, n_train), strided(&va, n_val));
     let mut lo = [f64::INFINITY; 5];
     let mut hi = [f64::NEG_INFINITY; 5];

@@ -94,8 +94,8 @@ pub enum CampaignError {
         why: &'static str,
     },
     /// The isolator parameters are invalid.
-    #[error("isolator parameters: {0}")]
-    Params(String),
+    #[error("isolator parameters")]
+    Params(#[source] mre_model::ModelError),
 }
 
 impl CampaignSettings {
@@ -413,8 +413,7 @@ pub fn generate(
     seed: u64,
 ) -> Result<Campaign, CampaignError> {
     settings.validate()?;
-    let iso = Isolator::new(*params, IsolatorLimits::default())
-        .map_err(|e| CampaignError::Params(e.to_string()))?;
+    let iso = Isolator::new(*params, IsolatorLimits::default()).map_err(CampaignError::Params)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let s = settings;
     let grid: Vec<f64> = {
@@ -577,10 +576,13 @@ pub fn generate(
 }
 
 /// Why a data file could not be read or written. Line numbers are 1-based and count the header.
+///
+/// Convention: the message names the file (and the line where there is one); an underlying
+/// error (I/O, JSON) is the [`source`](std::error::Error::source), not repeated in the message.
 #[derive(Debug, thiserror::Error)]
 pub enum DataError {
     /// The file could not be opened, read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}")]
     Io {
         /// The file.
         path: PathBuf,
@@ -594,7 +596,7 @@ pub enum DataError {
         path: PathBuf,
         /// Line.
         line: u64,
-        /// What is wrong.
+        /// The CSV reader's message.
         msg: String,
     },
     /// A required column is missing from the header.
@@ -635,6 +637,50 @@ pub enum DataError {
         /// What is wrong.
         msg: String,
     },
+    /// A parameters file (JSON or TOML) does not parse.
+    #[error("{path}, line {line}, column {column}: {msg}")]
+    Syntax {
+        /// The file.
+        path: PathBuf,
+        /// Line (1-based).
+        line: usize,
+        /// Column (1-based).
+        column: usize,
+        /// The parser's message.
+        msg: String,
+    },
+    /// A parameters file parses but does not hold isolator parameters (an unknown key, a
+    /// value of the wrong type).
+    #[error("{path}: isolator parameters: {msg}")]
+    Params {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        msg: String,
+    },
+    /// A JSON file could not be produced.
+    #[error("{path}: cannot serialise")]
+    Serialize {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: serde_json::Error,
+    },
+}
+
+/// 1-based (line, column) of byte `offset` in `text`.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+/// A JSON error's message without serde_json's " at line L column C" suffix.
+fn json_msg(e: &serde_json::Error) -> String {
+    let m = e.to_string();
+    let suffix = format!(" at line {} column {}", e.line(), e.column());
+    m.strip_suffix(&suffix).map_or(m.clone(), str::to_string)
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DataError + '_ {
@@ -752,10 +798,11 @@ impl Campaign {
         write_tests_csv(&dir.join("tests.csv"), &self.tests)?;
         write_inverse_csv(&dir.join("inverse.csv"), &self.inverse)?;
         let path = dir.join("campaign.json");
-        let json = serde_json::to_string_pretty(&self.manifest()).map_err(|e| DataError::Csv {
-            path: path.clone(),
-            line: 0,
-            msg: e.to_string(),
+        let json = serde_json::to_string_pretty(&self.manifest()).map_err(|source| {
+            DataError::Serialize {
+                path: path.clone(),
+                source,
+            }
         })?;
         write_text(&path, &(json + "\n"))
     }
@@ -976,34 +1023,46 @@ pub const REPORT_KEYS: [&str; 2] = ["std_error", "report"];
 /// article's values; unknown keys are an error.
 pub fn read_params_file(path: &Path) -> Result<IsolatorParams<f64>, DataError> {
     let text = std::fs::read_to_string(path).map_err(io_err(path))?;
-    let bad = |msg: String| DataError::Invalid {
+    let params = |msg: String| DataError::Params {
         path: path.to_path_buf(),
-        line: 0,
         msg,
     };
     let is_toml = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
     if is_toml {
-        let mut v: toml::Table = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        let mut v: toml::Table = toml::from_str(&text).map_err(|e: toml::de::Error| {
+            let (line, column) = e.span().map_or((0, 0), |s| line_col(&text, s.start));
+            DataError::Syntax {
+                path: path.to_path_buf(),
+                line,
+                column,
+                msg: e.message().to_string(),
+            }
+        })?;
         let t = match v.remove("isolator") {
             Some(toml::Value::Table(t)) => t,
-            Some(_) => return Err(bad("`isolator` is not a table".into())),
+            Some(_) => return Err(params("`isolator` is not a table".into())),
             None => v,
         };
         toml::Value::Table(t)
             .try_into()
-            .map_err(|e: toml::de::Error| bad(format!("isolator parameters: {e}")))
+            .map_err(|e: toml::de::Error| params(e.message().to_string()))
     } else {
         let mut v: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+            serde_json::from_str(&text).map_err(|e| DataError::Syntax {
+                path: path.to_path_buf(),
+                line: e.line(),
+                column: e.column(),
+                msg: json_msg(&e),
+            })?;
         let obj = v
             .as_object_mut()
-            .ok_or_else(|| bad("expected a JSON object of isolator parameters".into()))?;
+            .ok_or_else(|| params("expected a JSON object of isolator parameters".into()))?;
         for k in REPORT_KEYS {
             obj.remove(k);
         }
-        serde_json::from_value(v).map_err(|e| bad(format!("isolator parameters: {e}")))
+        serde_json::from_value(v).map_err(|e| params(json_msg(&e)))
     }
 }
 

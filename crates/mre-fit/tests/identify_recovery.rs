@@ -1,10 +1,13 @@
 //! Identification recovers known parameters from synthetic campaigns made with parameters
-//! other than the defaults; GA and LM each do their share; velocity estimation; errors.
+//! other than the defaults, by both methods (bounded linear least squares, the default, and
+//! the article's hybrid GA + LM); GA and LM each do their share; velocity estimation; errors.
 #![allow(clippy::needless_range_loop)]
 
 use mre_fit::campaign::{generate, read_params_file, BenchTest, Campaign, CampaignSettings};
 use mre_fit::identify::velocity::{estimate_velocity, VelocityOptions};
-use mre_fit::identify::{identify, Bounds, IdentifiedParams, IdentifySettings, Prepared};
+use mre_fit::identify::{
+    identify, Bounds, IdentifiedParams, IdentifyMethod, IdentifySettings, Prepared,
+};
 use mre_model::isolator::PARAM_NAMES;
 use mre_model::IsolatorParams;
 use rand::{Rng, SeedableRng};
@@ -34,6 +37,31 @@ fn campaign(p: &IsolatorParams<f64>, noise: f64, seed: u64) -> Campaign {
     generate(&s, p, seed).unwrap()
 }
 
+/// Default settings with the given method.
+fn with(method: IdentifyMethod) -> IdentifySettings {
+    IdentifySettings {
+        method,
+        ..Default::default()
+    }
+}
+
+/// The article's hybrid GA + LM.
+fn hga() -> IdentifySettings {
+    with(IdentifyMethod::Hga)
+}
+
+/// The error and its sources, as anyhow's `{:#}` prints them.
+fn chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut c = e.source();
+    while let Some(x) = c {
+        s += ": ";
+        s += &x.to_string();
+        c = x.source();
+    }
+    s
+}
+
 fn rel_errors(got: &IsolatorParams<f64>, want: &IsolatorParams<f64>) -> [f64; 8] {
     let (g, w) = (got.to_array(), want.to_array());
     let mut e = [0.0; 8];
@@ -45,10 +73,16 @@ fn rel_errors(got: &IsolatorParams<f64>, want: &IsolatorParams<f64>) -> [f64; 8]
 
 #[test]
 fn recovers_perturbed_parameters_without_noise() {
-    for (f, seed) in [(PERTURB_A, 3), (PERTURB_B, 4)] {
+    for (f, seed, method) in [
+        (PERTURB_A, 3, IdentifyMethod::Hga),
+        (PERTURB_B, 4, IdentifyMethod::Hga),
+        (PERTURB_A, 3, IdentifyMethod::Linear),
+        (PERTURB_B, 4, IdentifyMethod::Linear),
+    ] {
         let truth = perturbed(f);
         let c = campaign(&truth, 0.0, seed);
-        let id = identify(&c.tests, &IdentifySettings::default(), 1).unwrap();
+        let id = identify(&c.tests, &with(method), 1).unwrap();
+        assert_eq!(id.result.report.method, method);
         let e = rel_errors(&id.result.params, &truth);
         for k in 0..8 {
             assert!(
@@ -58,7 +92,7 @@ fn recovers_perturbed_parameters_without_noise() {
                 e[k]
             );
         }
-        // Noise-free data: LM lands on the exact parameters (to rounding).
+        // Noise-free data: both land on the exact parameters (to rounding).
         assert!(e.iter().all(|&x| x < 1e-6), "{e:?}");
         assert!(id.result.report.j < 1e-12, "J = {}", id.result.report.j);
     }
@@ -66,10 +100,15 @@ fn recovers_perturbed_parameters_without_noise() {
 
 #[test]
 fn recovers_with_one_percent_noise_within_three_percent_or_three_std_errors() {
-    for (f, seed) in [(PERTURB_A, 5), (PERTURB_B, 6)] {
+    for (f, seed, method) in [
+        (PERTURB_A, 5, IdentifyMethod::Hga),
+        (PERTURB_B, 6, IdentifyMethod::Hga),
+        (PERTURB_A, 5, IdentifyMethod::Linear),
+        (PERTURB_B, 6, IdentifyMethod::Linear),
+    ] {
         let truth = perturbed(f);
         let c = campaign(&truth, 0.01, seed);
-        let id = identify(&c.tests, &IdentifySettings::default(), 2).unwrap();
+        let id = identify(&c.tests, &with(method), 2).unwrap();
         let (got, se, want) = (
             id.result.params.to_array(),
             id.result.std_error.to_array(),
@@ -109,24 +148,26 @@ fn recovers_with_one_percent_noise_within_three_percent_or_three_std_errors() {
 fn ga_alone_gets_close_and_lm_finishes_at_the_linear_optimum() {
     let truth = perturbed(PERTURB_A);
     let c = campaign(&truth, 0.01, 7);
-    let id = identify(&c.tests, &IdentifySettings::default(), 3).unwrap();
+    let id = identify(&c.tests, &hga(), 3).unwrap();
     let r = &id.result.report;
-    let first = id.ga_history[0];
+    let h = r.hga.as_ref().unwrap();
+    let ga = id.ga.as_ref().unwrap();
+    let first = ga.history[0];
     // The GA does the work: from its initial population's best to within 2× the optimum.
-    assert!(r.j_ga < 2.0 * r.j, "GA J {} vs optimum {}", r.j_ga, r.j);
+    assert!(h.j_ga < 2.0 * r.j, "GA J {} vs optimum {}", h.j_ga, r.j);
     // Its excess over the optimum shrinks at least 50-fold from the initial population's best.
-    let shrink = (r.j_ga - r.j) / (first - r.j);
+    let shrink = (h.j_ga - r.j) / (first - r.j);
     assert!(
         shrink < 0.02,
         "GA J {} vs initial best {first}, optimum {}",
-        r.j_ga,
+        h.j_ga,
         r.j
     );
-    assert!(id.ga_history.windows(2).all(|w| w[1] <= w[0]));
+    assert!(ga.history.windows(2).all(|w| w[1] <= w[0]));
     // LM improves on the GA and agrees with the exact linear least-squares solution.
-    assert!(r.j <= r.j_ga);
+    assert!(r.j <= h.j_ga);
     assert!((r.j - r.j_linear).abs() <= 1e-9 * r.j_linear);
-    assert!(r.lm_vs_linear_rel < 1e-8, "{}", r.lm_vs_linear_rel);
+    assert!(h.lm_vs_linear_rel < 1e-8, "{}", h.lm_vs_linear_rel);
     // ...and in units of the standard errors the difference is negligible too.
     let (p, q, se) = (
         id.result.params.to_array(),
@@ -244,33 +285,35 @@ fn identifies_without_a_velocity_column() {
     let c = campaign(&truth, 0.01, 9);
     // 1 µm RMS displacement noise (a good LVDT), velocity estimated from displacement.
     let tests = strip_velocity(&c.tests, 1e-6, 2);
-    let id = identify(&tests, &IdentifySettings::default(), 4).unwrap();
-    assert!(id.result.report.tests.iter().all(|t| matches!(
-        t.velocity,
-        mre_fit::identify::VelocitySource::Estimated { .. }
-    )));
-    let (got, se, want) = (
-        id.result.params.to_array(),
-        id.result.std_error.to_array(),
-        truth.to_array(),
-    );
-    for k in 0..8 {
-        let tol = (0.03 * want[k].abs()).max(3.0 * se[k]);
-        assert!(
-            (got[k] - want[k]).abs() <= tol,
-            "{}: got {:.5e}, truth {:.5e}, se {:.2e}",
-            PARAM_NAMES[k],
-            got[k],
-            want[k],
-            se[k]
+    for method in IdentifyMethod::ALL {
+        let id = identify(&tests, &with(method), 4).unwrap();
+        assert!(id.result.report.tests.iter().all(|t| matches!(
+            t.velocity,
+            mre_fit::identify::VelocitySource::Estimated { .. }
+        )));
+        let (got, se, want) = (
+            id.result.params.to_array(),
+            id.result.std_error.to_array(),
+            truth.to_array(),
         );
+        for k in 0..8 {
+            let tol = (0.03 * want[k].abs()).max(3.0 * se[k]);
+            assert!(
+                (got[k] - want[k]).abs() <= tol,
+                "{}: got {:.5e}, truth {:.5e}, se {:.2e}",
+                PARAM_NAMES[k],
+                got[k],
+                want[k],
+                se[k]
+            );
+        }
     }
 }
 
 #[test]
 fn deterministic_for_a_seed() {
     let c = campaign(&perturbed(PERTURB_B), 0.015, 10);
-    let s = IdentifySettings::default();
+    let s = hga();
     let a = identify(&c.tests, &s, 11).unwrap();
     let b = identify(&c.tests, &s, 11).unwrap();
     assert_eq!(
@@ -278,7 +321,11 @@ fn deterministic_for_a_seed() {
         serde_json::to_string(&b.result).unwrap()
     );
     let other = identify(&c.tests, &s, 12).unwrap();
-    assert_ne!(a.ga_best, other.ga_best, "another seed, another GA path");
+    assert_ne!(
+        a.ga.as_ref().unwrap().best,
+        other.ga.as_ref().unwrap().best,
+        "another seed, another GA path"
+    );
     // ...but the same optimum.
     let e = rel_errors(&other.result.params, &a.result.params);
     assert!(e.iter().all(|&x| x < 1e-6), "{e:?}");
@@ -287,67 +334,93 @@ fn deterministic_for_a_seed() {
 #[test]
 fn params_json_reads_as_an_isolator_section() {
     let c = campaign(&perturbed(PERTURB_A), 0.01, 12);
-    let id = identify(&c.tests, &IdentifySettings::default(), 1).unwrap();
-    let json = serde_json::to_string_pretty(&id.result).unwrap();
-    let back: IdentifiedParams = serde_json::from_str(&json).unwrap();
-    assert_eq!(back.isolator_params(), id.result.params);
-    let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    let obj = v.as_object_mut().unwrap();
-    for k in PARAM_NAMES {
-        assert!(obj.contains_key(k), "{k} at the top level");
-        assert!(obj["std_error"].get(k).is_some(), "std_error.{k}");
+    for method in IdentifyMethod::ALL {
+        let id = identify(&c.tests, &with(method), 1).unwrap();
+        let json = serde_json::to_string_pretty(&id.result).unwrap();
+        let back: IdentifiedParams = serde_json::from_str(&json).unwrap();
+        assert_eq!(back.isolator_params(), id.result.params);
+        let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let obj = v.as_object_mut().unwrap();
+        for k in PARAM_NAMES {
+            assert!(obj.contains_key(k), "{k} at the top level");
+            assert!(obj["std_error"].get(k).is_some(), "std_error.{k}");
+        }
+        obj.remove("std_error");
+        obj.remove("report");
+        let p: IsolatorParams<f64> = serde_json::from_value(v).unwrap();
+        assert_eq!(p, id.result.params);
+        let path = std::env::temp_dir().join(format!("mre-identify-{}.json", std::process::id()));
+        std::fs::write(&path, &json).unwrap();
+        assert_eq!(read_params_file(&path).unwrap(), id.result.params);
+        // The file says which method ran.
+        assert_eq!(
+            serde_json::from_str::<serde_json::Value>(&json).unwrap()["report"]["method"],
+            method.name()
+        );
     }
-    obj.remove("std_error");
-    obj.remove("report");
-    let p: IsolatorParams<f64> = serde_json::from_value(v).unwrap();
-    assert_eq!(p, id.result.params);
-    let path = std::env::temp_dir().join(format!("mre-identify-{}.json", std::process::id()));
-    std::fs::write(&path, &json).unwrap();
-    assert_eq!(read_params_file(&path).unwrap(), id.result.params);
 }
 
 #[test]
 fn bad_inputs_get_clear_errors() {
     let c = campaign(&IsolatorParams::default(), 0.01, 13);
-    let s = IdentifySettings::default();
-    // A test too short to estimate velocity, named in the message.
-    let mut short = c.tests[..2].to_vec();
-    short[1].id = "tiny".into();
-    short[1].time_s.truncate(3);
-    short[1].displacement_m.truncate(3);
-    short[1].current_a.truncate(3);
-    short[1].force_n.truncate(3);
-    short[1].velocity_mps = None;
-    let e = identify(&short, &s, 1).unwrap_err().to_string();
-    assert!(e.contains("tiny") && e.contains("too few"), "{e}");
-    // Mismatched columns and NaN, from library callers.
-    let mut ragged = c.tests[..2].to_vec();
-    ragged[0].force_n.pop();
-    let e = identify(&ragged, &s, 1).unwrap_err().to_string();
-    assert!(e.contains("force_n") && e.contains("samples"), "{e}");
-    let mut nan = c.tests[..2].to_vec();
-    nan[1].displacement_m[5] = f64::NAN;
-    let e = identify(&nan, &s, 1).unwrap_err().to_string();
-    assert!(e.contains("displacement_m sample 5"), "{e}");
-    // All forces zero.
-    let mut zero = c.tests[..2].to_vec();
-    for t in &mut zero {
-        t.force_n.iter_mut().for_each(|f| *f = 0.0);
+    for method in IdentifyMethod::ALL {
+        let s = with(method);
+        // A test too short to estimate velocity, named in the message.
+        let mut short = c.tests[..2].to_vec();
+        short[1].id = "tiny".into();
+        short[1].time_s.truncate(3);
+        short[1].displacement_m.truncate(3);
+        short[1].current_a.truncate(3);
+        short[1].force_n.truncate(3);
+        short[1].velocity_mps = None;
+        let e = identify(&short, &s, 1).unwrap_err();
+        let e = chain(&e);
+        assert!(e.contains("tiny") && e.contains("too few"), "{e}");
+        // Mismatched columns and NaN, from library callers.
+        let mut ragged = c.tests[..2].to_vec();
+        ragged[0].force_n.pop();
+        let e = identify(&ragged, &s, 1).unwrap_err();
+        let e = chain(&e);
+        assert!(e.contains("force_n") && e.contains("samples"), "{e}");
+        let mut nan = c.tests[..2].to_vec();
+        nan[1].displacement_m[5] = f64::NAN;
+        let e = identify(&nan, &s, 1).unwrap_err();
+        let e = chain(&e);
+        assert!(e.contains("displacement_m sample 5"), "{e}");
+        // All forces zero.
+        let mut zero = c.tests[..2].to_vec();
+        for t in &mut zero {
+            t.force_n.iter_mut().for_each(|f| *f = 0.0);
+        }
+        let e = identify(&zero, &s, 1).unwrap_err();
+        let e = chain(&e);
+        assert!(e.contains("zero"), "{e}");
+        // Constant zero current cannot determine the current terms.
+        let mut no_current = c.tests.clone();
+        for t in &mut no_current {
+            t.current_a.iter_mut().for_each(|i| *i = 0.0);
+        }
+        let e = identify(&no_current, &s, 1).unwrap_err();
+        let e = chain(&e);
+        assert!(e.contains("do not determine"), "{e}");
     }
-    let e = identify(&zero, &s, 1).unwrap_err().to_string();
-    assert!(e.contains("zero"), "{e}");
-    // Constant zero current cannot determine the current terms.
-    let mut no_current = c.tests.clone();
-    for t in &mut no_current {
-        t.current_a.iter_mut().for_each(|i| *i = 0.0);
-    }
-    let e = identify(&no_current, &s, 1).unwrap_err().to_string();
-    assert!(e.contains("do not determine"), "{e}");
     // Bounds.
-    let e = Bounds::from_toml("k0 = [1.0, 0.5]\n").unwrap_err();
+    let e = Bounds::from_toml("k0 = [1.0, 0.5]\n")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("k0"), "{e}");
-    let e = Bounds::from_toml("kappa = [0.0, 1.0]\n").unwrap_err();
+    let e = Bounds::from_toml("kappa = [0.0, 1.0]\n")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("kappa"), "{e}");
+    // The line of an unknown key, and of a syntax error.
+    let e = Bounds::from_toml("k1 = [0.0, 2.0e4]\nkappa = [0.0, 1.0]\n").unwrap_err();
+    assert!(e.to_string().contains("line 2"), "{e}");
+    let e = Bounds::from_toml("k1 = [0.0, 2.0e4]\nk0 = 3\n").unwrap_err();
+    assert!(
+        matches!(e, mre_fit::identify::BoundsError::Toml { line: 2, .. }),
+        "{e:?}"
+    );
     let b = Bounds::from_toml("k1 = [0.0, 2.0e4]\n").unwrap();
     assert_eq!((b.lo.k1, b.hi.k1), (0.0, 2.0e4));
     assert!(Bounds::default().contains(&perturbed(PERTURB_A)));
@@ -367,54 +440,57 @@ fn reported_std_errors_match_the_scatter_over_noise_seeds() {
         validation_rows: 1_000,
         ..Default::default()
     };
-    let s = IdentifySettings {
-        ga: mre_fit::identify::GaSettings {
-            generations: 60,
-            ..Default::default()
-        },
-        ..Default::default()
-    };
-    let runs = 12;
-    let mut z2 = [0.0; 8];
-    for seed in 0..runs {
-        // The test layout depends on the seed, so fix it by reusing seed 0's deflections
-        // and currents and redrawing only the noise.
-        let clean = generate(
-            &CampaignSettings {
-                noise: 0.0,
-                ..settings.clone()
+    for method in IdentifyMethod::ALL {
+        let s = IdentifySettings {
+            method,
+            ga: mre_fit::identify::GaSettings {
+                generations: 60,
+                ..Default::default()
             },
-            &truth,
-            0,
-        )
-        .unwrap();
-        let mut rng = ChaCha8Rng::seed_from_u64(100 + seed);
-        let mut tests = clean.tests.clone();
-        for (t, spec) in tests.iter_mut().zip(&clean.specs) {
-            let sd = 0.01 * spec.force_amplitude_n;
-            for f in &mut t.force_n {
-                let (u1, u2): (f64, f64) = (1.0 - rng.random::<f64>(), rng.random::<f64>());
-                *f += sd * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+            ..Default::default()
+        };
+        let runs = 12;
+        let mut z2 = [0.0; 8];
+        for seed in 0..runs {
+            // The test layout depends on the seed, so fix it by reusing seed 0's deflections
+            // and currents and redrawing only the noise.
+            let clean = generate(
+                &CampaignSettings {
+                    noise: 0.0,
+                    ..settings.clone()
+                },
+                &truth,
+                0,
+            )
+            .unwrap();
+            let mut rng = ChaCha8Rng::seed_from_u64(100 + seed);
+            let mut tests = clean.tests.clone();
+            for (t, spec) in tests.iter_mut().zip(&clean.specs) {
+                let sd = 0.01 * spec.force_amplitude_n;
+                for f in &mut t.force_n {
+                    let (u1, u2): (f64, f64) = (1.0 - rng.random::<f64>(), rng.random::<f64>());
+                    *f += sd * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+                }
+            }
+            let id = identify(&tests, &s, 1).unwrap();
+            let (g, se, w) = (
+                id.result.params.to_array(),
+                id.result.std_error.to_array(),
+                truth.to_array(),
+            );
+            for k in 0..8 {
+                z2[k] += ((g[k] - w[k]) / se[k]).powi(2) / runs as f64;
             }
         }
-        let id = identify(&tests, &s, 1).unwrap();
-        let (g, se, w) = (
-            id.result.params.to_array(),
-            id.result.std_error.to_array(),
-            truth.to_array(),
-        );
         for k in 0..8 {
-            z2[k] += ((g[k] - w[k]) / se[k]).powi(2) / runs as f64;
+            eprintln!("{method} {}: z² = {:.2}", PARAM_NAMES[k], z2[k]);
+            // E[z²] = 1 for calibrated errors; with 12 draws, 0.25…2.5 covers sampling spread.
+            assert!(
+                (0.25..2.5).contains(&z2[k]),
+                "{}: mean squared error / std error² = {:.2}",
+                PARAM_NAMES[k],
+                z2[k]
+            );
         }
-    }
-    for k in 0..8 {
-        eprintln!("{}: z² = {:.2}", PARAM_NAMES[k], z2[k]);
-        // E[z²] = 1 for calibrated errors; with 12 draws, 0.25…2.5 covers sampling spread.
-        assert!(
-            (0.25..2.5).contains(&z2[k]),
-            "{}: mean squared error / std error² = {:.2}",
-            PARAM_NAMES[k],
-            z2[k]
-        );
     }
 }

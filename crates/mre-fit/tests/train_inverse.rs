@@ -4,7 +4,7 @@
 use mre_control::nn::weights::DataInfo;
 use mre_control::nn::{NnInverse, NnWeights};
 use mre_fit::train::inverse::{force_error, train_inverse, InverseTrainOptions};
-use mre_fit::train::{InverseData, LmSettings};
+use mre_fit::train::{InverseData, LmSettings, TrainSplit};
 use mre_model::Isolator;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -44,7 +44,7 @@ fn small_opts(seed: u64, train_rows: usize) -> InverseTrainOptions {
             max_epochs: 60,
             ..LmSettings::default()
         },
-        train_rows,
+        split: TrainSplit::Rows(train_rows),
         ..InverseTrainOptions::default()
     }
 }

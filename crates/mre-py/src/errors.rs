@@ -80,6 +80,18 @@ pub fn to_py(py: Python<'_>, err: &anyhow::Error) -> PyErr {
     value_error(msg)
 }
 
+/// An error and its sources, joined by `: ` (as anyhow's `{:#}` prints them).
+pub fn error_chain(err: &(dyn std::error::Error + 'static)) -> String {
+    let mut msg = err.to_string();
+    let mut cause = err.source();
+    while let Some(c) = cause {
+        msg.push_str(": ");
+        msg.push_str(&c.to_string());
+        cause = c.source();
+    }
+    msg
+}
+
 /// A file this crate failed to read itself (a configuration file).
 #[derive(Debug)]
 pub struct FileError {

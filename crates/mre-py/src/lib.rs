@@ -46,5 +46,7 @@ fn _mre(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate::controllers, m)?)?;
     m.add_function(wrap_pyfunction!(identify::identify_raw, m)?)?;
     m.add_function(wrap_pyfunction!(train::train_inverse_raw, m)?)?;
+    m.add_function(wrap_pyfunction!(train::train_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(identify::identify_defaults, m)?)?;
     Ok(())
 }

@@ -5,14 +5,13 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use mre_control::nn::weights::DataInfo;
-use mre_fit::train::data::ARTICLE_TRAIN_ROWS;
-use mre_fit::train::{train_inverse, InverseData, InverseTrainOptions, LmSettings};
+use mre_fit::train::{train_inverse, InverseData, InverseTrainOptions, LmSettings, TrainSplit};
 use numpy::PyReadonlyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sha2::{Digest, Sha256};
 
-use crate::errors::{value_error, FileError, IntoPy};
+use crate::errors::{error_chain, value_error, FileError, IntoPy};
 
 /// Hidden units of the article's network (DESIGN §5.2).
 const HIDDEN: usize = 50;
@@ -35,7 +34,7 @@ fn rows(
                 })
                 .py_err(py)?;
             let d = InverseData::from_csv_reader(&bytes[..], &path.display().to_string())
-                .map_err(|e| value_error(e.to_string()))?;
+                .map_err(|e| value_error(error_chain(&e)))?;
             let info = DataInfo {
                 file: path
                     .file_name()
@@ -80,24 +79,25 @@ fn rows(
 }
 
 /// Trains the inverse network; returns the weights file text (as `mre-sim train` writes it)
-/// and the fit.
+/// and the fit. Options left `None` take Rust's defaults (`LmSettings::default()`,
+/// `InverseTrainOptions::default()`, `TrainSplit::default()`), the ones `mre-sim train` uses.
 #[pyfunction]
-#[pyo3(name = "_train_inverse", signature = (data = None, inputs = None, current = None, seed = 1,
-    max_epochs = 1000, max_fail = 6, train_rows = None, threads = 2, time_limit_s = None,
-    sample_period_s = 5e-3))]
+#[pyo3(name = "_train_inverse", signature = (data = None, inputs = None, current = None, seed = None,
+    max_epochs = None, max_fail = None, train_rows = None, threads = None, time_limit_s = None,
+    sample_period_s = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn train_inverse_raw<'py>(
     py: Python<'py>,
     data: Option<PathBuf>,
     inputs: Option<PyReadonlyArray2<'py, f64>>,
     current: Option<Vec<f64>>,
-    seed: u64,
-    max_epochs: u32,
-    max_fail: u32,
+    seed: Option<u64>,
+    max_epochs: Option<u32>,
+    max_fail: Option<u32>,
     train_rows: Option<usize>,
-    threads: usize,
+    threads: Option<usize>,
     time_limit_s: Option<f64>,
-    sample_period_s: f64,
+    sample_period_s: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (d, info) = rows(py, data, inputs, current)?;
     let time_limit = match time_limit_s {
@@ -109,27 +109,24 @@ pub fn train_inverse_raw<'py>(
         }
         None => None,
     };
-    let train_rows = train_rows.unwrap_or(if d.len() > ARTICLE_TRAIN_ROWS {
-        ARTICLE_TRAIN_ROWS
-    } else {
-        d.len() * 9 / 10
-    });
+    let defaults = InverseTrainOptions::default();
+    let lm = LmSettings::default();
     let opts = InverseTrainOptions {
         lm: LmSettings {
-            seed,
-            max_epochs,
-            max_fail,
+            seed: seed.unwrap_or(lm.seed),
+            max_epochs: max_epochs.unwrap_or(lm.max_epochs),
+            max_fail: max_fail.unwrap_or(lm.max_fail),
             time_limit,
-            threads,
-            ..LmSettings::default()
+            threads: threads.unwrap_or(lm.threads),
+            ..lm
         },
-        train_rows,
-        sample_period_s,
-        ..InverseTrainOptions::default()
+        split: TrainSplit::from_option(train_rows),
+        sample_period_s: sample_period_s.unwrap_or(defaults.sample_period_s),
+        ..defaults
     };
     let report = py
         .detach(move || train_inverse::<HIDDEN>(&d, info, &opts, |_| {}))
-        .map_err(|e| value_error(e.to_string()))?;
+        .map_err(|e| value_error(error_chain(&e)))?;
     let out = PyDict::new(py);
     out.set_item("weights_json", report.weights.to_json_string())?;
     out.set_item("train_mse_a2", report.train.mse)?;
@@ -140,5 +137,23 @@ pub fn train_inverse_raw<'py>(
     out.set_item("best_epoch", report.lm.best_epoch)?;
     out.set_item("stop", format!("{:?}", report.lm.stop))?;
     out.set_item("time_s", report.lm.time.as_secs_f64())?;
+    Ok(out)
+}
+
+/// The defaults of `train_inverse`, from Rust (`LmSettings::default()`,
+/// `InverseTrainOptions::default()`); `train_rows` is `None`: the article's 66,060 rows when
+/// there are more, else 90 % (`TrainSplit::default()`).
+#[pyfunction]
+#[pyo3(name = "_train_defaults")]
+pub fn train_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let o = InverseTrainOptions::default();
+    let out = PyDict::new(py);
+    out.set_item("seed", o.lm.seed)?;
+    out.set_item("max_epochs", o.lm.max_epochs)?;
+    out.set_item("max_fail", o.lm.max_fail)?;
+    out.set_item("train_rows", py.None())?;
+    out.set_item("threads", o.lm.threads)?;
+    out.set_item("time_limit_s", o.lm.time_limit.map(|t| t.as_secs_f64()))?;
+    out.set_item("sample_period_s", o.sample_period_s)?;
     Ok(out)
 }

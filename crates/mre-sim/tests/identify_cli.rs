@@ -79,6 +79,39 @@ fn campaign_then_identify_recovers_the_given_parameters() {
     ])
     .unwrap();
     assert_eq!(text, std::fs::read_to_string(&out2).unwrap());
+    // The default method is linear least squares; `--method hga` runs the article's GA + LM,
+    // which lands on the same parameters; params.json says which ran.
+    assert_eq!(id.report.method.name(), "linear");
+    let out3 = d.join("params-hga.json");
+    run(&[
+        "identify",
+        "--data",
+        data_s,
+        "--out",
+        out3.to_str().unwrap(),
+        "--method",
+        "hga",
+        "--generations",
+        "100",
+    ])
+    .unwrap();
+    let hga: IdentifiedParams =
+        serde_json::from_str(&std::fs::read_to_string(&out3).unwrap()).unwrap();
+    assert_eq!(hga.report.method.name(), "hga");
+    let h = hga.isolator_params().to_array();
+    for k in 0..8 {
+        assert!(
+            ((h[k] - got[k]) / got[k]).abs() < 1e-6,
+            "{k}: {} vs {}",
+            h[k],
+            got[k]
+        );
+    }
+    let e = run(&[
+        "identify", "--data", data_s, "--out", out_s, "--method", "simplex",
+    ])
+    .unwrap_err();
+    assert!(format!("{e:#}").contains("simplex"), "{e:#}");
     // The run configuration takes the identified file as its isolator parameters.
     let mut cfg = mre_sim::config::Config::default();
     cfg.load_params_json(&out).unwrap();

@@ -1,6 +1,7 @@
 //! `mre-sim train` and `gen-weights` end to end, on small data made from the isolator model
 //! (moved from the mre-fit library tests with the pipelines: they drive the CLI).
 
+use clap::Parser;
 use mre_control::nn::{NnInverse, NnWeights};
 use mre_fit::train::InverseData;
 use mre_model::Isolator;
@@ -51,7 +52,7 @@ fn train_subcommand_writes_a_loadable_file() {
         max_epochs: 3,
         max_fail: 6,
         time_limit_s: None,
-        train_rows: 500,
+        train_rows: Some(500),
         threads: 2,
         sample_period_s: TS,
         quiet: true,
@@ -85,5 +86,42 @@ fn train_subcommand_writes_a_loadable_file() {
     })
     .unwrap_err();
     assert!(format!("{e:#}").contains("missing.csv"), "{e:#}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn train_subcommand_default_split_is_the_library_default() {
+    // 600 rows, fewer than the article's 66,060 training rows: without --train-rows the CLI
+    // takes `TrainSplit::default()` (90 % here), the split `mre.train_inverse` uses too.
+    let dir = std::env::temp_dir().join(format!("mre-train-split-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("inverse.csv");
+    let data = isolator_rows(8, 75, 5);
+    data.write_csv(std::fs::File::create(&csv).unwrap())
+        .unwrap();
+    let out = dir.join("w.json");
+    let cli = mre_sim::cli::Cli::try_parse_from([
+        "mre-sim",
+        "train",
+        "--data",
+        csv.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--max-epochs",
+        "2",
+        "--quiet",
+    ])
+    .unwrap();
+    mre_sim::cli::dispatch(cli).unwrap();
+    let w = NnWeights::load(&out).unwrap();
+    let want = mre_fit::train::TrainSplit::default().train_rows(600);
+    assert_eq!(want, 540);
+    assert_eq!(
+        (w.training.train_samples, w.training.val_samples),
+        (want, 600 - want)
+    );
+    // Every other default is the library's too.
+    let lm = mre_fit::train::LmSettings::default();
+    assert_eq!(w.training.seed, lm.seed);
     std::fs::remove_dir_all(&dir).ok();
 }

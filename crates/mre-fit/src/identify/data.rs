@@ -57,20 +57,35 @@ pub struct Prepared {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PrepareError {
     /// Velocity estimation failed for a test.
-    #[error("test `{test}`: {source}")]
+    #[error("test `{test}`: velocity estimation")]
     Velocity {
         /// Test identifier.
         test: String,
         /// Cause.
+        #[source]
         source: VelocityError,
     },
-    /// A test's columns differ in length, or hold a non-finite value.
-    #[error("test `{test}`: {msg}")]
-    BadTest {
+    /// A test's column differs in length from its `time_s` column.
+    #[error("test `{test}`: column {column} has {len} samples, time_s {expected}")]
+    ColumnLength {
         /// Test identifier.
         test: String,
-        /// What is wrong.
-        msg: String,
+        /// The column.
+        column: &'static str,
+        /// Its length.
+        len: usize,
+        /// The length of `time_s`.
+        expected: usize,
+    },
+    /// A test's column holds a non-finite value.
+    #[error("test `{test}`: {column} sample {sample} is not finite")]
+    NotFinite {
+        /// Test identifier.
+        test: String,
+        /// The column.
+        column: &'static str,
+        /// Sample index (0-based, within the test).
+        sample: usize,
     },
     /// No rows, or all forces zero.
     #[error("no usable data: {0}")]
@@ -80,11 +95,7 @@ pub enum PrepareError {
 /// Equal column lengths and finite values.
 fn check_test(t: &BenchTest) -> Result<(), PrepareError> {
     let n = t.time_s.len();
-    let bad = |msg: String| PrepareError::BadTest {
-        test: t.id.clone(),
-        msg,
-    };
-    let mut cols: Vec<(&str, &[f64])> = vec![
+    let mut cols: Vec<(&'static str, &[f64])> = vec![
         ("time_s", &t.time_s),
         ("displacement_m", &t.displacement_m),
         ("current_a", &t.current_a),
@@ -93,15 +104,21 @@ fn check_test(t: &BenchTest) -> Result<(), PrepareError> {
     if let Some(v) = &t.velocity_mps {
         cols.push(("velocity_mps", v));
     }
-    for (name, c) in cols {
+    for (column, c) in cols {
         if c.len() != n {
-            return Err(bad(format!(
-                "column {name} has {} samples, time_s {n}",
-                c.len()
-            )));
+            return Err(PrepareError::ColumnLength {
+                test: t.id.clone(),
+                column,
+                len: c.len(),
+                expected: n,
+            });
         }
-        if let Some(k) = c.iter().position(|x| !x.is_finite()) {
-            return Err(bad(format!("{name} sample {k} is not finite")));
+        if let Some(sample) = c.iter().position(|x| !x.is_finite()) {
+            return Err(PrepareError::NotFinite {
+                test: t.id.clone(),
+                column,
+                sample,
+            });
         }
     }
     Ok(())

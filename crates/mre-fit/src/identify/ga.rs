@@ -11,6 +11,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::SettingError;
+
 /// GA settings; all have defaults.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -50,35 +52,55 @@ impl Default for GaSettings {
 
 impl GaSettings {
     /// Checks the settings; returns what is wrong.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SettingError> {
+        let bad = |name, value: f64, why| Err(SettingError { name, value, why });
         if self.population < 4 {
-            return Err(format!("population {} < 4", self.population));
+            return bad("ga.population", self.population as f64, "at least 4");
         }
         if self.elite >= self.population {
-            return Err(format!("elite {} must be below population", self.elite));
+            return bad(
+                "ga.elite",
+                self.elite as f64,
+                "must be below the population",
+            );
         }
         if self.tournament == 0 {
-            return Err("tournament size must be at least 1".into());
+            return bad("ga.tournament", 0.0, "at least 1");
         }
         for (name, v) in [
-            ("crossover_rate", self.crossover_rate),
-            ("mutation_rate", self.mutation_rate),
+            ("ga.crossover_rate", self.crossover_rate),
+            ("ga.mutation_rate", self.mutation_rate),
         ] {
             if !(0.0..=1.0).contains(&v) {
-                return Err(format!("{name} = {v} outside [0, 1]"));
+                return bad(name, v, "must lie in [0, 1]");
             }
         }
         if !(self.sbx_eta.is_finite() && self.sbx_eta >= 0.0) {
-            return Err(format!("sbx_eta = {} must be ≥ 0", self.sbx_eta));
+            return bad("ga.sbx_eta", self.sbx_eta, "must be ≥ 0");
         }
         if !(self.mutation_sigma.is_finite() && self.mutation_sigma > 0.0) {
-            return Err(format!(
-                "mutation_sigma = {} must be > 0",
-                self.mutation_sigma
-            ));
+            return bad("ga.mutation_sigma", self.mutation_sigma, "must be > 0");
         }
         Ok(())
     }
+}
+
+/// Why the GA cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GaError {
+    /// A setting is out of range.
+    #[error(transparent)]
+    Setting(#[from] SettingError),
+    /// A bound is not finite or not `lo < hi`.
+    #[error("GA bound {index}: need finite lo < hi, got [{lo}, {hi}]")]
+    Bound {
+        /// Parameter index.
+        index: usize,
+        /// Lower end.
+        lo: f64,
+        /// Upper end.
+        hi: f64,
+    },
 }
 
 /// Outcome of a GA run.
@@ -120,14 +142,15 @@ pub fn minimize<const N: usize>(
     hi: &[f64; N],
     s: &GaSettings,
     seed: u64,
-) -> Result<GaResult<N>, String> {
+) -> Result<GaResult<N>, GaError> {
     s.validate()?;
     for k in 0..N {
         if !(lo[k].is_finite() && hi[k].is_finite() && lo[k] < hi[k]) {
-            return Err(format!(
-                "bound {k}: need finite lo < hi, got [{}, {}]",
-                lo[k], hi[k]
-            ));
+            return Err(GaError::Bound {
+                index: k,
+                lo: lo[k],
+                hi: hi[k],
+            });
         }
     }
     let to_x = |u: &[f64; N]| -> [f64; N] {

@@ -82,6 +82,25 @@ pub struct LmResult<const N: usize> {
     pub jtj: DMatrix<f64>,
 }
 
+/// Why LM cannot run.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum LmError {
+    /// A parameter scale is not positive and finite.
+    #[error("LM scale {index} = {value}: must be positive and finite")]
+    Scale {
+        /// Parameter index.
+        index: usize,
+        /// The scale.
+        value: f64,
+    },
+    /// The residual vector is empty.
+    #[error("LM: no residuals")]
+    NoResiduals,
+    /// The cost at the starting point is not finite.
+    #[error("LM: the cost at the starting point is not finite")]
+    NonFiniteStart,
+}
+
 fn cost(r: &[f64]) -> f64 {
     0.5 * r.iter().map(|x| x * x).sum::<f64>()
 }
@@ -115,12 +134,15 @@ pub fn minimize<const N: usize>(
     p0: [f64; N],
     scale: [f64; N],
     s: &LmSettings,
-) -> Result<LmResult<N>, String> {
-    if scale.iter().any(|&x| !(x.is_finite() && x > 0.0)) {
-        return Err("LM scales must be positive and finite".into());
+) -> Result<LmResult<N>, LmError> {
+    if let Some(k) = scale.iter().position(|&x| !(x.is_finite() && x > 0.0)) {
+        return Err(LmError::Scale {
+            index: k,
+            value: scale[k],
+        });
     }
     if res.is_empty() {
-        return Err("LM: no residuals".into());
+        return Err(LmError::NoResiduals);
     }
     let n = res.len();
     let mut p = p0;
@@ -128,7 +150,7 @@ pub fn minimize<const N: usize>(
     res.eval(&p, &mut r);
     let mut c = cost(&r);
     if !c.is_finite() {
-        return Err("LM: the cost at the starting point is not finite".into());
+        return Err(LmError::NonFiniteStart);
     }
     let initial_cost = c;
     let mut mu = s.mu0;

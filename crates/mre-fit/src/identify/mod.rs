@@ -1,25 +1,33 @@
-//! Identification of the isolator's eight parameters from bench tests by a hybrid genetic
-//! algorithm (DESIGN §5.4): a GA searches the bounded box for the smallest J
-//! ([`data`] defines J), then Levenberg–Marquardt refines the GA's best on the residuals.
+//! Identification of the isolator's eight parameters from bench tests (DESIGN §5.4).
 //!
 //! The force law is linear in the parameters for known (x, v, I), `F = Φ(x, v, I)·p`, so the
-//! least-squares optimum is also the solution of a linear problem; it is computed by QR as an
-//! independent check of LM ([`Identification::linear_check`]). Standard errors come from
-//! the Jacobian at the optimum: `cov = σ²·(JᵀJ)⁻¹`, `σ² = Σr²/(n − 8)` (residuals in N). They
-//! assume independent noise of one variance; the campaign's noise is proportional to each
-//! test's force amplitude, so they are approximate.
+//! least-squares fit is a linear problem. Two methods ([`IdentifyMethod`]):
+//! - [`IdentifyMethod::Linear`] (the default): bounded linear least squares, solved exactly
+//!   ([`linear`]: QR of the column-scaled Φ; if the optimum leaves the [`Bounds`] box, an
+//!   active-set solve of the box-constrained problem). Standard errors `σ²·(ΦᵀΦ)⁻¹`.
+//! - [`IdentifyMethod::Hga`]: the article's hybrid genetic algorithm: a GA searches the box for
+//!   the smallest J ([`data`] defines J), then Levenberg–Marquardt (unbounded) refines the GA's
+//!   best on the residuals; the QR solution is computed beside it as a check. Standard errors
+//!   from the Jacobian at the optimum, `cov = σ²·(JᵀJ)⁻¹`.
 //!
-//! Modules: [`velocity`] (velocity from displacement), [`data`] (rows and J), [`ga`], [`lm`].
+//! In both, `σ² = Σr²/(n − p)` (residuals in N, p free parameters). The errors assume
+//! independent noise of one variance; the campaign's noise is proportional to each test's force
+//! amplitude, so they are approximate.
+//!
+//! Modules: [`velocity`] (velocity from displacement), [`data`] (rows and J), [`linear`],
+//! [`ga`], [`lm`].
 
 // Small dense linear algebra reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
 pub mod data;
 pub mod ga;
+pub mod linear;
 pub mod lm;
 pub mod velocity;
 
 use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
 use mre_model::isolator::PARAM_NAMES;
 use mre_model::IsolatorParams;
@@ -29,10 +37,69 @@ use serde::{Deserialize, Serialize};
 use crate::campaign::BenchTest;
 pub use data::{Objective, Prepared, VelocitySource};
 pub use ga::GaSettings;
+pub use linear::BoundState;
 pub use lm::LmSettings;
 pub use velocity::VelocityOptions;
 
-/// The search box of the GA, per parameter (SI).
+/// A setting out of its range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("identification setting `{name}` = {value}: {why}")]
+pub struct SettingError {
+    /// The setting.
+    pub name: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// What is required.
+    pub why: &'static str,
+}
+
+/// The identification method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IdentifyMethod {
+    /// Bounded linear least squares, exact (the default).
+    #[default]
+    Linear,
+    /// The article's hybrid GA + Levenberg–Marquardt.
+    Hga,
+}
+
+impl IdentifyMethod {
+    /// Every method, by name.
+    pub const ALL: [IdentifyMethod; 2] = [IdentifyMethod::Linear, IdentifyMethod::Hga];
+
+    /// The name used on the command line, in Python and in `params.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            IdentifyMethod::Linear => "linear",
+            IdentifyMethod::Hga => "hga",
+        }
+    }
+}
+
+impl std::fmt::Display for IdentifyMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// An unknown method name.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("unknown identification method `{0}` (expected linear or hga)")]
+pub struct UnknownMethod(pub String);
+
+impl std::str::FromStr for IdentifyMethod {
+    type Err = UnknownMethod;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| UnknownMethod(s.to_string()))
+    }
+}
+
+/// The box of admissible parameters (SI): the GA's search space, and the constraint of the
+/// linear method.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bounds {
     /// Lower ends.
@@ -64,20 +131,92 @@ impl Default for Bounds {
     }
 }
 
+/// What is wrong with a bounds table. Lines and columns are 1-based.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BoundsError {
+    /// Not TOML of `name = [lo, hi]` entries.
+    #[error("line {line}, column {column}: not a table of `name = [lo, hi]`")]
+    Toml {
+        /// Line of the error (0 if unknown).
+        line: usize,
+        /// Column of the error (0 if unknown).
+        column: usize,
+        /// The parser's error.
+        #[source]
+        source: Box<toml::de::Error>,
+    },
+    /// A key is not one of the eight parameters.
+    #[error("line {line}: unknown parameter `{name}` (expected one of k1, k0, sigma2, sigma1, sigma0, alpha2, alpha1, alpha0)")]
+    UnknownParameter {
+        /// The key.
+        name: String,
+        /// Its line.
+        line: usize,
+    },
+    /// `lo < hi` with both finite does not hold.
+    #[error("`{name}` needs finite lo < hi, got [{lo}, {hi}]")]
+    Range {
+        /// The parameter.
+        name: &'static str,
+        /// Lower end.
+        lo: f64,
+        /// Upper end.
+        hi: f64,
+    },
+}
+
+/// A bounds file that cannot be read.
+#[derive(Debug, thiserror::Error)]
+pub enum BoundsFileError {
+    /// The file cannot be read.
+    #[error("cannot read {path}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Its content is wrong.
+    #[error("bounds file {path}")]
+    Bounds {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong (with the line where there is one).
+        #[source]
+        source: BoundsError,
+    },
+}
+
+/// 1-based (line, column) of byte `offset` in `text`.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
 impl Bounds {
     /// Reads bounds from TOML: `name = [lo, hi]` for any of the eight keys (SI); the others
     /// keep their defaults. Unknown keys and `lo ≥ hi` are errors.
-    pub fn from_toml(text: &str) -> Result<Self, String> {
-        let t: BTreeMap<String, [f64; 2]> =
-            toml::from_str(text).map_err(|e| format!("bounds: {e}"))?;
+    pub fn from_toml(text: &str) -> Result<Self, BoundsError> {
+        let t: BTreeMap<toml::Spanned<String>, [f64; 2]> =
+            toml::from_str(text).map_err(|source: toml::de::Error| {
+                let (line, column) = source.span().map_or((0, 0), |s| line_col(text, s.start));
+                BoundsError::Toml {
+                    line,
+                    column,
+                    source: Box::new(source),
+                }
+            })?;
         let mut b = Self::default();
         let (mut lo, mut hi) = (b.lo.to_array(), b.hi.to_array());
         for (k, [l, h]) in t {
-            let Some(j) = PARAM_NAMES.iter().position(|n| *n == k) else {
-                return Err(format!(
-                    "bounds: unknown parameter `{k}` (expected one of {})",
-                    PARAM_NAMES.join(", ")
-                ));
+            let Some(j) = PARAM_NAMES.iter().position(|n| *n == k.get_ref()) else {
+                return Err(BoundsError::UnknownParameter {
+                    line: line_col(text, k.span().start).0,
+                    name: k.into_inner(),
+                });
             };
             lo[j] = l;
             hi[j] = h;
@@ -88,15 +227,28 @@ impl Bounds {
         Ok(b)
     }
 
+    /// Reads a bounds file (TOML, see [`from_toml`](Self::from_toml)).
+    pub fn read(path: &Path) -> Result<Self, BoundsFileError> {
+        let text = std::fs::read_to_string(path).map_err(|source| BoundsFileError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml(&text).map_err(|source| BoundsFileError::Bounds {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+
     /// Checks `lo < hi`, all finite.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), BoundsError> {
         let (lo, hi) = (self.lo.to_array(), self.hi.to_array());
         for k in 0..8 {
             if !(lo[k].is_finite() && hi[k].is_finite() && lo[k] < hi[k]) {
-                return Err(format!(
-                    "bounds: `{}` needs finite lo < hi, got [{}, {}]",
-                    PARAM_NAMES[k], lo[k], hi[k]
-                ));
+                return Err(BoundsError::Range {
+                    name: PARAM_NAMES[k],
+                    lo: lo[k],
+                    hi: hi[k],
+                });
             }
         }
         Ok(())
@@ -119,18 +271,23 @@ impl Bounds {
     }
 }
 
+/// The GA seed used when none is given (`mre-sim identify`, `mre.identify`).
+pub const DEFAULT_SEED: u64 = 1;
+
 /// Settings of an identification.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct IdentifySettings {
-    /// The GA.
+    /// The method (default: bounded linear least squares).
+    pub method: IdentifyMethod,
+    /// The GA (method `hga`).
     pub ga: GaSettings,
-    /// Levenberg–Marquardt.
+    /// Levenberg–Marquardt (method `hga`).
     pub lm: LmSettings,
     /// Velocity estimation where a test has none.
     pub velocity: VelocityOptions,
     /// Estimate velocity for every test, ignoring a velocity column.
     pub estimate_velocity: bool,
-    /// The GA's box.
+    /// The box: the GA's search space, the linear method's constraint.
     pub bounds: Bounds,
 }
 
@@ -153,18 +310,49 @@ pub struct TestError {
     pub velocity: VelocitySource,
 }
 
-/// Summary of an identification (the `report` of `params.json`).
+/// How the hybrid GA + LM went (method `hga`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Report {
-    /// J at the result (see [`data`]).
-    pub j: f64,
+pub struct HgaReport {
     /// J of the GA's best, before LM.
     pub j_ga: f64,
-    /// J of the linear least-squares solution (the exact optimum, for comparison).
-    pub j_linear: f64,
     /// Largest relative difference between LM's and the linear solution's parameters,
     /// `max_k |p_k − p_lin,k| / |p_lin,k|`.
     pub lm_vs_linear_rel: f64,
+    /// GA seed.
+    pub seed: u64,
+    /// Population.
+    pub population: usize,
+    /// Generations.
+    pub generations: usize,
+    /// GA evaluations.
+    pub ga_evaluations: usize,
+    /// LM iterations.
+    pub lm_iterations: usize,
+    /// LM stop reason.
+    pub lm_status: lm::LmStatus,
+    /// Parameters that ended outside the GA's box (LM is unbounded).
+    pub outside_bounds: Vec<String>,
+}
+
+/// How the bounded linear least squares went (method `linear`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinearReport {
+    /// Parameters held at a bound of the box (their standard error is reported as zero).
+    pub at_bounds: Vec<String>,
+    /// Active-set iterations (0: the unconstrained optimum lies in the box).
+    pub active_set_iterations: usize,
+}
+
+/// Summary of an identification (the `report` of `params.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// The method that ran.
+    pub method: IdentifyMethod,
+    /// J at the result (see [`data`]).
+    pub j: f64,
+    /// J of the unconstrained linear least-squares solution (the exact optimum without
+    /// bounds, for comparison).
+    pub j_linear: f64,
     /// RMS force error over all samples, N.
     pub rms_error_n: f64,
     /// Peak |F_meas − F_model| over all samples, N.
@@ -175,20 +363,12 @@ pub struct Report {
     pub sigma_n: f64,
     /// Samples used.
     pub samples: usize,
-    /// GA seed, population, generations and objective evaluations.
-    pub seed: u64,
-    /// Population.
-    pub population: usize,
-    /// Generations.
-    pub generations: usize,
-    /// GA evaluations.
-    pub ga_evaluations: usize,
-    /// LM iterations and stop reason.
-    pub lm_iterations: usize,
-    /// LM stop reason.
-    pub lm_status: lm::LmStatus,
-    /// Parameters that ended outside the GA's box (LM is unbounded).
-    pub outside_bounds: Vec<String>,
+    /// Method `linear`: the active bounds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub linear: Option<LinearReport>,
+    /// Method `hga`: the GA and LM figures.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hga: Option<HgaReport>,
     /// Per-test errors.
     pub tests: Vec<TestError>,
 }
@@ -213,19 +393,26 @@ impl IdentifiedParams {
     }
 }
 
+/// The GA's path (method `hga`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaTrace {
+    /// The GA's best (before LM).
+    pub best: IsolatorParams<f64>,
+    /// Best J per GA generation.
+    pub history: Vec<f64>,
+}
+
 /// Everything an identification produces.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Identification {
     /// Parameters, standard errors and report.
     pub result: IdentifiedParams,
-    /// The GA's best (before LM).
-    pub ga_best: IsolatorParams<f64>,
-    /// Best J per GA generation.
-    pub ga_history: Vec<f64>,
-    /// The linear least-squares solution.
+    /// The unconstrained linear least-squares solution.
     pub linear_check: IsolatorParams<f64>,
     /// Covariance of the parameters (SI), array order.
     pub covariance: DMatrix<f64>,
+    /// Method `hga`: the GA's path.
+    pub ga: Option<GaTrace>,
 }
 
 /// Why identification failed.
@@ -234,12 +421,41 @@ pub enum IdentifyError {
     /// Preparing the data failed.
     #[error(transparent)]
     Data(#[from] data::PrepareError),
-    /// A setting is wrong.
-    #[error("{0}")]
-    Settings(String),
+    /// The bounds are wrong.
+    #[error("bounds")]
+    Bounds(#[source] BoundsError),
+    /// The GA cannot run.
+    #[error("GA")]
+    Ga(#[source] ga::GaError),
+    /// LM cannot run.
+    #[error("Levenberg–Marquardt")]
+    Lm(#[source] lm::LmError),
     /// The optimum is not determined by the data.
-    #[error("the data do not determine all eight parameters (singular Jacobian): {0}")]
-    Singular(String),
+    #[error("the data do not determine all eight parameters ({stage}): {detail}")]
+    Singular {
+        /// Where it showed.
+        stage: &'static str,
+        /// Which parameter, where known.
+        detail: String,
+    },
+    /// The box-constrained solve failed.
+    #[error("bounded least squares")]
+    BoxQp(#[source] linear::BoxQpError),
+}
+
+impl From<linear::LinearError> for IdentifyError {
+    fn from(e: linear::LinearError) -> Self {
+        match e {
+            linear::LinearError::RankDeficient { column } => IdentifyError::Singular {
+                stage: "linear least squares",
+                detail: format!(
+                    "regressor of `{}` is zero or dependent on the others",
+                    PARAM_NAMES[column]
+                ),
+            },
+            linear::LinearError::BoxQp(e) => IdentifyError::BoxQp(e),
+        }
+    }
 }
 
 /// Residuals for LM: `(F_meas − F_model(p))/√ΣF²`, so that `½‖r‖² = J/2`.
@@ -260,7 +476,8 @@ impl lm::Residuals<8> for ForceResiduals<'_> {
     }
 }
 
-/// The linear least-squares solution `argmin ‖F − Φp‖` by QR of the column-scaled Φ.
+/// The linear least-squares solution `argmin ‖F − Φp‖` by QR of the column-scaled Φ
+/// (no bounds).
 pub fn linear_least_squares(data: &Prepared, scale: &[f64; 8]) -> Option<IsolatorParams<f64>> {
     let n = data.len();
     let mut phi = DMatrix::zeros(n, 8);
@@ -282,72 +499,15 @@ pub fn linear_least_squares(data: &Prepared, scale: &[f64; 8]) -> Option<Isolato
         .then(|| IsolatorParams::from_array(p))
 }
 
-/// Identifies the parameters from `tests` (GA seeded with `seed`, then LM).
-pub fn identify(
-    tests: &[BenchTest],
-    s: &IdentifySettings,
-    seed: u64,
-) -> Result<Identification, IdentifyError> {
-    s.bounds.validate().map_err(IdentifyError::Settings)?;
-    let data = Prepared::new(tests, &s.velocity, s.estimate_velocity)?;
-    let widths = s.bounds.widths();
-    let objective = Objective::new(&data, widths);
-    let (lo, hi) = (s.bounds.lo.to_array(), s.bounds.hi.to_array());
-    let ga =
-        ga::minimize(|p| objective.j(p), &lo, &hi, &s.ga, seed).map_err(IdentifyError::Settings)?;
-    let ga_best = IsolatorParams::from_array(ga.best);
-    let j_ga = data.j_direct(&ga_best);
-
-    let norm = data.f.iter().map(|f| f * f).sum::<f64>().sqrt();
-    let res = ForceResiduals { data: &data, norm };
-    let fit = lm::minimize(&res, ga.best, widths, &s.lm).map_err(IdentifyError::Settings)?;
-    let params = IsolatorParams::from_array(fit.p);
-    let j = data.j_direct(&params);
-
-    // Covariance: σ²·(JᵀJ)⁻¹ with J = ∂F/∂p in N per unit (LM's JᵀJ is of r = residual/norm).
+/// Per-test and overall force errors of `params` on `data`: (tests, RMS, peak abs, peak rel).
+fn force_errors(data: &Prepared, params: &IsolatorParams<f64>) -> (Vec<TestError>, f64, f64, f64) {
     let n = data.len();
-    let ssr: f64 = (0..n)
-        .map(|k| (data.f[k] - data.model(&params, k)).powi(2))
-        .sum();
-    let sigma2 = ssr / (n.saturating_sub(8).max(1)) as f64;
-    let mut a = fit.jtj.clone() * (norm * norm);
-    // Invert in scaled form for conditioning.
-    for r in 0..8 {
-        for c in 0..8 {
-            a[(r, c)] *= widths[r] * widths[c];
-        }
-    }
-    let inv = a
-        .clone()
-        .cholesky()
-        .map(|ch| ch.inverse())
-        .ok_or_else(|| IdentifyError::Singular(format!("JᵀJ (scaled) = {a:.3e}")))?;
-    let mut cov = inv * sigma2;
-    for r in 0..8 {
-        for c in 0..8 {
-            cov[(r, c)] *= widths[r] * widths[c];
-        }
-    }
-    let mut se = [0.0; 8];
-    for k in 0..8 {
-        se[k] = cov[(k, k)].max(0.0).sqrt();
-    }
-
-    let linear = linear_least_squares(&data, &widths)
-        .ok_or_else(|| IdentifyError::Singular("linear least squares".into()))?;
-    let j_linear = data.j_direct(&linear);
-    let pa = params.to_array();
-    let la = linear.to_array();
-    let lm_vs_linear = (0..8)
-        .map(|k| (pa[k] - la[k]).abs() / la[k].abs().max(f64::MIN_POSITIVE))
-        .fold(0.0, f64::max);
-
     let mut tests_err = Vec::with_capacity(data.tests.len());
     let (mut peak_abs, mut peak_rel, mut sq) = (0.0_f64, 0.0_f64, 0.0);
     for t in &data.tests {
         let (mut pk_f, mut pk_e, mut s2) = (0.0_f64, 0.0_f64, 0.0);
         for k in t.start..t.end {
-            let e = data.f[k] - data.model(&params, k);
+            let e = data.f[k] - data.model(params, k);
             pk_f = pk_f.max(data.f[k].abs());
             pk_e = pk_e.max(e.abs());
             s2 += e * e;
@@ -367,27 +527,62 @@ pub fn identify(
             velocity: t.velocity,
         });
     }
-    let outside_bounds = (0..8)
-        .filter(|&k| pa[k] < lo[k] || pa[k] > hi[k])
+    (tests_err, (sq / n.max(1) as f64).sqrt(), peak_abs, peak_rel)
+}
+
+/// Sum of squared force residuals, N².
+fn ssr(data: &Prepared, params: &IsolatorParams<f64>) -> f64 {
+    (0..data.len())
+        .map(|k| (data.f[k] - data.model(params, k)).powi(2))
+        .sum()
+}
+
+/// Identifies the parameters from `tests` with the method of `s` (`seed`: the GA's).
+pub fn identify(
+    tests: &[BenchTest],
+    s: &IdentifySettings,
+    seed: u64,
+) -> Result<Identification, IdentifyError> {
+    s.bounds.validate().map_err(IdentifyError::Bounds)?;
+    let data = Prepared::new(tests, &s.velocity, s.estimate_velocity)?;
+    match s.method {
+        IdentifyMethod::Linear => identify_linear(&data, s),
+        IdentifyMethod::Hga => identify_hga(&data, s, seed),
+    }
+}
+
+/// Bounded linear least squares ([`linear`]).
+fn identify_linear(data: &Prepared, s: &IdentifySettings) -> Result<Identification, IdentifyError> {
+    let (lo, hi) = (s.bounds.lo.to_array(), s.bounds.hi.to_array());
+    let fit = linear::fit(data, &lo, &hi)?;
+    let params = IsolatorParams::from_array(fit.p);
+    let unconstrained = IsolatorParams::from_array(fit.unconstrained);
+    let n = data.len();
+    let sigma2 = ssr(data, &params) / (n.saturating_sub(fit.free).max(1)) as f64;
+    let cov = fit.inv_normal * sigma2;
+    let mut se = [0.0; 8];
+    for k in 0..8 {
+        se[k] = cov[(k, k)].max(0.0).sqrt();
+    }
+    let (tests_err, rms, peak_abs, peak_rel) = force_errors(data, &params);
+    let at_bounds = (0..8)
+        .filter(|&k| fit.state[k] != BoundState::Free)
         .map(|k| PARAM_NAMES[k].to_string())
         .collect();
     let report = Report {
-        j,
-        j_ga,
-        j_linear,
-        lm_vs_linear_rel: lm_vs_linear,
-        rms_error_n: (sq / n as f64).sqrt(),
+        method: IdentifyMethod::Linear,
+        j: data.j_direct(&params),
+        j_linear: data.j_direct(&unconstrained),
+        rms_error_n: rms,
         peak_abs_error_n: peak_abs,
         peak_rel_error: peak_rel,
         sigma_n: sigma2.sqrt(),
         samples: n,
-        seed,
-        population: s.ga.population,
-        generations: s.ga.generations,
-        ga_evaluations: ga.evaluations,
-        lm_iterations: fit.iterations,
-        lm_status: fit.status,
-        outside_bounds,
+        linear: Some(LinearReport {
+            at_bounds,
+            active_set_iterations: fit.iterations,
+        }),
+        hga: None,
         tests: tests_err,
     };
     Ok(Identification {
@@ -396,9 +591,110 @@ pub fn identify(
             std_error: IsolatorParams::from_array(se),
             report,
         },
-        ga_best,
-        ga_history: ga.history,
+        linear_check: unconstrained,
+        covariance: cov,
+        ga: None,
+    })
+}
+
+/// The article's hybrid GA + LM.
+fn identify_hga(
+    data: &Prepared,
+    s: &IdentifySettings,
+    seed: u64,
+) -> Result<Identification, IdentifyError> {
+    let widths = s.bounds.widths();
+    let objective = Objective::new(data, widths);
+    let (lo, hi) = (s.bounds.lo.to_array(), s.bounds.hi.to_array());
+    let ga = ga::minimize(|p| objective.j(p), &lo, &hi, &s.ga, seed).map_err(IdentifyError::Ga)?;
+    let ga_best = IsolatorParams::from_array(ga.best);
+    let j_ga = data.j_direct(&ga_best);
+
+    let norm = data.f.iter().map(|f| f * f).sum::<f64>().sqrt();
+    let res = ForceResiduals { data, norm };
+    let fit = lm::minimize(&res, ga.best, widths, &s.lm).map_err(IdentifyError::Lm)?;
+    let params = IsolatorParams::from_array(fit.p);
+    let j = data.j_direct(&params);
+
+    // Covariance: σ²·(JᵀJ)⁻¹ with J = ∂F/∂p in N per unit (LM's JᵀJ is of r = residual/norm).
+    let n = data.len();
+    let sigma2 = ssr(data, &params) / (n.saturating_sub(8).max(1)) as f64;
+    let mut a = fit.jtj.clone() * (norm * norm);
+    // Invert in scaled form for conditioning.
+    for r in 0..8 {
+        for c in 0..8 {
+            a[(r, c)] *= widths[r] * widths[c];
+        }
+    }
+    let inv =
+        a.clone()
+            .cholesky()
+            .map(|ch| ch.inverse())
+            .ok_or_else(|| IdentifyError::Singular {
+                stage: "singular Jacobian",
+                detail: format!("JᵀJ (scaled) = {a:.3e}"),
+            })?;
+    let mut cov = inv * sigma2;
+    for r in 0..8 {
+        for c in 0..8 {
+            cov[(r, c)] *= widths[r] * widths[c];
+        }
+    }
+    let mut se = [0.0; 8];
+    for k in 0..8 {
+        se[k] = cov[(k, k)].max(0.0).sqrt();
+    }
+
+    let linear = linear_least_squares(data, &widths).ok_or(IdentifyError::Singular {
+        stage: "linear least squares",
+        detail: "the triangular factor is singular".into(),
+    })?;
+    let j_linear = data.j_direct(&linear);
+    let pa = params.to_array();
+    let la = linear.to_array();
+    let lm_vs_linear = (0..8)
+        .map(|k| (pa[k] - la[k]).abs() / la[k].abs().max(f64::MIN_POSITIVE))
+        .fold(0.0, f64::max);
+
+    let (tests_err, rms, peak_abs, peak_rel) = force_errors(data, &params);
+    let outside_bounds = (0..8)
+        .filter(|&k| pa[k] < lo[k] || pa[k] > hi[k])
+        .map(|k| PARAM_NAMES[k].to_string())
+        .collect();
+    let report = Report {
+        method: IdentifyMethod::Hga,
+        j,
+        j_linear,
+        rms_error_n: rms,
+        peak_abs_error_n: peak_abs,
+        peak_rel_error: peak_rel,
+        sigma_n: sigma2.sqrt(),
+        samples: n,
+        linear: None,
+        hga: Some(HgaReport {
+            j_ga,
+            lm_vs_linear_rel: lm_vs_linear,
+            seed,
+            population: s.ga.population,
+            generations: s.ga.generations,
+            ga_evaluations: ga.evaluations,
+            lm_iterations: fit.iterations,
+            lm_status: fit.status,
+            outside_bounds,
+        }),
+        tests: tests_err,
+    };
+    Ok(Identification {
+        result: IdentifiedParams {
+            params,
+            std_error: IsolatorParams::from_array(se),
+            report,
+        },
         linear_check: linear,
         covariance: cov,
+        ga: Some(GaTrace {
+            best: ga_best,
+            history: ga.history,
+        }),
     })
 }

@@ -2,19 +2,49 @@
 //! `x_m, x_prev_m, v_mps, force_n, current_a` (any order, found by header name), read by
 //! the one `inverse.csv` parser in [`crate::campaign`].
 //!
-//! The article's split: the first 66,060 rows train, the rest (7,540 of 73,600) validate.
+//! The article's split: the first 66,060 rows train, the rest (7,540 of 73,600) validate;
+//! [`TrainSplit`] is the one rule every entry point (CLI, Python, benches) takes its default
+//! from.
 
 use std::path::Path;
 
 use mre_control::nn::weights::{INPUT_NAMES, OUTPUT_NAME};
 
 use super::TrainError;
-use crate::campaign::{parse_inverse_csv, InverseSample};
+use crate::campaign::{parse_inverse_csv, read_inverse_csv, InverseSample};
 
 /// Training rows in the article's split (DESIGN §5.2).
 pub const ARTICLE_TRAIN_ROWS: usize = 66_060;
 /// Validation rows in the article's split (DESIGN §5.2).
 pub const ARTICLE_VAL_ROWS: usize = 7_540;
+
+/// How the rows are split: the first rows train, the rest validate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TrainSplit {
+    /// The article's split (the default): the first 66,060 rows train when the data have
+    /// more, otherwise the first 90 % (rounded down), so small data sets train too.
+    #[default]
+    Article,
+    /// The first `n` rows train.
+    Rows(usize),
+}
+
+impl TrainSplit {
+    /// Training rows out of `total` (the split may still be refused by
+    /// [`InverseData::split`] when it leaves no training or no validation row).
+    pub fn train_rows(self, total: usize) -> usize {
+        match self {
+            TrainSplit::Article if total > ARTICLE_TRAIN_ROWS => ARTICLE_TRAIN_ROWS,
+            TrainSplit::Article => total * 9 / 10,
+            TrainSplit::Rows(n) => n,
+        }
+    }
+
+    /// `Rows(n)` for `Some(n)`, the default for `None` (a command-line or Python option).
+    pub fn from_option(rows: Option<usize>) -> Self {
+        rows.map_or_else(Self::default, TrainSplit::Rows)
+    }
+}
 
 /// Rows of the inverse-model data in physical units.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -52,13 +82,18 @@ impl InverseData {
         self.current.push(current);
     }
 
+    /// Splits by `split` (see [`TrainSplit`]).
+    pub fn split_by(&self, split: TrainSplit) -> Result<(InverseData, InverseData), TrainError> {
+        self.split(split.train_rows(self.len()))
+    }
+
     /// Splits into the first `n_train` rows and the rest.
     pub fn split(&self, n_train: usize) -> Result<(InverseData, InverseData), TrainError> {
         if n_train == 0 || n_train >= self.len() {
-            return Err(TrainError::Data(format!(
-                "cannot split {} rows into {n_train} training rows and at least one validation row",
-                self.len()
-            )));
+            return Err(TrainError::Split {
+                rows: self.len(),
+                train_rows: n_train,
+            });
         }
         let part = |r: std::ops::Range<usize>| InverseData {
             inputs: self.inputs[r.clone()].to_vec(),
@@ -70,30 +105,26 @@ impl InverseData {
     /// Parses CSV text in the `inverse.csv` format (the parser of
     /// [`crate::campaign::parse_inverse_csv`]); `source` names it in errors.
     pub fn from_csv_reader<R: std::io::Read>(rdr: R, source: &str) -> Result<Self, TrainError> {
-        let rows = parse_inverse_csv(rdr, Path::new(source))
-            .map_err(|e| TrainError::Data(e.to_string()))?;
+        let rows = parse_inverse_csv(rdr, Path::new(source))?;
         Ok(Self::from(&rows[..]))
     }
 
     /// Reads an `inverse.csv` file.
     pub fn read_csv(path: &Path) -> Result<Self, TrainError> {
-        let f = std::fs::File::open(path)
-            .map_err(|e| TrainError::Data(format!("cannot open {}: {e}", path.display())))?;
-        Self::from_csv_reader(std::io::BufReader::new(f), &path.display().to_string())
+        Ok(Self::from(&read_inverse_csv(path)?[..]))
     }
 
     /// Writes the rows as CSV with the standard header.
     pub fn write_csv<W: std::io::Write>(&self, w: W) -> Result<(), TrainError> {
         let mut wtr = csv::Writer::from_writer(w);
-        let io = |e: csv::Error| TrainError::Data(format!("cannot write CSV: {e}"));
+        let io = TrainError::WriteCsv;
         wtr.write_record(INPUT_NAMES.iter().chain([OUTPUT_NAME].iter()))
             .map_err(io)?;
         for (x, i) in self.inputs.iter().zip(&self.current) {
             let rec = [x[0], x[1], x[2], x[3], *i].map(|v| format!("{v:?}"));
             wtr.write_record(&rec).map_err(io)?;
         }
-        wtr.flush()
-            .map_err(|e| TrainError::Data(format!("cannot write CSV: {e}")))?;
+        wtr.flush().map_err(|e| TrainError::WriteCsv(e.into()))?;
         Ok(())
     }
 }

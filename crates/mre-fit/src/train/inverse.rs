@@ -12,7 +12,7 @@ use mre_control::nn::weights::{
 use mre_control::nn::{NnInverse, NnWeights};
 use mre_model::Isolator;
 
-use super::data::{InverseData, ARTICLE_TRAIN_ROWS};
+use super::data::{InverseData, TrainSplit};
 use super::lm::{self, EpochReport, LmResult, LmSettings, Samples};
 use super::net::{MinMax, Network};
 use super::TrainError;
@@ -22,8 +22,9 @@ use super::TrainError;
 pub struct InverseTrainOptions {
     /// Trainer settings (its `hidden` is replaced by the const generic `H`).
     pub lm: LmSettings,
-    /// The first `train_rows` rows train, the rest validate (article: 66,060).
-    pub train_rows: usize,
+    /// Training rows first, validation rows after (default: the article's 66,060, or 90 % of
+    /// smaller data).
+    pub split: TrainSplit,
     /// Control period between `x_prev` and `x`, s (DESIGN §3: 5 ms).
     pub sample_period_s: f64,
     /// The isolator model for the safety clamp and the force error (DESIGN §2 defaults).
@@ -34,7 +35,7 @@ impl Default for InverseTrainOptions {
     fn default() -> Self {
         Self {
             lm: LmSettings::default(),
-            train_rows: ARTICLE_TRAIN_ROWS,
+            split: TrainSplit::default(),
             sample_period_s: 5e-3,
             isolator: Isolator::default(),
         }
@@ -200,29 +201,26 @@ fn weights_file(net: &Network, inp: &[MinMax; 4], out: &MinMax, ts: f64) -> NnWe
     }
 }
 
-/// Trains a `4-H-1` inverse network on `data` (first `train_rows` rows train, the rest
-/// validate) and fills the weights file's metadata; `on_epoch` sees every epoch.
+/// Trains a `4-H-1` inverse network on `data` (split by `opts.split`: the first rows train,
+/// the rest validate) and fills the weights file's metadata; `on_epoch` sees every epoch.
 pub fn train_inverse<const H: usize>(
     data: &InverseData,
     data_info: DataInfo,
     opts: &InverseTrainOptions,
     on_epoch: impl FnMut(&EpochReport),
 ) -> Result<InverseTrainReport, TrainError> {
-    let (train_rows, val_rows) = data.split(opts.train_rows)?;
+    let (train_rows, val_rows) = data.split_by(opts.split)?;
     let (inp, out) = ranges(&train_rows);
     for (k, m) in inp.iter().enumerate() {
         if m.max <= m.min {
-            return Err(TrainError::Data(format!(
-                "input `{}` is constant ({}) over the training rows: it cannot be scaled",
-                INPUT_NAMES[k], m.min
-            )));
+            return Err(TrainError::ConstantInput {
+                name: INPUT_NAMES[k],
+                value: m.min,
+            });
         }
     }
     if out.max <= out.min {
-        return Err(TrainError::Data(format!(
-            "the current is constant ({} A) over the training rows",
-            out.min
-        )));
+        return Err(TrainError::ConstantCurrent { value: out.min });
     }
     let train_set = normalised(&train_rows, &inp, &out)?;
     let val_set = normalised(&val_rows, &inp, &out)?;

@@ -76,27 +76,27 @@ impl Default for LmSettings {
 impl LmSettings {
     /// Checks the settings.
     pub fn validate(&self) -> Result<(), TrainError> {
-        let bad = |what: &str| Err(TrainError::Settings(what.to_string()));
+        let bad = |name, why| Err(TrainError::Setting { name, why });
         if self.hidden == 0 {
-            return bad("hidden units must be at least 1");
+            return bad("hidden", "hidden units must be at least 1");
         }
         if self.threads == 0 || self.block == 0 {
-            return bad("threads and block size must be at least 1");
+            return bad("threads", "threads and block size must be at least 1");
         }
         if !(self.mu_init > 0.0 && self.mu_init.is_finite()) {
-            return bad("mu_init must be positive and finite");
+            return bad("mu_init", "mu_init must be positive and finite");
         }
         if !(self.mu_dec > 0.0 && self.mu_dec < 1.0) {
-            return bad("mu_dec must lie in (0, 1)");
+            return bad("mu_dec", "mu_dec must lie in (0, 1)");
         }
         if !(self.mu_inc > 1.0 && self.mu_inc.is_finite()) {
-            return bad("mu_inc must be greater than 1");
+            return bad("mu_inc", "mu_inc must be greater than 1");
         }
         if self.mu_max.is_nan() || self.mu_max < self.mu_init {
-            return bad("mu_max must be at least mu_init");
+            return bad("mu_max", "mu_max must be at least mu_init");
         }
         if self.max_fail == 0 {
-            return bad("max_fail must be at least 1");
+            return bad("max_fail", "max_fail must be at least 1");
         }
         Ok(())
     }
@@ -117,26 +117,23 @@ impl Samples {
     /// Builds a sample set, checking the shapes and that every number is finite.
     pub fn new(inputs: usize, x: Vec<f64>, y: Vec<f64>) -> Result<Self, TrainError> {
         if inputs == 0 || x.len() != inputs * y.len() {
-            return Err(TrainError::Data(format!(
-                "{} input numbers do not make {} rows of {inputs}",
-                x.len(),
-                y.len()
-            )));
+            return Err(TrainError::Shape {
+                numbers: x.len(),
+                rows: y.len(),
+                inputs,
+            });
         }
         if y.is_empty() {
-            return Err(TrainError::Data("no samples".into()));
+            return Err(TrainError::NoSamples);
         }
         if let Some(k) = x.iter().position(|v| !v.is_finite()) {
-            return Err(TrainError::Data(format!(
-                "input {} of sample {} is not finite",
-                k % inputs,
-                k / inputs
-            )));
+            return Err(TrainError::NonFiniteInput {
+                input: k % inputs,
+                sample: k / inputs,
+            });
         }
         if let Some(k) = y.iter().position(|v| !v.is_finite()) {
-            return Err(TrainError::Data(format!(
-                "target of sample {k} is not finite"
-            )));
+            return Err(TrainError::NonFiniteTarget { sample: k });
         }
         Ok(Self { inputs, x, y })
     }
@@ -456,10 +453,10 @@ pub fn train(
     settings.validate()?;
     if let Some(v) = val_set {
         if v.inputs != train_set.inputs {
-            return Err(TrainError::Data(format!(
-                "validation rows have {} inputs, training rows {}",
-                v.inputs, train_set.inputs
-            )));
+            return Err(TrainError::InputMismatch {
+                validation: v.inputs,
+                train: train_set.inputs,
+            });
         }
     }
     let start = Instant::now();

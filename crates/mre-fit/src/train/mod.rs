@@ -28,23 +28,89 @@ pub mod inverse;
 pub mod lm;
 pub mod net;
 
-pub use data::InverseData;
+pub use data::{InverseData, TrainSplit};
 pub use inverse::{train_inverse, FitStats, InverseTrainOptions, InverseTrainReport};
 pub use lm::{EpochReport, LmResult, LmSettings, Samples, StopReason};
 pub use net::Network;
 
 use mre_control::nn::NnError;
 
-/// Why training could not run.
+/// Why training could not run. Messages name the file and line where the data came from a
+/// file; an underlying error is the `source`, not repeated in the message.
 #[derive(Debug, thiserror::Error)]
 pub enum TrainError {
-    /// The data are unusable (file, format, shapes, non-finite numbers).
-    #[error("training data: {0}")]
-    Data(String),
+    /// The data file cannot be read or parsed (file, line, column).
+    #[error(transparent)]
+    File(#[from] crate::campaign::DataError),
+    /// The rows cannot be split into training and validation rows.
+    #[error("training data: cannot split {rows} rows into {train_rows} training rows and at least one validation row")]
+    Split {
+        /// Rows in the data.
+        rows: usize,
+        /// Training rows asked for.
+        train_rows: usize,
+    },
+    /// An input is constant over the training rows, so it cannot be scaled.
+    #[error("training data: input `{name}` is constant ({value}) over the training rows: it cannot be scaled")]
+    ConstantInput {
+        /// The input.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The target current is constant over the training rows.
+    #[error("training data: the current is constant ({value} A) over the training rows")]
+    ConstantCurrent {
+        /// The current, A.
+        value: f64,
+    },
+    /// The input numbers do not make whole rows.
+    #[error("training data: {numbers} input numbers do not make {rows} rows of {inputs}")]
+    Shape {
+        /// Input numbers given.
+        numbers: usize,
+        /// Rows (targets) given.
+        rows: usize,
+        /// Inputs per row.
+        inputs: usize,
+    },
+    /// There are no rows.
+    #[error("training data: no samples")]
+    NoSamples,
+    /// An input is NaN or infinite.
+    #[error("training data: input {input} of sample {sample} is not finite")]
+    NonFiniteInput {
+        /// Input index.
+        input: usize,
+        /// Sample index (0-based).
+        sample: usize,
+    },
+    /// A target is NaN or infinite.
+    #[error("training data: target of sample {sample} is not finite")]
+    NonFiniteTarget {
+        /// Sample index (0-based).
+        sample: usize,
+    },
+    /// Training and validation rows have different numbers of inputs.
+    #[error("training data: validation rows have {validation} inputs, training rows {train}")]
+    InputMismatch {
+        /// Inputs of the validation rows.
+        validation: usize,
+        /// Inputs of the training rows.
+        train: usize,
+    },
+    /// Writing CSV failed.
+    #[error("cannot write the training data as CSV")]
+    WriteCsv(#[source] csv::Error),
     /// A setting is out of range.
-    #[error("training settings: {0}")]
-    Settings(String),
-    /// The trained network is invalid (e.g. a parameter diverged).
-    #[error("network: {0}")]
+    #[error("training setting `{name}`: {why}")]
+    Setting {
+        /// The setting.
+        name: &'static str,
+        /// What is required.
+        why: &'static str,
+    },
+    /// The trained network is invalid (e.g. a parameter diverged), or of another size.
+    #[error(transparent)]
     Network(#[from] NnError),
 }

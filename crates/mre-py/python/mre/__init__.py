@@ -42,7 +42,9 @@ from ._mre import (
     __version__,
     _compare,
     _identify,
+    _identify_defaults,
     _simulate,
+    _train_defaults,
     _train_inverse,
     controllers,
     el_centro,
@@ -68,8 +70,10 @@ __all__ = [
     "Identification",
     "InverseTraining",
     "identify",
+    "identify_defaults",
     "load_record",
     "simulate",
+    "train_defaults",
     "train_inverse",
 ]
 
@@ -347,30 +351,47 @@ class Identification(dict):
 
 def identify(
     data: Union[str, "PathLike[str]"],
-    seed: int = 1,
+    method: Optional[str] = None,
+    seed: Optional[int] = None,
     population: Optional[int] = None,
     generations: Optional[int] = None,
-    estimate_velocity: bool = False,
+    estimate_velocity: Optional[bool] = None,
     velocity_window: Optional[int] = None,
     bounds: Union[None, str, "PathLike[str]", Mapping[str, Sequence[float]]] = None,
 ) -> Identification:
-    """Identifies the eight isolator parameters from bench tests (DESIGN §5.4: a genetic
-    algorithm over a box, refined by Levenberg–Marquardt), as ``mre-sim identify`` does.
+    """Identifies the eight isolator parameters from bench tests (DESIGN §5.4), as
+    ``mre-sim identify`` does. Options left ``None`` take the Rust defaults
+    (:func:`identify_defaults`), the ones the command line uses.
 
     Args:
         data: a ``tests.csv`` file: columns ``test_id``, ``time_s`` (s), ``displacement_m``
             (m), optional ``velocity_mps`` (m/s), ``current_a`` (A), ``force_n`` (N).
-        seed: GA seed (same seed, same result).
-        population, generations: GA size (defaults 80 and 300).
+        method: ``"linear"`` (the default: bounded linear least squares, exact) or ``"hga"``
+            (the article's genetic algorithm over the box, refined by Levenberg–Marquardt).
+        seed: GA seed (method ``hga``; same seed, same result).
+        population, generations: GA size (method ``hga``; defaults 80 and 300).
         estimate_velocity: estimate the velocity from the displacement for every test.
         velocity_window: half-window (samples) of that estimate; default chosen per test.
-        bounds: the GA's box: a TOML file or a dict ``{"k0": [lo, hi], ...}`` (SI).
+        bounds: the box (the GA's search space, the linear fit's constraint): a TOML file or
+            a dict ``{"k0": [lo, hi], ...}`` (SI).
 
-    Runs in Rust with the GIL released. Returns an :class:`Identification`.
+    Runs in Rust with the GIL released. Returns an :class:`Identification`; its
+    ``report["method"]`` says which method ran.
     """
-    text = _identify(data, seed, population, generations, estimate_velocity,
+    text = _identify(data, method, seed, population, generations, estimate_velocity,
                      velocity_window, bounds)
     return Identification(json.loads(text))
+
+
+def identify_defaults() -> Dict[str, Any]:
+    """The defaults of :func:`identify` (and of ``mre-sim identify``), read from Rust."""
+    return dict(_identify_defaults())
+
+
+def train_defaults() -> Dict[str, Any]:
+    """The defaults of :func:`train_inverse` (and of ``mre-sim train``), read from Rust;
+    ``train_rows`` ``None`` means the article's 66,060 rows when there are more, else 90 %."""
+    return dict(_train_defaults())
 
 
 class InverseTraining(dict):
@@ -400,28 +421,31 @@ def train_inverse(
     *,
     inputs: Optional[np.ndarray] = None,
     current: Optional[np.ndarray] = None,
-    seed: int = 1,
-    max_epochs: int = 1000,
-    max_fail: int = 6,
+    seed: Optional[int] = None,
+    max_epochs: Optional[int] = None,
+    max_fail: Optional[int] = None,
     train_rows: Optional[int] = None,
-    threads: int = 2,
+    threads: Optional[int] = None,
     time_limit_s: Optional[float] = None,
-    sample_period_s: float = 5e-3,
+    sample_period_s: Optional[float] = None,
 ) -> InverseTraining:
     """Trains the 4-50-1 neural-network inverse model (DESIGN §5.2: tanh hidden layer,
     Levenberg–Marquardt, early stopping on the validation rows), as ``mre-sim train`` does.
+    Options left ``None`` take the Rust defaults (:func:`train_defaults`), the ones the
+    command line uses.
 
     Args:
         data: an ``inverse.csv`` file with columns ``x_m``, ``x_prev_m`` (m), ``v_mps`` (m/s),
             ``force_n`` (N), ``current_a`` (A) — or, instead, ``inputs`` (n × 4:
             x, x(t − Ts), v, force) and ``current`` (n,) arrays.
-        seed: seed of the weight initialisation (same seed, same weights).
-        max_epochs, max_fail: epoch limit and early-stopping patience.
+        seed: seed of the weight initialisation (same seed, same weights; default 1).
+        max_epochs, max_fail: epoch limit and early-stopping patience (defaults 1000, 6).
         train_rows: the first rows train, the rest validate; default 66,060 (the article's)
             when there are more rows, else 90 %.
-        threads: worker threads (the result does not depend on them).
+        threads: worker threads (the result does not depend on them; default 2).
         time_limit_s: wall-clock limit (a run stopped by it is not reproducible).
-        sample_period_s: Ts between ``x_prev`` and ``x`` (s), stored with the weights.
+        sample_period_s: Ts between ``x_prev`` and ``x`` (s), stored with the weights
+            (default 5e-3).
 
     Runs in Rust with the GIL released.
     """

@@ -178,22 +178,25 @@ def _compare(
 ) -> Tuple[List[Tuple[str, str]], Optional[str]]: ...
 def _identify(
     data: Union[str, PathLike[str]],
-    seed: int = 1,
+    method: Optional[str] = None,
+    seed: Optional[int] = None,
     population: Optional[int] = None,
     generations: Optional[int] = None,
-    estimate_velocity: bool = False,
+    estimate_velocity: Optional[bool] = None,
     velocity_window: Optional[int] = None,
     bounds: Any = None,
 ) -> str: ...
+def _identify_defaults() -> Dict[str, Any]: ...
+def _train_defaults() -> Dict[str, Any]: ...
 def _train_inverse(
     data: Optional[Union[str, PathLike[str]]] = None,
     inputs: Optional[npt.NDArray[np.float64]] = None,
     current: Optional[List[float]] = None,
-    seed: int = 1,
-    max_epochs: int = 1000,
-    max_fail: int = 6,
+    seed: Optional[int] = None,
+    max_epochs: Optional[int] = None,
+    max_fail: Optional[int] = None,
     train_rows: Optional[int] = None,
-    threads: int = 2,
+    threads: Optional[int] = None,
     time_limit_s: Optional[float] = None,
-    sample_period_s: float = 5e-3,
+    sample_period_s: Optional[float] = None,
 ) -> Dict[str, Any]: ...

@@ -1,4 +1,5 @@
-//! `mre-sim identify`: hybrid-GA identification of the isolator parameters (DESIGN §5.4).
+//! `mre-sim identify`: identification of the isolator parameters (DESIGN §5.4): bounded
+//! linear least squares by default, the article's hybrid GA + LM with `--method hga`.
 
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -9,7 +10,7 @@ use mre_model::isolator::PARAM_NAMES;
 use mre_model::IsolatorParams;
 
 use mre_fit::campaign::read_tests_csv;
-use mre_fit::identify::{identify, Bounds, IdentifySettings};
+use mre_fit::identify::{identify, Bounds, IdentifyMethod, IdentifySettings};
 
 /// Identify the eight isolator parameters from bench tests (tests.csv format).
 #[derive(Debug, clap::Args)]
@@ -20,16 +21,21 @@ pub struct IdentifyArgs {
     /// Output params.json (parameters, std_error, report).
     #[arg(long)]
     pub out: PathBuf,
-    /// GA seed.
-    #[arg(long, default_value_t = 1)]
+    /// Method: `linear` (bounded linear least squares, exact) or `hga` (the article's hybrid
+    /// genetic algorithm + Levenberg–Marquardt).
+    #[arg(long, default_value_t = IdentifyMethod::default())]
+    pub method: IdentifyMethod,
+    /// GA seed (method hga).
+    #[arg(long, default_value_t = mre_fit::identify::DEFAULT_SEED)]
     pub seed: u64,
-    /// Parameter bounds as TOML, `name = [lo, hi]` (SI); default: see `identify::Bounds`.
+    /// Parameter bounds as TOML, `name = [lo, hi]` (SI): the GA's box, the linear fit's
+    /// constraint; default: see `identify::Bounds`.
     #[arg(long)]
     pub bounds: Option<PathBuf>,
-    /// GA population.
+    /// GA population (method hga).
     #[arg(long)]
     pub population: Option<usize>,
-    /// GA generations.
+    /// GA generations (method hga).
     #[arg(long)]
     pub generations: Option<usize>,
     /// Estimate velocity from displacement for every test, ignoring a velocity column.
@@ -45,12 +51,12 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
     let t0 = std::time::Instant::now();
     let tests = read_tests_csv(&args.data)?;
     let t_read = t0.elapsed();
-    let mut s = IdentifySettings::default();
+    let mut s = IdentifySettings {
+        method: args.method,
+        ..IdentifySettings::default()
+    };
     if let Some(p) = &args.bounds {
-        let text = std::fs::read_to_string(p).with_context(|| format!("{}", p.display()))?;
-        s.bounds = Bounds::from_toml(&text)
-            .map_err(anyhow::Error::msg)
-            .with_context(|| format!("{}", p.display()))?;
+        s.bounds = Bounds::read(p)?;
     }
     if let Some(n) = args.population {
         s.ga.population = n;
@@ -89,11 +95,37 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
         );
     }
     let rep = &r.report;
-    let _ = writeln!(
-        out,
-        "J = {:.4e} (GA alone {:.4e}, linear LS {:.4e}); LM {} iterations ({:?}); LM vs linear LS: {:.2e} relative",
-        rep.j, rep.j_ga, rep.j_linear, rep.lm_iterations, rep.lm_status, rep.lm_vs_linear_rel
-    );
+    match (&rep.hga, &rep.linear) {
+        (Some(h), _) => {
+            let _ = writeln!(
+                out,
+                "method hga: J = {:.4e} (GA alone {:.4e}, linear LS {:.4e}); LM {} iterations ({:?}); LM vs linear LS: {:.2e} relative",
+                rep.j, h.j_ga, rep.j_linear, h.lm_iterations, h.lm_status, h.lm_vs_linear_rel
+            );
+            if !h.outside_bounds.is_empty() {
+                let _ = writeln!(
+                    out,
+                    "warning: outside the GA box: {}",
+                    h.outside_bounds.join(", ")
+                );
+            }
+        }
+        (None, Some(l)) => {
+            let _ = writeln!(
+                out,
+                "method linear: J = {:.4e} (unconstrained {:.4e}); {} active-set iterations; at a bound: {}",
+                rep.j,
+                rep.j_linear,
+                l.active_set_iterations,
+                if l.at_bounds.is_empty() {
+                    "none".to_string()
+                } else {
+                    l.at_bounds.join(", ")
+                }
+            );
+        }
+        (None, None) => {}
+    }
     let _ = writeln!(
         out,
         "force error over {} samples: RMS {:.3} N, peak {:.3} N, worst test peak {:.2} %; residual σ {:.3} N",
@@ -103,13 +135,6 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
         100.0 * rep.peak_rel_error,
         rep.sigma_n
     );
-    if !rep.outside_bounds.is_empty() {
-        let _ = writeln!(
-            out,
-            "warning: outside the GA box: {}",
-            rep.outside_bounds.join(", ")
-        );
-    }
     let _ = writeln!(
         out,
         "{:<10} {:>7} {:>11} {:>11} {:>9} {:>10}  velocity",
@@ -130,10 +155,15 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
     }
     let _ = writeln!(
         out,
-        "time: read {:.3} s, identify {:.3} s (GA {} evaluations), total {:.3} s -> {}",
+        "time: read {:.3} s, identify {:.3} s ({}), total {:.3} s -> {}",
         t_read.as_secs_f64(),
         t_fit.as_secs_f64(),
-        rep.ga_evaluations,
+        rep.hga
+            .as_ref()
+            .map_or("linear least squares".to_string(), |h| format!(
+                "GA {} evaluations",
+                h.ga_evaluations
+            )),
         t0.elapsed().as_secs_f64(),
         args.out.display()
     );

@@ -29,7 +29,7 @@ pub enum Command {
     Compare(compare::CompareArgs),
     /// Synthesise the bench-test campaign (tests.csv, inverse.csv, campaign.json).
     Campaign(campaign::CampaignArgs),
-    /// Identify the isolator's eight parameters from bench tests (GA + Levenberg–Marquardt).
+    /// Identify the isolator's eight parameters from bench tests (bounded linear least squares, or the article's GA + LM).
     Identify(identify::IdentifyArgs),
     /// Train the 4-50-1 neural-network inverse model by Levenberg–Marquardt.
     Train(train::TrainArgs),

@@ -9,8 +9,7 @@ use anyhow::Context;
 use mre_control::nn::weights::DataInfo;
 use sha2::{Digest, Sha256};
 
-use mre_fit::train::data::ARTICLE_TRAIN_ROWS;
-use mre_fit::train::{train_inverse, InverseData, InverseTrainOptions, LmSettings};
+use mre_fit::train::{train_inverse, InverseData, InverseTrainOptions, LmSettings, TrainSplit};
 
 /// Arguments of `mre-sim train`.
 #[derive(Debug, clap::Args)]
@@ -22,25 +21,26 @@ pub struct TrainArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Seed of the weight initialisation.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = LmSettings::default().seed)]
     pub seed: u64,
     /// Most epochs.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = LmSettings::default().max_epochs)]
     pub max_epochs: u32,
     /// Early stopping: consecutive epochs without a better validation error (trainlm: 6).
-    #[arg(long, default_value_t = 6)]
+    #[arg(long, default_value_t = LmSettings::default().max_fail)]
     pub max_fail: u32,
     /// Wall-clock limit in seconds (a run stopped by it is not reproducible).
     #[arg(long)]
     pub time_limit_s: Option<f64>,
-    /// Rows used for training; the rest validate (article: 66,060 of 73,600).
-    #[arg(long, default_value_t = ARTICLE_TRAIN_ROWS)]
-    pub train_rows: usize,
+    /// Rows used for training; the rest validate. Default (`TrainSplit::default()`, as in
+    /// Python): the article's 66,060 when there are more rows, else the first 90 %.
+    #[arg(long)]
+    pub train_rows: Option<usize>,
     /// Worker threads (the result does not depend on it).
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = LmSettings::default().threads)]
     pub threads: usize,
     /// Control period between x_prev and x, s (stored with the weights).
-    #[arg(long, default_value_t = 5e-3)]
+    #[arg(long, default_value_t = InverseTrainOptions::default().sample_period_s)]
     pub sample_period_s: f64,
     /// No progress bar.
     #[arg(long)]
@@ -78,7 +78,7 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
             threads: args.threads,
             ..LmSettings::default()
         },
-        train_rows: args.train_rows,
+        split: TrainSplit::from_option(args.train_rows),
         sample_period_s: args.sample_period_s,
         ..InverseTrainOptions::default()
     };
