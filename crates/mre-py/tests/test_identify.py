@@ -1,4 +1,9 @@
-"""Identification from Python: recovers known parameters from synthetic bench tests."""
+"""Identification from Python: recovers known parameters from synthetic bench tests, by both
+methods; the defaults are the CLI's."""
+
+import inspect
+import json
+import subprocess
 
 import numpy as np
 import pytest
@@ -29,11 +34,13 @@ def write_tests(path, iso, with_velocity=True):
     path.write_text("\n".join(lines) + "\n")
 
 
-def test_identify_recovers_known_parameters(tmp_path):
+@pytest.mark.parametrize("method", ["linear", "hga"])
+def test_identify_recovers_known_parameters(tmp_path, method):
     iso = mre.Isolator(**TRUE)
     data = tmp_path / "tests.csv"
     write_tests(data, iso)
-    res = mre.identify(data, seed=3, population=40, generations=40)
+    res = mre.identify(data, method=method, seed=3, population=40, generations=40)
+    assert res["report"]["method"] == method
     assert set(res.params) == set(TRUE)
     for k, v in TRUE.items():
         assert res[k] == pytest.approx(v, rel=1e-6), k
@@ -44,8 +51,36 @@ def test_identify_recovers_known_parameters(tmp_path):
     fitted = res.isolator()
     assert fitted.force(2e-3, 0.1, 1.0) == pytest.approx(iso.force(2e-3, 0.1, 1.0), rel=1e-6)
     # Deterministic: same seed, same numbers.
-    again = mre.identify(data, seed=3, population=40, generations=40)
+    again = mre.identify(data, method=method, seed=3, population=40, generations=40)
     assert again.params == res.params
+
+
+def test_methods_agree_and_default_is_linear(tmp_path):
+    data = tmp_path / "tests.csv"
+    write_tests(data, mre.Isolator(**TRUE))
+    lin = mre.identify(data)
+    assert lin["report"]["method"] == "linear" == mre.identify_defaults()["method"]
+    assert "hga" not in lin["report"] and lin["report"]["linear"]["at_bounds"] == []
+    hga = mre.identify(data, method="hga", population=40, generations=40)
+    assert "ga_evaluations" in hga["report"]["hga"]
+    for k in TRUE:
+        assert hga[k] == pytest.approx(lin[k], rel=1e-6), k
+    with pytest.raises(ValueError, match="simplex"):
+        mre.identify(data, method="simplex")
+
+
+def test_identify_defaults_are_the_cli_defaults(mre_sim_bin, tmp_path):
+    data = tmp_path / "tests.csv"
+    write_tests(data, mre.Isolator(**TRUE))
+    out = tmp_path / "params.json"
+    subprocess.run([mre_sim_bin, "identify", "--data", str(data), "--out", str(out)],
+                   check=True, capture_output=True)
+    assert dict(mre.identify(data)) == json.loads(out.read_text())
+    # No default is restated in Python: every option is None there and comes from Rust.
+    sig = inspect.signature(mre.identify)
+    assert all(p.default is None for n, p in sig.parameters.items() if n != "data")
+    d = mre.identify_defaults()
+    assert d["seed"] == 1 and d["population"] == 80 and d["generations"] == 300
 
 
 def test_identify_errors(tmp_path):

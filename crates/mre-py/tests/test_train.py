@@ -1,5 +1,7 @@
-"""Training the inverse network from Python: the same weights file as `mre-sim train`."""
+"""Training the inverse network from Python: the same weights file as `mre-sim train`, with
+the same defaults."""
 
+import inspect
 import subprocess
 
 import numpy as np
@@ -43,6 +45,27 @@ def test_train_inverse_equals_the_cli(mre_sim_bin, tmp_path):
     saved = tmp_path / "py.json"
     res.save(saved)
     assert saved.read_text() == out.read_text()
+
+
+def test_train_defaults_are_the_cli_defaults(mre_sim_bin, tmp_path):
+    # 400 rows, fewer than the article's 66,060 training rows: neither side is given a split,
+    # and both take TrainSplit::default() from Rust (90 % here).
+    inputs, current = inverse_rows()
+    data = tmp_path / "inverse.csv"
+    write_csv(data, inputs, current)
+    out = tmp_path / "w.json"
+    subprocess.run([mre_sim_bin, "train", "--data", str(data), "--out", str(out),
+                    "--max-epochs", "3", "--quiet"],
+                   check=True, capture_output=True)
+    res = mre.train_inverse(data, max_epochs=3)
+    assert res.weights_json == out.read_text()
+    assert res["weights"]["training"]["train_samples"] == 360
+    # No default is restated in Python: every option is None there and comes from Rust.
+    sig = inspect.signature(mre.train_inverse)
+    assert all(p.default is None for p in sig.parameters.values())
+    d = mre.train_defaults()
+    assert set(d) <= set(sig.parameters)
+    assert d["seed"] == res["weights"]["training"]["seed"] and d["train_rows"] is None
 
 
 def test_train_from_arrays_fits(tmp_path):

@@ -34,7 +34,7 @@ use mre_model::IsolatorParams;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::campaign::BenchTest;
+use crate::campaign::{line_col, BenchTest};
 pub use data::{Objective, Prepared, VelocitySource};
 pub use ga::GaSettings;
 pub use linear::BoundState;
@@ -135,15 +135,14 @@ impl Default for Bounds {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BoundsError {
     /// Not TOML of `name = [lo, hi]` entries.
-    #[error("line {line}, column {column}: not a table of `name = [lo, hi]`")]
+    #[error("line {line}, column {column}: {msg} (expected `name = [lo, hi]`)")]
     Toml {
         /// Line of the error (0 if unknown).
         line: usize,
         /// Column of the error (0 if unknown).
         column: usize,
-        /// The parser's error.
-        #[source]
-        source: Box<toml::de::Error>,
+        /// The parser's message (without its own position and excerpt).
+        msg: String,
     },
     /// A key is not one of the eight parameters.
     #[error("line {line}: unknown parameter `{name}` (expected one of k1, k0, sigma2, sigma1, sigma0, alpha2, alpha1, alpha0)")]
@@ -188,14 +187,6 @@ pub enum BoundsFileError {
     },
 }
 
-/// 1-based (line, column) of byte `offset` in `text`.
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
-}
-
 impl Bounds {
     /// Reads bounds from TOML: `name = [lo, hi]` for any of the eight keys (SI); the others
     /// keep their defaults. Unknown keys and `lo ≥ hi` are errors.
@@ -206,7 +197,7 @@ impl Bounds {
                 BoundsError::Toml {
                     line,
                     column,
-                    source: Box::new(source),
+                    msg: source.message().to_string(),
                 }
             })?;
         let mut b = Self::default();
