@@ -416,6 +416,11 @@ fn bad_inputs_get_clear_errors() {
     // The line of an unknown key, and of a syntax error.
     let e = Bounds::from_toml("k1 = [0.0, 2.0e4]\nkappa = [0.0, 1.0]\n").unwrap_err();
     assert!(e.to_string().contains("line 2"), "{e}");
+    let e = Bounds::from_toml("k1 = [0.0, 2.0e4]\nk0 = [2.0, 1.0]\n").unwrap_err();
+    assert!(
+        e.to_string().contains("line 2") && e.to_string().contains("k0"),
+        "{e}"
+    );
     let e = Bounds::from_toml("k1 = [0.0, 2.0e4]\nk0 = 3\n").unwrap_err();
     assert!(
         matches!(e, mre_fit::identify::BoundsError::Toml { line: 2, .. }),

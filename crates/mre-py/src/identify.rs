@@ -4,6 +4,8 @@
 
 use std::path::PathBuf;
 
+use anyhow::Context as _;
+
 use mre_fit::campaign::read_tests_csv;
 use mre_fit::identify::{identify, Bounds, IdentifyMethod, IdentifySettings};
 use pyo3::prelude::*;
@@ -80,7 +82,8 @@ pub fn identify_raw(
     let seed = seed.unwrap_or(IDENTIFY_SEED);
     py.detach(move || -> anyhow::Result<String> {
         let tests = read_tests_csv(&data)?;
-        let id = identify(&tests, &s, seed)?;
+        let id = identify(&tests, &s, seed)
+            .with_context(|| format!("identification from {}", data.display()))?;
         Ok(serde_json::to_string(&id.result)?)
     })
     .py_err(py)

@@ -152,6 +152,18 @@ pub enum BoundsError {
         /// Its line.
         line: usize,
     },
+    /// `lo < hi` with both finite does not hold for an entry of a bounds table.
+    #[error("line {line}: `{name}` needs finite lo < hi, got [{lo}, {hi}]")]
+    RangeAt {
+        /// The parameter.
+        name: &'static str,
+        /// Lower end.
+        lo: f64,
+        /// Upper end.
+        hi: f64,
+        /// Its line.
+        line: usize,
+    },
     /// `lo < hi` with both finite does not hold.
     #[error("`{name}` needs finite lo < hi, got [{lo}, {hi}]")]
     Range {
@@ -209,6 +221,14 @@ impl Bounds {
                     name: k.into_inner(),
                 });
             };
+            if !(l.is_finite() && h.is_finite() && l < h) {
+                return Err(BoundsError::RangeAt {
+                    name: PARAM_NAMES[j],
+                    lo: l,
+                    hi: h,
+                    line: line_col(text, k.span().start).0,
+                });
+            }
             lo[j] = l;
             hi[j] = h;
         }

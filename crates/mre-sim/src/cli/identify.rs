@@ -67,7 +67,8 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
     s.estimate_velocity = args.estimate_velocity;
     s.velocity.half_window = args.velocity_window;
     let t1 = std::time::Instant::now();
-    let id = identify(&tests, &s, args.seed)?;
+    let id = identify(&tests, &s, args.seed)
+        .with_context(|| format!("identification from {}", args.data.display()))?;
     let t_fit = t1.elapsed();
     let r = &id.result;
     let json = serde_json::to_string_pretty(r)?;
