@@ -458,11 +458,13 @@ mod tests {
     use crate::record::resolve;
     use crate::spectrum::{smoothed_transmissibility, transmissibility};
 
-    /// A scratch path for a test figure, in a directory of this test process (so parallel
-    /// runs from several worktrees do not collide). Set `MRE_KEEP_PLOTS=1` to keep the files
+    /// A scratch path for a test figure, in a directory of this test process and figure (so
+    /// parallel runs from several worktrees do not collide, and one test removing its
+    /// directory cannot pull it from under another). Set `MRE_KEEP_PLOTS=1` to keep the files
     /// for viewing; otherwise [`done`] removes them.
     fn out_path(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("mre-sim-plot-tests-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("mre-sim-plot-tests-{}-{name}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         dir.join(name)
     }
