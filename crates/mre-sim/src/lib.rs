@@ -26,7 +26,6 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-pub mod campaign;
 pub mod catalogue;
 #[cfg(feature = "cli")]
 #[doc(hidden)]
@@ -39,7 +38,6 @@ pub mod error;
 pub mod export;
 #[cfg(feature = "plots")]
 pub mod heatmap;
-pub mod identify;
 pub mod intensity;
 #[cfg(feature = "plots")]
 pub mod plots;
@@ -51,7 +49,6 @@ pub mod spectrum;
 pub mod suite;
 #[cfg(feature = "plots")]
 pub mod suite_plots;
-pub mod train;
 pub mod tune;
 
 pub use error::{Error, Result};
