@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use toml::{Table, Value};
 
-use crate::errors::{value_error, FileError, IntoPy};
+use crate::errors::{value_error, IntoPy};
 
 /// Keyword settings that go to the `[sim]` table.
 pub const SIM_KEYS: [&str; 3] = ["dt", "ts", "stop_stroke_m"];
@@ -96,15 +96,7 @@ pub fn base_config(py: Python<'_>, config: Option<&Bound<'_, PyAny>>) -> PyResul
     let path: PathBuf = obj.extract().map_err(|_| {
         value_error("config must be None, a path to a TOML file, or a dict".to_string())
     })?;
-    let text = std::fs::read_to_string(&path)
-        .map_err(|source| {
-            anyhow::Error::new(FileError {
-                path: path.clone(),
-                source,
-            })
-        })
-        .py_err(py)?;
-    Config::from_toml(&text).map_err(|e| value_error(format!("config {}: {e}", path.display())))
+    Config::read(&path).py_err(py)
 }
 
 /// The table name of a controller's settings: `[controllers.<name>]` (dashes also read as

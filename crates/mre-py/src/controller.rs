@@ -164,7 +164,7 @@ fn build(cfg: &Config, name: &str) -> mre_sim::Result<Box<dyn Controller<f64, FL
     Ok(Box::new(c))
 }
 
-fn plant_of(cfg: &Config, base: &str) -> anyhow::Result<PlantKind> {
+fn plant_of(cfg: &Config, base: &str) -> Result<PlantKind, crate::errors::Failure> {
     let building = cfg.building::<FLOORS>()?;
     match base {
         "isolated" => Ok(PlantKind::Isolated(IsolatedPlant {
@@ -173,7 +173,11 @@ fn plant_of(cfg: &Config, base: &str) -> anyhow::Result<PlantKind> {
             btu: cfg.btu(building.total_mass())?,
         })),
         "fixed" => Ok(PlantKind::Fixed(FixedBasePlant { building })),
-        other => anyhow::bail!("base must be \"isolated\" or \"fixed\", got {other:?}"),
+        other => Err(mre_sim::Error::config(
+            "base",
+            format!("must be \"isolated\" or \"fixed\", got {other:?}"),
+        )
+        .into()),
     }
 }
 

@@ -1,6 +1,7 @@
 //! Rust errors as Python exceptions: `mre.MreError` (a `ValueError`: bad input) and
 //! `mre.MreFileError` (an `OSError` and an `MreError`: a file that cannot be read), both
-//! carrying the Rust message (the whole `anyhow` chain).
+//! carrying the Rust message (the error and its causes). The typed errors of the Rust crates
+//! say themselves which file failed ([`FileCause`]); nothing is downcast.
 
 use std::path::{Path, PathBuf};
 
@@ -62,52 +63,135 @@ pub fn file_error(py: Python<'_>, errno: Option<i32>, msg: String, path: &Path) 
     }
 }
 
-/// Converts an error chain: a record or configuration file that could not be read becomes
-/// `MreFileError`, anything else `MreError`; the message is the whole chain.
-pub fn to_py(py: Python<'_>, err: &anyhow::Error) -> PyErr {
-    let msg = format!("{err:#}");
-    for cause in err.chain() {
-        if let Some(mre_sim::record::RecordError::Io { path, source }) = cause.downcast_ref() {
-            return file_error(py, source.raw_os_error(), msg, path);
-        }
-        if let Some(mre_fit::campaign::DataError::Io { path, source }) = cause.downcast_ref() {
-            return file_error(py, source.raw_os_error(), msg, path);
-        }
-        if let Some(FileError { path, source }) = cause.downcast_ref() {
-            return file_error(py, source.raw_os_error(), msg, path);
+/// The file behind an error, when reading or writing a file is what failed: the path and
+/// the operating system's error. Implemented by the typed errors of the Rust crates, so no
+/// error chain is searched.
+pub trait FileCause {
+    /// The failed file, if any.
+    fn file_cause(&self) -> Option<(&Path, &std::io::Error)>;
+}
+
+impl FileCause for mre_sim::Error {
+    fn file_cause(&self) -> Option<(&Path, &std::io::Error)> {
+        self.path().zip(self.io_error())
+    }
+}
+
+impl FileCause for mre_sim::record::RecordError {
+    fn file_cause(&self) -> Option<(&Path, &std::io::Error)> {
+        match self {
+            mre_sim::record::RecordError::Io { path, source } => Some((path, source)),
+            _ => None,
         }
     }
-    value_error(msg)
+}
+
+impl FileCause for mre_fit::campaign::DataError {
+    fn file_cause(&self) -> Option<(&Path, &std::io::Error)> {
+        match self {
+            mre_fit::campaign::DataError::Io { path, source } => Some((path, source)),
+            _ => None,
+        }
+    }
+}
+
+impl FileCause for mre_fit::identify::BoundsFileError {
+    fn file_cause(&self) -> Option<(&Path, &std::io::Error)> {
+        match self {
+            mre_fit::identify::BoundsFileError::Io { path, source } => Some((path, source)),
+            _ => None,
+        }
+    }
+}
+
+impl FileCause for FileError {
+    fn file_cause(&self) -> Option<(&Path, &std::io::Error)> {
+        Some((&self.path, &self.source))
+    }
+}
+
+/// Errors that are never about a file.
+macro_rules! no_file {
+    ($($t:ty),*) => {$(
+        impl FileCause for $t {
+            fn file_cause(&self) -> Option<(&Path, &std::io::Error)> {
+                None
+            }
+        }
+    )*};
+}
+no_file!(
+    mre_model::ModelError,
+    mre_fit::identify::IdentifyError,
+    mre_fit::identify::BoundsError,
+    serde_json::Error
+);
+
+impl FileCause for mre_fit::train::TrainError {
+    fn file_cause(&self) -> Option<(&Path, &std::io::Error)> {
+        match self {
+            mre_fit::train::TrainError::File(d) => d.file_cause(),
+            _ => None,
+        }
+    }
+}
+
+/// An error made while the GIL was released, ready to become a Python exception: its
+/// message (the whole chain) and, when a file failed, the path and errno.
+#[derive(Debug)]
+pub struct Failure {
+    msg: String,
+    file: Option<(PathBuf, Option<i32>)>,
+}
+
+impl Failure {
+    /// The failure of a typed error.
+    pub fn of<E: std::error::Error + FileCause + 'static>(e: &E) -> Self {
+        Self {
+            msg: error_chain(e),
+            file: e
+                .file_cause()
+                .map(|(p, io)| (p.to_path_buf(), io.raw_os_error())),
+        }
+    }
+
+    /// The failure of a typed error, with where it happened in front of its message.
+    pub fn context<E: std::error::Error + FileCause + 'static>(what: &str, e: &E) -> Self {
+        let mut f = Self::of(e);
+        f.msg = format!("{what}: {}", f.msg);
+        f
+    }
+
+    /// The Python exception: `MreFileError` for a file, else `MreError`.
+    pub fn to_py(&self, py: Python<'_>) -> PyErr {
+        match &self.file {
+            Some((path, errno)) => file_error(py, *errno, self.msg.clone(), path),
+            None => value_error(self.msg.clone()),
+        }
+    }
+}
+
+impl<E: std::error::Error + FileCause + 'static> From<E> for Failure {
+    fn from(e: E) -> Self {
+        Self::of(&e)
+    }
 }
 
 /// An error and its sources, joined by `: ` (as anyhow's `{:#}` prints them).
 pub fn error_chain(err: &(dyn std::error::Error + 'static)) -> String {
-    let mut msg = err.to_string();
-    let mut cause = err.source();
-    while let Some(c) = cause {
-        msg.push_str(": ");
-        msg.push_str(&c.to_string());
-        cause = c.source();
-    }
-    msg
+    mre_sim::error::report(err)
 }
 
-/// A file this crate failed to read itself (a configuration file).
-#[derive(Debug)]
+/// A file this crate failed to read itself (a configuration or bounds file).
+#[derive(Debug, thiserror::Error)]
+#[error("cannot read {}", path.display())]
 pub struct FileError {
     /// The path asked for.
     pub path: PathBuf,
     /// Why it failed.
+    #[source]
     pub source: std::io::Error,
 }
-
-impl std::fmt::Display for FileError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "cannot read {}: {}", self.path.display(), self.source)
-    }
-}
-
-impl std::error::Error for FileError {}
 
 /// Converts with the interpreter at hand.
 pub trait IntoPy<T> {
@@ -115,36 +199,14 @@ pub trait IntoPy<T> {
     fn py_err(self, py: Python<'_>) -> PyResult<T>;
 }
 
-impl<T> IntoPy<T> for anyhow::Result<T> {
+impl<T, E: std::error::Error + FileCause + 'static> IntoPy<T> for Result<T, E> {
     fn py_err(self, py: Python<'_>) -> PyResult<T> {
-        self.map_err(|e| to_py(py, &e))
+        self.map_err(|e| Failure::of(&e).to_py(py))
     }
 }
 
-impl<T> IntoPy<T> for Result<T, mre_sim::record::RecordError> {
+impl<T> IntoPy<T> for Result<T, Failure> {
     fn py_err(self, py: Python<'_>) -> PyResult<T> {
-        self.map_err(|e| sim_to_py(py, &mre_sim::Error::from(e)))
-    }
-}
-
-impl<T> IntoPy<T> for Result<T, mre_sim::Error> {
-    fn py_err(self, py: Python<'_>) -> PyResult<T> {
-        self.map_err(|e| sim_to_py(py, &e))
-    }
-}
-
-/// A library error as a Python exception: a file that cannot be read or written becomes
-/// `MreFileError` (with errno and filename from the typed error), anything else `MreError`.
-pub fn sim_to_py(py: Python<'_>, err: &mre_sim::Error) -> PyErr {
-    let msg = mre_sim::error::report(err);
-    match (err.path(), err.io_error()) {
-        (Some(path), Some(io)) => file_error(py, io.raw_os_error(), msg, path),
-        _ => value_error(msg),
-    }
-}
-
-impl<T> IntoPy<T> for Result<T, mre_model::ModelError> {
-    fn py_err(self, _py: Python<'_>) -> PyResult<T> {
-        self.map_err(|e| value_error(e.to_string()))
+        self.map_err(|e| e.to_py(py))
     }
 }

@@ -4,7 +4,6 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context as _;
 
 use mre_fit::campaign::read_tests_csv;
 use mre_fit::identify::{identify, Bounds, IdentifyMethod, IdentifySettings};
@@ -12,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::config::dict_to_table;
-use crate::errors::{error_chain, value_error, FileError, IntoPy};
+use crate::errors::{error_chain, value_error, Failure, FileError, IntoPy};
 
 /// The GA's box: `None` (the default box), a TOML file or a dict `{"k0": [lo, hi], …}` (SI).
 fn bounds(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Bounds> {
@@ -28,11 +27,9 @@ fn bounds(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Bounds> {
             .extract()
             .map_err(|_| value_error("bounds must be None, a TOML path or a dict"))?;
         let text = std::fs::read_to_string(&path)
-            .map_err(|source| {
-                anyhow::Error::new(FileError {
-                    path: path.clone(),
-                    source,
-                })
+            .map_err(|source| FileError {
+                path: path.clone(),
+                source,
             })
             .py_err(py)?;
         (text, path.display().to_string())
@@ -80,10 +77,11 @@ pub fn identify_raw(
     }
     s.velocity.half_window = velocity_window;
     let seed = seed.unwrap_or(IDENTIFY_SEED);
-    py.detach(move || -> anyhow::Result<String> {
+    py.detach(move || -> Result<String, Failure> {
         let tests = read_tests_csv(&data)?;
-        let id = identify(&tests, &s, seed)
-            .with_context(|| format!("identification from {}", data.display()))?;
+        let id = identify(&tests, &s, seed).map_err(|e| {
+            Failure::context(&format!("identification from {}", data.display()), &e)
+        })?;
         Ok(serde_json::to_string(&id.result)?)
     })
     .py_err(py)

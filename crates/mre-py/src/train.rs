@@ -26,11 +26,9 @@ fn rows(
     match (data, inputs, current) {
         (Some(path), None, None) => {
             let bytes = std::fs::read(&path)
-                .map_err(|source| {
-                    anyhow::Error::new(FileError {
-                        path: path.clone(),
-                        source,
-                    })
+                .map_err(|source| FileError {
+                    path: path.clone(),
+                    source,
                 })
                 .py_err(py)?;
             let d = InverseData::from_csv_reader(&bytes[..], &path.display().to_string())

@@ -14,6 +14,8 @@ SUMMARY_KEYS = {
     "left_envelope", "peak_current_a", "rms_current_a", "rms_force_error_n",
     "peak_force_error_n", "solver_failures", "fallbacks", "nn_out_of_range_steps",
     "bounds_relaxed_steps", "solver_iterations", "diverged_at_s", "wall_time_s",
+    "pga_g", "current_tv_a_per_s", "coil_energy_j", "time_outside_envelope_s",
+    "peak_base_shear_n",
 }
 
 
@@ -43,6 +45,11 @@ def test_shapes_dtypes_and_orientation(passive):
     assert np.all(np.isfinite(r.force_isolator))
     assert set(r.summary) == SUMMARY_KEYS
     assert r.controller == "passive" and r.counters["control_steps"] == (n - 1) // 5 + 1
+    # A constant 1.5 A for 6 s in the default 2-ohm coil: no chattering, R·I²·t of energy.
+    assert r.summary["current_tv_a_per_s"] == 0.0
+    assert r.summary["coil_energy_j"] == pytest.approx(2.0 * 1.5**2 * 6.0, rel=1e-12)
+    base_shear = np.abs(r.acceleration @ np.array([30.0, 30.0, 30.0])).max()
+    assert r.summary["peak_base_shear_n"] == pytest.approx(base_shear, rel=1e-12)
 
 
 def test_ground_accel_is_the_interpolated_record(passive):
