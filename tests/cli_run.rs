@@ -139,3 +139,67 @@ fn results_are_deterministic() {
     let tb = std::fs::read(b.join("timeseries.csv")).unwrap();
     assert!(ta == tb, "same inputs must give byte-identical time series");
 }
+
+#[test]
+fn pga_scaling_is_recorded_and_bad_intensities_are_refused() {
+    let dir = tmp("pga");
+    let d = dir.to_str().unwrap();
+    run_cli(&[
+        "run",
+        "--record",
+        "pacoima-164",
+        "--pga",
+        "0.2",
+        "--duration",
+        "3",
+        "--out",
+        d,
+    ])
+    .unwrap();
+    let s = summary(&dir);
+    assert!((s["pga_g"].as_f64().unwrap() - 0.2).abs() < 1e-12, "{s}");
+    let scale = s["scale"].as_f64().unwrap();
+    assert!((scale - 0.2 / 1.2190).abs() < 1e-3, "scale {scale}");
+    assert_eq!(s["record"], "pacoima-164");
+    for bad in ["0", "-0.2", "nan", "inf"] {
+        let e = run_cli(&["run", "--pga", bad, "--duration", "1", "--out", d]).unwrap_err();
+        assert!(format!("{e:#}").contains("positive finite"), "{bad}: {e:#}");
+    }
+    let e = run_cli(&["run", "--pga", "0.2", "--scale", "2", "--out", d]).unwrap_err();
+    assert!(format!("{e:#}").contains("--scale"), "{e:#}");
+    let e = run_cli(&["run", "--record", "elcentro-90", "--out", d]).unwrap_err();
+    let msg = format!("{e:#}");
+    assert!(
+        msg.contains("elcentro-270") && msg.contains("sylmar-360"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn record_command_writes_the_spectrum() {
+    let dir = tmp("record-cmd");
+    run_cli(&["record", "sylmar-090", "--out", dir.to_str().unwrap()]).unwrap();
+    let csv = std::fs::read_to_string(dir.join("spectrum.csv")).unwrap();
+    assert_eq!(csv.lines().next().unwrap(), "period_s,psa_mps2,psa_g");
+    assert_eq!(csv.lines().count(), 201);
+    // Every ordinate positive and finite; the short-period end near the PGA (0.0858 g).
+    let first: Vec<f64> = csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!((first[2] / 0.0858 - 1.0).abs() < 0.1, "{first:?}");
+    assert!(dir.join("spectrum.svg").exists());
+    let e = run_cli(&[
+        "record",
+        "sylmar-090",
+        "--damping",
+        "0",
+        "--out",
+        dir.to_str().unwrap(),
+    ])
+    .unwrap_err();
+    assert!(format!("{e:#}").contains("--damping"), "{e:#}");
+}

@@ -90,8 +90,11 @@ pub fn base_config(py: Python<'_>, config: Option<&Bound<'_, PyAny>>) -> PyResul
     };
     if let Ok(d) = obj.cast::<PyDict>() {
         let table = dict_to_table("", d)?;
-        let text = toml::to_string(&table).map_err(|e| value_error(format!("config: {e}")))?;
-        return Config::from_toml(&text).map_err(|e| value_error(format!("config dict: {e}")));
+        // Deserialised from the value itself: errors name the key, never a line of text the
+        // user did not write.
+        return Value::Table(table)
+            .try_into::<Config>()
+            .map_err(|e| value_error(format!("config dict: {}", e.message().trim())));
     }
     let path: PathBuf = obj.extract().map_err(|_| {
         value_error("config must be None, a path to a TOML file, or a dict".to_string())
@@ -115,39 +118,42 @@ fn controller_table<'t>(controllers: &'t Table, name: &str) -> Option<&'t str> {
 /// settings table of each of `controllers` that has it. A key nobody takes is an error
 /// listing the keys that exist.
 pub fn apply_settings(
-    cfg: Config,
+    mut cfg: Config,
     settings: Option<&Bound<'_, PyDict>>,
     controllers: &[&str],
 ) -> PyResult<Config> {
     let Some(settings) = settings.filter(|s| !s.is_empty()) else {
         return Ok(cfg);
     };
-    let mut root = Table::try_from(&cfg).map_err(|e| value_error(format!("config: {e}")))?;
+    // The tables that exist, to find which controller takes a key.
+    let root = Table::try_from(&cfg).map_err(|e| value_error(format!("config: {e}")))?;
+    let ctl = match root.get("controllers") {
+        Some(Value::Table(t)) => t.clone(),
+        _ => Table::new(),
+    };
+    let py_err = |e: mre_sim::Error| value_error(mre_sim::error::report(&e));
     for (k, v) in settings.iter() {
         let key: String = k.extract()?;
         let Some(val) = to_toml(&key, &v)? else {
             continue;
         };
         if SIM_KEYS.contains(&key.as_str()) {
-            if let Some(Value::Table(sim)) = root.get_mut("sim") {
-                sim.insert(key, val);
-            }
+            cfg.set(&format!("sim.{key}"), val).map_err(py_err)?;
             continue;
         }
         let mut taken = false;
         let mut known: Vec<String> = SIM_KEYS.iter().map(|s| s.to_string()).collect();
-        if let Some(Value::Table(ctl)) = root.get_mut("controllers") {
-            for name in controllers {
-                let Some(tname) = controller_table(ctl, name).map(str::to_string) else {
-                    continue;
-                };
-                if let Some(Value::Table(t)) = ctl.get_mut(&tname) {
-                    if t.contains_key(&key) {
-                        t.insert(key.clone(), val.clone());
-                        taken = true;
-                    } else {
-                        known.extend(t.keys().map(|k| format!("{k} ({name})")));
-                    }
+        for name in controllers {
+            let Some(tname) = controller_table(&ctl, name) else {
+                continue;
+            };
+            if let Some(Value::Table(t)) = ctl.get(tname) {
+                if t.contains_key(&key) {
+                    cfg.set(&format!("controllers.{tname}.{key}"), val.clone())
+                        .map_err(py_err)?;
+                    taken = true;
+                } else {
+                    known.extend(t.keys().map(|k| format!("{k} ({name})")));
                 }
             }
         }
@@ -159,6 +165,5 @@ pub fn apply_settings(
             )));
         }
     }
-    let text = toml::to_string(&root).map_err(|e| value_error(format!("config: {e}")))?;
-    Config::from_toml(&text).map_err(|e| value_error(format!("settings: {e}")))
+    Ok(cfg)
 }

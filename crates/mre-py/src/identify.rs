@@ -4,7 +4,6 @@
 
 use std::path::PathBuf;
 
-
 use mre_fit::campaign::read_tests_csv;
 use mre_fit::identify::{identify, Bounds, IdentifyMethod, IdentifySettings};
 use pyo3::prelude::*;
