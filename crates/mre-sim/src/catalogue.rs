@@ -1,8 +1,7 @@
 //! The bundled ground-motion records (DESIGN §4, §9): short names, provenance, and the split
 //! into *tuning* and *held-out* records. The files are compiled in byte for byte from
-//! `data/` (see `data/README.md` for their source and sha256).
-
-use crate::record::{GroundMotion, RecordError};
+//! `data/` (see `data/README.md` for their source and sha256). Pure data: the `record` module
+//! parses them (`record::resolve`, `record::load_bundled`).
 
 /// Which part of the evaluation protocol a record belongs to (DESIGN §9).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
@@ -160,36 +159,15 @@ pub fn names_in(set: RecordSet) -> Vec<&'static str> {
         .collect()
 }
 
-impl Bundled {
-    /// The record, parsed (m/s²), named by its short name.
-    pub fn load(&self) -> Result<GroundMotion, RecordError> {
-        let label = format!("bundled {} (data/{})", self.name, self.file);
-        let mut gm = match self.format {
-            Format::At2 => crate::record::parse_at2(self.text, &label, self.name)?,
-            Format::Csv => crate::record::parse_csv(self.text, &label, self.name)?,
-        };
-        gm.source = format!("bundled data/{} ({})", self.file, self.description);
-        Ok(gm)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn every_bundled_record_parses_and_names_are_unique() {
+    fn names_are_unique_and_aliases_resolve() {
         let mut seen = std::collections::BTreeSet::new();
         for b in BUNDLED {
             assert!(seen.insert(b.name), "duplicate {}", b.name);
-            let gm = b.load().unwrap();
-            assert_eq!(gm.name, b.name);
-            assert!(
-                gm.pga_g() > 0.05 && gm.pga_g() < 1.5,
-                "{}: {}",
-                b.name,
-                gm.pga_g()
-            );
         }
         assert_eq!(find("elcentro-180").unwrap().name, "elcentro");
         assert!(find("elcentro-90").is_none());

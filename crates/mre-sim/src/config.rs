@@ -347,4 +347,22 @@ mod tests {
             "a refused value leaves the config as it was"
         );
     }
+
+    #[test]
+    fn toml_errors_carry_line_and_column() {
+        let text = "[sim]\ndt = 0.001\nts = \"fast\"\n";
+        let err = toml::from_str::<Config>(text).unwrap_err();
+        let e = crate::error::toml_error(std::path::Path::new("my.toml"), text, &err);
+        match &e {
+            crate::error::Error::ConfigFile { line, column, .. } => {
+                assert_eq!(*line, Some(3));
+                assert_eq!(*column, Some(6));
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(
+            e.to_string().starts_with("my.toml, line 3, column 6: "),
+            "{e}"
+        );
+    }
 }

@@ -213,22 +213,4 @@ mod tests {
         assert_eq!(report(&e), "cannot read missing.toml: no such file");
         assert_eq!(e.path().unwrap(), std::path::Path::new("missing.toml"));
     }
-
-    #[test]
-    fn toml_errors_carry_line_and_column() {
-        let text = "[sim]\ndt = 0.001\nts = \"fast\"\n";
-        let err = toml::from_str::<crate::config::Config>(text).unwrap_err();
-        let e = toml_error(std::path::Path::new("my.toml"), text, &err);
-        match &e {
-            Error::ConfigFile { line, column, .. } => {
-                assert_eq!(*line, Some(3));
-                assert_eq!(*column, Some(6));
-            }
-            other => panic!("{other:?}"),
-        }
-        assert!(
-            e.to_string().starts_with("my.toml, line 3, column 6: "),
-            "{e}"
-        );
-    }
 }

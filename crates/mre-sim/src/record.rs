@@ -369,13 +369,25 @@ impl GroundMotion {
     }
 }
 
+/// A bundled record, parsed (m/s²), named by its short name.
+pub fn load_bundled(b: &crate::catalogue::Bundled) -> Result<GroundMotion, RecordError> {
+    use crate::catalogue::Format;
+    let label = format!("bundled {} (data/{})", b.name, b.file);
+    let mut gm = match b.format {
+        Format::At2 => parse_at2(b.text, &label, b.name)?,
+        Format::Csv => parse_csv(b.text, &label, b.name)?,
+    };
+    gm.source = format!("bundled data/{} ({})", b.file, b.description);
+    Ok(gm)
+}
+
 /// Resolves a record specification: a bundled record by its short name (see
 /// [`catalogue::BUNDLED`](crate::catalogue::BUNDLED): `elcentro`, the default, `elcentro-270`,
 /// `corralitos-000`, …), else a file path (see [`GroundMotion::read`]). A bare word that is
 /// neither is an error listing the bundled names.
 pub fn resolve(spec: &str) -> Result<GroundMotion, RecordError> {
     if let Some(b) = crate::catalogue::find(spec) {
-        return b.load();
+        return load_bundled(b);
     }
     let path = Path::new(spec);
     if path.extension().is_none() && path.components().count() == 1 && !path.exists() {
@@ -487,7 +499,7 @@ fn parse_npts_dt(line: &str, file: &str, lineno: usize) -> Result<(usize, f64), 
     Ok((npts, dt))
 }
 
-pub(crate) fn parse_at2(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordError> {
+fn parse_at2(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordError> {
     if text.trim().is_empty() {
         return Err(RecordError::Empty { file: file.into() });
     }
@@ -574,7 +586,7 @@ fn unit_factor(header: &str) -> Option<f64> {
         })
 }
 
-pub(crate) fn parse_csv(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordError> {
+fn parse_csv(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordError> {
     if text.trim().is_empty() {
         return Err(RecordError::Empty { file: file.into() });
     }

@@ -69,6 +69,13 @@ fn every_bundled_record_matches_readme() {
             b.file
         );
         let g = resolve(b.name).unwrap();
+        assert_eq!(g.name, b.name);
+        assert!(
+            g.pga_g() > 0.05 && g.pga_g() < 1.5,
+            "{}: {}",
+            b.name,
+            g.pga_g()
+        );
         if let Some(row) = readme
             .lines()
             .find(|l| l.starts_with(&format!("| `{}` |", b.name)))
