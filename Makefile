@@ -2,9 +2,9 @@
 CARGO ?= cargo
 THUMB := thumbv7em-none-eabihf
 
-.PHONY: test fmt clippy unit thumb main py-test bench-peers
+.PHONY: test fmt clippy layout unit thumb main py-test bench-peers
 
-test: fmt clippy unit thumb py-test
+test: fmt clippy layout unit thumb py-test
 
 fmt:
 	$(CARGO) fmt --all -- --check
@@ -14,6 +14,15 @@ clippy:
 
 unit:
 	$(CARGO) test --workspace
+
+# The layout's promises (issue 10): the Python extension pulls in no CLI or plotting crate,
+# and mre-control without default features has neither std nor a QP solver.
+layout:
+	@! $(CARGO) tree -p mre-py -e normal --prefix none | grep -E '^(clap|indicatif|plotters|anyhow) ' \
+	  || { echo "mre-py depends on a CLI/plotting crate"; exit 1; }
+	@! $(CARGO) tree -p mre-control --no-default-features -e normal --prefix none | grep -E '^clarabel ' \
+	  || { echo "mre-control without default features pulls in clarabel"; exit 1; }
+	@echo "layout: mre-py has no clap/indicatif/plotters/anyhow; mre-control (no_std) has no clarabel"
 
 # The no_std crates must link into Cortex-M4F firmware. If the target is missing
 # (SKIP_THUMB=1, set by .ci/run when `rustup target add` failed), say so loudly.
