@@ -159,3 +159,40 @@ fn seven_floors_and_unequal_lengths_are_refused_naming_the_key() {
     let e = Scenario::new(structure(7)).unwrap_err();
     assert!(e.to_string().contains("1 to 6 floors"), "{e}");
 }
+
+/// A constant current given from outside, through the same loop as the built-in passive.
+struct Constant(f64, usize);
+
+impl mre_sim::scenario::ExternalController for Constant {
+    fn current(&mut self, _t: f64, x: &[f64], v: &[f64], _ag: f64) -> f64 {
+        assert_eq!(x.len(), v.len());
+        self.1 = x.len();
+        self.0
+    }
+}
+
+#[test]
+fn an_external_controller_runs_in_the_same_loop_as_the_built_in_ones() {
+    for n in [3usize, 5] {
+        let mut cfg = structure(n);
+        cfg.controllers.passive.current_a = 1.5;
+        let sc = Scenario::new(cfg).unwrap();
+        let (s_in, builtin) = sc.run("passive").unwrap();
+        let mut ext = Constant(1.5, 0);
+        let (s_ext, external) = sc.run_external("my-passive", &mut ext).unwrap();
+        assert_eq!(ext.1, n, "the controller sees every floor");
+        assert_eq!(builtin.trace, external.trace, "{n} floors");
+        assert_eq!(builtin.counters, external.counters);
+        assert_eq!(s_ext.controller, "my-passive");
+        assert_eq!(s_in.peak_abs_accel_mps2, s_ext.peak_abs_accel_mps2);
+    }
+    // A current above the safe one is clamped, a NaN one falls back to 0 A; both counted.
+    let sc = Scenario::new(structure(3)).unwrap();
+    let (_, out) = sc.run_external("too-much", &mut Constant(1e6, 0)).unwrap();
+    let i_max = sc.config.limits.i_max;
+    assert!(out.trace.current.iter().flatten().all(|c| *c <= i_max));
+    assert_eq!(out.counters.clamped_steps, out.counters.control_steps);
+    let (_, out) = sc.run_external("nan", &mut Constant(f64::NAN, 0)).unwrap();
+    assert!(out.trace.current.iter().flatten().all(|c| *c == 0.0));
+    assert_eq!(out.counters.fallbacks, out.counters.control_steps);
+}

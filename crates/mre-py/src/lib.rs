@@ -42,6 +42,7 @@ fn _mre(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(record::load_record, m)?)?;
     m.add_function(wrap_pyfunction!(record::el_centro, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate_raw, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::simulate_external, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::compare_raw, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::controllers, m)?)?;
     m.add_function(wrap_pyfunction!(identify::identify_raw, m)?)?;

@@ -119,6 +119,16 @@ pub fn simulate_raw<'py>(
             sc.run(&name)
         })
         .py_err(py)?;
+    result_dict(py, controller, &summary, &out)
+}
+
+/// A run's arrays, counters and summary text, as `_simulate` returns them.
+fn result_dict<'py>(
+    py: Python<'py>,
+    controller: &str,
+    summary: &mre_sim::report::Summary,
+    out: &RunOutput,
+) -> PyResult<Bound<'py, PyDict>> {
     let tr = &out.trace;
     let d = PyDict::new(py);
     d.set_item("controller", controller)?;
@@ -130,11 +140,84 @@ pub fn simulate_raw<'py>(
     d.set_item("current", options_to_array(py, &tr.current))?;
     d.set_item("force_desired", options_to_array(py, &tr.f_desired))?;
     d.set_item("force_isolator", options_to_array(py, &tr.f_isolator))?;
-    d.set_item("counters", counters(py, &out)?)?;
+    d.set_item("counters", counters(py, out)?)?;
     d.set_item("diverged_at_s", out.diverged_at_s)?;
-    let json = serde_json::to_string(&summary).map_err(|e| value_error(e.to_string()))?;
+    let json = serde_json::to_string(summary).map_err(|e| value_error(e.to_string()))?;
     d.set_item("summary_json", json)?;
     Ok(d)
+}
+
+/// A Python object with `step(t, state, ground_accel) -> current` (and optionally `reset()`)
+/// as the loop's controller. It runs with the GIL held; the first exception it raises stops
+/// further calls (the remaining steps get 0 A) and is raised when the run returns.
+struct PyExternal<'py> {
+    py: Python<'py>,
+    obj: Bound<'py, PyAny>,
+    error: Option<PyErr>,
+}
+
+impl mre_sim::scenario::ExternalController for PyExternal<'_> {
+    fn current(&mut self, t: f64, x: &[f64], v: &[f64], ag: f64) -> f64 {
+        if self.error.is_some() {
+            return 0.0;
+        }
+        let state: Vec<f64> = x.iter().chain(v).copied().collect();
+        let r = self
+            .obj
+            .call_method1("step", (t, state.into_pyarray(self.py), ag))
+            .and_then(|c| c.extract::<f64>());
+        match r {
+            Ok(c) => c,
+            Err(e) => {
+                self.error = Some(e);
+                0.0
+            }
+        }
+    }
+
+    fn reset(&mut self) {
+        if self.obj.hasattr("reset").unwrap_or(false) {
+            if let Err(e) = self.obj.call_method0("reset") {
+                self.error = Some(e);
+            }
+        }
+    }
+}
+
+/// One run with a controller written in Python (see `simulate(controller=obj)`), through the
+/// same loop, safety clamp, counters and summary as the built-in controllers.
+#[pyfunction]
+#[pyo3(name = "_simulate_external", signature = (controller, name, record = None, scale = None, duration = None, config = None, settings = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_external<'py>(
+    py: Python<'py>,
+    controller: Bound<'py, PyAny>,
+    name: &str,
+    record: Option<&Bound<'py, PyAny>>,
+    scale: Option<f64>,
+    duration: Option<f64>,
+    config: Option<&Bound<'py, PyAny>>,
+    settings: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    if !controller.hasattr("step")? {
+        return Err(pyo3::exceptions::PyTypeError::new_err(
+            "controller must be a name (str) or an object with a step(t, state, ground_accel) \
+             -> current method",
+        ));
+    }
+    let rec = RecordArg::from_py(record)?;
+    let cfg = call_config(py, config, scale, duration, settings, &[])?;
+    let sc = scenario(cfg, rec).py_err(py)?;
+    let mut ext = PyExternal {
+        py,
+        obj: controller,
+        error: None,
+    };
+    let (summary, out) = sc.run_external(name, &mut ext).py_err(py)?;
+    if let Some(e) = ext.error {
+        return Err(e);
+    }
+    result_dict(py, name, &summary, &out)
 }
 
 /// Named summaries (`summary.json` text) and the table rows (JSON text), if any.

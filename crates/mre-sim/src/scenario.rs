@@ -153,6 +153,17 @@ impl Scenario {
         with_floors!(self.floors, run_sized(self, controller, actuator))
     }
 
+    /// Runs a controller given from outside (e.g. a Python object) on the isolator, named
+    /// `label` in the summary: the same closed loop, safety clamp, counters and divergence
+    /// stop as the built-in controllers.
+    pub fn run_external(
+        &self,
+        label: &str,
+        controller: &mut dyn ExternalController,
+    ) -> Result<(Summary, RunOutput)> {
+        with_floors!(self.floors, run_external_sized(self, label, controller))
+    }
+
     /// Runs and writes `summary.json` and `timeseries.csv` into `dir` (created if needed).
     pub fn run_to_dir(&self, controller: &str, dir: &Path) -> Result<(Summary, RunOutput)> {
         let (summary, out) = self.run(controller)?;
@@ -209,6 +220,88 @@ pub struct FirstPeriods {
     pub isolated_0a_s: f64,
     /// On the isolator at the largest current.
     pub isolated_imax_s: f64,
+}
+
+/// A control law whose size is known at run time: what a binding implements to put its own
+/// controller in the loop. The loop clamps the current it returns with the safety clamp,
+/// answers a non-finite measurement with the safe command (0 A) without calling it, and
+/// treats a non-finite current as a fallback to 0 A.
+pub trait ExternalController {
+    /// The coil current (A) for floor displacements `x` (m) and velocities `v` (m/s), both
+    /// relative to the ground (floor 1 first), and the ground acceleration `ag` (m/s²) at
+    /// time `t` (s).
+    fn current(&mut self, t: f64, x: &[f64], v: &[f64], ag: f64) -> f64;
+
+    /// Forgets the past; called once before the run.
+    fn reset(&mut self) {}
+}
+
+/// An [`ExternalController`] behind the [`Controller`](mre_control::Controller) interface,
+/// with the safety clamp of the isolator.
+struct External<'a> {
+    inner: &'a mut dyn ExternalController,
+    isolator: mre_model::Isolator<f64>,
+}
+
+impl<const N: usize> mre_control::Controller<f64, N> for External<'_> {
+    fn name(&self) -> &'static str {
+        "external"
+    }
+
+    fn step(&mut self, m: &mre_control::Measurement<f64, N>) -> mre_control::Command<f64> {
+        use mre_control::{Command, Diagnostics, Fallback};
+        if !m.is_finite() {
+            return Command::safe();
+        }
+        let x = m.state.x.as_slice();
+        let wanted = self.inner.current(m.t, x, m.state.v.as_slice(), m.ag);
+        if !wanted.is_finite() {
+            return Command {
+                current: 0.0,
+                force_desired: None,
+                diag: Diagnostics {
+                    fallback: Fallback::Passive,
+                    ..Diagnostics::default()
+                },
+            };
+        }
+        let current = self.isolator.clamp_current(x[0], wanted);
+        Command {
+            current,
+            force_desired: None,
+            diag: Diagnostics {
+                clamped: current < wanted,
+                ..Diagnostics::default()
+            },
+        }
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+}
+
+fn run_external_sized<const N: usize, const S: usize>(
+    sc: &Scenario,
+    label: &str,
+    controller: &mut dyn ExternalController,
+) -> Result<(Summary, RunOutput)> {
+    let cfg = &sc.config;
+    let building = cfg.building::<N>()?;
+    let isolator = cfg.isolator()?;
+    let btu = cfg.btu(building.total_mass())?;
+    let plant = IsolatedPlant {
+        building,
+        isolator,
+        btu,
+    };
+    let mut ctl = External {
+        inner: controller,
+        isolator,
+    };
+    let out = run_isolated::<N>(&plant, &mut ctl, &sc.record, sc.duration, &cfg.sim, Actuator::Device)?;
+    let info = sc.info(label, Some(isolator.limits().envelope_m));
+    Ok((Summary::new(&info, &out), out))
 }
 
 /// Writes a run's `summary.json` and `timeseries.csv` into `dir`.
