@@ -44,6 +44,7 @@ from ._mre import (
     _identify,
     _identify_defaults,
     _simulate,
+    _simulate_external,
     _train_defaults,
     _train_inverse,
     controllers,
@@ -223,7 +224,7 @@ class SimulationResult:
 
 def simulate(
     record: RecordLike = None,
-    controller: str = DEFAULT_CONTROLLER,
+    controller: Any = DEFAULT_CONTROLLER,
     scale: Optional[float] = None,
     duration: Optional[float] = None,
     config: ConfigLike = None,
@@ -236,7 +237,14 @@ def simulate(
             ``"elcentro"``, ``"elcentro-chopra"``, a path to a ``.AT2``/``.csv`` file, or a
             :class:`Record`.
         controller: a name from :func:`controllers` (``"fixed-base"`` for the plant without
-            isolator). The default ``"mpc-nn"`` is the article's controller.
+            isolator; the default ``"mpc-nn"`` is the article's controller), or your own
+            controller: any object with ``step(t, state, ground_accel) -> current`` (s, the
+            state ``[x1..xn, v1..vn]`` in m and m/s relative to the ground, m/s² → A) and
+            optionally ``reset()``. It runs in the same Rust loop as the built-in ones, with
+            the same safety clamp (its current is limited to ``[0, I_safe(x1)]``, a
+            non-finite one gives 0 A and counts as a fallback), counters, divergence stop and
+            summary; it is named by its ``name`` attribute, else its class name. An exception
+            it raises stops the run and is raised here.
         scale: factor on the record's accelerations (–); default the configuration's (1.0).
         duration: seconds to simulate; default the whole record.
         config: a TOML file path or a dict of the same layout
@@ -247,7 +255,13 @@ def simulate(
     The integration runs in Rust with the GIL released. Raises :class:`MreError` for bad input
     (unknown controller or setting, bad numbers) and :class:`MreFileError` for unreadable files.
     """
-    raw = _simulate(controller, record, scale, duration, config, settings or None)
+    if isinstance(controller, str):
+        raw = _simulate(controller, record, scale, duration, config, settings or None)
+    else:
+        name = getattr(controller, "name", None) or type(controller).__name__
+        raw = _simulate_external(
+            controller, str(name), record, scale, duration, config, settings or None
+        )
     summary = json.loads(raw.pop("summary_json"))
     return SimulationResult(summary=summary, **raw)
 

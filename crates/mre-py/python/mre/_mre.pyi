@@ -168,6 +168,15 @@ def _simulate(
     config: _ConfigLike = None,
     settings: Optional[Dict[str, Any]] = None,
 ) -> Dict[str, Any]: ...
+def _simulate_external(
+    controller: Any,
+    name: str,
+    record: Any = None,
+    scale: Optional[float] = None,
+    duration: Optional[float] = None,
+    config: _ConfigLike = None,
+    settings: Optional[Dict[str, Any]] = None,
+) -> Dict[str, Any]: ...
 def _compare(
     controllers: Optional[List[str]] = None,
     record: Any = None,

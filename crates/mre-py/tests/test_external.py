@@ -1,0 +1,68 @@
+"""Your own controller in the Rust loop: `simulate(controller=obj)`."""
+
+import numpy as np
+import pytest
+
+import mre
+
+
+class ConstantCurrent:
+    """A passive controller written in Python."""
+
+    def __init__(self, current):
+        self.current = current
+        self.calls = 0
+        self.resets = 0
+
+    def step(self, t, state, ground_accel):
+        self.calls += 1
+        assert state.shape == (6,)
+        return self.current
+
+    def reset(self):
+        self.resets += 1
+
+
+def test_a_python_controller_matches_the_built_in_one_bit_for_bit():
+    mine = ConstantCurrent(1.5)
+    a = mre.simulate(mre.el_centro(), controller=mine, duration=5.0)
+    b = mre.simulate(mre.el_centro(), controller="passive", current_a=1.5, duration=5.0)
+    for name in ("displacement", "velocity", "acceleration", "current", "force_isolator"):
+        assert np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True), name
+    assert a.counters == b.counters
+    assert a.controller == "ConstantCurrent"
+    assert mine.calls == b.counters["control_steps"] and mine.resets == 1
+    for k in ("peak_abs_accel_mps2", "rms_abs_accel_mps2", "coil_energy_j"):
+        assert a.summary[k] == b.summary[k], k
+
+
+class Skyhook:
+    """A simple law on the state: stiffen when floor 1 moves away from the centre."""
+
+    name = "skyhook-ish"
+
+    def step(self, t, state, ground_accel):
+        x1, v1 = state[0], state[3]
+        return 1e9 if x1 * v1 > 0 else float("nan")
+
+
+def test_the_safety_clamp_and_fallbacks_apply_to_python_controllers():
+    r = mre.simulate(mre.el_centro(), controller=Skyhook(), duration=4.0)
+    assert r.controller == "skyhook-ish"
+    i_max = 6.0
+    assert np.nanmax(r.current) <= i_max
+    assert r.counters["clamped_steps"] > 0 and r.counters["fallbacks"] > 0
+    assert r.counters["clamped_steps"] + r.counters["fallbacks"] == r.counters["control_steps"]
+
+
+def test_exceptions_propagate_and_objects_without_step_are_refused():
+    class Broken:
+        def step(self, t, state, ground_accel):
+            if t > 0.5:
+                raise RuntimeError("sensor unplugged")
+            return 0.0
+
+    with pytest.raises(RuntimeError, match="sensor unplugged"):
+        mre.simulate(mre.el_centro(), controller=Broken(), duration=2.0)
+    with pytest.raises(TypeError, match="step"):
+        mre.simulate(mre.el_centro(), controller=object(), duration=1.0)
