@@ -87,11 +87,22 @@ impl PyRecord {
         &self.gm.source
     }
 
-    /// The record with every sample multiplied by `factor` (–).
+    /// The record with every sample multiplied by `factor` (–), named `<name> x<factor>` so
+    /// that a run on it says what it ran.
     fn scaled(&self, py: Python<'_>, factor: f64) -> PyResult<Self> {
-        Ok(Self {
-            gm: self.gm.scaled(factor).py_err(py)?,
-        })
+        let mut gm = self.gm.scaled(factor).py_err(py)?;
+        gm.name = format!("{} x{factor}", self.gm.name);
+        Ok(Self { gm })
+    }
+
+    /// The record scaled to a peak ground acceleration of `pga_g` (g), named
+    /// `<name> @<pga_g>g`. Errors for a target that is not positive and finite, or a record
+    /// whose PGA is zero.
+    fn scaled_to_pga(&self, py: Python<'_>, pga_g: f64) -> PyResult<Self> {
+        let f = mre_sim::intensity::factor_for_pga(&self.gm, pga_g).py_err(py)?;
+        let mut gm = self.gm.scaled(f).py_err(py)?;
+        gm.name = format!("{} @{pga_g}g", self.gm.name);
+        Ok(Self { gm })
     }
 
     /// The samples with `t ≤ duration` (s).

@@ -66,3 +66,24 @@ def test_exceptions_propagate_and_objects_without_step_are_refused():
         mre.simulate(mre.el_centro(), controller=Broken(), duration=2.0)
     with pytest.raises(TypeError, match="step"):
         mre.simulate(mre.el_centro(), controller=object(), duration=1.0)
+
+
+def test_results_say_what_ran():
+    r = mre.simulate(mre.el_centro().scaled(0.5), controller="passive", duration=2.0)
+    assert r.summary["record"] == "elcentro x0.5"
+    assert r.summary["pga_g"] == pytest.approx(0.5 * 0.2808, abs=1e-4)
+    p = mre.el_centro().scaled_to_pga(0.3)
+    assert p.name == "elcentro @0.3g"
+    r = mre.simulate(p, controller="passive", duration=2.0)
+    assert r.summary["pga_g"] == pytest.approx(0.3, rel=1e-12)
+    assert "elcentro @0.3g" in repr(r)
+    with pytest.raises(mre.MreError, match="positive"):
+        mre.el_centro().scaled_to_pga(-1.0)
+    with pytest.warns(RuntimeWarning, match="longer than the record"):
+        mre.simulate("sylmar-090", controller="passive", duration=1000.0)
+
+
+def test_a_diverged_run_warns_and_shows_in_repr():
+    with pytest.warns(mre.DivergedWarning, match="diverged"):
+        r = mre.simulate(mre.el_centro(), controller="on-off", duration=5.0)
+    assert r.diverged_at_s is not None and "DIVERGED" in repr(r)

@@ -147,7 +147,8 @@ pub enum RecordError {
     /// The file extension names no supported format.
     #[error(
         "{}: unsupported record format; use a PEER `.AT2` file or a two-column `.csv` \
-         (time, acceleration with unit), or `elcentro` / `elcentro-chopra`",
+         (time, acceleration with unit), or a bundled record name (`elcentro`, `elcentro-270`, \
+         `corralitos-000`, …; `mre-sim record --help`)",
         path.display()
     )]
     UnsupportedFormat {

@@ -299,7 +299,14 @@ fn run_external_sized<const N: usize, const S: usize>(
         inner: controller,
         isolator,
     };
-    let out = run_isolated::<N>(&plant, &mut ctl, &sc.record, sc.duration, &cfg.sim, Actuator::Device)?;
+    let out = run_isolated::<N>(
+        &plant,
+        &mut ctl,
+        &sc.record,
+        sc.duration,
+        &cfg.sim,
+        Actuator::Device,
+    )?;
     let info = sc.info(label, Some(isolator.limits().envelope_m));
     Ok((Summary::new(&info, &out), out))
 }

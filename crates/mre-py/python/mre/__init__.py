@@ -23,6 +23,7 @@ is the Rust one and names what is wrong and where.
 from __future__ import annotations
 
 import json
+import warnings
 from dataclasses import dataclass, field
 from os import PathLike
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
@@ -54,6 +55,7 @@ from ._mre import (
 
 __all__ = [
     "Comparison",
+    "DivergedWarning",
     "Controller",
     "FIXED_BASE",
     "G",
@@ -104,6 +106,11 @@ def _require_pyplot():
             "plot() needs matplotlib, which is not installed: pip install matplotlib"
         ) from e
     return plt
+
+
+class DivergedWarning(RuntimeWarning):
+    """A run was stopped because it diverged (non-finite state or stroke past the stop):
+    its figures end at ``diverged_at_s`` and are no result."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -216,9 +223,14 @@ class SimulationResult:
         return fig, axes
 
     def __repr__(self) -> str:
+        diverged = (
+            f", DIVERGED at {self.diverged_at_s:.3f} s" if self.diverged_at_s is not None else ""
+        )
         return (
-            f"SimulationResult(controller={self.controller!r}, n_steps={self.n_steps}, "
-            f"n_floors={self.n_floors}, peak_abs_accel_mps2={self.summary['peak_abs_accel_mps2']})"
+            f"SimulationResult(controller={self.controller!r}, "
+            f"record={self.summary.get('record')!r}, pga_g={self.summary.get('pga_g', 0.0):.4f}, "
+            f"n_steps={self.n_steps}, n_floors={self.n_floors}, "
+            f"peak_abs_accel_mps2={self.summary['peak_abs_accel_mps2']}{diverged})"
         )
 
 
@@ -263,7 +275,22 @@ def simulate(
             controller, str(name), record, scale, duration, config, settings or None
         )
     summary = json.loads(raw.pop("summary_json"))
-    return SimulationResult(summary=summary, **raw)
+    result = SimulationResult(summary=summary, **raw)
+    if duration is not None and duration > summary["duration_s"] + 1e-9:
+        warnings.warn(
+            f"duration {duration} s is longer than the record ({summary['duration_s']:.3f} s): "
+            "the run stops at the record's end",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    if result.diverged_at_s is not None:
+        warnings.warn(
+            f"{result.controller} on {summary['record']} diverged at "
+            f"{result.diverged_at_s:.3f} s: its figures stop there",
+            DivergedWarning,
+            stacklevel=2,
+        )
+    return result
 
 
 class Comparison(dict):
