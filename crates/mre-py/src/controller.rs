@@ -72,6 +72,8 @@ fn info<'py>(py: Python<'py>, c: &Command<f64>) -> PyResult<Bound<'py, PyDict>> 
 pub struct PyController {
     name: String,
     ctl: Box<dyn Controller<f64, FLOORS>>,
+    /// The configuration it was built from, as TOML (for pickling).
+    config_toml: String,
 }
 
 #[pymethods]
@@ -96,7 +98,15 @@ impl PyController {
         Ok(Self {
             name: name.to_string(),
             ctl,
+            config_toml: config_text(&cfg)?,
         })
+    }
+
+    /// Pickling: the name and the configuration; the unpickled controller starts afresh
+    /// (its internal state, e.g. the last plan, is not carried).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
+        let f = py.import("mre._mre")?.getattr("_controller")?;
+        Ok((f, (self.name.clone(), self.config_toml.clone())))
     }
 
     /// The controller's name.
@@ -146,6 +156,8 @@ enum PlantKind {
 #[pyclass(module = "mre", name = "Plant", frozen)]
 pub struct PyPlant {
     plant: PlantKind,
+    base: String,
+    config_toml: String,
 }
 
 /// A registered controller for the reference cabinet, from the configuration.
@@ -200,7 +212,15 @@ impl PyPlant {
         let cfg = call_config(py, config, None, None, None, &[])?;
         Ok(Self {
             plant: plant_of(&cfg, base).py_err(py)?,
+            base: base.to_string(),
+            config_toml: config_text(&cfg)?,
         })
+    }
+
+    /// Pickling: the configuration and the base condition.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
+        let f = py.import("mre._mre")?.getattr("_plant")?;
+        Ok((f, (self.config_toml.clone(), self.base.clone())))
     }
 
     /// Number of floors.
@@ -263,4 +283,36 @@ impl PyPlant {
             PlantKind::Fixed(p) => p.isolator_force(&s, act),
         })
     }
+}
+
+fn config_text(cfg: &Config) -> PyResult<String> {
+    toml::to_string(cfg).map_err(|e| value_error(format!("config: {e}")))
+}
+
+fn config_of(py: Python<'_>, text: &str) -> PyResult<Config> {
+    Config::from_toml_named(text, "pickled configuration").py_err(py)
+}
+
+/// Rebuilds a pickled controller from its name and configuration (TOML).
+#[pyfunction]
+#[pyo3(name = "_controller")]
+pub fn controller_from_parts(py: Python<'_>, name: &str, config: &str) -> PyResult<PyController> {
+    let cfg = config_of(py, config)?;
+    Ok(PyController {
+        name: name.to_string(),
+        ctl: build(&cfg, name).py_err(py)?,
+        config_toml: config.to_string(),
+    })
+}
+
+/// Rebuilds a pickled plant from its configuration (TOML) and base condition.
+#[pyfunction]
+#[pyo3(name = "_plant")]
+pub fn plant_from_parts(py: Python<'_>, config: &str, base: &str) -> PyResult<PyPlant> {
+    let cfg = config_of(py, config)?;
+    Ok(PyPlant {
+        plant: plant_of(&cfg, base).py_err(py)?,
+        base: base.to_string(),
+        config_toml: config.to_string(),
+    })
 }

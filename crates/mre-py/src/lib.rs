@@ -41,6 +41,9 @@ fn _mre(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::PyPlant>()?;
     m.add_function(wrap_pyfunction!(record::load_record, m)?)?;
     m.add_function(wrap_pyfunction!(record::el_centro, m)?)?;
+    m.add_function(wrap_pyfunction!(record::record_from_parts, m)?)?;
+    m.add_function(wrap_pyfunction!(controller::controller_from_parts, m)?)?;
+    m.add_function(wrap_pyfunction!(controller::plant_from_parts, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate_raw, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate_external, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::compare_raw, m)?)?;

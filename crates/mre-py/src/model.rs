@@ -70,6 +70,20 @@ impl PyIsolator {
         Ok(d)
     }
 
+    /// Pickling: the class called with the parameters and limits as keywords.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, ())> {
+        let kw = self.params(py)?;
+        for (k, v) in self.limits(py)?.iter() {
+            kw.set_item(k, v)?;
+        }
+        let cls = py.get_type::<Self>();
+        let f = py
+            .import("functools")?
+            .getattr("partial")?
+            .call((cls,), Some(&kw))?;
+        Ok((f, ()))
+    }
+
     /// The limits: `i_max` (A), `min_stiffness_ratio` (–), `envelope_m` (m).
     #[getter]
     fn limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -251,6 +265,23 @@ impl PyStructure {
     #[getter]
     fn n_floors(&self) -> usize {
         with_building!(&self.b, b => b.masses().len())
+    }
+
+    /// Pickling: the class called with the masses, stiffnesses and dampings.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (
+        Bound<'py, pyo3::types::PyType>,
+        (Vec<f64>, Vec<f64>, Vec<f64>),
+    ) {
+        let (m, k, c) = with_building!(&self.b, b => (
+            b.masses().to_vec(),
+            b.stiffnesses().to_vec(),
+            b.dampings().to_vec()
+        ));
+        (py.get_type::<Self>(), (m, k, c))
     }
 
     /// Floor masses (kg).

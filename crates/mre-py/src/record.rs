@@ -87,6 +87,24 @@ impl PyRecord {
         &self.gm.source
     }
 
+    /// Pickling: the samples, step, name and source, rebuilt by `mre._mre._record`.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Vec<f64>, f64, String, String))> {
+        let f = py.import("mre._mre")?.getattr("_record")?;
+        Ok((
+            f,
+            (
+                self.gm.accel.clone(),
+                self.gm.dt,
+                self.gm.name.clone(),
+                self.gm.source.clone(),
+            ),
+        ))
+    }
+
     /// The record with every sample multiplied by `factor` (–), named `<name> x<factor>` so
     /// that a run on it says what it ran.
     fn scaled(&self, py: Python<'_>, factor: f64) -> PyResult<Self> {
@@ -160,5 +178,20 @@ pub fn el_centro(py: Python<'_>, version: &str) -> PyResult<PyRecord> {
     };
     Ok(PyRecord {
         gm: record::resolve(spec).py_err(py)?,
+    })
+}
+
+/// Rebuilds a pickled record (samples in m/s², step in s, name, source).
+#[pyfunction]
+#[pyo3(name = "_record")]
+pub fn record_from_parts(
+    py: Python<'_>,
+    accel: Vec<f64>,
+    dt: f64,
+    name: String,
+    source: String,
+) -> PyResult<PyRecord> {
+    Ok(PyRecord {
+        gm: GroundMotion::new(name, dt, accel, source).py_err(py)?,
     })
 }

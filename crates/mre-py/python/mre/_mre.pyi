@@ -25,6 +25,7 @@ class MreFileError(OSError, MreError):
 
 @final
 class Record:
+    def __reduce__(self) -> Any: ...
     """A uniformly sampled ground acceleration (m/s²), sample ``i`` at ``t = i·dt``."""
 
     def __new__(cls, accel: _ArrayLike, dt: float, name: str = "custom") -> Record: ...
@@ -65,6 +66,7 @@ def el_centro(version: str = "peer") -> Record:
 
 @final
 class Isolator:
+    def __reduce__(self) -> Any: ...
     """The MRE mounts: ``F = k(I)·x + c(I)·v + α(I)·x³``; every method broadcasts."""
 
     def __new__(
@@ -101,6 +103,7 @@ class Isolator:
 
 @final
 class Structure:
+    def __reduce__(self) -> Any: ...
     """Shear building of 1–6 floors: masses (kg), storey stiffness (N/m), damping (N·s/m)."""
 
     def __new__(
@@ -127,6 +130,7 @@ class Structure:
 
 @final
 class Controller:
+    def __reduce__(self) -> Any: ...
     """A registered controller stepped from Python (state [x1, x2, x3, v1, v2, v3])."""
 
     def __new__(cls, name: str, config: _ConfigLike = None, **settings: Any) -> Controller: ...
@@ -140,6 +144,7 @@ class Controller:
 
 @final
 class Plant:
+    def __reduce__(self) -> Any: ...
     """The RK4 plant of the simulator: isolated (default) or fixed base."""
 
     def __new__(cls, config: _ConfigLike = None, base: str = "isolated") -> Plant: ...
@@ -169,6 +174,9 @@ def _simulate(
     config: _ConfigLike = None,
     settings: Optional[Dict[str, Any]] = None,
 ) -> Dict[str, Any]: ...
+def _record(accel: List[float], dt: float, name: str, source: str) -> Record: ...
+def _controller(name: str, config: str) -> Controller: ...
+def _plant(config: str, base: str) -> Plant: ...
 def _simulate_external(
     controller: Any,
     name: str,
