@@ -1,0 +1,205 @@
+//! The `mpc-nn` closed loop of the project, as firmware runs it: the cabinet plant (mre-model,
+//! RK4 at 1 ms), the El Centro record in flash, and the controller (fixed-size MPC + neural
+//! inverse, `f32`) every 5 ms. `no_std`, no allocator: the same code runs on the Cortex-M4F
+//! under QEMU (`src/bin/demo.rs`) and on the host (`tests/host.rs`), and both print the same
+//! hash of the current sequence.
+#![no_std]
+
+
+use mre_control::mpc::FixedMpc;
+use mre_control::nn::NnInverse;
+use mre_control::{Controller, Measurement, TwoStage};
+use mre_model::{Actuation, IsolatedPlant, Isolator, Plant, ShearBuilding, State};
+
+mod record {
+    include!(concat!(env!("OUT_DIR"), "/record.rs"));
+}
+pub use record::ELCENTRO;
+
+/// Floors of the cabinet.
+pub const FLOORS: usize = 3;
+/// Plant step (s).
+pub const DT: f32 = 1e-3;
+/// Plant steps per control period (Ts = 5 ms).
+pub const STEPS_PER_PERIOD: usize = 5;
+/// Plant steps per record sample (record dt = 10 ms).
+pub const STEPS_PER_SAMPLE: usize = 10;
+
+/// The controller of the demo: `mpc-nn`, fixed-size backend, f32, N = 20.
+pub type Ctrl = TwoStage<FixedMpc<f32, FLOORS, 6, 20>, NnInverse<f32>, f32>;
+
+/// Builds the demo's controller with the default settings (DESIGN §5), or `None` if the
+/// setup fails (it does not with the defaults).
+pub fn controller() -> Option<Ctrl> {
+    let iso = Isolator::<f32>::default();
+    let building = ShearBuilding::<f32, FLOORS>::cabinet();
+    let plant = IsolatedPlant::new(building, iso).ok()?;
+    let settings = mre_control::mpc::MpcSettings::default();
+    let mpc = FixedMpc::fixed(&settings, &plant.building, iso, plant.btu).ok()?;
+    let nn = NnInverse::<f32>::default_network_with(iso);
+    Some(TwoStage::new("mpc-nn", mpc, nn, iso, plant.btu))
+}
+
+/// Ground acceleration (m/s²) at half-millisecond `j` (t = j · 0.5 ms), linear between the
+/// record's samples, 0 after the last one.
+#[inline]
+pub fn ground_at_half_ms(record: &[f32], j: usize) -> f32 {
+    let per = 2 * STEPS_PER_SAMPLE;
+    let (i, r) = (j / per, j % per);
+    match (record.get(i), record.get(i + 1)) {
+        (Some(&a), Some(&b)) => a + (r as f32 / per as f32) * (b - a),
+        (Some(&a), None) if r == 0 => a,
+        _ => 0.0,
+    }
+}
+
+/// 64-bit FNV-1a over bytes.
+#[derive(Debug, Clone, Copy)]
+pub struct Fnv1a(pub u64);
+
+impl Default for Fnv1a {
+    fn default() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv1a {
+    /// Adds bytes.
+    pub fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 ^= u64::from(*b);
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+}
+
+/// What the closed loop reports.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Summary {
+    /// Control steps run.
+    pub steps: u32,
+    /// Peak absolute acceleration per floor (m/s²).
+    pub peak_accel: [f32; FLOORS],
+    /// RMS absolute acceleration per floor (m/s²).
+    pub rms_accel: [f32; FLOORS],
+    /// Peak isolator stroke |x_1| (m).
+    pub peak_stroke: f32,
+    /// Peak and RMS coil current (A).
+    pub peak_current: f32,
+    /// RMS coil current (A).
+    pub rms_current: f32,
+    /// Control steps whose QP was not solved (fallbacks used).
+    pub failures: u32,
+    /// Control steps whose network input was outside the training range.
+    pub nn_out_of_range: u32,
+    /// FNV-1a of the little-endian bit patterns of every commanded current (f32), in order.
+    pub hash: u64,
+}
+
+/// Called around each controller step (the firmware times it with SysTick).
+pub trait Probe {
+    /// Just before `Controller::step`.
+    fn before(&mut self) {}
+    /// Just after it, with the step index.
+    fn after(&mut self, _k: u32) {}
+}
+
+/// A probe that does nothing.
+pub struct NoProbe;
+impl Probe for NoProbe {}
+
+/// Runs the whole record (53.71 s) plus `tail_s` seconds at rest, in closed loop.
+pub fn run(ctrl: &mut Ctrl, record: &[f32], probe: &mut impl Probe) -> Summary {
+    let iso = Isolator::<f32>::default();
+    let plant = match IsolatedPlant::new(ShearBuilding::<f32, FLOORS>::cabinet(), iso) {
+        Ok(p) => p,
+        Err(_) => return Summary::default(),
+    };
+    let n = (record.len().saturating_sub(1)) * STEPS_PER_SAMPLE;
+    let mut s = State::<f32, FLOORS>::rest();
+    let mut sum = Summary::default();
+    let mut sq = [0.0f64; FLOORS];
+    let mut sq_i = 0.0f64;
+    let mut hash = Fnv1a::default();
+    let mut current = 0.0f32;
+    Controller::<f32, FLOORS>::reset(ctrl);
+    for k in 0..=n {
+        let t = k as f32 * DT;
+        let ag = ground_at_half_ms(record, 2 * k);
+        if k % STEPS_PER_PERIOD == 0 {
+            probe.before();
+            let cmd = ctrl.step(&Measurement { t, state: s, ag });
+            probe.after(sum.steps);
+            current = cmd.current;
+            hash.write(&current.to_bits().to_le_bytes());
+            sum.steps += 1;
+            sum.failures += u32::from(!cmd.diag.status.is_ok());
+            sum.nn_out_of_range += u32::from(cmd.diag.inverse_out_of_range);
+            sum.peak_current = sum.peak_current.max(current);
+            sq_i += f64::from(current) * f64::from(current);
+        }
+        let act = Actuation::Current(current);
+        let a = plant.absolute_accel(&s, ag, act);
+        for i in 0..FLOORS {
+            sum.peak_accel[i] = sum.peak_accel[i].max(a[i].abs());
+            sq[i] += f64::from(a[i]) * f64::from(a[i]);
+        }
+        sum.peak_stroke = sum.peak_stroke.max(s.x[0].abs());
+        if k < n {
+            let g = [
+                ag,
+                ground_at_half_ms(record, 2 * k + 1),
+                ground_at_half_ms(record, 2 * k + 2),
+            ];
+            s = plant.rk4_step(&s, DT, g, act);
+        }
+    }
+    for i in 0..FLOORS {
+        sum.rms_accel[i] = libm_sqrt(sq[i] / (n + 1) as f64) as f32;
+    }
+    sum.rms_current = libm_sqrt(sq_i / f64::from(sum.steps.max(1))) as f32;
+    sum.hash = hash.0;
+    sum
+}
+
+fn libm_sqrt(x: f64) -> f64 {
+    // libm without std, the platform's with it (nalgebra's ComplexField).
+    nalgebra::ComplexField::sqrt(x)
+}
+
+/// Writes the summary as `key=value` lines (fixed-point decimals from integers, so the text is
+/// identical on every target).
+pub fn print_summary(o: &mut impl core::fmt::Write, s: &Summary) -> core::fmt::Result {
+    writeln!(o, "record=elcentro-elc180 controller=mpc-nn-fixed-f32 steps={}", s.steps)?;
+    for i in 0..FLOORS {
+        write!(o, "floor{}_peak_accel_mps2=", i + 1)?;
+        fixed(o, s.peak_accel[i], 4)?;
+        write!(o, " floor{}_rms_accel_mps2=", i + 1)?;
+        fixed(o, s.rms_accel[i], 4)?;
+        writeln!(o)?;
+    }
+    write!(o, "peak_stroke_mm=")?;
+    fixed(o, s.peak_stroke * 1e3, 4)?;
+    write!(o, " peak_current_a=")?;
+    fixed(o, s.peak_current, 4)?;
+    write!(o, " rms_current_a=")?;
+    fixed(o, s.rms_current, 4)?;
+    writeln!(o)?;
+    writeln!(o, "failures={} nn_out_of_range={}", s.failures, s.nn_out_of_range)?;
+    writeln!(o, "hash={:016x}", s.hash)
+}
+
+/// `v` with `d` decimals, rounded, from integers only.
+fn fixed(o: &mut impl core::fmt::Write, v: f32, d: u32) -> core::fmt::Result {
+    if !v.is_finite() {
+        return write!(o, "nan");
+    }
+    let scale = 10u64.pow(d);
+    let neg = v < 0.0;
+    let m = (f64::from(v.abs()) * scale as f64 + 0.5) as u64;
+    let sign = if neg { "-" } else { "" };
+    write!(o, "{sign}{}.{:0w$}", m / scale, m % scale, w = d as usize)
+}
+
+#[cfg(target_os = "none")]
+pub mod mcu_support;
