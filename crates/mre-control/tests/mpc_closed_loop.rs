@@ -55,7 +55,7 @@ fn run(settings: MpcSettings, seconds: f64) -> (Tally, u64, u64) {
             return;
         }
         t.solved += 1;
-        let qp = law.last_qp();
+        let qp = &law.last_qp();
         let plan = &law.last_solution().u;
         // Every row of the QP as posed holds at the plan.
         for i in 0..(2 * 20 - 1) {

@@ -178,7 +178,7 @@ fn runtime_built_mpc_matches_the_const_generic_one() {
         let rec = any.last_qp_record();
         assert_eq!((rec.n, rec.a.len(), rec.lb.len()), (10, 19 * 10, 19));
         // The export with both solutions serialises and the solutions agree.
-        let both = mre_control::mpc::clarabel_backend::record_both(direct.last_qp(), &s).unwrap();
+        let both = mre_control::mpc::clarabel_backend::record_both(&direct.last_qp(), &s).unwrap();
         let line = serde_json::to_string(&both).unwrap();
         assert!(line.contains("\"clarabel\"") && line.contains("\"fixed\""));
         let (uf, uc) = (both.solutions[0].u[0], both.solutions[1].u[0]);

@@ -178,7 +178,7 @@ fn closed_loop_qps_satisfy_kkt_for_both_backends() {
     run_ideal(&mut mpc, &rec, 8.0, |law, st| {
         if st.k % 40 == 0 && st.diag.status.is_ok() {
             check_pair(
-                law.last_qp(),
+                &law.last_qp(),
                 settings.u_max,
                 &format!("closed loop step {}", st.k),
             );

@@ -27,11 +27,19 @@ fn predicts_what_a_hand_computation_gives() {
     let yn = 0.2 + 1.5 * h0 - 0.7 * h1;
     let y = (yn + 1.0) * 1.0 + 1.0;
     assert!(
-        (net.predict(&x) - y).abs() < 1e-15,
+        (net.predict_exact(&x) - y).abs() < 1e-15,
         "{} vs {y}",
-        net.predict(&x)
+        net.predict_exact(&x)
     );
-    assert!((net.forward_normalised(&xn) - yn).abs() < 1e-15);
+    assert!((net.forward_normalised_exact(&xn) - yn).abs() < 1e-15);
+    // The fast tanh: within Σ|w2| · ε_tanh · (output half span) = 2.2 · 3e-7 · 1.
+    let bound = 2.2 * mre_control::nn::TANH_MAX_ERROR_F64;
+    assert!(
+        (net.predict(&x) - y).abs() <= bound,
+        "{}",
+        net.predict(&x) - y
+    );
+    assert!((net.forward_normalised(&xn) - yn).abs() <= bound);
 }
 
 #[test]

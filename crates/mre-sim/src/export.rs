@@ -165,7 +165,7 @@ impl<const N: usize> Controller<f64, FLOORS> for Recorder<'_, N> {
         let k = self.k;
         self.k += 1;
         let mpc = &self.ctl.primary;
-        let (qp, sol) = (mpc.last_qp(), mpc.last_solution());
+        let (qp, sol) = (&mpc.last_qp(), mpc.last_solution());
         if qp.empty_row().is_some() || !sol.status.is_ok() {
             self.stats.skipped += 1;
             return cmd;

@@ -90,6 +90,8 @@ pub struct Summary {
     pub rms_current: f32,
     /// Control steps whose QP was not solved (fallbacks used).
     pub failures: u32,
+    /// Most solver iterations (active-set changes) in one step, and at which step.
+    pub max_iterations: (u32, u32),
     /// Control steps whose network input was outside the training range.
     pub nn_out_of_range: u32,
     /// FNV-1a of the little-endian bit patterns of every commanded current (f32), in order.
@@ -134,6 +136,9 @@ pub fn run(ctrl: &mut Ctrl, record: &[f32], probe: &mut impl Probe) -> Summary {
             hash.write(&current.to_bits().to_le_bytes());
             sum.steps += 1;
             sum.failures += u32::from(!cmd.diag.status.is_ok());
+            if cmd.diag.iterations > sum.max_iterations.0 {
+                sum.max_iterations = (cmd.diag.iterations, sum.steps - 1);
+            }
             sum.nn_out_of_range += u32::from(cmd.diag.inverse_out_of_range);
             sum.peak_current = sum.peak_current.max(current);
             sq_i += f64::from(current) * f64::from(current);
@@ -185,7 +190,11 @@ pub fn print_summary(o: &mut impl core::fmt::Write, s: &Summary) -> core::fmt::R
     write!(o, " rms_current_a=")?;
     fixed(o, s.rms_current, 4)?;
     writeln!(o)?;
-    writeln!(o, "failures={} nn_out_of_range={}", s.failures, s.nn_out_of_range)?;
+    writeln!(
+        o,
+        "failures={} nn_out_of_range={} max_iterations={} at_step={}",
+        s.failures, s.nn_out_of_range, s.max_iterations.0, s.max_iterations.1
+    )?;
     writeln!(o, "hash={:016x}", s.hash)
 }
 

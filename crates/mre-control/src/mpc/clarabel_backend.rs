@@ -21,7 +21,7 @@ use clarabel::solver::{
 };
 use nalgebra::SMatrix;
 
-use super::qp::{CondensedQp, QpSolution, QpSolver};
+use super::qp::{CondensedQp, QpSolution, QpSolver, QpStep};
 use super::settings::{MpcError, MpcSettings};
 use crate::controller::SolveStatus;
 
@@ -166,8 +166,13 @@ impl<const N: usize> ClarabelQp<N> {
         &mut self.solver
     }
 
-    /// Solves one QP; `qp.h` must be the Hessian given at setup.
+    /// Solves one QP; `qp.h` must be the Hessian given at setup (it is not read).
     pub fn solve(&mut self, qp: &CondensedQp<f64, N>, out: &mut QpSolution<f64, N>) {
+        self.solve_data(&qp.step(), out);
+    }
+
+    /// Solves one step's QP (the Hessian is the one of the setup).
+    pub fn solve_data(&mut self, qp: &QpStep<f64, N>, out: &mut QpSolution<f64, N>) {
         out.iterations = 0;
         if !qp.is_finite() {
             out.status = SolveStatus::NumericalError;
@@ -232,8 +237,8 @@ impl<const N: usize> QpSolver<f64, N> for ClarabelQp<N> {
         "clarabel"
     }
 
-    fn solve_step(&mut self, qp: &CondensedQp<f64, N>, out: &mut QpSolution<f64, N>) {
-        self.solve(qp, out);
+    fn solve_step_data(&mut self, qp: &QpStep<f64, N>, out: &mut QpSolution<f64, N>) {
+        self.solve_data(qp, out);
     }
 
     fn reset(&mut self) {}

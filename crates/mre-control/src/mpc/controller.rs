@@ -8,22 +8,29 @@
 //! passive force (what the isolator gives at 0 A plus the rolling resistance). Each such step
 //! counts in [`Mpc::failures`] and [`Mpc::fallbacks`] and is flagged in the diagnostics.
 
+use core::borrow::Borrow;
+
 use mre_model::{c, Btu, Isolator, Real, ShearBuilding};
 use nalgebra::{SMatrix, SVector};
 
 use super::fixed::{FixedOptions, FixedQp};
 use super::prediction::{OutputWeights, Prediction};
-use super::qp::{CondensedQp, QpSolution, QpSolver};
+use super::qp::{CondensedQp, QpSolution, QpSolver, QpStep};
 use super::settings::{BandMode, MpcError, MpcSettings, Preview};
 use crate::controller::{Diagnostics, Fallback, Measurement, SolveStatus};
 use crate::two_stage::PrimaryLaw;
 
 /// The constrained MPC over `N` future forces for an `F`-floor building (`S = 2F` states),
-/// solved by backend `B`.
+/// solved by backend `B`, with the condensed prediction held as `P`: by value (the default,
+/// built from the settings), or borrowed (`&'static Prediction`, constants precomputed on the
+/// host and kept in flash, see [`Mpc::from_parts`]).
+///
+/// Storage by lifetime: the prediction (setup, read-only), the step's QP data ([`QpStep`],
+/// no Hessian), the solver's workspace, the last good plan.
 #[derive(Debug, Clone)]
-pub struct Mpc<T, const F: usize, const S: usize, const N: usize, B> {
-    pred: Prediction<T, F, S, N>,
-    qp: CondensedQp<T, N>,
+pub struct Mpc<T, const F: usize, const S: usize, const N: usize, B, P = Prediction<T, F, S, N>> {
+    pred: P,
+    qp: QpStep<T, N>,
     sol: QpSolution<T, N>,
     solver: B,
     isolator: Isolator<T>,
@@ -38,9 +45,10 @@ pub struct Mpc<T, const F: usize, const S: usize, const N: usize, B> {
     /// Wall time of the last solve, by our own clock (Clarabel's `solve_time` includes setup).
     #[cfg(feature = "std")]
     solve_time: std::time::Duration,
-    /// Last good plan, its predicted states `z_1 … z_N`, and how many periods ago it was made.
+    /// Last good plan, the state and preview it was made from, and how many periods ago.
     plan: [T; N],
-    traj: [SVector<T, S>; N],
+    plan_z0: SVector<T, S>,
+    plan_w: T,
     plan_age: usize,
     have_plan: bool,
     /// Force applied over the last period (N), if known.
@@ -61,16 +69,29 @@ impl<T: Real, const F: usize, const S: usize, const N: usize> FixedMpc<T, F, S, 
         isolator: Isolator<T>,
         btu: Btu<T>,
     ) -> Result<Self, MpcError> {
-        let tol_frac = settings
-            .feas_tol
-            .max(100.0 * mre_model::real::to_f64(T::default_epsilon()));
-        let opts = FixedOptions {
-            max_iter: settings.max_iter,
-            tol: c::<T>(tol_frac * settings.u_max),
-        };
+        let opts = FixedOptions::<T>::from_settings(settings);
         Self::with_solver(settings, building, isolator, btu, |h| FixedQp::new(h, opts))
     }
 }
+
+impl<T: Real> FixedOptions<T> {
+    /// The options the settings describe: `max_iter`, and the tolerance
+    /// `max(feas_tol, 100 ε_T) · u_max`.
+    pub fn from_settings(settings: &MpcSettings) -> Self {
+        let tol_frac = settings
+            .feas_tol
+            .max(100.0 * mre_model::real::to_f64(T::default_epsilon()));
+        Self {
+            max_iter: settings.max_iter,
+            tol: c::<T>(tol_frac * settings.u_max),
+        }
+    }
+}
+
+/// The MPC on the fixed-size solver with its setup borrowed (constants in flash): nothing of
+/// the setup is computed or copied at construction.
+pub type StaticFixedMpc<T, const F: usize, const S: usize, const N: usize> =
+    Mpc<T, F, S, N, FixedQp<T, N, &'static SMatrix<T, N, N>>, &'static Prediction<T, F, S, N>>;
 
 impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
     Mpc<T, F, S, N, B>
@@ -98,9 +119,57 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
         let model = mre_model::zoh(&ss, c::<T>(settings.ts))?;
         let pred = Prediction::new(model, OutputWeights::from_settings(settings));
         let solver = make(&pred.h)?;
+        Ok(Self::assemble(settings, pred, solver, isolator, btu))
+    }
+}
+
+impl<T, const F: usize, const S: usize, const N: usize, B, P> Mpc<T, F, S, N, B, P>
+where
+    T: Real,
+    B: QpSolver<T, N>,
+    P: Borrow<Prediction<T, F, S, N>>,
+{
+    /// The MPC from a prediction condensed elsewhere (on the host: constants generated like
+    /// the network weights, e.g. [`super::default_setup`]) and a solver set up with its
+    /// Hessian. Checks the settings, and that the prediction was made for them: its period
+    /// and weights must be those of the settings (else [`MpcError::SetupMismatch`]). Nothing
+    /// is condensed or factorised here: the construction is a few copies.
+    pub fn from_parts(
+        settings: &MpcSettings,
+        prediction: P,
+        solver: B,
+        isolator: Isolator<T>,
+        btu: Btu<T>,
+    ) -> Result<Self, MpcError> {
+        let mut s = *settings;
+        s.backend = super::settings::MpcBackend::Fixed;
+        s.validate()?;
+        if settings.horizon != N {
+            return Err(MpcError::Horizon {
+                got: settings.horizon,
+                expected: "the const-generic horizon N of the Mpc type",
+            });
+        }
+        let p = prediction.borrow();
+        if p.model.ts != c::<T>(settings.ts) {
+            return Err(MpcError::SetupMismatch("control period ts"));
+        }
+        if p.weights != OutputWeights::from_settings(settings) {
+            return Err(MpcError::SetupMismatch("output weights"));
+        }
+        Ok(Self::assemble(settings, prediction, solver, isolator, btu))
+    }
+
+    fn assemble(
+        settings: &MpcSettings,
+        pred: P,
+        solver: B,
+        isolator: Isolator<T>,
+        btu: Btu<T>,
+    ) -> Self {
         let (u_max, du_max) = (c::<T>(settings.u_max), c::<T>(settings.du_max));
-        Ok(Self {
-            qp: CondensedQp::new(pred.h, u_max, du_max),
+        Self {
+            qp: QpStep::new(u_max, du_max),
             pred,
             sol: QpSolution::default(),
             solver,
@@ -116,22 +185,29 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
             #[cfg(feature = "std")]
             solve_time: std::time::Duration::ZERO,
             plan: [T::zero(); N],
-            traj: [SVector::zeros(); N],
+            plan_z0: SVector::zeros(),
+            plan_w: T::zero(),
             plan_age: 0,
             have_plan: false,
             last_applied: None,
             failures: 0,
             fallbacks: 0,
-        })
+        }
     }
 
     /// The condensed prediction (Hessian, maps to `g`, the discrete model).
     pub fn prediction(&self) -> &Prediction<T, F, S, N> {
-        &self.pred
+        self.pred.borrow()
     }
 
-    /// The QP of the last step (its data even if the solve failed).
-    pub fn last_qp(&self) -> &CondensedQp<T, N> {
+    /// The QP of the last step with the setup's Hessian, as plain data (a copy; its data even
+    /// if the solve failed).
+    pub fn last_qp(&self) -> CondensedQp<T, N> {
+        CondensedQp::from_step(self.prediction().h, &self.qp)
+    }
+
+    /// The step data of the last step's QP (no Hessian).
+    pub fn last_step(&self) -> &QpStep<T, N> {
         &self.qp
     }
 
@@ -147,9 +223,15 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
     }
 
     /// The states `z_1 … z_N` the last good plan predicts (relative displacements then
-    /// velocities, m and m/s).
-    pub fn predicted_states(&self) -> &[SVector<T, S>; N] {
-        &self.traj
+    /// velocities, m and m/s; zeros before the first good plan). Simulated on demand: the
+    /// step itself only needs them in `horizon` band mode.
+    pub fn predicted_states(&self) -> [SVector<T, S>; N] {
+        let mut traj = [SVector::zeros(); N];
+        if self.have_plan {
+            self.prediction()
+                .simulate(&self.plan_z0, self.plan_w, &self.plan, &mut traj);
+        }
+        traj
     }
 
     /// The solver.
@@ -199,7 +281,9 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
 
     /// Fills the QP data of this step.
     fn build_qp(&mut self, z0: &SVector<T, S>, w: T, u_prev: T, band: BandMode) {
-        self.pred.linear_term(z0, w, u_prev, &mut self.qp.g);
+        self.pred
+            .borrow()
+            .linear_term(z0, w, u_prev, &mut self.qp.g);
         for j in 0..N {
             self.qp.lo[j] = -self.u_max;
             self.qp.hi[j] = self.u_max;
@@ -237,12 +321,13 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
         if band == BandMode::Horizon && self.have_plan {
             // Move j applies from t_{k+j}; the old plan, made `age + 1` periods ago, predicted
             // that state as its z_{j+age+1} = traj[j + age].
+            let traj = self.predicted_states();
             for j in 1..N {
                 let i = j + self.plan_age;
                 if i >= N {
                     break;
                 }
-                let z = &self.traj[i];
+                let z = &traj[i];
                 let (blo, bhi) = self.band_at(z[0], z[F]);
                 let (lo, hi) = (self.qp.lo[j].max(blo), self.qp.hi[j].min(bhi));
                 if lo <= hi || !self.relax_rate {
@@ -264,7 +349,7 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
             self.sol.status = SolveStatus::Infeasible;
             self.sol.iterations = 0;
         } else {
-            self.solver.solve_step(&self.qp, &mut self.sol);
+            self.solver.solve_step_data(&self.qp, &mut self.sol);
         }
         #[cfg(feature = "std")]
         {
@@ -315,9 +400,10 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
         diag.bounds_relaxed = self.rate_relaxed > relaxed_before;
         let u = if self.sol.status.is_ok() {
             self.plan = self.sol.u;
+            self.plan_z0 = z0;
+            self.plan_w = w;
             self.plan_age = 0;
             self.have_plan = true;
-            self.pred.simulate(&z0, w, &self.plan, &mut self.traj);
             self.plan[0]
         } else {
             self.failures += 1;
@@ -339,8 +425,12 @@ impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>>
     }
 }
 
-impl<T: Real, const F: usize, const S: usize, const N: usize, B: QpSolver<T, N>> PrimaryLaw<T, F>
-    for Mpc<T, F, S, N, B>
+impl<T, const F: usize, const S: usize, const N: usize, B, P> PrimaryLaw<T, F>
+    for Mpc<T, F, S, N, B, P>
+where
+    T: Real,
+    B: QpSolver<T, N>,
+    P: Borrow<Prediction<T, F, S, N>>,
 {
     fn desired_force(&mut self, m: &Measurement<T, F>) -> (T, Diagnostics) {
         self.step(m)

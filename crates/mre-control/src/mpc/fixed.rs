@@ -16,10 +16,12 @@
 //! N = 50: 12.4 µs). Warm start: rows pinned by the band (lo = hi) first, then the previous
 //! active set shifted.
 
+use core::borrow::Borrow;
+
 use mre_model::{c, Real};
 use nalgebra::SMatrix;
 
-use super::qp::{CondensedQp, QpSolution, QpSolver};
+use super::qp::{CondensedQp, QpSolution, QpSolver, QpStep};
 use super::settings::MpcError;
 use crate::controller::SolveStatus;
 
@@ -45,16 +47,27 @@ pub enum WarmStart {
 /// Options of the fixed-size solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FixedOptions<T> {
-    /// Cap on active-set changes per solve.
+    /// Cap on active-set changes per solve; 0 means [`iteration_cap`]`(N)` = 3·(2N − 1).
     pub max_iter: u32,
     /// Primal feasibility tolerance (N, the unit of `u`).
     pub tol: T,
 }
 
-/// The solver and its workspace. Build once per Hessian with [`FixedQp::new`].
+/// The iteration cap that grows with the horizon: `3·(2N − 1)`, three changes per
+/// constraint row (117 for N = 20). A dual active-set method adds each violated row once per
+/// pass and may drop it again; on the El Centro QPs the most any solve needed is far below
+/// (tests `mpc_fixed_vs_clarabel`), so the cap only ends a solve that cycles.
+pub const fn iteration_cap(n: usize) -> u32 {
+    let rows = if n == 0 { 0 } else { 2 * n - 1 };
+    (3 * rows) as u32
+}
+
+/// The solver and its workspace. Build once per Hessian with [`FixedQp::new`], or from a
+/// precomputed inverse Hessian (e.g. constants in flash, `M = &'static SMatrix`) with
+/// [`FixedQp::from_inverse`].
 #[derive(Debug, Clone)]
-pub struct FixedQp<T, const N: usize> {
-    minv: SMatrix<T, N, N>,
+pub struct FixedQp<T, const N: usize, M = SMatrix<T, N, N>> {
+    minv: M,
     opts: FixedOptions<T>,
     /// Active constraints, their multipliers and `M n_k`.
     act: [Cons; N],
@@ -81,8 +94,17 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
             return Err(MpcError::NotPositiveDefinite);
         }
         let chol = nalgebra::Cholesky::new(*h).ok_or(MpcError::NotPositiveDefinite)?;
-        let minv = chol.inverse();
-        if !minv.iter().all(|v| v.is_finite()) {
+        Self::from_inverse(chol.inverse(), opts)
+    }
+}
+
+impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
+    /// Sets the solver up from the inverse Hessian `M = H⁻¹`, computed elsewhere (on the
+    /// host, for constants in flash). Checks that it is finite with a positive diagonal
+    /// (else [`MpcError::NotPositiveDefinite`]); it must be the inverse of the QP's Hessian.
+    pub fn from_inverse(minv: M, opts: FixedOptions<T>) -> Result<Self, MpcError> {
+        let m = minv.borrow();
+        if N == 0 || !m.iter().all(|v| v.is_finite()) || !(0..N).all(|i| m[(i, i)] > T::zero()) {
             return Err(MpcError::NotPositiveDefinite);
         }
         Ok(Self {
@@ -116,6 +138,17 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
         self.prev_q = 0;
     }
 
+    /// The inverse Hessian the solver works with.
+    pub fn inverse_hessian(&self) -> &SMatrix<T, N, N> {
+        self.minv.borrow()
+    }
+
+    /// Size of the active set the next warm start begins from: that of the last *successful*
+    /// solve (a failed solve keeps it, so the warm start after a failure is the last good one).
+    pub fn warm_start_size(&self) -> usize {
+        self.prev_q
+    }
+
     /// `nᵀ v` for a constraint.
     #[inline]
     fn ndot(cn: Cons, v: &[T; N]) -> T {
@@ -134,7 +167,7 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
 
     /// The right-hand side `b` of `nᵀu ≤ b`.
     #[inline]
-    fn bound(qp: &CondensedQp<T, N>, cn: Cons) -> T {
+    fn bound(qp: &QpStep<T, N>, cn: Cons) -> T {
         let (lo, hi) = qp.row_bounds(cn.row);
         if cn.upper {
             hi
@@ -148,14 +181,14 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
     fn m_n(&self, cn: Cons, out: &mut [T; N]) {
         let sgn = if cn.upper { T::one() } else { -T::one() };
         if cn.row < N {
-            let col = self.minv.column(cn.row);
+            let col = self.minv.borrow().column(cn.row);
             for i in 0..N {
                 out[i] = sgn * col[i];
             }
         } else {
             let j = cn.row - N + 1;
-            let a = self.minv.column(j);
-            let b = self.minv.column(j - 1);
+            let a = self.minv.borrow().column(j);
+            let b = self.minv.borrow().column(j - 1);
             for i in 0..N {
                 out[i] = sgn * (a[i] - b[i]);
             }
@@ -265,9 +298,9 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
     }
 
     /// The most violated inactive constraint at `u`, and its violation.
-    fn most_violated(&self, qp: &CondensedQp<T, N>, u: &[T; N]) -> (Cons, T) {
+    fn most_violated(&self, qp: &QpStep<T, N>, u: &[T; N]) -> (Cons, T) {
         let mut best = (Cons::default(), T::zero());
-        for i in 0..CondensedQp::<T, N>::ROWS {
+        for i in 0..QpStep::<T, N>::ROWS {
             let side = if i < N {
                 self.in_box[i]
             } else {
@@ -300,8 +333,14 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
         best
     }
 
-    /// Solves one QP (its `h` must be the Hessian given to [`FixedQp::new`]).
+    /// Solves one QP (its `h` must be the Hessian given to [`FixedQp::new`]; it is not read).
     pub fn solve(&mut self, qp: &CondensedQp<T, N>, warm: WarmStart, out: &mut QpSolution<T, N>) {
+        self.solve_data(&qp.step(), warm, out);
+    }
+
+    /// Solves one step's QP (the Hessian is the one of the setup). A solve that does not end
+    /// `Solved` leaves the warm start of the next one at the last good active set.
+    pub fn solve_data(&mut self, qp: &QpStep<T, N>, warm: WarmStart, out: &mut QpSolution<T, N>) {
         out.iterations = 0;
         out.y_box = [T::zero(); N];
         out.y_rate = [T::zero(); N];
@@ -319,14 +358,12 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
             }
             self.prev = self.act;
             self.prev_q = self.q;
-        } else {
-            self.prev_q = 0;
         }
     }
 
     fn run(
         &mut self,
-        qp: &CondensedQp<T, N>,
+        qp: &QpStep<T, N>,
         warm: WarmStart,
         out: &mut QpSolution<T, N>,
     ) -> SolveStatus {
@@ -340,7 +377,7 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
         // M is symmetric: row i is column i, which is contiguous (column-major storage).
         let mut u0 = [T::zero(); N];
         for i in 0..N {
-            u0[i] = -self.minv.column(i).dot(&qp.g);
+            u0[i] = -self.minv.borrow().column(i).dot(&qp.g);
         }
         self.q = 0;
         self.in_box = [0; N];
@@ -408,6 +445,10 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
             }
         }
         let tol = self.opts.tol;
+        let max_iter = match self.opts.max_iter {
+            0 => iteration_cap(N),
+            m => m,
+        };
         let status = 'outer: loop {
             let (p, mut viol) = self.most_violated(qp, &u);
             if viol <= tol {
@@ -418,7 +459,7 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
             self.m_n(p, &mut mp);
             let npmnp = Self::ndot(p, &mp);
             loop {
-                if iters >= self.opts.max_iter {
+                if iters >= max_iter {
                     break 'outer SolveStatus::MaxIterations;
                 }
                 iters += 1;
@@ -513,13 +554,13 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
     }
 }
 
-impl<T: Real, const N: usize> QpSolver<T, N> for FixedQp<T, N> {
+impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> QpSolver<T, N> for FixedQp<T, N, M> {
     fn name(&self) -> &'static str {
         "fixed"
     }
 
-    fn solve_step(&mut self, qp: &CondensedQp<T, N>, out: &mut QpSolution<T, N>) {
-        self.solve(qp, WarmStart::Shifted, out);
+    fn solve_step_data(&mut self, qp: &QpStep<T, N>, out: &mut QpSolution<T, N>) {
+        self.solve_data(qp, WarmStart::Shifted, out);
     }
 
     fn reset(&mut self) {

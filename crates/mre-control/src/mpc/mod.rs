@@ -30,8 +30,8 @@ pub mod clarabel_backend;
 pub mod runtime;
 
 pub use controller::{FixedMpc, Mpc};
-pub use fixed::{FixedOptions, FixedQp, WarmStart};
-pub use qp::{CondensedQp, QpSolution, QpSolver};
+pub use fixed::{iteration_cap, FixedOptions, FixedQp, WarmStart};
+pub use qp::{CondensedQp, QpSolution, QpSolver, QpStep};
 pub use settings::{BandMode, MpcBackend, MpcError, MpcSettings, Preview, SUPPORTED_HORIZONS};
 
 #[cfg(feature = "std")]

@@ -9,6 +9,11 @@
 //! `|u_0 − u_{−1}| ≤ Δu_max` (so `A` has no repeated row). Rows `N..2N−1` are the rate rows
 //! `u_j − u_{j−1}`, `j = 1..N−1`. `A` is constant; only `g`, `lb`, `ub` change per step.
 //!
+//! So the data split by lifetime: the Hessian `H` is given to a backend once, at setup
+//! ([`QpSolver`] implementations keep what they need of it); a step hands over only
+//! [`QpStep`] (`g` and the bounds). [`CondensedQp`] joins the two as plain data (export,
+//! tests, peers).
+//!
 //! Sign of the multipliers `y`: `H u + g + Aᵀ y = 0`, `y_i ≥ 0` where the upper bound is
 //! active, `y_i ≤ 0` where the lower one is, 0 where neither.
 
@@ -17,7 +22,98 @@ use nalgebra::{SMatrix, SVector};
 
 use crate::controller::SolveStatus;
 
-/// One step's QP. Box bounds per move, rate bounds per pair of moves.
+/// The data of one step's QP that change from step to step: the linear term and the bounds
+/// (the Hessian belongs to the setup). Box bounds per move, rate bounds per pair of moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QpStep<T, const N: usize> {
+    /// Linear term.
+    pub g: SVector<T, N>,
+    /// Lower bound of each move `u_j` (N).
+    pub lo: [T; N],
+    /// Upper bound of each move `u_j` (N).
+    pub hi: [T; N],
+    /// Lower bound of `u_j − u_{j−1}` (N); entry 0 is unused (folded into `lo[0]`).
+    pub rate_lo: [T; N],
+    /// Upper bound of `u_j − u_{j−1}` (N); entry 0 is unused (folded into `hi[0]`).
+    pub rate_hi: [T; N],
+}
+
+impl<T: Real, const N: usize> QpStep<T, N> {
+    /// Number of constraint rows, `2N − 1`.
+    pub const ROWS: usize = 2 * N - 1;
+
+    /// Zero `g` and the symmetric bounds `±u_max`, `±du_max`.
+    pub fn new(u_max: T, du_max: T) -> Self {
+        Self {
+            g: SVector::zeros(),
+            lo: [-u_max; N],
+            hi: [u_max; N],
+            rate_lo: [-du_max; N],
+            rate_hi: [du_max; N],
+        }
+    }
+
+    /// Lower and upper bound of row `i` (`0 ≤ i < 2N − 1`; beyond, `(−∞, ∞)`).
+    #[inline]
+    pub fn row_bounds(&self, i: usize) -> (T, T) {
+        let free = (
+            -T::max_value().unwrap_or(T::one()),
+            T::max_value().unwrap_or(T::one()),
+        );
+        if i < N {
+            match (self.lo.get(i), self.hi.get(i)) {
+                (Some(&l), Some(&h)) => (l, h),
+                _ => free,
+            }
+        } else {
+            let j = i + 1 - N;
+            match (self.rate_lo.get(j), self.rate_hi.get(j)) {
+                (Some(&l), Some(&h)) => (l, h),
+                _ => free,
+            }
+        }
+    }
+
+    /// `(A u)_i` (0 beyond the last row).
+    #[inline]
+    pub fn row_value(&self, i: usize, u: &[T; N]) -> T {
+        row_value(i, u)
+    }
+
+    /// The first row whose bounds cross (`lo > hi`, or a NaN), if any: the QP is then
+    /// infeasible.
+    pub fn empty_row(&self) -> Option<usize> {
+        (0..Self::ROWS).find(|&i| {
+            let (lo, hi) = self.row_bounds(i);
+            lo.partial_cmp(&hi)
+                .is_none_or(|o| o == core::cmp::Ordering::Greater)
+        })
+    }
+
+    /// Whether every number of the step data is finite.
+    pub fn is_finite(&self) -> bool {
+        self.g.iter().all(|v| v.is_finite())
+            && self.lo.iter().chain(self.hi.iter()).all(|v| v.is_finite())
+            && self.rate_lo.iter().skip(1).all(|v| v.is_finite())
+            && self.rate_hi.iter().skip(1).all(|v| v.is_finite())
+    }
+}
+
+/// `(A u)_i`: `u_i` for a box row, `u_j − u_{j−1}` for rate row `i = N − 1 + j`.
+#[inline]
+fn row_value<T: Real, const N: usize>(i: usize, u: &[T; N]) -> T {
+    if i < N {
+        u.get(i).copied().unwrap_or(T::zero())
+    } else {
+        let j = i + 1 - N;
+        match (u.get(j), j.checked_sub(1).and_then(|k| u.get(k))) {
+            (Some(&a), Some(&b)) => a - b,
+            _ => T::zero(),
+        }
+    }
+}
+
+/// One step's QP with its Hessian, as plain data: the [`QpStep`] fields beside `h`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CondensedQp<T, const N: usize> {
     /// Hessian (constant after setup; a backend is set up with it once).
@@ -50,6 +146,29 @@ impl<T: Real, const N: usize> CondensedQp<T, N> {
         }
     }
 
+    /// A QP of Hessian `h` and step data `step`.
+    pub fn from_step(h: SMatrix<T, N, N>, step: &QpStep<T, N>) -> Self {
+        Self {
+            h,
+            g: step.g,
+            lo: step.lo,
+            hi: step.hi,
+            rate_lo: step.rate_lo,
+            rate_hi: step.rate_hi,
+        }
+    }
+
+    /// The step data (a copy, without the Hessian).
+    pub fn step(&self) -> QpStep<T, N> {
+        QpStep {
+            g: self.g,
+            lo: self.lo,
+            hi: self.hi,
+            rate_lo: self.rate_lo,
+            rate_hi: self.rate_hi,
+        }
+    }
+
     /// Lower and upper bound of row `i` (`0 ≤ i < 2N − 1`).
     pub fn row_bounds(&self, i: usize) -> (T, T) {
         if i < N {
@@ -62,31 +181,17 @@ impl<T: Real, const N: usize> CondensedQp<T, N> {
 
     /// `(A u)_i`.
     pub fn row_value(&self, i: usize, u: &[T; N]) -> T {
-        if i < N {
-            u[i]
-        } else {
-            let j = i - N + 1;
-            u[j] - u[j - 1]
-        }
+        row_value(i, u)
     }
 
     /// The first row whose bounds cross (`lo > hi`), if any: the QP is then infeasible.
     pub fn empty_row(&self) -> Option<usize> {
-        (0..Self::ROWS).find(|&i| {
-            let (lo, hi) = self.row_bounds(i);
-            lo.partial_cmp(&hi)
-                .is_none_or(|o| o == core::cmp::Ordering::Greater)
-        })
+        self.step().empty_row()
     }
 
     /// Whether every number of the step data is finite.
     pub fn is_finite(&self) -> bool {
-        self.g.iter().all(|v| v.is_finite())
-            && self.lo.iter().chain(self.hi.iter()).all(|v| v.is_finite())
-            && self.rate_lo[1..]
-                .iter()
-                .chain(self.rate_hi[1..].iter())
-                .all(|v| v.is_finite())
+        self.step().is_finite()
     }
 
     /// The objective `½ uᵀ H u + gᵀ u`.
@@ -146,9 +251,16 @@ pub trait QpSolver<T: Real, const N: usize> {
     /// Short name (`"fixed"`, `"clarabel"`).
     fn name(&self) -> &'static str;
 
-    /// Solves one step's QP, warm-started (where the solver can) from its previous solution
-    /// shifted by one step. `qp.h` must be the Hessian the solver was set up with.
-    fn solve_step(&mut self, qp: &CondensedQp<T, N>, out: &mut QpSolution<T, N>);
+    /// Solves one step's QP (the step data; the Hessian is the one the solver was set up
+    /// with), warm-started (where the solver can) from its previous solution shifted by one
+    /// step.
+    fn solve_step_data(&mut self, step: &QpStep<T, N>, out: &mut QpSolution<T, N>);
+
+    /// [`QpSolver::solve_step_data`] on a [`CondensedQp`]: `qp.h` must be the Hessian the
+    /// solver was set up with (it is not read).
+    fn solve_step(&mut self, qp: &CondensedQp<T, N>, out: &mut QpSolution<T, N>) {
+        self.solve_step_data(&qp.step(), out);
+    }
 
     /// Forgets the warm start.
     fn reset(&mut self);

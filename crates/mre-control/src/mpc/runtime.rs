@@ -10,7 +10,7 @@ use mre_model::{Btu, Isolator, ShearBuilding};
 use super::clarabel_backend::ClarabelQp;
 use super::controller::Mpc;
 use super::fixed::{FixedOptions, FixedQp};
-use super::qp::{CondensedQp, QpSolution, QpSolver};
+use super::qp::{QpSolution, QpSolver, QpStep};
 use super::settings::{MpcBackend, MpcError, MpcSettings};
 use crate::controller::{Diagnostics, Measurement};
 use crate::two_stage::PrimaryLaw;
@@ -32,10 +32,10 @@ impl<const N: usize> QpSolver<f64, N> for AnySolver<N> {
         }
     }
 
-    fn solve_step(&mut self, qp: &CondensedQp<f64, N>, out: &mut QpSolution<f64, N>) {
+    fn solve_step_data(&mut self, qp: &QpStep<f64, N>, out: &mut QpSolution<f64, N>) {
         match self {
-            AnySolver::Fixed(s) => s.solve_step(qp, out),
-            AnySolver::Clarabel(s) => s.solve_step(qp, out),
+            AnySolver::Fixed(s) => s.solve_step_data(qp, out),
+            AnySolver::Clarabel(s) => s.solve_step_data(qp, out),
         }
     }
 
@@ -124,7 +124,7 @@ impl<const F: usize, const S: usize> AnyMpc<F, S> {
 
     /// The horizon N (steps).
     pub fn horizon(&self) -> usize {
-        each!(self, m => m.last_qp().g.len())
+        each!(self, m => m.last_step().g.len())
     }
 
     /// The backend's name.
@@ -150,7 +150,7 @@ impl<const F: usize, const S: usize> AnyMpc<F, S> {
     /// The last step's QP and this backend's solution as plain data.
     pub fn last_qp_record(&self) -> super::qp::QpRecord {
         each!(self, m => {
-            let mut r = super::qp::QpRecord::from_qp(m.last_qp());
+            let mut r = super::qp::QpRecord::from_qp(&m.last_qp());
             r.push_solution(m.solver().name(), m.last_solution());
             r
         })

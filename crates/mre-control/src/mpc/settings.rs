@@ -111,8 +111,10 @@ pub struct MpcSettings {
     /// QP solver for a run-time built MPC. Default `clarabel` with `std` (DESIGN §5.1),
     /// `fixed` without.
     pub backend: MpcBackend,
-    /// Iteration cap of the fixed-size solver (added or dropped constraints). Default 100:
-    /// a cold start needs at most a few times the 2N − 1 rows.
+    /// Iteration cap of the fixed-size solver (added or dropped constraints). Default 0:
+    /// automatic, 3·(2N − 1) (117 at N = 20; [`crate::mpc::iteration_cap`]), growing with
+    /// the horizon as the number of rows does. On the El Centro QPs the most any solve needs
+    /// is about a quarter of it (test `mpc_fixed_vs_clarabel`).
     pub max_iter: u32,
     /// Primal feasibility tolerance of the fixed-size solver, as a fraction of `u_max` (–).
     /// Default 1e-9 (5e-7 N), well under the 1e-3·u_max agreement required with Clarabel.
@@ -151,7 +153,7 @@ impl Default for MpcSettings {
             } else {
                 MpcBackend::Fixed
             },
-            max_iter: 100,
+            max_iter: 0,
             feas_tol: 1e-9,
             clarabel_max_iter: 50,
             clarabel_tol: 1e-6,
@@ -194,6 +196,9 @@ pub enum MpcError {
     Model(ModelError),
     /// Clarabel refused the problem at setup.
     Solver(&'static str),
+    /// A precomputed setup (prediction, inverse Hessian) was made for other settings: names
+    /// what differs.
+    SetupMismatch(&'static str),
 }
 
 impl fmt::Display for MpcError {
@@ -219,6 +224,11 @@ impl fmt::Display for MpcError {
             ),
             MpcError::Model(e) => write!(f, "mpc model: {e}"),
             MpcError::Solver(e) => write!(f, "mpc solver setup: {e}"),
+            MpcError::SetupMismatch(what) => write!(
+                f,
+                "mpc precomputed setup does not match the settings: {what} differs \
+                 (regenerate it, see mre_control::mpc::default_setup)"
+            ),
         }
     }
 }
@@ -270,12 +280,6 @@ impl MpcSettings {
         non_negative("rate_weight (-)", self.rate_weight)?;
         positive("u_max (N)", self.u_max)?;
         positive("du_max (N per period)", self.du_max)?;
-        if self.max_iter == 0 {
-            return Err(MpcError::NotPositive {
-                what: "max_iter",
-                value: 0.0,
-            });
-        }
         positive("feas_tol (-)", self.feas_tol)?;
         if self.clarabel_max_iter == 0 {
             return Err(MpcError::NotPositive {

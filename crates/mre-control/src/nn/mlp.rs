@@ -3,9 +3,16 @@
 //! Inputs are mapped to [−1, 1] by a min/max scaling (as MATLAB's `mapminmax`) before the
 //! first layer, and the output is mapped back from [−1, 1] to its physical range after the
 //! last one. The parameters live in arrays sized by const generics: no heap, `no_std`.
+//!
+//! The hidden activation is [`FastTanh`] (a rational approximation, error bound in
+//! [`super::tanh`]), and the first layer is stored input-major (`w1t[i][h]`), so that the
+//! loops over the hidden units are straight array passes a compiler vectorises;
+//! [`Mlp::predict_batch`] runs many samples through the same weights, a block of samples at a
+//! time. [`Mlp::predict_exact`] keeps libm's `tanh` (for checking the approximation).
 
 use mre_model::{c, Real};
 
+use super::tanh::FastTanh;
 use super::NnError;
 
 /// The parameters of a network in `f64`, fixed size: what the generated constants hold and
@@ -106,7 +113,8 @@ pub(super) fn check_finite(what: &'static str, v: &[f64]) -> Result<(), NnError>
 /// A ready-to-run network in the float type `T` (`f32` from `f64` weights by conversion).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Mlp<T, const I: usize, const H: usize> {
-    w1: [[T; I]; H],
+    /// First-layer weights, input-major: `w1t[i][h]`.
+    w1t: [[T; H]; I],
     b1: [T; H],
     w2: [T; H],
     b2: T,
@@ -116,19 +124,25 @@ pub struct Mlp<T, const I: usize, const H: usize> {
     out_min: T,
     /// `(max − min) / 2` of the output.
     out_half_span: T,
+    tanh: FastTanh<T>,
 }
+
+/// Samples per block in [`Mlp::predict_batch`] (a multiple of every SIMD width in use).
+pub const BATCH_BLOCK: usize = 16;
 
 impl<T: Real, const I: usize, const H: usize> Mlp<T, I, H> {
     /// Builds the network from validated `f64` parameters, converting them to `T`.
     pub fn new(p: &MlpParams<I, H>) -> Result<Self, NnError> {
         p.validate()?;
-        let mut w1 = [[T::zero(); I]; H];
-        for (dst, src) in w1.iter_mut().zip(p.w1.iter()) {
-            *dst = src.map(c::<T>);
+        let mut w1t = [[T::zero(); H]; I];
+        for (h, src) in p.w1.iter().enumerate() {
+            for (i, w) in src.iter().enumerate() {
+                w1t[i][h] = c::<T>(*w);
+            }
         }
         let in_gain = core::array::from_fn(|i| c::<T>(2.0 / (p.input_max[i] - p.input_min[i])));
         let net = Self {
-            w1,
+            w1t,
             b1: p.b1.map(c::<T>),
             w2: p.w2.map(c::<T>),
             b2: c(p.b2),
@@ -136,6 +150,7 @@ impl<T: Real, const I: usize, const H: usize> Mlp<T, I, H> {
             in_gain,
             out_min: c(p.output_min),
             out_half_span: c(0.5 * (p.output_max - p.output_min)),
+            tanh: FastTanh::new(),
         };
         // The f64 → f32 conversion can overflow a huge weight to infinity.
         if !net.all_finite() {
@@ -149,7 +164,7 @@ impl<T: Real, const I: usize, const H: usize> Mlp<T, I, H> {
     }
 
     fn all_finite(&self) -> bool {
-        self.w1.iter().flatten().all(|w| w.is_finite())
+        self.w1t.iter().flatten().all(|w| w.is_finite())
             && self.b1.iter().chain(self.w2.iter()).all(|w| w.is_finite())
             && self
                 .in_min
@@ -167,24 +182,119 @@ impl<T: Real, const I: usize, const H: usize> Mlp<T, I, H> {
         core::array::from_fn(|i| (x[i] - self.in_min[i]) * self.in_gain[i] - T::one())
     }
 
+    /// The hidden layer's pre-activations `b1 + W1 xn`.
+    #[inline(always)]
+    fn pre_activation(&self, xn: &[T; I]) -> [T; H] {
+        let mut a = self.b1;
+        for (row, x) in self.w1t.iter().zip(xn) {
+            for (ah, w) in a.iter_mut().zip(row) {
+                *ah += *w * *x;
+            }
+        }
+        a
+    }
+
+    /// `b2 + Σ_h w2_h t_h`, summed in four interleaved partial sums (vectorisable).
+    #[inline(always)]
+    fn output(&self, t: &[T; H]) -> T {
+        let mut acc = [T::zero(); 4];
+        let mut chunks = t.chunks_exact(4).zip(self.w2.chunks_exact(4));
+        for (tc, wc) in &mut chunks {
+            for k in 0..4 {
+                acc[k] += wc[k] * tc[k];
+            }
+        }
+        let rest = H - H % 4;
+        let mut y = self.b2;
+        for (tv, wv) in t[rest..].iter().zip(&self.w2[rest..]) {
+            y += *wv * *tv;
+        }
+        y + ((acc[0] + acc[1]) + (acc[2] + acc[3]))
+    }
+
     /// The network's output on normalised inputs, before de-normalisation.
     #[inline]
     pub fn forward_normalised(&self, xn: &[T; I]) -> T {
-        let mut y = self.b2;
-        for ((row, b), w2) in self.w1.iter().zip(&self.b1).zip(&self.w2) {
-            let mut a = *b;
-            for (w, x) in row.iter().zip(xn) {
-                a += *w * *x;
-            }
-            y += *w2 * a.tanh();
+        let mut a = self.pre_activation(xn);
+        for v in a.iter_mut() {
+            *v = self.tanh.eval(*v);
         }
-        y
+        self.output(&a)
+    }
+
+    /// As [`Mlp::forward_normalised`] with libm's `tanh` (for checking the approximation).
+    pub fn forward_normalised_exact(&self, xn: &[T; I]) -> T {
+        let mut a = self.pre_activation(xn);
+        for v in a.iter_mut() {
+            *v = v.tanh();
+        }
+        self.output(&a)
+    }
+
+    #[inline(always)]
+    fn denormalise(&self, yn: T) -> T {
+        (yn + T::one()) * self.out_half_span + self.out_min
     }
 
     /// The network's prediction for a physical input vector, in physical units.
     #[inline]
     pub fn predict(&self, x: &[T; I]) -> T {
-        let yn = self.forward_normalised(&self.normalise(x));
-        (yn + T::one()) * self.out_half_span + self.out_min
+        self.denormalise(self.forward_normalised(&self.normalise(x)))
+    }
+
+    /// As [`Mlp::predict`] with libm's `tanh`.
+    pub fn predict_exact(&self, x: &[T; I]) -> T {
+        self.denormalise(self.forward_normalised_exact(&self.normalise(x)))
+    }
+
+    /// Predictions for many inputs: `out[k] = predict(&xs[k])` for `k < min(len)`, bit for
+    /// bit. Blocks of [`BATCH_BLOCK`] samples go through each hidden unit together, so the
+    /// inner loops run over samples and vectorise.
+    pub fn predict_batch(&self, xs: &[[T; I]], out: &mut [T]) {
+        let n = xs.len().min(out.len());
+        let (xs, out) = (&xs[..n], &mut out[..n]);
+        let mut xb = xs.chunks_exact(BATCH_BLOCK);
+        let mut ob = out.chunks_exact_mut(BATCH_BLOCK);
+        for (xc, oc) in (&mut xb).zip(&mut ob) {
+            self.block(xc, oc);
+        }
+        for (x, o) in xb.remainder().iter().zip(ob.into_remainder()) {
+            *o = self.predict(x);
+        }
+    }
+
+    /// One block: normalised inputs sample-minor, then per hidden unit a pass over samples.
+    #[allow(clippy::needless_range_loop)] // index loops over fixed arrays: what vectorises
+    #[inline(always)]
+    fn block(&self, xs: &[[T; I]], out: &mut [T]) {
+        const B: usize = BATCH_BLOCK;
+        let mut xn = [[T::zero(); B]; I];
+        for (k, x) in xs.iter().enumerate().take(B) {
+            let v = self.normalise(x);
+            for i in 0..I {
+                xn[i][k] = v[i];
+            }
+        }
+        let mut acc = [[T::zero(); B]; 4];
+        let rest = H - H % 4;
+        let mut tail = [self.b2; B];
+        for h in 0..H {
+            let mut a = [self.b1[h]; B];
+            for i in 0..I {
+                let w = self.w1t[i][h];
+                for k in 0..B {
+                    a[k] += w * xn[i][k];
+                }
+            }
+            let w2 = self.w2[h];
+            let dst = if h < rest { &mut acc[h % 4] } else { &mut tail };
+            for k in 0..B {
+                dst[k] += w2 * self.tanh.eval(a[k]);
+            }
+        }
+        for (k, o) in out.iter_mut().enumerate().take(B) {
+            let y = tail[k] + ((acc[0][k] + acc[1][k]) + (acc[2][k] + acc[3][k]));
+            *o = self.denormalise(y);
+        }
     }
 }

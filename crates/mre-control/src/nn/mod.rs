@@ -2,7 +2,8 @@
 //!
 //! A 4-50-1 tanh multilayer perceptron maps (x(t), x(t − Ts), v(t), wanted MRE force F(t)) to the
 //! coil current I(t). Table of contents:
-//! - [`mlp`]: fixed-size, allocation-free inference ([`Mlp`]) and its `f64` parameters ([`MlpParams`]);
+//! - [`mlp`]: fixed-size, allocation-free inference ([`Mlp`], single and batched) and its `f64` parameters ([`MlpParams`]);
+//! - [`tanh`]: the hidden layer's rational `tanh` and its error bound;
 //! - [`nn_inverse`]: the network behind [`InverseModel`](crate::InverseModel), with an input
 //!   guard (training range) and the safety clamp ([`NnInverse`]);
 //! - [`weights`] (`std`): the JSON weights file ([`NnWeights`]), loading and validation;
@@ -14,11 +15,13 @@ use core::fmt;
 pub mod default_weights;
 pub mod mlp;
 pub mod nn_inverse;
+pub mod tanh;
 #[cfg(feature = "std")]
 pub mod weights;
 
 pub use mlp::{Mlp, MlpParams};
 pub use nn_inverse::{GuardStats, NnInverse, NN_INPUTS};
+pub use tanh::{FastTanh, TANH_MAX_ERROR_F32, TANH_MAX_ERROR_F64};
 #[cfg(feature = "std")]
 pub use weights::{LoadError, NnWeights};
 

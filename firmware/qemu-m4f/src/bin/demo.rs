@@ -45,7 +45,12 @@ mod mcu {
                 "step_instructions_mean={}",
                 probe.total * u64::from(per_tick) / u64::from(s.steps.max(1))
             );
-            let _ = writeln!(o, "step_instructions_max={}", u64::from(probe.max) * u64::from(per_tick));
+            let _ = writeln!(
+                o,
+                "step_instructions_max={} at_step={}",
+                u64::from(probe.max) * u64::from(per_tick),
+                probe.max_at
+            );
             let _ = writeln!(o, "stack_peak_init_bytes={init_stack}");
             let _ = writeln!(o, "stack_peak_bytes={}", stack_peak());
             let _ = writeln!(o, "static_ram_bytes={}", mre_fw_qemu::mcu_support::static_ram());
