@@ -32,14 +32,21 @@ fn main() {
         .and_then(|s| s.split_whitespace().next())
         .map(|s| s.parse().expect("DT"))
         .expect("DT= on line 4");
-    assert!((dt - 0.01).abs() < 1e-12, "the demo assumes dt = 0.01 s, got {dt}");
+    assert!(
+        (dt - 0.01).abs() < 1e-12,
+        "the demo assumes dt = 0.01 s, got {dt}"
+    );
     let values: Vec<f64> = lines
         .flat_map(|l| l.split_whitespace())
         .map(|v| v.parse::<f64>().expect("AT2 value"))
         .collect();
     assert_eq!(values.len(), npts, "AT2: NPTS disagrees with the data");
     let mut src = String::new();
-    writeln!(src, "/// El Centro 1940 ELC180 (PEER RSN 6), ground acceleration (m/s²), dt = 0.01 s.").unwrap();
+    writeln!(
+        src,
+        "/// El Centro 1940 ELC180 (PEER RSN 6), ground acceleration (m/s²), dt = 0.01 s."
+    )
+    .unwrap();
     writeln!(src, "pub static ELCENTRO: [f32; {npts}] = [").unwrap();
     for v in &values {
         let a = (v * G) as f32;

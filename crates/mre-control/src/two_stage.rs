@@ -35,6 +35,7 @@ pub struct TwoStage<P, I, T> {
 impl<P, I, T: Real> TwoStage<P, I, T> {
     /// Joins a primary law and an inverse model; `isolator` gives the safety clamp and the
     /// produced-force estimate, `btu` the rolling resistance subtracted before inversion.
+    #[inline]
     pub fn new(
         name: &'static str,
         primary: P,

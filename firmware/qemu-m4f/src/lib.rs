@@ -5,8 +5,7 @@
 //! hash of the current sequence.
 #![no_std]
 
-
-use mre_control::mpc::FixedMpc;
+use mre_control::mpc::StaticFixedMpc;
 use mre_control::nn::NnInverse;
 use mre_control::{Controller, Measurement, TwoStage};
 use mre_model::{Actuation, IsolatedPlant, Isolator, Plant, ShearBuilding, State};
@@ -25,19 +24,32 @@ pub const STEPS_PER_PERIOD: usize = 5;
 /// Plant steps per record sample (record dt = 10 ms).
 pub const STEPS_PER_SAMPLE: usize = 10;
 
-/// The controller of the demo: `mpc-nn`, fixed-size backend, f32, N = 20.
-pub type Ctrl = TwoStage<FixedMpc<f32, FLOORS, 6, 20>, NnInverse<f32>, f32>;
+/// The controller of the demo: `mpc-nn`, fixed-size backend, f32, N = 20, its MPC setup
+/// borrowed from the host-generated constants in flash (`mre_control::mpc::default_setup`).
+pub type Ctrl = TwoStage<StaticFixedMpc<f32, FLOORS, 6, 20>, NnInverse<f32>, f32>;
 
 /// Builds the demo's controller with the default settings (DESIGN §5), or `None` if the
-/// setup fails (it does not with the defaults).
+/// setup fails (it does not with the defaults). Nothing is condensed or factorised: the MPC
+/// borrows its setup, the network converts its f64 constants.
 pub fn controller() -> Option<Ctrl> {
+    let mut slot = core::mem::MaybeUninit::uninit();
+    controller_in(&mut slot).map(|c| c.clone())
+}
+
+/// Builds the controller into `slot` (e.g. a static) and returns it, or `None` if the setup
+/// fails. Written in place, the construction's stack is that of its two parts (the MPC and
+/// the network), not of the whole controller moved through `Option`s.
+#[inline(always)]
+pub fn controller_in(slot: &mut core::mem::MaybeUninit<Ctrl>) -> Option<&mut Ctrl> {
     let iso = Isolator::<f32>::default();
-    let building = ShearBuilding::<f32, FLOORS>::cabinet();
-    let plant = IsolatedPlant::new(building, iso).ok()?;
-    let settings = mre_control::mpc::MpcSettings::default();
-    let mpc = FixedMpc::fixed(&settings, &plant.building, iso, plant.btu).ok()?;
-    let nn = NnInverse::<f32>::default_network_with(iso);
-    Some(TwoStage::new("mpc-nn", mpc, nn, iso, plant.btu))
+    let btu =
+        mre_model::Btu::for_mass(ShearBuilding::<f32, FLOORS>::cabinet().total_mass()).ok()?;
+    let mpc = StaticFixedMpc::from_default_setup(iso, btu).ok()?;
+    use mre_control::nn::default_weights as dw;
+    // `new` (not `default_network_with`, whose unreachable branch is a panic the no-panic
+    // build would refuse): an error is a `None` here.
+    let nn = NnInverse::<f32>::new(&dw::PARAMS, dw::TRAINING_MIN, dw::TRAINING_MAX, iso).ok()?;
+    Some(slot.write(TwoStage::new("mpc-nn", mpc, nn, iso, btu)))
 }
 
 /// Ground acceleration (m/s²) at half-millisecond `j` (t = j · 0.5 ms), linear between the
@@ -175,7 +187,11 @@ fn libm_sqrt(x: f64) -> f64 {
 /// Writes the summary as `key=value` lines (fixed-point decimals from integers, so the text is
 /// identical on every target).
 pub fn print_summary(o: &mut impl core::fmt::Write, s: &Summary) -> core::fmt::Result {
-    writeln!(o, "record=elcentro-elc180 controller=mpc-nn-fixed-f32 steps={}", s.steps)?;
+    writeln!(
+        o,
+        "record=elcentro-elc180 controller=mpc-nn-fixed-f32 steps={}",
+        s.steps
+    )?;
     for i in 0..FLOORS {
         write!(o, "floor{}_peak_accel_mps2=", i + 1)?;
         fixed(o, s.peak_accel[i], 4)?;

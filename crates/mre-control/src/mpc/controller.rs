@@ -134,6 +134,7 @@ where
     /// Hessian. Checks the settings, and that the prediction was made for them: its period
     /// and weights must be those of the settings (else [`MpcError::SetupMismatch`]). Nothing
     /// is condensed or factorised here: the construction is a few copies.
+    #[inline]
     pub fn from_parts(
         settings: &MpcSettings,
         prediction: P,
@@ -160,6 +161,7 @@ where
         Ok(Self::assemble(settings, prediction, solver, isolator, btu))
     }
 
+    #[inline]
     fn assemble(
         settings: &MpcSettings,
         pred: P,
@@ -452,5 +454,19 @@ where
         self.rate_relaxed = 0;
         self.horizon_retries = 0;
         self.sol = QpSolution::default();
+    }
+}
+
+impl StaticFixedMpc<f32, 3, 6, 20> {
+    /// The default MPC in `f32` (default settings, N = 20, the reference cabinet) on the
+    /// constants of [`super::default_setup`]: the construction copies a few hundred bytes and
+    /// computes nothing, so it needs neither a large stack nor a long start-up.
+    #[inline]
+    pub fn from_default_setup(isolator: Isolator<f32>, btu: Btu<f32>) -> Result<Self, MpcError> {
+        use super::default_setup::{HESSIAN_INV_F32, PREDICTION_F32};
+        let settings = MpcSettings::default();
+        let solver =
+            FixedQp::from_inverse(&HESSIAN_INV_F32, FixedOptions::from_settings(&settings))?;
+        Self::from_parts(&settings, &PREDICTION_F32, solver, isolator, btu)
     }
 }

@@ -102,6 +102,7 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
     /// Sets the solver up from the inverse Hessian `M = H⁻¹`, computed elsewhere (on the
     /// host, for constants in flash). Checks that it is finite with a positive diagonal
     /// (else [`MpcError::NotPositiveDefinite`]); it must be the inverse of the QP's Hessian.
+    #[inline]
     pub fn from_inverse(minv: M, opts: FixedOptions<T>) -> Result<Self, MpcError> {
         let m = minv.borrow();
         if N == 0 || !m.iter().all(|v| v.is_finite()) || !(0..N).all(|i| m[(i, i)] > T::zero()) {
@@ -155,7 +156,8 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
         let d = if cn.row < N {
             v[cn.row]
         } else {
-            let j = cn.row - N + 1;
+            // Rate row j ∈ 1..N (clamped so that no index check is left: rows are < 2N − 1).
+            let j = (cn.row + 1 - N).clamp(1, N - 1);
             v[j] - v[j - 1]
         };
         if cn.upper {
@@ -186,7 +188,7 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
                 out[i] = sgn * col[i];
             }
         } else {
-            let j = cn.row - N + 1;
+            let j = (cn.row + 1 - N).clamp(1, N - 1);
             let a = self.minv.borrow().column(j);
             let b = self.minv.borrow().column(j - 1);
             for i in 0..N {
@@ -198,14 +200,20 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
     fn mark(&mut self, cn: Cons, side: i8) {
         if cn.row < N {
             self.in_box[cn.row] = side;
-        } else {
-            self.in_rate[cn.row - N + 1] = side;
+        } else if let Some(r) = self.in_rate.get_mut(cn.row + 1 - N) {
+            *r = side;
         }
+    }
+
+    /// The number of active constraints, as a bound the compiler sees (`≤ N`).
+    #[inline(always)]
+    fn nq(&self) -> usize {
+        self.q.min(N)
     }
 
     /// Solves `L w = d` in place (first `q` entries).
     fn forward(&self, d: &mut [T; N]) {
-        for i in 0..self.q {
+        for i in 0..self.nq() {
             let mut s = d[i];
             for k in 0..i {
                 s -= self.l[i][k] * d[k];
@@ -216,9 +224,10 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
 
     /// Solves `Lᵀ r = w` in place (first `q` entries).
     fn backward(&self, w: &mut [T; N]) {
-        for i in (0..self.q).rev() {
+        let q = self.nq();
+        for i in (0..q).rev() {
             let mut s = w[i];
-            for k in (i + 1)..self.q {
+            for k in (i + 1)..q {
                 s -= self.l[k][i] * w[k];
             }
             w[i] = s / self.l[i][i];
@@ -228,17 +237,20 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
     /// Removes active constraint `k` (keeping the order of the others) and updates the
     /// Cholesky factor by Givens rotations (`O(q²)`); false on a breakdown.
     fn remove(&mut self, k: usize) -> bool {
+        let q = self.nq();
+        if k >= q {
+            return false;
+        }
         self.mark(self.act[k], 0);
-        let q = self.q;
         for i in k..q - 1 {
             self.act[i] = self.act[i + 1];
             self.lam[i] = self.lam[i + 1];
             self.mn[i] = self.mn[i + 1];
             self.l[i] = self.l[i + 1];
         }
-        self.q -= 1;
+        self.q = q - 1;
         // Rows k.. now carry one entry right of the diagonal: rotate columns (i, i+1) away.
-        for i in k..self.q {
+        for i in k..q - 1 {
             let a = self.l[i][i];
             let b = self.l[i][i + 1];
             let rho = (a * a + b * b).sqrt();
@@ -246,7 +258,7 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
                 return false;
             }
             let (cs, sn) = (a / rho, b / rho);
-            for r in i..self.q {
+            for r in i..q - 1 {
                 let x = self.l[r][i];
                 let y = self.l[r][i + 1];
                 self.l[r][i] = cs * x + sn * y;
@@ -260,6 +272,9 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
     /// `w`, and squared pivot `piv2 > 0`.
     fn append(&mut self, cn: Cons, mn: &[T; N], w: &[T; N], piv2: T, lam: T) {
         let q = self.q;
+        if q >= N {
+            return;
+        }
         self.l[q][..q].copy_from_slice(&w[..q]);
         self.l[q][q] = piv2.sqrt();
         self.act[q] = cn;
@@ -275,21 +290,22 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
         let side = if cn.row < N {
             self.in_box[cn.row]
         } else {
-            self.in_rate[cn.row - N + 1]
+            self.in_rate.get(cn.row + 1 - N).copied().unwrap_or(1)
         };
         if side != 0 || self.q >= N {
             return;
         }
+        let q = self.nq();
         let mut mn = [T::zero(); N];
         self.m_n(cn, &mut mn);
         let mut w = [T::zero(); N];
-        for i in 0..self.q {
+        for i in 0..q {
             w[i] = Self::ndot(self.act[i], &mn);
         }
         self.forward(&mut w);
         let scale = Self::ndot(cn, &mn);
         let mut piv2 = scale;
-        for i in 0..self.q {
+        for i in 0..q {
             piv2 -= w[i] * w[i];
         }
         if piv2 > self.eps_dep * scale {
@@ -347,13 +363,13 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
         let status = self.run(qp, warm, out);
         out.status = status;
         if status == SolveStatus::Solved {
-            for k in 0..self.q {
+            for k in 0..self.nq() {
                 let cn = self.act[k];
                 let y = if cn.upper { self.lam[k] } else { -self.lam[k] };
                 if cn.row < N {
                     out.y_box[cn.row] = y;
-                } else {
-                    out.y_rate[cn.row - N + 1] = y;
+                } else if let Some(r) = out.y_rate.get_mut(cn.row + 1 - N) {
+                    *r = y;
                 }
             }
             self.prev = self.act;
@@ -400,7 +416,7 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
         let n_prev = if warm == WarmStart::Cold {
             0
         } else {
-            self.prev_q
+            self.prev_q.min(N)
         };
         for k in 0..n_prev {
             let mut cn = self.prev[k];
@@ -417,13 +433,13 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
                 break;
             }
             // λ = S⁻¹ (N_Wᵀ u* − b_W)
-            for i in 0..self.q {
+            for i in 0..self.nq() {
                 w[i] = Self::ndot(self.act[i], &u0) - Self::bound(qp, self.act[i]);
             }
             self.forward(&mut w);
             self.backward(&mut w);
             let mut worst = (usize::MAX, T::zero());
-            for i in 0..self.q {
+            for i in 0..self.nq() {
                 self.lam[i] = w[i];
                 if w[i] < worst.1 {
                     worst = (i, w[i]);
@@ -439,7 +455,7 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
             }
         }
         let mut u = u0;
-        for k in 0..self.q {
+        for k in 0..self.nq() {
             for i in 0..N {
                 u[i] -= self.lam[k] * self.mn[k][i];
             }
@@ -464,14 +480,14 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
                 }
                 iters += 1;
                 // r = S⁻¹ N_Wᵀ M n_p; z = M n_p − Σ r_k M n_k
-                for i in 0..self.q {
+                for i in 0..self.nq() {
                     w[i] = Self::ndot(self.act[i], &mp);
                 }
                 self.forward(&mut w);
                 let fw = w;
                 self.backward(&mut w);
                 let mut z = mp;
-                for k in 0..self.q {
+                for k in 0..self.nq() {
                     for i in 0..N {
                         z[i] -= w[k] * self.mn[k][i];
                     }
@@ -483,7 +499,7 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
                     None
                 };
                 let mut partial: Option<(usize, T)> = None;
-                for k in 0..self.q {
+                for k in 0..self.nq() {
                     if w[k] > T::zero() {
                         let t = self.lam[k] / w[k];
                         if partial.is_none_or(|(_, tb)| t < tb) {
@@ -502,7 +518,7 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
                         u[i] -= t * z[i];
                     }
                 }
-                for k in 0..self.q {
+                for k in 0..self.nq() {
                     self.lam[k] -= t * w[k];
                 }
                 lam_p += t;
@@ -515,7 +531,9 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
                         continue 'outer;
                     }
                     Some(k) => {
-                        self.lam[k] = T::zero();
+                        if let Some(l) = self.lam.get_mut(k) {
+                            *l = T::zero();
+                        }
                         if !self.remove(k) {
                             break 'outer SolveStatus::NumericalError;
                         }
@@ -525,12 +543,12 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
                             // multiplier only if that is positive, else it stays out.
                             if lam_p > T::zero() {
                                 let mut wn = [T::zero(); N];
-                                for i in 0..self.q {
+                                for i in 0..self.nq() {
                                     wn[i] = Self::ndot(self.act[i], &mp);
                                 }
                                 self.forward(&mut wn);
                                 let mut piv2 = npmnp;
-                                for i in 0..self.q {
+                                for i in 0..self.nq() {
                                     piv2 -= wn[i] * wn[i];
                                 }
                                 if piv2 > self.eps_dep * npmnp && self.q < N {

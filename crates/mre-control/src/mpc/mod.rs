@@ -12,6 +12,8 @@
 //! - [`clarabel_backend`]: the Clarabel solver (`std`);
 //! - [`kkt`]: an independent optimality (KKT) check of any solution;
 //! - [`controller`]: the [`Mpc`] primary law with its fallbacks;
+//! - [`default_setup`]: the default setup (prediction, inverse Hessian) as `f32` constants for
+//!   firmware, generated on the host by [`codegen`] (`std`);
 //! - [`runtime`]: an MPC whose horizon and backend are chosen at run time (`std`).
 
 // Dense linear algebra on fixed arrays reads best with explicit indices.
@@ -24,12 +26,16 @@ pub mod prediction;
 pub mod qp;
 pub mod settings;
 
+pub mod default_setup;
+
 #[cfg(feature = "std")]
 pub mod clarabel_backend;
 #[cfg(feature = "std")]
+pub mod codegen;
+#[cfg(feature = "std")]
 pub mod runtime;
 
-pub use controller::{FixedMpc, Mpc};
+pub use controller::{FixedMpc, Mpc, StaticFixedMpc};
 pub use fixed::{iteration_cap, FixedOptions, FixedQp, WarmStart};
 pub use qp::{CondensedQp, QpSolution, QpSolver, QpStep};
 pub use settings::{BandMode, MpcBackend, MpcError, MpcSettings, Preview, SUPPORTED_HORIZONS};

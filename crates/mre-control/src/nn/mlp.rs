@@ -132,6 +132,7 @@ pub const BATCH_BLOCK: usize = 16;
 
 impl<T: Real, const I: usize, const H: usize> Mlp<T, I, H> {
     /// Builds the network from validated `f64` parameters, converting them to `T`.
+    #[inline]
     pub fn new(p: &MlpParams<I, H>) -> Result<Self, NnError> {
         p.validate()?;
         let mut w1t = [[T::zero(); H]; I];

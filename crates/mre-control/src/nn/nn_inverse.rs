@@ -39,6 +39,7 @@ pub struct NnInverse<T, const H: usize = 50> {
 impl<T: Real, const H: usize> NnInverse<T, H> {
     /// Builds the inverse from `f64` parameters, the per-input range seen in training
     /// (`range_min[i] ≤ range_max[i]`, in the input order of [`NN_INPUTS`]) and an isolator.
+    #[inline]
     pub fn new(
         params: &MlpParams<NN_INPUTS, H>,
         range_min: [f64; NN_INPUTS],

@@ -12,10 +12,20 @@
 mod mcu {
     use core::fmt::Write as _;
 
+    use core::mem::MaybeUninit;
     use cortex_m_rt::entry;
     use cortex_m_semihosting::{debug, hio};
-    use mre_fw_qemu::{controller, run, Probe, ELCENTRO};
-    use mre_fw_qemu::mcu_support::{calibrate, paint_stack, stack_peak, Ticks, TickProbe};
+
+    use mre_fw_qemu::mcu_support::{calibrate, paint_stack, stack_peak, TickProbe, Ticks};
+    use mre_fw_qemu::{controller_in, run, Ctrl, ELCENTRO};
+
+    /// The controller's storage: a static, built in place at start-up.
+    static mut CTRL: MaybeUninit<Ctrl> = MaybeUninit::uninit();
+
+    #[inline(never)]
+    fn init(slot: &'static mut MaybeUninit<Ctrl>) -> Option<&'static mut Ctrl> {
+        controller_in(slot)
+    }
 
     #[entry]
     fn main() -> ! {
@@ -24,10 +34,11 @@ mod mcu {
         let mut ticks = Ticks::start();
         let per_tick = calibrate(&mut ticks);
         let t0 = ticks.now();
-        let ctrl = controller();
+        // SAFETY: the only reference to CTRL, taken once, before any interrupt is enabled.
+        let ctrl = init(unsafe { &mut *core::ptr::addr_of_mut!(CTRL) });
         let t_init = ticks.elapsed_since(t0);
         let init_stack = stack_peak();
-        let Some(mut ctrl) = ctrl else {
+        let Some(ctrl) = ctrl else {
             if let Some(o) = out.as_mut() {
                 let _ = writeln!(o, "error: controller setup failed");
             }
@@ -35,11 +46,15 @@ mod mcu {
             loop {}
         };
         let mut probe = TickProbe::new(ticks);
-        let s = run(&mut ctrl, &ELCENTRO, &mut probe);
+        let s = run(ctrl, &ELCENTRO, &mut probe);
         if let Some(o) = out.as_mut() {
             let _ = mre_fw_qemu::print_summary(o, &s);
             let _ = writeln!(o, "instructions_per_tick={per_tick}");
-            let _ = writeln!(o, "init_instructions={}", u64::from(t_init) * u64::from(per_tick));
+            let _ = writeln!(
+                o,
+                "init_instructions={}",
+                u64::from(t_init) * u64::from(per_tick)
+            );
             let _ = writeln!(
                 o,
                 "step_instructions_mean={}",
@@ -53,13 +68,28 @@ mod mcu {
             );
             let _ = writeln!(o, "stack_peak_init_bytes={init_stack}");
             let _ = writeln!(o, "stack_peak_bytes={}", stack_peak());
-            let _ = writeln!(o, "static_ram_bytes={}", mre_fw_qemu::mcu_support::static_ram());
+            let _ = writeln!(
+                o,
+                "static_ram_bytes={}",
+                mre_fw_qemu::mcu_support::static_ram()
+            );
         }
-        let _ = &mut probe as &mut dyn Probe;
         debug::exit(debug::EXIT_SUCCESS);
         loop {}
     }
 
+    #[cfg(feature = "no-panic")]
+    #[panic_handler]
+    fn panic(_: &core::panic::PanicInfo) -> ! {
+        extern "C" {
+            /// Deliberately undefined: referenced only if a panic is reachable.
+            fn mre_panic_is_reachable() -> !;
+        }
+        // SAFETY: never runs; the link fails if this call survives optimisation.
+        unsafe { mre_panic_is_reachable() }
+    }
+
+    #[cfg(not(feature = "no-panic"))]
     #[panic_handler]
     fn panic(_: &core::panic::PanicInfo) -> ! {
         // A real board drives the coil to 0 A here (the passive-off isolator is safe).

@@ -19,17 +19,26 @@ mod mcu {
         let mut out = hio::hstdout().ok();
         let mut ticks = Ticks::start();
         let per = u64::from(calibrate(&mut ticks));
-        let Some(mut ctrl) = controller() else { loop {} };
+        let Some(mut ctrl) = controller() else {
+            loop {}
+        };
         let iso = Isolator::<f32>::default();
-        let Ok(plant) = IsolatedPlant::new(ShearBuilding::<f32, FLOORS>::cabinet(), iso) else { loop {} };
+        let Ok(plant) = IsolatedPlant::new(ShearBuilding::<f32, FLOORS>::cabinet(), iso) else {
+            loop {}
+        };
         let mut s = State::<f32, FLOORS>::rest();
-        let (mut t_mpc, mut t_nn, mut max_mpc, mut max_nn, mut steps) = (0u64, 0u64, 0u32, 0u32, 0u64);
+        let (mut t_mpc, mut t_nn, mut max_mpc, mut max_nn, mut steps) =
+            (0u64, 0u64, 0u32, 0u32, 0u64);
         let mut current = 0.0f32;
         let n = (ELCENTRO.len() - 1) * 10;
         for k in 0..=n {
             let ag = ground_at_half_ms(&ELCENTRO, 2 * k);
             if k % 5 == 0 {
-                let m = mre_control::Measurement { t: k as f32 * 1e-3, state: s, ag };
+                let m = mre_control::Measurement {
+                    t: k as f32 * 1e-3,
+                    state: s,
+                    ag,
+                };
                 let t0 = ticks.now();
                 let (u, _) = ctrl.primary.desired_force(&m);
                 let d1 = ticks.elapsed_since(t0);
@@ -38,7 +47,8 @@ mod mcu {
                 let o = ctrl.inverse.current(x, v, u - plant.btu.force(v));
                 let d2 = ticks.elapsed_since(t1);
                 current = iso.clamp_current(x, o.current);
-                ctrl.primary.observe_applied(iso.force(x, v, current) + plant.btu.force(v));
+                ctrl.primary
+                    .observe_applied(iso.force(x, v, current) + plant.btu.force(v));
                 t_mpc += u64::from(d1);
                 t_nn += u64::from(d2);
                 max_mpc = max_mpc.max(d1);
@@ -46,13 +56,27 @@ mod mcu {
                 steps += 1;
             }
             if k < n {
-                let g = [ag, ground_at_half_ms(&ELCENTRO, 2 * k + 1), ground_at_half_ms(&ELCENTRO, 2 * k + 2)];
+                let g = [
+                    ag,
+                    ground_at_half_ms(&ELCENTRO, 2 * k + 1),
+                    ground_at_half_ms(&ELCENTRO, 2 * k + 2),
+                ];
                 s = plant.rk4_step(&s, 1e-3, g, Actuation::Current(current));
             }
         }
         if let Some(o) = out.as_mut() {
-            let _ = writeln!(o, "mpc mean={} max={}", t_mpc * per / steps, u64::from(max_mpc) * per);
-            let _ = writeln!(o, "nn  mean={} max={}", t_nn * per / steps, u64::from(max_nn) * per);
+            let _ = writeln!(
+                o,
+                "mpc mean={} max={}",
+                t_mpc * per / steps,
+                u64::from(max_mpc) * per
+            );
+            let _ = writeln!(
+                o,
+                "nn  mean={} max={}",
+                t_nn * per / steps,
+                u64::from(max_nn) * per
+            );
         }
         debug::exit(debug::EXIT_SUCCESS);
         loop {}
