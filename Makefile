@@ -23,6 +23,7 @@ ifeq ($(SKIP_THUMB),1)
 else
 	$(CARGO) build -p mre-model --no-default-features --target $(THUMB)
 	$(CARGO) build -p mre-control --no-default-features --target $(THUMB)
+	$(CARGO) build -p mre-ffi --target $(THUMB)
 endif
 
 # The main job: the El Centro comparison with the bundled data.
@@ -61,3 +62,71 @@ nn-weights:
 	target/release/mre-sim campaign --out target/campaign --seed 1
 	target/release/mre-sim train --data target/campaign/inverse.csv --out data/nn_inverse.json --seed 6 --quiet
 	target/release/mre-sim gen-weights --weights data/nn_inverse.json --out crates/mre-control/src/nn/default_weights.rs
+
+# ---- Firmware (README "Firmware") -------------------------------------------------------
+# firmware/qemu-m4f is its own workspace (target thumbv7em-none-eabihf, QEMU runner, LTO,
+# panic = abort). `make firmware`: builds the demo and the controller-only firmware, builds
+# both again with the panic handler as an undefined symbol (links only if no panic is
+# reachable), runs them on QEMU mps2-an386, requires the demo's summary and hash to be the
+# committed ones (expected-summary.txt), runs the host twin (same no_std code: the same
+# summary and hash; with std: within the stated tolerance) and checks the budgets.
+FW := firmware/qemu-m4f
+FW_BIN := $(FW)/target/thumbv7em-none-eabihf/release
+FW_OUT := target/firmware
+HOST_TRIPLE := $(shell rustc -vV | sed -n 's/host: //p')
+QEMU := qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -icount shift=0 -semihosting-config enable=on,target=native -kernel
+
+.PHONY: firmware firmware-build firmware-run firmware-host firmware-bless ffi-header ffi-header-check ffi-c
+
+firmware: firmware-build firmware-run firmware-host
+	python3 firmware/check_budgets.py firmware/budgets.toml $(FW_BIN)/demo $(FW_OUT)/demo.out $(FW_BIN)/controller-only $(FW_OUT)/controller.out
+
+firmware-build:
+	cd $(FW) && $(CARGO) build --release --bins --features no-panic --target-dir target/no-panic
+	@echo "== no-panic builds linked: no panic is reachable from construction or step"
+	cd $(FW) && $(CARGO) build --release --bins
+
+firmware-run: firmware-build
+	mkdir -p $(FW_OUT)
+	$(QEMU) $(FW_BIN)/demo | tee $(FW_OUT)/demo.out
+	$(QEMU) $(FW_BIN)/controller-only | tee $(FW_OUT)/controller.out
+	head -n $$(wc -l < $(FW)/expected-summary.txt) $(FW_OUT)/demo.out | diff -u $(FW)/expected-summary.txt - \
+	  || { echo "!!! the MCU's summary/hash differs from $(FW)/expected-summary.txt (make firmware-bless after a deliberate change)"; exit 1; }
+	@echo "== MCU summary and hash identical to $(FW)/expected-summary.txt"
+
+firmware-host:
+	cd $(FW) && $(CARGO) test --release --target $(HOST_TRIPLE) -- --nocapture
+	cd $(FW) && $(CARGO) test --release --target $(HOST_TRIPLE) --features std -- --nocapture
+
+firmware-bless: firmware-build
+	$(QEMU) $(FW_BIN)/demo | head -n 7 > $(FW)/expected-summary.txt
+	cat $(FW)/expected-summary.txt
+
+# The C API: header generation and its check, the C example on QEMU and the host C test.
+FFI := crates/mre-ffi
+FFI_OUT := target/ffi-c
+ARM_CFLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -O2 -ffp-contract=off -ffunction-sections -fdata-sections -std=c11 -Wall -Wextra -Werror
+
+ffi-header:
+	cbindgen --config $(FFI)/cbindgen.toml --crate mre-ffi --output $(FFI)/include/mre.h --quiet
+
+ffi-header-check:
+	mkdir -p $(FFI_OUT)
+	cbindgen --config $(FFI)/cbindgen.toml --crate mre-ffi --output $(FFI_OUT)/mre.h --quiet
+	diff -u $(FFI)/include/mre.h $(FFI_OUT)/mre.h || { echo "!!! $(FFI)/include/mre.h is stale: run make ffi-header"; exit 1; }
+	@echo "== include/mre.h is what cbindgen generates"
+
+ffi-c:
+	mkdir -p $(FFI_OUT)
+	$(CARGO) build -p mre-ffi --release --target $(THUMB)
+	$(CARGO) build -p mre-ffi --release
+	$(FFI)/examples/c/gen_record.sh data/elcentro/RSN6_IMPVALL.I_I-ELC180-hor1.AT2 > $(FFI_OUT)/elcentro.h
+	arm-none-eabi-gcc $(ARM_CFLAGS) -I$(FFI)/include -I$(FFI_OUT) $(FFI)/examples/c/qemu_demo.c $(FFI)/examples/c/startup.c \
+	  -T $(FFI)/examples/c/mps2-an386.ld -Wl,--gc-sections -Wl,--no-warn-rwx-segments --specs=rdimon.specs \
+	  target/$(THUMB)/release/libmre_ffi.a -lm -o $(FFI_OUT)/qemu_demo.elf
+	qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -semihosting-config enable=on,target=native -kernel $(FFI_OUT)/qemu_demo.elf | tee $(FFI_OUT)/qemu_demo.out
+	grep -qx "$$(grep '^hash=' $(FW)/expected-summary.txt)" $(FFI_OUT)/qemu_demo.out \
+	  || { echo "!!! the C example's hash differs from the Rust firmware's ($(FW)/expected-summary.txt)"; exit 1; }
+	@echo "== C example on QEMU: same hash as the Rust firmware"
+	cc -std=c11 -O2 -Wall -Wextra -Werror -I$(FFI)/include $(FFI)/tests/c/test_host.c target/release/libmre_ffi.a -lpthread -ldl -lm -o $(FFI_OUT)/test_host
+	$(FFI_OUT)/test_host

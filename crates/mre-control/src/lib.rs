@@ -10,13 +10,15 @@
 //! - [`nn`]: the neural-network inverse model: fixed-size MLP inference, weights, [`NnInverse`];
 //! - [`two_stage`]: a [`PrimaryLaw`] (desired force) joined to an inverse model and the safety clamp;
 //! - [`baselines`]: the literature's controllers (passive, on-off, Lyapunov, clipped-optimal, LQR + inverse, sliding mode);
-//! - [`mpc`]: the constrained MPC primary law, with a Clarabel and a fixed-size backend.
+//! - [`mpc`]: the constrained MPC primary law, with a Clarabel and a fixed-size backend;
+//! - [`embedded`]: the firmware controller (`mpc-nn`, f32, setup in flash), built in place.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod baselines;
 pub mod controller;
+pub mod embedded;
 pub mod inverse;
 pub mod mpc;
 pub mod nn;

@@ -5,9 +5,7 @@
 //! hash of the current sequence.
 #![no_std]
 
-use mre_control::mpc::StaticFixedMpc;
-use mre_control::nn::NnInverse;
-use mre_control::{Controller, Measurement, TwoStage};
+use mre_control::{Controller, Measurement};
 use mre_model::{Actuation, IsolatedPlant, Isolator, Plant, ShearBuilding, State};
 
 mod record {
@@ -25,31 +23,20 @@ pub const STEPS_PER_PERIOD: usize = 5;
 pub const STEPS_PER_SAMPLE: usize = 10;
 
 /// The controller of the demo: `mpc-nn`, fixed-size backend, f32, N = 20, its MPC setup
-/// borrowed from the host-generated constants in flash (`mre_control::mpc::default_setup`).
-pub type Ctrl = TwoStage<StaticFixedMpc<f32, FLOORS, 6, 20>, NnInverse<f32>, f32>;
+/// borrowed from the host-generated constants in flash (`mre_control::embedded`).
+pub type Ctrl = mre_control::embedded::MpcNnF32;
 
-/// Builds the demo's controller with the default settings (DESIGN §5), or `None` if the
-/// setup fails (it does not with the defaults). Nothing is condensed or factorised: the MPC
-/// borrows its setup, the network converts its f64 constants.
+/// Builds the demo's controller (by value, for the host), or `None` if the setup fails (it
+/// does not with the shipped constants).
 pub fn controller() -> Option<Ctrl> {
     let mut slot = core::mem::MaybeUninit::uninit();
     controller_in(&mut slot).map(|c| c.clone())
 }
 
-/// Builds the controller into `slot` (e.g. a static) and returns it, or `None` if the setup
-/// fails. Written in place, the construction's stack is that of its two parts (the MPC and
-/// the network), not of the whole controller moved through `Option`s.
+/// Builds the controller into `slot` (a static on the MCU) and returns it, or `None`.
 #[inline(always)]
 pub fn controller_in(slot: &mut core::mem::MaybeUninit<Ctrl>) -> Option<&mut Ctrl> {
-    let iso = Isolator::<f32>::default();
-    let btu =
-        mre_model::Btu::for_mass(ShearBuilding::<f32, FLOORS>::cabinet().total_mass()).ok()?;
-    let mpc = StaticFixedMpc::from_default_setup(iso, btu).ok()?;
-    use mre_control::nn::default_weights as dw;
-    // `new` (not `default_network_with`, whose unreachable branch is a panic the no-panic
-    // build would refuse): an error is a `None` here.
-    let nn = NnInverse::<f32>::new(&dw::PARAMS, dw::TRAINING_MIN, dw::TRAINING_MAX, iso).ok()?;
-    Some(slot.write(TwoStage::new("mpc-nn", mpc, nn, iso, btu)))
+    mre_control::embedded::mpc_nn_f32_in(slot).ok()
 }
 
 /// Ground acceleration (m/s²) at half-millisecond `j` (t = j · 0.5 ms), linear between the
