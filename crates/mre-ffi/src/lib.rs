@@ -111,7 +111,7 @@ fn inner<'a>(storage: *mut MreController) -> Result<&'a mut MpcNnF32, MreStatus>
     if storage.is_null() {
         return Err(MreStatus::MreNullPointer);
     }
-    if storage as usize % MRE_CONTROLLER_ALIGN != 0 {
+    if !(storage as usize).is_multiple_of(MRE_CONTROLLER_ALIGN) {
         return Err(MreStatus::MreMisaligned);
     }
     let p = storage.cast::<Inner>();
@@ -138,7 +138,7 @@ pub unsafe extern "C" fn mre_init(storage: *mut MreController) -> MreStatus {
     if storage.is_null() {
         return MreStatus::MreNullPointer;
     }
-    if storage as usize % MRE_CONTROLLER_ALIGN != 0 {
+    if !(storage as usize).is_multiple_of(MRE_CONTROLLER_ALIGN) {
         return MreStatus::MreMisaligned;
     }
     let p = storage.cast::<Inner>();
@@ -263,7 +263,7 @@ fn plant_inner<'a>(p: *mut MrePlant) -> Result<&'a mut PlantInner, MreStatus> {
     if p.is_null() {
         return Err(MreStatus::MreNullPointer);
     }
-    if p as usize % MRE_CONTROLLER_ALIGN != 0 {
+    if !(p as usize).is_multiple_of(MRE_CONTROLLER_ALIGN) {
         return Err(MreStatus::MreMisaligned);
     }
     let q = p.cast::<PlantInner>();
@@ -285,7 +285,7 @@ pub unsafe extern "C" fn mre_plant_init(p: *mut MrePlant) -> MreStatus {
     if p.is_null() {
         return MreStatus::MreNullPointer;
     }
-    if p as usize % MRE_CONTROLLER_ALIGN != 0 {
+    if !(p as usize).is_multiple_of(MRE_CONTROLLER_ALIGN) {
         return MreStatus::MreMisaligned;
     }
     let Ok(plant) = IsolatedPlant::new(

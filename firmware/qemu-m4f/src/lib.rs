@@ -4,6 +4,8 @@
 //! under QEMU (`src/bin/demo.rs`) and on the host (`tests/host.rs`), and both print the same
 //! hash of the current sequence.
 #![no_std]
+// Halting loops after the semihosting exit; index loops over fixed arrays.
+#![allow(clippy::empty_loop, clippy::needless_range_loop)]
 
 use mre_control::{Controller, Measurement};
 use mre_model::{Actuation, IsolatedPlant, Isolator, Plant, ShearBuilding, State};

@@ -6,6 +6,7 @@
 //! the binary links only if no panic is reachable from construction or `step`.
 #![cfg_attr(target_os = "none", no_std)]
 #![cfg_attr(target_os = "none", no_main)]
+#![allow(clippy::empty_loop)] // halting loops after the semihosting exit
 
 #[cfg(target_os = "none")]
 mod mcu {

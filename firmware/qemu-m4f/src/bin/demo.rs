@@ -7,6 +7,7 @@
 //! MCU measurements.
 #![cfg_attr(target_os = "none", no_std)]
 #![cfg_attr(target_os = "none", no_main)]
+#![allow(clippy::empty_loop)] // halting loops after the semihosting exit
 
 #[cfg(target_os = "none")]
 mod mcu {

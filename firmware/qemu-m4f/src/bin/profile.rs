@@ -2,6 +2,7 @@
 //! network inverse timed apart over the El Centro run (`cargo run --release --bin profile`).
 #![cfg_attr(target_os = "none", no_std)]
 #![cfg_attr(target_os = "none", no_main)]
+#![allow(clippy::empty_loop)] // halting loops after the semihosting exit
 
 #[cfg(target_os = "none")]
 mod mcu {
