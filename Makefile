@@ -82,7 +82,7 @@ firmware: firmware-build firmware-run firmware-host
 	python3 firmware/check_budgets.py firmware/budgets.toml $(FW_BIN)/demo $(FW_OUT)/demo.out $(FW_BIN)/controller-only $(FW_OUT)/controller.out
 
 firmware-build:
-	cd $(FW) && $(CARGO) build --release --bins --features no-panic --target-dir target/no-panic
+	cd $(FW) && $(CARGO) build --release --bins --features no-panic
 	@echo "== no-panic builds linked: no panic is reachable from construction or step"
 	cd $(FW) && $(CARGO) build --release --bins
 

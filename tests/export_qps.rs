@@ -60,7 +60,7 @@ fn export_qps_lines_are_valid_and_optimal() {
         "--horizon",
         "10",
         "--duration",
-        "1.5",
+        "4",
     ])
     .unwrap();
     let text = std::fs::read_to_string(&file).unwrap();
@@ -69,6 +69,7 @@ fn export_qps_lines_are_valid_and_optimal() {
     let mut count = 0;
     let mut last_k = None;
     let mut active_rows = 0;
+    let mut hard_active = 0;
     for (i, l) in text.lines().enumerate() {
         let line = i + 1;
         let v: Value = serde_json::from_str(l).unwrap_or_else(|e| panic!("line {line}: {e}"));
@@ -132,20 +133,30 @@ fn export_qps_lines_are_valid_and_optimal() {
                 "line {line}: {b} {st}"
             );
             let r = kkt::check(&h, &g, &a, &lb, &ub, &u, &y, 1e-5 * s.u_max).expect("sizes");
+            // Clarabel stops on a duality gap relative to the objective itself where that
+            // exceeds the problem's scale (the hard stretch, beyond the envelope).
+            let gap_scale = obj_scale.max(objective(&h, &g, &u).abs());
             let ok = if b == "fixed" {
                 r.holds(1e-9, 1e-9 * grad, 1e-9 * s.u_max, 1e-9 * obj_scale)
             } else {
                 r.stationarity <= 1e-6 * r.scale + 1e-9 * grad
                     && r.primal <= 1e-6 * s.u_max
-                    && r.complementarity <= 1e-6 * obj_scale
+                    && r.complementarity <= 1e-6 * gap_scale
             };
             assert!(ok, "line {line}: {b} fails KKT: {r:?}");
-            active_rows += y.iter().filter(|y| y.abs() > 0.0).count();
+            let active = y.iter().filter(|y| y.abs() > 0.0).count();
+            active_rows += active;
+            if t >= 2.0 {
+                hard_active += active;
+            }
             objs.push(objective(&h, &g, &u));
         }
-        // Both are optimal for the same strictly convex QP: the same objective.
+        // Both are optimal for the same strictly convex QP: the same objective, to Clarabel's
+        // relative gap (1e-6 of the objective itself where it exceeds the problem's scale, as
+        // on the hard stretch, where the state beyond the envelope makes g large).
+        let obj_tol = 1e-6 * obj_scale.max(objs[0].abs()).max(objs[1].abs());
         assert!(
-            (objs[0] - objs[1]).abs() <= 1e-6 * obj_scale,
+            (objs[0] - objs[1]).abs() <= obj_tol,
             "line {line}: objectives {} vs {}",
             objs[0],
             objs[1]
@@ -160,10 +171,15 @@ fn export_qps_lines_are_valid_and_optimal() {
         );
         count += 1;
     }
-    // 1.5 s at 5 ms: 301 control steps; none may be missing on this easy stretch.
-    assert_eq!(count, 301, "lines written");
+    // 4 s at 5 ms: 801 control steps, through the strongest shaking of the record (2–4 s,
+    // stroke beyond the 5 mm envelope, the band pinning u₀); none may be missing.
+    assert_eq!(count, 801, "lines written");
     // The record must exercise the constraints, or the KKT check above proves little.
     assert!(active_rows > 0, "no constraint was ever active");
+    assert!(
+        hard_active > 0,
+        "no constraint active on the hard stretch (t >= 2 s)"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
