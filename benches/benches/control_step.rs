@@ -75,19 +75,22 @@ fn benches(c: &mut Criterion) {
     println!("control_step: heap allocations in 1000 mpc-nn fixed N=20 steps: {allocs}");
     // Per-step median and p99 (criterion reports batch means): each step timed alone
     // (the clock adds some 20-40 ns).
+    let mut failed = 0u32;
     let mut t_ns: Vec<f64> = ms
         .iter()
         .cycle()
         .take(4 * ms.len())
         .map(|m| {
             let t0 = std::time::Instant::now();
-            black_box(Controller::<f64, 3>::step(&mut fixed, black_box(m)));
-            t0.elapsed().as_secs_f64() * 1e9
+            let cmd = black_box(Controller::<f64, 3>::step(&mut fixed, black_box(m)));
+            let dt = t0.elapsed().as_secs_f64() * 1e9;
+            failed += u32::from(!cmd.diag.status.is_ok());
+            dt
         })
         .collect();
     t_ns.sort_by(f64::total_cmp);
     println!(
-        "control_step: mpc-nn fixed N=20 f64 per step over {} steps: median {:.0} ns, p99 {:.0} ns",
+        "control_step: mpc-nn fixed N=20 f64 per step over {} steps: median {:.0} ns, p99 {:.0} ns; failed solves {failed}",
         t_ns.len(),
         t_ns[t_ns.len() / 2],
         t_ns[t_ns.len() * 99 / 100]
@@ -96,14 +99,16 @@ fn benches(c: &mut Criterion) {
     let mut g = c.benchmark_group("control_step");
     g.warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(2));
-    let mut i = 0;
+    let (mut i, mut failed) = (0, 0u64);
     g.bench_function("mpc-nn fixed N=20 f64", |b| {
         b.iter(|| {
             let cmd = Controller::<f64, 3>::step(&mut fixed, black_box(&ms[i % ms.len()]));
             i += 1;
+            failed += u64::from(!cmd.diag.status.is_ok());
             black_box(cmd.current)
         })
     });
+    println!("control_step: mpc-nn fixed N=20 f64: {failed} failed solves in {i} steps");
 
     let iso32 = Isolator::<f32>::default();
     let plant32 = IsolatedPlant::new(ShearBuilding::<f32, 3>::cabinet(), iso32).expect("plant");
@@ -116,25 +121,29 @@ fn benches(c: &mut Criterion) {
         iso32,
         plant32.btu,
     );
-    let mut i = 0;
+    let (mut i, mut failed) = (0, 0u64);
     g.bench_function("mpc-nn fixed N=20 f32", |b| {
         b.iter(|| {
             let cmd = Controller::<f32, 3>::step(&mut fixed32, black_box(&ms32[i % ms32.len()]));
             i += 1;
+            failed += u64::from(!cmd.diag.status.is_ok());
             black_box(cmd.current)
         })
     });
+    println!("control_step: mpc-nn fixed N=20 f32: {failed} failed solves in {i} steps");
 
     let mpc = ClarabelMpc::<3, 6, 20>::clarabel(&s, &plant.building, iso, plant.btu).expect("MPC");
     let mut clar = TwoStage::new("mpc-nn", mpc, nn, iso, plant.btu);
-    let mut i = 0;
+    let (mut i, mut failed) = (0, 0u64);
     g.bench_function("mpc-nn clarabel N=20 f64", |b| {
         b.iter(|| {
             let cmd = Controller::<f64, 3>::step(&mut clar, black_box(&ms[i % ms.len()]));
             i += 1;
+            failed += u64::from(!cmd.diag.status.is_ok());
             black_box(cmd.current)
         })
     });
+    println!("control_step: mpc-nn clarabel N=20 f64: {failed} failed solves in {i} steps");
     g.finish();
 }
 

@@ -64,7 +64,50 @@ fn benches(c: &mut Criterion) {
             black_box(&out);
         })
     });
+    let mut out32 = vec![0.0f32; xs32.len()];
+    g.bench_function(
+        format!("mlp predict_batch f64, {} samples", xs.len()),
+        |b| {
+            b.iter(|| {
+                nn64.network().predict_batch(black_box(&xs), &mut out);
+                black_box(&out);
+            })
+        },
+    );
+    g.bench_function(
+        format!("mlp predict_batch f32, {} samples", xs32.len()),
+        |b| {
+            b.iter(|| {
+                nn32.network().predict_batch(black_box(&xs32), &mut out32);
+                black_box(&out32);
+            })
+        },
+    );
     g.finish();
+    // Per sample, best of 20 passes over the inputs (criterion's figures above are per pass).
+    for (name, pass) in [
+        (
+            "f64",
+            &mut (|| nn64.network().predict_batch(black_box(&xs), &mut out)) as &mut dyn FnMut(),
+        ),
+        (
+            "f32",
+            &mut (|| nn32.network().predict_batch(black_box(&xs32), &mut out32)),
+        ),
+    ] {
+        let best = (0..20)
+            .map(|_| {
+                let t0 = std::time::Instant::now();
+                pass();
+                t0.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min);
+        println!(
+            "nn: predict_batch {name}: {:.1} ns per sample ({} samples)",
+            best * 1e9 / xs.len() as f64,
+            xs.len()
+        );
+    }
 }
 
 criterion_group!(nn, benches);

@@ -152,12 +152,13 @@ def bench_qps(args: argparse.Namespace) -> dict:
                 f"{r['max_du0']:.3g}",
                 f"{r['max_du0_vs_fixed']:.3g}",
                 "yes" if min(r["max_du0"], r["max_du0_vs_fixed"]) <= tol else "NO",
+                str(r.get("failed_solves", r.get("failed", "?"))),
             ])
         table(
             f"MPC QPs, N = {n}: {len(lines)} QPs of El Centro mpc-nn (OSQP eps {o['eps']:g}, "
             f"OSQP wall incl. Python {o['median_wall_us']:.1f} us median; largest first-move "
             f"difference from the stored solutions, tolerance 1e-3*u_max = {tol:g} N; stored fixed-vs-clarabel {pair:.3g} N)",
-            ["solver", "median us", "p99 us", "iter", "osqp/this", "du0 vs clarabel N", "du0 vs fixed N", "<=tol"],
+            ["solver", "median us", "p99 us", "iter", "osqp/this", "du0 vs clarabel N", "du0 vs fixed N", "<=tol", "failed"],
             rows,
         )
     return res

@@ -59,6 +59,7 @@ fn time_backend<const N: usize, S: QpSolver<f64, N>>(
 ) -> serde_json::Value {
     let mut sol = QpSolution::<f64, N>::default();
     let (mut times, mut iters, mut du0) = (Vec::new(), Vec::new(), (0.0f64, 0.0f64));
+    let mut failed = 0u64;
     for pass in 0..repeat {
         solver.reset();
         for (qp, u0) in qps.iter().zip(reference_u0) {
@@ -71,9 +72,12 @@ fn time_backend<const N: usize, S: QpSolver<f64, N>>(
                 du0.1 = du0.1.max((sol.u[0] - u0.1).abs());
             }
             times.push(dt.as_secs_f64() * 1e6);
+            failed += u64::from(!sol.status.is_ok());
         }
     }
-    summary(times, &iters, du0)
+    let mut v = summary(times, &iters, du0);
+    v["failed_solves"] = serde_json::json!(failed);
+    v
 }
 
 fn qps_n<const N: usize>(lines: &[QpLine], repeat: usize) -> anyhow::Result<serde_json::Value> {
