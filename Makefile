@@ -99,7 +99,9 @@ firmware-host:
 	cd $(FW) && $(CARGO) test --release --target $(HOST_TRIPLE) --features std -- --nocapture
 
 firmware-bless: firmware-build
-	$(QEMU) $(FW_BIN)/demo | head -n 7 > $(FW)/expected-summary.txt
+	mkdir -p $(FW_OUT)
+	$(QEMU) $(FW_BIN)/demo > $(FW_OUT)/demo.out
+	head -n 7 $(FW_OUT)/demo.out > $(FW)/expected-summary.txt
 	cat $(FW)/expected-summary.txt
 
 # The C API: header generation and its check, the C example on QEMU and the host C test.
