@@ -313,37 +313,45 @@ impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
         }
     }
 
-    /// The most violated inactive constraint at `u`, and its violation.
+    /// The most violated inactive constraint at `u`, and its violation: the box rows, then
+    /// the rate rows, each a straight pass over its arrays.
     fn most_violated(&self, qp: &QpStep<T, N>, u: &[T; N]) -> (Cons, T) {
         let mut best = (Cons::default(), T::zero());
-        for i in 0..QpStep::<T, N>::ROWS {
-            let side = if i < N {
-                self.in_box[i]
-            } else {
-                self.in_rate[i - N + 1]
-            };
-            if side != 0 {
+        for i in 0..N {
+            if self.in_box[i] != 0 {
                 continue;
             }
-            let (lo, hi) = qp.row_bounds(i);
-            let v = qp.row_value(i, u);
-            if v - hi > best.1 {
+            let v = u[i];
+            if v - qp.hi[i] > best.1 {
                 best = (
                     Cons {
                         row: i,
                         upper: true,
                     },
-                    v - hi,
+                    v - qp.hi[i],
                 );
             }
-            if lo - v > best.1 {
+            if qp.lo[i] - v > best.1 {
                 best = (
                     Cons {
                         row: i,
                         upper: false,
                     },
-                    lo - v,
+                    qp.lo[i] - v,
                 );
+            }
+        }
+        for j in 1..N {
+            if self.in_rate[j] != 0 {
+                continue;
+            }
+            let v = u[j] - u[j - 1];
+            let row = N - 1 + j;
+            if v - qp.rate_hi[j] > best.1 {
+                best = (Cons { row, upper: true }, v - qp.rate_hi[j]);
+            }
+            if qp.rate_lo[j] - v > best.1 {
+                best = (Cons { row, upper: false }, qp.rate_lo[j] - v);
             }
         }
         best

@@ -53,28 +53,19 @@ impl<T: Real, const N: usize> QpStep<T, N> {
         }
     }
 
-    /// Lower and upper bound of row `i` (`0 ≤ i < 2N − 1`; beyond, `(−∞, ∞)`).
+    /// Lower and upper bound of row `i` (`0 ≤ i < 2N − 1`; a larger `i` reads the last row).
     #[inline]
     pub fn row_bounds(&self, i: usize) -> (T, T) {
-        let free = (
-            -T::max_value().unwrap_or(T::one()),
-            T::max_value().unwrap_or(T::one()),
-        );
         if i < N {
-            match (self.lo.get(i), self.hi.get(i)) {
-                (Some(&l), Some(&h)) => (l, h),
-                _ => free,
-            }
+            (self.lo[i], self.hi[i])
         } else {
-            let j = i + 1 - N;
-            match (self.rate_lo.get(j), self.rate_hi.get(j)) {
-                (Some(&l), Some(&h)) => (l, h),
-                _ => free,
-            }
+            // Clamped so that no index check (and no panic) is left.
+            let j = (i + 1 - N).min(N - 1);
+            (self.rate_lo[j], self.rate_hi[j])
         }
     }
 
-    /// `(A u)_i` (0 beyond the last row).
+    /// `(A u)_i`.
     #[inline]
     pub fn row_value(&self, i: usize, u: &[T; N]) -> T {
         row_value(i, u)
@@ -99,17 +90,17 @@ impl<T: Real, const N: usize> QpStep<T, N> {
     }
 }
 
-/// `(A u)_i`: `u_i` for a box row, `u_j − u_{j−1}` for rate row `i = N − 1 + j`.
+/// `(A u)_i`: `u_i` for a box row, `u_j − u_{j−1}` for rate row `i = N − 1 + j` (a larger
+/// `i` reads the last row).
 #[inline]
 fn row_value<T: Real, const N: usize>(i: usize, u: &[T; N]) -> T {
     if i < N {
-        u.get(i).copied().unwrap_or(T::zero())
+        u[i]
+    } else if N < 2 {
+        T::zero()
     } else {
-        let j = i + 1 - N;
-        match (u.get(j), j.checked_sub(1).and_then(|k| u.get(k))) {
-            (Some(&a), Some(&b)) => a - b,
-            _ => T::zero(),
-        }
+        let j = (i + 1 - N).clamp(1, N - 1);
+        u[j] - u[j - 1]
     }
 }
 
