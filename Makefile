@@ -121,7 +121,7 @@ ffi-header-check:
 ffi-c:
 	mkdir -p $(FFI_OUT)
 	$(CARGO) build -p mre-ffi --release --target $(THUMB)
-	$(CARGO) build -p mre-ffi --release
+	$(CARGO) build -p mre-ffi
 	$(FFI)/examples/c/gen_record.sh data/elcentro/RSN6_IMPVALL.I_I-ELC180-hor1.AT2 > $(FFI_OUT)/elcentro.h
 	arm-none-eabi-gcc $(ARM_CFLAGS) -I$(FFI)/include -I$(FFI_OUT) $(FFI)/examples/c/qemu_demo.c $(FFI)/examples/c/startup.c \
 	  -T $(FFI)/examples/c/mps2-an386.ld -Wl,--gc-sections -Wl,--no-warn-rwx-segments --specs=rdimon.specs \
@@ -130,5 +130,5 @@ ffi-c:
 	grep -qx "$$(grep '^hash=' $(FW)/expected-summary.txt)" $(FFI_OUT)/qemu_demo.out \
 	  || { echo "!!! the C example's hash differs from the Rust firmware's ($(FW)/expected-summary.txt)"; exit 1; }
 	@echo "== C example on QEMU: same hash as the Rust firmware"
-	cc -std=c11 -O2 -Wall -Wextra -Werror -I$(FFI)/include $(FFI)/tests/c/test_host.c target/release/libmre_ffi.a -lpthread -ldl -lm -o $(FFI_OUT)/test_host
+	cc -std=c11 -O2 -Wall -Wextra -Werror -I$(FFI)/include $(FFI)/tests/c/test_host.c target/debug/libmre_ffi.a -lpthread -ldl -lm -o $(FFI_OUT)/test_host
 	$(FFI_OUT)/test_host
