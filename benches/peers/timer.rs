@@ -7,7 +7,8 @@
 //!   timing every solve with `Instant`; per-solve median/p99 (µs), iterations, and the largest
 //!   first-move difference from the file's Clarabel and fixed-size solutions.
 //! - `nn WEIGHTS INPUTS OUT`: the 4-50-1 network (`Mlp`, f64 and f32) on the rows of INPUTS (CSV
-//!   of four physical inputs); single-call latency and per-sample cost over the whole batch;
+//!   of four physical inputs); single-call latency and per-sample cost over the whole batch
+//!   (`Mlp::predict_batch`);
 //!   writes the f64 outputs to OUT for the numerical comparison.
 //! - `train DATA PREFIX N_TRAIN N_VAL EPOCHS THREADS`: a strided subset of `inverse.csv`,
 //!   min-max normalised from its training rows, written to `PREFIX_{train,val}.csv` with the
@@ -154,14 +155,13 @@ fn nn_time<T: mre_model::Real>(net: &Mlp<T, 4, 50>, xs: &[[T; 4]]) -> (f64, f64)
         single.push(t0.elapsed().as_secs_f64() * 1e9);
     }
     single.sort_by(f64::total_cmp);
-    // Batch: every row in one loop, best of 5 passes, per sample.
+    // Batch: every row through `Mlp::predict_batch` (blocks of samples, vectorised), best of
+    // 5 passes, per sample.
     let mut best = f64::INFINITY;
     let mut out = vec![T::zero(); xs.len()];
     for _ in 0..5 {
         let t0 = Instant::now();
-        for (o, x) in out.iter_mut().zip(xs) {
-            *o = net.predict(black_box(x));
-        }
+        net.predict_batch(black_box(xs), &mut out);
         black_box(&out);
         best = best.min(t0.elapsed().as_secs_f64() * 1e9 / xs.len() as f64);
     }
