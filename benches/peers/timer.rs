@@ -7,7 +7,8 @@
 //!   timing every solve with `Instant`; per-solve median/p99 (µs), iterations, and the largest
 //!   first-move difference from the file's Clarabel and fixed-size solutions.
 //! - `nn WEIGHTS INPUTS OUT`: the 4-50-1 network (`Mlp`, f64 and f32) on the rows of INPUTS (CSV
-//!   of four physical inputs); single-call latency and per-sample cost over the whole batch;
+//!   of four physical inputs); single-call latency and per-sample cost over the whole batch
+//!   (`Mlp::predict_batch`);
 //!   writes the f64 outputs to OUT for the numerical comparison.
 //! - `train DATA PREFIX N_TRAIN N_VAL EPOCHS THREADS`: a strided subset of `inverse.csv`,
 //!   min-max normalised from its training rows, written to `PREFIX_{train,val}.csv` with the
@@ -59,6 +60,7 @@ fn time_backend<const N: usize, S: QpSolver<f64, N>>(
 ) -> serde_json::Value {
     let mut sol = QpSolution::<f64, N>::default();
     let (mut times, mut iters, mut du0) = (Vec::new(), Vec::new(), (0.0f64, 0.0f64));
+    let mut failed = 0u64;
     for pass in 0..repeat {
         solver.reset();
         for (qp, u0) in qps.iter().zip(reference_u0) {
@@ -71,9 +73,12 @@ fn time_backend<const N: usize, S: QpSolver<f64, N>>(
                 du0.1 = du0.1.max((sol.u[0] - u0.1).abs());
             }
             times.push(dt.as_secs_f64() * 1e6);
+            failed += u64::from(!sol.status.is_ok());
         }
     }
-    summary(times, &iters, du0)
+    let mut v = summary(times, &iters, du0);
+    v["failed_solves"] = serde_json::json!(failed);
+    v
 }
 
 fn qps_n<const N: usize>(lines: &[QpLine], repeat: usize) -> anyhow::Result<serde_json::Value> {
@@ -150,14 +155,13 @@ fn nn_time<T: mre_model::Real>(net: &Mlp<T, 4, 50>, xs: &[[T; 4]]) -> (f64, f64)
         single.push(t0.elapsed().as_secs_f64() * 1e9);
     }
     single.sort_by(f64::total_cmp);
-    // Batch: every row in one loop, best of 5 passes, per sample.
+    // Batch: every row through `Mlp::predict_batch` (blocks of samples, vectorised), best of
+    // 5 passes, per sample.
     let mut best = f64::INFINITY;
     let mut out = vec![T::zero(); xs.len()];
     for _ in 0..5 {
         let t0 = Instant::now();
-        for (o, x) in out.iter_mut().zip(xs) {
-            *o = net.predict(black_box(x));
-        }
+        net.predict_batch(black_box(xs), &mut out);
         black_box(&out);
         best = best.min(t0.elapsed().as_secs_f64() * 1e9 / xs.len() as f64);
     }

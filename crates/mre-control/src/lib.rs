@@ -11,6 +11,7 @@
 //! - [`two_stage`]: a [`PrimaryLaw`] (desired force) joined to an inverse model and the safety clamp;
 //! - [`baselines`]: the literature's controllers (passive, on-off, Lyapunov, clipped-optimal, LQR + inverse, sliding mode);
 //! - [`mpc`]: the constrained MPC primary law, with a fixed-size and a Clarabel backend;
+//! - [`embedded`]: the firmware controller (`mpc-nn`, f32, setup in flash), built in place;
 //! - [`registry`] (`std`): every controller by name, one settings table, one builder.
 //!
 //! Features: `std` (host conveniences, the run-time MPC, the registry), `clarabel` (the
@@ -21,6 +22,7 @@
 
 pub mod baselines;
 pub mod controller;
+pub mod embedded;
 pub mod inverse;
 pub mod mpc;
 pub mod nn;

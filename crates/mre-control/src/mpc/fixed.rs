@@ -16,10 +16,12 @@
 //! N = 50: 12.4 µs). Warm start: rows pinned by the band (lo = hi) first, then the previous
 //! active set shifted.
 
+use core::borrow::Borrow;
+
 use mre_model::{c, Real};
 use nalgebra::SMatrix;
 
-use super::qp::{CondensedQp, QpSolution, QpSolver};
+use super::qp::{CondensedQp, QpSolution, QpSolver, QpStep};
 use super::settings::MpcError;
 use crate::controller::SolveStatus;
 
@@ -45,16 +47,27 @@ pub enum WarmStart {
 /// Options of the fixed-size solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FixedOptions<T> {
-    /// Cap on active-set changes per solve.
+    /// Cap on active-set changes per solve; 0 means [`iteration_cap`]`(N)` = 3·(2N − 1).
     pub max_iter: u32,
     /// Primal feasibility tolerance (N, the unit of `u`).
     pub tol: T,
 }
 
-/// The solver and its workspace. Build once per Hessian with [`FixedQp::new`].
+/// The iteration cap that grows with the horizon: `3·(2N − 1)`, three changes per
+/// constraint row (117 for N = 20). A dual active-set method adds each violated row once per
+/// pass and may drop it again; on the El Centro QPs the most any solve needed is far below
+/// (tests `mpc_fixed_vs_clarabel`), so the cap only ends a solve that cycles.
+pub const fn iteration_cap(n: usize) -> u32 {
+    let rows = if n == 0 { 0 } else { 2 * n - 1 };
+    (3 * rows) as u32
+}
+
+/// The solver and its workspace. Build once per Hessian with [`FixedQp::new`], or from a
+/// precomputed inverse Hessian (e.g. constants in flash, `M = &'static SMatrix`) with
+/// [`FixedQp::from_inverse`].
 #[derive(Debug, Clone)]
-pub struct FixedQp<T, const N: usize> {
-    minv: SMatrix<T, N, N>,
+pub struct FixedQp<T, const N: usize, M = SMatrix<T, N, N>> {
+    minv: M,
     opts: FixedOptions<T>,
     /// Active constraints, their multipliers and `M n_k`.
     act: [Cons; N],
@@ -81,8 +94,18 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
             return Err(MpcError::NotPositiveDefinite);
         }
         let chol = nalgebra::Cholesky::new(*h).ok_or(MpcError::NotPositiveDefinite)?;
-        let minv = chol.inverse();
-        if !minv.iter().all(|v| v.is_finite()) {
+        Self::from_inverse(chol.inverse(), opts)
+    }
+}
+
+impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
+    /// Sets the solver up from the inverse Hessian `M = H⁻¹`, computed elsewhere (on the
+    /// host, for constants in flash). Checks that it is finite with a positive diagonal
+    /// (else [`MpcError::NotPositiveDefinite`]); it must be the inverse of the QP's Hessian.
+    #[inline]
+    pub fn from_inverse(minv: M, opts: FixedOptions<T>) -> Result<Self, MpcError> {
+        let m = minv.borrow();
+        if N == 0 || !m.iter().all(|v| v.is_finite()) || !(0..N).all(|i| m[(i, i)] > T::zero()) {
             return Err(MpcError::NotPositiveDefinite);
         }
         Ok(Self {
@@ -116,13 +139,25 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
         self.prev_q = 0;
     }
 
+    /// The inverse Hessian the solver works with.
+    pub fn inverse_hessian(&self) -> &SMatrix<T, N, N> {
+        self.minv.borrow()
+    }
+
+    /// Size of the active set the next warm start begins from: that of the last *successful*
+    /// solve (a failed solve keeps it, so the warm start after a failure is the last good one).
+    pub fn warm_start_size(&self) -> usize {
+        self.prev_q
+    }
+
     /// `nᵀ v` for a constraint.
     #[inline]
     fn ndot(cn: Cons, v: &[T; N]) -> T {
         let d = if cn.row < N {
             v[cn.row]
         } else {
-            let j = cn.row - N + 1;
+            // Rate row j ∈ 1..N (clamped so that no index check is left: rows are < 2N − 1).
+            let j = (cn.row + 1 - N).clamp(1, N - 1);
             v[j] - v[j - 1]
         };
         if cn.upper {
@@ -134,7 +169,7 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
 
     /// The right-hand side `b` of `nᵀu ≤ b`.
     #[inline]
-    fn bound(qp: &CondensedQp<T, N>, cn: Cons) -> T {
+    fn bound(qp: &QpStep<T, N>, cn: Cons) -> T {
         let (lo, hi) = qp.row_bounds(cn.row);
         if cn.upper {
             hi
@@ -148,14 +183,14 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
     fn m_n(&self, cn: Cons, out: &mut [T; N]) {
         let sgn = if cn.upper { T::one() } else { -T::one() };
         if cn.row < N {
-            let col = self.minv.column(cn.row);
+            let col = self.minv.borrow().column(cn.row);
             for i in 0..N {
                 out[i] = sgn * col[i];
             }
         } else {
-            let j = cn.row - N + 1;
-            let a = self.minv.column(j);
-            let b = self.minv.column(j - 1);
+            let j = (cn.row + 1 - N).clamp(1, N - 1);
+            let a = self.minv.borrow().column(j);
+            let b = self.minv.borrow().column(j - 1);
             for i in 0..N {
                 out[i] = sgn * (a[i] - b[i]);
             }
@@ -165,14 +200,20 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
     fn mark(&mut self, cn: Cons, side: i8) {
         if cn.row < N {
             self.in_box[cn.row] = side;
-        } else {
-            self.in_rate[cn.row - N + 1] = side;
+        } else if let Some(r) = self.in_rate.get_mut(cn.row + 1 - N) {
+            *r = side;
         }
+    }
+
+    /// The number of active constraints, as a bound the compiler sees (`≤ N`).
+    #[inline(always)]
+    fn nq(&self) -> usize {
+        self.q.min(N)
     }
 
     /// Solves `L w = d` in place (first `q` entries).
     fn forward(&self, d: &mut [T; N]) {
-        for i in 0..self.q {
+        for i in 0..self.nq() {
             let mut s = d[i];
             for k in 0..i {
                 s -= self.l[i][k] * d[k];
@@ -183,9 +224,10 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
 
     /// Solves `Lᵀ r = w` in place (first `q` entries).
     fn backward(&self, w: &mut [T; N]) {
-        for i in (0..self.q).rev() {
+        let q = self.nq();
+        for i in (0..q).rev() {
             let mut s = w[i];
-            for k in (i + 1)..self.q {
+            for k in (i + 1)..q {
                 s -= self.l[k][i] * w[k];
             }
             w[i] = s / self.l[i][i];
@@ -195,17 +237,20 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
     /// Removes active constraint `k` (keeping the order of the others) and updates the
     /// Cholesky factor by Givens rotations (`O(q²)`); false on a breakdown.
     fn remove(&mut self, k: usize) -> bool {
+        let q = self.nq();
+        if k >= q {
+            return false;
+        }
         self.mark(self.act[k], 0);
-        let q = self.q;
         for i in k..q - 1 {
             self.act[i] = self.act[i + 1];
             self.lam[i] = self.lam[i + 1];
             self.mn[i] = self.mn[i + 1];
             self.l[i] = self.l[i + 1];
         }
-        self.q -= 1;
+        self.q = q - 1;
         // Rows k.. now carry one entry right of the diagonal: rotate columns (i, i+1) away.
-        for i in k..self.q {
+        for i in k..q - 1 {
             let a = self.l[i][i];
             let b = self.l[i][i + 1];
             let rho = (a * a + b * b).sqrt();
@@ -213,7 +258,7 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
                 return false;
             }
             let (cs, sn) = (a / rho, b / rho);
-            for r in i..self.q {
+            for r in i..q - 1 {
                 let x = self.l[r][i];
                 let y = self.l[r][i + 1];
                 self.l[r][i] = cs * x + sn * y;
@@ -227,6 +272,9 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
     /// `w`, and squared pivot `piv2 > 0`.
     fn append(&mut self, cn: Cons, mn: &[T; N], w: &[T; N], piv2: T, lam: T) {
         let q = self.q;
+        if q >= N {
+            return;
+        }
         self.l[q][..q].copy_from_slice(&w[..q]);
         self.l[q][q] = piv2.sqrt();
         self.act[q] = cn;
@@ -242,21 +290,22 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
         let side = if cn.row < N {
             self.in_box[cn.row]
         } else {
-            self.in_rate[cn.row - N + 1]
+            self.in_rate.get(cn.row + 1 - N).copied().unwrap_or(1)
         };
         if side != 0 || self.q >= N {
             return;
         }
+        let q = self.nq();
         let mut mn = [T::zero(); N];
         self.m_n(cn, &mut mn);
         let mut w = [T::zero(); N];
-        for i in 0..self.q {
+        for i in 0..q {
             w[i] = Self::ndot(self.act[i], &mn);
         }
         self.forward(&mut w);
         let scale = Self::ndot(cn, &mn);
         let mut piv2 = scale;
-        for i in 0..self.q {
+        for i in 0..q {
             piv2 -= w[i] * w[i];
         }
         if piv2 > self.eps_dep * scale {
@@ -264,69 +313,81 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
         }
     }
 
-    /// The most violated inactive constraint at `u`, and its violation.
-    fn most_violated(&self, qp: &CondensedQp<T, N>, u: &[T; N]) -> (Cons, T) {
+    /// The most violated inactive constraint at `u`, and its violation: the box rows, then
+    /// the rate rows, each a straight pass over its arrays.
+    fn most_violated(&self, qp: &QpStep<T, N>, u: &[T; N]) -> (Cons, T) {
         let mut best = (Cons::default(), T::zero());
-        for i in 0..CondensedQp::<T, N>::ROWS {
-            let side = if i < N {
-                self.in_box[i]
-            } else {
-                self.in_rate[i - N + 1]
-            };
-            if side != 0 {
+        for i in 0..N {
+            if self.in_box[i] != 0 {
                 continue;
             }
-            let (lo, hi) = qp.row_bounds(i);
-            let v = qp.row_value(i, u);
-            if v - hi > best.1 {
+            let v = u[i];
+            if v - qp.hi[i] > best.1 {
                 best = (
                     Cons {
                         row: i,
                         upper: true,
                     },
-                    v - hi,
+                    v - qp.hi[i],
                 );
             }
-            if lo - v > best.1 {
+            if qp.lo[i] - v > best.1 {
                 best = (
                     Cons {
                         row: i,
                         upper: false,
                     },
-                    lo - v,
+                    qp.lo[i] - v,
                 );
+            }
+        }
+        for j in 1..N {
+            if self.in_rate[j] != 0 {
+                continue;
+            }
+            let v = u[j] - u[j - 1];
+            let row = N - 1 + j;
+            if v - qp.rate_hi[j] > best.1 {
+                best = (Cons { row, upper: true }, v - qp.rate_hi[j]);
+            }
+            if qp.rate_lo[j] - v > best.1 {
+                best = (Cons { row, upper: false }, qp.rate_lo[j] - v);
             }
         }
         best
     }
 
-    /// Solves one QP (its `h` must be the Hessian given to [`FixedQp::new`]).
+    /// Solves one QP (its `h` must be the Hessian given to [`FixedQp::new`]; it is not read).
     pub fn solve(&mut self, qp: &CondensedQp<T, N>, warm: WarmStart, out: &mut QpSolution<T, N>) {
+        self.solve_data(&qp.step(), warm, out);
+    }
+
+    /// Solves one step's QP (the Hessian is the one of the setup). A solve that does not end
+    /// `Solved` leaves the warm start of the next one at the last good active set.
+    pub fn solve_data(&mut self, qp: &QpStep<T, N>, warm: WarmStart, out: &mut QpSolution<T, N>) {
         out.iterations = 0;
         out.y_box = [T::zero(); N];
         out.y_rate = [T::zero(); N];
         let status = self.run(qp, warm, out);
         out.status = status;
         if status == SolveStatus::Solved {
-            for k in 0..self.q {
+            for k in 0..self.nq() {
                 let cn = self.act[k];
                 let y = if cn.upper { self.lam[k] } else { -self.lam[k] };
                 if cn.row < N {
                     out.y_box[cn.row] = y;
-                } else {
-                    out.y_rate[cn.row - N + 1] = y;
+                } else if let Some(r) = out.y_rate.get_mut(cn.row + 1 - N) {
+                    *r = y;
                 }
             }
             self.prev = self.act;
             self.prev_q = self.q;
-        } else {
-            self.prev_q = 0;
         }
     }
 
     fn run(
         &mut self,
-        qp: &CondensedQp<T, N>,
+        qp: &QpStep<T, N>,
         warm: WarmStart,
         out: &mut QpSolution<T, N>,
     ) -> SolveStatus {
@@ -340,7 +401,7 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
         // M is symmetric: row i is column i, which is contiguous (column-major storage).
         let mut u0 = [T::zero(); N];
         for i in 0..N {
-            u0[i] = -self.minv.column(i).dot(&qp.g);
+            u0[i] = -self.minv.borrow().column(i).dot(&qp.g);
         }
         self.q = 0;
         self.in_box = [0; N];
@@ -363,7 +424,7 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
         let n_prev = if warm == WarmStart::Cold {
             0
         } else {
-            self.prev_q
+            self.prev_q.min(N)
         };
         for k in 0..n_prev {
             let mut cn = self.prev[k];
@@ -380,13 +441,13 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
                 break;
             }
             // λ = S⁻¹ (N_Wᵀ u* − b_W)
-            for i in 0..self.q {
+            for i in 0..self.nq() {
                 w[i] = Self::ndot(self.act[i], &u0) - Self::bound(qp, self.act[i]);
             }
             self.forward(&mut w);
             self.backward(&mut w);
             let mut worst = (usize::MAX, T::zero());
-            for i in 0..self.q {
+            for i in 0..self.nq() {
                 self.lam[i] = w[i];
                 if w[i] < worst.1 {
                     worst = (i, w[i]);
@@ -402,12 +463,16 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
             }
         }
         let mut u = u0;
-        for k in 0..self.q {
+        for k in 0..self.nq() {
             for i in 0..N {
                 u[i] -= self.lam[k] * self.mn[k][i];
             }
         }
         let tol = self.opts.tol;
+        let max_iter = match self.opts.max_iter {
+            0 => iteration_cap(N),
+            m => m,
+        };
         let status = 'outer: loop {
             let (p, mut viol) = self.most_violated(qp, &u);
             if viol <= tol {
@@ -418,19 +483,19 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
             self.m_n(p, &mut mp);
             let npmnp = Self::ndot(p, &mp);
             loop {
-                if iters >= self.opts.max_iter {
+                if iters >= max_iter {
                     break 'outer SolveStatus::MaxIterations;
                 }
                 iters += 1;
                 // r = S⁻¹ N_Wᵀ M n_p; z = M n_p − Σ r_k M n_k
-                for i in 0..self.q {
+                for i in 0..self.nq() {
                     w[i] = Self::ndot(self.act[i], &mp);
                 }
                 self.forward(&mut w);
                 let fw = w;
                 self.backward(&mut w);
                 let mut z = mp;
-                for k in 0..self.q {
+                for k in 0..self.nq() {
                     for i in 0..N {
                         z[i] -= w[k] * self.mn[k][i];
                     }
@@ -442,7 +507,7 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
                     None
                 };
                 let mut partial: Option<(usize, T)> = None;
-                for k in 0..self.q {
+                for k in 0..self.nq() {
                     if w[k] > T::zero() {
                         let t = self.lam[k] / w[k];
                         if partial.is_none_or(|(_, tb)| t < tb) {
@@ -461,7 +526,7 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
                         u[i] -= t * z[i];
                     }
                 }
-                for k in 0..self.q {
+                for k in 0..self.nq() {
                     self.lam[k] -= t * w[k];
                 }
                 lam_p += t;
@@ -474,7 +539,9 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
                         continue 'outer;
                     }
                     Some(k) => {
-                        self.lam[k] = T::zero();
+                        if let Some(l) = self.lam.get_mut(k) {
+                            *l = T::zero();
+                        }
                         if !self.remove(k) {
                             break 'outer SolveStatus::NumericalError;
                         }
@@ -484,12 +551,12 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
                             // multiplier only if that is positive, else it stays out.
                             if lam_p > T::zero() {
                                 let mut wn = [T::zero(); N];
-                                for i in 0..self.q {
+                                for i in 0..self.nq() {
                                     wn[i] = Self::ndot(self.act[i], &mp);
                                 }
                                 self.forward(&mut wn);
                                 let mut piv2 = npmnp;
-                                for i in 0..self.q {
+                                for i in 0..self.nq() {
                                     piv2 -= wn[i] * wn[i];
                                 }
                                 if piv2 > self.eps_dep * npmnp && self.q < N {
@@ -513,13 +580,13 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
     }
 }
 
-impl<T: Real, const N: usize> QpSolver<T, N> for FixedQp<T, N> {
+impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> QpSolver<T, N> for FixedQp<T, N, M> {
     fn name(&self) -> &'static str {
         "fixed"
     }
 
-    fn solve_step(&mut self, qp: &CondensedQp<T, N>, out: &mut QpSolution<T, N>) {
-        self.solve(qp, WarmStart::Shifted, out);
+    fn solve_step_data(&mut self, qp: &QpStep<T, N>, out: &mut QpSolution<T, N>) {
+        self.solve_data(qp, WarmStart::Shifted, out);
     }
 
     fn reset(&mut self) {
