@@ -1,7 +1,7 @@
 //! The shipped 4-50-1 inverse network as constants. GENERATED, do not edit: run
 //! `mre-sim gen-weights --weights data/nn_inverse.json --out crates/mre-control/src/nn/default_weights.rs`.
 //!
-//! Source: `data/nn_inverse.json` (sha256 d6feb7b6105a323b7502dda0e397561d3a1bbc0343b26f3a74ebdbd73d817cde). Numbers are printed as the shortest decimals
+//! Source: `data/nn_inverse.json` (sha256 cf1cdb8a1ce81289b3a52c45e59fe30171284c19b9e9da30cb972bda89f94c3e). Numbers are printed as the shortest decimals
 //! that round-trip, so they equal the file's bit for bit (checked by a test).
 #![allow(clippy::excessive_precision, clippy::unreadable_literal)]
 
