@@ -20,18 +20,22 @@ pub struct HeatMap<'a> {
     pub values: Vec<Vec<f64>>,
 }
 
-/// Colour of a ratio: green below 1 (better than the reference), white at 1, red above,
-/// saturating at 0.5 and 2.
+/// Colour of a ratio: from white at 1 towards green below (better than the reference) and
+/// red above, on a log scale saturating at 0.5 and 2.
 fn colour(v: f64) -> RGBColor {
     if !v.is_finite() {
         return RGBColor(200, 200, 200);
     }
     let t = (v.max(1e-9).log2()).clamp(-1.0, 1.0);
-    let fade = |x: f64| (255.0 * (1.0 - x.abs()) + 0.5) as u8;
+    let towards = |target: (f64, f64, f64)| {
+        let k = t.abs();
+        let mix = |c: f64| (255.0 + (c - 255.0) * k + 0.5) as u8;
+        RGBColor(mix(target.0), mix(target.1), mix(target.2))
+    };
     if t < 0.0 {
-        RGBColor(fade(t), 200u8.max(fade(t)), fade(t))
+        towards((40.0, 160.0, 60.0))
     } else {
-        RGBColor(230u8.max(fade(t)), fade(t), fade(t))
+        towards((215.0, 40.0, 40.0))
     }
 }
 

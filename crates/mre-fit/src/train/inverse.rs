@@ -232,7 +232,10 @@ pub fn train_inverse<const H: usize>(
     let mut weights = weights_file(&result.network, &inp, &out, opts.sample_period_s);
     let nn: NnInverse<f64, H> = weights.to_inverse(opts.isolator)?;
     let predict = |d: &InverseData| -> Vec<f64> {
-        d.inputs.iter().map(|x| nn.network().predict_exact(x)).collect()
+        d.inputs
+            .iter()
+            .map(|x| nn.network().predict_exact(x))
+            .collect()
     };
     let train = fit_stats(&predict(&train_rows), &train_rows.current);
     let val = fit_stats(&predict(&val_rows), &val_rows.current);
