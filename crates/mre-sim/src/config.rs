@@ -9,6 +9,8 @@ use mre_model::{Btu, Isolator, IsolatorLimits, IsolatorParams, ShearBuilding};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{toml_error, Error, Result};
+use crate::imperfect::{FaultConfig, PlantConfig, SensorConfig};
+use crate::robust::RobustConfig;
 use crate::sim::SimSettings;
 
 /// The structure above the isolator (DESIGN §3); index 0 is floor/storey 1.
@@ -87,12 +89,20 @@ pub struct CoilConfig {
     /// 1000 turns of AWG 20 (0.821 mm, 33.3 mΩ/m) at a mean turn of 60 mm, is about 60 m of
     /// wire (DESIGN §10: a few ohms for turns of 50–70 mm).
     pub resistance_ohm: f64,
+    /// Time constant L/R of the coil (s): the current follows the command through a
+    /// first-order lag. Default 0 (the article's instantaneous current); L is not published,
+    /// 10–50 ms is the usual range (DESIGN §10).
+    pub tau_s: f64,
+    /// Slew-rate limit of the driver (A/s); 0: none.
+    pub slew_a_per_s: f64,
 }
 
 impl Default for CoilConfig {
     fn default() -> Self {
         Self {
             resistance_ohm: 2.0,
+            tau_s: 0.0,
+            slew_a_per_s: 0.0,
         }
     }
 }
@@ -117,6 +127,14 @@ pub struct Config {
     pub sim: SimSettings,
     /// Controller settings, one table per controller.
     pub controllers: ControllersConfig,
+    /// The plant where it differs from the model above (the controllers keep the model).
+    pub plant: PlantConfig,
+    /// Sensor imperfections (perfect by default).
+    pub sensors: SensorConfig,
+    /// Faults at given times (none by default).
+    pub faults: Vec<FaultConfig>,
+    /// Mismatch ranges of `mre-sim robust`.
+    pub robust: RobustConfig,
 }
 
 /// Most floors a structure may have: the const-generic core is instantiated for 1 to

@@ -11,10 +11,12 @@
 //! - [`report`]: `summary.json`, `timeseries.csv` and the printed table;
 //! - [`compare`]: every controller against the fixed base, the peak-response table;
 //! - [`suite`]: every controller × record × intensity, the indices J1–J12, `suite.csv`;
+//! - [`imperfect`]: plant ≠ model, sensors, coil lag and slew, faults (all off by default);
+//! - [`robust`]: the Monte Carlo over mismatch, noise and delay, `robust.csv`, `summary.md`;
 //! - [`tune`]: a grid over a controller's settings on the tuning records, the choice as TOML;
 //! - [`spectrum`]: amplitude spectra and acceleration transmissibility (FFT);
 //! - [`export`]: the MPC QPs of a closed-loop run as JSON lines (for peer solvers);
-//! - [`plots`], [`heatmap`], [`compare_plots`], [`suite_plots`] (feature `plots`): SVG
+//! - [`plots`], [`heatmap`], [`compare_plots`], [`suite_plots`], [`robust_plots`] (feature `plots`): SVG
 //!   figures (plotters);
 //! - `cli` (feature `cli`): the `mre-sim` command line; not public API.
 //!
@@ -38,11 +40,15 @@ pub mod error;
 pub mod export;
 #[cfg(feature = "plots")]
 pub mod heatmap;
+pub mod imperfect;
 pub mod intensity;
 #[cfg(feature = "plots")]
 pub mod plots;
 pub mod record;
 pub mod report;
+pub mod robust;
+#[cfg(feature = "plots")]
+pub mod robust_plots;
 pub mod scenario;
 pub mod sim;
 pub mod spectrum;

@@ -102,6 +102,9 @@ pub struct Summary {
     pub diverged_at_s: Option<f64>,
     /// Wall time of the simulation (s).
     pub wall_time_s: f64,
+    /// The faults of the run and the response after each (absent when there are none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub faults: Option<Vec<crate::imperfect::FaultReport>>,
 }
 
 fn peak(it: impl Iterator<Item = f64>) -> f64 {
@@ -197,6 +200,7 @@ impl Summary {
             solver_iterations: iterations,
             diverged_at_s: out.diverged_at_s,
             wall_time_s: out.wall_time_s,
+            faults: None,
         }
     }
 

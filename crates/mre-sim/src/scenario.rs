@@ -10,9 +10,10 @@ use mre_model::{FixedBasePlant, IsolatedPlant, MAX_FLOORS};
 
 use crate::config::Config;
 use crate::error::{Error, Result};
+use crate::imperfect::Imperfect;
 use crate::record::GroundMotion;
 use crate::report::{write_timeseries, RunInfo, Summary};
-use crate::sim::{run_fixed_base, run_isolated, Actuator, RunOutput};
+use crate::sim::{run_fixed_base, run_isolated, run_isolated_with, Actuator, RunOutput};
 
 /// Calls `f::<N, 2N>(args…)` for the run-time floor count `n` (1 to [`MAX_FLOORS`]): the one
 /// place where the size of the structure becomes a const generic.
@@ -92,6 +93,7 @@ impl Scenario {
         check_structure(&config, floors)?;
         config.isolator()?;
         config.btu(mass)?;
+        check_imperfections(&config, floors, duration)?;
         Ok(Self {
             config,
             record,
@@ -161,6 +163,22 @@ impl Scenario {
     }
 }
 
+/// Checks `[plant]`, `[sensors]`, the coil dynamics and `[[faults]]` (errors name the key).
+fn check_imperfections(cfg: &Config, floors: usize, duration: f64) -> Result<()> {
+    if !cfg.plant.is_nominal() {
+        let p = cfg.plant.apply(cfg)?;
+        check_structure(&p, floors)?;
+        p.isolator()?;
+        p.btu(p.structure.masses.iter().sum())?;
+    }
+    cfg.sensors.validate()?;
+    crate::imperfect::validate_coil(cfg)?;
+    for (i, f) in cfg.faults.iter().enumerate() {
+        f.validate(i, duration, floors, cfg.limits.i_max)?;
+    }
+    cfg.robust.validate()
+}
+
 fn check_structure(cfg: &Config, floors: usize) -> Result<()> {
     fn check<const N: usize, const S: usize>(cfg: &Config) -> Result<()> {
         cfg.building::<N>().map(|_| ())
@@ -182,10 +200,21 @@ fn run_sized<const N: usize, const S: usize>(
     }
     let isolator = cfg.isolator()?;
     let btu = cfg.btu(building.total_mass())?;
-    let plant = IsolatedPlant {
-        building,
-        isolator,
-        btu,
+    // The plant may differ from the model the controllers are built from (`[plant]`).
+    let plant = if cfg.plant.is_nominal() {
+        IsolatedPlant {
+            building,
+            isolator,
+            btu,
+        }
+    } else {
+        let p = cfg.plant.apply(cfg)?;
+        let b = p.building::<N>()?;
+        IsolatedPlant {
+            building: b,
+            isolator: p.isolator()?,
+            btu: p.btu(b.total_mass())?,
+        }
     };
     let mut ctl = registry::build::<N, S>(
         controller,
@@ -195,9 +224,26 @@ fn run_sized<const N: usize, const S: usize>(
         building,
         cfg.sim.ts,
     )?;
-    let out = run_isolated(&plant, &mut ctl, ground, sc.duration, &cfg.sim, actuator)?;
     let info = sc.info(controller, Some(isolator.limits().envelope_m));
-    Ok((Summary::new(&info, &out), out))
+    if crate::imperfect::loop_is_ideal(cfg) {
+        let out = run_isolated(&plant, &mut ctl, ground, sc.duration, &cfg.sim, actuator)?;
+        return Ok((Summary::new(&info, &out), out));
+    }
+    let mut imp = Imperfect::<N>::new(cfg, isolator.limits().i_max);
+    let out = run_isolated_with(
+        &plant,
+        &mut ctl,
+        ground,
+        sc.duration,
+        &cfg.sim,
+        actuator,
+        Some(&mut imp),
+    )?;
+    let mut summary = Summary::new(&info, &out);
+    if !cfg.faults.is_empty() {
+        summary.faults = Some(crate::imperfect::fault_reports(&cfg.faults, &out.trace));
+    }
+    Ok((summary, out))
 }
 
 /// First-mode periods of the structure (s), see [`Scenario::first_periods`].

@@ -6,6 +6,7 @@ use std::time::Instant;
 use mre_control::{Command, Controller, Fallback, Measurement};
 use mre_model::{Actuation, FixedBasePlant, IsolatedPlant, Plant, State};
 
+use crate::imperfect::Imperfect;
 use crate::record::GroundMotion;
 
 /// Errors in the settings of a run.
@@ -309,6 +310,24 @@ pub fn run_isolated<const N: usize>(
     settings: &SimSettings,
     actuator: Actuator,
 ) -> Result<RunOutput, SimError> {
+    run_isolated_with(
+        plant, controller, ground, duration, settings, actuator, None,
+    )
+}
+
+/// As [`run_isolated`], through the loop's imperfections when `imperfect` is given: the
+/// controller sees [`Imperfect::measure`] of the state, the plant gets
+/// [`Imperfect::current`] of the command (coil lag, slew limit, faults). With `None` the loop
+/// is the ideal one, bit for bit.
+pub fn run_isolated_with<const N: usize>(
+    plant: &IsolatedPlant<f64, N>,
+    controller: &mut dyn Controller<f64, N>,
+    ground: &GroundMotion,
+    duration: f64,
+    settings: &SimSettings,
+    actuator: Actuator,
+    mut imperfect: Option<&mut Imperfect<N>>,
+) -> Result<RunOutput, SimError> {
     let ratio = settings.validate()?;
     check_ground(ground)?;
     check_duration(duration)?;
@@ -332,12 +351,19 @@ pub fn run_isolated<const N: usize>(
             break;
         }
         if k % ratio == 0 {
-            cmd = controller.step(&Measurement { t, state: s, ag });
+            let m = Measurement { t, state: s, ag };
+            cmd = match imperfect.as_deref_mut() {
+                Some(imp) => controller.step(&imp.measure(&m)),
+                None => controller.step(&m),
+            };
             counters.add(&cmd);
         }
         let act = match (actuator, cmd.force_desired) {
             (Actuator::Ideal, Some(f)) => Actuation::Force(f),
-            _ => Actuation::Current(cmd.current),
+            _ => Actuation::Current(match imperfect.as_deref_mut() {
+                Some(imp) => imp.current(t, cmd.current, settings.dt),
+                None => cmd.current,
+            }),
         };
         let a = plant.absolute_accel(&s, ag, act);
         let f_iso = plant.isolator_force(&s, act);

@@ -271,6 +271,16 @@ pub fn sweep_currents(i_max: f64) -> Vec<f64> {
         .collect()
 }
 
+/// The best constant current of a sweep, given the indices of its runs in sweep order: the
+/// index of the lowest J1 among the runs that did not diverge (ties to the lower current;
+/// 0 when every run diverged).
+pub fn best_constant(sweep: &[Indices]) -> usize {
+    (0..sweep.len())
+        .filter(|&k| !sweep[k].diverged)
+        .min_by(|&a, &b| sweep[a].peak_accel.total_cmp(&sweep[b].peak_accel))
+        .unwrap_or(0)
+}
+
 /// Runs the suite on the base configuration `base` (structure, isolator, settings); `progress`
 /// is called once per finished run with the number of runs in all.
 pub fn run_suite(
@@ -351,12 +361,8 @@ pub fn run_suite(
             );
         }
         let fixed = runs[0].1;
-        // The best constant current: lowest J1 among the runs that did not diverge
-        // (ties to the lower current).
-        let best = (1..=sweep.len())
-            .filter(|&k| !runs[k].1.diverged)
-            .min_by(|&a, &b| runs[a].1.peak_accel.total_cmp(&runs[b].1.peak_accel))
-            .unwrap_or(1);
+        let swept: Vec<Indices> = runs[1..=sweep.len()].iter().map(|r| r.1).collect();
+        let best = 1 + best_constant(&swept);
         let passive = runs[best].1;
         for (k, (s, j)) in runs.iter().enumerate() {
             let (configuration, role, current_a) = match &jobs[k] {

@@ -9,6 +9,7 @@ pub mod export_qps;
 pub mod gen_weights;
 pub mod identify;
 pub mod record;
+pub mod robust;
 pub mod run;
 pub mod suite;
 pub mod train;
@@ -33,6 +34,9 @@ pub enum Command {
     /// The evaluation suite: every controller × record × intensity, against the fixed base
     /// and the best constant current (suite.csv, summary.md, figures).
     Suite(suite::SuiteArgs),
+    /// Monte Carlo over plant–model mismatch, sensor noise and delay (robust.csv, summary.md,
+    /// figures), against the nominal plant's best constant current.
+    Robust(robust::RobustArgs),
     /// Tune a controller's settings on the tuning records only (a grid); writes tuned.toml.
     Tune(tune::TuneArgs),
     /// Synthesise the bench-test campaign (tests.csv, inverse.csv, campaign.json).
@@ -55,6 +59,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Run(a) => run::run(&a),
         Command::Compare(a) => compare::run(&a),
         Command::Suite(a) => suite::run(&a),
+        Command::Robust(a) => robust::run(&a),
         Command::Tune(a) => tune::run(&a),
         Command::Campaign(a) => campaign::run(&a),
         Command::Identify(a) => identify::run(&a),

@@ -1,0 +1,350 @@
+//! Issue 13: imperfections off are today's runs bit for bit; every fault keeps the current
+//! finite and clamped and appears in the summary; the Monte Carlo is reproducible and
+//! independent of the thread count; bad imperfection settings are errors naming the key.
+
+use mre_control::registry;
+use mre_model::IsolatedPlant;
+use mre_sim::config::Config;
+use mre_sim::imperfect::Imperfect;
+use mre_sim::report::write_timeseries;
+use mre_sim::robust::{csv_text, run_robust, RobustSpec};
+use mre_sim::scenario::Scenario;
+use mre_sim::sim::{run_isolated, run_isolated_with, Actuator};
+use mre_tests::{run_cli, tmp};
+
+const CONTROLLERS: [&str; 5] = [
+    "mpc-nn",
+    "mpc-analytic",
+    "lqr-inverse",
+    "sliding-mode",
+    "clipped-optimal",
+];
+
+fn short(seconds: f64) -> Config {
+    let mut c = Config::default();
+    c.record.duration = Some(seconds);
+    c
+}
+
+fn timeseries_text(out: &mre_sim::sim::RunOutput, name: &str) -> String {
+    let p = tmp(&format!("ts-{name}"));
+    std::fs::create_dir_all(&p).unwrap();
+    let f = p.join("timeseries.csv");
+    write_timeseries(&f, out).unwrap();
+    std::fs::read_to_string(f).unwrap()
+}
+
+fn summary_text(mut s: mre_sim::report::Summary) -> String {
+    s.wall_time_s = 0.0;
+    serde_json::to_string_pretty(&s).unwrap()
+}
+
+#[test]
+fn explicit_zero_imperfections_give_byte_identical_runs() {
+    let cfg = short(6.0);
+    let explicit = Config::from_toml(
+        "[sensors]\nnoise_x_m = 0.0\nnoise_v_mps = 0.0\nnoise_ag_mps2 = 0.0\ndelay_periods = 0\n\
+         quant_bits = 0\nbias_x_m = 0.0\nseed = 99\n[coil]\ntau_s = 0.0\nslew_a_per_s = 0.0\n\
+         [record]\nduration = 6.0\n",
+    )
+    .unwrap();
+    let sc = Scenario::new(cfg.clone()).unwrap();
+    let sc0 = Scenario::new(explicit.clone()).unwrap();
+    let b = cfg.building::<3>().unwrap();
+    let iso = cfg.isolator().unwrap();
+    let btu = cfg.btu(b.total_mass()).unwrap();
+    let plant = IsolatedPlant {
+        building: b,
+        isolator: iso,
+        btu,
+    };
+    for name in CONTROLLERS.iter().chain(&["passive", "on-off"]) {
+        let (s_default, out_default) = sc.run(name).unwrap();
+        let (s_zero, out_zero) = sc0.run(name).unwrap();
+        assert_eq!(
+            summary_text(s_default.clone()),
+            summary_text(s_zero),
+            "{name}"
+        );
+        let ts = timeseries_text(&out_default, name);
+        assert_eq!(
+            ts,
+            timeseries_text(&out_zero, &format!("{name}-0")),
+            "{name}"
+        );
+        // Forced through the imperfect loop with every setting zero: still the same bytes.
+        let mut ctl =
+            registry::build::<3, 6>(name, &cfg.controllers, iso, btu, b, cfg.sim.ts).unwrap();
+        let mut imp = Imperfect::<3>::new(&explicit, iso.limits().i_max);
+        let forced = run_isolated_with(
+            &plant,
+            &mut ctl,
+            &sc.record,
+            sc.duration,
+            &cfg.sim,
+            Actuator::Device,
+            Some(&mut imp),
+        )
+        .unwrap();
+        assert_eq!(ts, timeseries_text(&forced, &format!("{name}-f")), "{name}");
+        assert_eq!(forced.counters, out_default.counters, "{name}");
+        let mut ctl =
+            registry::build::<3, 6>(name, &cfg.controllers, iso, btu, b, cfg.sim.ts).unwrap();
+        let plain = run_isolated(
+            &plant,
+            &mut ctl,
+            &sc.record,
+            sc.duration,
+            &cfg.sim,
+            Actuator::Device,
+        )
+        .unwrap();
+        assert_eq!(plain.trace, forced.trace, "{name}");
+    }
+}
+
+#[test]
+fn noise_delay_and_lag_change_the_run() {
+    let base = Scenario::new(short(6.0)).unwrap();
+    let (nominal, _) = base.run("mpc-nn").unwrap();
+    for (key, value) in [
+        ("sensors.noise_v_mps", toml_f(1e-3)),
+        ("sensors.delay_periods", toml::Value::Integer(2)),
+        ("coil.tau_s", toml_f(0.02)),
+        ("plant.structure.masses", toml_v(&[45.0, 45.0, 45.0])),
+        ("plant.isolator.k0", toml_f(0.8 * 46.82e3)),
+    ] {
+        let mut c = short(6.0);
+        c.set(key, value).unwrap();
+        let (s, _) = Scenario::new(c).unwrap().run("mpc-nn").unwrap();
+        assert_ne!(s.rms_abs_accel_mps2, nominal.rms_abs_accel_mps2, "{key}");
+    }
+    // Seeded: the same noise twice, another seed another run.
+    let noisy = |seed: i64| {
+        let mut c = short(6.0);
+        c.set("sensors.noise_x_m", 1e-4).unwrap();
+        c.set("sensors.seed", seed).unwrap();
+        Scenario::new(c)
+            .unwrap()
+            .run("mpc-analytic")
+            .unwrap()
+            .1
+            .trace
+    };
+    assert_eq!(noisy(3), noisy(3));
+    assert_ne!(noisy(3), noisy(4));
+}
+
+fn toml_f(v: f64) -> toml::Value {
+    toml::Value::Float(v)
+}
+
+fn toml_v(v: &[f64]) -> toml::Value {
+    toml::Value::Array(v.iter().map(|x| toml::Value::Float(*x)).collect())
+}
+
+#[test]
+fn the_plant_differs_from_the_model_the_controller_keeps() {
+    // A plant with +50 % payload under a nominal-model controller is not the same run as a
+    // nominal 45 kg-per-floor structure (whose controller knows the payload).
+    let mut over = short(6.0);
+    over.set("plant.structure.masses", toml_v(&[45.0, 45.0, 45.0]))
+        .unwrap();
+    let mut known = short(6.0);
+    known
+        .set("structure.masses", toml_v(&[45.0, 45.0, 45.0]))
+        .unwrap();
+    let a = Scenario::new(over).unwrap().run("lqr-inverse").unwrap().1;
+    let b = Scenario::new(known).unwrap().run("lqr-inverse").unwrap().1;
+    assert_ne!(a.trace.current, b.trace.current);
+    // The passive device does not depend on the model: same run either way.
+    let mut over = short(6.0);
+    over.set("plant.structure.masses", toml_v(&[45.0, 45.0, 45.0]))
+        .unwrap();
+    let mut known = short(6.0);
+    known
+        .set("structure.masses", toml_v(&[45.0, 45.0, 45.0]))
+        .unwrap();
+    let a = Scenario::new(over).unwrap().run("passive").unwrap().1;
+    let b = Scenario::new(known).unwrap().run("passive").unwrap().1;
+    assert_eq!(a.trace, b.trace);
+}
+
+#[test]
+fn every_fault_keeps_a_finite_clamped_current_and_is_reported() {
+    let faults = [
+        ("kind = \"coil-open\"\nt_s = 3.0", "coil-open"),
+        ("kind = \"current-stuck\"\nt_s = 3.0", "current-stuck"),
+        (
+            "kind = \"i-max-derated\"\nt_s = 3.0\ni_max_a = 2.0",
+            "i-max-derated",
+        ),
+        (
+            "kind = \"sensor-lost\"\nt_s = 3.0\nduration_s = 1.0\nchannel = \"v\"",
+            "sensor-lost",
+        ),
+        (
+            "kind = \"sensor-lost\"\nt_s = 3.0\nchannel = \"x\"\nfloor = 1",
+            "sensor-lost",
+        ),
+        (
+            "kind = \"sensor-lost\"\nt_s = 3.0\nchannel = \"ag\"",
+            "sensor-lost",
+        ),
+        (
+            "kind = \"sensor-stuck\"\nt_s = 3.0\nduration_s = 2.0\nchannel = \"x\"",
+            "sensor-stuck",
+        ),
+    ];
+    for (fault, kind) in faults {
+        let text = format!("[record]\nduration = 8.0\n[[faults]]\n{fault}\n");
+        let sc = Scenario::new(Config::from_toml(&text).unwrap()).unwrap();
+        let i_max = sc.config.limits.i_max;
+        for name in CONTROLLERS {
+            let (s, out) = sc.run(name).unwrap();
+            let tr = &out.trace;
+            // A current stuck high can drive the model past its stiffness limit (the safety
+            // clamp no longer acts): divergence is then an outcome, not an error. An open coil
+            // is the passive-off device and must not diverge.
+            if kind == "coil-open" {
+                assert!(out.diverged_at_s.is_none(), "{name} {fault}");
+            }
+            for (k, i) in tr.current.iter().enumerate() {
+                let i = i.unwrap();
+                assert!(
+                    i.is_finite() && (0.0..=i_max).contains(&i),
+                    "{name} {fault}: {i}"
+                );
+                if tr.t[k] >= 3.0 {
+                    match kind {
+                        "coil-open" => assert_eq!(i, 0.0, "{name}"),
+                        "i-max-derated" => assert!(i <= 2.0, "{name}: {i}"),
+                        _ => {}
+                    }
+                }
+            }
+            if kind == "current-stuck" {
+                let after: Vec<f64> = (0..tr.len())
+                    .filter(|&k| tr.t[k] >= 3.0)
+                    .map(|k| tr.current[k].unwrap())
+                    .collect();
+                assert!(after.windows(2).all(|w| w[0] == w[1]), "{name}");
+            }
+            if kind == "sensor-lost" {
+                assert!(out.counters.input_not_finite_steps > 0, "{name} {fault}");
+            }
+            let reports = s.faults.as_ref().expect("faults section");
+            assert_eq!(reports.len(), 1);
+            assert_eq!(reports[0].kind, kind);
+            assert_eq!(reports[0].t_s, 3.0);
+            assert!(reports[0].peak_accel_after_mps2 > 0.0);
+            assert!(reports[0].rms_accel_after_mps2 > 0.0);
+            let json = serde_json::to_value(&s).unwrap();
+            assert_eq!(json["faults"][0]["kind"], kind, "{name}");
+        }
+    }
+    // No faults: no `faults` key in summary.json (the contract of today's runs).
+    let (s, _) = Scenario::new(short(2.0)).unwrap().run("mpc-nn").unwrap();
+    assert!(serde_json::to_value(&s).unwrap().get("faults").is_none());
+}
+
+#[test]
+fn bad_imperfection_settings_name_the_key() {
+    for (toml, key) in [
+        ("[sensors]\nnoise_x_m = -1e-3\n", "sensors.noise_x_m"),
+        ("[sensors]\nnoise_ag_mps2 = -0.1\n", "sensors.noise_ag_mps2"),
+        ("[sensors]\ndelay_periods = -1\n", "sensors.delay_periods"),
+        ("[coil]\ntau_s = -0.02\n", "coil.tau_s"),
+        ("[coil]\nslew_a_per_s = -5.0\n", "coil.slew_a_per_s"),
+        (
+            "[record]\nduration = 10.0\n[[faults]]\nkind = \"coil-open\"\nt_s = 12.0\n",
+            "faults[0].t_s",
+        ),
+        (
+            "[[faults]]\nkind = \"coil-open\"\nt_s = -1.0\n",
+            "faults[0].t_s",
+        ),
+        (
+            "[[faults]]\nkind = \"sensor-lost\"\nt_s = 1.0\n",
+            "faults[0].channel",
+        ),
+        (
+            "[[faults]]\nkind = \"i-max-derated\"\nt_s = 1.0\n",
+            "faults[0].i_max_a",
+        ),
+        (
+            "[plant.structure]\nmasses = [30.0, -3.0, 30.0]\n",
+            "plant.structure.masses",
+        ),
+        (
+            "[plant.structure]\nstiffness = [2e5, 0.0, 2e5]\n",
+            "plant.structure.stiffness",
+        ),
+        ("[robust]\nmass = 1.5\n", "robust.mass"),
+        ("[robust]\nstiffness = 1.0\n", "robust.stiffness"),
+    ] {
+        let c = Config::from_toml(toml).unwrap();
+        let e = Scenario::new(c).unwrap_err();
+        assert!(e.to_string().starts_with(key), "{toml}: {e}");
+    }
+}
+
+fn mc(threads: usize, seed: u64) -> String {
+    let cfg = short(3.0);
+    let spec = RobustSpec {
+        n: 4,
+        seed,
+        controllers: vec!["mpc-nn".into(), "lqr-inverse".into()],
+        records: vec!["elcentro".into()],
+        levels_g: vec![0.3],
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let res = pool.install(|| run_robust(&cfg, &spec, &|_| {})).unwrap();
+    csv_text(&res)
+}
+
+#[test]
+fn seeded_monte_carlo_is_reproducible_and_thread_count_independent() {
+    let one = mc(1, 5);
+    let two = mc(2, 5);
+    assert_eq!(one, two);
+    // 4 runs × (best constant + 2 controllers), plus the header.
+    assert_eq!(one.lines().count(), 1 + 4 * 3);
+    assert_ne!(one, mc(2, 6));
+}
+
+#[test]
+fn robust_command_writes_its_files() {
+    let dir = tmp("robust-cli");
+    let d = dir.to_str().unwrap();
+    run_cli(&[
+        "robust",
+        "--n",
+        "3",
+        "--seed",
+        "2",
+        "--controllers",
+        "mpc-analytic",
+        "--duration",
+        "2",
+        "--out",
+        d,
+        "--quiet",
+    ])
+    .unwrap();
+    for f in [
+        "robust.csv",
+        "summary.md",
+        "box_elcentro_0.3g.svg",
+        "peak_accel_elcentro_0.3g.svg",
+    ] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(md.contains("| mpc-analytic | 3 |"), "{md}");
+    assert!(md.contains("| best-constant | 3 |"), "{md}");
+    assert!(run_cli(&["robust", "--n", "0", "--out", d, "--quiet"]).is_err());
+}
