@@ -602,13 +602,43 @@ impl<const N: usize> Imperfect<N> {
         quantise(y, range, self.sensors.quant_bits)
     }
 
-    /// What the controller sees at a control instant, from the true measurement `m`.
+    /// Sensor faults of channel `ch` active at `t`, applied to `out` (whose `ch` values are
+    /// already the measured ones; a stuck fault holds them from its first active instant).
+    fn apply_faults(&mut self, out: &mut Measurement<f64, N>, t: f64, ch: Channel) {
+        for (k, f) in self.faults.iter().enumerate() {
+            if !f.kind.is_sensor() || f.channel != Some(ch) || !f.active(t) {
+                continue;
+            }
+            let held = *self.stuck[k].get_or_insert(*out);
+            let pick = |i: usize| f.floor.is_none_or(|n| n == i + 1);
+            let lost = f.kind == FaultKind::SensorLost;
+            match ch {
+                Channel::Ag => out.ag = if lost { f64::NAN } else { held.ag },
+                Channel::X => {
+                    for i in (0..N).filter(|&i| pick(i)) {
+                        out.state.x[i] = if lost { f64::NAN } else { held.state.x[i] };
+                    }
+                }
+                Channel::V => {
+                    for i in (0..N).filter(|&i| pick(i)) {
+                        out.state.v[i] = if lost { f64::NAN } else { held.state.v[i] };
+                    }
+                }
+            }
+        }
+    }
+
+    /// What the controller sees at a control instant, from the true measurement `m`:
+    /// displacements (noise, bias, quantisation, faults), then velocities (measured, or
+    /// estimated from those displacements; then their faults), then the ground acceleration,
+    /// then the delay.
     pub fn measure(&mut self, m: &Measurement<f64, N>) -> Measurement<f64, N> {
         let s = self.sensors;
         let mut out = *m;
         for i in 0..N {
             out.state.x[i] = self.noisy(m.state.x[i], s.noise_x_m, s.bias_x_m, s.range_x_m);
         }
+        self.apply_faults(&mut out, m.t, Channel::X);
         match s.velocity {
             VelocitySource::Measured => {
                 for i in 0..N {
@@ -633,30 +663,9 @@ impl<const N: usize> Imperfect<N> {
                 }
             }
         }
+        self.apply_faults(&mut out, m.t, Channel::V);
         out.ag = self.noisy(m.ag, s.noise_ag_mps2, s.bias_ag_mps2, s.range_ag_mps2);
-        // Sensor faults.
-        for (k, f) in self.faults.iter().enumerate() {
-            if !f.kind.is_sensor() || !f.active(m.t) {
-                continue;
-            }
-            let held = *self.stuck[k].get_or_insert(out);
-            let Some(ch) = f.channel else { continue };
-            let pick = |i: usize| f.floor.is_none_or(|n| n == i + 1);
-            let lost = f.kind == FaultKind::SensorLost;
-            match ch {
-                Channel::Ag => out.ag = if lost { f64::NAN } else { held.ag },
-                Channel::X => {
-                    for i in (0..N).filter(|&i| pick(i)) {
-                        out.state.x[i] = if lost { f64::NAN } else { held.state.x[i] };
-                    }
-                }
-                Channel::V => {
-                    for i in (0..N).filter(|&i| pick(i)) {
-                        out.state.v[i] = if lost { f64::NAN } else { held.state.v[i] };
-                    }
-                }
-            }
-        }
+        self.apply_faults(&mut out, m.t, Channel::Ag);
         // Delay: the ring holds the last delay + 1 samples; the oldest is seen.
         let len = self.ring.len();
         if len == 1 {
@@ -778,6 +787,29 @@ mod tests {
             })
             .collect();
         assert_eq!(seen, vec![0.0, 0.0, 0.0, 1.0, 2.0]);
+    }
+
+    #[test]
+    fn estimated_velocity_tracks_a_ramp() {
+        let mut cfg = Config::default();
+        cfg.sensors.velocity = VelocitySource::Estimated;
+        let mut imp = Imperfect::<1>::new(&cfg, 6.0);
+        let mut v = 0.0;
+        for k in 0..400 {
+            let t = k as f64 * cfg.sim.ts;
+            let mut st = State::<f64, 1>::rest();
+            st.x[0] = 0.01 * t;
+            st.v[0] = 123.0; // ignored: the velocity is estimated
+            v = imp
+                .measure(&Measurement {
+                    t,
+                    state: st,
+                    ag: 0.0,
+                })
+                .state
+                .v[0];
+        }
+        assert!((v - 0.01).abs() < 1e-9, "{v}");
     }
 
     #[test]
