@@ -9,9 +9,8 @@ use mre_fit::train::{train_inverse, InverseData, InverseTrainOptions, LmSettings
 use numpy::PyReadonlyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use sha2::{Digest, Sha256};
 
-use crate::errors::{error_chain, value_error, FileError, IntoPy};
+use crate::errors::{error_chain, value_error, IntoPy};
 
 /// Hidden units of the article's network (DESIGN §5.2).
 const HIDDEN: usize = 50;
@@ -24,25 +23,7 @@ fn rows(
     current: Option<Vec<f64>>,
 ) -> PyResult<(InverseData, DataInfo)> {
     match (data, inputs, current) {
-        (Some(path), None, None) => {
-            let bytes = std::fs::read(&path)
-                .map_err(|source| FileError {
-                    path: path.clone(),
-                    source,
-                })
-                .py_err(py)?;
-            let d = InverseData::from_csv_reader(&bytes[..], &path.display().to_string())
-                .map_err(|e| value_error(error_chain(&e)))?;
-            let info = DataInfo {
-                file: path
-                    .file_name()
-                    .map(|f| f.to_string_lossy().into_owned())
-                    .unwrap_or_default(),
-                bytes: bytes.len() as u64,
-                sha256: format!("{:x}", Sha256::digest(&bytes)),
-            };
-            Ok((d, info))
-        }
+        (Some(path), None, None) => InverseData::read_with_info(&path).py_err(py),
         (None, Some(x), Some(i)) => {
             let x = x.as_array();
             if x.ncols() != 4 || x.nrows() != i.len() {

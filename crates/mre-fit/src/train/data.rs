@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use mre_control::nn::weights::{INPUT_NAMES, OUTPUT_NAME};
+use mre_control::nn::weights::{DataInfo, INPUT_NAMES, OUTPUT_NAME};
 
 use super::TrainError;
 use crate::campaign::{parse_inverse_csv, read_inverse_csv, InverseSample};
@@ -107,6 +107,26 @@ impl InverseData {
     pub fn from_csv_reader<R: std::io::Read>(rdr: R, source: &str) -> Result<Self, TrainError> {
         let rows = parse_inverse_csv(rdr, Path::new(source))?;
         Ok(Self::from(&rows[..]))
+    }
+
+    /// Reads an `inverse.csv` file with its provenance (file name, size, sha256), as the
+    /// weights file records it: the one loader of the CLI and Python.
+    pub fn read_with_info(path: &Path) -> Result<(Self, DataInfo), TrainError> {
+        use sha2::{Digest, Sha256};
+        let bytes = std::fs::read(path).map_err(|source| crate::campaign::DataError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let data = Self::from_csv_reader(&bytes[..], &path.display().to_string())?;
+        let info = DataInfo {
+            file: path
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            bytes: bytes.len() as u64,
+            sha256: format!("{:x}", Sha256::digest(&bytes)),
+        };
+        Ok((data, info))
     }
 
     /// Reads an `inverse.csv` file.

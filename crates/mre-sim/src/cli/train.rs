@@ -6,8 +6,6 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::Context;
-use mre_control::nn::weights::DataInfo;
-use sha2::{Digest, Sha256};
 
 use mre_fit::train::{train_inverse, InverseData, InverseTrainOptions, LmSettings, TrainSplit};
 
@@ -52,18 +50,7 @@ pub struct TrainArgs {
 
 /// Runs `mre-sim train`.
 pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
-    let bytes = std::fs::read(&args.data)
-        .with_context(|| format!("cannot read {}", args.data.display()))?;
-    let data = InverseData::from_csv_reader(&bytes[..], &args.data.display().to_string())?;
-    let info = DataInfo {
-        file: args
-            .data
-            .file_name()
-            .map(|f| f.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        bytes: bytes.len() as u64,
-        sha256: format!("{:x}", Sha256::digest(&bytes)),
-    };
+    let (data, info) = InverseData::read_with_info(&args.data)?;
     let time_limit = match args.time_limit_s {
         Some(t) if t.is_finite() && t > 0.0 => Some(Duration::from_secs_f64(t)),
         Some(t) => anyhow::bail!("--time-limit-s must be a positive number of seconds, got {t}"),
