@@ -61,3 +61,32 @@ nn-weights:
 	target/release/mre-sim campaign --out target/campaign --seed 1
 	target/release/mre-sim train --data target/campaign/inverse.csv --out data/nn_inverse.json --seed 6 --quiet
 	target/release/mre-sim gen-weights --weights data/nn_inverse.json --out crates/mre-control/src/nn/default_weights.rs
+
+# Coverage-guided fuzzing of every parser (fuzz/README.md): libFuzzer through cargo-fuzz, on
+# the stable toolchain with RUSTC_BOOTSTRAP=1 (the sanitizer flags are nightly-only options;
+# no nightly can be fetched on a fresh machine). FUZZ_TIME seconds per target; each target
+# asserts no panic, and libFuzzer's -rss_limit_mb / -malloc_limit_mb make an unbounded
+# allocation a crash. New inputs go to fuzz/corpus/<target> (not committed); fuzz/seeds are
+# the committed starting points. `make fuzz-smoke` (CI) runs each target for a few seconds.
+FUZZ_TARGETS := at2 csv_record config_toml params weights_json campaign_csv
+FUZZ_TIME ?= 300
+FUZZ_FLAGS ?= -rss_limit_mb=2048 -malloc_limit_mb=512 -timeout=10
+FUZZ_CARGO := cd fuzz && RUSTC_BOOTSTRAP=1 $(CARGO) fuzz
+
+.PHONY: fuzz fuzz-build fuzz-smoke
+
+fuzz-build:
+	$(FUZZ_CARGO) build -a
+
+fuzz: fuzz-build
+	@set -e; for t in $(FUZZ_TARGETS); do \
+	  mkdir -p fuzz/corpus/$$t; \
+	  echo "== fuzz $$t ($(FUZZ_TIME) s)"; \
+	  if ! ( $(FUZZ_CARGO) run -a $$t corpus/$$t seeds/$$t -- -max_total_time=$(FUZZ_TIME) $(FUZZ_FLAGS) > target/fuzz-$$t.log 2>&1 ); then \
+	    tail -n 40 fuzz/target/fuzz-$$t.log; echo "!!! fuzz target $$t FAILED (log fuzz/target/fuzz-$$t.log)"; exit 1; \
+	  fi; \
+	  grep -E "^#[0-9]+.*(DONE|pulse)|^Done [0-9]+ runs" fuzz/target/fuzz-$$t.log | tail -n 2; \
+	done
+
+fuzz-smoke:
+	$(MAKE) fuzz FUZZ_TIME=$(or $(FUZZ_SMOKE_TIME),5)

@@ -154,7 +154,8 @@ impl fmt::Display for RegistryError {
                 "controllers.mpc.ts = {mpc_ts} s differs from the control period ts = {ts} s: \
                  set the control period once, in [sim]"
             ),
-            RegistryError::Baseline { name, source } => write!(f, "controller {name}: {source}"),
+            // The baselines' errors already name the controller.
+            RegistryError::Baseline { source, .. } => write!(f, "{source}"),
             RegistryError::Mpc { name, source } => write!(f, "controller {name}: {source}"),
             RegistryError::Weights { source } => write!(f, "controller {MPC_NN}: {source}"),
         }

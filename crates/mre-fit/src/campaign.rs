@@ -34,6 +34,15 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+/// Most tests of a campaign (`tests`).
+pub const MAX_TESTS: usize = 100_000;
+/// Most rows of `inverse.csv` (`train_rows + validation_rows`): 2·10⁷, about 2 GB as text.
+pub const MAX_ROWS: usize = 20_000_000;
+/// Most sines of a multi-sine deflection.
+pub const MAX_MULTISINE: usize = 64;
+/// Most levels of the constant-current grid (`current_max_a / current_step_a`).
+pub const MAX_CURRENT_LEVELS: f64 = 100_000.0;
+
 /// Settings of a campaign; every field has a default (DESIGN §5.2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -111,6 +120,27 @@ impl CampaignSettings {
         if self.tests < 3 {
             return bad("tests", self.tests as f64, "at least 3 tests");
         }
+        // Sizes bound the memory before anything is allocated.
+        if self.tests > MAX_TESTS {
+            return bad("tests", self.tests as f64, "at most 100000 tests");
+        }
+        match self.train_rows.checked_add(self.validation_rows) {
+            Some(n) if n <= MAX_ROWS => {}
+            _ => {
+                return bad(
+                    "train_rows",
+                    self.train_rows as f64,
+                    "train_rows + validation_rows must be at most 20000000",
+                )
+            }
+        }
+        if self.multisine_components > MAX_MULTISINE {
+            return bad(
+                "multisine_components",
+                self.multisine_components as f64,
+                "at most 64",
+            );
+        }
         let n_val = self.validation_tests();
         if n_val == 0 || n_val >= self.tests {
             return bad(
@@ -152,6 +182,13 @@ impl CampaignSettings {
                 "current_step_a",
                 self.current_step_a,
                 "must lie in (0, current_max_a]",
+            );
+        }
+        if self.current_max_a / self.current_step_a > MAX_CURRENT_LEVELS {
+            return bad(
+                "current_step_a",
+                self.current_step_a,
+                "gives more than 100000 current levels",
             );
         }
         if self.multisine_components < 2 {
@@ -812,8 +849,70 @@ impl Campaign {
 /// A CSV file opened with a header, its column positions looked up by name.
 struct Table<R> {
     path: PathBuf,
-    reader: csv::Reader<R>,
+    reader: csv::Reader<CrlfToLf<R>>,
     header: Vec<String>,
+}
+
+/// Reads `inner` with each `\r\n` turned into `\n`: the csv crate counts the lines of CRLF
+/// text one short, so errors would name the line above the bad one. A lone `\r` is kept.
+struct CrlfToLf<R> {
+    inner: std::io::BufReader<R>,
+    held_cr: bool,
+}
+
+impl<R: std::io::Read> CrlfToLf<R> {
+    fn new(inner: R) -> Self {
+        Self {
+            inner: std::io::BufReader::new(inner),
+            held_cr: false,
+        }
+    }
+}
+
+impl<R: std::io::Read> std::io::Read for CrlfToLf<R> {
+    fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+        use std::io::BufRead as _;
+        let mut w = 0;
+        while w < out.len() {
+            let buf = self.inner.fill_buf()?;
+            if buf.is_empty() {
+                if self.held_cr {
+                    self.held_cr = false;
+                    out[w] = b'\r';
+                    w += 1;
+                }
+                break;
+            }
+            let mut used = 0;
+            for &b in buf {
+                if w == out.len() {
+                    break;
+                }
+                if self.held_cr {
+                    self.held_cr = false;
+                    if b != b'\n' {
+                        out[w] = b'\r';
+                        w += 1;
+                        if w == out.len() {
+                            break;
+                        }
+                    }
+                }
+                used += 1;
+                if b == b'\r' {
+                    self.held_cr = true;
+                } else {
+                    out[w] = b;
+                    w += 1;
+                }
+            }
+            self.inner.consume(used);
+            if w > 0 {
+                break;
+            }
+        }
+        Ok(w)
+    }
 }
 
 impl Table<std::fs::File> {
@@ -829,7 +928,7 @@ impl<R: std::io::Read> Table<R> {
         let mut reader = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
             .comment(Some(b'#'))
-            .from_reader(rdr);
+            .from_reader(CrlfToLf::new(rdr));
         let header = reader
             .headers()
             .map_err(|e| csv_err(path, &e))?
@@ -886,7 +985,19 @@ fn parse_cell(path: &Path, line: u64, column: &str, cell: &str) -> Result<f64, D
 /// empty velocity cell gets `velocity_mps = None` (to be estimated from the displacement).
 /// Rows of one test must be contiguous with strictly increasing time.
 pub fn read_tests_csv(path: &Path) -> Result<Vec<BenchTest>, DataError> {
-    let mut table = Table::open(path)?;
+    tests_rows(Table::open(path)?)
+}
+
+/// Parses CSV text in the `tests.csv` format (see [`read_tests_csv`]) from `rdr`; `source`
+/// names it in errors.
+pub fn parse_tests_csv<R: std::io::Read>(
+    rdr: R,
+    source: &Path,
+) -> Result<Vec<BenchTest>, DataError> {
+    tests_rows(Table::from_reader(rdr, source)?)
+}
+
+fn tests_rows<R: std::io::Read>(mut table: Table<R>) -> Result<Vec<BenchTest>, DataError> {
     let c_id = table.column("test_id")?;
     let c_t = table.column("time_s")?;
     let c_x = table.column("displacement_m")?;
@@ -1024,6 +1135,13 @@ pub const REPORT_KEYS: [&str; 2] = ["std_error", "report"];
 /// article's values; unknown keys are an error.
 pub fn read_params_file(path: &Path) -> Result<IsolatorParams<f64>, DataError> {
     let text = std::fs::read_to_string(path).map_err(io_err(path))?;
+    parse_params_str(&text, path)
+}
+
+/// Parses isolator parameters from the text of a params file (see [`read_params_file`]);
+/// `path` names it in errors, and its extension `.toml` selects TOML, else JSON.
+pub fn parse_params_str(text: &str, path: &Path) -> Result<IsolatorParams<f64>, DataError> {
+    let text = text.to_string();
     let params = |msg: String| DataError::Params {
         path: path.to_path_buf(),
         msg,
@@ -1070,6 +1188,34 @@ pub fn read_params_file(path: &Path) -> Result<IsolatorParams<f64>, DataError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn crlf_becomes_lf_across_any_buffer_split() {
+        use std::io::Read as _;
+        let text = b"a\r\nb\rc\r\n\r\nd\r";
+        for cap in 1..=text.len() {
+            let mut r = CrlfToLf {
+                inner: std::io::BufReader::with_capacity(cap, &text[..]),
+                held_cr: false,
+            };
+            let mut out = Vec::new();
+            // Read through a 1-byte window, the worst split.
+            let mut byte = [0u8; 1];
+            while r.read(&mut byte).unwrap() == 1 {
+                out.push(byte[0]);
+            }
+            assert_eq!(out, b"a\nb\rc\n\nd\r", "capacity {cap}");
+        }
+    }
+
+    #[test]
+    fn crlf_line_numbers_are_right() {
+        let text =
+            "time_s,displacement_m,current_a,force_n,test\r\n0,0,0,0,t1\r\n0.005,x,0,0,t1\r\n";
+        let mut t = Table::from_reader(text.as_bytes(), Path::new("crlf.csv")).unwrap();
+        let rec = t.reader.records().nth(1).unwrap().unwrap();
+        assert_eq!(rec.position().unwrap().line(), 3);
+    }
 
     #[test]
     fn cap_matches_safety_clamp_at_six_amps() {

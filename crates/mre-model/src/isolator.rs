@@ -251,7 +251,9 @@ impl<T: Real> Isolator<T> {
         let g0 = p.k0 * (T::one() - self.limits.min_stiffness_ratio) + three_x2 * p.alpha0;
         let g1 = p.k1 + three_x2 * p.alpha1;
         let g2 = three_x2 * p.alpha2;
-        if g0 < T::zero() {
+        // Fail closed: a deflection so large that the coefficients overflow (or any NaN)
+        // gives 0 A, never the full current.
+        if !(g0.is_finite() && g1.is_finite() && g2.is_finite()) || g0 < T::zero() {
             return T::zero();
         }
         let i_max = self.limits.i_max;
@@ -262,8 +264,10 @@ impl<T: Real> Isolator<T> {
         }
         // First crossing of zero in (0, i_max].
         match smallest_root_in(g0, g1, g2, T::zero(), i_max) {
-            Some(r) => r,
-            None => i_max,
+            Some(r) if r.is_finite() => r,
+            // No crossing: the full current only if g is (finitely) non-negative there.
+            None if g(i_max) >= T::zero() => i_max,
+            _ => T::zero(),
         }
     }
 
@@ -430,6 +434,28 @@ mod tests {
         let kt = iso.tangent_stiffness(x, is);
         assert!((kt - 0.5 * 46_820.0).abs() < 1e-6 * 46_820.0, "{kt}");
         assert_eq!(iso.safe_current(f64::NAN), 0.0);
+    }
+
+    #[test]
+    fn safe_current_fails_closed_for_huge_finite_deflections() {
+        let iso = iso();
+        // Large but representable: the safe current tends to the zero of α(I) (≈ 3.52 A),
+        // well below i_max = 6 A.
+        for x in [1.0, 1e3, 1e30] {
+            let is = iso.safe_current(x);
+            assert!(is > 3.0 && is < 4.0, "x = {x}: I_safe = {is}");
+        }
+        // Where rounding takes over, never more than that, never the full current.
+        for x in [1e100, 1e150, -1e150] {
+            let is = iso.safe_current(x);
+            assert!((0.0..4.0).contains(&is), "x = {x}: I_safe = {is}");
+        }
+        // 3·x² overflows: the clamp must close (it used to open to i_max).
+        for x in [1e155, 1e200, f64::MAX, -f64::MAX] {
+            let is = iso.safe_current(x);
+            assert_eq!(is, 0.0, "x = {x}: I_safe = {is}");
+            assert_eq!(iso.clamp_current(x, 6.0), 0.0, "x = {x}");
+        }
     }
 
     #[test]

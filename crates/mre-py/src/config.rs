@@ -12,7 +12,7 @@ use toml::{Table, Value};
 use crate::errors::{value_error, IntoPy};
 
 /// Keyword settings that go to the `[sim]` table.
-pub const SIM_KEYS: [&str; 3] = ["dt", "ts", "stop_stroke_m"];
+pub const SIM_KEYS: [&str; 4] = ["dt", "ts", "stop_stroke_m", "max_steps"];
 
 /// A Python value as TOML (`None` → absent). Dict keys must be strings.
 fn to_toml(path: &str, obj: &Bound<'_, PyAny>) -> PyResult<Option<Value>> {
@@ -23,7 +23,15 @@ fn to_toml(path: &str, obj: &Bound<'_, PyAny>) -> PyResult<Option<Value>> {
         return Ok(Some(Value::Boolean(obj.extract()?)));
     }
     if obj.is_instance_of::<PyInt>() {
-        return Ok(Some(Value::Integer(obj.extract()?)));
+        // An integer beyond i64 is a bad value (ValueError naming the key), not an
+        // OverflowError.
+        let n: i64 = obj.extract().map_err(|_| {
+            value_error(format!(
+                "{path}: integer {obj} is out of range (at most {})",
+                i64::MAX
+            ))
+        })?;
+        return Ok(Some(Value::Integer(n)));
     }
     if obj.is_instance_of::<PyFloat>() {
         return Ok(Some(Value::Float(obj.extract()?)));

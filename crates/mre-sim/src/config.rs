@@ -144,11 +144,25 @@ impl Config {
     /// top-level keys; other keys such as `std_error` are ignored).
     pub fn load_params_json(&mut self, path: &Path) -> Result<()> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::read(path, e))?;
-        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::Json {
-            path: path.to_path_buf(),
-            line: Some(e.line()),
-            column: Some(e.column()),
-            message: e.to_string(),
+        self.set_params_json(&text, path)
+    }
+
+    /// As [`load_params_json`](Self::load_params_json), from the file's text; `path` names
+    /// it in errors.
+    pub fn set_params_json(&mut self, text: &str, path: &Path) -> Result<()> {
+        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+            // serde_json's text ends with " at line L column C": said once, by the error.
+            let m = e.to_string();
+            let message = m
+                .rfind(" at line ")
+                .map_or(m.as_str(), |i| &m[..i])
+                .to_string();
+            Error::Json {
+                path: path.to_path_buf(),
+                line: Some(e.line()),
+                column: Some(e.column()),
+                message,
+            }
         })?;
         let mut arr = [0.0; 8];
         for (slot, key) in arr.iter_mut().zip(mre_model::isolator::PARAM_NAMES) {

@@ -5,6 +5,9 @@
 //! - [`record`]: ground-motion records (PEER AT2, CSV with units), resolved by name or path;
 //! - [`catalogue`]: the bundled records, their provenance and the tuning / held-out split;
 //! - [`config`]: the TOML run configuration (pure data);
+//! - [`limits`]: bounds on every input-derived size (samples, steps), checked before allocating;
+//! - [`plausibility`]: refusals of impossible and warnings on implausible settings, and the
+//!   RK4 stability check of the plant step against the highest natural frequency;
 //! - [`intensity`]: PGA, PGV, Arias intensity, scaling to a PGA, response spectra;
 //! - [`sim`]: the closed loop (RK4 plant, sampled controller, held command);
 //! - [`scenario`]: a configuration with its record, run by controller name, 1–6 floors;
@@ -39,6 +42,8 @@ pub mod export;
 #[cfg(feature = "plots")]
 pub mod heatmap;
 pub mod intensity;
+pub mod limits;
+pub mod plausibility;
 #[cfg(feature = "plots")]
 pub mod plots;
 pub mod record;

@@ -2,10 +2,17 @@
 
 use clap::Parser;
 
+/// Exit status of a process ended by SIGPIPE in a shell (128 + 13), used, quietly, when the
+/// reader of stdout went away (`mre-sim run | head -1`).
+const EXIT_BROKEN_PIPE: u8 = 141;
+
 fn main() -> std::process::ExitCode {
     let cli = mre_sim::cli::Cli::parse();
     match mre_sim::cli::dispatch(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) if mre_sim::cli::is_broken_pipe(&e) => {
+            std::process::ExitCode::from(EXIT_BROKEN_PIPE)
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             std::process::ExitCode::FAILURE

@@ -309,8 +309,18 @@ impl GroundMotion {
         if !factor.is_finite() {
             return Err(RecordError::InvalidScale { factor });
         }
+        let accel: Vec<f64> = self.accel.iter().map(|a| a * factor).collect();
+        if let Some(i) = accel.iter().position(|a| !a.is_finite()) {
+            return Err(RecordError::Invalid {
+                name: self.name.clone(),
+                message: format!(
+                    "scaled by {factor:e}, sample {i} ({:e} m/s²) is not finite",
+                    self.accel[i]
+                ),
+            });
+        }
         Ok(Self {
-            accel: self.accel.iter().map(|a| a * factor).collect(),
+            accel,
             ..self.clone()
         })
     }
@@ -509,11 +519,31 @@ pub(crate) fn parse_at2(text: &str, file: &str, name: &str) -> Result<GroundMoti
         })?;
     let header_line = header_idx + 1;
     let (npts, dt) = parse_npts_dt(lines[header_idx], file, header_line)?;
-    let mut accel = Vec::with_capacity(npts);
+    if npts > crate::limits::MAX_RECORD_SAMPLES {
+        return Err(RecordError::Header {
+            file: file.into(),
+            line: header_line,
+            message: format!(
+                "NPTS = {npts} is more than the {} samples a record may hold",
+                crate::limits::MAX_RECORD_SAMPLES
+            ),
+        });
+    }
+    // Never trust the header for the allocation: the values present bound it too.
+    let mut accel = Vec::with_capacity(npts.min(text.len() / 2 + 1));
     for (k, line) in lines.iter().enumerate().skip(header_idx + 1) {
         for token in line.split(|c: char| c.is_whitespace() || c == ',') {
             if !token.is_empty() {
-                accel.push(number(token, file, k + 1)? * G);
+                let a = number(token, file, k + 1)? * G;
+                if !a.is_finite() {
+                    // Finite in g, but beyond f64 in m/s² (|a| > 1.8e307 g).
+                    return Err(RecordError::NonFinite {
+                        file: file.into(),
+                        line: k + 1,
+                        value: format!("{} (in m/s²)", token.trim()),
+                    });
+                }
+                accel.push(a);
             }
         }
     }
@@ -578,6 +608,12 @@ pub(crate) fn parse_csv(text: &str, file: &str, name: &str) -> Result<GroundMoti
     if text.trim().is_empty() {
         return Err(RecordError::Empty { file: file.into() });
     }
+    // The csv crate counts the lines of CRLF text one short: hand it LF text.
+    let text: std::borrow::Cow<'_, str> = if text.contains("\r\n") {
+        text.replace("\r\n", "\n").into()
+    } else {
+        text.into()
+    };
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(true)
         .trim(csv::Trim::All)
@@ -616,6 +652,23 @@ pub(crate) fn parse_csv(text: &str, file: &str, name: &str) -> Result<GroundMoti
         let line = row.position().map_or(0, |p| p.line() as usize);
         let t = number(row.get(0).unwrap_or_default(), file, line)? * time_factor;
         let a = number(row.get(1).unwrap_or_default(), file, line)?;
+        if !(a * factor).is_finite() {
+            return Err(RecordError::NonFinite {
+                file: file.into(),
+                line,
+                value: format!("{} (in m/s²)", row.get(1).unwrap_or_default()),
+            });
+        }
+        if accel.len() >= crate::limits::MAX_RECORD_SAMPLES {
+            return Err(RecordError::Csv {
+                file: file.into(),
+                line,
+                message: format!(
+                    "more than the {} samples a record may hold",
+                    crate::limits::MAX_RECORD_SAMPLES
+                ),
+            });
+        }
         times.push(t);
         lines.push(line);
         accel.push(a * factor);

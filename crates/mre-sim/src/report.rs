@@ -102,6 +102,10 @@ pub struct Summary {
     pub diverged_at_s: Option<f64>,
     /// Wall time of the simulation (s).
     pub wall_time_s: f64,
+    /// Warnings about legal but implausible settings or records (see
+    /// [`plausibility`](crate::plausibility)); empty when all is plausible.
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 fn peak(it: impl Iterator<Item = f64>) -> f64 {
@@ -197,6 +201,7 @@ impl Summary {
             solver_iterations: iterations,
             diverged_at_s: out.diverged_at_s,
             wall_time_s: out.wall_time_s,
+            warnings: Vec::new(),
         }
     }
 

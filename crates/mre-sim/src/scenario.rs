@@ -44,6 +44,9 @@ pub struct Scenario {
     pub duration: f64,
     /// The factor the record was scaled by (from `record.scale` or `record.pga_g`).
     pub scale: f64,
+    /// Warnings on legal but implausible settings ([`crate::plausibility::check`]); each run's
+    /// summary carries them.
+    pub warnings: Vec<String>,
     floors: usize,
 }
 
@@ -92,11 +95,14 @@ impl Scenario {
         check_structure(&config, floors)?;
         config.isolator()?;
         config.btu(mass)?;
+        let warnings = crate::plausibility::check(&config, &record, duration)?;
+        crate::sim::plant_steps(duration, &config.sim)?;
         Ok(Self {
             config,
             record,
             duration,
             scale,
+            warnings,
             floors,
         })
     }
@@ -178,8 +184,11 @@ fn run_sized<const N: usize, const S: usize>(
     let ground = &sc.record;
     if controller == FIXED_BASE {
         let out = run_fixed_base(&FixedBasePlant { building }, ground, sc.duration, &cfg.sim)?;
-        return Ok((Summary::new(&sc.info(controller, None), &out), out));
+        let mut summary = Summary::new(&sc.info(controller, None), &out);
+        summary.warnings.clone_from(&sc.warnings);
+        return Ok((summary, out));
     }
+    crate::plausibility::check_nn_period(cfg, controller)?;
     let isolator = cfg.isolator()?;
     let btu = cfg.btu(building.total_mass())?;
     let plant = IsolatedPlant {
@@ -197,7 +206,9 @@ fn run_sized<const N: usize, const S: usize>(
     )?;
     let out = run_isolated(&plant, &mut ctl, ground, sc.duration, &cfg.sim, actuator)?;
     let info = sc.info(controller, Some(isolator.limits().envelope_m));
-    Ok((Summary::new(&info, &out), out))
+    let mut summary = Summary::new(&info, &out);
+    summary.warnings.clone_from(&sc.warnings);
+    Ok((summary, out))
 }
 
 /// First-mode periods of the structure (s), see [`Scenario::first_periods`].

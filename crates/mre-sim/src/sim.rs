@@ -30,6 +30,23 @@ pub enum SimError {
     /// The ground motion is empty or has a bad time step.
     #[error("ground motion: {0}")]
     Ground(String),
+    /// The run would take more plant steps than `sim.max_steps` allows.
+    #[error(
+        "the run needs {steps} plant steps (duration {duration_s} s / dt {dt_s} s), more than \
+         sim.max_steps = {max}; shorten it (--duration), lengthen dt, or raise sim.max_steps \
+         (up to {ceiling})",
+        ceiling = crate::limits::MAX_STEPS_CEILING
+    )]
+    TooManySteps {
+        /// Steps asked for (duration / dt), rounded.
+        steps: f64,
+        /// Duration (s).
+        duration_s: f64,
+        /// Plant step (s).
+        dt_s: f64,
+        /// The limit.
+        max: u64,
+    },
 }
 
 /// Step sizes and limits of a run.
@@ -42,6 +59,8 @@ pub struct SimSettings {
     pub ts: f64,
     /// Isolator stroke (m) at which the run is declared diverged (the mechanical stop): 50 mm.
     pub stop_stroke_m: f64,
+    /// Most plant steps of one run (memory bound), [`crate::limits::DEFAULT_MAX_STEPS`].
+    pub max_steps: u64,
 }
 
 impl Default for SimSettings {
@@ -50,6 +69,7 @@ impl Default for SimSettings {
             dt: 1e-3,
             ts: 5e-3,
             stop_stroke_m: 0.05,
+            max_steps: crate::limits::DEFAULT_MAX_STEPS,
         }
     }
 }
@@ -65,6 +85,12 @@ impl SimSettings {
             if !(value.is_finite() && value > 0.0) {
                 return Err(SimError::NotPositive { what, value });
             }
+        }
+        if self.max_steps == 0 || self.max_steps > crate::limits::MAX_STEPS_CEILING {
+            return Err(SimError::NotPositive {
+                what: "max_steps (at most 1e9)",
+                value: self.max_steps as f64,
+            });
         }
         let ratio = (self.ts / self.dt).round();
         if ratio < 1.0 || ((ratio * self.dt - self.ts) / self.ts).abs() > 1e-9 {
@@ -260,6 +286,17 @@ fn check_ground(g: &GroundMotion) -> Result<(), SimError> {
     Ok(())
 }
 
+/// The number of plant steps of a run, bounded by `settings.max_steps` (checked before the
+/// time series are allocated).
+pub fn plant_steps(duration: f64, settings: &SimSettings) -> Result<usize, SimError> {
+    crate::limits::steps(duration, settings.dt, settings.max_steps).ok_or(SimError::TooManySteps {
+        steps: (duration / settings.dt).round(),
+        duration_s: duration,
+        dt_s: settings.dt,
+        max: settings.max_steps,
+    })
+}
+
 /// Runs the fixed-base structure through the ground motion for `duration` (s).
 pub fn run_fixed_base<const N: usize>(
     plant: &FixedBasePlant<f64, N>,
@@ -271,7 +308,7 @@ pub fn run_fixed_base<const N: usize>(
     check_ground(ground)?;
     check_duration(duration)?;
     let start = Instant::now();
-    let n = (duration / settings.dt + 1e-9).floor() as usize;
+    let n = plant_steps(duration, settings)?;
     let mut trace = Trace::with_capacity(N, n + 1);
     let mut s = State::<f64, N>::rest();
     let act = Actuation::Force(0.0);
@@ -313,7 +350,7 @@ pub fn run_isolated<const N: usize>(
     check_ground(ground)?;
     check_duration(duration)?;
     let start = Instant::now();
-    let n = (duration / settings.dt + 1e-9).floor() as usize;
+    let n = plant_steps(duration, settings)?;
     let mut trace = Trace::with_capacity(N, n + 1);
     let mut counters = Counters::default();
     let mut s = State::<f64, N>::rest();

@@ -452,6 +452,61 @@ pub enum IdentifyError {
     /// The box-constrained solve failed.
     #[error("bounded least squares")]
     BoxQp(#[source] linear::BoxQpError),
+    /// The data cannot come from a bench test of an isolator (refused before fitting).
+    #[error("the data cannot come from an isolator bench test: {detail}")]
+    Implausible {
+        /// What is wrong, naming the column and the test.
+        detail: String,
+    },
+    /// The fitted model explains too little of the measured force to be used.
+    #[error(
+        "the fit is not usable: RMS force error {rms_error_n:.4e} N is {:.0} % of the RMS force \
+         {rms_force_n:.4e} N (at most {:.0} % allowed); are the columns swapped, or the data \
+         not from this isolator model?",
+        100.0 * rms_error_n / rms_force_n.max(f64::MIN_POSITIVE),
+        100.0 * MAX_RELATIVE_RMS_ERROR
+    )]
+    PoorFit {
+        /// RMS force error of the fit (N).
+        rms_error_n: f64,
+        /// RMS of the measured force (N).
+        rms_force_n: f64,
+    },
+}
+
+/// Largest RMS force error of a usable fit, as a fraction of the RMS measured force (a
+/// campaign with 1–2 % noise fits to a few per cent).
+pub const MAX_RELATIVE_RMS_ERROR: f64 = 0.3;
+/// Largest plausible bench-test deflection (m): the isolator's stop is centimetres away.
+pub const MAX_PLAUSIBLE_DEFLECTION_M: f64 = 0.5;
+
+/// Refuses data that no bench test of the isolator produces: a force that never changes, or
+/// deflections of metres (force and deflection columns swapped, or mm written as m).
+pub fn check_plausible(tests: &[BenchTest]) -> Result<(), IdentifyError> {
+    let implausible = |detail: String| Err(IdentifyError::Implausible { detail });
+    for t in tests {
+        let peak = t.displacement_m.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if peak > MAX_PLAUSIBLE_DEFLECTION_M {
+            return implausible(format!(
+                "test `{}`: displacement_m reaches {peak:.4e} m, beyond any isolator stroke \
+                 ({MAX_PLAUSIBLE_DEFLECTION_M} m); are the force and displacement columns swapped, \
+                 or is it in mm?",
+                t.id
+            ));
+        }
+    }
+    let (lo, hi) = tests
+        .iter()
+        .flat_map(|t| t.force_n.iter())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &f| {
+            (l.min(f), h.max(f))
+        });
+    if lo.is_finite() && hi - lo <= 1e-9 * hi.abs().max(lo.abs()).max(1.0) {
+        return implausible(format!(
+            "force_n is constant ({lo} N) in every test: nothing to identify"
+        ));
+    }
+    Ok(())
 }
 
 impl From<linear::LinearError> for IdentifyError {
@@ -555,11 +610,25 @@ pub fn identify(
     seed: u64,
 ) -> Result<Identification, IdentifyError> {
     s.bounds.validate().map_err(IdentifyError::Bounds)?;
+    check_plausible(tests)?;
     let data = Prepared::new(tests, &s.velocity, s.estimate_velocity)?;
-    match s.method {
+    let id = match s.method {
         IdentifyMethod::Linear => identify_linear(&data, s),
         IdentifyMethod::Hga => identify_hga(&data, s, seed),
+    }?;
+    let (sum, n) = tests
+        .iter()
+        .flat_map(|t| t.force_n.iter())
+        .fold((0.0, 0usize), |(s, n), f| (s + f * f, n + 1));
+    let rms_force_n = (sum / n.max(1) as f64).sqrt();
+    let rms_error_n = id.result.report.rms_error_n;
+    if rms_error_n.is_nan() || rms_error_n > MAX_RELATIVE_RMS_ERROR * rms_force_n {
+        return Err(IdentifyError::PoorFit {
+            rms_error_n,
+            rms_force_n,
+        });
     }
+    Ok(id)
 }
 
 /// Bounded linear least squares ([`linear`]).

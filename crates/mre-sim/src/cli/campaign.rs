@@ -21,7 +21,7 @@ pub struct CampaignArgs {
     #[arg(long)]
     pub params: Option<PathBuf>,
     /// Force noise, relative to each test's force amplitude.
-    #[arg(long, default_value_t = 0.015)]
+    #[arg(long, default_value_t = 0.015, allow_negative_numbers = true)]
     pub noise: f64,
     /// Campaign settings as TOML (fields of `CampaignSettings`); `--noise` overrides its noise.
     #[arg(long)]
@@ -47,7 +47,7 @@ pub fn run(args: &CampaignArgs) -> anyhow::Result<()> {
     let c = generate(&settings, &params, args.seed)?;
     c.write(&args.out)?;
     let samples: usize = c.tests.iter().map(|t| t.len()).sum();
-    println!(
+    outln!(
         "campaign: {} tests, {} samples -> {}/tests.csv; {} rows ({} train + {} validation) -> {}/inverse.csv; manifest campaign.json ({:.2} s)",
         c.tests.len(),
         samples,

@@ -69,6 +69,7 @@ pub fn variants(cfg: &crate::config::Config) -> anyhow::Result<Vec<Variant>> {
 /// Runs `mre-sim compare`.
 pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     let cfg = args.scenario.config()?;
+    super::prepare_out_dir(&args.out)?;
     let mut vs = variants(&cfg)?;
     if !args.only.is_empty() {
         let known: Vec<String> = vs.iter().map(|v| v.label.clone()).collect();
@@ -102,7 +103,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         entries[0].summary.record, entries[0].summary.scale, entries[0].summary.duration_s
     );
     let rows = compare::write_outputs(&args.out, &entries, &title)?;
-    print!("{}", compare::table_markdown(&rows, &title));
+    out!("{}", compare::table_markdown(&rows, &title));
     if !args.no_plots {
         let fixed = entries.iter().find(|e| e.label == FIXED_BASE);
         let chosen = match &args.plot {
@@ -127,14 +128,14 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
                 .filter(|e| e.label.starts_with("passive"))
                 .collect();
             let files = crate::compare_plots::write_plots(&args.out, fixed, chosen, &others)?;
-            println!(
+            outln!(
                 "figures ({} vs fixed base): {}",
                 chosen.label,
                 files.join(", ")
             );
         }
     }
-    println!(
+    outln!(
         "wrote {} runs, table.md and table.csv to {} in {:.2} s",
         entries.len(),
         args.out.display(),

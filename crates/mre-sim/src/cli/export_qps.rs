@@ -37,7 +37,7 @@ pub fn run(args: &ExportQpsArgs) -> anyhow::Result<()> {
     let stats = crate::export::export_qps(&sc, horizon, &mut w)?;
     std::io::Write::flush(&mut w)
         .with_context(|| format!("cannot write {}", args.out.display()))?;
-    println!(
+    outln!(
         "wrote {} QPs (N = {horizon}) to {}; {} steps skipped; max |u0 clarabel − u0 fixed| = {:.3e} N",
         stats.lines,
         args.out.display(),

@@ -34,7 +34,7 @@ pub fn run(args: &GenWeightsArgs) -> anyhow::Result<()> {
     )?;
     std::fs::write(&args.out, src)
         .with_context(|| format!("cannot write {}", args.out.display()))?;
-    println!(
+    outln!(
         "wrote {} from {}",
         args.out.display(),
         args.weights.display()

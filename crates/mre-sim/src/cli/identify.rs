@@ -2,7 +2,6 @@
 //! linear least squares by default, the article's hybrid GA + LM with `--method hga`.
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context as _;
@@ -168,6 +167,6 @@ pub fn run(args: &IdentifyArgs) -> anyhow::Result<()> {
         t0.elapsed().as_secs_f64(),
         args.out.display()
     );
-    std::io::stdout().write_all(out.as_bytes())?;
+    super::stdout_write(format_args!("{out}"))?;
     Ok(())
 }

@@ -1,7 +1,28 @@
 //! The `mre-sim` command line: one module per subcommand, each with its `clap::Args` struct
 //! and a `run` function; `main.rs` only dispatches.
 
+use std::io::Write as _;
+use std::path::Path;
+
 use clap::{Parser, Subcommand};
+
+/// `print!` that returns an error instead of panicking when stdout is closed or full
+/// (see [`stdout_write`]); use inside a function returning `anyhow::Result`.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::cli::stdout_write(format_args!($($arg)*))?
+    };
+}
+
+/// `println!` that returns an error instead of panicking (see [`out!`]).
+macro_rules! outln {
+    () => {
+        $crate::cli::stdout_write(format_args!("\n"))?
+    };
+    ($($arg:tt)*) => {
+        $crate::cli::stdout_write(format_args!("{}\n", format_args!($($arg)*)))?
+    };
+}
 
 pub mod campaign;
 pub mod compare;
@@ -62,5 +83,46 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Record(a) => record::run(&a),
         Command::GenWeights(a) => gen_weights::run(&a),
         Command::ExportQps(a) => export_qps::run(&a),
+    }
+}
+
+/// What went wrong writing to standard output; `main` ends quietly on a closed pipe.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write to standard output")]
+pub struct StdoutError(#[source] pub std::io::Error);
+
+/// Writes to stdout; a failure (closed pipe, full disk) is an error, not a panic.
+pub fn stdout_write(args: std::fmt::Arguments<'_>) -> anyhow::Result<()> {
+    let mut out = std::io::stdout().lock();
+    out.write_fmt(args)
+        .and_then(|()| out.flush())
+        .map_err(|e| StdoutError(e).into())
+}
+
+/// Whether an error is a write to a closed pipe (the reader went away: `| head -1`).
+pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
+/// Checks, before a long run, that the output folder can be created and written: creates it
+/// and a probe file in it (removed again).
+pub fn prepare_out_dir(dir: &Path) -> anyhow::Result<()> {
+    use anyhow::Context as _;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("--out {}: cannot create the output folder", dir.display()))?;
+    let probe = dir.join(".mre-sim-write-probe");
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("--out {}: the output folder is not writable", dir.display()))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// Prints a scenario's warnings on stderr, one `warning:` line each.
+pub fn print_warnings(warnings: &[String]) {
+    for w in warnings {
+        eprintln!("warning: {w}");
     }
 }

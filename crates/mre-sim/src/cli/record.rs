@@ -23,7 +23,7 @@ pub struct RecordArgs {
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Damping ratio of the spectrum (–).
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     pub damping: f64,
 }
 
@@ -99,22 +99,26 @@ pub fn run(args: &RecordArgs) -> anyhow::Result<()> {
         }],
         1,
     )?;
-    println!("record {} ({})", g.name, g.source);
-    println!(
+    outln!("record {} ({})", g.name, g.source);
+    outln!(
         "  PGA        {:.4} g ({:.3} m/s2)",
         i.pga_g,
         i.pga_g * mre_model::G
     );
-    println!("  PGV        {:.4} m/s", i.pgv_mps);
-    println!("  Arias      {:.4} m/s", i.arias_mps);
-    println!(
+    outln!("  PGV        {:.4} m/s", i.pgv_mps);
+    outln!("  Arias      {:.4} m/s", i.arias_mps);
+    outln!(
         "  duration   {:.3} s, dt {} s, {} points",
-        i.duration_s, i.dt_s, i.points
+        i.duration_s,
+        i.dt_s,
+        i.points
     );
-    println!(
+    outln!(
         "  periods    fixed base {:.3} s, isolated {:.3} s (0 A) / {:.3} s (i_max)",
-        fp.fixed_base_s, fp.isolated_0a_s, fp.isolated_imax_s
+        fp.fixed_base_s,
+        fp.isolated_0a_s,
+        fp.isolated_imax_s
     );
-    println!("wrote {} and {}", csv_path.display(), svg.display());
+    outln!("wrote {} and {}", csv_path.display(), svg.display());
     Ok(())
 }

@@ -22,13 +22,13 @@ pub struct ScenarioArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub pga: Option<f64>,
     /// Duration to simulate (s); default the whole record.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Plant integration step (s), default 0.001.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub dt: Option<f64>,
     /// Control period (s), a multiple of dt, default 0.005.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub ts: Option<f64>,
     /// TOML configuration (structure, isolator, limits, btu, record, sim, controllers).
     #[arg(long)]
@@ -83,7 +83,7 @@ pub struct RunArgs {
     #[arg(long, default_value = "passive")]
     pub controller: String,
     /// Constant current (A) for `--controller passive`. Overrides the config (default 0).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub current: Option<f64>,
     /// Output folder for summary.json and timeseries.csv (default `out/<controller>`).
     #[arg(long)]
@@ -94,6 +94,14 @@ pub struct RunArgs {
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let mut cfg = args.scenario.config()?;
     if let Some(i) = args.current {
+        if args.controller != mre_control::baselines::PASSIVE {
+            anyhow::bail!(
+                "--current {i} sets the constant current of `--controller passive`; \
+                 controller `{}` computes its own current, so --current would be ignored \
+                 (drop --current, or use --controller passive)",
+                args.controller
+            );
+        }
         cfg.controllers.passive.current_a = i;
     }
     let scenario = Scenario::new(cfg)?;
@@ -101,8 +109,10 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&args.controller));
+    super::prepare_out_dir(&dir)?;
+    super::print_warnings(&scenario.warnings);
     let (summary, _) = scenario.run_to_dir(&args.controller, &dir)?;
-    print!("{}", summary.table());
-    println!("wrote {}/summary.json and timeseries.csv", dir.display());
+    out!("{}", summary.table());
+    outln!("wrote {}/summary.json and timeseries.csv", dir.display());
     Ok(())
 }

@@ -68,8 +68,7 @@ impl SuiteArgs {
 pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
     let cfg = args.scenario.config()?;
     let spec = args.spec();
-    std::fs::create_dir_all(&args.out)
-        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", args.out.display()))?;
+    super::prepare_out_dir(&args.out)?;
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
@@ -105,7 +104,7 @@ pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
             &spec.levels_g,
         )?);
     }
-    println!(
+    outln!(
         "{} runs ({} records × {} levels × ({} controllers + fixed base + constant-current sweep)) \
          in {wall:.1} s on {} threads; wrote {} to {}",
         res.rows.len(),

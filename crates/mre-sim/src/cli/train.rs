@@ -40,7 +40,7 @@ pub struct TrainArgs {
     #[arg(long, default_value_t = LmSettings::default().threads)]
     pub threads: usize,
     /// Control period between x_prev and x, s (stored with the weights).
-    #[arg(long, default_value_t = InverseTrainOptions::default().sample_period_s)]
+    #[arg(long, default_value_t = InverseTrainOptions::default().sample_period_s, allow_negative_numbers = true)]
     pub sample_period_s: f64,
     /// No progress bar.
     #[arg(long)]
@@ -125,11 +125,14 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     let m = &report.weights.training;
     let f = &report.force;
     let r2 = |r: Option<f64>| r.map_or("n/a".to_string(), |r| format!("{r:.4}"));
-    println!(
+    outln!(
         "trained 4-50-1 on {} rows, validated on {} ({} of {})",
-        m.train_samples, m.val_samples, m.data.file, m.data.bytes
+        m.train_samples,
+        m.val_samples,
+        m.data.file,
+        m.data.bytes
     );
-    println!(
+    outln!(
         "epochs {} (best {}), stop: {}, mu {:.0e}; time {:.1} s, best validation at {:.1} s",
         m.epochs,
         m.best_epoch,
@@ -138,36 +141,38 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         report.lm.time.as_secs_f64(),
         report.lm.time_to_best.as_secs_f64()
     );
-    println!();
-    println!("| current I (A) | MSE (A²) | R² |");
-    println!("|---|---|---|");
-    println!("| training | {:.4e} | {} |", m.train_mse_a2, r2(m.train_r2));
-    println!("| validation | {:.4e} | {} |", m.val_mse_a2, r2(m.val_r2));
-    println!(
+    outln!();
+    outln!("| current I (A) | MSE (A²) | R² |");
+    outln!("|---|---|---|");
+    outln!("| training | {:.4e} | {} |", m.train_mse_a2, r2(m.train_r2));
+    outln!("| validation | {:.4e} | {} |", m.val_mse_a2, r2(m.val_r2));
+    outln!(
         "| validation, analytic inverse | {:.4e} | {} |",
         f.analytic_current_mse_a2,
         r2(f.analytic_current_r2)
     );
-    println!();
-    println!(
+    outln!();
+    outln!(
         "force error on validation (produced MRE force at the clamped current vs wanted; wanted force RMS {:.1} N)",
         f.force_rms_n
     );
-    println!("| inverse | RMS (N) | peak (N) |");
-    println!("|---|---|---|");
-    println!(
+    outln!("| inverse | RMS (N) | peak (N) |");
+    outln!("|---|---|---|");
+    outln!(
         "| network (NnInverse) | {:.2} | {:.2} |",
-        f.nn_rms_n, f.nn_peak_n
+        f.nn_rms_n,
+        f.nn_peak_n
     );
-    println!(
+    outln!(
         "| analytic (Isolator::inverse) | {:.2} | {:.2} |",
-        f.analytic_rms_n, f.analytic_peak_n
+        f.analytic_rms_n,
+        f.analytic_peak_n
     );
-    println!(
+    outln!(
         "network guard: {:.2} % of steps outside the training range, {:.2} % lowered by the safety clamp",
         100.0 * f.nn_out_of_range_fraction,
         100.0 * f.nn_clamped_fraction
     );
-    println!("wrote {}", args.out.display());
+    outln!("wrote {}", args.out.display());
     Ok(())
 }

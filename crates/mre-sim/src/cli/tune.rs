@@ -48,6 +48,7 @@ fn parse_value(raw: &str) -> toml::Value {
 /// Runs `mre-sim tune`.
 pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     let cfg = args.scenario.config()?;
+    super::prepare_out_dir(&args.out)?;
     let mut spec = if args.params.is_empty() {
         TuneSpec::new(&args.controller)?
     } else {
@@ -99,7 +100,7 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", p_md.display()))?;
     std::fs::write(&p_toml, &toml_text)
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", p_toml.display()))?;
-    print!("{md}\n{toml_text}");
-    println!("wrote {} and {}", p_md.display(), p_toml.display());
+    out!("{md}\n{toml_text}");
+    outln!("wrote {} and {}", p_md.display(), p_toml.display());
     Ok(())
 }
