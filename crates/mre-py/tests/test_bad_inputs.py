@@ -22,7 +22,13 @@ def _cases():
         if len(cols) != 4:
             raise ValueError(f"python.cases line {n}: four columns expected, got {len(cols)}")
         case_id, exc, expr, expect = cols
-        out.append(pytest.param(exc, expr, [e for e in expect.split(" && ") if e], id=case_id))
+        marks = []
+        if exc.startswith("xfail:"):
+            exc = exc[len("xfail:"):]
+            marks.append(pytest.mark.xfail(strict=True, reason="open defect: the TypeError does not name the argument"))
+        out.append(
+            pytest.param(exc, expr, [e for e in expect.split(" && ") if e], id=case_id, marks=marks)
+        )
     return out
 
 

@@ -15,7 +15,7 @@ SUMMARY_KEYS = {
     "peak_force_error_n", "solver_failures", "fallbacks", "nn_out_of_range_steps",
     "bounds_relaxed_steps", "solver_iterations", "diverged_at_s", "wall_time_s",
     "pga_g", "current_tv_a_per_s", "coil_energy_j", "time_outside_envelope_s",
-    "peak_base_shear_n",
+    "peak_base_shear_n", "warnings",
 }
 
 

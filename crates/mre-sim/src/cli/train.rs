@@ -52,6 +52,10 @@ pub struct TrainArgs {
 
 /// Runs `mre-sim train`.
 pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
+    // The output's folder is checked before the (long) training, not after it.
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        super::prepare_out_dir(dir)?;
+    }
     let bytes = std::fs::read(&args.data)
         .with_context(|| format!("cannot read {}", args.data.display()))?;
     let data = InverseData::from_csv_reader(&bytes[..], &args.data.display().to_string())?;
