@@ -72,21 +72,24 @@ FUZZ_TARGETS := at2 csv_record config_toml params weights_json campaign_csv
 FUZZ_TIME ?= 300
 FUZZ_FLAGS ?= -rss_limit_mb=2048 -malloc_limit_mb=512 -timeout=10
 FUZZ_CARGO := cd fuzz && RUSTC_BOOTSTRAP=1 $(CARGO) fuzz
+# Build profile flag: empty (release, for real runs) or --dev (the smoke: builds from scratch
+# in under two minutes on two cores, against about fifteen for release with ASan).
+FUZZ_PROFILE ?=
 
 .PHONY: fuzz fuzz-build fuzz-smoke
 
 fuzz-build:
-	$(FUZZ_CARGO) build -a
+	$(FUZZ_CARGO) build -a $(FUZZ_PROFILE)
 
 fuzz: fuzz-build
 	@set -e; for t in $(FUZZ_TARGETS); do \
 	  mkdir -p fuzz/corpus/$$t; \
 	  echo "== fuzz $$t ($(FUZZ_TIME) s)"; \
-	  if ! ( $(FUZZ_CARGO) run -a $$t corpus/$$t seeds/$$t -- -max_total_time=$(FUZZ_TIME) $(FUZZ_FLAGS) > target/fuzz-$$t.log 2>&1 ); then \
+	  if ! ( $(FUZZ_CARGO) run -a $(FUZZ_PROFILE) $$t corpus/$$t seeds/$$t -- -max_total_time=$(FUZZ_TIME) $(FUZZ_FLAGS) > target/fuzz-$$t.log 2>&1 ); then \
 	    tail -n 40 fuzz/target/fuzz-$$t.log; echo "!!! fuzz target $$t FAILED (log fuzz/target/fuzz-$$t.log)"; exit 1; \
 	  fi; \
 	  grep -E "^#[0-9]+.*(DONE|pulse)|^Done [0-9]+ runs" fuzz/target/fuzz-$$t.log | tail -n 2; \
 	done
 
 fuzz-smoke:
-	$(MAKE) fuzz FUZZ_TIME=$(or $(FUZZ_SMOKE_TIME),5)
+	$(MAKE) fuzz FUZZ_TIME=$(or $(FUZZ_SMOKE_TIME),5) FUZZ_PROFILE=--dev
