@@ -394,7 +394,8 @@ fn bad_inputs_get_clear_errors() {
         }
         let e = identify(&zero, &s, 1).unwrap_err();
         let e = chain(&e);
-        assert!(e.contains("zero"), "{e}");
+        // Refused up front by the plausibility check of the data (a constant force column).
+        assert!(e.contains("force_n is constant (0 N)"), "{e}");
         // Constant zero current cannot determine the current terms.
         let mut no_current = c.tests.clone();
         for t in &mut no_current {

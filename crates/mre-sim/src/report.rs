@@ -105,6 +105,10 @@ pub struct Summary {
     /// The faults of the run and the response after each (absent when there are none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub faults: Option<Vec<crate::imperfect::FaultReport>>,
+    /// Warnings about legal but implausible settings or records (see
+    /// [`plausibility`](crate::plausibility)); empty when all is plausible.
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 fn peak(it: impl Iterator<Item = f64>) -> f64 {
@@ -201,6 +205,7 @@ impl Summary {
             diverged_at_s: out.diverged_at_s,
             wall_time_s: out.wall_time_s,
             faults: None,
+            warnings: Vec::new(),
         }
     }
 

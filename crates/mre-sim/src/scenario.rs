@@ -45,6 +45,9 @@ pub struct Scenario {
     pub duration: f64,
     /// The factor the record was scaled by (from `record.scale` or `record.pga_g`).
     pub scale: f64,
+    /// Warnings on legal but implausible settings ([`crate::plausibility::check`]); each run's
+    /// summary carries them.
+    pub warnings: Vec<String>,
     floors: usize,
 }
 
@@ -94,11 +97,14 @@ impl Scenario {
         config.isolator()?;
         config.btu(mass)?;
         check_imperfections(&config, floors, duration)?;
+        let warnings = crate::plausibility::check(&config, &record, duration)?;
+        crate::sim::plant_steps(duration, &config.sim)?;
         Ok(Self {
             config,
             record,
             duration,
             scale,
+            warnings,
             floors,
         })
     }
@@ -207,8 +213,11 @@ fn run_sized<const N: usize, const S: usize>(
     let ground = &sc.record;
     if controller == FIXED_BASE {
         let out = run_fixed_base(&FixedBasePlant { building }, ground, sc.duration, &cfg.sim)?;
-        return Ok((Summary::new(&sc.info(controller, None), &out), out));
+        let mut summary = Summary::new(&sc.info(controller, None), &out);
+        summary.warnings.clone_from(&sc.warnings);
+        return Ok((summary, out));
     }
+    crate::plausibility::check_nn_period(cfg, controller)?;
     let isolator = cfg.isolator()?;
     let btu = cfg.btu(building.total_mass())?;
     // The plant may differ from the model the controllers are built from (`[plant]`).
@@ -238,7 +247,9 @@ fn run_sized<const N: usize, const S: usize>(
     let info = sc.info(controller, Some(isolator.limits().envelope_m));
     if crate::imperfect::loop_is_ideal(cfg) {
         let out = run_isolated(&plant, &mut ctl, ground, sc.duration, &cfg.sim, actuator)?;
-        return Ok((Summary::new(&info, &out), out));
+        let mut summary = Summary::new(&info, &out);
+        summary.warnings.clone_from(&sc.warnings);
+        return Ok((summary, out));
     }
     let mut imp = Imperfect::<N>::new(cfg, isolator.limits().i_max);
     let out = run_isolated_with(
@@ -251,6 +262,7 @@ fn run_sized<const N: usize, const S: usize>(
         Some(&mut imp),
     )?;
     let mut summary = Summary::new(&info, &out);
+    summary.warnings.clone_from(&sc.warnings);
     if !cfg.faults.is_empty() {
         summary.faults = Some(crate::imperfect::fault_reports(&cfg.faults, &out.trace));
     }
@@ -354,7 +366,9 @@ fn run_external_sized<const N: usize, const S: usize>(
         Actuator::Device,
     )?;
     let info = sc.info(label, Some(isolator.limits().envelope_m));
-    Ok((Summary::new(&info, &out), out))
+    let mut summary = Summary::new(&info, &out);
+    summary.warnings.clone_from(&sc.warnings);
+    Ok((summary, out))
 }
 
 /// Writes a run's `summary.json` and `timeseries.csv` into `dir`.
