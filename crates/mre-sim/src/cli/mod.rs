@@ -131,3 +131,30 @@ pub fn print_warnings(warnings: &[String]) {
         eprintln!("warning: {w}");
     }
 }
+
+/// The progress bar of a batch of runs (hidden with `quiet`); its length is set by the
+/// library's progress callback, which reports the total with every finished run.
+pub fn runs_bar(quiet: bool) -> indicatif::ProgressBar {
+    let bar = if quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(0)
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} runs [{elapsed}, eta {eta}]")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// A worker pool of `threads` threads (default: all cores); 0 is refused.
+pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        if n == 0 {
+            anyhow::bail!("--threads must be at least 1");
+        }
+        pool = pool.num_threads(n);
+    }
+    Ok(pool.build()?)
+}

@@ -3,8 +3,6 @@
 
 use std::path::PathBuf;
 
-use indicatif::{ProgressBar, ProgressStyle};
-
 use crate::cli::run::ScenarioArgs;
 use crate::suite::{self, SuiteSpec};
 
@@ -69,23 +67,8 @@ pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
     let cfg = args.scenario.config()?;
     let spec = args.spec();
     super::prepare_out_dir(&args.out)?;
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(0)
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} runs [{elapsed}, eta {eta}]")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = args.threads {
-        if n == 0 {
-            anyhow::bail!("--threads must be at least 1");
-        }
-        pool = pool.num_threads(n);
-    }
-    let pool = pool.build()?;
+    let bar = super::runs_bar(args.quiet);
+    let pool = super::thread_pool(args.threads)?;
     let start = std::time::Instant::now();
     let res = pool.install(|| {
         suite::run_suite(&cfg, &spec, &|total| {

@@ -3,8 +3,6 @@
 
 use std::path::PathBuf;
 
-use indicatif::{ProgressBar, ProgressStyle};
-
 use crate::cli::run::ScenarioArgs;
 use crate::tune::{self, Objective, TuneSpec};
 
@@ -79,15 +77,7 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     };
     std::fs::create_dir_all(&args.out)
         .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", args.out.display()))?;
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(0)
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} runs [{elapsed}, eta {eta}]")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let bar = super::runs_bar(args.quiet);
     let res = tune::tune(&cfg, &spec, &|total| {
         bar.set_length(total as u64);
         bar.inc(1);
