@@ -17,7 +17,7 @@ pub struct TuneArgs {
     /// A setting and the values to try, `KEY=V1,V2,…` with a dotted configuration key, e.g.
     /// `controllers.mpc.deflection_weight=10,100`; repeatable. Default: the controller's grid.
     #[arg(long = "param")]
-    pub params: Vec<String>,
+    pub grid: Vec<String>,
     /// Tuning records (comma-separated); default the tuning set. Held-out records are refused.
     #[arg(long, value_delimiter = ',')]
     pub records: Vec<String>,
@@ -47,14 +47,14 @@ fn parse_value(raw: &str) -> toml::Value {
 pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     let cfg = args.scenario.config()?;
     super::prepare_out_dir(&args.out)?;
-    let mut spec = if args.params.is_empty() {
+    let mut spec = if args.grid.is_empty() {
         TuneSpec::new(&args.controller)?
     } else {
         TuneSpec::with_grid(&args.controller, Vec::new())
     };
-    if !args.params.is_empty() {
+    if !args.grid.is_empty() {
         spec.grid = args
-            .params
+            .grid
             .iter()
             .map(|p| {
                 let (k, v) = p.split_once('=').ok_or_else(|| {
