@@ -5,7 +5,7 @@ use mre_control::registry::{self, FIXED_BASE, NAMES};
 use mre_model::{FixedBasePlant, IsolatedPlant};
 use mre_sim::config::Config;
 use mre_sim::scenario::Scenario;
-use mre_sim::sim::{run_fixed_base, run_isolated, Actuator};
+use mre_sim::sim::{run_fixed_base, run_isolated};
 use mre_tests::{run_cli, tmp};
 
 fn structure(n: usize) -> Config {
@@ -70,15 +70,7 @@ fn three_floors_through_the_dispatch_equal_the_const_generic_core() {
         let (_, via) = sc.run(name).unwrap();
         let mut ctl =
             registry::build::<3, 6>(name, &cfg.controllers, iso, btu, b, cfg.sim.ts).unwrap();
-        let direct = run_isolated(
-            &plant,
-            &mut ctl,
-            &sc.record,
-            sc.duration,
-            &cfg.sim,
-            Actuator::Device,
-        )
-        .unwrap();
+        let direct = run_isolated(&plant, &mut ctl, &sc.record, sc.duration, &cfg.sim).unwrap();
         assert_eq!(via.trace, direct.trace, "{name}");
         assert_eq!(via.counters, direct.counters, "{name}");
     }

@@ -9,7 +9,7 @@ use mre_sim::imperfect::Imperfect;
 use mre_sim::report::write_timeseries;
 use mre_sim::robust::{csv_text, run_robust, RobustSpec};
 use mre_sim::scenario::Scenario;
-use mre_sim::sim::{run_isolated, run_isolated_with, Actuator};
+use mre_sim::sim::{run_isolated, run_isolated_with};
 use mre_tests::{run_cli, tmp};
 
 const CONTROLLERS: [&str; 5] = [
@@ -82,7 +82,6 @@ fn explicit_zero_imperfections_give_byte_identical_runs() {
             &sc.record,
             sc.duration,
             &cfg.sim,
-            Actuator::Device,
             Some(&mut imp),
         )
         .unwrap();
@@ -90,15 +89,7 @@ fn explicit_zero_imperfections_give_byte_identical_runs() {
         assert_eq!(forced.counters, out_default.counters, "{name}");
         let mut ctl =
             registry::build::<3, 6>(name, &cfg.controllers, iso, btu, b, cfg.sim.ts).unwrap();
-        let plain = run_isolated(
-            &plant,
-            &mut ctl,
-            &sc.record,
-            sc.duration,
-            &cfg.sim,
-            Actuator::Device,
-        )
-        .unwrap();
+        let plain = run_isolated(&plant, &mut ctl, &sc.record, sc.duration, &cfg.sim).unwrap();
         assert_eq!(plain.trace, forced.trace, "{name}");
     }
 }

@@ -81,6 +81,17 @@ pub struct Diagnostics {
     pub inverse_out_of_range: bool,
     /// The safety clamp lowered the current.
     pub clamped: bool,
+    /// The inverse handed the step to its fallback (a network's guard to the analytic inverse).
+    pub inverse_handed_off: bool,
+    /// The inverse's own output was not finite (0 A given).
+    pub inverse_not_finite: bool,
+    /// The energy rule lowered the current (a lower one makes the wanted force as well).
+    pub current_lowered: bool,
+    /// The wanted force lies below the band the device can make at (x, v), by more than the
+    /// tolerance (two-stage controllers; judged alike whatever the inverse).
+    pub saturated_low: bool,
+    /// The wanted force lies above the band, by more than the tolerance.
+    pub saturated_high: bool,
     /// The primary law let a physical constraint (the semi-active band) override a design
     /// bound (`|u| ≤ u_max`, `|Δu| ≤ Δu_max`) this step; see `MpcSettings::relax_rate_to_band`.
     pub bounds_relaxed: bool,

@@ -15,6 +15,25 @@ pub struct InverseOutput<T> {
     pub out_of_range: bool,
     /// The safety clamp lowered the current.
     pub clamped: bool,
+    /// The model's own output was not finite (the current is then 0 A).
+    pub non_finite: bool,
+    /// The step was handed to a fallback inverse (e.g. a network's guard gave it to the
+    /// analytic inverse because an input left the training range).
+    pub handed_off: bool,
+}
+
+impl<T: Real> InverseOutput<T> {
+    /// A current with every flag clear.
+    #[inline]
+    pub fn plain(current: T) -> Self {
+        Self {
+            current,
+            out_of_range: false,
+            clamped: false,
+            non_finite: false,
+            handed_off: false,
+        }
+    }
 }
 
 /// A secondary stage: wanted MRE force → coil current, one call per control period.
@@ -45,12 +64,7 @@ impl<T: Real> AnalyticInverse<T> {
 
 impl<T: Real> InverseModel<T> for AnalyticInverse<T> {
     fn current(&mut self, x: T, v: T, force: T) -> InverseOutput<T> {
-        let current = self.isolator.inverse(x, v, force);
-        InverseOutput {
-            current,
-            out_of_range: false,
-            clamped: false,
-        }
+        InverseOutput::plain(self.isolator.inverse(x, v, force))
     }
 
     fn reset(&mut self) {}

@@ -17,8 +17,8 @@ use crate::baselines::{
 use crate::controller::{Command, Controller, Measurement};
 use crate::inverse::AnalyticInverse;
 use crate::mpc::{AnyMpc, BandMode, MpcError, MpcSettings};
-use crate::nn::{LoadError, NnInverse};
-use crate::two_stage::TwoStage;
+use crate::nn::{LoadError, NnGuard, NnInverse};
+use crate::two_stage::{TwoStage, DEFAULT_FORCE_TOLERANCE_N};
 
 /// The article's controller: MPC desired force, neural-network inverse (DESIGN §5).
 pub const MPC_NN: &str = "mpc-nn";
@@ -76,6 +76,26 @@ pub struct ControllersConfig {
     pub mpc: MpcSettings,
     /// The neural-network inverse of `mpc-nn`.
     pub nn: NnConfig,
+    /// The secondary stage of `mpc-nn` and `mpc-analytic`: energy rule and saturation test.
+    pub inverse: InverseConfig,
+}
+
+/// Settings of the secondary stage shared by `mpc-nn` and `mpc-analytic`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct InverseConfig {
+    /// Force tolerance (N) of the energy rule (the lowest current that misses the wanted force
+    /// by no more than this, or than the inverse's current does) and of the saturation test.
+    /// 0 turns the energy rule off. Default [`DEFAULT_FORCE_TOLERANCE_N`].
+    pub force_tolerance_n: f64,
+}
+
+impl Default for InverseConfig {
+    fn default() -> Self {
+        Self {
+            force_tolerance_n: DEFAULT_FORCE_TOLERANCE_N,
+        }
+    }
 }
 
 /// Settings of the neural-network inverse model.
@@ -85,6 +105,9 @@ pub struct NnConfig {
     /// Weights file (JSON from `mre-sim train`); default the network compiled in from
     /// `data/nn_inverse.json`.
     pub weights: Option<PathBuf>,
+    /// What to do when an input leaves the training range: `analytic` (hand the step to the
+    /// analytic inverse, default) or `clamp` (clamp the inputs into the range).
+    pub guard: NnGuard,
 }
 
 impl ControllersConfig {
@@ -137,6 +160,15 @@ pub enum RegistryError {
         /// Why (names the file).
         source: LoadError,
     },
+    /// A setting of the table is out of its range.
+    Setting {
+        /// Its key, e.g. `controllers.inverse.force_tolerance_n`.
+        key: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is required.
+        why: &'static str,
+    },
 }
 
 impl fmt::Display for RegistryError {
@@ -158,6 +190,7 @@ impl fmt::Display for RegistryError {
             RegistryError::Baseline { source, .. } => write!(f, "{source}"),
             RegistryError::Mpc { name, source } => write!(f, "controller {name}: {source}"),
             RegistryError::Weights { source } => write!(f, "controller {MPC_NN}: {source}"),
+            RegistryError::Setting { key, value, why } => write!(f, "{key} = {value}: {why}"),
         }
     }
 }
@@ -240,24 +273,29 @@ pub fn build<const F: usize, const S: usize>(
             source,
         }
     })?;
+    let tol = cfg.inverse.force_tolerance_n;
+    if !(tol.is_finite() && tol >= 0.0) {
+        return Err(RegistryError::Setting {
+            key: "controllers.inverse.force_tolerance_n",
+            value: tol,
+            why: "must be a finite force (N) ≥ 0",
+        });
+    }
     if mpc_name == MPC_ANALYTIC {
         let inv = AnalyticInverse::new(isolator);
-        return Ok(AnyController::MpcAnalytic(TwoStage::new(
-            MPC_ANALYTIC,
-            mpc,
-            inv,
-            isolator,
-            btu,
-        )));
+        return Ok(AnyController::MpcAnalytic(
+            TwoStage::new(MPC_ANALYTIC, mpc, inv, isolator, btu).with_force_tolerance(tol),
+        ));
     }
     let nn = match &cfg.nn.weights {
         None => NnInverse::<f64>::default_network_with(isolator),
         Some(p) => NnInverse::<f64>::load(p, isolator)
             .map_err(|source| RegistryError::Weights { source })?,
     };
-    Ok(AnyController::MpcNn(TwoStage::new(
-        MPC_NN, mpc, nn, isolator, btu,
-    )))
+    let nn = nn.with_guard(cfg.nn.guard);
+    Ok(AnyController::MpcNn(
+        TwoStage::new(MPC_NN, mpc, nn, isolator, btu).with_force_tolerance(tol),
+    ))
 }
 
 /// The semi-active band option of the MPC, for labels such as `mpc-nn-band-none`.

@@ -1,7 +1,12 @@
 //! The two-stage structure of the article (Section 4): a primary law gives the desired isolator
 //! force, an inverse model turns it into a current, the safety clamp bounds it.
+//!
+//! After the clamp the energy rule ([`Isolator::lowest_current_within`]) lowers the current to
+//! the lowest one that makes the wanted force as well, within a tolerance; and every step is
+//! classified the same way whatever the inverse (saturated low or high, handed off, not
+//! finite), so the counters of `mpc-nn` and `mpc-analytic` compare.
 
-use mre_model::{Btu, Isolator, Real};
+use mre_model::{c, Btu, Isolator, Real};
 
 use crate::controller::{Command, Controller, Diagnostics, Measurement};
 use crate::inverse::InverseModel;
@@ -20,6 +25,12 @@ pub trait PrimaryLaw<T: Real, const N: usize> {
     fn reset(&mut self);
 }
 
+/// Default force tolerance of the energy rule and of the saturation test (N): a lower current
+/// is used when it misses the wanted force by no more than this (or than the chosen current
+/// does). 1 N is under a quarter of the analytic inverse's in-loop force error (4.5 N RMS on
+/// El Centro ×1.0, issue 12) and 0.2 % of the isolator's ±500 N range.
+pub const DEFAULT_FORCE_TOLERANCE_N: f64 = 1.0;
+
 /// Primary law + inverse model + safety clamp, as one [`Controller`].
 #[derive(Debug, Clone)]
 pub struct TwoStage<P, I, T> {
@@ -30,6 +41,7 @@ pub struct TwoStage<P, I, T> {
     pub inverse: I,
     isolator: Isolator<T>,
     btu: Btu<T>,
+    tol: T,
 }
 
 impl<P, I, T: Real> TwoStage<P, I, T> {
@@ -49,7 +61,26 @@ impl<P, I, T: Real> TwoStage<P, I, T> {
             inverse,
             isolator,
             btu,
+            tol: c(DEFAULT_FORCE_TOLERANCE_N),
         }
+    }
+
+    /// The same controller with another force tolerance (N) for the energy rule and the
+    /// saturation test; 0 turns the energy rule off (the inverse's current is used as is).
+    /// A negative or non-finite value is taken as 0.
+    #[inline]
+    pub fn with_force_tolerance(mut self, tol: T) -> Self {
+        self.tol = if tol.is_finite() && tol > T::zero() {
+            tol
+        } else {
+            T::zero()
+        };
+        self
+    }
+
+    /// The force tolerance (N) of the energy rule and the saturation test.
+    pub fn force_tolerance(&self) -> T {
+        self.tol
     }
 }
 
@@ -71,10 +102,25 @@ where
         let (x, v) = (m.state.x[0], m.state.v[0]);
         let wanted_mre = u - self.btu.force(v);
         let out = self.inverse.current(x, v, wanted_mre);
-        let current = self.isolator.clamp_current(x, out.current);
+        let clamped = self.isolator.clamp_current(x, out.current);
+        let iso = &self.isolator;
+        let current = if self.tol > T::zero() {
+            iso.lowest_current_within(x, v, wanted_mre, self.tol, clamped)
+        } else {
+            clamped
+        };
         diag.inverse_out_of_range = out.out_of_range;
-        diag.clamped = out.clamped || current < out.current;
-        let produced = self.isolator.force(x, v, current) + self.btu.force(v);
+        diag.inverse_handed_off = out.handed_off;
+        diag.inverse_not_finite = out.non_finite;
+        diag.clamped = out.clamped || clamped < out.current;
+        diag.current_lowered = current < clamped;
+        // Saturation, judged on the wanted force alone (so every inverse is judged alike): it
+        // lies beyond the band the device can make at (x, v) by more than the tolerance.
+        let (f_lo, f_hi) = iso.band(x, v);
+        let tol = self.tol.max(c(1e-9));
+        diag.saturated_low = wanted_mre < f_lo - tol;
+        diag.saturated_high = wanted_mre > f_hi + tol;
+        let produced = iso.force(x, v, current) + self.btu.force(v);
         self.primary.observe_applied(produced);
         Command {
             current,
@@ -86,5 +132,98 @@ where
     fn reset(&mut self) {
         self.primary.reset();
         self.inverse.reset();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::inverse::{AnalyticInverse, InverseOutput};
+    use mre_model::State;
+
+    /// A primary law asking for a fixed whole-isolator force.
+    struct Constant(f64);
+    impl PrimaryLaw<f64, 1> for Constant {
+        fn desired_force(&mut self, _: &Measurement<f64, 1>) -> (f64, Diagnostics) {
+            (self.0, Diagnostics::default())
+        }
+        fn reset(&mut self) {}
+    }
+
+    /// An inverse that always answers the same current, like a network at zero force.
+    struct Fixed(f64);
+    impl InverseModel<f64> for Fixed {
+        fn current(&mut self, _: f64, _: f64, _: f64) -> InverseOutput<f64> {
+            InverseOutput::plain(self.0)
+        }
+        fn reset(&mut self) {}
+    }
+
+    fn at(x: f64, v: f64) -> Measurement<f64, 1> {
+        let mut state = State::<f64, 1>::rest();
+        state.x[0] = x;
+        state.v[0] = v;
+        Measurement {
+            t: 0.0,
+            state,
+            ag: 0.0,
+        }
+    }
+
+    fn parts() -> (Isolator<f64>, Btu<f64>) {
+        (Isolator::default(), Btu::for_mass(90.0).unwrap())
+    }
+
+    #[test]
+    fn the_energy_rule_drops_an_idle_current_to_zero() {
+        let (iso, btu) = parts();
+        // At rest an inverse answering 2.9 A makes no force anyone asked for: 0 A does as well.
+        let mut c = TwoStage::new("t", Constant(0.0), Fixed(2.9), iso, btu);
+        let cmd = Controller::<f64, 1>::step(&mut c, &at(0.0, 0.0));
+        assert_eq!(cmd.current, 0.0);
+        assert!(cmd.diag.current_lowered && !cmd.diag.saturated_low);
+        // With the rule off the inverse's current is used.
+        let mut c = c.with_force_tolerance(0.0);
+        assert_eq!(
+            Controller::<f64, 1>::step(&mut c, &at(0.0, 0.0)).current,
+            2.9
+        );
+    }
+
+    #[test]
+    fn the_energy_rule_keeps_a_current_that_is_needed() {
+        let (iso, btu) = parts();
+        let (x, v) = (3e-3, 0.05);
+        let want = iso.force(x, v, 4.0) + btu.force(v);
+        let mut c = TwoStage::new("t", Constant(want), AnalyticInverse::new(iso), iso, btu);
+        let cmd = Controller::<f64, 1>::step(&mut c, &at(x, v));
+        let produced = iso.force(x, v, cmd.current) + btu.force(v);
+        assert!((produced - want).abs() <= DEFAULT_FORCE_TOLERANCE_N + 1e-9);
+        // 0 A would miss by far more than the tolerance, so a current is kept.
+        assert!((iso.force(x, v, 0.0) + btu.force(v) - want).abs() > 10.0);
+        assert!(cmd.current > 0.5, "{}", cmd.current);
+        assert!(!cmd.diag.saturated_low && !cmd.diag.saturated_high);
+    }
+
+    #[test]
+    fn both_inverses_flag_saturation_the_same_way() {
+        let (iso, btu) = parts();
+        let (x, v) = (2e-3, 0.1);
+        let (lo, hi) = iso.band(x, v);
+        for (want, low, high) in [(hi + 200.0, false, true), (lo - 200.0, true, false)] {
+            let f = want + btu.force(v);
+            let mut a = TwoStage::new("a", Constant(f), AnalyticInverse::new(iso), iso, btu);
+            let ca = Controller::<f64, 1>::step(&mut a, &at(x, v));
+            // A "network" answering the current the analytic inverse gives is flagged alike.
+            let mut n = TwoStage::new("n", Constant(f), Fixed(ca.current), iso, btu);
+            let cn = Controller::<f64, 1>::step(&mut n, &at(x, v));
+            for d in [ca.diag, cn.diag] {
+                assert_eq!(
+                    (d.saturated_low, d.saturated_high),
+                    (low, high),
+                    "want {want}"
+                );
+            }
+        }
     }
 }

@@ -1,6 +1,6 @@
 //! The network inverse: input guard, safety clamp, x(t − Ts) bookkeeping, bad input.
 
-use mre_control::nn::{MlpParams, NnInverse};
+use mre_control::nn::{MlpParams, NnGuard, NnInverse};
 use mre_control::InverseModel;
 use mre_model::Isolator;
 
@@ -29,7 +29,7 @@ fn hand_net() -> NnInverse<f64, 1> {
 
 #[test]
 fn inputs_outside_the_training_range_are_clamped_counted_and_flagged() {
-    let mut nn = hand_net();
+    let mut nn = hand_net().with_guard(NnGuard::Clamp);
     let inside = nn.current(1e-3, 0.05, 100.0);
     assert!(!inside.out_of_range);
     // A force beyond the training maximum gives the current of the maximum.
@@ -47,8 +47,36 @@ fn inputs_outside_the_training_range_are_clamped_counted_and_flagged() {
     let s = nn.stats();
     assert_eq!(s.steps, 6);
     assert_eq!(s.out_of_range, 4);
+    assert_eq!(s.handed_off, 0);
     nn.reset_stats();
     assert_eq!(nn.stats().steps, 0);
+}
+
+#[test]
+fn the_analytic_guard_hands_off_out_of_range_steps_and_counts_them() {
+    let mut nn = hand_net();
+    assert_eq!(nn.guard(), NnGuard::Analytic);
+    let iso = Isolator::<f64>::default();
+    // Inside the range the network answers.
+    let inside = nn.current(1e-3, 0.05, 100.0);
+    assert!(!inside.out_of_range && !inside.handed_off);
+    assert_eq!(inside, nn.evaluate(1e-3, 1e-3, 0.05, 100.0));
+    // Outside it the analytic inverse does, exactly (a stroke of 7 mm, beyond the 4 mm range).
+    let (x, v, f) = (7e-3, 0.1, -50.0);
+    let out = nn.current(x, v, f);
+    assert!(out.out_of_range && out.handed_off);
+    assert_eq!(out.current, iso.inverse(x, v, f));
+    // And differs from what the clamped network would have given.
+    let clamped = hand_net()
+        .with_guard(NnGuard::Clamp)
+        .evaluate(x, 1e-3, v, f);
+    assert_ne!(clamped.current, out.current);
+    // A velocity out of range hands off too; the next in-range step is the network's again
+    // only once x(t − Ts) is back in range.
+    assert!(nn.current(1e-3, 0.3, 10.0).handed_off);
+    assert!(!nn.current(1e-3, 0.0, 10.0).handed_off);
+    let s = nn.stats();
+    assert_eq!((s.steps, s.out_of_range, s.handed_off), (4, 2, 2));
 }
 
 #[test]

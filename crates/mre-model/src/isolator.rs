@@ -346,6 +346,38 @@ impl<T: Real> Isolator<T> {
     pub fn inverse(&self, x: T, v: T, force: T) -> T {
         self.inverse_over(x, v, force, T::zero(), self.safe_current(x))
     }
+
+    /// The energy rule of the inverses: the lowest current in `[0, current]` (A) whose force
+    /// at (x, v) misses the wanted `force` (N) by no more than `max(tol, e)`, where `e` is the
+    /// miss of `current` itself. So a lower current is taken only where it does the job as
+    /// well, within `tol` (N); the model-predicted force error never grows beyond `tol`.
+    ///
+    /// A non-finite input or tolerance, `current ≤ 0` or `tol < 0` returns `current` unchanged.
+    pub fn lowest_current_within(&self, x: T, v: T, force: T, tol: T, current: T) -> T {
+        let finite = x.is_finite() && v.is_finite() && force.is_finite() && current.is_finite();
+        if !finite || !tol.is_finite() || tol < T::zero() || current <= T::zero() {
+            return current;
+        }
+        let [a0, a1, a2] = self.params.current_polynomial(x, v);
+        let f = |i: T| a0 + (a1 + a2 * i) * i;
+        let miss = (f(current) - force).abs();
+        if !miss.is_finite() {
+            return current;
+        }
+        let tol = tol.max(miss);
+        if (f(T::zero()) - force).abs() <= tol {
+            return T::zero();
+        }
+        // F(0) lies outside [force − tol, force + tol]: the lowest admissible current is the
+        // first crossing of one of the two edges.
+        let mut best = current;
+        for edge in [force - tol, force + tol] {
+            if let Some(r) = smallest_root_in(a0 - edge, a1, a2, T::zero(), current) {
+                best = best.min(r);
+            }
+        }
+        best
+    }
 }
 
 /// Whether the vertex of `g1·I + g2·I²` lies outside `(0, i_max)`.
@@ -480,7 +512,38 @@ mod tests {
         assert!(Isolator::new(IsolatorParams::default(), l).is_err());
     }
 
+    #[test]
+    fn lowest_current_at_rest_is_zero() {
+        // At rest every current gives (almost) no force: the rule spends nothing.
+        let iso = iso();
+        assert_eq!(iso.lowest_current_within(1e-6, 0.0, 0.0, 1.0, 2.9), 0.0);
+        // A negative tolerance or a non-finite input leaves the current alone.
+        assert_eq!(iso.lowest_current_within(1e-3, 0.0, 0.0, -1.0, 2.9), 2.9);
+        assert_eq!(iso.lowest_current_within(f64::NAN, 0.0, 0.0, 1.0, 2.9), 2.9);
+    }
+
     proptest! {
+        #[test]
+        fn lowest_current_is_admissible_and_lowest(
+            x in -8e-3f64..8e-3, v in -0.3f64..0.3, i in 0.0f64..6.0,
+            df in -50.0f64..50.0, tol in 0.0f64..10.0,
+        ) {
+            let iso = iso();
+            let i = i.min(iso.safe_current(x));
+            let want = iso.force(x, v, i) + df;
+            let miss = (iso.force(x, v, i) - want).abs();
+            let r = iso.lowest_current_within(x, v, want, tol, i);
+            let bound = tol.max(miss);
+            prop_assert!(r >= 0.0 && r <= i, "r={r} i={i}");
+            prop_assert!((iso.force(x, v, r) - want).abs() <= bound + 1e-6 * (1.0 + want.abs()));
+            // No current on a fine grid below r meets the bound (with a little slack).
+            for k in 0..200 {
+                let j = r * k as f64 / 200.0;
+                prop_assert!((iso.force(x, v, j) - want).abs() > bound - 1e-6 * (1.0 + want.abs())
+                    || r - j < 1e-9, "j={j} r={r}");
+            }
+        }
+
         #[test]
         fn inverse_round_trip(x in -5e-3f64..5e-3, v in -0.3f64..0.3, i in 0.0f64..6.0) {
             let iso = iso();

@@ -2,7 +2,7 @@
 //! solver can be checked against the project's two backends on the very problems of the loop.
 //!
 //! The loop is the article's controller on the device: MPC (Clarabel backend) → neural-network
-//! inverse → clamp → MRE isolator driven by the current (`mpc-nn`, [`Actuator::Device`]).
+//! inverse → clamp → MRE isolator driven by the current (`mpc-nn`).
 //! Each step's QP is solved in the loop by Clarabel (`u_clarabel`) and, beside the loop, by
 //! the fixed-size solver warm-started along the same sequence (`u_fixed`); the fixed solution
 //! does not act on the plant.
@@ -26,7 +26,7 @@ use mre_model::{CABINET_FLOORS as FLOORS, CABINET_STATES as STATES};
 
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
-use crate::sim::{run_isolated, Actuator};
+use crate::sim::run_isolated;
 
 /// One exported QP (a line of the file).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -258,14 +258,7 @@ fn export_n<const N: usize>(
         isolator: iso,
         btu,
     };
-    run_isolated(
-        &plant,
-        &mut rec,
-        &sc.record,
-        sc.duration,
-        &cfg.sim,
-        Actuator::Device,
-    )?;
+    run_isolated(&plant, &mut rec, &sc.record, sc.duration, &cfg.sim)?;
     if let Some(e) = rec.error {
         return Err(Error::write("the QP output", e));
     }

@@ -75,6 +75,13 @@ pub struct Summary {
     /// Energy dissipated in the coil, ∫R·I² dt (J), at the configured coil resistance.
     #[serde(default)]
     pub coil_energy_j: Option<f64>,
+    /// Idle current (A): the mean current over the last [`IDLE_WINDOW_S`] of the run (the
+    /// record's quiet tail), what the coil draws when nothing happens; null on a fixed base.
+    #[serde(default)]
+    pub idle_current_a: Option<f64>,
+    /// Peak |ground acceleration| over that window (m/s²), to show it was quiet.
+    #[serde(default)]
+    pub idle_window_peak_ground_mps2: Option<f64>,
     /// Time the isolator stroke spent beyond the identification envelope (s).
     #[serde(default)]
     pub time_outside_envelope_s: Option<f64>,
@@ -98,6 +105,28 @@ pub struct Summary {
     /// Solver iterations over the run, summed.
     #[serde(default)]
     pub solver_iterations: u64,
+    /// Control steps where the safety clamp lowered the current.
+    #[serde(default)]
+    pub clamped_steps: u64,
+    /// Control steps the network's guard handed to the analytic inverse.
+    #[serde(default)]
+    pub inverse_handed_off_steps: u64,
+    /// Control steps whose inverse output was not finite (0 A given).
+    #[serde(default)]
+    pub inverse_not_finite_steps: u64,
+    /// Control steps where the energy rule lowered the current.
+    #[serde(default)]
+    pub current_lowered_steps: u64,
+    /// Control steps whose wanted force lay below the achievable band (two-stage controllers).
+    #[serde(default)]
+    pub saturated_low_steps: u64,
+    /// Control steps whose wanted force lay above the achievable band.
+    #[serde(default)]
+    pub saturated_high_steps: u64,
+    /// Fraction of control steps whose command was 0 A or at the safe ceiling `I_safe(x)`
+    /// (–); null on a fixed base.
+    #[serde(default)]
+    pub current_at_limit_fraction: Option<f64>,
     /// Time (s) at which the run diverged; null if it did not.
     pub diverged_at_s: Option<f64>,
     /// Wall time of the simulation (s).
@@ -110,6 +139,9 @@ pub struct Summary {
     #[serde(default)]
     pub warnings: Vec<String>,
 }
+
+/// Length of the window (s) at the end of a run over which the idle current is averaged.
+pub const IDLE_WINDOW_S: f64 = 5.0;
 
 fn peak(it: impl Iterator<Item = f64>) -> f64 {
     it.fold(0.0, |m, v| m.max(v.abs()))
@@ -168,13 +200,35 @@ impl Summary {
                 .sum::<f64>()
         }));
         let Counters {
+            control_steps,
             solver_failures,
             fallbacks,
             inverse_out_of_range_steps,
+            clamped_steps,
             bounds_relaxed_steps,
             iterations,
+            inverse_handed_off_steps,
+            inverse_not_finite_steps,
+            current_lowered_steps,
+            saturated_low_steps,
+            saturated_high_steps,
+            zero_current_steps,
+            ceiling_current_steps,
             ..
         } = out.counters;
+        // The idle window: the rows of the last IDLE_WINDOW_S seconds (all of a shorter run).
+        let t_end = tr.t.last().copied().unwrap_or(0.0);
+        let idle_from = tr.t.partition_point(|t| *t < t_end - IDLE_WINDOW_S);
+        let idle: Vec<f64> = tr.current[idle_from..].iter().flatten().copied().collect();
+        let idle_current =
+            (has_current && !idle.is_empty()).then(|| idle.iter().sum::<f64>() / idle.len() as f64);
+        let idle_ground =
+            (has_current && !idle.is_empty()).then(|| peak(tr.ag[idle_from..].iter().copied()));
+        let at_limit = (has_current && control_steps > 0).then(|| {
+            // A step at 0 A where the ceiling is 0 counts once.
+            let both = zero_current_steps + ceiling_current_steps;
+            both.min(control_steps) as f64 / control_steps as f64
+        });
         Summary {
             controller: info.controller.clone(),
             record: info.record.clone(),
@@ -193,6 +247,8 @@ impl Summary {
             rms_current_a: has_current.then(|| rms(currents.iter().copied())),
             current_tv_a_per_s: (has_current && duration > 0.0).then(|| tv / duration),
             coil_energy_j: energy.filter(|_| has_current),
+            idle_current_a: idle_current,
+            idle_window_peak_ground_mps2: idle_ground,
             time_outside_envelope_s: outside,
             peak_base_shear_n: base_shear,
             rms_force_error_n: (!errors.is_empty()).then(|| rms(errors.iter().copied())),
@@ -202,6 +258,13 @@ impl Summary {
             nn_out_of_range_steps: inverse_out_of_range_steps,
             bounds_relaxed_steps,
             solver_iterations: iterations,
+            clamped_steps,
+            inverse_handed_off_steps,
+            inverse_not_finite_steps,
+            current_lowered_steps,
+            saturated_low_steps,
+            saturated_high_steps,
+            current_at_limit_fraction: at_limit,
             diverged_at_s: out.diverged_at_s,
             wall_time_s: out.wall_time_s,
             faults: None,

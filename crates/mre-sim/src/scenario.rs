@@ -13,7 +13,7 @@ use crate::error::{Error, Result};
 use crate::imperfect::Imperfect;
 use crate::record::GroundMotion;
 use crate::report::{write_timeseries, RunInfo, Summary};
-use crate::sim::{run_fixed_base, run_isolated, run_isolated_with, Actuator, RunOutput};
+use crate::sim::{run_fixed_base, run_isolated, run_isolated_with, RunOutput};
 
 /// Calls `f::<N, 2N>(args…)` for the run-time floor count `n` (1 to [`MAX_FLOORS`]): the one
 /// place where the size of the structure becomes a const generic.
@@ -147,18 +147,13 @@ impl Scenario {
 
     /// Runs the fixed base or a named controller on the isolator.
     pub fn run(&self, controller: &str) -> Result<(Summary, RunOutput)> {
-        self.run_with(controller, Actuator::Device)
-    }
-
-    /// As [`run`](Self::run), choosing the actuator (the ideal one imposes the desired force).
-    pub fn run_with(&self, controller: &str, actuator: Actuator) -> Result<(Summary, RunOutput)> {
         if !registry::is_known(controller) {
             return Err(registry::RegistryError::Unknown {
                 name: controller.into(),
             }
             .into());
         }
-        with_floors!(self.floors, run_sized(self, controller, actuator))
+        with_floors!(self.floors, run_sized(self, controller))
     }
 
     /// Runs a controller given from outside (e.g. a Python object) on the isolator, named
@@ -206,7 +201,6 @@ fn check_structure(cfg: &Config, floors: usize) -> Result<()> {
 fn run_sized<const N: usize, const S: usize>(
     sc: &Scenario,
     controller: &str,
-    actuator: Actuator,
 ) -> Result<(Summary, RunOutput)> {
     let cfg = &sc.config;
     let building = cfg.building::<N>()?;
@@ -246,7 +240,7 @@ fn run_sized<const N: usize, const S: usize>(
     )?;
     let info = sc.info(controller, Some(isolator.limits().envelope_m));
     if crate::imperfect::loop_is_ideal(cfg) {
-        let out = run_isolated(&plant, &mut ctl, ground, sc.duration, &cfg.sim, actuator)?;
+        let out = run_isolated(&plant, &mut ctl, ground, sc.duration, &cfg.sim)?;
         let mut summary = Summary::new(&info, &out);
         summary.warnings.clone_from(&sc.warnings);
         return Ok((summary, out));
@@ -258,7 +252,6 @@ fn run_sized<const N: usize, const S: usize>(
         ground,
         sc.duration,
         &cfg.sim,
-        actuator,
         Some(&mut imp),
     )?;
     let mut summary = Summary::new(&info, &out);
@@ -357,14 +350,7 @@ fn run_external_sized<const N: usize, const S: usize>(
         inner: controller,
         isolator,
     };
-    let out = run_isolated::<N>(
-        &plant,
-        &mut ctl,
-        &sc.record,
-        sc.duration,
-        &cfg.sim,
-        Actuator::Device,
-    )?;
+    let out = run_isolated::<N>(&plant, &mut ctl, &sc.record, sc.duration, &cfg.sim)?;
     let info = sc.info(label, Some(isolator.limits().envelope_m));
     let mut summary = Summary::new(&info, &out);
     summary.warnings.clone_from(&sc.warnings);

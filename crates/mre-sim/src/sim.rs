@@ -123,12 +123,33 @@ pub struct Counters {
     pub bounds_relaxed_steps: u64,
     /// Solver iterations, summed.
     pub iterations: u64,
+    /// Steps the inverse handed to its fallback (the network's guard to the analytic inverse).
+    pub inverse_handed_off_steps: u64,
+    /// Steps whose inverse output was not finite.
+    pub inverse_not_finite_steps: u64,
+    /// Steps where the energy rule lowered the current.
+    pub current_lowered_steps: u64,
+    /// Steps whose wanted force lay below the achievable band (two-stage controllers).
+    pub saturated_low_steps: u64,
+    /// Steps whose wanted force lay above the achievable band (two-stage controllers).
+    pub saturated_high_steps: u64,
+    /// Steps whose command was 0 A (any controller).
+    pub zero_current_steps: u64,
+    /// Steps whose command was at the safe ceiling `I_safe(x) > 0` (any controller).
+    pub ceiling_current_steps: u64,
 }
 
 impl Counters {
-    fn add(&mut self, c: &Command<f64>) {
+    fn add(&mut self, c: &Command<f64>, ceiling: f64) {
         self.control_steps += 1;
+        self.zero_current_steps += u64::from(c.current <= 0.0);
+        self.ceiling_current_steps += u64::from(ceiling > 0.0 && c.current >= ceiling - 1e-12);
         let d = &c.diag;
+        self.inverse_handed_off_steps += u64::from(d.inverse_handed_off);
+        self.inverse_not_finite_steps += u64::from(d.inverse_not_finite);
+        self.current_lowered_steps += u64::from(d.current_lowered);
+        self.saturated_low_steps += u64::from(d.saturated_low);
+        self.saturated_high_steps += u64::from(d.saturated_high);
         self.solver_failures += u64::from(!d.status.is_ok());
         self.fallbacks += u64::from(d.fallback != Fallback::None);
         self.inverse_out_of_range_steps += u64::from(d.inverse_out_of_range);
@@ -254,16 +275,6 @@ pub struct RunOutput {
     pub wall_time_s: f64,
 }
 
-/// How the isolator is driven in an isolated run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Actuator {
-    /// The real device: the controller's current drives the MRE model.
-    #[default]
-    Device,
-    /// An ideal actuator producing exactly the desired force (for testing primary laws).
-    Ideal,
-}
-
 fn ground_triplet(g: &GroundMotion, t: f64, dt: f64) -> [f64; 3] {
     [g.accel_at(t), g.accel_at(t + 0.5 * dt), g.accel_at(t + dt)]
 }
@@ -338,18 +349,15 @@ pub fn run_fixed_base<const N: usize>(
 /// Runs the isolated structure in closed loop with a controller for `duration` (s).
 ///
 /// The controller sees the state and the ground acceleration at each control instant; its
-/// current (or, with [`Actuator::Ideal`], its desired force) is held until the next one.
+/// current is held until the next one.
 pub fn run_isolated<const N: usize>(
     plant: &IsolatedPlant<f64, N>,
     controller: &mut dyn Controller<f64, N>,
     ground: &GroundMotion,
     duration: f64,
     settings: &SimSettings,
-    actuator: Actuator,
 ) -> Result<RunOutput, SimError> {
-    run_isolated_with(
-        plant, controller, ground, duration, settings, actuator, None,
-    )
+    run_isolated_with(plant, controller, ground, duration, settings, None)
 }
 
 /// As [`run_isolated`], through the loop's imperfections when `imperfect` is given: the
@@ -362,7 +370,6 @@ pub fn run_isolated_with<const N: usize>(
     ground: &GroundMotion,
     duration: f64,
     settings: &SimSettings,
-    actuator: Actuator,
     mut imperfect: Option<&mut Imperfect<N>>,
 ) -> Result<RunOutput, SimError> {
     let ratio = settings.validate()?;
@@ -393,21 +400,16 @@ pub fn run_isolated_with<const N: usize>(
                 Some(imp) => controller.step(&imp.measure(&m)),
                 None => controller.step(&m),
             };
-            counters.add(&cmd);
+            counters.add(&cmd, plant.isolator.safe_current(s.x[0]));
         }
-        let act = match (actuator, cmd.force_desired) {
-            (Actuator::Ideal, Some(f)) => Actuation::Force(f),
-            _ => Actuation::Current(match imperfect.as_deref_mut() {
-                Some(imp) => imp.current(t, cmd.current, settings.dt),
-                None => cmd.current,
-            }),
+        let current = match imperfect.as_deref_mut() {
+            Some(imp) => imp.current(t, cmd.current, settings.dt),
+            None => cmd.current,
         };
+        let act = Actuation::Current(current);
         let a = plant.absolute_accel(&s, ag, act);
         let f_iso = plant.isolator_force(&s, act);
-        let current = match act {
-            Actuation::Current(i) => Some(i),
-            Actuation::Force(_) => None,
-        };
+        let current = Some(current);
         push_row(
             &mut trace,
             t,

@@ -179,6 +179,38 @@ impl Indices {
     }
 }
 
+/// How the coil and the inverse behaved over a run (columns after the indices in
+/// `suite.csv`): what the issue-12 targets on continuity, idle current and saturation read.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LoopStats {
+    /// Mean current over the run's last 5 s (A); NaN on the fixed base.
+    pub idle_current_a: f64,
+    /// Fraction of control steps at 0 A or at the safe ceiling (–); NaN on the fixed base.
+    pub at_limit_fraction: f64,
+    /// RMS desired − produced isolator force (N); NaN without a desired force.
+    pub rms_force_error_n: f64,
+    /// Control steps handed by the network's guard to the analytic inverse.
+    pub handed_off_steps: u64,
+    /// Control steps whose wanted force lay below the achievable band.
+    pub saturated_low_steps: u64,
+    /// Control steps whose wanted force lay above the achievable band.
+    pub saturated_high_steps: u64,
+}
+
+impl LoopStats {
+    /// The loop statistics of a run's summary.
+    pub fn of(s: &Summary) -> Self {
+        Self {
+            idle_current_a: s.idle_current_a.unwrap_or(f64::NAN),
+            at_limit_fraction: s.current_at_limit_fraction.unwrap_or(f64::NAN),
+            rms_force_error_n: s.rms_force_error_n.unwrap_or(f64::NAN),
+            handed_off_steps: s.inverse_handed_off_steps,
+            saturated_low_steps: s.saturated_low_steps,
+            saturated_high_steps: s.saturated_high_steps,
+        }
+    }
+}
+
 /// One row of `suite.csv`: one run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
@@ -200,6 +232,8 @@ pub struct Row {
     pub diverged_at_s: Option<f64>,
     /// The indices.
     pub j: Indices,
+    /// Coil and inverse behaviour.
+    pub stats: LoopStats,
     /// J1, J2, J3, J6 divided by the fixed base's.
     pub vs_fixed: [f64; 4],
     /// J1, J2, J3, J4, J5, J6 divided by the best constant current's.
@@ -388,6 +422,7 @@ pub fn run_suite(
                 current_a,
                 diverged_at_s: s.diverged_at_s,
                 j: *j,
+                stats: LoopStats::of(s),
                 vs_fixed: [
                     ratio(j.peak_accel, fixed.peak_accel),
                     ratio(j.rms_accel, fixed.rms_accel),
@@ -439,6 +474,17 @@ pub fn csv_header() -> Vec<String> {
     h.extend(keys.map(String::from));
     h.extend(["J1", "J2", "J3", "J6"].map(|j| format!("{j}_vs_fixed")));
     h.extend(["J1", "J2", "J3", "J4", "J5", "J6"].map(|j| format!("{j}_vs_best_constant")));
+    h.extend(
+        [
+            "idle_current_a",
+            "current_at_limit_fraction",
+            "rms_force_error_n",
+            "inverse_handed_off_steps",
+            "saturated_low_steps",
+            "saturated_high_steps",
+        ]
+        .map(String::from),
+    );
     h
 }
 
@@ -467,6 +513,23 @@ pub fn csv_text(res: &SuiteResult) -> String {
         ];
         cells.extend(r.j.values().iter().map(|v| num(*v)));
         cells.extend(r.vs_fixed.iter().chain(&r.vs_passive).map(|v| num(*v)));
+        let st = &r.stats;
+        cells.extend(
+            [
+                st.idle_current_a,
+                st.at_limit_fraction,
+                st.rms_force_error_n,
+            ]
+            .map(num),
+        );
+        cells.extend(
+            [
+                st.handed_off_steps,
+                st.saturated_low_steps,
+                st.saturated_high_steps,
+            ]
+            .map(|n| n.to_string()),
+        );
         let _ = writeln!(s, "{}", cells.join(","));
     }
     s

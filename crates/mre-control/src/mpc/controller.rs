@@ -224,9 +224,9 @@ where
         self.have_plan.then_some((&self.plan, self.plan_age))
     }
 
-    /// The states `z_1 … z_N` the last good plan predicts (relative displacements then
-    /// velocities, m and m/s; zeros before the first good plan). Simulated on demand: the
-    /// step itself only needs them in `horizon` band mode.
+    /// The states `z_1 … z_N` the last good plan predicts from the state it was made at
+    /// (relative displacements then velocities, m and m/s; zeros before the first good plan).
+    /// Simulated on demand.
     pub fn predicted_states(&self) -> [SVector<T, S>; N] {
         let mut traj = [SVector::zeros(); N];
         if self.have_plan {
@@ -321,15 +321,18 @@ where
             }
         }
         if band == BandMode::Horizon && self.have_plan {
-            // Move j applies from t_{k+j}; the old plan, made `age + 1` periods ago, predicted
-            // that state as its z_{j+age+1} = traj[j + age].
-            let traj = self.predicted_states();
+            // Move j applies from t_{k+j}. Its band is taken at the state that the old plan,
+            // shifted to now (its move age + 1 + j, the last one held), predicts from the
+            // present measured state: the constraints move with the plan every step.
+            let mut shifted = [T::zero(); N];
+            for (j, u) in shifted.iter_mut().enumerate() {
+                *u = self.plan[(j + self.plan_age + 1).min(N - 1)];
+            }
+            let mut traj = [SVector::<T, S>::zeros(); N];
+            self.prediction().simulate(z0, w, &shifted, &mut traj);
             for j in 1..N {
-                let i = j + self.plan_age;
-                if i >= N {
-                    break;
-                }
-                let z = &traj[i];
+                // traj[j − 1] = z_{k+j}, the state when move j starts.
+                let z = &traj[j - 1];
                 let (blo, bhi) = self.band_at(z[0], z[F]);
                 let (lo, hi) = (self.qp.lo[j].max(blo), self.qp.hi[j].min(bhi));
                 if lo <= hi || !self.relax_rate {
@@ -339,6 +342,26 @@ where
                     self.qp.lo[j] = blo;
                     self.qp.hi[j] = bhi;
                 }
+            }
+            if self.relax_rate {
+                // The band's passive part follows the motion and may move faster than du_max:
+                // widen each rate row just enough that the plan "u_j = u_{j−1} projected on
+                // row j" is feasible, so the QP always has a solution (the band wins, as for
+                // the first move).
+                let mut widened = false;
+                for j in 1..N {
+                    let up = self.qp.lo[j] - self.qp.lo[j - 1];
+                    let down = self.qp.hi[j] - self.qp.hi[j - 1];
+                    if up > self.qp.rate_hi[j] {
+                        self.qp.rate_hi[j] = up;
+                        widened = true;
+                    }
+                    if down < self.qp.rate_lo[j] {
+                        self.qp.rate_lo[j] = down;
+                        widened = true;
+                    }
+                }
+                self.rate_relaxed += u64::from(widened);
             }
         }
     }

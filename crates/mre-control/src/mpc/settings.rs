@@ -17,9 +17,10 @@ pub enum BandMode {
     None,
     /// The first move inside the band of the present deflection and velocity.
     First,
-    /// The first move as in `First`, and every later move `u_j` inside the band evaluated at
-    /// the previous plan's predicted deflection and velocity for that step. Where those bands
-    /// cannot be joined within `du_max`, the step is solved again as `First`.
+    /// The first move as in `First`, and every later move `u_j` inside the band at the
+    /// deflection and velocity that the previous plan, shifted to the present period, predicts
+    /// from the measured state for that step (time-varying constraints, moved every step).
+    /// Where those bands cannot be joined within `du_max`, the step is solved again as `First`.
     Horizon,
 }
 

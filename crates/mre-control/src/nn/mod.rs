@@ -20,7 +20,7 @@ pub mod tanh;
 pub mod weights;
 
 pub use mlp::{Mlp, MlpParams};
-pub use nn_inverse::{GuardStats, NnInverse, NN_INPUTS};
+pub use nn_inverse::{GuardStats, NnGuard, NnInverse, NN_INPUTS};
 pub use tanh::{FastTanh, TANH_MAX_ERROR_F32, TANH_MAX_ERROR_F64};
 #[cfg(feature = "std")]
 pub use weights::{LoadError, NnWeights};

@@ -13,6 +13,19 @@ use crate::inverse::{InverseModel, InverseOutput};
 /// Number of network inputs: x(t) (m), x(t − Ts) (m), v(t) (m/s), wanted MRE force F(t) (N).
 pub const NN_INPUTS: usize = 4;
 
+/// What the network inverse does with a step whose inputs left the training range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "std", serde(rename_all = "kebab-case"))]
+pub enum NnGuard {
+    /// Clamp each input into its training range and ask the network anyway.
+    Clamp,
+    /// Hand the step to the analytic inverse of the isolator model (DESIGN §2). Default:
+    /// chosen on the tuning records (issue 12; README "Network guard").
+    #[default]
+    Analytic,
+}
+
 /// Counts of how the guarded steps went since construction or [`NnInverse::reset_stats`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct GuardStats {
@@ -22,6 +35,10 @@ pub struct GuardStats {
     pub out_of_range: u64,
     /// Steps where the safety clamp lowered the network's current.
     pub clamped: u64,
+    /// Steps handed to the analytic inverse by the guard ([`NnGuard::Analytic`]).
+    pub handed_off: u64,
+    /// Steps whose network output was not finite (0 A given).
+    pub non_finite: u64,
 }
 
 /// The network inverse model: a `4-H-1` [`Mlp`] (H = 50 in the article), its training range
@@ -32,6 +49,7 @@ pub struct NnInverse<T, const H: usize = 50> {
     range_min: [T; NN_INPUTS],
     range_max: [T; NN_INPUTS],
     isolator: Isolator<T>,
+    guard: NnGuard,
     x_prev: Option<T>,
     stats: GuardStats,
 }
@@ -73,9 +91,22 @@ impl<T: Real, const H: usize> NnInverse<T, H> {
             range_min: range_min.map(c::<T>),
             range_max: range_max.map(c::<T>),
             isolator,
+            guard: NnGuard::default(),
             x_prev: None,
             stats: GuardStats::default(),
         })
+    }
+
+    /// The same network with another guard.
+    #[inline]
+    pub fn with_guard(mut self, guard: NnGuard) -> Self {
+        self.guard = guard;
+        self
+    }
+
+    /// What the guard does with inputs outside the training range.
+    pub fn guard(&self) -> NnGuard {
+        self.guard
     }
 
     /// The network.
@@ -106,16 +137,17 @@ impl<T: Real, const H: usize> NnInverse<T, H> {
     /// The current for explicit inputs, without touching the kept state: deflection `x` (m),
     /// deflection one period earlier `x_prev` (m), velocity `v` (m/s), wanted MRE force (N).
     ///
-    /// Inputs outside the training range are clamped into it (`out_of_range`); the current is
-    /// clamped into `[0, I_safe(x)]` (`clamped` when the safety bound lowered it). Non-finite
-    /// inputs give 0 A with `out_of_range` set.
+    /// An input outside the training range sets `out_of_range`; the guard then either clamps
+    /// the inputs into the range ([`NnGuard::Clamp`]) or hands the step to the analytic
+    /// inverse ([`NnGuard::Analytic`], `handed_off`). The current is clamped into
+    /// `[0, I_safe(x)]` (`clamped` when the safety bound lowered it). Non-finite inputs give
+    /// 0 A with `out_of_range` set; a non-finite network output gives 0 A with `non_finite`.
     pub fn evaluate(&self, x: T, x_prev: T, v: T, force: T) -> InverseOutput<T> {
         let raw = [x, x_prev, v, force];
         if !raw.iter().all(|r| r.is_finite()) {
             return InverseOutput {
-                current: T::zero(),
                 out_of_range: true,
-                clamped: false,
+                ..InverseOutput::plain(T::zero())
             };
         }
         let mut out_of_range = false;
@@ -129,19 +161,28 @@ impl<T: Real, const H: usize> NnInverse<T, H> {
                 out_of_range = true;
             }
         }
+        if out_of_range && self.guard == NnGuard::Analytic {
+            return InverseOutput {
+                out_of_range,
+                handed_off: true,
+                ..InverseOutput::plain(self.isolator.inverse(x, v, force))
+            };
+        }
         let wanted = self.net.predict(&input);
         let i_safe = self.isolator.safe_current(x);
-        let (current, clamped) = if !wanted.is_finite() {
-            (T::zero(), false)
+        let (current, clamped, non_finite) = if !wanted.is_finite() {
+            (T::zero(), false, true)
         } else if wanted > i_safe {
-            (i_safe, true)
+            (i_safe, true, false)
         } else {
-            (wanted.max(T::zero()), false)
+            (wanted.max(T::zero()), false, false)
         };
         InverseOutput {
             current,
             out_of_range,
             clamped,
+            non_finite,
+            handed_off: false,
         }
     }
 }
@@ -173,6 +214,8 @@ impl<T: Real, const H: usize> InverseModel<T> for NnInverse<T, H> {
         let out = self.evaluate(x, x_prev, v, force);
         self.stats.out_of_range += u64::from(out.out_of_range);
         self.stats.clamped += u64::from(out.clamped);
+        self.stats.handed_off += u64::from(out.handed_off);
+        self.stats.non_finite += u64::from(out.non_finite);
         out
     }
 
