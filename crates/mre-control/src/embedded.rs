@@ -56,5 +56,9 @@ pub fn mpc_nn_f32_in(slot: &mut MaybeUninit<MpcNnF32>) -> Result<&mut MpcNnF32, 
     // `new`, not `default_network_with` (whose unreachable branch is a panic).
     let nn = NnInverse::<f32>::new(&dw::PARAMS, dw::TRAINING_MIN, dw::TRAINING_MAX, iso)
         .map_err(SetupError::Nn)?;
-    Ok(slot.write(TwoStage::new("mpc-nn", mpc, nn, iso, btu)))
+    // The host's `mpc-nn` defaults (registry): energy rule on, stroke guard as configured.
+    let c = TwoStage::new("mpc-nn", mpc, nn, iso, btu)
+        .with_force_tolerance(crate::two_stage::DEFAULT_FORCE_TOLERANCE_N as f32)
+        .with_stroke_guard(crate::two_stage::DEFAULT_STROKE_GUARD_M as f32);
+    Ok(slot.write(c))
 }

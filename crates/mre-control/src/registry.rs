@@ -18,7 +18,7 @@ use crate::controller::{Command, Controller, Measurement};
 use crate::inverse::AnalyticInverse;
 use crate::mpc::{AnyMpc, BandMode, MpcError, MpcSettings};
 use crate::nn::{LoadError, NnGuard, NnInverse};
-use crate::two_stage::{TwoStage, DEFAULT_FORCE_TOLERANCE_N};
+use crate::two_stage::{TwoStage, DEFAULT_FORCE_TOLERANCE_N, DEFAULT_STROKE_GUARD_M};
 
 /// The article's controller: MPC desired force, neural-network inverse (DESIGN §5).
 pub const MPC_NN: &str = "mpc-nn";
@@ -88,12 +88,17 @@ pub struct InverseConfig {
     /// by no more than this, or than the inverse's current does) and of the saturation test.
     /// 0 turns the energy rule off. Default [`DEFAULT_FORCE_TOLERANCE_N`].
     pub force_tolerance_n: f64,
+    /// Stroke guard (m): beyond it, while the stroke grows, the wanted force is the band's
+    /// edge opposing the motion (see `TwoStage::with_stroke_guard`). 0 turns it off.
+    /// Default [`DEFAULT_STROKE_GUARD_M`].
+    pub stroke_guard_m: f64,
 }
 
 impl Default for InverseConfig {
     fn default() -> Self {
         Self {
             force_tolerance_n: DEFAULT_FORCE_TOLERANCE_N,
+            stroke_guard_m: DEFAULT_STROKE_GUARD_M,
         }
     }
 }
@@ -281,10 +286,20 @@ pub fn build<const F: usize, const S: usize>(
             why: "must be a finite force (N) ≥ 0",
         });
     }
+    let guard = cfg.inverse.stroke_guard_m;
+    if !(guard.is_finite() && guard >= 0.0) {
+        return Err(RegistryError::Setting {
+            key: "controllers.inverse.stroke_guard_m",
+            value: guard,
+            why: "must be a finite stroke (m) ≥ 0 (0: off)",
+        });
+    }
     if mpc_name == MPC_ANALYTIC {
         let inv = AnalyticInverse::new(isolator);
         return Ok(AnyController::MpcAnalytic(
-            TwoStage::new(MPC_ANALYTIC, mpc, inv, isolator, btu).with_force_tolerance(tol),
+            TwoStage::new(MPC_ANALYTIC, mpc, inv, isolator, btu)
+                .with_force_tolerance(tol)
+                .with_stroke_guard(guard),
         ));
     }
     let nn = match &cfg.nn.weights {
@@ -294,7 +309,9 @@ pub fn build<const F: usize, const S: usize>(
     };
     let nn = nn.with_guard(cfg.nn.guard);
     Ok(AnyController::MpcNn(
-        TwoStage::new(MPC_NN, mpc, nn, isolator, btu).with_force_tolerance(tol),
+        TwoStage::new(MPC_NN, mpc, nn, isolator, btu)
+            .with_force_tolerance(tol)
+            .with_stroke_guard(guard),
     ))
 }
 

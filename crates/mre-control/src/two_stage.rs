@@ -25,11 +25,18 @@ pub trait PrimaryLaw<T: Real, const N: usize> {
     fn reset(&mut self);
 }
 
-/// Default force tolerance of the energy rule and of the saturation test (N): a lower current
+/// Default force tolerance of `mpc-nn` and `mpc-analytic` for the energy rule and the
+/// saturation test (N): a lower current
 /// is used when it misses the wanted force by no more than this (or than the chosen current
 /// does). 1 N is under a quarter of the analytic inverse's in-loop force error (4.5 N RMS on
 /// El Centro ×1.0, issue 12) and 0.2 % of the isolator's ±500 N range.
 pub const DEFAULT_FORCE_TOLERANCE_N: f64 = 1.0;
+
+/// Default stroke guard of `mpc-nn` and `mpc-analytic` (m; 0: off): twice the 5 mm
+/// identification envelope. Chosen by `mre-sim tune` on the tuning records (README "Tuning"):
+/// without it `mpc-analytic` (and `mpc-nn` handing off to it) diverged on corralitos-000 at
+/// 0.3 g; at 6–8 mm the median J2 was worse.
+pub const DEFAULT_STROKE_GUARD_M: f64 = 0.010;
 
 /// Primary law + inverse model + safety clamp, as one [`Controller`].
 #[derive(Debug, Clone)]
@@ -42,11 +49,14 @@ pub struct TwoStage<P, I, T> {
     isolator: Isolator<T>,
     btu: Btu<T>,
     tol: T,
+    stroke_guard: T,
 }
 
 impl<P, I, T: Real> TwoStage<P, I, T> {
     /// Joins a primary law and an inverse model; `isolator` gives the safety clamp and the
     /// produced-force estimate, `btu` the rolling resistance subtracted before inversion.
+    /// The energy rule and the stroke guard are off (the literature's two-stage structure);
+    /// `mpc-nn` and `mpc-analytic` turn them on ([`Self::with_force_tolerance`]).
     #[inline]
     pub fn new(
         name: &'static str,
@@ -61,8 +71,24 @@ impl<P, I, T: Real> TwoStage<P, I, T> {
             inverse,
             isolator,
             btu,
-            tol: c(DEFAULT_FORCE_TOLERANCE_N),
+            tol: T::zero(),
+            stroke_guard: c::<T>(f64::INFINITY),
         }
+    }
+
+    /// The same controller with a stroke guard at `stroke` (m): beyond it, while the stroke
+    /// still grows (x·v > 0), the wanted force is replaced by the band's edge that opposes the
+    /// motion most (at large strokes the 0-A cubic stiffening, DESIGN §2). The primary laws'
+    /// linear models know nothing of that stiffening and may otherwise soften the isolator
+    /// there. Infinite, zero, negative or NaN: off (the default).
+    #[inline]
+    pub fn with_stroke_guard(mut self, stroke: T) -> Self {
+        self.stroke_guard = if stroke.is_finite() && stroke > T::zero() {
+            stroke
+        } else {
+            c::<T>(f64::INFINITY)
+        };
+        self
     }
 
     /// The same controller with another force tolerance (N) for the energy rule and the
@@ -100,7 +126,12 @@ where
         }
         let (u, mut diag) = self.primary.desired_force(m);
         let (x, v) = (m.state.x[0], m.state.v[0]);
-        let wanted_mre = u - self.btu.force(v);
+        let mut wanted_mre = u - self.btu.force(v);
+        if x.abs() > self.stroke_guard && x * v > T::zero() {
+            let (f_lo, f_hi) = self.isolator.band(x, v);
+            wanted_mre = if x > T::zero() { f_hi } else { f_lo };
+            diag.stroke_guard = true;
+        }
         let out = self.inverse.current(x, v, wanted_mre);
         let clamped = self.isolator.clamp_current(x, out.current);
         let iso = &self.isolator;
@@ -178,7 +209,8 @@ mod tests {
     fn the_energy_rule_drops_an_idle_current_to_zero() {
         let (iso, btu) = parts();
         // At rest an inverse answering 2.9 A makes no force anyone asked for: 0 A does as well.
-        let mut c = TwoStage::new("t", Constant(0.0), Fixed(2.9), iso, btu);
+        let mut c = TwoStage::new("t", Constant(0.0), Fixed(2.9), iso, btu)
+            .with_force_tolerance(DEFAULT_FORCE_TOLERANCE_N);
         let cmd = Controller::<f64, 1>::step(&mut c, &at(0.0, 0.0));
         assert_eq!(cmd.current, 0.0);
         assert!(cmd.diag.current_lowered && !cmd.diag.saturated_low);
@@ -195,7 +227,8 @@ mod tests {
         let (iso, btu) = parts();
         let (x, v) = (3e-3, 0.05);
         let want = iso.force(x, v, 4.0) + btu.force(v);
-        let mut c = TwoStage::new("t", Constant(want), AnalyticInverse::new(iso), iso, btu);
+        let mut c = TwoStage::new("t", Constant(want), AnalyticInverse::new(iso), iso, btu)
+            .with_force_tolerance(DEFAULT_FORCE_TOLERANCE_N);
         let cmd = Controller::<f64, 1>::step(&mut c, &at(x, v));
         let produced = iso.force(x, v, cmd.current) + btu.force(v);
         assert!((produced - want).abs() <= DEFAULT_FORCE_TOLERANCE_N + 1e-9);
@@ -225,5 +258,34 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn the_stroke_guard_opposes_a_growing_stroke_only() {
+        let (iso, btu) = parts();
+        let mk = || {
+            TwoStage::new("t", Constant(0.0), AnalyticInverse::new(iso), iso, btu)
+                .with_stroke_guard(DEFAULT_STROKE_GUARD_M)
+        };
+        // Beyond the guard and moving outward: the band's restoring edge is wanted.
+        for (x, v) in [(0.012, 0.2), (-0.012, -0.2)] {
+            let cmd = Controller::<f64, 1>::step(&mut mk(), &at(x, v));
+            let (lo, hi) = iso.band(x, v);
+            let edge = if x > 0.0 { hi } else { lo };
+            assert!(cmd.diag.stroke_guard);
+            assert!((iso.force(x, v, cmd.current) - edge).abs() < 1e-6 * edge.abs());
+        }
+        // Moving back, or inside the guard: the primary law's force stands.
+        for (x, v) in [(0.012, -0.2), (0.008, 0.2)] {
+            let cmd = Controller::<f64, 1>::step(&mut mk(), &at(x, v));
+            assert!(!cmd.diag.stroke_guard);
+        }
+        // Off by default.
+        let mut off = TwoStage::new("t", Constant(0.0), AnalyticInverse::new(iso), iso, btu);
+        assert!(
+            !Controller::<f64, 1>::step(&mut off, &at(0.012, 0.2))
+                .diag
+                .stroke_guard
+        );
     }
 }

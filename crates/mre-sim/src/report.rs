@@ -123,6 +123,9 @@ pub struct Summary {
     /// Control steps whose wanted force lay above the achievable band.
     #[serde(default)]
     pub saturated_high_steps: u64,
+    /// Control steps where the stroke guard replaced the wanted force.
+    #[serde(default)]
+    pub stroke_guard_steps: u64,
     /// Fraction of control steps whose command was 0 A or at the safe ceiling `I_safe(x)`
     /// (–); null on a fixed base.
     #[serde(default)]
@@ -212,6 +215,7 @@ impl Summary {
             current_lowered_steps,
             saturated_low_steps,
             saturated_high_steps,
+            stroke_guard_steps,
             zero_current_steps,
             ceiling_current_steps,
             ..
@@ -264,6 +268,7 @@ impl Summary {
             current_lowered_steps,
             saturated_low_steps,
             saturated_high_steps,
+            stroke_guard_steps,
             current_at_limit_fraction: at_limit,
             diverged_at_s: out.diverged_at_s,
             wall_time_s: out.wall_time_s,

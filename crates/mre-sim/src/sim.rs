@@ -133,6 +133,8 @@ pub struct Counters {
     pub saturated_low_steps: u64,
     /// Steps whose wanted force lay above the achievable band (two-stage controllers).
     pub saturated_high_steps: u64,
+    /// Steps where the stroke guard replaced the wanted force.
+    pub stroke_guard_steps: u64,
     /// Steps whose command was 0 A (any controller).
     pub zero_current_steps: u64,
     /// Steps whose command was at the safe ceiling `I_safe(x) > 0` (any controller).
@@ -150,6 +152,7 @@ impl Counters {
         self.current_lowered_steps += u64::from(d.current_lowered);
         self.saturated_low_steps += u64::from(d.saturated_low);
         self.saturated_high_steps += u64::from(d.saturated_high);
+        self.stroke_guard_steps += u64::from(d.stroke_guard);
         self.solver_failures += u64::from(!d.status.is_ok());
         self.fallbacks += u64::from(d.fallback != Fallback::None);
         self.inverse_out_of_range_steps += u64::from(d.inverse_out_of_range);
