@@ -2,7 +2,7 @@
 CARGO ?= cargo
 THUMB := thumbv7em-none-eabihf
 
-.PHONY: test fmt clippy layout unit thumb main py-test bench-peers
+.PHONY: test fmt clippy layout unit thumb main py-test py-sdist bench-peers
 
 test: fmt clippy layout unit thumb py-test
 
@@ -47,10 +47,28 @@ PYTHON ?= python3
 
 py-test:
 	test -x $(PY_VENV)/bin/python || $(PYTHON) -m venv $(PY_VENV)
-	$(PY_VENV)/bin/python -m pip install --quiet --disable-pip-version-check numpy pytest matplotlib pandas mypy
+	$(PY_VENV)/bin/python -m pip install --quiet --disable-pip-version-check numpy pytest matplotlib pandas mypy maturin tqdm "dask[distributed]"
 	$(PY_VENV)/bin/python -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps ./crates/mre-py
 	$(CARGO) build -p mre-sim
 	MRE_SIM_BIN=$(CURDIR)/target/debug/mre-sim MPLBACKEND=Agg $(PY_VENV)/bin/python -m pytest crates/mre-py/tests -q
+
+# The source distribution (issue 16 §1): `maturin sdist`, then `pip install` of the .tar.gz in
+# a fresh virtual environment (a full release build from the sdist alone: several minutes on
+# two cores, hence not in py-test), then the main job and every bundled record from it, run
+# outside the repository so that nothing but the installed package is used.
+PY_SDIST := target/py-sdist
+
+py-sdist:
+	rm -rf $(PY_SDIST) && mkdir -p $(PY_SDIST)
+	test -x $(PY_VENV)/bin/python || $(PYTHON) -m venv $(PY_VENV)
+	$(PY_VENV)/bin/python -m pip install --quiet --disable-pip-version-check maturin
+	$(PY_VENV)/bin/maturin sdist --manifest-path crates/mre-py/Cargo.toml --out $(PY_SDIST)
+	$(PYTHON) -m venv $(PY_SDIST)/venv
+	$(PY_SDIST)/venv/bin/python -m pip install --quiet --disable-pip-version-check numpy
+	@start=$$(date +%s); \
+	  $(PY_SDIST)/venv/bin/python -m pip install --quiet --disable-pip-version-check $(PY_SDIST)/mre-*.tar.gz \
+	  && echo "== sdist built and installed in $$(( $$(date +%s) - start )) s"
+	cd /tmp && $(CURDIR)/$(PY_SDIST)/venv/bin/python $(CURDIR)/crates/mre-py/tests/sdist_smoke.py
 
 # Peer comparison (BENCHMARKS.md): the exported El Centro MPC QPs against OSQP, the NN against
 # numpy, LM training against scipy, side-by-side tables. Reuses the py-test environment if it

@@ -6,6 +6,7 @@ use numpy::{AllowTypeChange, IntoPyArray, PyArrayLikeDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
 
+use crate::args::arg;
 use crate::errors::value_error;
 
 /// Any array-like of floats (numbers, lists, arrays of any numeric dtype).
@@ -76,13 +77,14 @@ pub fn to_python<'py>(py: Python<'py>, a: ArrayD<f64>) -> Bound<'py, PyAny> {
     }
 }
 
-/// `f` over one broadcast input.
+/// `f` over one broadcast input (any array-like of numbers; the name is for errors).
 pub fn map1<'py>(
     py: Python<'py>,
-    a: (&str, &Floats<'py>),
+    a: (&str, &Bound<'py, PyAny>),
     f: impl Fn(f64) -> f64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let inputs = [(a.0, a.1.as_array())];
+    let fa: Floats<'py> = arg(a.0, a.1)?;
+    let inputs = [(a.0, fa.as_array())];
     let (_, v) = broadcast(&inputs)?;
     Ok(to_python(py, v[0].mapv(f)))
 }
@@ -90,11 +92,12 @@ pub fn map1<'py>(
 /// `f` over two broadcast inputs.
 pub fn map2<'py>(
     py: Python<'py>,
-    a: (&str, &Floats<'py>),
-    b: (&str, &Floats<'py>),
+    a: (&str, &Bound<'py, PyAny>),
+    b: (&str, &Bound<'py, PyAny>),
     f: impl Fn(f64, f64) -> f64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let inputs = [(a.0, a.1.as_array()), (b.0, b.1.as_array())];
+    let (fa, fb): (Floats<'py>, Floats<'py>) = (arg(a.0, a.1)?, arg(b.0, b.1)?);
+    let inputs = [(a.0, fa.as_array()), (b.0, fb.as_array())];
     let (shape, v) = broadcast(&inputs)?;
     let mut out = ArrayD::<f64>::zeros(IxDyn(&shape));
     Zip::from(&mut out)
@@ -107,15 +110,17 @@ pub fn map2<'py>(
 /// `f` over three broadcast inputs.
 pub fn map3<'py>(
     py: Python<'py>,
-    a: (&str, &Floats<'py>),
-    b: (&str, &Floats<'py>),
-    c: (&str, &Floats<'py>),
+    a: (&str, &Bound<'py, PyAny>),
+    b: (&str, &Bound<'py, PyAny>),
+    c: (&str, &Bound<'py, PyAny>),
     f: impl Fn(f64, f64, f64) -> f64,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let (fa, fb, fc): (Floats<'py>, Floats<'py>, Floats<'py>) =
+        (arg(a.0, a.1)?, arg(b.0, b.1)?, arg(c.0, c.1)?);
     let inputs = [
-        (a.0, a.1.as_array()),
-        (b.0, b.1.as_array()),
-        (c.0, c.1.as_array()),
+        (a.0, fa.as_array()),
+        (b.0, fb.as_array()),
+        (c.0, fc.as_array()),
     ];
     let (shape, v) = broadcast(&inputs)?;
     let mut out = ArrayD::<f64>::zeros(IxDyn(&shape));
@@ -130,11 +135,12 @@ pub fn map3<'py>(
 /// `f` giving a pair over two broadcast inputs: two results of the broadcast shape.
 pub fn map2_pair<'py>(
     py: Python<'py>,
-    a: (&str, &Floats<'py>),
-    b: (&str, &Floats<'py>),
+    a: (&str, &Bound<'py, PyAny>),
+    b: (&str, &Bound<'py, PyAny>),
     f: impl Fn(f64, f64) -> (f64, f64),
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let inputs = [(a.0, a.1.as_array()), (b.0, b.1.as_array())];
+    let (fa, fb): (Floats<'py>, Floats<'py>) = (arg(a.0, a.1)?, arg(b.0, b.1)?);
+    let inputs = [(a.0, fa.as_array()), (b.0, fb.as_array())];
     let (shape, v) = broadcast(&inputs)?;
     let mut lo = ArrayD::<f64>::zeros(IxDyn(&shape));
     let mut hi = ArrayD::<f64>::zeros(IxDyn(&shape));

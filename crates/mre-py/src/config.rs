@@ -91,6 +91,33 @@ pub fn dict_to_table(path: &str, d: &Bound<'_, PyDict>) -> PyResult<Table> {
     Ok(t)
 }
 
+/// The dotted key a dict's deserialisation error is about (`sim.dt`), if it can be found:
+/// the table is written as TOML text only to locate the error's span in it, and the key on
+/// that line (under the last table header above it) is named; the text itself is never shown.
+fn key_of_error(table: &Table) -> Option<String> {
+    let text = toml::to_string(table).ok()?;
+    let err = toml::from_str::<Config>(&text).err()?;
+    let start = err.span()?.start;
+    let before = text.get(..start)?;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let line = text[line_start..].lines().next()?.trim();
+    let header = before[..line_start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('[') && l.ends_with(']'))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    let key = line
+        .split_once('=')
+        .map(|(k, _)| k.trim().trim_matches('"').to_string());
+    match (header, key) {
+        (Some(h), Some(k)) => Some(format!("{h}.{k}")),
+        (None, Some(k)) => Some(k),
+        (Some(h), None) => Some(h),
+        (None, None) => None,
+    }
+}
+
 /// Reads the `config` argument: `None` (the DESIGN defaults), a TOML path, or a dict.
 pub fn base_config(py: Python<'_>, config: Option<&Bound<'_, PyAny>>) -> PyResult<Config> {
     let Some(obj) = config.filter(|o| !o.is_none()) else {
@@ -100,9 +127,12 @@ pub fn base_config(py: Python<'_>, config: Option<&Bound<'_, PyAny>>) -> PyResul
         let table = dict_to_table("", d)?;
         // Deserialised from the value itself: errors name the key, never a line of text the
         // user did not write.
-        return Value::Table(table)
+        return Value::Table(table.clone())
             .try_into::<Config>()
-            .map_err(|e| value_error(format!("config dict: {}", e.message().trim())));
+            .map_err(|e| {
+                let at = key_of_error(&table).map_or(String::new(), |k| format!("{k}: "));
+                value_error(format!("config dict: {at}{}", e.message().trim()))
+            });
     }
     let path: PathBuf = obj.extract().map_err(|_| {
         value_error("config must be None, a path to a TOML file, or a dict".to_string())
@@ -174,4 +204,14 @@ pub fn apply_settings(
         }
     }
     Ok(cfg)
+}
+
+/// The whole configuration of the `config` argument (`None`, a TOML path or a dict) as JSON
+/// text, every key present: the Python layer merges `Structure` and `Isolator` objects into
+/// it.
+#[pyfunction]
+#[pyo3(name = "_config_json", signature = (config = None))]
+pub fn config_json(py: Python<'_>, config: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
+    let cfg = base_config(py, config)?;
+    serde_json::to_string(&cfg).map_err(|e| value_error(format!("config: {e}")))
 }

@@ -11,6 +11,7 @@ use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::args::{arg, or};
 use crate::errors::{value_error, IntoPy};
 use crate::simulate::call_config;
 
@@ -83,10 +84,12 @@ impl PyController {
     #[pyo3(signature = (name, config = None, **settings))]
     fn new(
         py: Python<'_>,
-        name: &str,
+        name: &Bound<'_, PyAny>,
         config: Option<&Bound<'_, PyAny>>,
         settings: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
+        let name: String = arg("name", name)?;
+        let name = name.as_str();
         if name == FIXED_BASE {
             return Err(value_error(format!(
                 "`{FIXED_BASE}` is a plant, not a controller; known controllers: {}",
@@ -119,14 +122,16 @@ impl PyController {
     /// ground acceleration (m/s²), time `t` (s). Returns `(current A, force_desired N or None,
     /// info)`. A non-finite measurement gives the safe command (0 A) with
     /// `info["input_not_finite"]` set, as on the firmware.
-    #[pyo3(signature = (state, ground_accel, t = 0.0))]
+    #[pyo3(signature = (state, ground_accel, t = None))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         state: &Bound<'py, PyAny>,
-        ground_accel: f64,
-        t: f64,
+        ground_accel: &Bound<'py, PyAny>,
+        t: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<(f64, Option<f64>, Bound<'py, PyDict>)> {
+        let ground_accel: f64 = arg("ground_accel", ground_accel)?;
+        let t: f64 = or("t", t, 0.0)?;
         let state = read_state(state)?;
         let c = self.ctl.step(&Measurement {
             t,
@@ -207,8 +212,14 @@ impl PyPlant {
     /// `Plant(config=None, base="isolated")`: the cabinet of the configuration on the
     /// isolator, or on its storey 1 (`base="fixed"`).
     #[new]
-    #[pyo3(signature = (config = None, base = "isolated"))]
-    fn new(py: Python<'_>, config: Option<&Bound<'_, PyAny>>, base: &str) -> PyResult<Self> {
+    #[pyo3(signature = (config = None, base = None))]
+    fn new(
+        py: Python<'_>,
+        config: Option<&Bound<'_, PyAny>>,
+        base: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let base: String = or("base", base, "isolated".to_string())?;
+        let base = base.as_str();
         let cfg = call_config(py, config, None, None, None, &[])?;
         Ok(Self {
             plant: plant_of(&cfg, base).py_err(py)?,
@@ -232,15 +243,24 @@ impl PyPlant {
     /// One RK4 step of `dt` (s) from `state` with the ground acceleration at `t`, `t + dt/2`
     /// and `t + dt` (m/s², three numbers) and the coil current held (A; ignored on a fixed
     /// base). Returns the new state [x1, x2, x3, v1, v2, v3].
-    #[pyo3(signature = (state, dt, ground_accel, current = 0.0))]
+    #[pyo3(signature = (state, dt, ground_accel, current = None))]
     fn step<'py>(
         &self,
         py: Python<'py>,
         state: &Bound<'py, PyAny>,
-        dt: f64,
-        ground_accel: [f64; 3],
-        current: f64,
+        dt: &Bound<'py, PyAny>,
+        ground_accel: &Bound<'py, PyAny>,
+        current: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let dt: f64 = arg("dt", dt)?;
+        let ag: Vec<f64> = arg("ground_accel", ground_accel)?;
+        let ground_accel: [f64; 3] = ag.try_into().map_err(|v: Vec<f64>| {
+            value_error(format!(
+                "ground_accel must be 3 numbers (at t, t + dt/2, t + dt; m/s²), got {}",
+                v.len()
+            ))
+        })?;
+        let current: f64 = or("current", current, 0.0)?;
         if !(dt.is_finite() && dt > 0.0) {
             return Err(value_error(format!(
                 "dt must be a positive time step (s), got {dt}"
@@ -256,14 +276,16 @@ impl PyPlant {
     }
 
     /// Absolute floor accelerations (m/s²) at a state, ground acceleration (m/s²) and current (A).
-    #[pyo3(signature = (state, ground_accel, current = 0.0))]
+    #[pyo3(signature = (state, ground_accel, current = None))]
     fn absolute_accel<'py>(
         &self,
         py: Python<'py>,
         state: &Bound<'py, PyAny>,
-        ground_accel: f64,
-        current: f64,
+        ground_accel: &Bound<'py, PyAny>,
+        current: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let ground_accel: f64 = arg("ground_accel", ground_accel)?;
+        let current: f64 = or("current", current, 0.0)?;
         let s = read_state(state)?;
         let act = self.act(current);
         let a = match &self.plant {
@@ -274,8 +296,13 @@ impl PyPlant {
     }
 
     /// Isolator force on floor 1 (N): MRE mounts plus rolling resistance; 0 on a fixed base.
-    #[pyo3(signature = (state, current = 0.0))]
-    fn isolator_force(&self, state: &Bound<'_, PyAny>, current: f64) -> PyResult<f64> {
+    #[pyo3(signature = (state, current = None))]
+    fn isolator_force(
+        &self,
+        state: &Bound<'_, PyAny>,
+        current: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<f64> {
+        let current: f64 = or("current", current, 0.0)?;
         let s = read_state(state)?;
         let act = self.act(current);
         Ok(match &self.plant {

@@ -124,6 +124,7 @@ no_file!(
     mre_model::ModelError,
     mre_fit::identify::IdentifyError,
     mre_fit::identify::BoundsError,
+    mre_fit::campaign::CampaignError,
     serde_json::Error
 );
 

@@ -4,24 +4,50 @@
 
 use std::path::PathBuf;
 
-use mre_fit::campaign::read_tests_csv;
+use mre_fit::campaign::{generate, read_tests_csv, CampaignSettings};
 use mre_fit::identify::{identify, Bounds, IdentifyMethod, IdentifySettings};
+use mre_model::isolator::PARAM_NAMES;
+use mre_model::IsolatorParams;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::config::dict_to_table;
+use crate::args::{arg, opt};
 use crate::errors::{error_chain, value_error, Failure, FileError, IntoPy};
+use crate::interrupt;
 
 /// The GA's box: `None` (the default box), a TOML file or a dict `{"k0": [lo, hi], …}` (SI).
 fn bounds(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Bounds> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(Bounds::default());
     };
-    let (text, origin) = if let Ok(d) = obj.cast::<PyDict>() {
-        let t = dict_to_table("bounds", d)?;
-        let text = toml::to_string(&t).map_err(|e| value_error(format!("bounds: {e}")))?;
-        (text, "bounds dict".to_string())
-    } else {
+    if let Ok(d) = obj.cast::<PyDict>() {
+        // Built from the dict itself: errors name the key, never a line of generated text.
+        let mut b = Bounds::default();
+        let (mut lo, mut hi) = (b.lo.to_array(), b.hi.to_array());
+        for (k, v) in d.iter() {
+            let key: String = arg("bounds key", &k)?;
+            let Some(j) = PARAM_NAMES.iter().position(|n| *n == key) else {
+                return Err(value_error(format!(
+                    "bounds: unknown parameter `{key}` (expected one of {})",
+                    PARAM_NAMES.join(", ")
+                )));
+            };
+            let pair: Vec<f64> = arg(&format!("bounds[{key:?}]"), &v)?;
+            let [l, h] = pair[..] else {
+                return Err(value_error(format!(
+                    "bounds[{key:?}] must be [lo, hi], got {} numbers",
+                    pair.len()
+                )));
+            };
+            (lo[j], hi[j]) = (l, h);
+        }
+        b.lo = IsolatorParams::from_array(lo);
+        b.hi = IsolatorParams::from_array(hi);
+        b.validate()
+            .map_err(|e| value_error(format!("bounds: {}", error_chain(&e))))?;
+        return Ok(b);
+    }
+    let (text, origin) = {
         let path: PathBuf = obj
             .extract()
             .map_err(|_| value_error("bounds must be None, a TOML path or a dict"))?;
@@ -46,15 +72,22 @@ fn bounds(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Bounds> {
 #[allow(clippy::too_many_arguments)]
 pub fn identify_raw(
     py: Python<'_>,
-    data: PathBuf,
-    method: Option<&str>,
-    seed: Option<u64>,
-    population: Option<usize>,
-    generations: Option<usize>,
-    estimate_velocity: Option<bool>,
-    velocity_window: Option<usize>,
+    data: &Bound<'_, PyAny>,
+    method: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    population: Option<&Bound<'_, PyAny>>,
+    generations: Option<&Bound<'_, PyAny>>,
+    estimate_velocity: Option<&Bound<'_, PyAny>>,
+    velocity_window: Option<&Bound<'_, PyAny>>,
     bounds: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<String> {
+    let data: PathBuf = arg("data", data)?;
+    let method: Option<String> = opt("method", method)?;
+    let seed: Option<u64> = opt("seed", seed)?;
+    let population: Option<usize> = opt("population", population)?;
+    let generations: Option<usize> = opt("generations", generations)?;
+    let estimate_velocity: Option<bool> = opt("estimate_velocity", estimate_velocity)?;
+    let velocity_window: Option<usize> = opt("velocity_window", velocity_window)?;
     let d = IdentifySettings::default();
     let method = match method {
         Some(m) => m
@@ -76,13 +109,13 @@ pub fn identify_raw(
     }
     s.velocity.half_window = velocity_window;
     let seed = seed.unwrap_or(IDENTIFY_SEED);
-    py.detach(move || -> Result<String, Failure> {
+    interrupt::run(py, move |_| -> Result<String, Failure> {
         let tests = read_tests_csv(&data)?;
         let id = identify(&tests, &s, seed).map_err(|e| {
             Failure::context(&format!("identification from {}", data.display()), &e)
         })?;
         Ok(serde_json::to_string(&id.result)?)
-    })
+    })?
     .py_err(py)
 }
 
@@ -103,3 +136,43 @@ pub fn identify_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     out.set_item("velocity_window", d.velocity.half_window)?;
     Ok(out)
 }
+
+/// Synthesises the bench-test campaign into `out` (`tests.csv`, `inverse.csv`,
+/// `campaign.json`), as `mre-sim campaign` does: `seed` (ChaCha8; same seed, same files),
+/// the isolator's parameters (default the article's), force noise relative to each test's
+/// amplitude (default the command line's 0.015). Returns `(tests, samples, inverse rows)`.
+#[pyfunction]
+#[pyo3(name = "_campaign", signature = (out, seed = None, isolator = None, noise = None))]
+pub fn campaign(
+    py: Python<'_>,
+    out: &Bound<'_, PyAny>,
+    seed: Option<&Bound<'_, PyAny>>,
+    isolator: Option<&Bound<'_, PyAny>>,
+    noise: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(usize, usize, usize)> {
+    let out: PathBuf = arg("out", out)?;
+    let seed: u64 = crate::args::or("seed", seed, 1)?;
+    let params = match isolator.filter(|o| !o.is_none()) {
+        None => IsolatorParams::default(),
+        Some(o) => *o
+            .cast::<crate::model::PyIsolator>()
+            .map_err(|_| crate::args::type_error("isolator", "an mre.Isolator", o))?
+            .get()
+            .iso
+            .params(),
+    };
+    let settings = CampaignSettings {
+        noise: crate::args::or("noise", noise, CAMPAIGN_NOISE)?,
+        ..CampaignSettings::default()
+    };
+    interrupt::run(py, move |_| -> Result<(usize, usize, usize), Failure> {
+        let c = generate(&settings, &params, seed)?;
+        c.write(&out)?;
+        let samples = c.tests.iter().map(|t| t.len()).sum();
+        Ok((c.tests.len(), samples, c.inverse.len()))
+    })?
+    .py_err(py)
+}
+
+/// The force noise `mre-sim campaign` uses by default (relative to each test's amplitude).
+pub const CAMPAIGN_NOISE: f64 = 0.015;

@@ -11,16 +11,22 @@
 //! - [`simulate`]: closed-loop runs (`_simulate`, `_compare`), GIL released;
 //! - [`controller`]: `Controller` stepped from Python, `Plant` (the RK4 plant);
 //! - [`identify`]: the hybrid-GA identification from a `tests.csv` file;
-//! - [`train`]: training the neural-network inverse model.
+//! - [`train`]: training the neural-network inverse model;
+//! - [`args`]: Python arguments to Rust values (a TypeError naming the argument);
+//! - [`interrupt`]: long calls that Ctrl-C stops;
+//! - [`batch`]: batches of runs for `mre.sweep`, and the run-folder writer.
 #![forbid(unsafe_code)]
 
 use pyo3::prelude::*;
 
+pub mod args;
 pub mod arrays;
+pub mod batch;
 pub mod config;
 pub mod controller;
 pub mod errors;
 pub mod identify;
+pub mod interrupt;
 pub mod model;
 pub mod record;
 pub mod simulate;
@@ -47,10 +53,16 @@ fn _mre(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate::simulate_raw, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate_external, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::compare_raw, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::compare_main, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::controllers, m)?)?;
     m.add_function(wrap_pyfunction!(identify::identify_raw, m)?)?;
     m.add_function(wrap_pyfunction!(train::train_inverse_raw, m)?)?;
     m.add_function(wrap_pyfunction!(train::train_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(identify::identify_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::run_jobs, m)?)?;
+    m.add_function(wrap_pyfunction!(config::config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(identify::campaign, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::index_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::save_run, m)?)?;
     Ok(())
 }

@@ -7,7 +7,8 @@ use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::{map1, map2, map2_pair, map3, Floats};
+use crate::args::{opt, or};
+use crate::arrays::{map1, map2, map2_pair, map3};
 use crate::errors::{value_error, IntoPy};
 
 /// The BTU-MRE isolator's mounts: `F = k(I)·x + c(I)·v + α(I)·x³` (DESIGN §2), SI units.
@@ -21,38 +22,44 @@ pub struct PyIsolator {
 impl PyIsolator {
     /// The eight parameters in SI (defaults: the article's, Section 3) and the limits.
     #[new]
-    #[pyo3(signature = (*, k1 = 6.44e3, k0 = 46.82e3, sigma2 = -0.41, sigma1 = 14.0,
-        sigma0 = 100.4, alpha2 = -0.12e9, alpha1 = -0.09e9, alpha0 = 1.80e9,
-        i_max = 6.0, min_stiffness_ratio = 0.5, envelope_m = 5e-3))]
+    #[pyo3(signature = (*, k1 = None, k0 = None, sigma2 = None, sigma1 = None, sigma0 = None,
+        alpha2 = None, alpha1 = None, alpha0 = None, i_max = None, min_stiffness_ratio = None,
+        envelope_m = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        k1: f64,
-        k0: f64,
-        sigma2: f64,
-        sigma1: f64,
-        sigma0: f64,
-        alpha2: f64,
-        alpha1: f64,
-        alpha0: f64,
-        i_max: f64,
-        min_stiffness_ratio: f64,
-        envelope_m: f64,
+        k1: Option<&Bound<'_, PyAny>>,
+        k0: Option<&Bound<'_, PyAny>>,
+        sigma2: Option<&Bound<'_, PyAny>>,
+        sigma1: Option<&Bound<'_, PyAny>>,
+        sigma0: Option<&Bound<'_, PyAny>>,
+        alpha2: Option<&Bound<'_, PyAny>>,
+        alpha1: Option<&Bound<'_, PyAny>>,
+        alpha0: Option<&Bound<'_, PyAny>>,
+        i_max: Option<&Bound<'_, PyAny>>,
+        min_stiffness_ratio: Option<&Bound<'_, PyAny>>,
+        envelope_m: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        // Omitted values are the article's (Section 3), from `mre_model`.
+        let (p, l) = (IsolatorParams::default(), IsolatorLimits::default());
         let params = IsolatorParams {
-            k1,
-            k0,
-            sigma2,
-            sigma1,
-            sigma0,
-            alpha2,
-            alpha1,
-            alpha0,
+            k1: or("k1", k1, p.k1)?,
+            k0: or("k0", k0, p.k0)?,
+            sigma2: or("sigma2", sigma2, p.sigma2)?,
+            sigma1: or("sigma1", sigma1, p.sigma1)?,
+            sigma0: or("sigma0", sigma0, p.sigma0)?,
+            alpha2: or("alpha2", alpha2, p.alpha2)?,
+            alpha1: or("alpha1", alpha1, p.alpha1)?,
+            alpha0: or("alpha0", alpha0, p.alpha0)?,
         };
         let limits = IsolatorLimits {
-            i_max,
-            min_stiffness_ratio,
-            envelope_m,
+            i_max: or("i_max", i_max, l.i_max)?,
+            min_stiffness_ratio: or(
+                "min_stiffness_ratio",
+                min_stiffness_ratio,
+                l.min_stiffness_ratio,
+            )?,
+            envelope_m: or("envelope_m", envelope_m, l.envelope_m)?,
         };
         Ok(Self {
             iso: Isolator::new(params, limits).py_err(py)?,
@@ -99,39 +106,35 @@ impl PyIsolator {
     fn force<'py>(
         &self,
         py: Python<'py>,
-        x: Floats<'py>,
-        v: Floats<'py>,
-        current: Floats<'py>,
+        x: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        current: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let iso = self.iso;
-        map3(
-            py,
-            ("x", &x),
-            ("v", &v),
-            ("current", &current),
-            |x, v, i| iso.force(x, v, i),
-        )
+        map3(py, ("x", x), ("v", v), ("current", current), |x, v, i| {
+            iso.force(x, v, i)
+        })
     }
 
     /// Tangent stiffness `k(I) + 3·α(I)·x²` (N/m) at deflection `x` (m) and current (A).
     fn tangent_stiffness<'py>(
         &self,
         py: Python<'py>,
-        x: Floats<'py>,
-        current: Floats<'py>,
+        x: &Bound<'py, PyAny>,
+        current: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.map_x_current(py, &x, &current, Isolator::tangent_stiffness)
+        self.map_x_current(py, x, current, Isolator::tangent_stiffness)
     }
 
     /// Achievable force band `(f_min, f_max)` (N) over the safe currents at (x m, v m/s).
     fn band<'py>(
         &self,
         py: Python<'py>,
-        x: Floats<'py>,
-        v: Floats<'py>,
+        x: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         let iso = self.iso;
-        map2_pair(py, ("x", &x), ("v", &v), |x, v| iso.band(x, v))
+        map2_pair(py, ("x", x), ("v", v), |x, v| iso.band(x, v))
     }
 
     /// Analytic inverse: the current (A) in `[0, safe_current(x)]` whose force at (x m, v m/s)
@@ -139,30 +142,34 @@ impl PyIsolator {
     fn inverse<'py>(
         &self,
         py: Python<'py>,
-        x: Floats<'py>,
-        v: Floats<'py>,
-        force: Floats<'py>,
+        x: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        force: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let iso = self.iso;
-        map3(py, ("x", &x), ("v", &v), ("force", &force), |x, v, f| {
+        map3(py, ("x", x), ("v", v), ("force", force), |x, v, f| {
             iso.inverse(x, v, f)
         })
     }
 
     /// Largest current (A) keeping the tangent stiffness ≥ `min_stiffness_ratio·k0` at `x` (m).
-    fn safe_current<'py>(&self, py: Python<'py>, x: Floats<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn safe_current<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let iso = self.iso;
-        map1(py, ("x", &x), |x| iso.safe_current(x))
+        map1(py, ("x", x), |x| iso.safe_current(x))
     }
 
     /// A requested current (A) clamped into `[0, safe_current(x)]` at deflection `x` (m).
     fn clamp_current<'py>(
         &self,
         py: Python<'py>,
-        x: Floats<'py>,
-        current: Floats<'py>,
+        x: &Bound<'py, PyAny>,
+        current: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.map_x_current(py, &x, &current, Isolator::clamp_current)
+        self.map_x_current(py, x, current, Isolator::clamp_current)
     }
 
     fn __repr__(&self) -> String {
@@ -180,8 +187,8 @@ impl PyIsolator {
     fn map_x_current<'py>(
         &self,
         py: Python<'py>,
-        x: &Floats<'py>,
-        current: &Floats<'py>,
+        x: &Bound<'py, PyAny>,
+        current: &Bound<'py, PyAny>,
         f: fn(&Isolator<f64>, f64, f64) -> f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let iso = self.iso;
@@ -234,8 +241,15 @@ pub struct PyStructure {
 impl PyStructure {
     /// Defaults: the reference rack cabinet (DESIGN §3), 3 × 30 kg, 2.15e5 N/m, 228 N·s/m.
     #[new]
-    #[pyo3(signature = (masses = vec![30.0; 3], stiffness = vec![2.15e5; 3], damping = vec![228.0; 3]))]
-    fn new(masses: Vec<f64>, stiffness: Vec<f64>, damping: Vec<f64>) -> PyResult<Self> {
+    #[pyo3(signature = (masses = None, stiffness = None, damping = None))]
+    fn new(
+        masses: Option<&Bound<'_, PyAny>>,
+        stiffness: Option<&Bound<'_, PyAny>>,
+        damping: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let masses: Vec<f64> = or("masses", masses, vec![30.0; 3])?;
+        let stiffness: Vec<f64> = or("stiffness", stiffness, vec![2.15e5; 3])?;
+        let damping: Vec<f64> = or("damping", damping, vec![228.0; 3])?;
         let n = masses.len();
         if stiffness.len() != n || damping.len() != n {
             return Err(value_error(format!(
@@ -314,8 +328,9 @@ impl PyStructure {
     fn modal_frequencies<'py>(
         &self,
         py: Python<'py>,
-        base_stiffness: Option<f64>,
+        base_stiffness: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let base_stiffness: Option<f64> = opt("base_stiffness", base_stiffness)?;
         if let Some(k) = base_stiffness {
             if !(k.is_finite() && k >= 0.0) {
                 return Err(value_error(format!(

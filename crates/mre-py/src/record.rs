@@ -7,8 +7,12 @@ use mre_sim::record::{self, GroundMotion};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
+use crate::args::{arg, opt, or};
 use crate::arrays::{map1, Floats};
 use crate::errors::{value_error, IntoPy};
+
+/// Two float64 arrays (periods and values of a spectrum).
+type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// A uniformly sampled ground acceleration: sample `i` at `t = i·dt` (s), in m/s².
 #[pyclass(module = "mre", name = "Record", frozen)]
@@ -22,8 +26,16 @@ impl PyRecord {
     /// A record from samples (m/s²) at a uniform step `dt` (s); NaN/inf, an empty array or a
     /// non-positive `dt` raise `MreError`.
     #[new]
-    #[pyo3(signature = (accel, dt, name = "custom"))]
-    fn new(py: Python<'_>, accel: Floats<'_>, dt: f64, name: &str) -> PyResult<Self> {
+    #[pyo3(signature = (accel, dt, name = None))]
+    fn new(
+        py: Python<'_>,
+        accel: &Bound<'_, PyAny>,
+        dt: &Bound<'_, PyAny>,
+        name: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let accel: Floats<'_> = arg("accel", accel)?;
+        let dt: f64 = arg("dt", dt)?;
+        let name: String = or("name", name, "custom".to_string())?;
         let a = accel.as_array();
         if a.ndim() != 1 {
             return Err(value_error(format!(
@@ -32,7 +44,7 @@ impl PyRecord {
             )));
         }
         let gm =
-            GroundMotion::new(name, dt, a.iter().copied().collect(), "from Python").py_err(py)?;
+            GroundMotion::new(&name, dt, a.iter().copied().collect(), "from Python").py_err(py)?;
         Ok(Self { gm })
     }
 
@@ -107,7 +119,8 @@ impl PyRecord {
 
     /// The record with every sample multiplied by `factor` (–), named `<name> x<factor>` so
     /// that a run on it says what it ran.
-    fn scaled(&self, py: Python<'_>, factor: f64) -> PyResult<Self> {
+    fn scaled(&self, py: Python<'_>, factor: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let factor: f64 = arg("factor", factor)?;
         let mut gm = self.gm.scaled(factor).py_err(py)?;
         gm.name = format!("{} x{factor}", self.gm.name);
         Ok(Self { gm })
@@ -116,7 +129,8 @@ impl PyRecord {
     /// The record scaled to a peak ground acceleration of `pga_g` (g), named
     /// `<name> @<pga_g>g`. Errors for a target that is not positive and finite, or a record
     /// whose PGA is zero.
-    fn scaled_to_pga(&self, py: Python<'_>, pga_g: f64) -> PyResult<Self> {
+    fn scaled_to_pga(&self, py: Python<'_>, pga_g: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let pga_g: f64 = arg("pga_g", pga_g)?;
         let f = mre_sim::intensity::factor_for_pga(&self.gm, pga_g).py_err(py)?;
         let mut gm = self.gm.scaled(f).py_err(py)?;
         gm.name = format!("{} @{pga_g}g", self.gm.name);
@@ -124,7 +138,8 @@ impl PyRecord {
     }
 
     /// The samples with `t ≤ duration` (s).
-    fn truncated(&self, py: Python<'_>, duration: f64) -> PyResult<Self> {
+    fn truncated(&self, py: Python<'_>, duration: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let duration: f64 = arg("duration", duration)?;
         Ok(Self {
             gm: self.gm.truncated(duration).py_err(py)?,
         })
@@ -132,9 +147,44 @@ impl PyRecord {
 
     /// Ground acceleration (m/s²) at times `t` (s), interpolated exactly as the simulator does
     /// (linear between samples, 0 outside the record).
-    fn accel_at<'py>(&self, py: Python<'py>, t: Floats<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn accel_at<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let g = &self.gm;
-        map1(py, ("t", &t), |t| g.accel_at(t))
+        map1(py, ("t", t), |t| g.accel_at(t))
+    }
+
+    /// The 5 %-damped (or `zeta`) pseudo-acceleration response spectrum, as `mre-sim record`
+    /// prints it: `(periods s, psa m/s²)` at `periods` (default 200 periods log-spaced from
+    /// 0.02 to 5 s, as `mre-sim record`), exact for linear interpolation between samples (Nigam–Jennings).
+    #[pyo3(signature = (periods = None, zeta = None))]
+    fn spectrum<'py>(
+        &self,
+        py: Python<'py>,
+        periods: Option<&Bound<'py, PyAny>>,
+        zeta: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<ArrayPair<'py>> {
+        let zeta: f64 = or("zeta", zeta, 0.05)?;
+        if !(zeta.is_finite() && (0.0..1.0).contains(&zeta)) {
+            return Err(value_error(format!(
+                "zeta must be a damping ratio in [0, 1), got {zeta}"
+            )));
+        }
+        let periods: Vec<f64> = match opt::<Vec<f64>>("periods", periods)? {
+            Some(p) => p,
+            None => mre_sim::intensity::log_periods(0.02, 5.0, 200),
+        };
+        if let Some((i, t)) = periods
+            .iter()
+            .enumerate()
+            .find(|(_, t)| !(t.is_finite() && **t > 0.0))
+        {
+            return Err(value_error(format!(
+                "periods[{i}] must be a positive period (s), got {t}"
+            )));
+        }
+        let gm = self.gm.clone();
+        let p2 = periods.clone();
+        let psa = py.detach(move || mre_sim::intensity::spectrum(&gm, &p2, zeta));
+        Ok((periods.into_pyarray(py), psa.into_pyarray(py)))
     }
 
     fn __len__(&self) -> usize {
@@ -157,7 +207,8 @@ impl PyRecord {
 /// the unit. A missing file raises `MreFileError` (an `OSError`) with the path; a malformed one
 /// `MreError` (a `ValueError`) naming the line.
 #[pyfunction]
-pub fn load_record(py: Python<'_>, path: PathBuf) -> PyResult<PyRecord> {
+pub fn load_record(py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<PyRecord> {
+    let path: PathBuf = arg("path", path)?;
     let gm = py.detach(|| GroundMotion::read(&path)).py_err(py)?;
     Ok(PyRecord { gm })
 }
@@ -165,9 +216,10 @@ pub fn load_record(py: Python<'_>, path: PathBuf) -> PyResult<PyRecord> {
 /// The bundled 1940 El Centro N–S record: `"peer"` (PEER NGA-West2 RSN 6, dt = 0.01 s,
 /// PGA 0.2808 g) or `"chopra"` (the 0.02 s digitization, PGA 0.3188 g).
 #[pyfunction]
-#[pyo3(signature = (version = "peer"))]
-pub fn el_centro(py: Python<'_>, version: &str) -> PyResult<PyRecord> {
-    let spec = match version {
+#[pyo3(signature = (version = None))]
+pub fn el_centro(py: Python<'_>, version: Option<&Bound<'_, PyAny>>) -> PyResult<PyRecord> {
+    let version: String = or("version", version, "peer".to_string())?;
+    let spec = match version.as_str() {
         "peer" => record::ELCENTRO,
         "chopra" => record::ELCENTRO_CHOPRA,
         other => {

@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use mre_control::registry::{FIXED_BASE, NAMES};
-use mre_sim::compare::{table_rows, Entry};
+use mre_sim::compare::{table_markdown, table_rows, Entry};
 use mre_sim::config::Config;
 use mre_sim::record::GroundMotion;
 use mre_sim::scenario::Scenario;
@@ -14,9 +14,11 @@ use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use crate::args::{opt, type_error};
 use crate::arrays::{options_to_array, rows_to_array};
 use crate::config::{apply_settings, base_config};
 use crate::errors::{value_error, IntoPy};
+use crate::interrupt;
 use crate::record::PyRecord;
 
 /// What the `record` argument names: the configuration's record, a name or path, or data.
@@ -66,14 +68,16 @@ pub fn scenario(mut cfg: Config, rec: RecordArg) -> mre_sim::Result<Scenario> {
 }
 
 /// The configuration of a call: `config`, then `scale` and `duration`, then the settings.
-pub fn call_config(
-    py: Python<'_>,
-    config: Option<&Bound<'_, PyAny>>,
-    scale: Option<f64>,
-    duration: Option<f64>,
-    settings: Option<&Bound<'_, PyDict>>,
+pub fn call_config<'py>(
+    py: Python<'py>,
+    config: Option<&Bound<'py, PyAny>>,
+    scale: Option<&Bound<'py, PyAny>>,
+    duration: Option<&Bound<'py, PyAny>>,
+    settings: Option<&Bound<'py, PyDict>>,
     controllers: &[&str],
 ) -> PyResult<Config> {
+    let scale: Option<f64> = opt("scale", scale)?;
+    let duration: Option<f64> = opt("duration", duration)?;
     let mut cfg = base_config(py, config)?;
     if let Some(s) = scale {
         cfg.record.scale = s;
@@ -105,25 +109,24 @@ pub fn simulate_raw<'py>(
     py: Python<'py>,
     controller: &str,
     record: Option<&Bound<'py, PyAny>>,
-    scale: Option<f64>,
-    duration: Option<f64>,
+    scale: Option<&Bound<'py, PyAny>>,
+    duration: Option<&Bound<'py, PyAny>>,
     config: Option<&Bound<'py, PyAny>>,
     settings: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let rec = RecordArg::from_py(record)?;
     let cfg = call_config(py, config, scale, duration, settings, &[controller])?;
     let name = controller.to_string();
-    let (summary, out) = py
-        .detach(move || -> mre_sim::Result<_> {
-            let sc = scenario(cfg, rec)?;
-            sc.run(&name)
-        })
-        .py_err(py)?;
+    let (summary, out) = interrupt::run(py, move |_| -> mre_sim::Result<_> {
+        let sc = scenario(cfg, rec)?;
+        sc.run(&name)
+    })?
+    .py_err(py)?;
     result_dict(py, controller, &summary, &out)
 }
 
 /// A run's arrays, counters and summary text, as `_simulate` returns them.
-fn result_dict<'py>(
+pub fn result_dict<'py>(
     py: Python<'py>,
     controller: &str,
     summary: &mre_sim::report::Summary,
@@ -194,8 +197,8 @@ pub fn simulate_external<'py>(
     controller: Bound<'py, PyAny>,
     name: &str,
     record: Option<&Bound<'py, PyAny>>,
-    scale: Option<f64>,
-    duration: Option<f64>,
+    scale: Option<&Bound<'py, PyAny>>,
+    duration: Option<&Bound<'py, PyAny>>,
     config: Option<&Bound<'py, PyAny>>,
     settings: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -220,60 +223,180 @@ pub fn simulate_external<'py>(
     result_dict(py, name, &summary, &out)
 }
 
-/// Named summaries (`summary.json` text) and the table rows (JSON text), if any.
-type Runs = (Vec<(String, String)>, Option<String>);
+/// Named summaries (`summary.json` text), the table rows (JSON text, if any) and the table as
+/// Markdown (as `mre-sim compare` prints it).
+type Runs = (Vec<(String, String)>, Option<(String, String)>);
 
-/// Several runs on one record: `([(name, summary.json text)], table.csv rows as JSON text or
-/// None)` in the order given (default: the fixed base, then every registered controller). The
-/// rows (peaks and reductions against the fixed base, `mre_sim::compare::TableRow`) exist when
-/// the fixed base is among the runs.
+/// What `_compare` returns: `[(label, summary.json text)]` and the table (rows as JSON text,
+/// Markdown) when the fixed base ran.
+type Compared<'py> = (Bound<'py, PyList>, Option<(String, String)>);
+
+/// One column of a comparison: a label, the controller it runs, and its own configuration.
+struct Variant {
+    label: String,
+    controller: String,
+    config: Config,
+}
+
+/// Reads `(label, controller, settings or None)` triples; the settings of a variant go on top
+/// of the call's configuration (`dt`, `ts`, … to `[sim]`, the rest to the controller).
+fn variants<'py>(
+    py: Python<'py>,
+    list: &Bound<'py, PyAny>,
+    base: &Config,
+) -> PyResult<Vec<Variant>> {
+    let list = list
+        .cast::<PyList>()
+        .map_err(|_| type_error("variants", "a list of (label, controller, settings)", list))?;
+    let mut out: Vec<Variant> = Vec::with_capacity(list.len());
+    for (k, item) in list.iter().enumerate() {
+        let (label, controller, settings): (String, String, Option<Bound<'py, PyDict>>) =
+            item.extract().map_err(|_| {
+                type_error(
+                    &format!("variants[{k}]"),
+                    "(label, controller, settings)",
+                    &item,
+                )
+            })?;
+        if out.iter().any(|v| v.label == label) {
+            return Err(value_error(format!(
+                "compare: the label `{label}` is given twice; every configuration needs its own"
+            )));
+        }
+        let config = apply_settings(base.clone(), settings.as_ref(), &[controller.as_str()])
+            .map_err(|e| {
+                let msg = e.value(py).to_string();
+                value_error(format!("compare variant `{label}`: {msg}"))
+            })?;
+        out.push(Variant {
+            label,
+            controller,
+            config,
+        });
+    }
+    Ok(out)
+}
+
+/// Several runs on one record: `([(label, summary.json text)], (table.csv rows as JSON text,
+/// table.md text) or None)` in the order given (default: the fixed base, then every
+/// registered controller). `variants` is a list of `(label, controller, settings or None)`.
+/// The rows (peaks and reductions against the fixed base, `mre_sim::compare::TableRow`)
+/// exist when the fixed base is among the runs. Ctrl-C stops it between runs.
 #[pyfunction]
-#[pyo3(name = "_compare", signature = (controllers = None, record = None, scale = None, duration = None, config = None, settings = None))]
+#[pyo3(name = "_compare", signature = (variants = None, record = None, scale = None, duration = None, config = None, settings = None))]
 pub fn compare_raw<'py>(
     py: Python<'py>,
-    controllers: Option<Vec<String>>,
+    variants: Option<&Bound<'py, PyAny>>,
     record: Option<&Bound<'py, PyAny>>,
-    scale: Option<f64>,
-    duration: Option<f64>,
+    scale: Option<&Bound<'py, PyAny>>,
+    duration: Option<&Bound<'py, PyAny>>,
     config: Option<&Bound<'py, PyAny>>,
     settings: Option<&Bound<'py, PyDict>>,
-) -> PyResult<(Bound<'py, PyList>, Option<String>)> {
-    let names: Vec<String> = controllers.unwrap_or_else(|| {
-        std::iter::once(FIXED_BASE)
-            .chain(NAMES.iter().copied())
-            .map(String::from)
-            .collect()
-    });
-    if names.is_empty() {
-        return Err(value_error("compare needs at least one controller"));
-    }
+) -> PyResult<Compared<'py>> {
+    let default: Vec<(String, String, Option<Bound<'py, PyDict>>)> = std::iter::once(FIXED_BASE)
+        .chain(NAMES.iter().copied())
+        .map(|n| (n.to_string(), n.to_string(), None))
+        .collect();
+    let list = match variants.filter(|v| !v.is_none()) {
+        Some(v) => v.clone(),
+        None => PyList::new(py, default)?.into_any(),
+    };
+    // Keyword settings apply to every listed controller that has them.
+    let names: Vec<String> = list
+        .try_iter()?
+        .map(|item| item?.get_item(1)?.extract::<String>())
+        .collect::<PyResult<_>>()
+        .unwrap_or_default();
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let rec = RecordArg::from_py(record)?;
     let cfg = call_config(py, config, scale, duration, settings, &refs)?;
-    let runs = py
-        .detach(move || -> mre_sim::Result<Runs> {
-            let sc = scenario(cfg, rec)?;
-            let mut out = Vec::with_capacity(names.len());
-            let mut entries = Vec::with_capacity(names.len());
-            let json = |e: serde_json::Error| mre_sim::Error::Compare(e.to_string());
-            for n in &names {
-                let (summary, output) = sc.run(n)?;
-                out.push((n.clone(), serde_json::to_string(&summary).map_err(json)?));
-                entries.push(Entry {
-                    label: n.clone(),
-                    summary,
-                    output,
-                });
-            }
-            let rows = if names.iter().any(|n| n == FIXED_BASE) {
-                Some(serde_json::to_string(&table_rows(&entries)?).map_err(json)?)
-            } else {
-                None
-            };
-            Ok((out, rows))
-        })
-        .py_err(py)?;
+    let vs = self::variants(py, &list, &cfg)?;
+    if vs.is_empty() {
+        return Err(value_error("compare needs at least one controller"));
+    }
+    let runs = interrupt::run(py, move |cancel| run_variants(vs, &rec, &cancel))?.py_err(py)?;
     Ok((PyList::new(py, runs.0)?, runs.1))
+}
+
+/// The runs of a comparison, in order, and its table when the fixed base is among them;
+/// stops between runs once `cancel` is set (the caller has raised KeyboardInterrupt then).
+fn run_variants(
+    vs: Vec<Variant>,
+    rec: &RecordArg,
+    cancel: &interrupt::Cancel,
+) -> mre_sim::Result<Runs> {
+    let mut out = Vec::with_capacity(vs.len());
+    let mut entries = Vec::with_capacity(vs.len());
+    let json = |e: serde_json::Error| mre_sim::Error::Compare(e.to_string());
+    let with_fixed = vs.iter().any(|v| v.controller == FIXED_BASE);
+    for v in vs {
+        if cancel.is_set() {
+            return Ok((out, None));
+        }
+        let sc = scenario(v.config, clone_record(rec))?;
+        let (mut summary, output) = sc.run(&v.controller)?;
+        summary.controller = v.label.clone();
+        out.push((
+            v.label.clone(),
+            serde_json::to_string(&summary).map_err(json)?,
+        ));
+        entries.push(Entry {
+            label: v.label,
+            summary,
+            output,
+        });
+    }
+    let table = if with_fixed {
+        let rows = table_rows(&entries)?;
+        let s = &entries[0].summary;
+        let title = format!("{} x{} ({:.2} s)", s.record, s.scale, s.duration_s);
+        Some((
+            serde_json::to_string(&rows).map_err(json)?,
+            table_markdown(&rows, &title),
+        ))
+    } else {
+        None
+    };
+    Ok((out, table))
+}
+
+/// The main job, as `mre-sim compare` runs it: the variants of
+/// `mre_sim::compare::default_variants` (fixed base, passive 0 A and the highest safe constant
+/// current, every controller, the MPC band options) on the record; returns as `_compare`.
+#[pyfunction]
+#[pyo3(name = "_compare_main", signature = (record = None, scale = None, duration = None, config = None))]
+pub fn compare_main<'py>(
+    py: Python<'py>,
+    record: Option<&Bound<'py, PyAny>>,
+    scale: Option<&Bound<'py, PyAny>>,
+    duration: Option<&Bound<'py, PyAny>>,
+    config: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Compared<'py>> {
+    let rec = RecordArg::from_py(record)?;
+    let cfg = call_config(py, config, scale, duration, None, &[])?;
+    let vs: Vec<Variant> = mre_sim::compare::default_variants(&cfg)
+        .py_err(py)?
+        .into_iter()
+        .map(|v| {
+            let mut config = cfg.clone();
+            (v.tweak)(&mut config);
+            Variant {
+                label: v.label,
+                controller: v.controller,
+                config,
+            }
+        })
+        .collect();
+    let runs = interrupt::run(py, move |cancel| run_variants(vs, &rec, &cancel))?.py_err(py)?;
+    Ok((PyList::new(py, runs.0)?, runs.1))
+}
+
+fn clone_record(r: &RecordArg) -> RecordArg {
+    match r {
+        RecordArg::FromConfig => RecordArg::FromConfig,
+        RecordArg::Spec(s) => RecordArg::Spec(s.clone()),
+        RecordArg::Data(g) => RecordArg::Data(g.clone()),
+    }
 }
 
 /// The names `simulate` accepts: the fixed base, then the registered controllers.

@@ -10,7 +10,9 @@ use numpy::PyReadonlyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::args::opt;
 use crate::errors::{error_chain, value_error, IntoPy};
+use crate::interrupt;
 
 /// Hidden units of the article's network (DESIGN §5.2).
 const HIDDEN: usize = 50;
@@ -67,17 +69,26 @@ fn rows(
 #[allow(clippy::too_many_arguments)]
 pub fn train_inverse_raw<'py>(
     py: Python<'py>,
-    data: Option<PathBuf>,
+    data: Option<&Bound<'py, PyAny>>,
     inputs: Option<PyReadonlyArray2<'py, f64>>,
-    current: Option<Vec<f64>>,
-    seed: Option<u64>,
-    max_epochs: Option<u32>,
-    max_fail: Option<u32>,
-    train_rows: Option<usize>,
-    threads: Option<usize>,
-    time_limit_s: Option<f64>,
-    sample_period_s: Option<f64>,
+    current: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    max_epochs: Option<&Bound<'py, PyAny>>,
+    max_fail: Option<&Bound<'py, PyAny>>,
+    train_rows: Option<&Bound<'py, PyAny>>,
+    threads: Option<&Bound<'py, PyAny>>,
+    time_limit_s: Option<&Bound<'py, PyAny>>,
+    sample_period_s: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let data: Option<PathBuf> = opt("data", data)?;
+    let current: Option<Vec<f64>> = opt("current", current)?;
+    let seed: Option<u64> = opt("seed", seed)?;
+    let max_epochs: Option<u32> = opt("max_epochs", max_epochs)?;
+    let max_fail: Option<u32> = opt("max_fail", max_fail)?;
+    let train_rows: Option<usize> = opt("train_rows", train_rows)?;
+    let threads: Option<usize> = opt("threads", threads)?;
+    let time_limit_s: Option<f64> = opt("time_limit_s", time_limit_s)?;
+    let sample_period_s: Option<f64> = opt("sample_period_s", sample_period_s)?;
     let (d, info) = rows(py, data, inputs, current)?;
     let time_limit = match time_limit_s {
         Some(t) if t.is_finite() && t > 0.0 => Some(Duration::from_secs_f64(t)),
@@ -103,9 +114,10 @@ pub fn train_inverse_raw<'py>(
         sample_period_s: sample_period_s.unwrap_or(defaults.sample_period_s),
         ..defaults
     };
-    let report = py
-        .detach(move || train_inverse::<HIDDEN>(&d, info, &opts, |_| {}))
-        .map_err(|e| value_error(error_chain(&e)))?;
+    let report = interrupt::run(py, move |_| {
+        train_inverse::<HIDDEN>(&d, info, &opts, |_| {})
+    })?
+    .map_err(|e| value_error(error_chain(&e)))?;
     let out = PyDict::new(py);
     out.set_item("weights_json", report.weights.to_json_string())?;
     out.set_item("train_mse_a2", report.train.mse)?;

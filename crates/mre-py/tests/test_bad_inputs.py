@@ -25,7 +25,7 @@ def _cases():
         marks = []
         if exc.startswith("xfail:"):
             exc = exc[len("xfail:"):]
-            marks.append(pytest.mark.xfail(strict=True, reason="open defect: the TypeError does not name the argument"))
+            marks.append(pytest.mark.xfail(strict=True, reason="open defect"))
         out.append(
             pytest.param(exc, expr, [e for e in expect.split(" && ") if e], id=case_id, marks=marks)
         )

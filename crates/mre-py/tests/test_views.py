@@ -29,7 +29,19 @@ def test_plot_headless(result, tmp_path):
 
     assert matplotlib.get_backend().lower() == "agg"
     fig, axes = result.plot()
-    assert len(axes) == 4
+    # Ground, displacement, acceleration, current, force: current and force apart.
+    assert len(axes) == 5
+    for ax in axes:
+        assert "(" in ax.get_ylabel() and ")" in ax.get_ylabel(), ax.get_ylabel()
+        assert ax.get_legend() is not None
+    assert [t.get_text() for t in axes[1].get_legend().get_texts()] == [
+        "floor 1", "floor 2", "floor 3"]
+    # Floors differ by colour and by line style.
+    lines = axes[2].get_lines()
+    assert len({ln.get_color() for ln in lines}) == 3
+    assert len({str(ln.get_linestyle()) for ln in lines}) == 3
+    assert axes[3].get_ylabel() == "current (A)"
+    assert [t.get_text() for t in axes[4].get_legend().get_texts()] == ["produced"]
     fig.savefig(tmp_path / "run.png")
     assert (tmp_path / "run.png").stat().st_size > 1000
     fixed = mre.simulate(controller="fixed-base", duration=1.0)
@@ -39,6 +51,27 @@ def test_plot_headless(result, tmp_path):
         result.plot(floors=[4])
     import matplotlib.pyplot as plt
 
+    plt.close("all")
+
+
+def test_a_diverged_run_is_marked_in_plots():
+    pytest.importorskip("matplotlib")
+    import matplotlib.pyplot as plt
+
+    # Six times El Centro at full current: the stroke runs past the stop.
+    with pytest.warns(mre.DivergedWarning):
+        r = mre.simulate(controller="passive", current_a=6.0, duration=20.0, scale=6.0)
+    assert r.diverged_at_s is not None
+    fig, axes = r.plot()
+    assert "DIVERGED" in fig._suptitle.get_text()
+    for ax in axes:
+        assert any(ln.get_label() == "diverged" for ln in ax.get_lines())
+    cmp = mre.compare(controllers={"fixed-base": "fixed-base",
+                                   "p6": {"controller": "passive", "current_a": 6.0}},
+                      duration=20.0, scale=6.0)
+    assert cmp["p6"]["diverged_at_s"] is not None
+    fig2, axes2 = cmp.plot()
+    assert "p6 (diverged)" in [t.get_text() for t in axes2[0].get_legend().get_texts()]
     plt.close("all")
 
 
@@ -58,7 +91,11 @@ def test_comparison_table_and_plot(tmp_path):
     assert only.table is None
     assert only.to_pandas().loc["passive", "peak_abs_accel_mps2_3"] == only["passive"][
         "peak_abs_accel_mps2"][2]
-    fig, ax = cmp.plot()
+    fig, axes = cmp.plot()
+    assert len(axes) == 3
+    for ax in axes:
+        assert ax.get_ylabel().endswith(("(m/s²)", "(mm)")), ax.get_ylabel()
+        assert [t.get_text() for t in ax.get_legend().get_texts()] == list(cmp)
     fig.savefig(tmp_path / "cmp.png")
 
 

@@ -1,6 +1,7 @@
 //! The bundled ground-motion records (DESIGN §4, §9): short names, provenance, and the split
 //! into *tuning* and *held-out* records. The files are compiled in byte for byte from
-//! `data/` (see `data/README.md` for their source and sha256). Pure data: the `record` module
+//! `data/` (see `data/README.md` for their source and sha256), through the link
+//! `crates/mre-sim/data`. Pure data: the `record` module
 //! parses them (`record::resolve`, `record::load_bundled`).
 
 /// Which part of the evaluation protocol a record belongs to (DESIGN §9).
@@ -54,7 +55,9 @@ macro_rules! bundled {
         Bundled {
             name: $name,
             file: $file,
-            text: include_str!(concat!("../../../data/", $file)),
+            // `crates/mre-sim/data` is a symbolic link to the workspace's `data/`, so that the
+            // files are part of this package (`cargo package`, the Python sdist).
+            text: include_str!(concat!("../data/", $file)),
             format: Format::$format,
             description: $desc,
             set: RecordSet::$set,

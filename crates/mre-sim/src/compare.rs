@@ -207,6 +207,42 @@ impl Serialize for Cell<'_> {
     }
 }
 
+/// The variants of `mre-sim compare` (and `python -m mre`), in table order: the fixed base,
+/// the passive isolator at 0 A and at the highest safe constant current, then every other
+/// registered controller, with the MPC's semi-active band options after `mpc-nn`.
+pub fn default_variants(cfg: &Config) -> Result<Vec<Variant>> {
+    use mre_control::mpc::BandMode;
+    use mre_control::registry::{self, FIXED_BASE, MPC_NN};
+    let i_hi = highest_safe_constant_current(cfg)?;
+    let mut v = vec![
+        Variant::plain(FIXED_BASE),
+        Variant {
+            label: "passive-0A".into(),
+            controller: "passive".into(),
+            tweak: Box::new(|c| c.controllers.passive.current_a = 0.0),
+        },
+        Variant {
+            label: format!("passive-{i_hi:.2}A"),
+            controller: "passive".into(),
+            tweak: Box::new(move |c| c.controllers.passive.current_a = i_hi),
+        },
+    ];
+    for name in registry::NAMES.iter().filter(|n| **n != "passive") {
+        v.push(Variant::plain(name));
+        if *name == MPC_NN {
+            // The semi-active band options of the MPC (its default is `first`).
+            for band in [BandMode::None, BandMode::Horizon] {
+                v.push(Variant {
+                    label: format!("{name}-band-{}", registry::band_label(band)),
+                    controller: name.to_string(),
+                    tweak: Box::new(move |c| c.controllers.mpc.band = band),
+                });
+            }
+        }
+    }
+    Ok(v)
+}
+
 /// Runs every variant on the scenario's record; `progress` is told after each run.
 pub fn run_all(
     base: &Config,

@@ -28,7 +28,7 @@ class Record:
     def __reduce__(self) -> Any: ...
     """A uniformly sampled ground acceleration (m/s²), sample ``i`` at ``t = i·dt``."""
 
-    def __new__(cls, accel: _ArrayLike, dt: float, name: str = "custom") -> Record: ...
+    def __new__(cls, accel: _ArrayLike, dt: float, name: Optional[str] = None) -> Record: ...
     @property
     def name(self) -> str: ...
     @property
@@ -54,6 +54,10 @@ class Record:
     def scaled(self, factor: float) -> Record: ...
     def scaled_to_pga(self, pga_g: float) -> Record: ...
     def truncated(self, duration: float) -> Record: ...
+    def spectrum(
+        self, periods: Optional[Sequence[float]] = None, zeta: Optional[float] = None
+    ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """(periods s, pseudo-acceleration m/s²), 5 % damping by default."""
     def accel_at(self, t: _ArrayLike) -> _FloatOrArray:
         """Acceleration (m/s²) at times ``t`` (s), interpolated as the simulator does."""
     def __len__(self) -> int: ...
@@ -61,28 +65,29 @@ class Record:
 def load_record(path: Union[str, PathLike[str]]) -> Record:
     """Reads a PEER ``.AT2`` (g) or a two-column ``.csv`` with a stated unit."""
 
-def el_centro(version: str = "peer") -> Record:
+def el_centro(version: Optional[str] = None) -> Record:
     """The bundled El Centro 1940 N–S record: ``"peer"`` (0.01 s) or ``"chopra"`` (0.02 s)."""
 
 @final
 class Isolator:
     def __reduce__(self) -> Any: ...
-    """The MRE mounts: ``F = k(I)·x + c(I)·v + α(I)·x³``; every method broadcasts."""
+    """The MRE mounts: ``F = k(I)·x + c(I)·v + α(I)·x³``; every method broadcasts.
+    Parameters left None take the article's values (``Isolator().params``)."""
 
     def __new__(
         cls,
         *,
-        k1: float = 6.44e3,
-        k0: float = 46.82e3,
-        sigma2: float = -0.41,
-        sigma1: float = 14.0,
-        sigma0: float = 100.4,
-        alpha2: float = -0.12e9,
-        alpha1: float = -0.09e9,
-        alpha0: float = 1.80e9,
-        i_max: float = 6.0,
-        min_stiffness_ratio: float = 0.5,
-        envelope_m: float = 5e-3,
+        k1: Optional[float] = None,
+        k0: Optional[float] = None,
+        sigma2: Optional[float] = None,
+        sigma1: Optional[float] = None,
+        sigma0: Optional[float] = None,
+        alpha2: Optional[float] = None,
+        alpha1: Optional[float] = None,
+        alpha0: Optional[float] = None,
+        i_max: Optional[float] = None,
+        min_stiffness_ratio: Optional[float] = None,
+        envelope_m: Optional[float] = None,
     ) -> Isolator: ...
     @property
     def params(self) -> Dict[str, float]: ...
@@ -108,9 +113,9 @@ class Structure:
 
     def __new__(
         cls,
-        masses: Sequence[float] = ...,
-        stiffness: Sequence[float] = ...,
-        damping: Sequence[float] = ...,
+        masses: Optional[Sequence[float]] = None,
+        stiffness: Optional[Sequence[float]] = None,
+        damping: Optional[Sequence[float]] = None,
     ) -> Structure: ...
     @property
     def n_floors(self) -> int: ...
@@ -137,7 +142,7 @@ class Controller:
     @property
     def name(self) -> str: ...
     def step(
-        self, state: _ArrayLike, ground_accel: float, t: float = 0.0
+        self, state: _ArrayLike, ground_accel: float, t: Optional[float] = None
     ) -> Tuple[float, Optional[float], Dict[str, Any]]:
         """(current A, desired force N or None, info) for one control period."""
     def reset(self) -> None: ...
@@ -147,7 +152,7 @@ class Plant:
     def __reduce__(self) -> Any: ...
     """The RK4 plant of the simulator: isolated (default) or fixed base."""
 
-    def __new__(cls, config: _ConfigLike = None, base: str = "isolated") -> Plant: ...
+    def __new__(cls, config: _ConfigLike = None, base: Optional[str] = None) -> Plant: ...
     @property
     def n_floors(self) -> int: ...
     def step(
@@ -155,13 +160,13 @@ class Plant:
         state: _ArrayLike,
         dt: float,
         ground_accel: Sequence[float],
-        current: float = 0.0,
+        current: Optional[float] = None,
     ) -> npt.NDArray[np.float64]:
         """One RK4 step of dt (s) with the ground acceleration at t, t + dt/2, t + dt."""
     def absolute_accel(
-        self, state: _ArrayLike, ground_accel: float, current: float = 0.0
+        self, state: _ArrayLike, ground_accel: float, current: Optional[float] = None
     ) -> npt.NDArray[np.float64]: ...
-    def isolator_force(self, state: _ArrayLike, current: float = 0.0) -> float: ...
+    def isolator_force(self, state: _ArrayLike, current: Optional[float] = None) -> float: ...
 
 def controllers() -> List[str]:
     """``fixed-base`` and the registered controller names."""
@@ -187,13 +192,40 @@ def _simulate_external(
     settings: Optional[Dict[str, Any]] = None,
 ) -> Dict[str, Any]: ...
 def _compare(
-    controllers: Optional[List[str]] = None,
+    variants: Optional[List[Tuple[str, str, Optional[Dict[str, Any]]]]] = None,
     record: Any = None,
     scale: Optional[float] = None,
     duration: Optional[float] = None,
     config: _ConfigLike = None,
     settings: Optional[Dict[str, Any]] = None,
-) -> Tuple[List[Tuple[str, str]], Optional[str]]: ...
+) -> Tuple[List[Tuple[str, str]], Optional[Tuple[str, str]]]: ...
+def _compare_main(
+    record: Any = None,
+    scale: Optional[float] = None,
+    duration: Optional[float] = None,
+    config: _ConfigLike = None,
+) -> Tuple[List[Tuple[str, str]], Optional[Tuple[str, str]]]: ...
+def _config_json(config: _ConfigLike = None) -> str: ...
+def _index_columns() -> List[Tuple[str, str, str]]: ...
+def _run_jobs(jobs: List[Dict[str, Any]]) -> List[Dict[str, Any]]: ...
+def _save_run(
+    dir: Union[str, PathLike[str]],
+    summary_json: str,
+    time: npt.NDArray[np.float64],
+    ground_accel: npt.NDArray[np.float64],
+    displacement: npt.NDArray[np.float64],
+    velocity: npt.NDArray[np.float64],
+    acceleration: npt.NDArray[np.float64],
+    current: npt.NDArray[np.float64],
+    force_desired: npt.NDArray[np.float64],
+    force_isolator: npt.NDArray[np.float64],
+) -> None: ...
+def _campaign(
+    out: Union[str, PathLike[str]],
+    seed: Optional[int] = None,
+    isolator: Optional[Isolator] = None,
+    noise: Optional[float] = None,
+) -> Tuple[int, int, int]: ...
 def _identify(
     data: Union[str, PathLike[str]],
     method: Optional[str] = None,

@@ -5,8 +5,7 @@ use std::path::PathBuf;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use mre_control::mpc::BandMode;
-use mre_control::registry::{self, FIXED_BASE, MPC_NN};
+use mre_control::registry::FIXED_BASE;
 
 use crate::cli::run::ScenarioArgs;
 use crate::compare::{self, Variant};
@@ -34,36 +33,9 @@ pub struct CompareArgs {
     pub no_plots: bool,
 }
 
-/// The variants of the comparison, in table order.
+/// The variants of the comparison, in table order ([`compare::default_variants`]).
 pub fn variants(cfg: &crate::config::Config) -> anyhow::Result<Vec<Variant>> {
-    let i_hi = compare::highest_safe_constant_current(cfg)?;
-    let mut v = vec![
-        Variant::plain(FIXED_BASE),
-        Variant {
-            label: "passive-0A".into(),
-            controller: "passive".into(),
-            tweak: Box::new(|c| c.controllers.passive.current_a = 0.0),
-        },
-        Variant {
-            label: format!("passive-{i_hi:.2}A"),
-            controller: "passive".into(),
-            tweak: Box::new(move |c| c.controllers.passive.current_a = i_hi),
-        },
-    ];
-    for name in registry::NAMES.iter().filter(|n| **n != "passive") {
-        v.push(Variant::plain(name));
-        if *name == MPC_NN {
-            // The semi-active band options of the MPC (its default is `first`).
-            for band in [BandMode::None, BandMode::Horizon] {
-                v.push(Variant {
-                    label: format!("{name}-band-{}", registry::band_label(band)),
-                    controller: name.to_string(),
-                    tweak: Box::new(move |c| c.controllers.mpc.band = band),
-                });
-            }
-        }
-    }
-    Ok(v)
+    Ok(compare::default_variants(cfg)?)
 }
 
 /// Runs `mre-sim compare`.

@@ -1,0 +1,74 @@
+"""Ctrl-C stops long calls (issue 16 §5): SIGINT from a timer thread during the call must
+raise KeyboardInterrupt within 0.5 s (the Rust side looks at Python's signals every 50 ms).
+
+compare and sweep also stop their work after the run in progress; a single run, a training
+or an identification cannot be stopped midway and finishes on its own thread (its result is
+dropped), so those calls here are kept short."""
+
+import signal
+import threading
+import time
+
+import pytest
+
+import mre
+
+DELAY_S = 0.3
+
+
+def _interrupted_within(call, limit_s=0.5):
+    """Runs `call`, sends SIGINT to the main thread after DELAY_S, returns the seconds from
+    the signal to the KeyboardInterrupt."""
+    main = threading.main_thread().ident
+    sent = []
+
+    def fire():
+        sent.append(time.monotonic())
+        signal.pthread_kill(main, signal.SIGINT)
+
+    timer = threading.Timer(DELAY_S, fire)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            call()
+        raised = time.monotonic()
+    finally:
+        timer.cancel()
+    assert sent, "the call ended before the signal: make it longer"
+    lag = raised - sent[0]
+    assert lag < limit_s, f"KeyboardInterrupt {lag:.3f} s after SIGINT"
+    return lag
+
+
+@pytest.fixture(scope="module")
+def campaign_dir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("campaign")
+    mre.campaign(d, seed=1)
+    return d
+
+
+def test_compare_stops_on_ctrl_c():
+    # 10x finer plant step: several seconds of work.
+    _interrupted_within(lambda: mre.compare(dt=1e-4))
+    # The extension still works afterwards.
+    assert mre.simulate(controller="passive", duration=0.2).n_steps == 201
+
+
+def test_sweep_stops_on_ctrl_c_serial_and_threaded():
+    long = dict(records=["elcentro", "corralitos-000", "sylmar-090"], levels=[0.1, 0.2, 0.3],
+                controllers=["fixed-base", "passive", "mpc-nn"], settings={"dt": 2e-4})
+    _interrupted_within(lambda: mre.sweep(**long, threads=1))
+    _interrupted_within(lambda: mre.sweep(**long, threads=2))
+
+
+def test_identify_stops_on_ctrl_c(campaign_dir):
+    _interrupted_within(lambda: mre.identify(campaign_dir / "tests.csv", method="hga",
+                                             generations=300))
+
+
+def test_train_inverse_stops_on_ctrl_c(campaign_dir):
+    _interrupted_within(lambda: mre.train_inverse(campaign_dir / "inverse.csv", max_epochs=4))
+
+
+def test_simulate_stops_on_ctrl_c():
+    _interrupted_within(lambda: mre.simulate(controller="mpc-nn", dt=2e-5, max_steps=10**7))
