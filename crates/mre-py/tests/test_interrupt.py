@@ -63,7 +63,7 @@ def test_sweep_stops_on_ctrl_c_serial_and_threaded():
 
 def test_identify_stops_on_ctrl_c(campaign_dir):
     _interrupted_within(lambda: mre.identify(campaign_dir / "tests.csv", method="hga",
-                                             generations=300))
+                                             generations=200_000))
 
 
 def test_train_inverse_stops_on_ctrl_c(campaign_dir):

@@ -92,6 +92,16 @@ def test_progress_bar_is_optional(capsys):
     assert "mre.sweep" in capsys.readouterr().err
 
 
+def test_without_tqdm_progress_shows_nothing(monkeypatch, capsys):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "tqdm", None)  # import tqdm now raises ImportError
+    monkeypatch.setitem(sys.modules, "tqdm.auto", None)
+    df = mre.sweep(records=["elcentro"], controllers=["passive"], duration=0.5, progress=True)
+    assert len(df) == 1
+    assert capsys.readouterr().err == ""
+
+
 def test_a_bad_run_names_itself():
     with pytest.raises(mre.MreError, match="run `passive on elcentro at -0.1 g`"):
         mre.sweep(records=["elcentro"], levels=[-0.1], controllers=["passive"], duration=0.5)

@@ -813,7 +813,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     import sys
     import time
 
-    p = argparse.ArgumentParser(prog="python -m mre", description=main.__doc__.split("\n")[0])
+    p = argparse.ArgumentParser(
+        prog="python -m mre",
+        description="The main job: the El Centro comparison of mre-sim compare, printed.")
     p.add_argument("--record", default=None, help="bundled record name or file (default elcentro)")
     p.add_argument("--scale", type=float, default=None, help="factor on the record (–)")
     p.add_argument("--duration", type=float, default=None, help="seconds to simulate")
