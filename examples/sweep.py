@@ -12,7 +12,9 @@ Run from the repository root after `pip install './crates/mre-py[dask,plot,panda
    (fixed base, best constant current of part 1, mpc-nn, lqr-inverse); the same table as without the
    cluster (checked here); J1 per configuration: `suite_j1.svg`. The table goes to
    `suite.csv`.
-3. The time histories of mpc-nn on El Centro: `run_mpc_nn.png` (SimulationResult.plot).
+3. The time histories of mpc-nn on El Centro: `run_mpc_nn.png` (SimulationResult.plot),
+   and the fixed base, the best constant current and three controllers side by side:
+   `compare.png` (Comparison.plot; a diverged run is hatched, the axes go logarithmic).
 """
 
 import argparse
@@ -111,7 +113,16 @@ def main() -> None:
     fig, _ = r.plot()
     fig.savefig(out / "run_mpc_nn.png", dpi=80)
     plt.close(fig)
-    print(f"wrote {out}/current_sweep.svg, suite_j1.svg, run_mpc_nn.png, suite.csv")
+    cmp = mre.compare("elcentro", {
+        "fixed-base": {"controller": "fixed-base"},
+        f"passive-{best:.1f}A": {"controller": "passive", "current_a": best},
+        "mpc-nn": {"controller": "mpc-nn"}, "lqr-inverse": {"controller": "lqr-inverse"},
+        "on-off": {"controller": "on-off"},
+    }, duration=duration)
+    fig, _ = cmp.plot()
+    fig.savefig(out / "compare.png", dpi=70)
+    plt.close(fig)
+    print(f"wrote {out}/current_sweep.svg, suite_j1.svg, run_mpc_nn.png, compare.png, suite.csv")
 
 
 if __name__ == "__main__":

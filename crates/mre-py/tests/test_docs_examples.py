@@ -55,6 +55,7 @@ def test_example_runs(script, tmp_path):
                        capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     if script == "sweep.py":
-        for f in ("current_sweep.svg", "suite_j1.svg", "run_mpc_nn.png", "suite.csv"):
+        for f in ("current_sweep.svg", "suite_j1.svg", "run_mpc_nn.png", "compare.png",
+                  "suite.csv"):
             assert (tmp_path / "sweep" / f).stat().st_size > 500, f
         assert "identical tables" in r.stdout

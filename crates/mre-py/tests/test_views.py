@@ -72,6 +72,17 @@ def test_a_diverged_run_is_marked_in_plots():
     assert cmp["p6"]["diverged_at_s"] is not None
     fig2, axes2 = cmp.plot()
     assert "p6 (diverged)" in [t.get_text() for t in axes2[0].get_legend().get_texts()]
+    assert cmp.plot(log=True)[1][0].get_yscale() == "log"
+    assert cmp.plot(log=False)[1][0].get_yscale() == "linear"
+    # on-off diverges on El Centro: its bars are a thousand times the others, and the value
+    # axis goes logarithmic by itself.
+    with pytest.warns(mre.DivergedWarning):
+        mre.simulate(controller="on-off", duration=10.0)
+    wild = mre.compare(controllers=["fixed-base", "passive", "on-off"], duration=10.0)
+    assert wild["on-off"]["diverged_at_s"] is not None
+    assert wild.plot()[1][0].get_yscale() == "log"
+    assert mre.compare(controllers=["fixed-base", "passive"], duration=10.0).plot()[1][
+        0].get_yscale() == "linear"
     plt.close("all")
 
 

@@ -125,6 +125,15 @@ _UNIT_SUFFIXES = (("_mps2", "m/s²"), ("_mps", "m/s"), ("_m", "m"), ("_a", "A"),
                   ("_s", "s"), ("_j", "J"), ("_pct", "%"))
 
 
+#: Readable names of the per-floor summary keys, for axis labels.
+_KEY_NAMES = {
+    "peak_abs_accel_mps2": "peak absolute accel.",
+    "rms_abs_accel_mps2": "RMS absolute accel.",
+    "peak_rel_disp_m": "peak displacement rel. ground",
+    "peak_drift_m": "peak inter-storey drift",
+}
+
+
 def _unit_of(key: str) -> str:
     for suffix, unit in _UNIT_SUFFIXES:
         if key.endswith(suffix):
@@ -298,7 +307,7 @@ class SimulationResult:
         t = self.time
         axes[0].plot(t, self.ground_accel, color="0.3", lw=0.8, label="ground")
         axes[0].set_ylabel("ground accel.\n(m/s²)")
-        for k, f in enumerate(floors):
+        for f in floors:
             style = dict(lw=0.9, color=_FLOOR_COLOURS[(f - 1) % len(_FLOOR_COLOURS)],
                          ls=_FLOOR_STYLES[(f - 1) % len(_FLOOR_STYLES)], label=f"floor {f}")
             axes[1].plot(t, 1e3 * self.displacement[:, f - 1], **style)
@@ -467,12 +476,14 @@ class Comparison(dict):
         return df.drop(columns=["controller"], errors="ignore")
 
     def plot(self, keys: Union[str, Sequence[str]] = ("peak_abs_accel_mps2", "rms_abs_accel_mps2",
-                                                      "peak_rel_disp_m")):
+                                                      "peak_rel_disp_m"),
+             log: Optional[bool] = None):
         """Grouped bars of per-floor summary keys (default peak and RMS absolute acceleration,
         m/s², and peak displacement relative to the ground, shown in mm), one panel per key,
         one bar per configuration and floor, units on every axis and a legend. A diverged
         run is hatched and labelled "(diverged)": its figures stop at the divergence.
-        Returns ``(fig, axes)``. Needs matplotlib."""
+        ``log``: logarithmic value axes (default: when a panel's bars span more than a factor
+        of 50, as they do next to a diverged run). Returns ``(fig, axes)``. Needs matplotlib."""
         plt = _require_pyplot()
         names = list(self.keys())
         if not names:
@@ -497,7 +508,10 @@ class Comparison(dict):
                        hatch="//" if diverged else None,
                        edgecolor="red" if diverged else None)
             ax.set_xticks(x, [f"floor {i + 1}" for i in range(values.shape[1])])
-            ax.set_ylabel(f"{key}\n({unit})", fontsize="small")
+            ax.set_ylabel(f"{_KEY_NAMES.get(key, key)}\n({unit})", fontsize="small")
+            positive = values[values > 0]
+            if log or (log is None and positive.size and positive.max() > 50 * positive.min()):
+                ax.set_yscale("log")
             ax.grid(True, axis="y", lw=0.3, alpha=0.5)
             ax.legend(fontsize="x-small", ncol=min(len(names), 4))
         fig.tight_layout()
