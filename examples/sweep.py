@@ -30,6 +30,10 @@ import pandas as pd  # noqa: E402
 
 import mre  # noqa: E402
 
+# Regenerated figures are byte-identical (no date, fixed element ids).
+plt.rcParams["svg.hashsalt"] = "mre"
+SVG = {"metadata": {"Date": None}}
+
 
 def current_sweep(duration, out):
     currents = np.arange(0.0, 6.0 + 1e-9, 0.5)
@@ -56,7 +60,7 @@ def current_sweep(duration, out):
         ax.grid(True, lw=0.3, alpha=0.5)
     fig.suptitle("Passive isolator on El Centro 1940: constant-current sweep")
     fig.tight_layout()
-    fig.savefig(out / "current_sweep.svg")
+    fig.savefig(out / "current_sweep.svg", **SVG)
     plt.close(fig)
     best = sw.loc[sw["J1_peak_accel_mps2"].idxmin()]
     return float(currents[list(sw.index).index(best.name)])
@@ -92,7 +96,7 @@ def small_suite(duration, best_a, out):
     ax.grid(True, axis="y", lw=0.3, alpha=0.5)
     ax.legend(fontsize="small", ncol=2, title="configuration")
     fig.tight_layout()
-    fig.savefig(out / "suite_j1.svg")
+    fig.savefig(out / "suite_j1.svg", **SVG)
     plt.close(fig)
     print(pivot.to_string(float_format=lambda v: f"{v:.3g}"))
 
