@@ -115,6 +115,8 @@ def test_local_dask_cluster_gives_the_same_table(serial):
         with distributed.Client(cluster) as client:
             df = mre.sweep(**SMALL, client=client)
             df2 = mre.sweep(**SMALL, client=client, batch_size=3)
+            # The runs went to the workers: the scheduler saw the batch tasks.
+            assert "run_batch" in cluster.scheduler.task_prefixes
     pd.testing.assert_frame_equal(df, serial)
     pd.testing.assert_frame_equal(df2, serial)
     assert df.to_csv(index=False).encode() == serial.to_csv(index=False).encode()
