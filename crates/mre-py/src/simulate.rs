@@ -98,6 +98,15 @@ fn counters<'py>(py: Python<'py>, out: &RunOutput) -> PyResult<Bound<'py, PyDict
     d.set_item("clamped_steps", c.clamped_steps)?;
     d.set_item("input_not_finite_steps", c.input_not_finite_steps)?;
     d.set_item("iterations", c.iterations)?;
+    d.set_item("bounds_relaxed_steps", c.bounds_relaxed_steps)?;
+    d.set_item("inverse_handed_off_steps", c.inverse_handed_off_steps)?;
+    d.set_item("inverse_not_finite_steps", c.inverse_not_finite_steps)?;
+    d.set_item("current_lowered_steps", c.current_lowered_steps)?;
+    d.set_item("saturated_low_steps", c.saturated_low_steps)?;
+    d.set_item("saturated_high_steps", c.saturated_high_steps)?;
+    d.set_item("stroke_guard_steps", c.stroke_guard_steps)?;
+    d.set_item("zero_current_steps", c.zero_current_steps)?;
+    d.set_item("ceiling_current_steps", c.ceiling_current_steps)?;
     Ok(d)
 }
 
