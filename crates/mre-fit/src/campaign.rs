@@ -3,27 +3,42 @@
 //! neural-network inverse model.
 //!
 //! The bench drives the mounts alone (no ball transfer units), so the measured force is
-//! `F_MRE(x, v, I)` of [`IsolatorParams::force`] plus Gaussian noise. Every test has:
-//! - a deflection: one sine at constant amplitude (harmonic) or a sum of sines (multi-sine),
-//!   peak 0.5–5 mm, frequencies 0.5–10 Hz (log-uniform);
-//! - a current: constant, from a grid over 0–6 A, or slowly varying (a raised cosine between
-//!   two levels in 0–6 A at 0.1–0.5 Hz);
-//! - force noise: Gaussian, standard deviation `noise × max|F|` with `max|F|` the peak of the
-//!   test's noise-free force (so `noise = 0.015` is 1.5 % of the test's force amplitude).
+//! `F_MRE(x, v, I)` of [`IsolatorParams::force`] plus Gaussian noise. Two presets
+//! ([`CampaignSettings::preset`]):
+//!
+//! - `article` ([`CampaignSettings::article`], the [`Default`]; DESIGN §5.2): 94 tests,
+//!   66,060 training + 7,540 validation = 73,600 rows, no test set. Every test has a
+//!   deflection of one sine (harmonic) or a sum of sines (multi-sine), peak 0.5–5 mm,
+//!   frequencies 0.5–10 Hz (log-uniform), and a current constant (a grid over 0–6 A) or
+//!   slowly varying (a raised cosine between two levels in 0–6 A at 0.1–0.5 Hz).
+//! - `wide` ([`CampaignSettings::wide`], `mre-sim campaign`'s default; issue 12): the strokes,
+//!   velocities and currents the closed loop visits (El Centro ×1.0: up to 11.3 mm and
+//!   0.29 m/s, 0–6 A). 120 tests of 3 s, 96 training + 12 validation (early stopping) + 12
+//!   test = 57,600 + 7,200 + 7,200 = 72,000 rows. Peaks 0.5–15 mm (**beyond the 5 mm
+//!   identification envelope: the model is extrapolated there**, and `campaign.json` says
+//!   so), 0.3–10 Hz, peak velocity at most 0.35 m/s; besides the article's types,
+//!   broadband deflections (24 sines, random phases, 1/f amplitudes) and stepped (random
+//!   levels held 0.1–1 s) or swept (0–6 A triangle) currents; see [`TestMix::Wide`].
+//!
+//! Force noise: Gaussian, standard deviation `noise × max|F|` with `max|F|` the peak of the
+//! test's noise-free force (so `noise = 0.015` is 1.5 % of the test's force amplitude).
 //!
 //! Validity rule (DESIGN §2): above about 3.5 A the cubic term is softening and a large stroke
-//! would reach negative tangent stiffness. Each test's peak deflection is therefore capped so
-//! that the test's highest current stays within the safety clamp
+//! would reach negative tangent stiffness. A test with a constant or slow current has its peak
+//! deflection capped so that its highest current stays within the safety clamp
 //! [`Isolator::safe_current`] at that deflection (tangent stiffness ≥ 0.5·k(0)); with the
-//! article's parameters that is about 2.6 mm at 6 A and no cap below about 3.6 A.
+//! article's parameters that is about 2.6 mm at 6 A and no cap below about 3.6 A. A stepped or
+//! swept current is applied as `min(I, I_safe(x(t)))` sample by sample, as the loop does, so
+//! the data show what the loop can ask for at large strokes.
 //!
 //! Test 0 is always the article's Figure 8 case: harmonic, 4 Hz, 2 mm, 0 A.
 //!
 //! The inverse-model data set (`inverse.csv`) is made of the same tests, one row per sample
-//! after the first (so that `x(t − Ts)` exists), exactly `train_rows + validation_rows` rows.
-//! Validation is drawn from the same distribution: whole tests, spread evenly over the test
-//! list (whose types and currents cycle), are held out and placed last. Training tests share
-//! `train_rows` evenly, validation tests share `validation_rows` evenly.
+//! after the first (so that `x(t − Ts)` exists), exactly `train_rows + validation_rows +
+//! test_rows` rows, the last column `test_id` naming each row's test. Validation and test
+//! sets are drawn from the same distribution: whole tests, spread evenly over the test list
+//! (whose types and currents cycle) by [`held_out_roles`], are held out and placed after the
+//! training rows (validation, then test). Each role's tests share its rows evenly.
 
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -40,6 +55,8 @@ pub const MAX_TESTS: usize = 100_000;
 pub const MAX_ROWS: usize = 20_000_000;
 /// Most sines of a multi-sine deflection.
 pub const MAX_MULTISINE: usize = 64;
+/// Most sines of a broadband deflection.
+pub const MAX_BROADBAND: usize = 256;
 /// Most levels of the constant-current grid (`current_max_a / current_step_a`).
 pub const MAX_CURRENT_LEVELS: f64 = 100_000.0;
 
@@ -69,7 +86,41 @@ pub struct CampaignSettings {
     pub slow_current_hz: [f64; 2],
     /// Number of sines in a multi-sine deflection (3).
     pub multisine_components: usize,
+    /// Rows of `inverse.csv` for the test set (placed after the validation rows), looked at
+    /// once, at the end (article: 0, no test set; `wide`: 7,200).
+    pub test_rows: usize,
+    /// Which test types the campaign cycles through (article: harmonic and multi-sine tests
+    /// at constant or slowly varying current; `wide`: also broadband deflections and
+    /// stepped or swept currents).
+    pub mix: TestMix,
+    /// Largest peak velocity, m/s: a test whose velocity would exceed it is scaled down
+    /// (article: none; `wide`: 0.35 m/s, above the closed loop's peaks).
+    pub velocity_max_mps: Option<f64>,
+    /// Sines of a broadband deflection (random phases, log-spaced frequencies over
+    /// `frequency_hz`, amplitudes ∝ 1/f so that the velocity spectrum is flat); `wide` only.
+    pub broadband_components: usize,
+    /// Shortest and longest hold of a stepped current, s (0.1–1 s); `wide` only.
+    pub step_hold_s: [f64; 2],
+    /// Draw each test's peak deflection log-uniformly over `amplitude_m` (more small strokes,
+    /// where the loop spends most of its time) instead of uniformly; `wide` only.
+    pub amplitude_log_uniform: bool,
 }
+
+/// The test types a campaign cycles through.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TestMix {
+    /// The article-sized campaign's four types: harmonic/constant, multi-sine/constant,
+    /// harmonic/slow, multi-sine/slow.
+    #[default]
+    Article,
+    /// Seven types: harmonic/constant, multi-sine/constant, harmonic/slow, broadband/steps,
+    /// broadband/constant, multi-sine/steps, broadband/sweep.
+    Wide,
+}
+
+/// Names of the campaign presets (`mre-sim campaign --preset`).
+pub const PRESETS: [&str; 2] = ["article", "wide"];
 
 impl Default for CampaignSettings {
     fn default() -> Self {
@@ -85,6 +136,51 @@ impl Default for CampaignSettings {
             current_max_a: 6.0,
             slow_current_hz: [0.1, 0.5],
             multisine_components: 3,
+            test_rows: 0,
+            mix: TestMix::Article,
+            velocity_max_mps: None,
+            broadband_components: 24,
+            step_hold_s: [0.1, 1.0],
+            amplitude_log_uniform: false,
+        }
+    }
+}
+
+impl CampaignSettings {
+    /// The article-sized campaign (DESIGN §5.2; the [`Default`]): 94 tests, 66,060 training
+    /// and 7,540 validation rows, strokes 0.5–5 mm, no test set.
+    pub fn article() -> Self {
+        Self::default()
+    }
+
+    /// The campaign that covers where the closed loop goes (issue 12; `mre-sim campaign`'s
+    /// default): 120 tests of 3 s (600 rows each), 96 training, 12 validation (early stopping)
+    /// and 12 test tests = 57,600 + 7,200 + 7,200 = 72,000 rows. Strokes 0.5–15 mm (beyond
+    /// the 5 mm identification envelope: the model is extrapolated there), 0.3–10 Hz, peak
+    /// velocity at most 0.35 m/s, currents 0–6 A held constant, slowly varying, stepped
+    /// (random levels held 0.1–1 s) or swept (triangle at 0.1–0.5 Hz), broadband deflections
+    /// beside harmonic and multi-sine ones. Stepped and swept currents pass through the
+    /// safety clamp `min(I, I_safe(x(t)))` sample by sample, as in the loop.
+    pub fn wide() -> Self {
+        Self {
+            tests: 120,
+            train_rows: 57_600,
+            validation_rows: 7_200,
+            test_rows: 7_200,
+            amplitude_m: [0.5e-3, 15e-3],
+            frequency_hz: [0.3, 10.0],
+            mix: TestMix::Wide,
+            velocity_max_mps: Some(0.35),
+            ..Self::default()
+        }
+    }
+
+    /// The preset called `name` (one of [`PRESETS`]).
+    pub fn preset(name: &str) -> Option<Self> {
+        match name {
+            "article" => Some(Self::article()),
+            "wide" => Some(Self::wide()),
+            _ => None,
         }
     }
 }
@@ -124,14 +220,34 @@ impl CampaignSettings {
         if self.tests > MAX_TESTS {
             return bad("tests", self.tests as f64, "at most 100000 tests");
         }
-        match self.train_rows.checked_add(self.validation_rows) {
+        match self
+            .train_rows
+            .checked_add(self.validation_rows)
+            .and_then(|n| n.checked_add(self.test_rows))
+        {
             Some(n) if n <= MAX_ROWS => {}
             _ => {
                 return bad(
                     "train_rows",
                     self.train_rows as f64,
-                    "train_rows + validation_rows must be at most 20000000",
+                    "train_rows + validation_rows + test_rows must be at most 20000000",
                 )
+            }
+        }
+        if self.broadband_components < 2 || self.broadband_components > MAX_BROADBAND {
+            return bad(
+                "broadband_components",
+                self.broadband_components as f64,
+                "must lie in 2..=256",
+            );
+        }
+        let [h0, h1] = self.step_hold_s;
+        if !(h0.is_finite() && h1.is_finite() && h0 > 0.0 && h1 >= h0) {
+            return bad("step_hold_s", h0, "need 0 < min ≤ max");
+        }
+        if let Some(v) = self.velocity_max_mps {
+            if !(v.is_finite() && v > 0.0) {
+                return bad("velocity_max_mps", v, "must be positive");
             }
         }
         if self.multisine_components > MAX_MULTISINE {
@@ -142,14 +258,27 @@ impl CampaignSettings {
             );
         }
         let n_val = self.validation_tests();
-        if n_val == 0 || n_val >= self.tests {
+        let n_test = self.test_tests();
+        if n_val == 0 || n_val + n_test >= self.tests {
             return bad(
                 "validation_rows",
                 self.validation_rows as f64,
                 "must give at least one validation and one training test",
             );
         }
-        if self.train_rows < 2 * (self.tests - n_val) || self.validation_rows < 2 * n_val {
+        let roles = held_out_roles(self.tests, n_val, n_test);
+        let count = |r: Role| roles.iter().filter(|&&q| q == r).count();
+        if count(Role::Validation) != n_val || count(Role::Test) != n_test {
+            return bad(
+                "tests",
+                self.tests as f64,
+                "too few tests to spread the validation and test tests among the training ones",
+            );
+        }
+        if self.train_rows < 2 * (self.tests - n_val - n_test)
+            || self.validation_rows < 2 * n_val
+            || self.test_rows < 2 * n_test
+        {
             return bad(
                 "train_rows",
                 self.train_rows as f64,
@@ -204,10 +333,46 @@ impl CampaignSettings {
     /// Number of whole tests held out for validation: the validation share of the rows,
     /// rounded, at least one.
     pub fn validation_tests(&self) -> usize {
-        let total = (self.train_rows + self.validation_rows) as f64;
+        let total = (self.train_rows + self.validation_rows + self.test_rows) as f64;
         let share = self.validation_rows as f64 / total.max(1.0);
         ((self.tests as f64 * share).round() as usize).max(1)
     }
+
+    /// Number of whole tests in the test set: the test share of the rows, rounded, at least
+    /// one if there are test rows, none otherwise.
+    pub fn test_tests(&self) -> usize {
+        if self.test_rows == 0 {
+            return 0;
+        }
+        let total = (self.train_rows + self.validation_rows + self.test_rows) as f64;
+        let share = self.test_rows as f64 / total.max(1.0);
+        ((self.tests as f64 * share).round() as usize).max(1)
+    }
+}
+
+/// Whole-test roles of `n` tests with `n_val` validation and `n_test` test tests: the
+/// `n_val + n_test` held-out tests spread evenly over the list (index ⌊(j + ½)·n/n_held⌋,
+/// never index 0), the j-th of them a test test where ⌊(j + 1)·n_test/n_held⌋ steps up
+/// (so the two kinds alternate), a validation test otherwise. The campaign assigns its roles
+/// with it and the trainer's whole-test split ([`crate::train::data`]) uses it too, so the
+/// two agree whenever the counts do. With `n_test = 0` it is the article campaign's rule.
+/// Fewer held-out tests come back if they do not fit (callers check the counts).
+pub fn held_out_roles(n: usize, n_val: usize, n_test: usize) -> Vec<Role> {
+    let mut roles = vec![Role::Train; n];
+    let n_held = n_val + n_test;
+    if n < 2 || n_held == 0 {
+        return roles;
+    }
+    for j in 0..n_held {
+        let k = (((j as f64 + 0.5) * n as f64 / n_held as f64) as usize).clamp(1, n - 1);
+        let is_test = (j + 1) * n_test / n_held > j * n_test / n_held;
+        roles[k] = if is_test {
+            Role::Test
+        } else {
+            Role::Validation
+        };
+    }
+    roles
 }
 
 /// One sine of a deflection: `a·sin(2π f t + φ)`.
@@ -222,7 +387,7 @@ pub struct Sine {
 }
 
 /// The coil current of a test.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum CurrentProfile {
     /// Constant current, A.
@@ -242,13 +407,35 @@ pub enum CurrentProfile {
         /// Phase, rad.
         phase_rad: f64,
     },
+    /// Piecewise-constant random levels: `levels_a[k]` from `start_s[k]` until the next
+    /// start (the first start is 0). The bench applies `min(I, I_safe(x(t)))`.
+    Steps {
+        /// Start of each level, s (increasing, the first 0).
+        start_s: Vec<f64>,
+        /// The levels, A.
+        levels_a: Vec<f64>,
+    },
+    /// Slow triangle sweep between `low_a` and `high_a` at `frequency_hz`, starting at the
+    /// fraction `phase` of a period (0: at `low_a`, rising). The bench applies
+    /// `min(I, I_safe(x(t)))`.
+    Sweep {
+        /// Lowest current, A.
+        low_a: f64,
+        /// Highest current, A.
+        high_a: f64,
+        /// Frequency, Hz.
+        frequency_hz: f64,
+        /// Phase, fraction of a period in [0, 1).
+        phase: f64,
+    },
 }
 
 impl CurrentProfile {
-    /// Current at time `t` (s), A.
+    /// Commanded current at time `t` (s), A (before the safety clamp of
+    /// [`clamped_per_sample`](Self::clamped_per_sample) profiles).
     pub fn at(&self, t: f64) -> f64 {
-        match *self {
-            CurrentProfile::Constant { current_a } => current_a,
+        match self {
+            CurrentProfile::Constant { current_a } => *current_a,
             CurrentProfile::Slow {
                 low_a,
                 high_a,
@@ -258,26 +445,52 @@ impl CurrentProfile {
                 let w = std::f64::consts::TAU * frequency_hz;
                 low_a + (high_a - low_a) * 0.5 * (1.0 - (w * t + phase_rad).cos())
             }
+            CurrentProfile::Steps { start_s, levels_a } => {
+                let k = start_s.partition_point(|&s| s <= t).max(1) - 1;
+                levels_a.get(k).copied().unwrap_or(0.0)
+            }
+            CurrentProfile::Sweep {
+                low_a,
+                high_a,
+                frequency_hz,
+                phase,
+            } => {
+                let u = (frequency_hz * t + phase).rem_euclid(1.0);
+                low_a + (high_a - low_a) * (1.0 - (2.0 * u - 1.0).abs())
+            }
         }
     }
 
-    /// Highest current of the profile, A.
+    /// Highest commanded current of the profile, A.
     pub fn max(&self) -> f64 {
-        match *self {
-            CurrentProfile::Constant { current_a } => current_a,
-            CurrentProfile::Slow { high_a, .. } => high_a,
+        match self {
+            CurrentProfile::Constant { current_a } => *current_a,
+            CurrentProfile::Slow { high_a, .. } | CurrentProfile::Sweep { high_a, .. } => *high_a,
+            CurrentProfile::Steps { levels_a, .. } => levels_a.iter().fold(0.0, |m, &l| m.max(l)),
         }
+    }
+
+    /// Whether the bench applies the safety clamp `min(I, I_safe(x(t)))` sample by sample
+    /// (stepped and swept currents), rather than capping the test's deflection so that the
+    /// highest current stays safe (constant and slow currents).
+    pub fn clamped_per_sample(&self) -> bool {
+        matches!(
+            self,
+            CurrentProfile::Steps { .. } | CurrentProfile::Sweep { .. }
+        )
     }
 }
 
-/// Whether a test belongs to the training or the validation part of `inverse.csv`.
+/// Whether a test belongs to the training, validation or test part of `inverse.csv`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Role {
-    /// Training rows.
+    /// Training rows (the first rows of `inverse.csv`).
     Train,
-    /// Validation rows (the last rows of `inverse.csv`).
+    /// Validation rows: early stopping (after the training rows).
     Validation,
+    /// Test rows: looked at once, at the end (the last rows of `inverse.csv`).
+    Test,
 }
 
 /// What a test is: its deflection, current and noise (written to `campaign.json`).
@@ -285,7 +498,7 @@ pub enum Role {
 pub struct TestSpec {
     /// Test number (the `test_id` column).
     pub id: usize,
-    /// `"harmonic"` or `"multisine"`.
+    /// `"harmonic"`, `"multisine"` or `"broadband"`.
     pub kind: String,
     /// The sines of the deflection (one for a harmonic test).
     pub sines: Vec<Sine>,
@@ -299,7 +512,7 @@ pub struct TestSpec {
     pub force_amplitude_n: f64,
     /// Standard deviation of the force noise, N.
     pub noise_std_n: f64,
-    /// Training or validation.
+    /// Training, validation or test.
     pub role: Role,
 }
 
@@ -360,8 +573,11 @@ pub struct Campaign {
     pub specs: Vec<TestSpec>,
     /// The tests, in id order.
     pub tests: Vec<BenchTest>,
-    /// The inverse-model rows: `settings.train_rows` training rows, then the validation rows.
+    /// The inverse-model rows: `settings.train_rows` training rows, then the validation rows,
+    /// then the test rows.
     pub inverse: Vec<InverseSample>,
+    /// The test (`TestSpec::id`) each row of [`inverse`](Self::inverse) comes from.
+    pub inverse_test_ids: Vec<usize>,
 }
 
 impl Campaign {
@@ -370,9 +586,16 @@ impl Campaign {
         &self.inverse[..self.settings.train_rows]
     }
 
-    /// The validation rows of [`inverse`](Self::inverse).
+    /// The validation (early-stopping) rows of [`inverse`](Self::inverse).
     pub fn validation(&self) -> &[InverseSample] {
-        &self.inverse[self.settings.train_rows..]
+        let s = &self.settings;
+        &self.inverse[s.train_rows..s.train_rows + s.validation_rows]
+    }
+
+    /// The test rows of [`inverse`](Self::inverse) (empty without a test set).
+    pub fn test(&self) -> &[InverseSample] {
+        let s = &self.settings;
+        &self.inverse[s.train_rows + s.validation_rows..]
     }
 }
 
@@ -409,19 +632,16 @@ fn uniform(rng: &mut ChaCha8Rng, [lo, hi]: [f64; 2]) -> f64 {
     lo + (hi - lo) * rng.random::<f64>()
 }
 
-/// Sample counts per test: training tests share `train_rows`, validation tests
-/// `validation_rows`, each as evenly as possible; one extra sample gives `x(t − Ts)`.
+/// Sample counts per test: training, validation and test tests share `train_rows`,
+/// `validation_rows` and `test_rows`, each as evenly as possible; one extra sample gives
+/// `x(t − Ts)`. Roles from [`held_out_roles`].
 fn roles_and_rows(s: &CampaignSettings) -> Vec<(Role, usize)> {
     let n_val = s.validation_tests();
-    let n_train = s.tests - n_val;
-    // Validation tests spread evenly over the list: index ⌊(j + ½)·n/n_val⌋, never test 0.
-    let mut roles = vec![Role::Train; s.tests];
-    for j in 0..n_val {
-        let k = (((j as f64 + 0.5) * s.tests as f64 / n_val as f64) as usize).clamp(1, s.tests - 1);
-        roles[k] = Role::Validation;
-    }
+    let n_test = s.test_tests();
+    let roles = held_out_roles(s.tests, n_val, n_test);
+    let n_train = s.tests - n_val - n_test;
     let share = |total: usize, n: usize, j: usize| total / n + usize::from(j < total % n);
-    let (mut jt, mut jv) = (0, 0);
+    let (mut jt, mut jv, mut je) = (0, 0, 0);
     roles
         .into_iter()
         .map(|r| {
@@ -434,16 +654,76 @@ fn roles_and_rows(s: &CampaignSettings) -> Vec<(Role, usize)> {
                     jv += 1;
                     share(s.validation_rows, n_val, jv - 1)
                 }
+                Role::Test => {
+                    je += 1;
+                    share(s.test_rows, n_test, je - 1)
+                }
             };
             (r, rows)
         })
         .collect()
 }
 
+/// The deflection and current types of a test.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Harmonic,
+    Multisine,
+    Broadband,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Drive {
+    Constant,
+    Slow,
+    Steps,
+    Sweep,
+}
+
+/// The type of test `id`: the article's cycle of four, or the wide cycle of seven (a length
+/// prime to the spacing of the held-out tests, so validation and test sets see every type).
+fn test_type(mix: TestMix, id: usize) -> (Kind, Drive) {
+    use Drive::*;
+    use Kind::*;
+    if id == 0 {
+        return (Harmonic, Constant);
+    }
+    match mix {
+        TestMix::Article => match id % 4 {
+            0 => (Harmonic, Constant),
+            1 => (Multisine, Constant),
+            2 => (Harmonic, Slow),
+            _ => (Multisine, Slow),
+        },
+        TestMix::Wide => match id % 7 {
+            0 => (Harmonic, Constant),
+            1 => (Multisine, Constant),
+            2 => (Harmonic, Slow),
+            3 => (Broadband, Steps),
+            4 => (Broadband, Constant),
+            5 => (Multisine, Steps),
+            _ => (Broadband, Sweep),
+        },
+    }
+}
+
+/// Deflection and velocity of a sum of sines at `t`.
+fn shape(sines: &[Sine], t: f64) -> (f64, f64) {
+    sines.iter().fold((0.0, 0.0), |(x, v), q| {
+        let w = std::f64::consts::TAU * q.frequency_hz;
+        let ph = w * t + q.phase_rad;
+        (
+            x + q.amplitude_m * ph.sin(),
+            v + q.amplitude_m * w * ph.cos(),
+        )
+    })
+}
+
 /// Generates the campaign for `params` and `seed` (deterministic: ChaCha8).
 ///
-/// Test types cycle harmonic/constant, multi-sine/constant, harmonic/slow, multi-sine/slow;
-/// constant currents cycle through the grid 0, step, …, max.
+/// Test types cycle as in [`TestMix`]; constant currents cycle through the grid 0, step, …,
+/// max. A constant or slow current caps the test's deflection so that its highest current is
+/// safe; a stepped or swept current is clamped sample by sample to `I_safe(x(t))`.
 pub fn generate(
     settings: &CampaignSettings,
     params: &IsolatorParams<f64>,
@@ -453,6 +733,7 @@ pub fn generate(
     let iso = Isolator::new(*params, IsolatorLimits::default()).map_err(CampaignError::Params)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let s = settings;
+    let tau = std::f64::consts::TAU;
     let grid: Vec<f64> = {
         let n = (s.current_max_a / s.current_step_a + 1e-9).floor() as usize;
         (0..=n)
@@ -465,39 +746,81 @@ pub fn generate(
     let mut n_constant = 0usize;
     for (id, &(role, rows)) in layout.iter().enumerate() {
         let samples = rows + 1;
-        let slot = id % 4;
-        let multisine = id != 0 && slot % 2 == 1;
-        let current = if id == 0 {
-            CurrentProfile::Constant { current_a: 0.0 }
-        } else if slot < 2 {
-            n_constant += 1;
-            CurrentProfile::Constant {
-                current_a: grid[n_constant % grid.len()],
+        let duration = rows as f64 * s.ts_s;
+        let (kind, drive) = test_type(s.mix, id);
+        let current = match drive {
+            _ if id == 0 => CurrentProfile::Constant { current_a: 0.0 },
+            Drive::Constant => {
+                n_constant += 1;
+                CurrentProfile::Constant {
+                    current_a: grid[n_constant % grid.len()],
+                }
             }
-        } else {
-            let a = uniform(&mut rng, [0.0, s.current_max_a]);
-            let b = uniform(&mut rng, [0.0, s.current_max_a]);
-            CurrentProfile::Slow {
-                low_a: a.min(b),
-                high_a: a.max(b),
+            Drive::Slow => {
+                let a = uniform(&mut rng, [0.0, s.current_max_a]);
+                let b = uniform(&mut rng, [0.0, s.current_max_a]);
+                CurrentProfile::Slow {
+                    low_a: a.min(b),
+                    high_a: a.max(b),
+                    frequency_hz: log_uniform(&mut rng, s.slow_current_hz),
+                    phase_rad: uniform(&mut rng, [0.0, tau]),
+                }
+            }
+            Drive::Steps => {
+                let (mut start_s, mut levels_a) = (Vec::new(), Vec::new());
+                let mut t = 0.0;
+                while t <= duration && start_s.len() < samples {
+                    start_s.push(t);
+                    levels_a.push(uniform(&mut rng, [0.0, s.current_max_a]));
+                    t += uniform(&mut rng, s.step_hold_s);
+                }
+                CurrentProfile::Steps { start_s, levels_a }
+            }
+            Drive::Sweep => CurrentProfile::Sweep {
+                low_a: 0.0,
+                high_a: s.current_max_a,
                 frequency_hz: log_uniform(&mut rng, s.slow_current_hz),
-                phase_rad: uniform(&mut rng, [0.0, std::f64::consts::TAU]),
-            }
+                phase: uniform(&mut rng, [0.0, 1.0]),
+            },
         };
         let target = if id == 0 {
             2e-3
+        } else if s.amplitude_log_uniform && s.mix == TestMix::Wide {
+            log_uniform(&mut rng, s.amplitude_m)
         } else {
             uniform(&mut rng, s.amplitude_m)
         };
-        let peak_target = deflection_cap(&iso, current.max(), target);
+        let peak_target = if current.clamped_per_sample() {
+            target
+        } else {
+            deflection_cap(&iso, current.max(), target)
+        };
         let mut sines: Vec<Sine> = if id == 0 {
             vec![Sine {
                 frequency_hz: 4.0,
                 amplitude_m: 1.0,
                 phase_rad: 0.0,
             }]
+        } else if kind == Kind::Broadband {
+            // Log-spaced frequencies, amplitudes ∝ 1/f (flat velocity spectrum), random phases.
+            let m = s.broadband_components;
+            let [f0, f1] = s.frequency_hz;
+            (0..m)
+                .map(|k| {
+                    let f = f0 * (f1 / f0).powf(k as f64 / (m - 1) as f64);
+                    Sine {
+                        frequency_hz: f,
+                        amplitude_m: 1.0 / f,
+                        phase_rad: uniform(&mut rng, [0.0, tau]),
+                    }
+                })
+                .collect()
         } else {
-            let n = if multisine { s.multisine_components } else { 1 };
+            let n = if kind == Kind::Multisine {
+                s.multisine_components
+            } else {
+                1
+            };
             (0..n)
                 .map(|_| Sine {
                     frequency_hz: log_uniform(&mut rng, s.frequency_hz),
@@ -505,22 +828,12 @@ pub fn generate(
                     phase_rad: if n == 1 {
                         0.0
                     } else {
-                        uniform(&mut rng, [0.0, std::f64::consts::TAU])
+                        uniform(&mut rng, [0.0, tau])
                     },
                 })
                 .collect()
         };
         let time: Vec<f64> = (0..samples).map(|k| k as f64 * s.ts_s).collect();
-        let shape = |sines: &[Sine], t: f64| -> (f64, f64) {
-            sines.iter().fold((0.0, 0.0), |(x, v), q| {
-                let w = std::f64::consts::TAU * q.frequency_hz;
-                let ph = w * t + q.phase_rad;
-                (
-                    x + q.amplitude_m * ph.sin(),
-                    v + q.amplitude_m * w * ph.cos(),
-                )
-            })
-        };
         // Scale so the sampled peak |x| equals the target (for a harmonic test: the amplitude).
         let raw_peak = if sines.len() == 1 {
             sines[0].amplitude_m
@@ -529,7 +842,23 @@ pub fn generate(
                 .map(|&t| shape(&sines, t).0.abs())
                 .fold(0.0, f64::max)
         };
-        let scale = peak_target / raw_peak;
+        let mut scale = peak_target / raw_peak;
+        let mut peak = peak_target;
+        if let Some(v_max) = s.velocity_max_mps {
+            // Then scale down, if need be, so the sampled peak |v| stays within v_max.
+            let v_peak = scale
+                * if sines.len() == 1 {
+                    sines[0].amplitude_m * tau * sines[0].frequency_hz
+                } else {
+                    time.iter()
+                        .map(|&t| shape(&sines, t).1.abs())
+                        .fold(0.0, f64::max)
+                };
+            if v_peak > v_max {
+                scale *= v_max / v_peak;
+                peak *= v_max / v_peak;
+            }
+        }
         for q in &mut sines {
             q.amplitude_m *= scale;
         }
@@ -539,9 +868,13 @@ pub fn generate(
             Vec::with_capacity(samples),
             Vec::with_capacity(samples),
         );
+        let clamp = current.clamped_per_sample();
         for &t in &time {
             let (xi, vi) = shape(&sines, t);
-            let ii = current.at(t);
+            let mut ii = current.at(t);
+            if clamp {
+                ii = ii.min(iso.safe_current(xi));
+            }
             x.push(xi);
             v.push(vi);
             cur.push(ii);
@@ -556,14 +889,14 @@ pub fn generate(
         }
         specs.push(TestSpec {
             id,
-            kind: if sines.len() == 1 {
-                "harmonic"
-            } else {
-                "multisine"
+            kind: match kind {
+                _ if sines.len() == 1 => "harmonic",
+                Kind::Broadband => "broadband",
+                _ => "multisine",
             }
             .to_string(),
             sines,
-            peak_deflection_m: peak_target,
+            peak_deflection_m: peak,
             current,
             samples,
             force_amplitude_n,
@@ -579,8 +912,10 @@ pub fn generate(
             force_n: f,
         });
     }
-    let mut inverse = Vec::with_capacity(s.train_rows + s.validation_rows);
-    for want in [Role::Train, Role::Validation] {
+    let total = s.train_rows + s.validation_rows + s.test_rows;
+    let mut inverse = Vec::with_capacity(total);
+    let mut inverse_test_ids = Vec::with_capacity(total);
+    for want in [Role::Train, Role::Validation, Role::Test] {
         for (spec, test) in specs.iter().zip(&tests) {
             if spec.role != want {
                 continue;
@@ -599,6 +934,7 @@ pub fn generate(
                     force_n: fk,
                     current_a: ik,
                 });
+                inverse_test_ids.push(spec.id);
             }
         }
     }
@@ -609,6 +945,7 @@ pub fn generate(
         specs,
         tests,
         inverse,
+        inverse_test_ids,
     })
 }
 
@@ -777,12 +1114,48 @@ pub fn write_tests_csv(path: &Path, tests: &[BenchTest]) -> Result<(), DataError
     write_text(path, &out)
 }
 
-/// Writes the inverse-model rows in the `inverse.csv` format.
+/// Name of the optional last column of `inverse.csv`: the test each row comes from.
+pub const INVERSE_TEST_ID: &str = "test_id";
+
+/// Writes the inverse-model rows in the `inverse.csv` format, without a `test_id` column.
 pub fn write_inverse_csv(path: &Path, rows: &[InverseSample]) -> Result<(), DataError> {
-    let mut out = String::with_capacity(100 * rows.len());
+    write_inverse_rows(path, rows, None)
+}
+
+/// Writes the inverse-model rows in the `inverse.csv` format with the `test_id` of each row
+/// as the last column (`test_ids` has one entry per row; missing entries are refused).
+pub fn write_inverse_csv_with_ids(
+    path: &Path,
+    rows: &[InverseSample],
+    test_ids: &[usize],
+) -> Result<(), DataError> {
+    if test_ids.len() != rows.len() {
+        return Err(DataError::Invalid {
+            path: path.to_path_buf(),
+            line: 0,
+            msg: format!(
+                "{} test ids for {} rows: cannot write the test_id column",
+                test_ids.len(),
+                rows.len()
+            ),
+        });
+    }
+    write_inverse_rows(path, rows, Some(test_ids))
+}
+
+fn write_inverse_rows(
+    path: &Path,
+    rows: &[InverseSample],
+    ids: Option<&[usize]>,
+) -> Result<(), DataError> {
+    let mut out = String::with_capacity(110 * rows.len());
     out.push_str(&INVERSE_HEADER.join(","));
+    if ids.is_some() {
+        out.push(',');
+        out.push_str(INVERSE_TEST_ID);
+    }
     out.push('\n');
-    for r in rows {
+    for (k, r) in rows.iter().enumerate() {
         for (j, x) in [r.x_m, r.x_prev_m, r.v_mps, r.force_n, r.current_a]
             .into_iter()
             .enumerate()
@@ -791,6 +1164,9 @@ pub fn write_inverse_csv(path: &Path, rows: &[InverseSample]) -> Result<(), Data
                 out.push(',');
             }
             num(&mut out, x);
+        }
+        if let Some(id) = ids.and_then(|ids| ids.get(k)) {
+            let _ = write!(out, ",{id}");
         }
         out.push('\n');
     }
@@ -812,9 +1188,44 @@ pub struct Manifest {
     pub train_rows: usize,
     /// Validation rows.
     pub validation_rows: usize,
+    /// Test rows (after the validation rows; 0 without a test set).
+    #[serde(default)]
+    pub test_rows: usize,
+    /// Size and ranges of the campaign, as generated.
+    #[serde(default)]
+    pub summary: Summary,
+    /// What the data do and do not cover (e.g. strokes beyond the identification envelope).
+    #[serde(default)]
+    pub notes: Vec<String>,
     /// The tests.
     pub tests: Vec<TestSpec>,
 }
+
+/// Size and ranges of a generated campaign (written to `campaign.json`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Summary {
+    /// Tests: all, training, validation, test.
+    pub tests: [usize; 4],
+    /// Rows of `inverse.csv`: all, training, validation, test.
+    pub rows: [usize; 4],
+    /// Largest |deflection|, m.
+    pub max_abs_deflection_m: f64,
+    /// Largest |velocity|, m/s.
+    pub max_abs_velocity_mps: f64,
+    /// Lowest and highest applied current, A.
+    pub current_a: [f64; 2],
+    /// Largest |measured force|, N.
+    pub max_abs_force_n: f64,
+    /// Fraction of `inverse.csv` rows with |x| beyond the identification envelope (5 mm).
+    pub beyond_envelope_fraction: f64,
+    /// Tests by type, `"<deflection>/<current>"`, in first-appearance order.
+    pub types: Vec<(String, usize)>,
+}
+
+/// The identification envelope of the article's tests, m (DESIGN §2): beyond it the model
+/// is extrapolated.
+pub const ENVELOPE_M: f64 = 5e-3;
 
 impl Campaign {
     /// The manifest of this campaign.
@@ -826,15 +1237,99 @@ impl Campaign {
             settings: self.settings.clone(),
             train_rows: self.settings.train_rows,
             validation_rows: self.settings.validation_rows,
+            test_rows: self.settings.test_rows,
+            summary: self.summary(),
+            notes: self.notes(),
             tests: self.specs.clone(),
         }
+    }
+
+    /// Size and ranges of this campaign.
+    pub fn summary(&self) -> Summary {
+        let count = |r: Role| self.specs.iter().filter(|s| s.role == r).count();
+        let mut sm = Summary {
+            tests: [
+                self.specs.len(),
+                count(Role::Train),
+                count(Role::Validation),
+                count(Role::Test),
+            ],
+            rows: [
+                self.inverse.len(),
+                self.train().len(),
+                self.validation().len(),
+                self.test().len(),
+            ],
+            current_a: [f64::INFINITY, f64::NEG_INFINITY],
+            ..Summary::default()
+        };
+        for r in &self.inverse {
+            sm.max_abs_deflection_m = sm.max_abs_deflection_m.max(r.x_m.abs());
+            sm.max_abs_velocity_mps = sm.max_abs_velocity_mps.max(r.v_mps.abs());
+            sm.max_abs_force_n = sm.max_abs_force_n.max(r.force_n.abs());
+            sm.current_a = [
+                sm.current_a[0].min(r.current_a),
+                sm.current_a[1].max(r.current_a),
+            ];
+        }
+        let beyond = self
+            .inverse
+            .iter()
+            .filter(|r| r.x_m.abs() > ENVELOPE_M)
+            .count();
+        sm.beyond_envelope_fraction = beyond as f64 / self.inverse.len().max(1) as f64;
+        for spec in &self.specs {
+            let drive = match spec.current {
+                CurrentProfile::Constant { .. } => "constant",
+                CurrentProfile::Slow { .. } => "slow",
+                CurrentProfile::Steps { .. } => "steps",
+                CurrentProfile::Sweep { .. } => "sweep",
+            };
+            let name = format!("{}/{drive}", spec.kind);
+            match sm.types.iter_mut().find(|(n, _)| *n == name) {
+                Some((_, c)) => *c += 1,
+                None => sm.types.push((name, 1)),
+            }
+        }
+        sm
+    }
+
+    /// What the campaign's data do and do not cover.
+    pub fn notes(&self) -> Vec<String> {
+        let sm = self.summary();
+        let mut notes = Vec::new();
+        if sm.max_abs_deflection_m > ENVELOPE_M {
+            notes.push(format!(
+                "strokes reach {:.1} mm, beyond the {:.0} mm identification envelope of the article's \
+                 bench tests (DESIGN §2): {:.1} % of the inverse.csv rows are an extrapolation of the \
+                 isolator model, not measured behaviour",
+                1e3 * sm.max_abs_deflection_m,
+                1e3 * ENVELOPE_M,
+                100.0 * sm.beyond_envelope_fraction
+            ));
+        }
+        if self.specs.iter().any(|s| s.current.clamped_per_sample()) {
+            notes.push(
+                "stepped and swept currents are applied as min(I, I_safe(x(t))), sample by \
+                 sample, as the closed loop's safety clamp does"
+                    .into(),
+            );
+        }
+        if self.settings.test_rows == 0 {
+            notes.push("no test set: training and validation (early-stopping) rows only".into());
+        }
+        notes
     }
 
     /// Writes `tests.csv`, `inverse.csv` and `campaign.json` into `dir` (created if needed).
     pub fn write(&self, dir: &Path) -> Result<(), DataError> {
         std::fs::create_dir_all(dir).map_err(io_err(dir))?;
         write_tests_csv(&dir.join("tests.csv"), &self.tests)?;
-        write_inverse_csv(&dir.join("inverse.csv"), &self.inverse)?;
+        write_inverse_csv_with_ids(
+            &dir.join("inverse.csv"),
+            &self.inverse,
+            &self.inverse_test_ids,
+        )?;
         let path = dir.join("campaign.json");
         let json = serde_json::to_string_pretty(&self.manifest()).map_err(|source| {
             DataError::Serialize {
@@ -1082,9 +1577,10 @@ fn tests_rows<R: std::io::Read>(mut table: Table<R>) -> Result<Vec<BenchTest>, D
     Ok(tests)
 }
 
-/// Reads a file in the `inverse.csv` format (columns by name, any order).
+/// Reads a file in the `inverse.csv` format (columns by name, any order; a `test_id`
+/// column, if any, is ignored: see [`read_inverse_csv_with_ids`]).
 pub fn read_inverse_csv(path: &Path) -> Result<Vec<InverseSample>, DataError> {
-    inverse_rows(Table::open(path)?)
+    Ok(inverse_rows(Table::open(path)?)?.0)
 }
 
 /// Parses CSV text in the `inverse.csv` format from `rdr`; `source` names it in errors.
@@ -1092,10 +1588,30 @@ pub fn parse_inverse_csv<R: std::io::Read>(
     rdr: R,
     source: &Path,
 ) -> Result<Vec<InverseSample>, DataError> {
+    Ok(inverse_rows(Table::from_reader(rdr, source)?)?.0)
+}
+
+/// The rows of an `inverse.csv` file and, if it has a `test_id` column, the test of each
+/// row (any non-empty text; an empty cell is an error naming its line). Files without the
+/// column (older campaigns, other sources) give `None`.
+pub type InverseRows = (Vec<InverseSample>, Option<Vec<String>>);
+
+/// Reads a file in the `inverse.csv` format with its optional `test_id` column.
+pub fn read_inverse_csv_with_ids(path: &Path) -> Result<InverseRows, DataError> {
+    inverse_rows(Table::open(path)?)
+}
+
+/// Parses CSV text in the `inverse.csv` format with its optional `test_id` column.
+pub fn parse_inverse_csv_with_ids<R: std::io::Read>(
+    rdr: R,
+    source: &Path,
+) -> Result<InverseRows, DataError> {
     inverse_rows(Table::from_reader(rdr, source)?)
 }
 
-fn inverse_rows<R: std::io::Read>(mut table: Table<R>) -> Result<Vec<InverseSample>, DataError> {
+fn inverse_rows<R: std::io::Read>(mut table: Table<R>) -> Result<InverseRows, DataError> {
+    let c_id = table.optional(INVERSE_TEST_ID);
+    let mut ids = c_id.map(|_| Vec::new());
     let cols = [
         table.column("x_m")?,
         table.column("x_prev_m")?,
@@ -1112,6 +1628,17 @@ fn inverse_rows<R: std::io::Read>(mut table: Table<R>) -> Result<Vec<InverseSamp
         for (j, &c) in cols.iter().enumerate() {
             v[j] = parse_cell(&path, line, INVERSE_HEADER[j], rec.get(c).unwrap_or(""))?;
         }
+        if let (Some(c), Some(ids)) = (c_id, ids.as_mut()) {
+            let id = rec.get(c).unwrap_or("");
+            if id.is_empty() {
+                return Err(DataError::Invalid {
+                    path,
+                    line,
+                    msg: "empty `test_id` cell (every row needs the test it comes from)".into(),
+                });
+            }
+            ids.push(id.to_string());
+        }
         rows.push(InverseSample {
             x_m: v[0],
             x_prev_m: v[1],
@@ -1123,7 +1650,7 @@ fn inverse_rows<R: std::io::Read>(mut table: Table<R>) -> Result<Vec<InverseSamp
     if rows.is_empty() {
         return Err(DataError::Empty { path });
     }
-    Ok(rows)
+    Ok((rows, ids))
 }
 
 /// Keys of an identification result (`params.json`) that are not isolator parameters.

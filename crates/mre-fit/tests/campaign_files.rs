@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use mre_fit::campaign::{
-    generate, read_inverse_csv, read_params_file, read_tests_csv, CampaignSettings, CurrentProfile,
-    DataError, Role,
+    generate, read_inverse_csv, read_inverse_csv_with_ids, read_params_file, read_tests_csv,
+    CampaignSettings, CurrentProfile, DataError, Role,
 };
 use mre_model::{Isolator, IsolatorParams};
 
@@ -58,8 +58,13 @@ fn exact_rows_split_and_columns_parse() {
     let text = std::fs::read_to_string(dir.join("inverse.csv")).unwrap();
     assert_eq!(
         text.lines().next().unwrap(),
-        "x_m,x_prev_m,v_mps,force_n,current_a"
+        "x_m,x_prev_m,v_mps,force_n,current_a,test_id"
     );
+    // The test_id column names each row's test; the reader without ids ignores it.
+    let (rows, ids) = read_inverse_csv_with_ids(&dir.join("inverse.csv")).unwrap();
+    assert_eq!(rows, c.inverse);
+    let ids: Vec<usize> = ids.unwrap().iter().map(|i| i.parse().unwrap()).collect();
+    assert_eq!(ids, c.inverse_test_ids);
     assert_eq!(text.lines().count(), 73_601);
     let text = std::fs::read_to_string(dir.join("tests.csv")).unwrap();
     assert_eq!(
@@ -303,4 +308,83 @@ fn params_files_json_and_toml() {
     let p = write(&d, "bad.json", r#"{"k1":1.0,"kk0":2.0}"#);
     let e = read_params_file(&p).unwrap_err().to_string();
     assert!(e.contains("kk0") && e.contains("bad.json"), "{e}");
+}
+
+#[test]
+fn wide_preset_covers_the_loop_and_keeps_the_clamp() {
+    let s = CampaignSettings::preset("wide").unwrap();
+    let p = IsolatorParams::default();
+    let c = generate(&s, &p, 1).unwrap();
+    let sm = c.summary();
+    // The sizes the README and campaign.json state.
+    assert_eq!(sm.tests, [120, 96, 12, 12]);
+    assert_eq!(sm.rows, [72_000, 57_600, 7_200, 7_200]);
+    assert_eq!(c.inverse_test_ids.len(), 72_000);
+    // Strokes well beyond the 5 mm envelope (and said so), velocities to the loop's peaks.
+    assert!(sm.max_abs_deflection_m > 12e-3 && sm.max_abs_deflection_m <= 15e-3 + 1e-12);
+    assert!(sm.beyond_envelope_fraction > 0.05);
+    assert!(c.notes().iter().any(|n| n.contains("extrapolation")));
+    assert!(sm.max_abs_velocity_mps > 0.3 && sm.max_abs_velocity_mps <= 0.35 + 1e-12);
+    assert_eq!(sm.current_a, [0.0, 6.0]);
+    let iso = Isolator::<f64>::default();
+    let (mut steps, mut sweeps, mut broadband, mut clamped) = (0, 0, 0, 0usize);
+    for (spec, t) in c.specs.iter().zip(&c.tests) {
+        steps += usize::from(matches!(spec.current, CurrentProfile::Steps { .. }));
+        sweeps += usize::from(matches!(spec.current, CurrentProfile::Sweep { .. }));
+        broadband += usize::from(spec.kind == "broadband");
+        if let CurrentProfile::Steps { start_s, .. } = &spec.current {
+            for w in start_s.windows(2) {
+                assert!((0.1..=1.0 + 1e-12).contains(&(w[1] - w[0])), "{w:?}");
+            }
+        }
+        for k in 0..t.len() {
+            let (x, i) = (t.displacement_m[k], t.current_a[k]);
+            assert!((0.0..=6.0).contains(&i));
+            assert!(
+                i <= iso.safe_current(x) + 1e-9,
+                "test {} sample {k}",
+                spec.id
+            );
+            if i < spec.current.at(t.time_s[k]) - 1e-12 {
+                assert!(spec.current.clamped_per_sample());
+                clamped += 1;
+            }
+        }
+    }
+    assert!(
+        steps >= 30 && sweeps >= 15 && broadband >= 45,
+        "{steps} {sweeps} {broadband}"
+    );
+    assert!(clamped > 0, "the per-sample clamp never acted");
+    // Every held-out set sees stepped currents and broadband deflections.
+    for role in [Role::Validation, Role::Test] {
+        let held: Vec<_> = c.specs.iter().filter(|s| s.role == role).collect();
+        assert!(held.iter().any(|s| s.kind == "broadband"));
+        assert!(held
+            .iter()
+            .any(|s| matches!(s.current, CurrentProfile::Steps { .. })));
+    }
+    // The rows: training, then validation, then test, each a set of whole tests.
+    let role_of = |id: usize| c.specs[id].role;
+    let n = [57_600, 7_200, 7_200];
+    for (k, &id) in c.inverse_test_ids.iter().enumerate() {
+        let want = if k < n[0] {
+            Role::Train
+        } else if k < n[0] + n[1] {
+            Role::Validation
+        } else {
+            Role::Test
+        };
+        assert_eq!(role_of(id), want, "row {k}");
+    }
+}
+
+#[test]
+fn article_preset_is_the_default_and_has_no_test_set() {
+    let a = CampaignSettings::preset("article").unwrap();
+    assert_eq!(a, CampaignSettings::default());
+    let c = generate(&a, &IsolatorParams::default(), 1).unwrap();
+    assert_eq!(c.summary().tests, [94, 84, 10, 0]);
+    assert!(c.test().is_empty());
+    assert!(CampaignSettings::preset("nope").is_none());
 }
