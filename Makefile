@@ -63,13 +63,15 @@ bench-peers:
 	$(CARGO) build --release -p mre-sim -p mre-benches --bin mre-sim --bin mre-peers
 	$(PY_VENV)/bin/python benches/peers/peers.py --json target/peers/results.json $(PEERS_ARGS)
 
-# Regenerates the shipped network byte for byte: campaign (seed 1), LM training (seed 6),
-# and the compiled-in constants.
+# Regenerates the shipped network byte for byte (issue 12): the wide campaign (seed 1), one LM
+# training per seed 1..10 on the whole-test split (training / early stopping / test), the seed
+# with the lowest early-stopping error stored, the per-seed table in data/nn_training/, and the
+# compiled-in constants. About 5 min on 2 cores.
 .PHONY: nn-weights
 nn-weights:
 	$(CARGO) build --release -p mre-sim
-	target/release/mre-sim campaign --out target/campaign --seed 1
-	target/release/mre-sim train --data target/campaign/inverse.csv --out data/nn_inverse.json --seed 6 --quiet
+	target/release/mre-sim campaign --preset wide --out target/campaign-wide --seed 1
+	target/release/mre-sim train --data target/campaign-wide/inverse.csv --out data/nn_inverse.json --seeds 1..10 --report data/nn_training --quiet
 	target/release/mre-sim gen-weights --weights data/nn_inverse.json --out crates/mre-control/src/nn/default_weights.rs
 
 # ---- Firmware (README "Firmware") -------------------------------------------------------

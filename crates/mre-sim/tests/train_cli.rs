@@ -57,6 +57,10 @@ fn train_subcommand_writes_a_loadable_file() {
         sample_period_s: TS,
         quiet: true,
         log_epochs: false,
+        seeds: None,
+        report: None,
+        validation_share: 0.1,
+        test_share: 0.1,
     };
     mre_sim::cli::train::run(&args).unwrap();
     let w = NnWeights::load(&out).unwrap();
@@ -123,5 +127,108 @@ fn train_subcommand_default_split_is_the_library_default() {
     // Every other default is the library's too.
     let lm = mre_fit::train::LmSettings::default();
     assert_eq!(w.training.seed, lm.seed);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+fn run_cli(args: &[&str]) -> anyhow::Result<()> {
+    let mut v = vec!["mre-sim"];
+    v.extend_from_slice(args);
+    mre_sim::cli::dispatch(mre_sim::cli::Cli::try_parse_from(v)?)
+}
+
+#[test]
+fn train_seeds_report_is_reproducible_and_stores_the_early_stop_choice() {
+    let dir = std::env::temp_dir().join(format!("mre-train-seeds-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    // A tiny wide campaign: 21 tests (15 training, 3 validation, 3 test) of 40 rows.
+    std::fs::write(
+        dir.join("tiny.toml"),
+        "tests = 21\ntrain_rows = 600\nvalidation_rows = 120\ntest_rows = 120\n",
+    )
+    .unwrap();
+    run_cli(&[
+        "campaign",
+        "--preset",
+        "wide",
+        "--settings",
+        &p("tiny.toml"),
+        "--out",
+        &p("c"),
+        "--seed",
+        "2",
+    ])
+    .unwrap();
+    let csv = format!("{}/inverse.csv", p("c"));
+    for (out, rep) in [("a.json", "ra"), ("b.json", "rb")] {
+        run_cli(&[
+            "train",
+            "--data",
+            &csv,
+            "--out",
+            &p(out),
+            "--seeds",
+            "1..3",
+            "--max-epochs",
+            "3",
+            "--validation-share",
+            "0.15",
+            "--test-share",
+            "0.15",
+            "--report",
+            &p(rep),
+            "--quiet",
+        ])
+        .unwrap();
+    }
+    let read = |f: &str| std::fs::read(dir.join(f)).unwrap();
+    assert_eq!(read("ra/seeds.csv"), read("rb/seeds.csv"));
+    assert_eq!(read("ra/seeds.md"), read("rb/seeds.md"));
+    assert_eq!(read("a.json"), read("b.json"));
+    let w = NnWeights::load(dir.join("a.json")).unwrap();
+    let sel = w.training.selection.unwrap();
+    assert_eq!(sel.seeds.len(), 3);
+    let best = sel
+        .seeds
+        .iter()
+        .min_by(|x, y| x.val_mse_a2.total_cmp(&y.val_mse_a2))
+        .unwrap();
+    assert_eq!((sel.chosen_seed, w.training.seed), (best.seed, best.seed));
+    let text = String::from_utf8(read("ra/seeds.csv")).unwrap();
+    assert_eq!(text.lines().count(), 4);
+    assert!(text.starts_with("seed,epochs,best_epoch,stop_reason,val_mse_a2"));
+    // The chosen row is flagged.
+    let flagged: Vec<&str> = text.lines().skip(1).filter(|l| l.ends_with(",1")).collect();
+    assert_eq!(flagged.len(), 1);
+    assert!(flagged[0].starts_with(&format!("{},", best.seed)));
+    // Without test ids the whole-test split is refused, naming the column.
+    let plain = isolator_rows(8, 75, 5);
+    plain
+        .write_csv(std::fs::File::create(dir.join("plain.csv")).unwrap())
+        .unwrap();
+    let e = run_cli(&[
+        "train",
+        "--data",
+        &p("plain.csv"),
+        "--out",
+        &p("x.json"),
+        "--seeds",
+        "1,2",
+        "--quiet",
+    ])
+    .unwrap_err();
+    assert!(format!("{e:#}").contains("test_id"), "{e:#}");
+    // A bad seed list is refused before training.
+    let e = run_cli(&[
+        "train",
+        "--data",
+        &csv,
+        "--out",
+        &p("x.json"),
+        "--seeds",
+        "3..1",
+    ])
+    .unwrap_err();
+    assert!(format!("{e:#}").contains("seeds"), "{e:#}");
     std::fs::remove_dir_all(&dir).ok();
 }

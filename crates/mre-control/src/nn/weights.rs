@@ -135,6 +135,69 @@ pub struct TrainingMeta {
     pub data: DataInfo,
     /// Force error on the validation set, network vs analytic inverse.
     pub force_error: Option<ForceErrorMeta>,
+    /// The test set of a whole-test three-way split, looked at once, at the end (absent for
+    /// a two-way split; added in issue 12, older files load without it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub test: Option<TestSetMeta>,
+    /// How the stored network was chosen among several seeds (absent for one seed).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub selection: Option<SeedSelection>,
+}
+
+/// The test set of a whole-test split and the stored network's figures on it.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct TestSetMeta {
+    /// How the data were split.
+    pub split: String,
+    /// Test ids of the validation (early-stopping) set.
+    pub validation_tests: Vec<String>,
+    /// Test ids of the test set.
+    pub test_tests: Vec<String>,
+    /// Test samples.
+    pub samples: usize,
+    /// Mean squared error of the current on the test set, A².
+    pub mse_a2: f64,
+    /// Coefficient of determination of the current on the test set.
+    pub r2: Option<f64>,
+    /// Force error on the test set, network vs analytic inverse.
+    pub force_error: ForceErrorMeta,
+}
+
+/// The seeds trained and the one stored.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SeedSelection {
+    /// The rule, e.g. lowest validation (early-stopping) MSE of the current.
+    pub rule: String,
+    /// The seed stored.
+    pub chosen_seed: u64,
+    /// Every seed's figures.
+    pub seeds: Vec<SeedFigures>,
+}
+
+/// One seed's training outcome and figures.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SeedFigures {
+    /// Seed of the weight initialisation.
+    pub seed: u64,
+    /// Epochs run.
+    pub epochs: u32,
+    /// Epoch of the best validation error.
+    pub best_epoch: u32,
+    /// Why training stopped.
+    pub stop_reason: String,
+    /// Validation (early-stopping) MSE of the current, A².
+    pub val_mse_a2: f64,
+    /// Validation R² of the current.
+    pub val_r2: Option<f64>,
+    /// Test-set MSE of the current, A².
+    pub test_mse_a2: f64,
+    /// Test-set R² of the current.
+    pub test_r2: Option<f64>,
+    /// Force error on the test set, network vs analytic inverse.
+    pub test_force_error: ForceErrorMeta,
 }
 
 /// Identifies the training data.

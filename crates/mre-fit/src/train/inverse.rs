@@ -6,13 +6,13 @@
 //! force, beside the same figure for the analytic inverse.
 
 use mre_control::nn::weights::{
-    Architecture, DataInfo, ForceErrorMeta, InputRange, Layers, Normalisation, TrainingMeta,
-    FORMAT, INPUT_NAMES, OUTPUT_NAME,
+    Architecture, DataInfo, ForceErrorMeta, InputRange, Layers, Normalisation, SeedFigures,
+    SeedSelection, TestSetMeta, TrainingMeta, FORMAT, INPUT_NAMES, OUTPUT_NAME,
 };
 use mre_control::nn::{NnInverse, NnWeights};
 use mre_model::Isolator;
 
-use super::data::{InverseData, TrainSplit};
+use super::data::{InverseData, TestSplit, TrainSplit};
 use super::lm::{self, EpochReport, LmResult, LmSettings, Samples};
 use super::net::{MinMax, Network};
 use super::TrainError;
@@ -210,7 +210,18 @@ pub fn train_inverse<const H: usize>(
     on_epoch: impl FnMut(&EpochReport),
 ) -> Result<InverseTrainReport, TrainError> {
     let (train_rows, val_rows) = data.split_by(opts.split)?;
-    let (inp, out) = ranges(&train_rows);
+    train_on::<H>(&train_rows, &val_rows, data_info, opts, on_epoch)
+}
+
+/// Trains on `train_rows`, early-stopping on `val_rows`, with seed `opts.lm.seed`.
+fn train_on<const H: usize>(
+    train_rows: &InverseData,
+    val_rows: &InverseData,
+    data_info: DataInfo,
+    opts: &InverseTrainOptions,
+    on_epoch: impl FnMut(&EpochReport),
+) -> Result<InverseTrainReport, TrainError> {
+    let (inp, out) = ranges(train_rows);
     for (k, m) in inp.iter().enumerate() {
         if m.max <= m.min {
             return Err(TrainError::ConstantInput {
@@ -222,8 +233,8 @@ pub fn train_inverse<const H: usize>(
     if out.max <= out.min {
         return Err(TrainError::ConstantCurrent { value: out.min });
     }
-    let train_set = normalised(&train_rows, &inp, &out)?;
-    let val_set = normalised(&val_rows, &inp, &out)?;
+    let train_set = normalised(train_rows, &inp, &out)?;
+    let val_set = normalised(val_rows, &inp, &out)?;
     let settings = LmSettings {
         hidden: H,
         ..opts.lm.clone()
@@ -237,9 +248,9 @@ pub fn train_inverse<const H: usize>(
             .map(|x| nn.network().predict_exact(x))
             .collect()
     };
-    let train = fit_stats(&predict(&train_rows), &train_rows.current);
-    let val = fit_stats(&predict(&val_rows), &val_rows.current);
-    let force = force_error(&nn, &val_rows);
+    let train = fit_stats(&predict(train_rows), &train_rows.current);
+    let val = fit_stats(&predict(val_rows), &val_rows.current);
+    let force = force_error(&nn, val_rows);
     weights.training = TrainingMeta {
         algorithm: "levenberg-marquardt".into(),
         seed: settings.seed,
@@ -255,6 +266,8 @@ pub fn train_inverse<const H: usize>(
         val_r2: val.r2.is_finite().then_some(val.r2),
         data: data_info,
         force_error: Some(force),
+        test: None,
+        selection: None,
     };
     Ok(InverseTrainReport {
         weights,
@@ -263,4 +276,295 @@ pub fn train_inverse<const H: usize>(
         val,
         force,
     })
+}
+
+/// One seed of [`train_seeds`]: the trained network and its figures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeedRun {
+    /// The seed's training report (validation figures are the early-stopping set's).
+    pub report: InverseTrainReport,
+    /// Fit of the current on the test set.
+    pub test: FitStats,
+    /// Force error on the test set.
+    pub test_force: ForceErrorMeta,
+}
+
+impl SeedRun {
+    /// The figures recorded for this seed.
+    pub fn figures(&self) -> SeedFigures {
+        let m = &self.report.weights.training;
+        SeedFigures {
+            seed: m.seed,
+            epochs: m.epochs,
+            best_epoch: m.best_epoch,
+            stop_reason: m.stop_reason.clone(),
+            val_mse_a2: self.report.val.mse,
+            val_r2: m.val_r2,
+            test_mse_a2: self.test.mse,
+            test_r2: self.test.r2.is_finite().then_some(self.test.r2),
+            test_force_error: self.test_force,
+        }
+    }
+}
+
+/// The outcome of [`train_seeds`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeedsReport {
+    /// Every seed, in the order given.
+    pub runs: Vec<SeedRun>,
+    /// Index into `runs` of the stored network ([`choose_seed`]).
+    pub chosen: usize,
+    /// The weights of the chosen seed, with the test set and every seed's figures in the
+    /// metadata.
+    pub weights: NnWeights,
+    /// Training, validation and test rows.
+    pub rows: [usize; 3],
+    /// Distinct test ids of the training, validation and test sets.
+    pub ids: [Vec<String>; 3],
+}
+
+/// The rule that picks the stored seed, as recorded in the metadata.
+pub const SELECTION_RULE: &str =
+    "lowest validation (early-stopping) MSE of the current; ties to the earlier seed; test figures not consulted";
+
+/// Index of the seed with the lowest validation (early-stopping) MSE, the earliest on a tie
+/// (a NaN never wins). Only validation figures are read: the test set plays no part.
+pub fn choose_seed(figures: &[SeedFigures]) -> Option<usize> {
+    let mut best: Option<usize> = None;
+    for (k, f) in figures.iter().enumerate() {
+        if !f.val_mse_a2.is_finite() {
+            continue;
+        }
+        if best.is_none_or(|b| f.val_mse_a2 < figures[b].val_mse_a2) {
+            best = Some(k);
+        }
+    }
+    best
+}
+
+/// Trains a `4-H-1` network for every seed of `seeds` on the whole-test three-way split of
+/// `data` (see [`InverseData::split_by_tests`]): training rows, early stopping on the
+/// validation rows, figures on the test rows. Stores the seed chosen by [`choose_seed`] with
+/// every seed's figures; `on_seed` sees each seed as it finishes. Seeds run one after the
+/// other (each on `opts.lm.threads` threads), so the outcome does not depend on threads.
+pub fn train_seeds<const H: usize>(
+    data: &InverseData,
+    data_info: DataInfo,
+    opts: &InverseTrainOptions,
+    shares: TestSplit,
+    seeds: &[u64],
+    mut on_seed: impl FnMut(&SeedRun, std::time::Duration),
+) -> Result<SeedsReport, TrainError> {
+    if seeds.is_empty() {
+        return Err(TrainError::Setting {
+            name: "seeds",
+            why: "at least one seed",
+        });
+    }
+    let split = data.split_by_tests(shares)?;
+    let mut runs = Vec::with_capacity(seeds.len());
+    for &seed in seeds {
+        let t0 = std::time::Instant::now();
+        let o = InverseTrainOptions {
+            lm: LmSettings {
+                seed,
+                ..opts.lm.clone()
+            },
+            ..opts.clone()
+        };
+        let report = train_on::<H>(
+            &split.train,
+            &split.validation,
+            data_info.clone(),
+            &o,
+            |_| {},
+        )?;
+        let nn: NnInverse<f64, H> = report.weights.to_inverse(opts.isolator)?;
+        let pred: Vec<f64> = split
+            .test
+            .inputs
+            .iter()
+            .map(|x| nn.network().predict_exact(x))
+            .collect();
+        let run = SeedRun {
+            test: fit_stats(&pred, &split.test.current),
+            test_force: force_error(&nn, &split.test),
+            report,
+        };
+        on_seed(&run, t0.elapsed());
+        runs.push(run);
+    }
+    let figures: Vec<SeedFigures> = runs.iter().map(SeedRun::figures).collect();
+    let chosen = choose_seed(&figures).ok_or(TrainError::Setting {
+        name: "seeds",
+        why: "no seed gave a finite validation error",
+    })?;
+    let run = &runs[chosen];
+    let mut weights = run.report.weights.clone();
+    weights.training.test = Some(TestSetMeta {
+        split: format!(
+            "whole tests: {} training, {} validation (early stopping), {} test (shares {} and {}, rule mre_fit::campaign::held_out_roles)",
+            split.ids[0].len(),
+            split.ids[1].len(),
+            split.ids[2].len(),
+            shares.validation,
+            shares.test
+        ),
+        validation_tests: split.ids[1].clone(),
+        test_tests: split.ids[2].clone(),
+        samples: split.test.len(),
+        mse_a2: run.test.mse,
+        r2: run.test.r2.is_finite().then_some(run.test.r2),
+        force_error: run.test_force,
+    });
+    weights.training.selection = Some(SeedSelection {
+        rule: SELECTION_RULE.into(),
+        chosen_seed: seeds[chosen],
+        seeds: figures,
+    });
+    Ok(SeedsReport {
+        rows: [split.train.len(), split.validation.len(), split.test.len()],
+        ids: split.ids,
+        runs,
+        chosen,
+        weights,
+    })
+}
+
+/// Parses a seed list: `A..B` (inclusive, A ≤ B) or comma-separated seeds (`3,5,7`); at most
+/// 1000 seeds, no repeats.
+pub fn parse_seeds(spec: &str) -> Result<Vec<u64>, String> {
+    let bad = |why: &str| format!("seeds `{spec}`: {why} (write e.g. `1..10` or `3,5,7`)");
+    let num = |t: &str| {
+        t.trim()
+            .parse::<u64>()
+            .map_err(|_| bad(&format!("`{}` is not a whole number", t.trim())))
+    };
+    let seeds: Vec<u64> = if let Some((a, b)) = spec.split_once("..") {
+        let (a, b) = (num(a)?, num(b.strip_prefix('=').unwrap_or(b))?);
+        if b < a {
+            return Err(bad("the range is empty"));
+        }
+        if b - a >= 1000 {
+            return Err(bad("more than 1000 seeds"));
+        }
+        (a..=b).collect()
+    } else {
+        spec.split(',').map(num).collect::<Result<_, _>>()?
+    };
+    if seeds.len() > 1000 {
+        return Err(bad("more than 1000 seeds"));
+    }
+    let mut seen = std::collections::HashSet::new();
+    if let Some(d) = seeds.iter().find(|s| !seen.insert(**s)) {
+        return Err(bad(&format!("seed {d} is repeated")));
+    }
+    Ok(seeds)
+}
+
+/// `seeds.csv` of a [`SeedsReport`]: one row per seed, every figure at full precision.
+pub fn seeds_csv(r: &SeedsReport) -> String {
+    let mut s = String::from(
+        "seed,epochs,best_epoch,stop_reason,val_mse_a2,val_r2,test_mse_a2,test_r2,\
+         test_nn_force_rms_n,test_nn_force_peak_n,test_analytic_force_rms_n,test_analytic_force_peak_n,\
+         test_out_of_range_fraction,test_clamped_fraction,chosen\n",
+    );
+    let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:?}"));
+    for (k, run) in r.runs.iter().enumerate() {
+        let f = run.figures();
+        let e = &f.test_force_error;
+        s.push_str(&format!(
+            "{},{},{},{},{:?},{},{:?},{},{:?},{:?},{:?},{:?},{:?},{:?},{}\n",
+            f.seed,
+            f.epochs,
+            f.best_epoch,
+            f.stop_reason,
+            f.val_mse_a2,
+            opt(f.val_r2),
+            f.test_mse_a2,
+            opt(f.test_r2),
+            e.nn_rms_n,
+            e.nn_peak_n,
+            e.analytic_rms_n,
+            e.analytic_peak_n,
+            e.nn_out_of_range_fraction,
+            e.nn_clamped_fraction,
+            u8::from(k == r.chosen)
+        ));
+    }
+    s
+}
+
+/// `seeds.md` of a [`SeedsReport`]: the data, the rule and the table (no times, so that the
+/// file is reproducible).
+pub fn seeds_md(r: &SeedsReport) -> String {
+    let w = &r.weights.training;
+    let opt = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.4}"));
+    let mut s = String::new();
+    s.push_str("# Inverse network: one training per seed\n\n");
+    s.push_str(&format!(
+        "Data `{}` ({} bytes, sha256 `{}`), split by whole tests: {} training tests ({} rows), \
+         {} validation tests for early stopping ({} rows), {} test tests ({} rows), the test set \
+         looked at only for this table.\n\n",
+        w.data.file,
+        w.data.bytes,
+        w.data.sha256,
+        r.ids[0].len(),
+        r.rows[0],
+        r.ids[1].len(),
+        r.rows[1],
+        r.ids[2].len(),
+        r.rows[2]
+    ));
+    s.push_str(&format!(
+        "Validation tests: {}. Test tests: {}.\n\n",
+        r.ids[1].join(", "),
+        r.ids[2].join(", ")
+    ));
+    s.push_str(&format!("Choice: {SELECTION_RULE}.\n\n"));
+    s.push_str(
+        "Force error: the MRE force the isolator model produces at the inverse's (guarded, \
+         clamped) current against the wanted force, on the test set; the analytic inverse is \
+         `Isolator::inverse`.\n\n",
+    );
+    s.push_str(
+        "| seed | epochs (best) | stop | val MSE (A²) | val R² | test MSE (A²) | test R² | \
+         test force RMS, network (N) | peak (N) | RMS, analytic (N) | peak (N) | out of range | clamped | chosen |\n",
+    );
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (k, run) in r.runs.iter().enumerate() {
+        let f = run.figures();
+        let e = &f.test_force_error;
+        s.push_str(&format!(
+            "| {} | {} ({}) | {} | {:.4e} | {} | {:.4e} | {} | {:.2} | {:.1} | {:.2} | {:.1} | {:.2} % | {:.2} % | {} |\n",
+            f.seed,
+            f.epochs,
+            f.best_epoch,
+            f.stop_reason,
+            f.val_mse_a2,
+            opt(f.val_r2),
+            f.test_mse_a2,
+            opt(f.test_r2),
+            e.nn_rms_n,
+            e.nn_peak_n,
+            e.analytic_rms_n,
+            e.analytic_peak_n,
+            100.0 * e.nn_out_of_range_fraction,
+            100.0 * e.nn_clamped_fraction,
+            if k == r.chosen { "**yes**" } else { "" }
+        ));
+    }
+    let c = r.runs[r.chosen].figures();
+    let e = &c.test_force_error;
+    s.push_str(&format!(
+        "\nChosen: seed {}. On the test set its force error RMS is {:.2} N against the analytic \
+         inverse's {:.2} N ({:.2}×; wanted force RMS {:.1} N), current R² {}.\n",
+        c.seed,
+        e.nn_rms_n,
+        e.analytic_rms_n,
+        e.nn_rms_n / e.analytic_rms_n,
+        e.force_rms_n,
+        opt(c.test_r2)
+    ));
+    s
 }

@@ -1,6 +1,7 @@
 //! Training the neural-network inverse model (DESIGN §5.2, issue 4).
 //!
-//! - [`data`]: the `inverse.csv` rows and the article's train/validation split;
+//! - [`data`]: the `inverse.csv` rows, the article's train/validation split and the
+//!   whole-test training/early-stopping/test split;
 //! - [`net`]: the network as a flat parameter vector, forward pass, back-propagated Jacobian,
 //!   Nguyen–Widrow initialisation, min/max scaling;
 //! - [`lm`]: the Levenberg–Marquardt trainer with early stopping;
@@ -12,10 +13,14 @@
 //!
 //! ```text
 //! cargo build --release -p mre-sim
-//! target/release/mre-sim campaign --out target/campaign --seed 1
-//! target/release/mre-sim train --data target/campaign/inverse.csv --out data/nn_inverse.json --seed 6
+//! target/release/mre-sim campaign --preset wide --out target/campaign-wide --seed 1
+//! target/release/mre-sim train --data target/campaign-wide/inverse.csv --out data/nn_inverse.json --seeds 1..10 --report data/nn_training --quiet
 //! target/release/mre-sim gen-weights --weights data/nn_inverse.json --out crates/mre-control/src/nn/default_weights.rs
 //! ```
+//!
+//! (`make nn-weights`). `--seeds` trains every seed on the whole-test split of
+//! [`InverseData::split_by_tests`] and stores the seed with the lowest early-stopping error
+//! ([`inverse::choose_seed`]; the test set is never consulted for the choice).
 //!
 //! Training is deterministic for a seed and does not depend on `--threads` (fixed sample
 //! chunks summed in order); it does depend on the floating-point kernels matrixmultiply picks
@@ -28,8 +33,11 @@ pub mod inverse;
 pub mod lm;
 pub mod net;
 
-pub use data::{InverseData, TrainSplit};
-pub use inverse::{train_inverse, FitStats, InverseTrainOptions, InverseTrainReport};
+pub use data::{InverseData, TestSplit, ThreeWay, TrainSplit};
+pub use inverse::{
+    choose_seed, parse_seeds, seeds_csv, seeds_md, train_inverse, train_seeds, FitStats,
+    InverseTrainOptions, InverseTrainReport, SeedRun, SeedsReport,
+};
 pub use lm::{EpochReport, LmResult, LmSettings, Samples, StopReason};
 pub use net::Network;
 
@@ -49,6 +57,19 @@ pub enum TrainError {
         rows: usize,
         /// Training rows asked for.
         train_rows: usize,
+    },
+    /// The data have no `test_id` column, so they cannot be split by whole tests.
+    #[error("training data: no `test_id` column: the training/early-stopping/test split is by whole tests and needs the test of every row (generate the data with `mre-sim campaign`, or add a test_id column)")]
+    NoTestIds,
+    /// Too few tests for a three-way split.
+    #[error("training data: {tests} tests cannot be split into {validation} validation, {test} test and at least one training test")]
+    TooFewTests {
+        /// Distinct tests in the data.
+        tests: usize,
+        /// Validation tests asked for.
+        validation: usize,
+        /// Test tests asked for.
+        test: usize,
     },
     /// An input is constant over the training rows, so it cannot be scaled.
     #[error("training data: input `{name}` is constant ({value}) over the training rows: it cannot be scaled")]

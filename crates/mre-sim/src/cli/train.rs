@@ -1,5 +1,10 @@
 //! `mre-sim train`: trains the 4-50-1 inverse network on `inverse.csv` by Levenberg–Marquardt
 //! and writes the weights file, with the fit and force-error table.
+//!
+//! With `--seeds` (e.g. `1..10` or `3,5,7`) it trains one network per seed on the whole-test
+//! three-way split (training, early stopping, test; needs the `test_id` column), stores the
+//! seed with the lowest early-stopping error (never chosen by test figures) and, with
+//! `--report DIR`, writes `DIR/seeds.csv` and `DIR/seeds.md`.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -7,7 +12,10 @@ use std::time::Duration;
 
 use anyhow::Context;
 
-use mre_fit::train::{train_inverse, InverseData, InverseTrainOptions, LmSettings, TrainSplit};
+use mre_fit::train::{
+    parse_seeds, seeds_csv, seeds_md, train_inverse, train_seeds, InverseData, InverseTrainOptions,
+    LmSettings, TestSplit, TrainSplit,
+};
 
 /// Arguments of `mre-sim train`.
 #[derive(Debug, clap::Args)]
@@ -19,8 +27,22 @@ pub struct TrainArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Seed of the weight initialisation.
-    #[arg(long, default_value_t = LmSettings::default().seed)]
+    #[arg(long, default_value_t = LmSettings::default().seed, conflicts_with = "seeds")]
     pub seed: u64,
+    /// Train one network per seed (`1..10`, inclusive, or `3,5,7`) on the whole-test split
+    /// (training / early stopping / test; needs a `test_id` column) and store the seed with
+    /// the lowest early-stopping error.
+    #[arg(long, conflicts_with = "train_rows")]
+    pub seeds: Option<String>,
+    /// With --seeds: write seeds.csv and seeds.md (every seed's figures) into this folder.
+    #[arg(long, requires = "seeds")]
+    pub report: Option<PathBuf>,
+    /// With --seeds: share of the tests held out for early stopping.
+    #[arg(long, default_value_t = TestSplit::default().validation, requires = "seeds")]
+    pub validation_share: f64,
+    /// With --seeds: share of the tests in the test set.
+    #[arg(long, default_value_t = TestSplit::default().test, requires = "seeds")]
+    pub test_share: f64,
     /// Most epochs.
     #[arg(long, default_value_t = LmSettings::default().max_epochs)]
     pub max_epochs: u32,
@@ -60,6 +82,24 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         Some(t) => anyhow::bail!("--time-limit-s must be a positive number of seconds, got {t}"),
         None => None,
     };
+    if let Some(spec) = &args.seeds {
+        let seeds = parse_seeds(spec).map_err(|e| anyhow::anyhow!("--{e}"))?;
+        if let Some(dir) = &args.report {
+            super::prepare_out_dir(dir)?;
+        }
+        let opts = InverseTrainOptions {
+            lm: LmSettings {
+                max_epochs: args.max_epochs,
+                max_fail: args.max_fail,
+                time_limit,
+                threads: args.threads,
+                ..LmSettings::default()
+            },
+            sample_period_s: args.sample_period_s,
+            ..InverseTrainOptions::default()
+        };
+        return run_seeds(args, &data, info, &opts, &seeds);
+    }
     let opts = InverseTrainOptions {
         lm: LmSettings {
             seed: args.seed,
@@ -165,5 +205,66 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         100.0 * f.nn_clamped_fraction
     );
     outln!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// `mre-sim train --seeds`: every seed, the report files, the chosen seed's weights.
+fn run_seeds(
+    args: &TrainArgs,
+    data: &InverseData,
+    info: mre_control::nn::weights::DataInfo,
+    opts: &InverseTrainOptions,
+    seeds: &[u64],
+) -> anyhow::Result<()> {
+    let shares = TestSplit {
+        validation: args.validation_share,
+        test: args.test_share,
+    };
+    let t0 = std::time::Instant::now();
+    let quiet = args.quiet;
+    let report = train_seeds::<50>(data, info, opts, shares, seeds, |run, dt| {
+        if !quiet {
+            let m = &run.report.weights.training;
+            eprintln!(
+                "seed {:3}: {} epochs (best {}), {}, val MSE {:.4e} A², {:.1} s",
+                m.seed,
+                m.epochs,
+                m.best_epoch,
+                m.stop_reason,
+                run.report.val.mse,
+                dt.as_secs_f64()
+            );
+        }
+    })
+    .with_context(|| format!("{}", args.data.display()))?;
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    std::fs::write(&args.out, report.weights.to_json_string())
+        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    let md = seeds_md(&report);
+    if let Some(dir) = &args.report {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        for (name, text) in [("seeds.csv", seeds_csv(&report)), ("seeds.md", md.clone())] {
+            let p = dir.join(name);
+            std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))?;
+        }
+    }
+    outln!("{md}");
+    outln!(
+        "{} seeds in {:.1} s ({:.1} s per seed, {} threads)",
+        seeds.len(),
+        t0.elapsed().as_secs_f64(),
+        t0.elapsed().as_secs_f64() / seeds.len() as f64,
+        args.threads
+    );
+    outln!("wrote {}", args.out.display());
+    if let Some(dir) = &args.report {
+        outln!(
+            "wrote {} and {}",
+            dir.join("seeds.csv").display(),
+            dir.join("seeds.md").display()
+        );
+    }
     Ok(())
 }
