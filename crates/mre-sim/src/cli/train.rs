@@ -85,7 +85,13 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     if let Some(spec) = &args.seeds {
         let seeds = parse_seeds(spec).map_err(|e| anyhow::anyhow!("--{e}"))?;
         if let Some(dir) = &args.report {
-            super::prepare_out_dir(dir)?;
+            // Checked before the (long) training, not after it.
+            std::fs::create_dir_all(dir).with_context(|| {
+                format!(
+                    "--report {}: cannot create the report folder",
+                    dir.display()
+                )
+            })?;
         }
         let opts = InverseTrainOptions {
             lm: LmSettings {
