@@ -232,3 +232,32 @@ fn train_seeds_report_is_reproducible_and_stores_the_early_stop_choice() {
     assert!(format!("{e:#}").contains("seeds"), "{e:#}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn shipped_network_and_its_table_match_data_readme() {
+    use sha2::{Digest, Sha256};
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data");
+    let readme = std::fs::read_to_string(data.join("README.md")).unwrap();
+    for file in [
+        "nn_inverse.json",
+        "nn_training/seeds.csv",
+        "nn_training/seeds.md",
+    ] {
+        let line = readme
+            .lines()
+            .find(|l| l.trim_end().ends_with(&format!("  {file}")))
+            .unwrap_or_else(|| panic!("no hash line for {file} in data/README.md"));
+        let want = line.split_whitespace().next().unwrap();
+        let got = format!(
+            "{:x}",
+            Sha256::digest(std::fs::read(data.join(file)).unwrap())
+        );
+        assert_eq!(got, want, "{file}: sha256 differs from data/README.md");
+    }
+    // The shipped network records its test set and the seeds it was chosen from.
+    let w = NnWeights::load(data.join("nn_inverse.json")).unwrap();
+    let sel = w.training.selection.expect("selection metadata");
+    assert_eq!(sel.seeds.len(), 10);
+    assert_eq!(sel.chosen_seed, w.training.seed);
+    assert!(w.training.test.is_some());
+}
