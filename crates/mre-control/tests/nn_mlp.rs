@@ -62,8 +62,12 @@ fn f32_and_f64_agree_on_the_shipped_network() {
             }
         }
     }
-    // Output range 0–6 A; f32 carries ~7 significant digits through 50 tanh units.
-    assert!(worst < 1e-4, "largest f32/f64 difference {worst} A");
+    // f32 carries ~7 significant digits through 50 tanh units, amplified by the output
+    // weights: allow 1e-6 of Σ|w2|·(output half span) (2.8e-4 A for the shipped network).
+    use mre_control::nn::default_weights::PARAMS;
+    let half_span = 0.5 * (PARAMS.output_max - PARAMS.output_min);
+    let bound = 1e-6 * PARAMS.w2.iter().map(|w| w.abs()).sum::<f64>() * half_span;
+    assert!(worst < bound, "largest f32/f64 difference {worst} A (bound {bound} A)");
     assert!(worst > 0.0, "f32 must not secretly be f64");
 }
 

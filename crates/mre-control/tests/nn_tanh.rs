@@ -108,15 +108,19 @@ fn inputs(n: usize) -> Vec<[f64; 4]> {
 
 #[test]
 fn network_with_the_fast_tanh_stays_close_to_libm() {
-    // Output error ≤ Σ|w2|·ε_tanh·(output half span); the shipped network has Σ|w2| ≈ 10.
+    // Output error ≤ Σ|w2|·ε_tanh·(output half span), from the shipped weights themselves.
+    use mre_control::nn::default_weights::PARAMS;
+    let half_span = 0.5 * (PARAMS.output_max - PARAMS.output_min);
+    let bound = PARAMS.w2.iter().map(|w| w.abs()).sum::<f64>() * TANH_MAX_ERROR_F64 * half_span;
     let nn = NnInverse::<f64>::default_network();
     let net = nn.network();
     let worst = inputs(5_000)
         .iter()
         .map(|x| (net.predict(x) - net.predict_exact(x)).abs())
         .fold(0.0, f64::max);
-    println!("network: max |fast − libm| = {worst:.3e} A");
-    assert!(worst < 1e-5, "{worst} A");
+    println!("network: max |fast − libm| = {worst:.3e} A (bound {bound:.3e} A)");
+    assert!(worst <= bound, "{worst} A > {bound} A");
+    assert!(worst < 1e-4, "{worst} A");
     assert!(worst > 0.0);
 }
 
