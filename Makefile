@@ -85,12 +85,22 @@ bench-peers:
 # training per seed 1..10 on the whole-test split (training / early stopping / test), the seed
 # with the lowest early-stopping error stored, the per-seed table in data/nn_training/, and the
 # compiled-in constants. About 5 min on 2 cores.
-.PHONY: nn-weights
+.PHONY: nn-weights nn-weights-wide
+# The shipped network: the article-sized campaign, ten seeds on its whole-test split, the best
+# early-stopping seed (README "Network"; chosen over the wide one in the loop, on the tuning
+# records).
 nn-weights:
 	$(CARGO) build --release -p mre-sim
-	target/release/mre-sim campaign --preset wide --out target/campaign-wide --seed 1
-	target/release/mre-sim train --data target/campaign-wide/inverse.csv --out data/nn_inverse.json --seeds 1..10 --report data/nn_training --quiet
+	target/release/mre-sim campaign --preset article --out target/campaign-article --seed 1
+	target/release/mre-sim train --data target/campaign-article/inverse.csv --out data/nn_inverse.json --seeds 1..10 --report data/nn_training --quiet
 	target/release/mre-sim gen-weights --weights data/nn_inverse.json --out crates/mre-control/src/nn/default_weights.rs
+
+# The alternative network on the wide campaign (strokes to 15 mm), selectable with
+# `[controllers.nn] weights = "data/nn_inverse_wide.json"`.
+nn-weights-wide:
+	$(CARGO) build --release -p mre-sim
+	target/release/mre-sim campaign --preset wide --out target/campaign-wide --seed 1
+	target/release/mre-sim train --data target/campaign-wide/inverse.csv --out data/nn_inverse_wide.json --seeds 1..10 --report data/nn_training_wide --quiet
 
 # ---- Firmware (README "Firmware") -------------------------------------------------------
 # firmware/qemu-m4f is its own workspace (target thumbv7em-none-eabihf, QEMU runner, LTO,

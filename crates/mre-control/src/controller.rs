@@ -92,7 +92,7 @@ pub struct Diagnostics {
     pub saturated_low: bool,
     /// The wanted force lies above the band, by more than the tolerance.
     pub saturated_high: bool,
-    /// The stroke guard replaced the wanted force (a growing stroke beyond the guard).
+    /// The stroke guard lowered the current (a growing stroke beyond the guard).
     pub stroke_guard: bool,
     /// The primary law let a physical constraint (the semi-active band) override a design
     /// bound (`|u| ≤ u_max`, `|Δu| ≤ Δu_max`) this step; see `MpcSettings::relax_rate_to_band`.

@@ -32,11 +32,11 @@ pub trait PrimaryLaw<T: Real, const N: usize> {
 /// El Centro ×1.0, issue 12) and 0.2 % of the isolator's ±500 N range.
 pub const DEFAULT_FORCE_TOLERANCE_N: f64 = 1.0;
 
-/// Default stroke guard of `mpc-nn` and `mpc-analytic` (m; 0: off): twice the 5 mm
-/// identification envelope. Chosen by `mre-sim tune` on the tuning records (README "Tuning"):
-/// without it `mpc-analytic` (and `mpc-nn` handing off to it) diverged on corralitos-000 at
-/// 0.3 g; at 6–8 mm the median J2 was worse.
-pub const DEFAULT_STROKE_GUARD_M: f64 = 0.010;
+/// Default stroke guard of `mpc-nn` and `mpc-analytic` (m; 0: off): the cap starts at 8 mm and
+/// reaches 0 A at 16 mm. Chosen by `mre-sim tune mpc-nn` on the tuning records (README
+/// "Tuning": same median J2 ratio as 0 and 10 mm at the chosen MPC weights, lowest worst case);
+/// with band `first` and no guard `mpc-nn` diverged on corralitos-000 at 0.3 g.
+pub const DEFAULT_STROKE_GUARD_M: f64 = 0.008;
 
 /// Primary law + inverse model + safety clamp, as one [`Controller`].
 #[derive(Debug, Clone)]
@@ -76,11 +76,13 @@ impl<P, I, T: Real> TwoStage<P, I, T> {
         }
     }
 
-    /// The same controller with a stroke guard at `stroke` (m): beyond it, while the stroke
-    /// still grows (x·v > 0), the wanted force is replaced by the band's edge that opposes the
-    /// motion most (at large strokes the 0-A cubic stiffening, DESIGN §2). The primary laws'
-    /// linear models know nothing of that stiffening and may otherwise soften the isolator
-    /// there. Infinite, zero, negative or NaN: off (the default).
+    /// The same controller with a stroke guard starting at `stroke` (m): while the stroke grows
+    /// (x·v > 0) beyond it, the current is capped at `s·I_safe(x)` with `s` falling linearly
+    /// from 1 at `stroke` to 0 at twice `stroke`, so the mounts keep more of their 0-A cubic
+    /// stiffening the further out they go (DESIGN §2: α(I) vanishes near 3.5 A). The primary
+    /// laws' linear models know nothing of that stiffening and may otherwise hold a softening
+    /// current there; a graded cap avoids the force jump of switching to 0 A at once.
+    /// Infinite, zero, negative or NaN: off (the default).
     #[inline]
     pub fn with_stroke_guard(mut self, stroke: T) -> Self {
         self.stroke_guard = if stroke.is_finite() && stroke > T::zero() {
@@ -126,15 +128,19 @@ where
         }
         let (u, mut diag) = self.primary.desired_force(m);
         let (x, v) = (m.state.x[0], m.state.v[0]);
-        let mut wanted_mre = u - self.btu.force(v);
-        if x.abs() > self.stroke_guard && x * v > T::zero() {
-            let (f_lo, f_hi) = self.isolator.band(x, v);
-            wanted_mre = if x > T::zero() { f_hi } else { f_lo };
-            diag.stroke_guard = true;
-        }
+        let wanted_mre = u - self.btu.force(v);
         let out = self.inverse.current(x, v, wanted_mre);
-        let clamped = self.isolator.clamp_current(x, out.current);
         let iso = &self.isolator;
+        let mut clamped = iso.clamp_current(x, out.current);
+        let g = self.stroke_guard;
+        if x.abs() > g && x * v > T::zero() {
+            let s = ((g + g - x.abs()) / g).max(T::zero()).min(T::one());
+            let cap = s * iso.safe_current(x);
+            if clamped > cap {
+                clamped = cap;
+                diag.stroke_guard = true;
+            }
+        }
         let current = if self.tol > T::zero() {
             iso.lowest_current_within(x, v, wanted_mre, self.tol, clamped)
         } else {
@@ -261,31 +267,37 @@ mod tests {
     }
 
     #[test]
-    fn the_stroke_guard_opposes_a_growing_stroke_only() {
+    fn the_stroke_guard_caps_the_current_of_a_growing_stroke_only() {
         let (iso, btu) = parts();
-        let mk = || {
-            TwoStage::new("t", Constant(0.0), AnalyticInverse::new(iso), iso, btu)
-                .with_stroke_guard(DEFAULT_STROKE_GUARD_M)
+        let g = DEFAULT_STROKE_GUARD_M;
+        // A law wanting the softest force: the analytic inverse then asks for a high current.
+        let soft = |x: f64| Constant(-1e4 * x.signum());
+        let mk = |x: f64| {
+            TwoStage::new("t", soft(x), AnalyticInverse::new(iso), iso, btu).with_stroke_guard(g)
         };
-        // Beyond the guard and moving outward: the band's restoring edge is wanted.
-        for (x, v) in [(0.012, 0.2), (-0.012, -0.2)] {
-            let cmd = Controller::<f64, 1>::step(&mut mk(), &at(x, v));
-            let (lo, hi) = iso.band(x, v);
-            let edge = if x > 0.0 { hi } else { lo };
-            assert!(cmd.diag.stroke_guard);
-            assert!((iso.force(x, v, cmd.current) - edge).abs() < 1e-6 * edge.abs());
+        let free = |x: f64, v: f64| {
+            let mut c = TwoStage::new("t", soft(x), AnalyticInverse::new(iso), iso, btu);
+            Controller::<f64, 1>::step(&mut c, &at(x, v)).current
+        };
+        // Moving outward at 1.5 g: at most half the safe current; at 2 g and beyond: 0 A.
+        for (x, v, share) in [
+            (1.5 * g, 0.2, 0.5),
+            (-1.5 * g, -0.2, 0.5),
+            (2.2 * g, 0.1, 0.0),
+        ] {
+            assert!(free(x, v) > share * iso.safe_current(x) + 1e-9, "x={x}");
+            let cmd = Controller::<f64, 1>::step(&mut mk(x), &at(x, v));
+            assert!(cmd.diag.stroke_guard, "x={x}");
+            assert!(
+                (cmd.current - share * iso.safe_current(x)).abs() < 1e-9,
+                "x={x}"
+            );
         }
-        // Moving back, or inside the guard: the primary law's force stands.
-        for (x, v) in [(0.012, -0.2), (0.008, 0.2)] {
-            let cmd = Controller::<f64, 1>::step(&mut mk(), &at(x, v));
+        // Moving back, or inside the guard: the inverse's current stands.
+        for (x, v) in [(1.5 * g, -0.2), (0.8 * g, 0.2)] {
+            let cmd = Controller::<f64, 1>::step(&mut mk(x), &at(x, v));
             assert!(!cmd.diag.stroke_guard);
+            assert_eq!(cmd.current, free(x, v));
         }
-        // Off by default.
-        let mut off = TwoStage::new("t", Constant(0.0), AnalyticInverse::new(iso), iso, btu);
-        assert!(
-            !Controller::<f64, 1>::step(&mut off, &at(0.012, 0.2))
-                .diag
-                .stroke_guard
-        );
     }
 }

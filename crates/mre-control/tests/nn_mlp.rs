@@ -67,7 +67,10 @@ fn f32_and_f64_agree_on_the_shipped_network() {
     use mre_control::nn::default_weights::PARAMS;
     let half_span = 0.5 * (PARAMS.output_max - PARAMS.output_min);
     let bound = 1e-6 * PARAMS.w2.iter().map(|w| w.abs()).sum::<f64>() * half_span;
-    assert!(worst < bound, "largest f32/f64 difference {worst} A (bound {bound} A)");
+    assert!(
+        worst < bound,
+        "largest f32/f64 difference {worst} A (bound {bound} A)"
+    );
     assert!(worst > 0.0, "f32 must not secretly be f64");
 }
 

@@ -47,10 +47,10 @@ fn the_shipped_file_round_trips_and_carries_its_metadata() {
         "the file is in the writer's canonical form"
     );
     assert_eq!(w.architecture.hidden, 50);
-    // The wide campaign's whole-test split (data/nn_training/seeds.md): 96 training tests of
-    // 600 rows, 12 early-stopping tests.
-    assert_eq!(w.training.train_samples, 57_600);
-    assert_eq!(w.training.val_samples, 7_200);
+    // The article campaign's whole-test split (data/nn_training/seeds.md): 76 training
+    // tests, 9 early-stopping tests (9 more held out as the test set).
+    assert_eq!(w.training.train_samples, 59_509);
+    assert_eq!(w.training.val_samples, 7_045);
     assert!(w.training.force_error.is_some());
     assert_eq!(w.training.data.sha256.len(), 64);
 }

@@ -390,6 +390,7 @@ fn vertex_outside<T: Real>(g1: T, g2: T, i_max: T) -> bool {
 }
 
 /// Smallest root of `q0 + q1·I + q2·I²` in `[lo, hi]`, computed without cancellation.
+#[inline(never)]
 fn smallest_root_in<T: Real>(q0: T, q1: T, q2: T, lo: T, hi: T) -> Option<T> {
     let tiny = c::<T>(1e-12);
     let scale = q0.abs().max(q1.abs() * hi.abs().max(T::one()));

@@ -71,7 +71,7 @@ def test_python_dash_m_mre_prints_the_main_table():
     cmp = mre.main_comparison(duration=3.0)
     assert r.stdout.startswith(cmp.table_markdown)
     labels = list(cmp)
-    assert labels[:2] == ["fixed-base", "passive-0A"] and "mpc-nn-band-none" in labels
+    assert labels[:2] == ["fixed-base", "passive-0A"] and "mpc-nn-band-first" in labels
     for label in labels:
         assert f"\n| {label} " in r.stdout, label
 

@@ -230,8 +230,12 @@ pub fn default_variants(cfg: &Config) -> Result<Vec<Variant>> {
     for name in registry::NAMES.iter().filter(|n| **n != "passive") {
         v.push(Variant::plain(name));
         if *name == MPC_NN {
-            // The semi-active band options of the MPC (its default is `first`).
-            for band in [BandMode::None, BandMode::Horizon] {
+            // The semi-active band options of the MPC other than the configured one.
+            let own = cfg.controllers.mpc.band;
+            for band in [BandMode::None, BandMode::First, BandMode::Horizon]
+                .into_iter()
+                .filter(|b| *b != own)
+            {
                 v.push(Variant {
                     label: format!("{name}-band-{}", registry::band_label(band)),
                     controller: name.to_string(),

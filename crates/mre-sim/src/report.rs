@@ -123,7 +123,7 @@ pub struct Summary {
     /// Control steps whose wanted force lay above the achievable band.
     #[serde(default)]
     pub saturated_high_steps: u64,
-    /// Control steps where the stroke guard replaced the wanted force.
+    /// Control steps where the stroke guard lowered the current.
     #[serde(default)]
     pub stroke_guard_steps: u64,
     /// Fraction of control steps whose command was 0 A or at the safe ceiling `I_safe(x)`

@@ -133,7 +133,7 @@ pub struct Counters {
     pub saturated_low_steps: u64,
     /// Steps whose wanted force lay above the achievable band (two-stage controllers).
     pub saturated_high_steps: u64,
-    /// Steps where the stroke guard replaced the wanted force.
+    /// Steps where the stroke guard lowered the current.
     pub stroke_guard_steps: u64,
     /// Steps whose command was 0 A (any controller).
     pub zero_current_steps: u64,

@@ -72,6 +72,10 @@ pub fn default_grid(controller: &str) -> Option<Vec<(String, Vec<toml::Value>)>>
                 "controllers.mpc.band".into(),
                 s(&["none", "first", "horizon"]),
             ),
+            (
+                "controllers.inverse.stroke_guard_m".into(),
+                f(&[0.0, 0.008, 0.010]),
+            ),
         ]),
         "lqr-inverse" => Some(vec![(
             "controllers.lqr_inverse.weights.w_deflection".into(),
@@ -132,7 +136,8 @@ pub struct Candidate {
 pub struct TuneResult {
     /// Every candidate, in grid order.
     pub candidates: Vec<Candidate>,
-    /// Index of the chosen one: no divergence first, then the lowest score (grid order on ties).
+    /// Index of the chosen one: fewest divergences first, then the lowest score, then the
+    /// lowest worst case (grid order on full ties).
     pub best: usize,
 }
 
@@ -248,6 +253,7 @@ pub fn tune(
             x.diverged
                 .cmp(&y.diverged)
                 .then(x.score.total_cmp(&y.score))
+                .then(x.worst.total_cmp(&y.worst))
         })
         .unwrap_or(0);
     Ok(TuneResult { candidates, best })
@@ -291,6 +297,7 @@ pub fn table_markdown(spec: &TuneSpec, res: &TuneResult) -> String {
         x.diverged
             .cmp(&y.diverged)
             .then(x.score.total_cmp(&y.score))
+            .then(x.worst.total_cmp(&y.worst))
     });
     let mut s = String::new();
     let _ = writeln!(

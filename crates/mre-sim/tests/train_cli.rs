@@ -242,6 +242,9 @@ fn shipped_network_and_its_table_match_data_readme() {
         "nn_inverse.json",
         "nn_training/seeds.csv",
         "nn_training/seeds.md",
+        "nn_inverse_wide.json",
+        "nn_training_wide/seeds.csv",
+        "nn_training_wide/seeds.md",
     ] {
         let line = readme
             .lines()
@@ -254,10 +257,12 @@ fn shipped_network_and_its_table_match_data_readme() {
         );
         assert_eq!(got, want, "{file}: sha256 differs from data/README.md");
     }
-    // The shipped network records its test set and the seeds it was chosen from.
-    let w = NnWeights::load(data.join("nn_inverse.json")).unwrap();
-    let sel = w.training.selection.expect("selection metadata");
-    assert_eq!(sel.seeds.len(), 10);
-    assert_eq!(sel.chosen_seed, w.training.seed);
-    assert!(w.training.test.is_some());
+    // Both networks record their test set and the seeds they were chosen from.
+    for file in ["nn_inverse.json", "nn_inverse_wide.json"] {
+        let w = NnWeights::load(data.join(file)).unwrap();
+        let sel = w.training.selection.expect("selection metadata");
+        assert_eq!(sel.seeds.len(), 10, "{file}");
+        assert_eq!(sel.chosen_seed, w.training.seed, "{file}");
+        assert!(w.training.test.is_some(), "{file}");
+    }
 }

@@ -295,6 +295,15 @@ where
         self.qp.lo[0] = self.qp.lo[0].max(u_prev - self.du_max);
         self.qp.hi[0] = self.qp.hi[0].min(u_prev + self.du_max);
         if band == BandMode::None {
+            if self.qp.lo[0] > self.qp.hi[0] && self.relax_rate {
+                // The force applied last period lies beyond u_max by more than Δu_max (the
+                // device's cubic stiffening at a large stroke): no move within the rate bound
+                // is inside the box. Pin u_0 to the box point nearest it.
+                let pin = u_prev.max(-self.u_max).min(self.u_max);
+                self.qp.lo[0] = pin;
+                self.qp.hi[0] = pin;
+                self.rate_relaxed += 1;
+            }
             return;
         }
         let (blo, bhi) = self.band_at(z0[0], z0[F]);

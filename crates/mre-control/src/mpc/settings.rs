@@ -66,12 +66,12 @@ pub struct MpcSettings {
     /// Reference absolute floor acceleration (m/s²). Default 1 m/s² (≈ 0.1 g), a third of the
     /// El Centro peak ground acceleration (0.28 g).
     pub accel_ref: f64,
-    /// Weight on the normalised floor-1 deflection (–). Default 100: the isolator model is only
-    /// valid within a few millimetres (DESIGN §2), and at weight 1 the plan trades stroke for
-    /// acceleration until the stroke leaves the envelope and the device (whose α(I) falls with
-    /// current) pumps energy in. Chosen by a sweep on El Centro at scales 0.5 and 1.0
-    /// (weights 1, 10, 100, 300, 1000; README "MPC tuning"): 100 gave the lowest RMS
-    /// accelerations at both scales, and no divergence.
+    /// Weight on the normalised floor-1 deflection (–). Default 30: chosen by `mre-sim tune
+    /// mpc-nn` on the tuning records only (DESIGN §9; weights 10–1000 × band × stroke guard,
+    /// median J2 over the best constant current; README "Tuning"). At weight 1 the plan trades
+    /// stroke for acceleration until the stroke leaves the envelope and the device (whose α(I)
+    /// falls with current) pumps energy in. (Before the tuning protocol, 100 was chosen on El
+    /// Centro, a held-out record.)
     pub deflection_weight: f64,
     /// Weight on the normalised drifts `x_{i} − x_{i−1}`, i ≥ 2 (–). Default 1.
     pub drift_weight: f64,
@@ -94,7 +94,9 @@ pub struct MpcSettings {
     /// Bound on the force change per period |u_j − u_{j−1}| (N). Default 50 N: the 193 N
     /// controllable span at 5 mm (k1·x·6 A) swept in about 20 ms, an MRE coil's response time.
     pub du_max: f64,
-    /// Semi-active band constraint. Default `first`: the move that is applied can be made.
+    /// Semi-active band constraint. Default `none`: chosen on the tuning records with the
+    /// deflection weight (README "Tuning"; `first` and `horizon` scored 0.863–0.870 against
+    /// 0.844 median J2 ratio); the inverse then makes the nearest force the device can.
     pub band: BandMode,
     /// With a band: when the band of a move does not meet its `u_max` and `du_max` bounds, the
     /// band wins (it is what the device can do): the first move is pinned to the band point
@@ -143,7 +145,7 @@ impl Default for MpcSettings {
             drift_ref: 1e-3,
             velocity_ref: 0.1,
             accel_ref: 1.0,
-            deflection_weight: 100.0,
+            deflection_weight: 30.0,
             drift_weight: 1.0,
             velocity_weight: 0.1,
             accel_weight: 1.0,
@@ -151,7 +153,7 @@ impl Default for MpcSettings {
             rate_weight: 1e-2,
             u_max: 500.0,
             du_max: 50.0,
-            band: BandMode::First,
+            band: BandMode::None,
             relax_rate_to_band: true,
             preview: Preview::Zero,
             backend: MpcBackend::Fixed,

@@ -2,14 +2,15 @@
 //! file, and the figures that judge it (MSE and R² of the current; the force error).
 //!
 //! The force error is the one that matters (issue 4): on the validation rows, the MRE force the
-//! isolator model produces at the network's guarded and clamped current, against the wanted
+//! isolator model produces at the network's current (inputs clamped into the training range,
+//! current into the safe range), against the wanted
 //! force, beside the same figure for the analytic inverse.
 
 use mre_control::nn::weights::{
     Architecture, DataInfo, ForceErrorMeta, InputRange, Layers, Normalisation, SeedFigures,
     SeedSelection, TestSetMeta, TrainingMeta, FORMAT, INPUT_NAMES, OUTPUT_NAME,
 };
-use mre_control::nn::{NnInverse, NnWeights};
+use mre_control::nn::{NnGuard, NnInverse, NnWeights};
 use mre_model::Isolator;
 
 use super::data::{InverseData, TestSplit, TrainSplit};
@@ -99,8 +100,12 @@ fn force_error_of(
 }
 
 /// The force error of a network inverse and of the analytic inverse on `rows`.
+///
+/// The network is judged alone: its inputs clamped into the training range
+/// ([`NnGuard::Clamp`]), never handed to the analytic inverse, whatever its guard in the loop.
 pub fn force_error<const H: usize>(nn: &NnInverse<f64, H>, rows: &InverseData) -> ForceErrorMeta {
     let iso = *nn.isolator();
+    let nn = (*nn).with_guard(NnGuard::Clamp);
     let (mut oor, mut clamped) = (0usize, 0usize);
     let (nn_rms, nn_peak) = force_error_of(&iso, rows, |x| {
         let out = nn.evaluate(x[0], x[1], x[2], x[3]);
@@ -523,9 +528,11 @@ pub fn seeds_md(r: &SeedsReport) -> String {
     ));
     s.push_str(&format!("Choice: {SELECTION_RULE}.\n\n"));
     s.push_str(
-        "Force error: the MRE force the isolator model produces at the inverse's (guarded, \
-         clamped) current against the wanted force, on the test set; the analytic inverse is \
-         `Isolator::inverse`.\n\n",
+        "Force error: the MRE force the isolator model produces at the inverse's current \
+         against the wanted force, on the test set. The network is judged alone: inputs \
+         outside its training range are clamped into it (never handed to the analytic inverse, \
+         as the loop's guard does), its current clamped into [0, I_safe(x)]; the analytic \
+         inverse is `Isolator::inverse`.\n\n",
     );
     s.push_str(
         "| seed | epochs (best) | stop | val MSE (A²) | val R² | test MSE (A²) | test R² | \
