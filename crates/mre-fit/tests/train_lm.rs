@@ -1,7 +1,7 @@
 //! The Levenberg–Marquardt trainer: Jacobian, normal equations, convergence, early stopping,
 //! determinism.
 
-use mre_fit::train::lm::{self, normal_equations, LmSettings, Samples, StopReason};
+use mre_fit::train::lm::{self, normal_equations, LmSettings, Samples, StopFlag, StopReason};
 use mre_fit::train::net::{n_params, Network};
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
@@ -207,4 +207,34 @@ fn rejects_bad_settings_and_data() {
     let e = Samples::new(2, vec![0.0, 1.0, f64::NAN, 2.0], vec![0.0, 1.0]).unwrap_err();
     assert!(e.to_string().contains("input 0 of sample 1"), "{e}");
     assert!(Samples::new(2, vec![0.0; 3], vec![0.0, 1.0]).is_err());
+}
+
+#[test]
+fn a_raised_stop_flag_ends_the_training_after_the_epoch_in_progress() {
+    let f = |x: &[f64]| x[0] * x[0];
+    let train = samples(1, 200, 5, 0.0, f);
+    let val = samples(1, 100, 6, 0.0, f);
+    let stop = StopFlag::default();
+    let s = LmSettings {
+        hidden: 8,
+        max_epochs: 500,
+        min_grad: 0.0,
+        stop: Some(stop.clone()),
+        ..LmSettings::default()
+    };
+    // Raised from the epoch callback, as another thread would: the loop ends right after.
+    let mut seen = 0;
+    let r = lm::train(&train, Some(&val), &s, |_| {
+        seen += 1;
+        if seen == 3 {
+            stop.raise();
+        }
+    })
+    .unwrap();
+    assert_eq!(r.stop, StopReason::Stopped);
+    assert_eq!(r.epochs, 3);
+    // Without the flag the same training goes on.
+    let s2 = LmSettings { stop: None, ..s };
+    let r2 = lm::train(&train, Some(&val), &s2, |_| {}).unwrap();
+    assert!(r2.epochs > 3, "{}", r2.epochs);
 }

@@ -140,17 +140,25 @@ pub fn identify_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 /// Synthesises the bench-test campaign into `out` (`tests.csv`, `inverse.csv`,
 /// `campaign.json`), as `mre-sim campaign` does: `seed` (ChaCha8; same seed, same files),
 /// the isolator's parameters (default the article's), force noise relative to each test's
-/// amplitude (default the command line's 0.015). Returns `(tests, samples, inverse rows)`.
+/// amplitude (default the command line's 0.015), the preset (`"wide"`, the command line's
+/// default, or `"article"`). Returns `(tests, samples, inverse rows)`.
 #[pyfunction]
-#[pyo3(name = "_campaign", signature = (out, seed = None, isolator = None, noise = None))]
+#[pyo3(name = "_campaign", signature = (out, seed = None, isolator = None, noise = None, preset = None))]
 pub fn campaign(
     py: Python<'_>,
     out: &Bound<'_, PyAny>,
     seed: Option<&Bound<'_, PyAny>>,
     isolator: Option<&Bound<'_, PyAny>>,
     noise: Option<&Bound<'_, PyAny>>,
+    preset: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(usize, usize, usize)> {
     let out: PathBuf = arg("out", out)?;
+    let preset_name: String = crate::args::or("preset", preset, "wide".to_string())?;
+    let base = CampaignSettings::preset(&preset_name).ok_or_else(|| {
+        crate::errors::value_error(format!(
+            "preset must be \"wide\" or \"article\", got {preset_name:?}"
+        ))
+    })?;
     let seed: u64 = crate::args::or("seed", seed, 1)?;
     let params = match isolator.filter(|o| !o.is_none()) {
         None => IsolatorParams::default(),
@@ -163,7 +171,7 @@ pub fn campaign(
     };
     let settings = CampaignSettings {
         noise: crate::args::or("noise", noise, CAMPAIGN_NOISE)?,
-        ..CampaignSettings::default()
+        ..base
     };
     interrupt::run(py, move |_| -> Result<(usize, usize, usize), Failure> {
         let c = generate(&settings, &params, seed)?;

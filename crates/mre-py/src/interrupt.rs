@@ -4,9 +4,9 @@
 //! slices of [`POLL`], taking the GIL back between slices to run Python's signal handlers
 //! (`Python::check_signals`). When one raises (Ctrl-C: `KeyboardInterrupt`), the call returns
 //! that exception at once and raises the [`Cancel`] flag, which loops over several runs poll
-//! between runs (`compare`, sweeps), so they stop after the run in progress. A computation
-//! that cannot poll (one run, a training, an identification) finishes on its detached thread
-//! and its result is dropped.
+//! between runs (`compare`, sweeps), so they stop after the run in progress, and a training
+//! polls after each epoch. A computation that cannot poll (one run, an identification)
+//! finishes on its detached thread and its result is dropped.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc};
@@ -26,6 +26,12 @@ impl Cancel {
     /// Whether the call was interrupted.
     pub fn is_set(&self) -> bool {
         self.0.load(Ordering::Relaxed)
+    }
+
+    /// The shared flag itself, for a computation that polls it (e.g. the training's
+    /// [`mre_fit::train::StopFlag`]).
+    pub fn shared(&self) -> Arc<AtomicBool> {
+        Arc::clone(&self.0)
     }
 
     fn set(&self) {

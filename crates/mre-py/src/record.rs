@@ -172,6 +172,14 @@ impl PyRecord {
             Some(p) => p,
             None => mre_sim::intensity::log_periods(0.02, 5.0, 200),
         };
+        // Each period costs a pass over the record: bound the work, not only the memory.
+        const MAX_PERIODS: usize = 10_000;
+        if periods.len() > MAX_PERIODS {
+            return Err(value_error(format!(
+                "periods has {} entries; at most {MAX_PERIODS} (each is a pass over the record)",
+                periods.len()
+            )));
+        }
         if let Some((i, t)) = periods
             .iter()
             .enumerate()

@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use mre_control::nn::weights::DataInfo;
-use mre_fit::train::{train_inverse, InverseData, InverseTrainOptions, LmSettings, TrainSplit};
+use mre_fit::train::{
+    train_inverse, InverseData, InverseTrainOptions, LmSettings, StopFlag, TrainSplit,
+};
 use numpy::PyReadonlyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -114,7 +116,10 @@ pub fn train_inverse_raw<'py>(
         sample_period_s: sample_period_s.unwrap_or(defaults.sample_period_s),
         ..defaults
     };
-    let report = interrupt::run(py, move |_| {
+    let report = interrupt::run(py, move |cancel| {
+        // Ctrl-C stops the training itself after the epoch in progress, not only the call.
+        let mut opts = opts;
+        opts.lm.stop = Some(StopFlag::from_shared(cancel.shared()));
         train_inverse::<HIDDEN>(&d, info, &opts, |_| {})
     })?
     .map_err(|e| value_error(error_chain(&e)))?;

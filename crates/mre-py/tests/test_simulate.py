@@ -16,6 +16,11 @@ SUMMARY_KEYS = {
     "bounds_relaxed_steps", "solver_iterations", "diverged_at_s", "wall_time_s",
     "pga_g", "current_tv_a_per_s", "coil_energy_j", "time_outside_envelope_s",
     "peak_base_shear_n", "warnings",
+    # issue 12: idle current, the inverse's counters, the share of steps at a current limit
+    "idle_current_a", "idle_window_peak_ground_mps2", "clamped_steps",
+    "inverse_handed_off_steps", "inverse_not_finite_steps", "current_lowered_steps",
+    "saturated_low_steps", "saturated_high_steps", "stroke_guard_steps",
+    "current_at_limit_fraction",
 }
 
 

@@ -11,6 +11,8 @@
 //! (μ = 1e-3, ×0.1 after a step that lowers the error, ×10 after one that does not, stop above
 //! 1e10).
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use nalgebra::{DMatrix, DMatrixView, DVector};
@@ -23,6 +25,34 @@ use super::TrainError;
 /// Number of sample chunks the accumulation is split into (fixed, so that results do not depend
 /// on the thread count).
 pub const CHUNKS: usize = 8;
+
+/// A flag another thread raises to stop a training after its current epoch (e.g. Ctrl-C
+/// from Python). Clones share the flag; two flags are equal when they are the same flag.
+#[derive(Debug, Clone, Default)]
+pub struct StopFlag(Arc<AtomicBool>);
+
+impl StopFlag {
+    /// A flag over a shared boolean (raised when it is `true`).
+    pub fn from_shared(flag: Arc<AtomicBool>) -> Self {
+        Self(flag)
+    }
+
+    /// Asks the training to stop after the epoch in progress.
+    pub fn raise(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether the flag was raised.
+    pub fn is_raised(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
+impl PartialEq for StopFlag {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
 
 /// Settings of the trainer; defaults from MATLAB's `trainlm` where it has one.
 #[derive(Debug, Clone, PartialEq)]
@@ -52,6 +82,9 @@ pub struct LmSettings {
     pub threads: usize,
     /// Samples per block of Jacobian rows.
     pub block: usize,
+    /// Stops the training after the epoch in progress when raised (`None`: never). A run
+    /// stopped so is not reproducible, like one stopped by time.
+    pub stop: Option<StopFlag>,
 }
 
 impl Default for LmSettings {
@@ -69,6 +102,7 @@ impl Default for LmSettings {
             time_limit: None,
             threads: 2,
             block: 256,
+            stop: None,
         }
     }
 }
@@ -187,6 +221,8 @@ pub enum StopReason {
     MinGradient,
     /// The time limit.
     TimeLimit,
+    /// The [`StopFlag`] was raised.
+    Stopped,
 }
 
 impl StopReason {
@@ -198,6 +234,7 @@ impl StopReason {
             StopReason::MuMax => "mu-max",
             StopReason::MinGradient => "min-gradient",
             StopReason::TimeLimit => "time-limit",
+            StopReason::Stopped => "stopped",
         }
     }
 }
@@ -546,6 +583,9 @@ pub fn train(
             if start.elapsed() >= limit {
                 break StopReason::TimeLimit;
             }
+        }
+        if settings.stop.as_ref().is_some_and(StopFlag::is_raised) {
+            break StopReason::Stopped;
         }
     };
     let train_mse = mse(&best, train_set);

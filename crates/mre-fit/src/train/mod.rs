@@ -38,7 +38,7 @@ pub use inverse::{
     choose_seed, parse_seeds, seeds_csv, seeds_md, train_inverse, train_seeds, FitStats,
     InverseTrainOptions, InverseTrainReport, SeedRun, SeedsReport,
 };
-pub use lm::{EpochReport, LmResult, LmSettings, Samples, StopReason};
+pub use lm::{EpochReport, LmResult, LmSettings, Samples, StopFlag, StopReason};
 pub use net::Network;
 
 use mre_control::nn::NnError;

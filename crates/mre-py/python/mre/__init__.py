@@ -676,15 +676,17 @@ def campaign(
     seed: int = 1,
     isolator: Optional[Isolator] = None,
     noise: Optional[float] = None,
+    preset: str = "wide",
 ) -> Dict[str, Any]:
     """Synthesises bench-test data as ``mre-sim campaign`` does: writes ``tests.csv`` (for
     :func:`identify`), ``inverse.csv`` (for :func:`train_inverse`) and ``campaign.json`` into
     ``directory``. ``seed``: same seed, same files; ``isolator``: the device measured (default
     the article's parameters); ``noise``: force noise relative to each test's amplitude
-    (default 0.015). Returns the counts and the paths."""
+    (default 0.015); ``preset``: ``"wide"`` (strokes to 15 mm, the default, as on the command
+    line) or ``"article"`` (94 tests, 73,600 rows). Returns the counts and the paths."""
     import os
 
-    n_tests, n_samples, n_rows = _campaign(directory, seed, isolator, noise)
+    n_tests, n_samples, n_rows = _campaign(directory, seed, isolator, noise, preset)
     d = os.fspath(directory)
     return {
         "tests": n_tests, "samples": n_samples, "inverse_rows": n_rows,

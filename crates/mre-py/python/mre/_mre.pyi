@@ -225,6 +225,7 @@ def _campaign(
     seed: Optional[int] = None,
     isolator: Optional[Isolator] = None,
     noise: Optional[float] = None,
+    preset: Optional[str] = None,
 ) -> Tuple[int, int, int]: ...
 def _identify(
     data: Union[str, PathLike[str]],
