@@ -131,11 +131,14 @@ where
         let wanted_mre = u - self.btu.force(v);
         let out = self.inverse.current(x, v, wanted_mre);
         let iso = &self.isolator;
-        let mut clamped = iso.clamp_current(x, out.current);
+        // The safe current, once: the clamp, the stroke guard and the band all need it.
+        let i_safe = iso.safe_current(x);
+        let safe = iso.clamp_current_to(out.current, i_safe);
+        let mut clamped = safe;
         let g = self.stroke_guard;
         if x.abs() > g && x * v > T::zero() {
             let s = ((g + g - x.abs()) / g).max(T::zero()).min(T::one());
-            let cap = s * iso.safe_current(x);
+            let cap = s * i_safe;
             if clamped > cap {
                 clamped = cap;
                 diag.stroke_guard = true;
@@ -149,11 +152,12 @@ where
         diag.inverse_out_of_range = out.out_of_range;
         diag.inverse_handed_off = out.handed_off;
         diag.inverse_not_finite = out.non_finite;
-        diag.clamped = out.clamped || clamped < out.current;
+        // The safety clamp only; a stroke-guard cap is counted as `stroke_guard`.
+        diag.clamped = out.clamped || safe < out.current;
         diag.current_lowered = current < clamped;
         // Saturation, judged on the wanted force alone (so every inverse is judged alike): it
         // lies beyond the band the device can make at (x, v) by more than the tolerance.
-        let (f_lo, f_hi) = iso.band(x, v);
+        let (f_lo, f_hi) = iso.band_over(x, v, T::zero(), i_safe);
         let tol = self.tol.max(c(1e-9));
         diag.saturated_low = wanted_mre < f_lo - tol;
         diag.saturated_high = wanted_mre > f_hi + tol;
@@ -288,6 +292,8 @@ mod tests {
             assert!(free(x, v) > share * iso.safe_current(x) + 1e-9, "x={x}");
             let cmd = Controller::<f64, 1>::step(&mut mk(x), &at(x, v));
             assert!(cmd.diag.stroke_guard, "x={x}");
+            // The guard's cap is not the safety clamp's: counted apart.
+            assert!(!cmd.diag.clamped, "x={x}");
             assert!(
                 (cmd.current - share * iso.safe_current(x)).abs() < 1e-9,
                 "x={x}"

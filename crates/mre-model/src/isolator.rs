@@ -283,8 +283,17 @@ impl<T: Real> Isolator<T> {
         if !i.is_finite() {
             return T::zero();
         }
-        let hi = self.safe_current(x);
-        i.max(T::zero()).min(hi)
+        clamp_to_ceiling(i, self.safe_current(x))
+    }
+
+    /// As [`clamp_current`](Self::clamp_current) with the safe current `i_safe` (A) already
+    /// known, for a caller that needs it for more than the clamp.
+    #[inline]
+    pub fn clamp_current_to(&self, i: T, i_safe: T) -> T {
+        if !i.is_finite() {
+            return T::zero();
+        }
+        clamp_to_ceiling(i, i_safe)
     }
 
     /// Achievable force band `(F_min, F_max)` (N) over currents `[i_lo, i_hi]` at (x, v).
@@ -378,6 +387,12 @@ impl<T: Real> Isolator<T> {
         }
         best
     }
+}
+
+/// `i` into `[0, ceiling]`.
+#[inline]
+fn clamp_to_ceiling<T: Real>(i: T, ceiling: T) -> T {
+    i.max(T::zero()).min(ceiling)
 }
 
 /// Whether the vertex of `g1·I + g2·I²` lies outside `(0, i_max)`.
