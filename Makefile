@@ -16,13 +16,16 @@ unit:
 	$(CARGO) test --workspace
 
 # The layout's promises (issue 10): the Python extension pulls in no CLI or plotting crate,
-# and mre-control without default features has neither std nor a QP solver.
+# and mre-control without default features has neither std nor a QP solver. Issue 20: no
+# module imports one that imports it back, in any crate or the Python package
+# (tools/module_cycles.py).
 layout:
 	@! $(CARGO) tree -p mre-py -e normal --prefix none | grep -E '^(clap|indicatif|plotters|anyhow) ' \
 	  || { echo "mre-py depends on a CLI/plotting crate"; exit 1; }
 	@! $(CARGO) tree -p mre-control --no-default-features -e normal --prefix none | grep -E '^clarabel ' \
 	  || { echo "mre-control without default features pulls in clarabel"; exit 1; }
 	@echo "layout: mre-py has no clap/indicatif/plotters/anyhow; mre-control (no_std) has no clarabel"
+	@$(PYTHON) tools/module_cycles.py .
 
 # The no_std crates must link into Cortex-M4F firmware. If the target is missing
 # (SKIP_THUMB=1, set by .ci/run when `rustup target add` failed), say so loudly.

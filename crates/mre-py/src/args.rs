@@ -9,12 +9,15 @@
 
 use std::path::PathBuf;
 
+use numpy::{AllowTypeChange, PyArrayLikeDyn};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyInt, PyString};
 
-use crate::arrays::Floats;
 use crate::errors::value_error;
+
+/// Any array-like of floats (numbers, lists, arrays of any numeric dtype), as an argument.
+pub type Floats<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
 
 /// `repr(obj)` shortened for a message.
 fn shown(obj: &Bound<'_, PyAny>) -> String {

@@ -2,15 +2,12 @@
 //! of traces to arrays.
 
 use numpy::ndarray::{ArrayD, ArrayViewD, Dimension, IxDyn, Zip};
-use numpy::{AllowTypeChange, IntoPyArray, PyArrayLikeDyn};
+use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
 
-use crate::args::arg;
+use crate::args::{arg, Floats};
 use crate::errors::value_error;
-
-/// Any array-like of floats (numbers, lists, arrays of any numeric dtype).
-pub type Floats<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
 
 /// The numpy broadcast shape of several shapes, or an error naming them.
 pub fn broadcast_shape(named: &[(&str, &[usize])]) -> PyResult<Vec<usize>> {

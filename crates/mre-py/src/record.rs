@@ -7,8 +7,8 @@ use mre_sim::record::{self, GroundMotion};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
-use crate::args::{arg, opt, or};
-use crate::arrays::{map1, Floats};
+use crate::args::{arg, opt, or, Floats};
+use crate::arrays::map1;
 use crate::errors::{value_error, IntoPy};
 
 /// Two float64 arrays (periods and values of a spectrum).

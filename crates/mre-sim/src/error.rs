@@ -10,7 +10,6 @@ use mre_control::registry::RegistryError;
 use mre_model::ModelError;
 
 use crate::record::RecordError;
-use crate::sim::SimError;
 
 /// Anything the library can refuse or fail at.
 #[derive(Debug, thiserror::Error)]
@@ -198,6 +197,47 @@ pub(crate) fn toml_error(path: &std::path::Path, text: &str, e: &toml::de::Error
         column,
         message: e.message().trim().to_string(),
     }
+}
+
+/// Errors in the settings of a run.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SimError {
+    /// A step size or duration that is not a positive finite number.
+    #[error("{what} must be a positive finite number, got {value}")]
+    NotPositive {
+        /// Which setting.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// The control period is not a whole number of plant steps.
+    #[error("control period ts = {ts} s must be a whole multiple of the plant step dt = {dt} s")]
+    PeriodNotMultiple {
+        /// Control period (s).
+        ts: f64,
+        /// Plant step (s).
+        dt: f64,
+    },
+    /// The ground motion is empty or has a bad time step.
+    #[error("ground motion: {0}")]
+    Ground(String),
+    /// The run would take more plant steps than `sim.max_steps` allows.
+    #[error(
+        "the run needs {steps} plant steps (duration {duration_s} s / dt {dt_s} s), more than \
+         sim.max_steps = {max}; shorten it (--duration), lengthen dt, or raise sim.max_steps \
+         (up to {ceiling})",
+        ceiling = crate::limits::MAX_STEPS_CEILING
+    )]
+    TooManySteps {
+        /// Steps asked for (duration / dt), rounded.
+        steps: f64,
+        /// Duration (s).
+        duration_s: f64,
+        /// Plant step (s).
+        dt_s: f64,
+        /// The limit.
+        max: u64,
+    },
 }
 
 #[cfg(test)]

@@ -5,10 +5,11 @@
 use std::io::Write;
 use std::path::Path;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
+use crate::config::{Channel, FaultConfig};
 use crate::error::Error;
-use crate::sim::{Counters, RunOutput};
+use crate::sim::{Counters, RunOutput, Trace};
 
 /// Identifies a run in its summary.
 #[derive(Debug, Clone, PartialEq)]
@@ -136,7 +137,7 @@ pub struct Summary {
     pub wall_time_s: f64,
     /// The faults of the run and the response after each (absent when there are none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub faults: Option<Vec<crate::imperfect::FaultReport>>,
+    pub faults: Option<Vec<FaultReport>>,
     /// Warnings about legal but implausible settings or records (see
     /// [`plausibility`](crate::plausibility)); empty when all is plausible.
     #[serde(default)]
@@ -398,4 +399,76 @@ fn fmt_time(t: f64) -> String {
     // Times are multiples of dt: print them short and exact enough.
     let s = format!("{t:.6}");
     s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// Seconds after a fault over which its response is reported (s).
+pub const FAULT_WINDOW_S: f64 = 5.0;
+
+/// A fault and the response after it, in `summary.json` (`faults`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FaultReport {
+    /// What failed (`coil-open`, …).
+    pub kind: String,
+    /// When (s).
+    pub t_s: f64,
+    /// Until when (s), for a windowed sensor fault.
+    pub until_s: Option<f64>,
+    /// The channel of a sensor fault (`x`, `v`, `ag`, with the floor, e.g. `v1`).
+    pub channel: Option<String>,
+    /// Peak absolute floor acceleration, max over floors, in the 5 s after the fault (m/s²).
+    pub peak_accel_after_mps2: f64,
+    /// RMS absolute floor acceleration, max over floors, in the 5 s after the fault (m/s²).
+    pub rms_accel_after_mps2: f64,
+    /// Peak coil current in the 5 s after the fault (A).
+    pub peak_current_after_a: f64,
+}
+
+/// The fault reports of a run.
+pub fn fault_reports(faults: &[FaultConfig], trace: &Trace) -> Vec<FaultReport> {
+    faults
+        .iter()
+        .map(|f| {
+            let rows: Vec<usize> = (0..trace.len())
+                .filter(|&k| trace.t[k] >= f.t_s && trace.t[k] <= f.t_s + FAULT_WINDOW_S)
+                .collect();
+            let mut peak = 0.0_f64;
+            let mut rms = 0.0_f64;
+            for i in 0..trace.floors {
+                let (mut p, mut s2) = (0.0_f64, 0.0);
+                for &k in &rows {
+                    let a = trace.a_row(k)[i];
+                    p = p.max(a.abs());
+                    s2 += a * a;
+                }
+                peak = peak.max(p);
+                if !rows.is_empty() {
+                    rms = rms.max((s2 / rows.len() as f64).sqrt());
+                }
+            }
+            let peak_current = rows
+                .iter()
+                .filter_map(|&k| trace.current[k])
+                .fold(0.0_f64, |m, i| m.max(i.abs()));
+            let channel = f.channel.map(|c| {
+                let base = match c {
+                    Channel::X => "x",
+                    Channel::V => "v",
+                    Channel::Ag => "ag",
+                };
+                match f.floor {
+                    Some(n) => format!("{base}{n}"),
+                    None => base.to_string(),
+                }
+            });
+            FaultReport {
+                kind: f.kind.label().into(),
+                t_s: f.t_s,
+                until_s: f.duration_s.map(|d| f.t_s + d),
+                channel,
+                peak_accel_after_mps2: peak,
+                rms_accel_after_mps2: rms,
+                peak_current_after_a: peak_current,
+            }
+        })
+        .collect()
 }

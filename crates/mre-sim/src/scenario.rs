@@ -257,7 +257,7 @@ fn run_sized<const N: usize, const S: usize>(
     let mut summary = Summary::new(&info, &out);
     summary.warnings.clone_from(&sc.warnings);
     if !cfg.faults.is_empty() {
-        summary.faults = Some(crate::imperfect::fault_reports(&cfg.faults, &out.trace));
+        summary.faults = Some(crate::report::fault_reports(&cfg.faults, &out.trace));
     }
     Ok((summary, out))
 }

@@ -6,103 +6,10 @@ use std::time::Instant;
 use mre_control::{Command, Controller, Fallback, Measurement};
 use mre_model::{Actuation, FixedBasePlant, IsolatedPlant, Plant, State};
 
+use crate::config::SimSettings;
+use crate::error::SimError;
 use crate::imperfect::Imperfect;
 use crate::record::GroundMotion;
-
-/// Errors in the settings of a run.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum SimError {
-    /// A step size or duration that is not a positive finite number.
-    #[error("{what} must be a positive finite number, got {value}")]
-    NotPositive {
-        /// Which setting.
-        what: &'static str,
-        /// The value given.
-        value: f64,
-    },
-    /// The control period is not a whole number of plant steps.
-    #[error("control period ts = {ts} s must be a whole multiple of the plant step dt = {dt} s")]
-    PeriodNotMultiple {
-        /// Control period (s).
-        ts: f64,
-        /// Plant step (s).
-        dt: f64,
-    },
-    /// The ground motion is empty or has a bad time step.
-    #[error("ground motion: {0}")]
-    Ground(String),
-    /// The run would take more plant steps than `sim.max_steps` allows.
-    #[error(
-        "the run needs {steps} plant steps (duration {duration_s} s / dt {dt_s} s), more than \
-         sim.max_steps = {max}; shorten it (--duration), lengthen dt, or raise sim.max_steps \
-         (up to {ceiling})",
-        ceiling = crate::limits::MAX_STEPS_CEILING
-    )]
-    TooManySteps {
-        /// Steps asked for (duration / dt), rounded.
-        steps: f64,
-        /// Duration (s).
-        duration_s: f64,
-        /// Plant step (s).
-        dt_s: f64,
-        /// The limit.
-        max: u64,
-    },
-}
-
-/// Step sizes and limits of a run.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct SimSettings {
-    /// Plant integration step (s); DESIGN §3: 1 ms.
-    pub dt: f64,
-    /// Control period (s), a multiple of `dt`; DESIGN §3: 5 ms.
-    pub ts: f64,
-    /// Isolator stroke (m) at which the run is declared diverged (the mechanical stop): 50 mm.
-    pub stop_stroke_m: f64,
-    /// Most plant steps of one run (memory bound), [`crate::limits::DEFAULT_MAX_STEPS`].
-    pub max_steps: u64,
-}
-
-impl Default for SimSettings {
-    fn default() -> Self {
-        Self {
-            dt: 1e-3,
-            ts: 5e-3,
-            stop_stroke_m: 0.05,
-            max_steps: crate::limits::DEFAULT_MAX_STEPS,
-        }
-    }
-}
-
-impl SimSettings {
-    /// Checks the step sizes; returns the number of plant steps per control period.
-    pub fn validate(&self) -> Result<usize, SimError> {
-        for (what, value) in [
-            ("dt (s)", self.dt),
-            ("ts (s)", self.ts),
-            ("stop_stroke_m (m)", self.stop_stroke_m),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(SimError::NotPositive { what, value });
-            }
-        }
-        if self.max_steps == 0 || self.max_steps > crate::limits::MAX_STEPS_CEILING {
-            return Err(SimError::NotPositive {
-                what: "max_steps (at most 1e9)",
-                value: self.max_steps as f64,
-            });
-        }
-        let ratio = (self.ts / self.dt).round();
-        if ratio < 1.0 || ((ratio * self.dt - self.ts) / self.ts).abs() > 1e-9 {
-            return Err(SimError::PeriodNotMultiple {
-                ts: self.ts,
-                dt: self.dt,
-            });
-        }
-        Ok(ratio as usize)
-    }
-}
 
 /// Counters of what happened in the controller over a run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]

@@ -15,6 +15,8 @@ import os
 from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 from ._mre import MreError, Record, _config_json, _index_columns, _run_jobs
+from .results import SimulationResult
+from .runs import _variants
 
 #: Identifier columns of the table, before the indices.
 ID_COLUMNS = ["record", "level_g", "configuration", "controller", "sample", "scale", "pga_g"]
@@ -193,7 +195,6 @@ def sweep(
     """
     import pandas as pd  # needed for the result
 
-    from . import SimulationResult, _variants
 
     records = _listed("records", records)
     if not records:

@@ -9,9 +9,17 @@ use mre_model::{Btu, Isolator, IsolatorLimits, IsolatorParams, ShearBuilding};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{toml_error, Error, Result};
-use crate::imperfect::{FaultConfig, PlantConfig, SensorConfig};
-use crate::robust::RobustConfig;
-use crate::sim::SimSettings;
+
+pub mod imperfect;
+pub mod robust;
+pub mod sim;
+
+pub use imperfect::{
+    Channel, FaultConfig, FaultKind, PlantBtu, PlantConfig, PlantIsolator, PlantStructure,
+    SensorConfig, VelocitySource,
+};
+pub use robust::{Distribution, RobustConfig};
+pub use sim::SimSettings;
 
 /// The structure above the isolator (DESIGN §3); index 0 is floor/storey 1.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
