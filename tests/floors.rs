@@ -1,11 +1,9 @@
-//! Structures of 1 to 6 floors, chosen at run time, through every controller; the 3-floor
-//! default through the run-time dispatch gives the same numbers as the const-generic core.
+//! Structures of 1 to 6 floors, chosen at run time, through every controller. (The run-time
+//! dispatch against the analytic solution: `fixed_base_exact.rs`.)
 
-use mre_control::registry::{self, FIXED_BASE, NAMES};
-use mre_model::{FixedBasePlant, IsolatedPlant};
+use mre_control::registry::{FIXED_BASE, NAMES};
 use mre_sim::config::Config;
 use mre_sim::scenario::Scenario;
-use mre_sim::sim::{run_fixed_base, run_isolated};
 use mre_tests::{run_cli, tmp};
 
 fn structure(n: usize) -> Config {
@@ -51,38 +49,6 @@ fn one_and_five_floors_run_under_every_controller() {
             }
         }
     }
-}
-
-#[test]
-fn three_floors_through_the_dispatch_equal_the_const_generic_core() {
-    let mut cfg = Config::default();
-    cfg.record.duration = Some(8.0);
-    let sc = Scenario::new(cfg.clone()).unwrap();
-    let b = cfg.building::<3>().unwrap();
-    let iso = cfg.isolator().unwrap();
-    let btu = cfg.btu(b.total_mass()).unwrap();
-    let plant = IsolatedPlant {
-        building: b,
-        isolator: iso,
-        btu,
-    };
-    for name in ["passive", "mpc-nn", "sliding-mode"] {
-        let (_, via) = sc.run(name).unwrap();
-        let mut ctl =
-            registry::build::<3, 6>(name, &cfg.controllers, iso, btu, b, cfg.sim.ts).unwrap();
-        let direct = run_isolated(&plant, &mut ctl, &sc.record, sc.duration, &cfg.sim).unwrap();
-        assert_eq!(via.trace, direct.trace, "{name}");
-        assert_eq!(via.counters, direct.counters, "{name}");
-    }
-    let (_, via) = sc.run(FIXED_BASE).unwrap();
-    let direct = run_fixed_base(
-        &FixedBasePlant { building: b },
-        &sc.record,
-        sc.duration,
-        &cfg.sim,
-    )
-    .unwrap();
-    assert_eq!(via.trace, direct.trace);
 }
 
 #[test]
