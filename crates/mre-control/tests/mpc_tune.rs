@@ -11,8 +11,8 @@ use clarabel::solver::DefaultSettings;
 use mpc_support::*;
 use mre_control::mpc::clarabel_backend::{stock_settings, tuned_settings};
 use mre_control::mpc::{
-    iteration_cap, BandMode, ClarabelQp, CondensedQp, FixedMpc, FixedOptions, FixedQp,
-    MpcSettings, QpSolution, QpSolver, WarmStart,
+    iteration_cap, BandMode, ClarabelQp, CondensedQp, FixedMpc, FixedOptions, FixedQp, MpcSettings,
+    QpSolution, QpSolver, WarmStart,
 };
 use mre_model::{Isolator, ShearBuilding};
 
@@ -108,7 +108,11 @@ fn the_warm_started_fixed_solver_reaches_the_cold_solution() {
         warm.solve_step(qp, &mut sw);
         cold.solve(qp, WarmStart::Cold, &mut sc);
         assert!(sw.status.is_ok(), "{:?}", sw.status);
-        assert!(sw.iterations < iteration_cap(N), "{} iterations", sw.iterations);
+        assert!(
+            sw.iterations < iteration_cap(N),
+            "{} iterations",
+            sw.iterations
+        );
         let d = (sw.u[0] - sc.u[0]).abs();
         assert!(d <= 1e-3 * U_MAX, "|Δu0| {d:.3e} N");
         active += active_rows(qp, &sc.u, 1e-6);

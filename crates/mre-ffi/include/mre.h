@@ -119,9 +119,10 @@ typedef struct MreCommand {
    */
   uint32_t iterations;
   /**
-   * 1 if the network's input was outside its training range (clamped into it).
+   * 1 if the inverse's input was outside its training range (clamped into it); the step
+   * counts in `inverse_out_of_range_steps` (the run counters' name).
    */
-  uint8_t nn_out_of_range;
+  uint8_t inverse_out_of_range;
   /**
    * 1 if the safety clamp lowered the current.
    */

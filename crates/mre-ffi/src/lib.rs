@@ -101,8 +101,9 @@ pub struct MreCommand {
     pub force_desired_n: f32,
     /// Active-set changes of the QP solve.
     pub iterations: u32,
-    /// 1 if the network's input was outside its training range (clamped into it).
-    pub nn_out_of_range: u8,
+    /// 1 if the inverse's input was outside its training range (clamped into it); the step
+    /// counts in `inverse_out_of_range_steps` (the run counters' name).
+    pub inverse_out_of_range: u8,
     /// 1 if the safety clamp lowered the current.
     pub clamped: u8,
 }
@@ -199,7 +200,7 @@ pub unsafe extern "C" fn mre_step(
         current_a: cmd.current,
         force_desired_n: cmd.force_desired.unwrap_or(f32::NAN),
         iterations: cmd.diag.iterations,
-        nn_out_of_range: u8::from(cmd.diag.inverse_out_of_range),
+        inverse_out_of_range: u8::from(cmd.diag.inverse_out_of_range),
         clamped: u8::from(cmd.diag.clamped),
     };
     if cmd.diag.input_not_finite {

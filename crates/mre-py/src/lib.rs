@@ -55,6 +55,7 @@ fn _mre(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate::compare_raw, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::compare_main, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::controllers, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::counter_names, m)?)?;
     m.add_function(wrap_pyfunction!(identify::identify_raw, m)?)?;
     m.add_function(wrap_pyfunction!(train::train_inverse_raw, m)?)?;
     m.add_function(wrap_pyfunction!(train::train_defaults, m)?)?;

@@ -89,25 +89,19 @@ pub fn call_config<'py>(
 }
 
 fn counters<'py>(py: Python<'py>, out: &RunOutput) -> PyResult<Bound<'py, PyDict>> {
-    let c = &out.counters;
+    // The names are those of `summary.json` (serde's, one schema: `mre_sim::sim::Counters`).
     let d = PyDict::new(py);
-    d.set_item("control_steps", c.control_steps)?;
-    d.set_item("solver_failures", c.solver_failures)?;
-    d.set_item("fallbacks", c.fallbacks)?;
-    d.set_item("inverse_out_of_range_steps", c.inverse_out_of_range_steps)?;
-    d.set_item("clamped_steps", c.clamped_steps)?;
-    d.set_item("input_not_finite_steps", c.input_not_finite_steps)?;
-    d.set_item("iterations", c.iterations)?;
-    d.set_item("bounds_relaxed_steps", c.bounds_relaxed_steps)?;
-    d.set_item("inverse_handed_off_steps", c.inverse_handed_off_steps)?;
-    d.set_item("inverse_not_finite_steps", c.inverse_not_finite_steps)?;
-    d.set_item("current_lowered_steps", c.current_lowered_steps)?;
-    d.set_item("saturated_low_steps", c.saturated_low_steps)?;
-    d.set_item("saturated_high_steps", c.saturated_high_steps)?;
-    d.set_item("stroke_guard_steps", c.stroke_guard_steps)?;
-    d.set_item("zero_current_steps", c.zero_current_steps)?;
-    d.set_item("ceiling_current_steps", c.ceiling_current_steps)?;
+    for (name, value) in out.counters.pairs() {
+        d.set_item(name, value)?;
+    }
     Ok(d)
+}
+
+/// The names of the run counters, as in `summary.json` and `SimulationResult.counters`.
+#[pyfunction]
+#[pyo3(name = "_counter_names")]
+pub fn counter_names() -> Vec<String> {
+    mre_sim::sim::Counters::names()
 }
 
 /// One run: the fixed base or a controller by name (see `controllers()`), with its time

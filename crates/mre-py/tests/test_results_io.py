@@ -33,6 +33,8 @@ def test_save_and_load_round_trip(result, tmp_path):
         # The CSV prints shortest round-trip decimals: the values come back exactly.
         assert np.array_equal(a, b, equal_nan=True), name
     assert back.summary == result.summary
+    # Every counter comes back under its name (issue 20: one schema).
+    assert back.counters == result.counters and back.counters["control_steps"] > 0
     assert back.controller == "passive" and back.diverged_at_s is None
 
 

@@ -12,7 +12,7 @@ SUMMARY_KEYS = {
     "controller", "record", "scale", "duration_s", "dt_s", "ts_s", "peak_abs_accel_mps2",
     "rms_abs_accel_mps2", "peak_rel_disp_m", "peak_drift_m", "peak_isolator_stroke_m",
     "left_envelope", "peak_current_a", "rms_current_a", "rms_force_error_n",
-    "peak_force_error_n", "solver_failures", "fallbacks", "nn_out_of_range_steps",
+    "peak_force_error_n", "solver_failures", "fallbacks", "inverse_out_of_range_steps",
     "bounds_relaxed_steps", "solver_iterations", "diverged_at_s", "wall_time_s",
     "pga_g", "current_tv_a_per_s", "coil_energy_j", "time_outside_envelope_s",
     "peak_base_shear_n", "warnings",
@@ -21,6 +21,8 @@ SUMMARY_KEYS = {
     "inverse_handed_off_steps", "inverse_not_finite_steps", "current_lowered_steps",
     "saturated_low_steps", "saturated_high_steps", "stroke_guard_steps",
     "current_at_limit_fraction",
+    # issue 20: every counter reaches the summary (one schema)
+    "control_steps", "input_not_finite_steps", "zero_current_steps", "ceiling_current_steps",
 }
 
 

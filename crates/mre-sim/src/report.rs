@@ -94,39 +94,10 @@ pub struct Summary {
     pub rms_force_error_n: Option<f64>,
     /// Peak |desired − produced| isolator force (N).
     pub peak_force_error_n: Option<f64>,
-    /// Control steps whose optimisation did not end solved.
-    pub solver_failures: u64,
-    /// Control steps that used a fallback command.
-    pub fallbacks: u64,
-    /// Control steps where the network was asked outside its training range.
-    pub nn_out_of_range_steps: u64,
-    /// Control steps where the semi-active band overrode the MPC's |u| or |Δu| bound.
-    #[serde(default)]
-    pub bounds_relaxed_steps: u64,
-    /// Solver iterations over the run, summed.
-    #[serde(default)]
-    pub solver_iterations: u64,
-    /// Control steps where the safety clamp lowered the current.
-    #[serde(default)]
-    pub clamped_steps: u64,
-    /// Control steps the network's guard handed to the analytic inverse.
-    #[serde(default)]
-    pub inverse_handed_off_steps: u64,
-    /// Control steps whose inverse output was not finite (0 A given).
-    #[serde(default)]
-    pub inverse_not_finite_steps: u64,
-    /// Control steps where the energy rule lowered the current.
-    #[serde(default)]
-    pub current_lowered_steps: u64,
-    /// Control steps whose wanted force lay below the achievable band (two-stage controllers).
-    #[serde(default)]
-    pub saturated_low_steps: u64,
-    /// Control steps whose wanted force lay above the achievable band.
-    #[serde(default)]
-    pub saturated_high_steps: u64,
-    /// Control steps where the stroke guard lowered the current.
-    #[serde(default)]
-    pub stroke_guard_steps: u64,
+    /// The controller's counters ([`Counters`], the one schema), flattened: each is a
+    /// top-level key of `summary.json`.
+    #[serde(flatten)]
+    pub counters: Counters,
     /// Fraction of control steps whose command was 0 A or at the safe ceiling `I_safe(x)`
     /// (–); null on a fixed base.
     #[serde(default)]
@@ -205,18 +176,6 @@ impl Summary {
         }));
         let Counters {
             control_steps,
-            solver_failures,
-            fallbacks,
-            inverse_out_of_range_steps,
-            clamped_steps,
-            bounds_relaxed_steps,
-            iterations,
-            inverse_handed_off_steps,
-            inverse_not_finite_steps,
-            current_lowered_steps,
-            saturated_low_steps,
-            saturated_high_steps,
-            stroke_guard_steps,
             zero_current_steps,
             ceiling_current_steps,
             ..
@@ -258,18 +217,7 @@ impl Summary {
             peak_base_shear_n: base_shear,
             rms_force_error_n: (!errors.is_empty()).then(|| rms(errors.iter().copied())),
             peak_force_error_n: (!errors.is_empty()).then(|| peak(errors.iter().copied())),
-            solver_failures,
-            fallbacks,
-            nn_out_of_range_steps: inverse_out_of_range_steps,
-            bounds_relaxed_steps,
-            solver_iterations: iterations,
-            clamped_steps,
-            inverse_handed_off_steps,
-            inverse_not_finite_steps,
-            current_lowered_steps,
-            saturated_low_steps,
-            saturated_high_steps,
-            stroke_guard_steps,
+            counters: out.counters,
             current_at_limit_fraction: at_limit,
             diverged_at_s: out.diverged_at_s,
             wall_time_s: out.wall_time_s,
@@ -340,10 +288,11 @@ impl Summary {
                 "force error (desired - produced): rms {r:.2} N, peak {p:.2} N\n"
             ));
         }
-        if self.solver_failures + self.fallbacks + self.nn_out_of_range_steps > 0 {
+        let c = &self.counters;
+        if c.solver_failures + c.fallbacks + c.inverse_out_of_range_steps > 0 {
             s.push_str(&format!(
                 "solver failures {}, fallbacks {}, network out-of-range steps {}\n",
-                self.solver_failures, self.fallbacks, self.nn_out_of_range_steps
+                c.solver_failures, c.fallbacks, c.inverse_out_of_range_steps
             ));
         }
         if let Some(t) = self.diverged_at_s {

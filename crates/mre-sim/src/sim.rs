@@ -11,28 +11,31 @@ use crate::error::SimError;
 use crate::imperfect::Imperfect;
 use crate::record::GroundMotion;
 
-/// Counters of what happened in the controller over a run.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+/// Counters of what happened in the controller over a run: the one schema of the counters.
+/// serde carries these names, unchanged, into `summary.json` (flattened into
+/// [`Summary`](crate::report::Summary)), `suite.csv`, Python's `SimulationResult.counters`
+/// and `load_result`; the C API's per-step flags (`MreDiag`) have the same names without
+/// `_steps`. Each counter but `control_steps` and `solver_iterations` counts control steps.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct Counters {
-    /// Control steps.
-    pub control_steps: u64,
     /// Steps whose optimisation did not end solved.
     pub solver_failures: u64,
     /// Steps that used a fallback command.
     pub fallbacks: u64,
-    /// Steps where the inverse model was asked outside its training range.
+    /// Steps where the inverse model was asked outside its training range (`nn_out_of_range_steps`
+    /// in summaries before issue 20).
+    #[serde(alias = "nn_out_of_range_steps")]
     pub inverse_out_of_range_steps: u64,
-    /// Steps where the safety clamp lowered the current.
-    pub clamped_steps: u64,
-    /// Steps with a non-finite measurement.
-    pub input_not_finite_steps: u64,
     /// Steps where the semi-active band overrode the MPC's |u| or |Δu| bound.
     pub bounds_relaxed_steps: u64,
-    /// Solver iterations, summed.
-    pub iterations: u64,
+    /// Solver iterations, summed over the run.
+    pub solver_iterations: u64,
+    /// Steps where the safety clamp lowered the current.
+    pub clamped_steps: u64,
     /// Steps the inverse handed to its fallback (the network's guard to the analytic inverse).
     pub inverse_handed_off_steps: u64,
-    /// Steps whose inverse output was not finite.
+    /// Steps whose inverse output was not finite (0 A given).
     pub inverse_not_finite_steps: u64,
     /// Steps where the energy rule lowered the current.
     pub current_lowered_steps: u64,
@@ -42,10 +45,35 @@ pub struct Counters {
     pub saturated_high_steps: u64,
     /// Steps where the stroke guard lowered the current.
     pub stroke_guard_steps: u64,
+    /// Control steps.
+    pub control_steps: u64,
+    /// Steps with a non-finite measurement.
+    pub input_not_finite_steps: u64,
     /// Steps whose command was 0 A (any controller).
     pub zero_current_steps: u64,
     /// Steps whose command was at the safe ceiling `I_safe(x) > 0` (any controller).
     pub ceiling_current_steps: u64,
+}
+
+impl Counters {
+    /// The counters' names (the serde names), in alphabetical order.
+    pub fn names() -> Vec<String> {
+        match serde_json::to_value(Self::default()) {
+            Ok(serde_json::Value::Object(m)) => m.keys().cloned().collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// The counters as (name, value) pairs, in alphabetical order of the names.
+    pub fn pairs(&self) -> Vec<(String, u64)> {
+        match serde_json::to_value(self) {
+            Ok(serde_json::Value::Object(m)) => m
+                .into_iter()
+                .map(|(k, v)| (k, v.as_u64().unwrap_or(0)))
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
 }
 
 impl Counters {
@@ -66,7 +94,7 @@ impl Counters {
         self.clamped_steps += u64::from(d.clamped);
         self.input_not_finite_steps += u64::from(d.input_not_finite);
         self.bounds_relaxed_steps += u64::from(d.bounds_relaxed);
-        self.iterations += u64::from(d.iterations);
+        self.solver_iterations += u64::from(d.iterations);
     }
 }
 

@@ -190,7 +190,7 @@ pub struct LoopStats {
     /// RMS desired − produced isolator force (N); NaN without a desired force.
     pub rms_force_error_n: f64,
     /// Control steps handed by the network's guard to the analytic inverse.
-    pub handed_off_steps: u64,
+    pub inverse_handed_off_steps: u64,
     /// Control steps whose wanted force lay below the achievable band.
     pub saturated_low_steps: u64,
     /// Control steps whose wanted force lay above the achievable band.
@@ -204,9 +204,9 @@ impl LoopStats {
             idle_current_a: s.idle_current_a.unwrap_or(f64::NAN),
             at_limit_fraction: s.current_at_limit_fraction.unwrap_or(f64::NAN),
             rms_force_error_n: s.rms_force_error_n.unwrap_or(f64::NAN),
-            handed_off_steps: s.inverse_handed_off_steps,
-            saturated_low_steps: s.saturated_low_steps,
-            saturated_high_steps: s.saturated_high_steps,
+            inverse_handed_off_steps: s.counters.inverse_handed_off_steps,
+            saturated_low_steps: s.counters.saturated_low_steps,
+            saturated_high_steps: s.counters.saturated_high_steps,
         }
     }
 }
@@ -524,7 +524,7 @@ pub fn csv_text(res: &SuiteResult) -> String {
         );
         cells.extend(
             [
-                st.handed_off_steps,
+                st.inverse_handed_off_steps,
                 st.saturated_low_steps,
                 st.saturated_high_steps,
             ]

@@ -9,7 +9,7 @@ from typing import Any, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 
-from ._mre import MreError, MreFileError, _save_run
+from ._mre import MreError, MreFileError, _counter_names, _save_run
 from .plotting import _require_pandas, _require_pyplot, _FLOOR_COLOURS, _FLOOR_STYLES
 
 
@@ -271,12 +271,8 @@ def load_result(directory: Union[str, "PathLike[str]"]) -> SimulationResult:
     time, ag = np.ascontiguousarray(data[:, 0]), np.ascontiguousarray(data[:, 1])
     x, v, a = take(n), take(n), take(n)
     current, f_des, f_iso = (np.ascontiguousarray(take(1)[:, 0]) for _ in range(3))
-    counters = {
-        "solver_failures": summary.get("solver_failures", 0),
-        "fallbacks": summary.get("fallbacks", 0),
-        "inverse_out_of_range_steps": summary.get("nn_out_of_range_steps", 0),
-        "iterations": summary.get("solver_iterations", 0),
-    }
+    # Every counter of the run, under the names of summary.json (one schema, in Rust).
+    counters = {k: int(summary.get(k, 0)) for k in _counter_names()}
     return SimulationResult(
         controller=summary.get("controller", ""), time=time, ground_accel=ag,
         displacement=x, velocity=v, acceleration=a, current=current, force_desired=f_des,
