@@ -201,6 +201,7 @@ pub(crate) fn toml_error(path: &std::path::Path, text: &str, e: &toml::de::Error
 
 /// Errors in the settings of a run.
 #[derive(Debug, thiserror::Error, PartialEq)]
+#[non_exhaustive]
 pub enum SimError {
     /// A step size or duration that is not a positive finite number.
     #[error("{what} must be a positive finite number, got {value}")]

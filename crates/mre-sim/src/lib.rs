@@ -4,7 +4,8 @@
 //! - [`error`]: the library's [`Error`] (path, line, key and cause kept) and [`error::report`];
 //! - [`record`]: ground-motion records (PEER AT2, CSV with units), resolved by name or path;
 //! - [`catalogue`]: the bundled records, their provenance and the tuning / held-out split;
-//! - [`config`]: the TOML run configuration (pure data);
+//! - [`config`]: the TOML run configuration (pure data; `[sim]`, `[robust]` and the
+//!   imperfections' sections in submodules), depending only on [`error`];
 //! - [`limits`]: bounds on every input-derived size (samples, steps), checked before allocating;
 //! - [`plausibility`]: refusals of impossible and warnings on implausible settings, and the
 //!   RK4 stability check of the plant step against the highest natural frequency;
@@ -26,8 +27,27 @@
 //! Controllers are built by name by [`mre_control::registry`]; the bench-test campaign,
 //! identification and training live in `mre-fit`.
 //!
-//! Features: `plots` (plotters) and `cli` (clap, indicatif, anyhow; implies `plots`), both on
-//! by default. A library user such as the Python module turns both off.
+//! Features: `plots` (plotters) and `cli` (clap, indicatif, anyhow, and `mre-fit` for the
+//! offline subcommands; implies `plots`), both on by default. A library user such as the
+//! Python module turns both off.
+//!
+//! A run, from the crate root: a configuration (every field defaults to the reference cabinet
+//! on El Centro), a [`Scenario`] that checks it and resolves the record, then a controller by
+//! name; the [`Summary`] carries the [`Counters`] of the [`RunOutput`] under the names of
+//! `summary.json`.
+//!
+//! ```
+//! use mre_sim::{Config, Scenario};
+//!
+//! let mut cfg = Config::default();
+//! cfg.record.duration = Some(2.0); // s
+//! cfg.controllers.passive.current_a = 1.5; // A
+//! let (summary, out) = Scenario::new(cfg)?.run("passive")?;
+//! assert_eq!(summary.counters, out.counters);
+//! assert_eq!(out.counters.control_steps, 401); // 2 s at ts = 5 ms, both ends
+//! assert!(summary.peak_abs_accel_mps2.iter().all(|a| *a > 0.0)); // m/s²
+//! # Ok::<(), mre_sim::Error>(())
+//! ```
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -62,4 +82,8 @@ pub mod suite;
 pub mod suite_plots;
 pub mod tune;
 
+pub use config::Config;
 pub use error::{Error, Result};
+pub use report::Summary;
+pub use scenario::Scenario;
+pub use sim::{Counters, RunOutput};

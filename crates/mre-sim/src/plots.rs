@@ -52,6 +52,7 @@ pub struct Panel<'a> {
 
 /// Why a figure could not be drawn.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum PlotError {
     /// No panels given.
     #[error("figure `{title}` has no panels")]

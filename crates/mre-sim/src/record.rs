@@ -27,6 +27,7 @@ pub const DT_REL_TOL: f64 = 1e-6;
 /// Everything that can be wrong with a record. `file` is the path or the name given to the
 /// string parser; `line` numbers are 1-based lines of the file.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RecordError {
     /// The file could not be read.
     #[error("cannot read record file {}", path.display())]

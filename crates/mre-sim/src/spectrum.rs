@@ -59,6 +59,7 @@ pub struct AmplitudeSpectrum {
 
 /// What is wrong with the signals given to a spectrum.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum SpectrumError {
     /// Fewer than two samples.
     #[error("{which}: {n} sample(s); a spectrum needs at least two")]
