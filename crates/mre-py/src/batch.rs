@@ -1,14 +1,15 @@
 //! Many runs for `mre.sweep`: a batch of job descriptions in, one row of evaluation indices
-//! (`mre_sim::suite::Indices`, J1–J12, as `mre-sim suite` computes them) per job out. The
+//! (`mre_sim::indices::Indices`, J1–J12, as `mre-sim suite` computes them) per job out. The
 //! Python layer spreads batches over threads or a Dask cluster; a batch runs in order, off
 //! the GIL, and stops between runs on Ctrl-C. Also the writer of a run folder
 //! (`summary.json`, `timeseries.csv`, as `mre-sim run --out` writes them).
 
 use std::path::PathBuf;
 
+use mre_sim::indices::{Indices, INDEX_NAMES};
 use mre_sim::report::Summary;
 use mre_sim::sim::{RunOutput, Trace};
-use mre_sim::suite::{csv_header, Indices, INDEX_NAMES};
+use mre_sim::suite::csv_header;
 use numpy::PyReadonlyArrayDyn;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};

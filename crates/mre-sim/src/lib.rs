@@ -14,7 +14,8 @@
 //! - [`scenario`]: a configuration with its record, run by controller name, 1–6 floors;
 //! - [`report`]: `summary.json`, `timeseries.csv` and the printed table;
 //! - [`compare`]: every controller against the fixed base, the peak-response table;
-//! - [`suite`]: every controller × record × intensity, the indices J1–J12, `suite.csv`;
+//! - [`indices`]: the evaluation indices J1–J12 of a run, shared by suite, robust and tune;
+//! - [`suite`]: every controller × record × intensity, `suite.csv`;
 //! - [`imperfect`]: plant ≠ model, sensors, coil lag and slew, faults (all off by default);
 //! - [`robust`]: the Monte Carlo over mismatch, noise and delay, `robust.csv`, `summary.md`;
 //! - [`tune`]: a grid over a controller's settings on the tuning records, the choice as TOML;
@@ -64,6 +65,7 @@ pub mod export;
 #[cfg(feature = "plots")]
 pub mod heatmap;
 pub mod imperfect;
+pub mod indices;
 pub mod intensity;
 pub mod limits;
 pub mod plausibility;

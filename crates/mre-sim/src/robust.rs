@@ -24,8 +24,9 @@ use crate::config::PlantIsolator;
 use crate::config::{Config, Distribution, RobustConfig};
 use crate::error::{Error, Result};
 use crate::imperfect::normal;
+use crate::indices::{csv_num, md_num, ratio, rms, Indices};
 use crate::scenario::Scenario;
-use crate::suite::{self, Indices};
+use crate::suite;
 
 /// One run's perturbation.
 #[derive(Debug, Clone, PartialEq)]
@@ -170,23 +171,6 @@ pub struct RobustResult {
     pub rows: Vec<RobustRow>,
     /// Number of floors.
     pub floors: usize,
-}
-
-fn rms(v: impl Iterator<Item = f64>) -> f64 {
-    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
-    if n == 0 {
-        0.0
-    } else {
-        (s / n as f64).sqrt()
-    }
-}
-
-fn ratio(a: f64, b: f64) -> f64 {
-    if b > 0.0 {
-        a / b
-    } else {
-        f64::NAN
-    }
 }
 
 fn perturbed(sc: &Scenario, s: &Sample, noise: [f64; 3]) -> Scenario {
@@ -388,14 +372,6 @@ fn case_error(case: &suite::Case, e: &Error) -> Error {
     ))
 }
 
-fn num(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v:e}")
-    } else {
-        String::new()
-    }
-}
-
 /// `robust.csv` text: one row per run, the sampled parameters and the indices.
 pub fn csv_text(res: &RobustResult) -> String {
     let n = res.floors;
@@ -445,19 +421,19 @@ pub fn csv_text(res: &RobustResult) -> String {
         ];
         let smp = &r.sample;
         for v in smp.mass.iter().chain(&smp.stiffness).chain(&smp.damping) {
-            cells.push(num(*v));
+            cells.push(csv_num(*v));
         }
-        cells.extend(smp.isolator.iter().map(|v| num(*v)));
-        cells.push(num(smp.btu_mu));
+        cells.extend(smp.isolator.iter().map(|v| csv_num(*v)));
+        cells.push(csv_num(smp.btu_mu));
         cells.push(smp.delay_periods.to_string());
-        cells.extend(r.noise.iter().map(|v| num(*v)));
-        cells.push(r.diverged_at_s.map_or(String::new(), num));
-        cells.extend(r.j.values().iter().map(|v| num(*v)));
+        cells.extend(r.noise.iter().map(|v| csv_num(*v)));
+        cells.push(r.diverged_at_s.map_or(String::new(), csv_num));
+        cells.extend(r.j.values().iter().map(|v| csv_num(*v)));
         cells.extend(
             r.vs_best
                 .iter()
                 .chain(std::iter::once(&r.j2_vs_nominal))
-                .map(|v| num(*v)),
+                .map(|v| csv_num(*v)),
         );
         let _ = writeln!(s, "{}", cells.join(","));
     }
@@ -552,14 +528,6 @@ pub fn stats(res: &RobustResult, case: &Nominal) -> Vec<(String, Stats)> {
         .collect()
 }
 
-fn f(v: f64, p: usize) -> String {
-    if v.is_finite() {
-        format!("{v:.p$}")
-    } else {
-        "–".into()
-    }
-}
-
 /// `summary.md`: per case, each configuration's distribution against its nominal run and the
 /// nominal plant's best constant current.
 pub fn summary_markdown(res: &RobustResult, spec: &RobustSpec, rc: &RobustConfig) -> String {
@@ -607,25 +575,25 @@ pub fn summary_markdown(res: &RobustResult, spec: &RobustSpec, rc: &RobustConfig
                 "| {name} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} % | {} | {} |",
                 st.runs,
                 st.diverged,
-                f(st.j2[0], 3),
-                f(st.j2[1], 3),
-                f(st.j2[2], 3),
-                f(st.j2[3], 3),
-                f(st.j2[4], 3),
-                f(ratio(st.j2[1], st.j2[0]), 3),
-                f(st.j1[0], 2),
-                f(st.j1[1], 2),
-                f(st.j1[2], 2),
-                f(st.j1[3], 2),
-                f(st.j1[4], 2),
-                f(st.j2_vs_best[0], 3),
-                f(st.j2_vs_best[1], 3),
-                f(st.j2_vs_best[2], 3),
-                f(st.j1_vs_best[0], 3),
-                f(st.j1_vs_best[1], 3),
+                md_num(st.j2[0], 3),
+                md_num(st.j2[1], 3),
+                md_num(st.j2[2], 3),
+                md_num(st.j2[3], 3),
+                md_num(st.j2[4], 3),
+                md_num(ratio(st.j2[1], st.j2[0]), 3),
+                md_num(st.j1[0], 2),
+                md_num(st.j1[1], 2),
+                md_num(st.j1[2], 2),
+                md_num(st.j1[3], 2),
+                md_num(st.j1[4], 2),
+                md_num(st.j2_vs_best[0], 3),
+                md_num(st.j2_vs_best[1], 3),
+                md_num(st.j2_vs_best[2], 3),
+                md_num(st.j1_vs_best[0], 3),
+                md_num(st.j1_vs_best[1], 3),
                 st.j2_beats_best * 100.0,
-                f(st.j2_stable[0], 3),
-                f(st.j2_stable[1], 3)
+                md_num(st.j2_stable[0], 3),
+                md_num(st.j2_stable[1], 3)
             );
         }
     }

@@ -14,6 +14,7 @@ use rayon::prelude::*;
 use crate::catalogue::{self, RecordSet};
 use crate::config::Config;
 use crate::error::{Error, Result};
+use crate::indices::{csv_num, md_num, median, ratio, Indices, INDEX_NAMES};
 use crate::report::Summary;
 use crate::scenario::Scenario;
 
@@ -71,111 +72,6 @@ impl Role {
             Role::BestConstant => "best-constant",
             Role::Controller => "controller",
         }
-    }
-}
-
-/// The evaluation indices of one run (SI units).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Indices {
-    /// J1: peak absolute floor acceleration, max over floors (m/s²).
-    pub peak_accel: f64,
-    /// J2: RMS absolute floor acceleration, max over floors (m/s²).
-    pub rms_accel: f64,
-    /// J3: peak inter-storey drift of the storeys above floor 1, max over them (m).
-    pub peak_drift: f64,
-    /// J4: peak isolator stroke (m); 0 on the fixed base.
-    pub peak_stroke: f64,
-    /// J5: RMS isolator stroke (m).
-    pub rms_stroke: f64,
-    /// J6: peak base shear |Σ m_i a_i| (N).
-    pub peak_base_shear: f64,
-    /// J7: peak current (A).
-    pub peak_current: f64,
-    /// J8: RMS current (A).
-    pub rms_current: f64,
-    /// J9: current total variation per second (A/s).
-    pub current_tv: f64,
-    /// J10: coil energy ∫R·I² dt (J).
-    pub coil_energy: f64,
-    /// J11: time beyond the identification envelope (s).
-    pub time_outside: f64,
-    /// J12: whether the run diverged.
-    pub diverged: bool,
-}
-
-/// Names and definitions of the indices, J1 … J12, for tables.
-pub const INDEX_NAMES: [(&str, &str, &str); 12] = [
-    (
-        "J1",
-        "peak absolute floor acceleration, max over floors",
-        "m/s²",
-    ),
-    (
-        "J2",
-        "RMS absolute floor acceleration, max over floors",
-        "m/s²",
-    ),
-    (
-        "J3",
-        "peak inter-storey drift above floor 1, max over storeys",
-        "mm",
-    ),
-    ("J4", "peak isolator stroke", "mm"),
-    ("J5", "RMS isolator stroke", "mm"),
-    ("J6", "peak base shear |Σ m_i a_i|", "N"),
-    ("J7", "peak coil current", "A"),
-    ("J8", "RMS coil current", "A"),
-    (
-        "J9",
-        "current total variation per second (chattering)",
-        "A/s",
-    ),
-    ("J10", "coil energy ∫R·I² dt", "J"),
-    ("J11", "time beyond the identification envelope", "s"),
-    ("J12", "diverged (1) or not (0)", "–"),
-];
-
-impl Indices {
-    /// The indices of a run from its summary and time histories.
-    pub fn of(s: &Summary, trace: &crate::sim::Trace) -> Self {
-        let max = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(*x));
-        let rms_stroke = if s.peak_isolator_stroke_m.is_some() && !trace.is_empty() {
-            (trace.x_floor(0).map(|x| x * x).sum::<f64>() / trace.len() as f64).sqrt()
-        } else {
-            0.0
-        };
-        Self {
-            peak_accel: max(&s.peak_abs_accel_mps2),
-            rms_accel: max(&s.rms_abs_accel_mps2),
-            peak_drift: max(s.peak_drift_m.get(1..).unwrap_or(&[])),
-            peak_stroke: s.peak_isolator_stroke_m.unwrap_or(0.0),
-            rms_stroke,
-            peak_base_shear: s.peak_base_shear_n,
-            peak_current: s.peak_current_a.unwrap_or(0.0),
-            rms_current: s.rms_current_a.unwrap_or(0.0),
-            current_tv: s.current_tv_a_per_s.unwrap_or(0.0),
-            coil_energy: s.coil_energy_j.unwrap_or(0.0),
-            time_outside: s.time_outside_envelope_s.unwrap_or(0.0),
-            diverged: s.diverged_at_s.is_some(),
-        }
-    }
-
-    /// The twelve values in table order (J3–J5 in mm, J12 as 0 or 1).
-    pub fn values(&self) -> [f64; 12] {
-        [
-            self.peak_accel,
-            self.rms_accel,
-            self.peak_drift * 1e3,
-            self.peak_stroke * 1e3,
-            self.rms_stroke * 1e3,
-            self.peak_base_shear,
-            self.peak_current,
-            self.rms_current,
-            self.current_tv,
-            self.coil_energy,
-            self.time_outside,
-            f64::from(u8::from(self.diverged)),
-        ]
     }
 }
 
@@ -252,14 +148,6 @@ enum Job {
     FixedBase,
     Sweep(f64),
     Controller(String),
-}
-
-fn ratio(a: f64, b: f64) -> f64 {
-    if b > 0.0 {
-        a / b
-    } else {
-        f64::NAN
-    }
 }
 
 /// One record at one level, ready to run.
@@ -488,14 +376,6 @@ pub fn csv_header() -> Vec<String> {
     h
 }
 
-fn num(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v:e}")
-    } else {
-        String::new()
-    }
-}
-
 /// The rows as `suite.csv` text (one row per run, tidy).
 pub fn csv_text(res: &SuiteResult) -> String {
     let mut s = csv_header().join(",");
@@ -505,14 +385,14 @@ pub fn csv_text(res: &SuiteResult) -> String {
             r.record.clone(),
             r.set.label().into(),
             format!("{}", r.level_g),
-            num(r.scale),
+            csv_num(r.scale),
             r.configuration.clone(),
             r.role.label().into(),
             r.current_a.map_or(String::new(), |i| format!("{i}")),
-            r.diverged_at_s.map_or(String::new(), num),
+            r.diverged_at_s.map_or(String::new(), csv_num),
         ];
-        cells.extend(r.j.values().iter().map(|v| num(*v)));
-        cells.extend(r.vs_fixed.iter().chain(&r.vs_passive).map(|v| num(*v)));
+        cells.extend(r.j.values().iter().map(|v| csv_num(*v)));
+        cells.extend(r.vs_fixed.iter().chain(&r.vs_passive).map(|v| csv_num(*v)));
         let st = &r.stats;
         cells.extend(
             [
@@ -520,7 +400,7 @@ pub fn csv_text(res: &SuiteResult) -> String {
                 st.at_limit_fraction,
                 st.rms_force_error_n,
             ]
-            .map(num),
+            .map(csv_num),
         );
         cells.extend(
             [
@@ -533,21 +413,6 @@ pub fn csv_text(res: &SuiteResult) -> String {
         let _ = writeln!(s, "{}", cells.join(","));
     }
     s
-}
-
-/// Median (of the finite values; NaN if none).
-pub fn median(v: &[f64]) -> f64 {
-    let mut v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 /// The configurations reported in the tables: the controllers, the best constant current and
@@ -607,14 +472,6 @@ pub fn aggregate(res: &SuiteResult, set: RecordSet, level: f64) -> Vec<(String, 
         .collect()
 }
 
-fn f(v: f64, p: usize) -> String {
-    if v.is_finite() {
-        format!("{v:.p$}")
-    } else {
-        "–".into()
-    }
-}
-
 /// `summary.md`: the aggregates per set and level, then every record and level.
 pub fn summary_markdown(res: &SuiteResult, levels: &[f64]) -> String {
     let mut s = String::new();
@@ -660,14 +517,14 @@ pub fn summary_markdown(res: &SuiteResult, levels: &[f64]) -> String {
                 let _ = writeln!(
                     s,
                     "| {name} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-                    f(v[0], 2),
-                    f(v[1], 3),
-                    f(v[2], 3),
-                    f(v[3], 3),
-                    f(v[4], 3),
-                    f(v[5], 3),
-                    f(v[6], 1),
-                    f(v[7], 1),
+                    md_num(v[0], 2),
+                    md_num(v[1], 3),
+                    md_num(v[2], 3),
+                    md_num(v[3], 3),
+                    md_num(v[4], 3),
+                    md_num(v[5], 3),
+                    md_num(v[6], 1),
+                    md_num(v[7], 1),
                     v[8]
                 );
             }
@@ -711,19 +568,19 @@ pub fn summary_markdown(res: &SuiteResult, levels: &[f64]) -> String {
                 s,
                 "| {}{mark} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 label_of(r),
-                f(v[0], 2),
-                f(v[1], 3),
-                f(v[2], 2),
-                f(v[3], 2),
-                f(v[5], 0),
-                f(v[7], 2),
-                f(v[8], 1),
-                f(v[9], 1),
-                f(v[10], 2),
-                f(r.vs_fixed[0], 3),
-                f(r.vs_fixed[1], 3),
-                f(r.vs_passive[0], 3),
-                f(r.vs_passive[1], 3),
+                md_num(v[0], 2),
+                md_num(v[1], 3),
+                md_num(v[2], 2),
+                md_num(v[3], 2),
+                md_num(v[5], 0),
+                md_num(v[7], 2),
+                md_num(v[8], 1),
+                md_num(v[9], 1),
+                md_num(v[10], 2),
+                md_num(r.vs_fixed[0], 3),
+                md_num(r.vs_fixed[1], 3),
+                md_num(r.vs_passive[0], 3),
+                md_num(r.vs_passive[1], 3),
             );
         }
     }

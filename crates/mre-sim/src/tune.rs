@@ -11,7 +11,8 @@ use rayon::prelude::*;
 use crate::catalogue::{self, RecordSet};
 use crate::config::Config;
 use crate::error::{Error, Result};
-use crate::suite::{cases, median, sweep_currents, Indices};
+use crate::indices::{median, Indices};
+use crate::suite::{cases, sweep_currents};
 
 /// The index a candidate is judged by.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
