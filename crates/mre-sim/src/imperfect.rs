@@ -1,7 +1,7 @@
-//! Imperfections of the loop (DESIGN §10), each off by default: a plant apart from the
-//! controller's model (`[plant]`), sensors (`[sensors]`: noise, delay, quantisation, bias,
-//! estimated velocity), coil dynamics (`[coil] tau_s`, `slew_a_per_s`) and faults at given
-//! times (`[[faults]]`).
+//! The run-time state of the loop's imperfections (DESIGN §10): sensors (noise, delay,
+//! quantisation, bias, estimated velocity), coil dynamics (`[coil] tau_s`, `slew_a_per_s`) and
+//! faults at given times. Their configuration is pure data in [`crate::config::imperfect`];
+//! the fault reports of a run are [`crate::report::fault_reports`].
 //!
 //! [`Imperfect`] is the run-time state the closed loop ([`crate::sim::run_isolated_with`])
 //! calls at each control instant ([`Imperfect::measure`]) and each plant step

@@ -24,6 +24,7 @@ macro_rules! outln {
     };
 }
 
+pub mod batch;
 pub mod campaign;
 pub mod compare;
 pub mod export_qps;

@@ -46,7 +46,7 @@ pub fn run(args: &RecordArgs) -> anyhow::Result<()> {
             .map_or_else(|| "record".into(), |s| s.to_string_lossy().into_owned());
         PathBuf::from("out").join(format!("record-{stem}"))
     });
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    super::prepare_out_dir(&out)?;
     let periods = log_periods(0.02, 5.0, 200);
     let psa = spectrum(g, &periods, args.damping);
     let csv_path = out.join("spectrum.csv");

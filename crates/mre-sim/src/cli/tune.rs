@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use crate::cli::run::ScenarioArgs;
+use crate::cli::batch::{given_or, BatchArgs};
 use crate::tune::{self, Objective, TuneSpec};
 
 /// `mre-sim tune`.
@@ -11,28 +11,19 @@ use crate::tune::{self, Objective, TuneSpec};
 pub struct TuneArgs {
     /// The controller to tune.
     pub controller: String,
-    /// Scenario options (structure, isolator, other settings; record options unused).
+    /// Scenario, tuning records (held-out ones are refused), levels, threads, progress.
     #[command(flatten)]
-    pub scenario: ScenarioArgs,
+    pub batch: BatchArgs,
     /// A setting and the values to try, `KEY=V1,V2,…` with a dotted configuration key, e.g.
     /// `controllers.mpc.deflection_weight=10,100`; repeatable. Default: the controller's grid.
     #[arg(long = "param")]
     pub grid: Vec<String>,
-    /// Tuning records (comma-separated); default the tuning set. Held-out records are refused.
-    #[arg(long, value_delimiter = ',')]
-    pub records: Vec<String>,
-    /// Target PGAs (g, comma-separated); default 0.1,0.2,0.3.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
-    pub levels: Vec<f64>,
     /// The index to minimise (over the best constant current's): j1 (peak) or j2 (RMS).
     #[arg(long, default_value = "j2", value_parser = ["j1", "j2"])]
     pub objective: String,
     /// Output folder for `tune.md` and `tuned.toml`.
     #[arg(long, default_value = "out/tune")]
     pub out: PathBuf,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
 }
 
 fn parse_value(raw: &str) -> toml::Value {
@@ -45,7 +36,7 @@ fn parse_value(raw: &str) -> toml::Value {
 
 /// Runs `mre-sim tune`.
 pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
-    let cfg = args.scenario.config()?;
+    let cfg = args.batch.scenario.config()?;
     super::prepare_out_dir(&args.out)?;
     let mut spec = if args.grid.is_empty() {
         TuneSpec::new(&args.controller)?
@@ -64,25 +55,17 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
             })
             .collect::<anyhow::Result<_>>()?;
     }
-    if !args.records.is_empty() {
-        spec.records = args.records.clone();
-    }
-    if !args.levels.is_empty() {
-        spec.levels_g = args.levels.clone();
-    }
+    spec.records = given_or(&args.batch.records, spec.records);
+    spec.levels_g = given_or(&args.batch.levels, spec.levels_g);
     spec.objective = if args.objective == "j1" {
         Objective::PeakAccel
     } else {
         Objective::RmsAccel
     };
-    std::fs::create_dir_all(&args.out)
-        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", args.out.display()))?;
-    let bar = super::runs_bar(args.quiet);
-    let res = tune::tune(&cfg, &spec, &|total| {
-        bar.set_length(total as u64);
-        bar.inc(1);
-    })?;
-    bar.finish_and_clear();
+    let res = args
+        .batch
+        .run(|progress| tune::tune(&cfg, &spec, progress))?
+        .result;
     let md = tune::table_markdown(&spec, &res);
     let toml_text = tune::chosen_toml(&spec, &res);
     let (p_md, p_toml) = (args.out.join("tune.md"), args.out.join("tuned.toml"));
