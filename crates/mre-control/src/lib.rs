@@ -3,6 +3,8 @@
 //! The article's two-stage controller (DESIGN §5): a primary law gives the desired isolator
 //! force, a secondary inverse model turns it into a coil current, and a safety clamp keeps the
 //! current where the isolator model stays stiff. Every controller implements [`Controller`].
+//! "DESIGN §n", here and throughout the crate, means section n of the project's design
+//! document, `docs/design.md` in the repository.
 //!
 //! Table of contents:
 //! - [`controller`]: the measurement, the command and the [`Controller`] trait;

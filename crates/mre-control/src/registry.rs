@@ -88,8 +88,9 @@ pub struct InverseConfig {
     /// by no more than this, or than the inverse's current does) and of the saturation test.
     /// 0 turns the energy rule off. Default [`DEFAULT_FORCE_TOLERANCE_N`].
     pub force_tolerance_n: f64,
-    /// Stroke guard (m): beyond it, while the stroke grows, the wanted force is the band's
-    /// edge opposing the motion (see `TwoStage::with_stroke_guard`). 0 turns it off.
+    /// Stroke guard (m): beyond it, while the stroke grows, the current is capped at
+    /// `s·I_safe(x)`, `s` falling from 1 here to 0 at twice this stroke (see
+    /// `TwoStage::with_stroke_guard`). 0 turns it off.
     /// Default [`DEFAULT_STROKE_GUARD_M`].
     pub stroke_guard_m: f64,
 }

@@ -1,6 +1,10 @@
 //! # mre-fit: the offline pipelines (campaign, identification, training)
 //!
-//! What is computed once, before a closed-loop run (`std`). Table of contents:
+//! What is computed once, before a closed-loop run (`std`). "DESIGN §n", here and throughout
+//! the crate, means section n of the project's design document, `docs/design.md` in the
+//! repository.
+//!
+//! Table of contents:
 //! - [`campaign`]: the synthetic bench-test campaign and its files (`tests.csv`,
 //!   `inverse.csv`, `campaign.json`, `params.json`);
 //! - [`identify`]: identification of the isolator's eight parameters from bench tests

@@ -1,7 +1,8 @@
 //! # mre-model: the physics of a BTU-MRE base-isolated rack cabinet
 //!
-//! Everything here follows `DESIGN.md` §1–3 of the project: SI units (m, s, kg, N, A),
-//! coordinates relative to the ground, floor 1 resting on the isolator.
+//! Everything here follows DESIGN §1–§3: SI units (m, s, kg, N, A), coordinates relative to
+//! the ground, floor 1 resting on the isolator. "DESIGN §n", here and throughout the crate,
+//! means section n of the project's design document, `docs/design.md` in the repository.
 //! The crate is `no_std` (enable the default `std` feature on a host) and generic over the
 //! float type ([`Real`]: `f32` on a microcontroller, `f64` on a host).
 //!

@@ -2,7 +2,11 @@
 //!
 //! No physics is written here: every number comes from `mre_model`, `mre_control` and
 //! `mre_sim`. This crate builds the extension `mre._mre`; the Python package `mre`
-//! (`python/mre/`) adds the result objects, pandas and matplotlib helpers. Table of contents:
+//! (`python/mre/`) adds the result objects, pandas and matplotlib helpers. "DESIGN §n", here
+//! and in the Python package, means section n of the project's design document,
+//! `docs/design.md` in the repository.
+//!
+//! Table of contents:
 //! - [`errors`]: Rust errors as `mre.MreError` (ValueError) and `mre.MreFileError` (OSError);
 //! - [`arrays`]: broadcasting element-wise maps, finiteness checks, arrays out;
 //! - [`record`]: `Record`, `load_record`, `el_centro`;
@@ -10,7 +14,8 @@
 //! - [`config`]: configuration from a TOML path or a dict, keyword settings;
 //! - [`simulate`]: closed-loop runs (`_simulate`, `_compare`), GIL released;
 //! - [`controller`]: `Controller` stepped from Python, `Plant` (the RK4 plant);
-//! - [`identify`]: the hybrid-GA identification from a `tests.csv` file;
+//! - [`identify`]: identification from a `tests.csv` file (bounded linear least squares by
+//!   default, the article's hybrid GA + Levenberg–Marquardt with `method="hga"`);
 //! - [`train`]: training the neural-network inverse model;
 //! - [`args`]: Python arguments to Rust values (a TypeError naming the argument);
 //! - [`interrupt`]: long calls that Ctrl-C stops;

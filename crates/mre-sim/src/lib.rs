@@ -1,6 +1,9 @@
 //! # mre-sim: records, closed-loop runs, comparisons and reports
 //!
-//! The host side of the toolkit (`std`). Table of contents:
+//! The host side of the toolkit (`std`). "DESIGN §n", here and throughout the crate, means
+//! section n of the project's design document, `docs/design.md` in the repository.
+//!
+//! Table of contents:
 //! - [`error`]: the library's [`Error`] (path, line, key and cause kept) and [`error::report`];
 //! - [`record`]: ground-motion records (PEER AT2, CSV with units), resolved by name or path;
 //! - [`catalogue`]: the bundled records, their provenance and the tuning / held-out split;

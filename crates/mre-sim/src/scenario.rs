@@ -1,7 +1,9 @@
 //! A scenario: the configuration with its record loaded, ready to run any controller on it.
 //!
 //! The structure's number of floors (1 to [`MAX_FLOORS`]) is known only at run time; it
-//! is turned into the const generics of the core in one place, [`Scenario::run_with`].
+//! is turned into the const generics of the core in one place, the `with_floors!` macro
+//! below, through which [`Scenario::run`], [`Scenario::run_external`],
+//! [`Scenario::first_periods`] and the structure check dispatch to their `<N, 2N>` instance.
 
 use std::path::Path;
 

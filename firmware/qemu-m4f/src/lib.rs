@@ -2,7 +2,8 @@
 //! RK4 at 1 ms), the El Centro record in flash, and the controller (fixed-size MPC + neural
 //! inverse, `f32`) every 5 ms. `no_std`, no allocator: the same code runs on the Cortex-M4F
 //! under QEMU (`src/bin/demo.rs`) and on the host (`tests/host.rs`), and both print the same
-//! hash of the current sequence.
+//! hash of the current sequence. The platform facts it relies on are DESIGN §11 ("DESIGN §n"
+//! means section n of the project's design document, `docs/design.md`).
 #![no_std]
 // Halting loops after the semihosting exit; index loops over fixed arrays.
 #![allow(clippy::empty_loop, clippy::needless_range_loop)]

@@ -13,8 +13,8 @@
 //!
 //! ```text
 //! cargo build --release -p mre-sim
-//! target/release/mre-sim campaign --preset wide --out target/campaign-wide --seed 1
-//! target/release/mre-sim train --data target/campaign-wide/inverse.csv --out data/nn_inverse.json --seeds 1..10 --report data/nn_training --quiet
+//! target/release/mre-sim campaign --preset article --out target/campaign-article --seed 1
+//! target/release/mre-sim train --data target/campaign-article/inverse.csv --out data/nn_inverse.json --seeds 1..10 --report data/nn_training --quiet
 //! target/release/mre-sim gen-weights --weights data/nn_inverse.json --out crates/mre-control/src/nn/default_weights.rs
 //! ```
 //!
