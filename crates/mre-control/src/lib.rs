@@ -7,6 +7,7 @@
 //! Table of contents:
 //! - [`controller`]: the measurement, the command and the [`Controller`] trait;
 //! - [`inverse`]: inverse models (force → current) behind [`InverseModel`], the analytic one here;
+//! - [`nmpc`]: the current-input nonlinear MPC (real-time iteration on the device's own model);
 //! - [`nn`]: the neural-network inverse model: fixed-size MLP inference, weights, [`NnInverse`];
 //! - [`two_stage`]: a [`PrimaryLaw`] (desired force) joined to an inverse model and the safety clamp;
 //! - [`baselines`]: the literature's controllers (passive, on-off, Lyapunov, clipped-optimal, LQR + inverse, sliding mode);
@@ -25,6 +26,7 @@ pub mod controller;
 pub mod embedded;
 pub mod inverse;
 pub mod mpc;
+pub mod nmpc;
 pub mod nn;
 #[cfg(feature = "std")]
 pub mod registry;

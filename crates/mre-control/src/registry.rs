@@ -17,6 +17,7 @@ use crate::baselines::{
 use crate::controller::{Command, Controller, Measurement};
 use crate::inverse::AnalyticInverse;
 use crate::mpc::{AnyMpc, BandMode, MpcError, MpcSettings};
+use crate::nmpc::{Nmpc, NmpcSettings, NMPC_HORIZON};
 use crate::nn::{LoadError, NnGuard, NnInverse};
 use crate::two_stage::{TwoStage, DEFAULT_FORCE_TOLERANCE_N, DEFAULT_STROKE_GUARD_M};
 
@@ -28,10 +29,14 @@ pub const MPC_ANALYTIC: &str = "mpc-analytic";
 /// a controller; accepted wherever a controller name is.
 pub const FIXED_BASE: &str = "fixed-base";
 
+/// The current-input nonlinear MPC (DESIGN §13).
+pub const NMPC: &str = crate::nmpc::NMPC;
+
 /// Every controller name [`build`] accepts, in table order (the fixed base is not one).
-pub const NAMES: [&str; 8] = [
+pub const NAMES: [&str; 9] = [
     MPC_NN,
     MPC_ANALYTIC,
+    NMPC,
     baselines::PASSIVE,
     baselines::ON_OFF,
     baselines::LYAPUNOV,
@@ -78,6 +83,8 @@ pub struct ControllersConfig {
     pub nn: NnConfig,
     /// The secondary stage of `mpc-nn` and `mpc-analytic`: energy rule and saturation test.
     pub inverse: InverseConfig,
+    /// `nmpc`: the current-input nonlinear MPC (its `ts` is the run's control period).
+    pub nmpc: NmpcSettings,
 }
 
 /// Settings of the secondary stage shared by `mpc-nn` and `mpc-analytic`.
@@ -212,6 +219,8 @@ pub enum AnyController<const F: usize, const S: usize> {
     MpcNn(TwoStage<AnyMpc<F, S>, NnInverse<f64>, f64>),
     /// `mpc-analytic`.
     MpcAnalytic(TwoStage<AnyMpc<F, S>, AnalyticInverse<f64>, f64>),
+    /// `nmpc`.
+    Nmpc(Nmpc<f64, F, NMPC_HORIZON>),
 }
 
 impl<const F: usize, const S: usize> Controller<f64, F> for AnyController<F, S> {
@@ -220,6 +229,7 @@ impl<const F: usize, const S: usize> Controller<f64, F> for AnyController<F, S> 
             AnyController::Baseline(c) => Controller::<f64, F>::name(c),
             AnyController::MpcNn(c) => Controller::<f64, F>::name(c),
             AnyController::MpcAnalytic(c) => Controller::<f64, F>::name(c),
+            AnyController::Nmpc(c) => Controller::<f64, F>::name(c),
         }
     }
 
@@ -228,6 +238,7 @@ impl<const F: usize, const S: usize> Controller<f64, F> for AnyController<F, S> 
             AnyController::Baseline(c) => c.step(m),
             AnyController::MpcNn(c) => c.step(m),
             AnyController::MpcAnalytic(c) => c.step(m),
+            AnyController::Nmpc(c) => c.step(m),
         }
     }
 
@@ -236,6 +247,7 @@ impl<const F: usize, const S: usize> Controller<f64, F> for AnyController<F, S> 
             AnyController::Baseline(c) => Controller::<f64, F>::reset(c),
             AnyController::MpcNn(c) => Controller::<f64, F>::reset(c),
             AnyController::MpcAnalytic(c) => Controller::<f64, F>::reset(c),
+            AnyController::Nmpc(c) => Controller::<f64, F>::reset(c),
         }
     }
 }
@@ -260,6 +272,9 @@ pub fn build<const F: usize, const S: usize>(
                 name: known,
                 source,
             });
+    }
+    if name == NMPC {
+        return build_nmpc(cfg, isolator, btu, building, ts);
     }
     let mpc_name = match name {
         MPC_NN => MPC_NN,
@@ -313,6 +328,29 @@ pub fn build<const F: usize, const S: usize>(
             .with_force_tolerance(tol)
             .with_stroke_guard(guard),
     ))
+}
+
+/// Builds `nmpc` (the prediction model is the run's isolator, BTU and building).
+fn build_nmpc<const F: usize, const S: usize>(
+    cfg: &ControllersConfig,
+    isolator: Isolator<f64>,
+    btu: Btu<f64>,
+    building: ShearBuilding<f64, F>,
+    ts: f64,
+) -> Result<AnyController<F, S>, RegistryError> {
+    let mut ns = cfg.nmpc;
+    if ns.ts != NmpcSettings::default().ts && (ns.ts - ts).abs() > 1e-12 {
+        return Err(RegistryError::PeriodMismatch { mpc_ts: ns.ts, ts });
+    }
+    ns.ts = ts;
+    let plant = mre_model::IsolatedPlant {
+        building,
+        isolator,
+        btu,
+    };
+    Nmpc::new(&ns, plant)
+        .map(AnyController::Nmpc)
+        .map_err(|source| RegistryError::Mpc { name: NMPC, source })
 }
 
 /// The semi-active band option of the MPC, for labels such as `mpc-nn-band-none`.

@@ -68,6 +68,18 @@ impl<T: Real> Btu<T> {
     pub fn force(&self, v: T) -> T {
         self.mu * self.weight_n * (v / self.v_eps).tanh()
     }
+
+    /// Sign-regularisation velocity v_ε (m/s).
+    pub fn v_eps(&self) -> T {
+        self.v_eps
+    }
+
+    /// Slope `dF_BTU/dv = μ·W·(1 − tanh²(v / v_ε)) / v_ε` (N·s/m) at velocity `v` (m/s).
+    #[inline]
+    pub fn slope(&self, v: T) -> T {
+        let t = (v / self.v_eps).tanh();
+        self.mu * self.weight_n * (T::one() - t * t) / self.v_eps
+    }
 }
 
 #[cfg(test)]

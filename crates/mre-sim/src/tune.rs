@@ -20,13 +20,24 @@ pub enum Objective {
     PeakAccel,
     /// J2, the RMS floor acceleration (the default: semi-active control wins on RMS first).
     RmsAccel,
+    /// The mean of J1 and J2, each over its own best constant current (the lowest J1 and the
+    /// lowest J2 of the sweep): peaks and RMS weighed alike.
+    PeakAndRms,
 }
 
 impl Objective {
     fn of(self, j: &Indices) -> f64 {
         match self {
             Objective::PeakAccel => j.peak_accel,
-            Objective::RmsAccel => j.rms_accel,
+            Objective::RmsAccel | Objective::PeakAndRms => j.rms_accel,
+        }
+    }
+
+    /// The score of a run against its case's reference.
+    fn ratio(self, j: &Indices, r: &Reference) -> f64 {
+        match self {
+            Objective::PeakAndRms => 0.5 * (j.peak_accel / r.best_j1 + j.rms_accel / r.best_j2),
+            _ => self.of(j) / r.of_j1_best,
         }
     }
 
@@ -35,8 +46,20 @@ impl Objective {
         match self {
             Objective::PeakAccel => "J1",
             Objective::RmsAccel => "J2",
+            Objective::PeakAndRms => "(J1+J2)/2",
         }
     }
+}
+
+/// The constant-current references of one case.
+#[derive(Debug, Clone, Copy)]
+struct Reference {
+    /// The objective of the J1-best constant current.
+    of_j1_best: f64,
+    /// The lowest J1 of the sweep.
+    best_j1: f64,
+    /// The lowest J2 of the sweep.
+    best_j2: f64,
 }
 
 /// What to tune.
@@ -76,6 +99,14 @@ pub fn default_grid(controller: &str) -> Option<Vec<(String, Vec<toml::Value>)>>
                 "controllers.inverse.stroke_guard_m".into(),
                 f(&[0.0, 0.008, 0.010]),
             ),
+        ]),
+        "nmpc" => Some(vec![
+            ("controllers.nmpc.weight_rate".into(), f(&[2.0, 10.0, 50.0])),
+            (
+                "controllers.nmpc.weight_stroke".into(),
+                f(&[1.0, 10.0, 100.0]),
+            ),
+            ("controllers.nmpc.stroke_soft_m".into(), f(&[0.005, 0.008])),
         ]),
         "lqr-inverse" => Some(vec![(
             "controllers.lqr_inverse.weights.w_deflection".into(),
@@ -198,10 +229,11 @@ pub fn tune(
     };
     // The reference of each case: the objective of the best constant current (the lowest
     // J1 among the sweep runs that did not diverge, as in the suite).
-    let refs: Vec<f64> = cs
+    let refs: Vec<Reference> = cs
         .par_iter()
         .map(|case| {
             let mut choice = (f64::INFINITY, f64::NAN);
+            let mut best_j2 = f64::INFINITY;
             for &i in &sweep {
                 let mut sc = case.scenario.clone();
                 sc.config.controllers.passive.current_a = i;
@@ -211,8 +243,15 @@ pub fn tune(
                 if !j.diverged && j.peak_accel < choice.0 {
                     choice = (j.peak_accel, spec.objective.of(&j));
                 }
+                if !j.diverged {
+                    best_j2 = best_j2.min(j.rms_accel);
+                }
             }
-            Ok(choice.1)
+            Ok(Reference {
+                of_j1_best: choice.1,
+                best_j1: choice.0,
+                best_j2,
+            })
         })
         .collect::<Result<_>>()?;
     let work: Vec<(usize, usize)> = (0..configs.len())
@@ -237,7 +276,7 @@ pub fn tune(
             let ratios: Vec<f64> = js
                 .iter()
                 .zip(&refs)
-                .map(|(j, r)| spec.objective.of(j) / r)
+                .map(|(j, r)| spec.objective.ratio(j, r))
                 .collect();
             Candidate {
                 settings,

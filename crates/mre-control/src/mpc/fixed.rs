@@ -98,6 +98,26 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
     }
 }
 
+impl<T: Real, const N: usize> FixedQp<T, N> {
+    /// Replaces the Hessian (a QP whose Hessian changes every step, such as the nonlinear
+    /// MPC's Gauss–Newton one), keeping the previous active set for the warm start. Costs one
+    /// `N × N` Cholesky factorisation and inverse, on the stack. On a Hessian that is not
+    /// symmetric positive definite the solver is left as it was and
+    /// [`MpcError::NotPositiveDefinite`] returned.
+    pub fn set_hessian(&mut self, h: &SMatrix<T, N, N>) -> Result<(), MpcError> {
+        if !h.iter().all(|v| v.is_finite()) {
+            return Err(MpcError::NotPositiveDefinite);
+        }
+        let chol = nalgebra::Cholesky::new(*h).ok_or(MpcError::NotPositiveDefinite)?;
+        let m = chol.inverse();
+        if !m.iter().all(|v| v.is_finite()) {
+            return Err(MpcError::NotPositiveDefinite);
+        }
+        self.minv = m;
+        Ok(())
+    }
+}
+
 impl<T: Real, const N: usize, M: Borrow<SMatrix<T, N, N>>> FixedQp<T, N, M> {
     /// Sets the solver up from the inverse Hessian `M = H⁻¹`, computed elsewhere (on the
     /// host, for constants in flash). Checks that it is finite with a positive diagonal

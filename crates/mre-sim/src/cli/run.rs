@@ -78,8 +78,8 @@ pub struct RunArgs {
     /// Scenario options.
     #[command(flatten)]
     pub scenario: ScenarioArgs,
-    /// `fixed-base`, or a controller of the isolator: mpc-nn, mpc-analytic, passive, on-off,
-    /// lyapunov, clipped-optimal, lqr-inverse, sliding-mode.
+    /// `fixed-base`, or a controller of the isolator: mpc-nn, mpc-analytic, nmpc, passive,
+    /// on-off, lyapunov, clipped-optimal, lqr-inverse, sliding-mode.
     #[arg(long, default_value = "passive")]
     pub controller: String,
     /// Constant current (A) for `--controller passive`. Overrides the config (default 0).

@@ -24,8 +24,9 @@ pub struct TuneArgs {
     /// Target PGAs (g, comma-separated); default 0.1,0.2,0.3.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub levels: Vec<f64>,
-    /// The index to minimise (over the best constant current's): j1 (peak) or j2 (RMS).
-    #[arg(long, default_value = "j2", value_parser = ["j1", "j2"])]
+    /// The index to minimise (over the best constant current's): j1 (peak), j2 (RMS) or j1j2
+    /// (their mean, each over its own best constant current).
+    #[arg(long, default_value = "j2", value_parser = ["j1", "j2", "j1j2"])]
     pub objective: String,
     /// Output folder for `tune.md` and `tuned.toml`.
     #[arg(long, default_value = "out/tune")]
@@ -70,10 +71,10 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     if !args.levels.is_empty() {
         spec.levels_g = args.levels.clone();
     }
-    spec.objective = if args.objective == "j1" {
-        Objective::PeakAccel
-    } else {
-        Objective::RmsAccel
+    spec.objective = match args.objective.as_str() {
+        "j1" => Objective::PeakAccel,
+        "j1j2" => Objective::PeakAndRms,
+        _ => Objective::RmsAccel,
     };
     std::fs::create_dir_all(&args.out)
         .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", args.out.display()))?;

@@ -1,0 +1,406 @@
+//! The nonlinear MPC's control law: one real-time iteration (RTI) per control period.
+//!
+//! Each period: shift the previous plan by one step (the last move repeated); predict from the
+//! measured state along it with the plant's RK4 and its sensitivities ([`super::model`]);
+//! form the Gauss–Newton QP in the plan's correction `δ` (floor accelerations, current
+//! changes, current level, stroke beyond the soft bound, each a weighted residual), with the
+//! box `0 ≤ u_j ≤ min(i_max, I_safe(x̂_j))` along the horizon at the predicted strokes and the
+//! rate rows `|u_j − u_{j−1}| ≤ du_max`; solve it once on the fixed-size backend, warm-started
+//! from the previous active set shifted; apply the first move through the isolator's own safety
+//! clamp at the measured stroke.
+//!
+//! The clamp along the horizon is the safe current at the stroke the linearisation predicts
+//! (held over the correction: a zeroth-order linearisation, renewed every period); the first
+//! move is clamped exactly, at the measured stroke, through `Isolator::clamp_current`.
+//!
+//! Fallback (DESIGN §5.1, counted in the run's `fallbacks` and `solver_failures`): when the
+//! prediction is not finite, the Hessian is not positive definite or the QP does not end
+//! solved, the step takes the previous plan's next move (clamped), `Fallback::PreviousPlan`;
+//! after `N` failed steps in a row, or without a plan, 0 A (the passive-off isolator),
+//! `Fallback::Passive`.
+
+use mre_model::{c, IsolatedPlant, Real, State};
+use nalgebra::SMatrix;
+
+use super::model::{linearise, LinearPart, Linearisation};
+use super::settings::NmpcSettings;
+use crate::controller::{Command, Controller, Diagnostics, Fallback, Measurement, SolveStatus};
+use crate::mpc::{
+    iteration_cap, FixedOptions, FixedQp, MpcError, Preview, QpSolution, QpStep, WarmStart,
+};
+
+/// Registry name of the nonlinear MPC.
+pub const NMPC: &str = "nmpc";
+
+/// The weights and scales of the objective in the controller's float type.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Weights<T> {
+    /// `weight_accel / accel_ref²`.
+    acc: T,
+    /// `weight_rate / rate_ref²`.
+    rate: T,
+    /// `weight_current / current_ref²`.
+    cur: T,
+    /// `weight_stroke / stroke_ref²`.
+    stroke: T,
+    stroke_soft: T,
+    du_max: T,
+}
+
+/// The current-input nonlinear MPC (DESIGN §13) for `F` floors over a horizon of `N` periods.
+/// `step` is allocation-free; everything lives in the struct.
+#[derive(Debug, Clone)]
+pub struct Nmpc<T, const F: usize, const N: usize> {
+    plant: IsolatedPlant<T, F>,
+    lin_part: LinearPart<T, F>,
+    w: Weights<T>,
+    ts: T,
+    substeps: usize,
+    preview: Preview,
+    i_max: T,
+    qp: FixedQp<T, N>,
+    /// The current plan (A) and whether it is one.
+    plan: [T; N],
+    have_plan: bool,
+    /// The last applied current (A).
+    u_prev: T,
+    failures_in_a_row: usize,
+    lin: Linearisation<T, F, N>,
+    sol: QpSolution<T, N>,
+}
+
+/// A QP of one RTI step, for the converged reference and for tests: the Hessian, the step data
+/// and the plan it corrects.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RtiQp<T, const N: usize> {
+    /// Gauss–Newton Hessian in the correction `δ`.
+    pub h: SMatrix<T, N, N>,
+    /// Linear term, bounds of `δ` and of its changes.
+    pub step: QpStep<T, N>,
+    /// The plan the correction applies to (A).
+    pub base: [T; N],
+}
+
+impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
+    /// Builds the controller for the plant model `plant` (the isolator's force law, its limits
+    /// and safety clamp, the BTU and the building). Errors name the bad setting.
+    pub fn new(s: &NmpcSettings, plant: IsolatedPlant<T, F>) -> Result<Self, MpcError> {
+        s.validate()?;
+        if N < 2 {
+            return Err(MpcError::Horizon {
+                got: N,
+                expected: "at least 2",
+            });
+        }
+        let sq = |x: f64| x * x;
+        let w = Weights {
+            acc: c(s.weight_accel / sq(s.accel_ref)),
+            rate: c(s.weight_rate / sq(s.rate_ref_a)),
+            cur: c(s.weight_current / sq(s.current_ref_a)),
+            stroke: c(s.weight_stroke / sq(s.stroke_ref_m)),
+            stroke_soft: c(s.stroke_soft_m),
+            du_max: c(s.du_max_a),
+        };
+        let opts = FixedOptions {
+            max_iter: if s.max_iter == 0 {
+                iteration_cap(N)
+            } else {
+                s.max_iter
+            },
+            tol: c(1e-9),
+        };
+        let qp = FixedQp::new(&SMatrix::<T, N, N>::identity(), opts)?;
+        Ok(Self {
+            lin_part: LinearPart::of(&plant),
+            i_max: plant.isolator.limits().i_max,
+            plant,
+            w,
+            ts: c(s.ts),
+            substeps: s.substeps,
+            preview: s.preview,
+            qp,
+            plan: [T::zero(); N],
+            have_plan: false,
+            u_prev: T::zero(),
+            failures_in_a_row: 0,
+            lin: Linearisation::default(),
+            sol: QpSolution::default(),
+        })
+    }
+
+    /// The plant model the prediction integrates.
+    pub fn plant(&self) -> &IsolatedPlant<T, F> {
+        &self.plant
+    }
+
+    /// The plan of the last step (A), `u_0` first.
+    pub fn plan(&self) -> &[T; N] {
+        &self.plan
+    }
+
+    /// The prediction of the last step (along the shifted plan it linearised about).
+    pub fn linearisation(&self) -> &Linearisation<T, F, N> {
+        &self.lin
+    }
+
+    /// The ground acceleration the prediction assumes from a measured one.
+    fn preview_ag(&self, ag: T) -> T {
+        match self.preview {
+            Preview::Hold => ag,
+            Preview::Zero => T::zero(),
+        }
+    }
+
+    /// The plan the next step linearises about: the previous one shifted by a period.
+    pub fn shifted_plan(&self) -> [T; N] {
+        if !self.have_plan {
+            return [self.u_prev; N];
+        }
+        let mut b = [T::zero(); N];
+        for j in 0..N {
+            b[j] = self.plan[(j + 1).min(N - 1)];
+        }
+        b
+    }
+
+    /// Predicts from state `z` along `base` (held ground acceleration `ag`) into `lin`.
+    fn predict_into(
+        &self,
+        z: &State<T, F>,
+        ag: T,
+        base: &[T; N],
+        lin: &mut Linearisation<T, F, N>,
+    ) {
+        let g = self.preview_ag(ag);
+        linearise(
+            &self.plant,
+            &self.lin_part,
+            z,
+            base,
+            self.ts,
+            self.substeps,
+            |_, _| [g; 3],
+            true,
+            lin,
+        );
+    }
+
+    /// The Gauss–Newton QP in the correction of `base`, from a linearisation along it, with
+    /// `u_prev` (A) the current applied in the previous period.
+    pub fn build_qp(&self, lin: &Linearisation<T, F, N>, base: &[T; N], u_prev: T) -> RtiQp<T, N> {
+        let w = &self.w;
+        let mut h = SMatrix::<T, N, N>::zeros();
+        let mut step = QpStep::new(self.i_max, w.du_max);
+        // Floor accelerations: r = a (target 0), row ∂a/∂u.
+        for j in 0..N {
+            for f in 0..F {
+                let row = &lin.d_accel[j][f];
+                let r = lin.accel[j][f];
+                for k in 0..=j {
+                    step.g[k] += w.acc * row[k] * r;
+                    let wk = w.acc * row[k];
+                    for l in 0..=k {
+                        h[(k, l)] += wk * row[l];
+                    }
+                }
+            }
+            // Stroke beyond the soft bound (Gauss–Newton on the active side at the base).
+            let x = lin.x1_end[j];
+            let excess = x.abs() - w.stroke_soft;
+            if excess > T::zero() && w.stroke > T::zero() {
+                let sgn = if x > T::zero() { T::one() } else { -T::one() };
+                let row = &lin.d_x1_end[j];
+                for k in 0..=j {
+                    step.g[k] += w.stroke * sgn * row[k] * excess;
+                    let wk = w.stroke * row[k];
+                    for l in 0..=k {
+                        h[(k, l)] += wk * row[l];
+                    }
+                }
+            }
+        }
+        // Current level and changes (linear residuals).
+        for j in 0..N {
+            h[(j, j)] += w.cur;
+            step.g[j] += w.cur * base[j];
+            let before = if j == 0 { u_prev } else { base[j - 1] };
+            let d = base[j] - before;
+            h[(j, j)] += w.rate;
+            step.g[j] += w.rate * d;
+            if j > 0 {
+                h[(j - 1, j - 1)] += w.rate;
+                h[(j, j - 1)] -= w.rate;
+                step.g[j - 1] -= w.rate * d;
+            }
+        }
+        for k in 0..N {
+            for l in 0..k {
+                h[(l, k)] = h[(k, l)];
+            }
+        }
+        // Box along the horizon: 0 ≤ u_j ≤ min(i_max, I_safe(x̂_j)).
+        for j in 0..N {
+            let cap = self
+                .plant
+                .isolator
+                .safe_current(lin.x1_start[j])
+                .min(self.i_max);
+            step.lo[j] = -base[j];
+            step.hi[j] = cap - base[j];
+            if j > 0 {
+                let d = base[j] - base[j - 1];
+                step.rate_lo[j] = -w.du_max - d;
+                step.rate_hi[j] = w.du_max - d;
+            }
+        }
+        // The first move's rate row folds into its box; the physical box wins if they part.
+        let lo0 = step.lo[0].max(u_prev - w.du_max - base[0]);
+        let hi0 = step.hi[0].min(u_prev + w.du_max - base[0]);
+        if lo0 <= hi0 {
+            step.lo[0] = lo0;
+            step.hi[0] = hi0;
+        }
+        // Widen rate rows that the box makes unreachable (a shifted plan beyond a new cap).
+        for j in 1..N {
+            let dmin = step.lo[j] - step.hi[j - 1];
+            let dmax = step.hi[j] - step.lo[j - 1];
+            step.rate_lo[j] = step.rate_lo[j].min(dmax);
+            step.rate_hi[j] = step.rate_hi[j].max(dmin);
+        }
+        RtiQp {
+            h,
+            step,
+            base: *base,
+        }
+    }
+
+    /// One RTI from state `z` with measured ground acceleration `ag`, linearising about
+    /// `base`; the corrected plan in `out`. Updates the solver's warm start.
+    fn iterate(
+        &mut self,
+        z: &State<T, F>,
+        ag: T,
+        base: &[T; N],
+        out: &mut [T; N],
+    ) -> (SolveStatus, u32) {
+        let mut lin = core::mem::take(&mut self.lin);
+        self.predict_into(z, ag, base, &mut lin);
+        self.lin = lin;
+        if !self.lin.is_finite() {
+            return (SolveStatus::NumericalError, 0);
+        }
+        let qp = self.build_qp(&self.lin, base, self.u_prev);
+        if self.qp.set_hessian(&qp.h).is_err() {
+            return (SolveStatus::NumericalError, 0);
+        }
+        self.qp
+            .solve_data(&qp.step, WarmStart::Shifted, &mut self.sol);
+        if self.sol.status != SolveStatus::Solved {
+            return (self.sol.status, self.sol.iterations);
+        }
+        for j in 0..N {
+            let cap = self
+                .plant
+                .isolator
+                .safe_current(self.lin.x1_start[j])
+                .min(self.i_max);
+            out[j] = (base[j] + self.sol.u[j]).max(T::zero()).min(cap);
+        }
+        (SolveStatus::Solved, self.sol.iterations)
+    }
+}
+
+impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N> {
+    fn name(&self) -> &'static str {
+        NMPC
+    }
+
+    fn step(&mut self, m: &Measurement<T, F>) -> Command<T> {
+        if !m.is_finite() {
+            return Command::safe();
+        }
+        let base = self.shifted_plan();
+        let mut plan = base;
+        let (status, iterations) = self.iterate(&m.state, m.ag, &base, &mut plan);
+        let x1 = m.state.x[0];
+        let mut diag = Diagnostics {
+            status,
+            iterations,
+            ..Diagnostics::default()
+        };
+        let wanted;
+        if status == SolveStatus::Solved {
+            self.failures_in_a_row = 0;
+            self.plan = plan;
+            self.have_plan = true;
+            wanted = plan[0];
+        } else {
+            self.failures_in_a_row += 1;
+            if self.have_plan && self.failures_in_a_row <= N {
+                diag.fallback = Fallback::PreviousPlan;
+                self.plan = base;
+                wanted = base[0];
+            } else {
+                diag.fallback = Fallback::Passive;
+                self.have_plan = false;
+                wanted = T::zero();
+            }
+        }
+        let current = self.plant.isolator.clamp_current(x1, wanted);
+        diag.clamped = current < wanted - c::<T>(1e-9);
+        self.u_prev = current;
+        Command {
+            current,
+            force_desired: None,
+            diag,
+        }
+    }
+
+    fn reset(&mut self) {
+        self.plan = [T::zero(); N];
+        self.have_plan = false;
+        self.u_prev = T::zero();
+        self.failures_in_a_row = 0;
+        self.qp.forget();
+    }
+}
+
+/// Host reference (`std`): the same NLP as one RTI step, iterated to convergence (full
+/// Gauss–Newton SQP steps from `base` at the frozen state `z`, each QP solved by `solve`),
+/// up to `max_iter` iterations or until the largest correction is below `tol` (A). Returns the
+/// converged plan and the iterations taken, or `None` when a QP fails.
+#[cfg(feature = "std")]
+#[allow(clippy::too_many_arguments)]
+pub fn converged_plan<const F: usize, const N: usize>(
+    ctl: &Nmpc<f64, F, N>,
+    z: &State<f64, F>,
+    ag: f64,
+    base: &[f64; N],
+    u_prev: f64,
+    max_iter: usize,
+    tol: f64,
+    mut solve: impl FnMut(&RtiQp<f64, N>) -> Option<[f64; N]>,
+) -> Option<([f64; N], usize)> {
+    let mut plan = *base;
+    let mut lin = Linearisation::<f64, F, N>::default();
+    for it in 1..=max_iter {
+        ctl.predict_into(z, ag, &plan, &mut lin);
+        let qp = ctl.build_qp(&lin, &plan, u_prev);
+        let d = solve(&qp)?;
+        let mut step = 0.0_f64;
+        for j in 0..N {
+            let cap = ctl
+                .plant
+                .isolator
+                .safe_current(lin.x1_start[j])
+                .min(ctl.i_max);
+            let next = (plan[j] + d[j]).clamp(0.0, cap);
+            step = step.max((next - plan[j]).abs());
+            plan[j] = next;
+        }
+        if step < tol {
+            return Some((plan, it));
+        }
+    }
+    Some((plan, max_iter))
+}

@@ -1,0 +1,23 @@
+//! Current-input nonlinear MPC (DESIGN §13): the controller that sees the device.
+//!
+//! The decision variables are the coil currents over the horizon; the prediction is the
+//! plant's own RK4 of the device's force law and the BTU on the building; the safety clamp
+//! `I_j ≤ I_safe(x̂_j)` bounds every current of the horizon. Real-time iteration: one
+//! Gauss–Newton QP per period on the fixed-size `no_std` backend.
+//!
+//! Table of contents:
+//! - [`settings`]: [`NmpcSettings`] (serde, documented defaults), validation;
+//! - [`model`]: the prediction and its forward sensitivities through the RK4 stages;
+//! - [`controller`]: the [`Nmpc`] law (RTI, fallbacks) and the host reference that iterates the
+//!   same NLP to convergence ([`controller::converged_plan`], `std`).
+
+// Dense linear algebra on fixed arrays reads best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+pub mod controller;
+pub mod model;
+pub mod settings;
+
+pub use controller::{Nmpc, RtiQp, NMPC};
+pub use model::{linearise, LinearPart, Linearisation};
+pub use settings::{NmpcSettings, MAX_SUBSTEPS, NMPC_HORIZON};

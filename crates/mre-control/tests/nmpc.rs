@@ -1,0 +1,323 @@
+//! The current-input nonlinear MPC (DESIGN §13): its prediction is the plant's RK4, its
+//! sensitivities are the derivatives of that prediction, its currents stay inside the bounds
+//! and the clamp along the whole run, and one real-time iteration's first move is close to the
+//! first move of the same NLP iterated to convergence (Clarabel on every SQP step).
+
+mod mpc_support;
+
+use mpc_support::*;
+use mre_control::mpc::{ClarabelQp, CondensedQp, QpSolution};
+use mre_control::nmpc::{self, linearise, LinearPart, Linearisation, Nmpc, NmpcSettings};
+use mre_control::{Controller, Measurement};
+use mre_model::{Actuation, IsolatedPlant, Plant, State};
+
+const N: usize = 20;
+/// Iteration cap of the converged reference.
+const MAX_SQP: usize = 60;
+
+/// Runs nmpc on the plant (current input, held over Ts) for `seconds` of El Centro scaled by
+/// `scale`; `each` sees (controller, measurement, current) after every control step.
+fn run_loop(
+    ctl: &mut Nmpc<f64, 3, N>,
+    scale: f64,
+    seconds: f64,
+    mut each: impl FnMut(&Nmpc<f64, 3, N>, &Measurement<f64, 3>, f64),
+) -> State<f64, 3> {
+    let rec: Vec<f64> = elcentro().iter().map(|a| a * scale).collect();
+    let plant = plant();
+    let mut s = State::<f64, 3>::rest();
+    let steps = (seconds / (PLANT_DT * SUBSTEPS as f64)).round() as usize;
+    for k in 0..steps {
+        let t = k as f64 * PLANT_DT * SUBSTEPS as f64;
+        let m = Measurement {
+            t,
+            state: s,
+            ag: ag_at(&rec, t),
+        };
+        let cmd = ctl.step(&m);
+        each(ctl, &m, cmd.current);
+        for i in 0..SUBSTEPS {
+            let t0 = t + i as f64 * PLANT_DT;
+            let ag = [t0, t0 + PLANT_DT / 2.0, t0 + PLANT_DT].map(|tt| ag_at(&rec, tt));
+            s = plant.rk4_step(&s, PLANT_DT, ag, Actuation::Current(cmd.current));
+        }
+    }
+    s
+}
+
+fn controller() -> Nmpc<f64, 3, N> {
+    Nmpc::new(&NmpcSettings::default(), plant()).unwrap()
+}
+
+/// A state and a plan from the middle of the strong motion (El Centro ×1.0 at 2.5 s).
+fn frozen_state() -> (Nmpc<f64, 3, N>, Measurement<f64, 3>) {
+    let mut ctl = controller();
+    let mut last = None;
+    run_loop(&mut ctl, 1.0, 2.5, |_, m, _| last = Some(*m));
+    (ctl, last.unwrap())
+}
+
+#[test]
+fn prediction_is_the_plants_rk4_with_the_ground_known() {
+    let rec = elcentro();
+    let p = plant();
+    let lin_part = LinearPart::of(&p);
+    let (_, m) = frozen_state();
+    let t0 = m.t;
+    let u: [f64; N] = core::array::from_fn(|j| (j as f64 * 0.37) % 6.0);
+    let mut lin = Linearisation::<f64, 3, N>::default();
+    let ts = PLANT_DT * SUBSTEPS as f64;
+    linearise(
+        &p,
+        &lin_part,
+        &m.state,
+        &u,
+        ts,
+        SUBSTEPS,
+        |j, s| {
+            let tt = t0 + j as f64 * ts + s as f64 * PLANT_DT;
+            [tt, tt + PLANT_DT / 2.0, tt + PLANT_DT].map(|x| ag_at(&rec, x))
+        },
+        false,
+        &mut lin,
+    );
+    let mut s = m.state;
+    let mut worst = 0.0_f64;
+    for j in 0..N {
+        for i in 0..SUBSTEPS {
+            let tt = t0 + j as f64 * ts + i as f64 * PLANT_DT;
+            let ag = [tt, tt + PLANT_DT / 2.0, tt + PLANT_DT].map(|x| ag_at(&rec, x));
+            s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(u[j]));
+        }
+        let scale_x = s.x.norm().max(1e-6);
+        let scale_v = s.v.norm().max(1e-6);
+        worst = worst
+            .max((lin.states[j].x - s.x).norm() / scale_x)
+            .max((lin.states[j].v - s.v).norm() / scale_v);
+        let tt = t0 + (j + 1) as f64 * ts;
+        let a = p.absolute_accel(&s, ag_at(&rec, tt), Actuation::Current(u[j]));
+        for f in 0..3 {
+            worst = worst.max((lin.accel[j][f] - a[f]).abs() / a.norm().max(1e-6));
+        }
+    }
+    assert!(
+        worst <= 1e-9,
+        "prediction vs plant RK4: worst relative error {worst:e}"
+    );
+}
+
+#[test]
+fn sensitivities_match_central_differences() {
+    let p = plant();
+    let lin_part = LinearPart::of(&p);
+    let (_, m) = frozen_state();
+    let ts = PLANT_DT * SUBSTEPS as f64;
+    let base: [f64; N] = core::array::from_fn(|j| 1.0 + 0.1 * j as f64);
+    let run = |u: &[f64; N], d: bool| {
+        let mut lin = Linearisation::<f64, 3, N>::default();
+        linearise(
+            &p,
+            &lin_part,
+            &m.state,
+            u,
+            ts,
+            SUBSTEPS,
+            |_, _| [m.ag; 3],
+            d,
+            &mut lin,
+        );
+        lin
+    };
+    let lin = run(&base, true);
+    let h = 1e-5;
+    let mut worst = 0.0_f64;
+    for k in [0, 3, 11, N - 1] {
+        let (mut up, mut dn) = (base, base);
+        up[k] += h;
+        dn[k] -= h;
+        let (lu, ld) = (run(&up, false), run(&dn, false));
+        for j in 0..N {
+            let fd = (lu.x1_end[j] - ld.x1_end[j]) / (2.0 * h);
+            worst = worst.max((fd - lin.d_x1_end[j][k]).abs() / 1e-4);
+            for f in 0..3 {
+                let fd = (lu.accel[j][f] - ld.accel[j][f]) / (2.0 * h);
+                worst = worst.max((fd - lin.d_accel[j][f][k]).abs() / 1.0);
+            }
+            if j < k {
+                assert_eq!(lin.d_x1_end[j][k], 0.0, "causality");
+            }
+        }
+    }
+    // Scales: 0.1 mm/A for the stroke, 1 m/s² per A for the accelerations.
+    assert!(
+        worst < 1e-5,
+        "sensitivity vs central differences: {worst:e}"
+    );
+}
+
+#[test]
+fn currents_stay_in_bounds_and_under_the_clamp_along_the_run() {
+    let p = plant();
+    let mut ctl = controller();
+    let mut steps = 0;
+    let mut plans_checked = 0;
+    run_loop(&mut ctl, 1.0, 3.5, |c, m, i| {
+        steps += 1;
+        let cap = p.isolator.safe_current(m.state.x[0]);
+        assert!(
+            (0.0..=cap + 1e-12).contains(&i),
+            "t = {}: current {i} outside [0, {cap}]",
+            m.t
+        );
+        // The plan along the horizon: inside [0, I_safe(x̂_j)] at the predicted strokes.
+        let lin = c.linearisation();
+        for (j, u) in c.plan().iter().enumerate() {
+            let cap_j = p.isolator.safe_current(lin.x1_start[j]);
+            assert!(
+                (-1e-12..=cap_j + 1e-9).contains(u),
+                "t = {} plan[{j}] = {u} > {cap_j}",
+                m.t
+            );
+        }
+        plans_checked += 1;
+    });
+    assert_eq!(steps, 700);
+    assert_eq!(plans_checked, steps);
+}
+
+/// The converged NLP at a frozen state: Gauss–Newton SQP from the shifted plan, every QP by
+/// Clarabel (an interior-point method, independent of the active-set backend).
+fn clarabel_converged(
+    ctl: &Nmpc<f64, 3, N>,
+    m: &Measurement<f64, 3>,
+    u_prev: f64,
+) -> ([f64; N], usize) {
+    nmpc::controller::converged_plan(
+        ctl,
+        &m.state,
+        m.ag,
+        &ctl.shifted_plan(),
+        u_prev,
+        MAX_SQP,
+        1e-9,
+        |qp| {
+            let mut cl = ClarabelQp::<N>::new(
+                &qp.h,
+                6.0,
+                mre_control::mpc::clarabel_backend::stock_settings(),
+            )
+            .ok()?;
+            let mut out = QpSolution::default();
+            cl.solve(&CondensedQp::from_step(qp.h, &qp.step), &mut out);
+            out.status.is_ok().then_some(out.u)
+        },
+    )
+    .unwrap()
+}
+
+#[test]
+fn rti_first_move_is_close_to_the_converged_nlp() {
+    // Frozen states along the strong motion (El Centro ×1.0, 1–3.5 s, every 25th period); at
+    // each, the RTI's first move (one QP from the shifted plan) against the first move of the
+    // NLP iterated from the same state and plan. Full Gauss–Newton steps do not converge at
+    // every state (measured: 5 of 19 reach the 60-iteration cap); the comparison is made where
+    // they do. Stated tolerance (measured 2026-12-17: median 0.0002 A, worst 1.81 A over all 19):
+    // median below 0.01 A and every converged state below 2.5 A.
+    let rec = elcentro();
+    let p = plant();
+    let mut ctl = controller();
+    let mut s = State::<f64, 3>::rest();
+    let mut u_prev = 0.0;
+    let (mut diffs, mut iters) = (Vec::new(), Vec::new());
+    for k in 0..700 {
+        let t = k as f64 * PLANT_DT * SUBSTEPS as f64;
+        let m = Measurement {
+            t,
+            state: s,
+            ag: ag_at(&rec, t),
+        };
+        let reference = (k % 25 == 0 && t > 1.0).then(|| clarabel_converged(&ctl, &m, u_prev));
+        let cmd = ctl.step(&m);
+        if let Some((plan, it)) = reference {
+            let ref_i = p.isolator.clamp_current(m.state.x[0], plan[0]);
+            iters.push(it);
+            if it < MAX_SQP {
+                diffs.push((ref_i - cmd.current).abs());
+            }
+        }
+        u_prev = cmd.current;
+        for i in 0..SUBSTEPS {
+            let t0 = t + i as f64 * PLANT_DT;
+            let ag = [t0, t0 + PLANT_DT / 2.0, t0 + PLANT_DT].map(|tt| ag_at(&rec, tt));
+            s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(cmd.current));
+        }
+    }
+    diffs.sort_by(f64::total_cmp);
+    let med = diffs[diffs.len() / 2];
+    let worst = *diffs.last().unwrap();
+    println!(
+        "RTI vs converged first move ({} converged states): median {med:.4} A, worst {worst:.4} A, \
+         SQP iterations {iters:?}",
+        diffs.len()
+    );
+    assert!(diffs.len() >= 10, "converged states {}", diffs.len());
+    assert!(med < 0.01, "median {med}");
+    assert!(worst < 2.5, "worst {worst}");
+}
+
+#[test]
+fn bad_settings_and_bad_input_give_errors_and_safe_commands() {
+    let p: IsolatedPlant<f64, 3> = plant();
+    let bad = NmpcSettings {
+        weight_current: 0.0,
+        ..Default::default()
+    };
+    let e = Nmpc::<f64, 3, N>::new(&bad, p).unwrap_err();
+    assert!(e.to_string().contains("weight_current"), "{e}");
+    let bad = NmpcSettings {
+        substeps: 0,
+        ..Default::default()
+    };
+    assert!(Nmpc::<f64, 3, N>::new(&bad, p).is_err());
+    let mut ctl = controller();
+    let mut m = Measurement {
+        t: 0.0,
+        state: State::rest(),
+        ag: f64::NAN,
+    };
+    let c = ctl.step(&m);
+    assert_eq!(c.current, 0.0);
+    assert!(c.diag.input_not_finite);
+    // At rest with no ground motion the current is (nearly) zero: the current-level term.
+    m.ag = 0.0;
+    let c = ctl.step(&m);
+    assert!(c.current.abs() < 1e-9, "{}", c.current);
+}
+
+#[test]
+fn f32_follows_f64_over_the_first_seconds() {
+    // The same law in f32: the currents of one step from the same f64-run states agree.
+    let mut c64 = controller();
+    let p32 = IsolatedPlant::<f32, 3>::new(
+        mre_model::ShearBuilding::cabinet(),
+        mre_model::Isolator::default(),
+    )
+    .unwrap();
+    let mut c32 = Nmpc::<f32, 3, N>::new(&NmpcSettings::default(), p32).unwrap();
+    let mut worst = 0.0_f64;
+    run_loop(&mut c64, 0.3, 2.5, |c, m, i| {
+        let _ = c;
+        let m32 = Measurement {
+            t: m.t as f32,
+            state: State {
+                x: m.state.x.map(|v| v as f32),
+                v: m.state.v.map(|v| v as f32),
+            },
+            ag: m.ag as f32,
+        };
+        let i32 = c32.step(&m32).current as f64;
+        worst = worst.max((i32 - i).abs());
+    });
+    println!("f32 vs f64 current, El Centro 0.3x, 2.5 s: worst {worst:.3e} A");
+    assert!(worst < 0.05, "worst {worst}");
+}
