@@ -19,112 +19,14 @@ use mre_control::registry::{self, FIXED_BASE};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
-use crate::config::Config;
+use crate::config::PlantIsolator;
+use crate::config::{Config, Distribution, RobustConfig};
 use crate::error::{Error, Result};
-use crate::imperfect::{normal, PlantIsolator};
+use crate::imperfect::normal;
+use crate::indices::{csv_num, md_num, ratio, rms, Indices};
 use crate::scenario::Scenario;
-use crate::suite::{self, Indices};
-
-/// How a factor is drawn around 1.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Distribution {
-    /// Uniform on [1 − h, 1 + h].
-    #[default]
-    Uniform,
-    /// Normal of standard deviation h/2, truncated to [1 − h, 1 + h] (by redrawing).
-    Normal,
-}
-
-/// `[robust]`: the mismatch ranges, as half-widths h of relative factors (0.2: ±20 %).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct RobustConfig {
-    /// Uniform or truncated normal.
-    pub distribution: Distribution,
-    /// Floor masses, each floor its own factor.
-    pub mass: f64,
-    /// Storey stiffnesses, each storey its own factor.
-    pub stiffness: f64,
-    /// Storey dampings.
-    pub damping: f64,
-    /// Every isolator parameter, each its own factor.
-    pub isolator: f64,
-    /// The BTU rolling-resistance coefficient.
-    pub btu_mu: f64,
-    /// Sensor noise: standard deviation as a fraction of each channel's RMS (–).
-    pub noise_fraction: f64,
-    /// Delay: a whole number of control periods, uniform from 0 to this.
-    pub delay_max_periods: i64,
-}
-
-impl Default for RobustConfig {
-    /// ±20 % on masses, storey stiffness and every isolator parameter, noise 1 % of the
-    /// signal's RMS, delay 0–1 period (issue 13).
-    fn default() -> Self {
-        Self {
-            distribution: Distribution::Uniform,
-            mass: 0.2,
-            stiffness: 0.2,
-            damping: 0.0,
-            isolator: 0.2,
-            btu_mu: 0.0,
-            noise_fraction: 0.01,
-            delay_max_periods: 1,
-        }
-    }
-}
-
-impl RobustConfig {
-    /// Checks the ranges; errors name the key.
-    pub fn validate(&self) -> Result<()> {
-        for (key, h, what) in [
-            ("robust.mass", self.mass, "a floor mass"),
-            ("robust.stiffness", self.stiffness, "a storey stiffness"),
-            ("robust.damping", self.damping, "a storey damping"),
-            (
-                "robust.isolator",
-                self.isolator,
-                "the isolator stiffness k0",
-            ),
-            ("robust.btu_mu", self.btu_mu, "the BTU coefficient"),
-        ] {
-            if !(h.is_finite() && h >= 0.0) {
-                return Err(Error::config(
-                    key,
-                    format!("a half-width must be finite and >= 0, got {h}"),
-                ));
-            }
-            if h >= 1.0 {
-                return Err(Error::config(
-                    key,
-                    format!(
-                        "a half-width of {h} (±{:.0} %) makes {what} non-positive; it must be below 1",
-                        h * 100.0
-                    ),
-                ));
-            }
-        }
-        if !(self.noise_fraction.is_finite() && self.noise_fraction >= 0.0) {
-            return Err(Error::config(
-                "robust.noise_fraction",
-                format!("must be finite and >= 0, got {}", self.noise_fraction),
-            ));
-        }
-        if !(0..=1000).contains(&self.delay_max_periods) {
-            return Err(Error::config(
-                "robust.delay_max_periods",
-                format!(
-                    "a delay is 0 to 1000 whole control periods, got {}",
-                    self.delay_max_periods
-                ),
-            ));
-        }
-        Ok(())
-    }
-}
+use crate::suite;
 
 /// One run's perturbation.
 #[derive(Debug, Clone, PartialEq)]
@@ -269,23 +171,6 @@ pub struct RobustResult {
     pub rows: Vec<RobustRow>,
     /// Number of floors.
     pub floors: usize,
-}
-
-fn rms(v: impl Iterator<Item = f64>) -> f64 {
-    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
-    if n == 0 {
-        0.0
-    } else {
-        (s / n as f64).sqrt()
-    }
-}
-
-fn ratio(a: f64, b: f64) -> f64 {
-    if b > 0.0 {
-        a / b
-    } else {
-        f64::NAN
-    }
 }
 
 fn perturbed(sc: &Scenario, s: &Sample, noise: [f64; 3]) -> Scenario {
@@ -487,14 +372,6 @@ fn case_error(case: &suite::Case, e: &Error) -> Error {
     ))
 }
 
-fn num(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v:e}")
-    } else {
-        String::new()
-    }
-}
-
 /// `robust.csv` text: one row per run, the sampled parameters and the indices.
 pub fn csv_text(res: &RobustResult) -> String {
     let n = res.floors;
@@ -544,19 +421,19 @@ pub fn csv_text(res: &RobustResult) -> String {
         ];
         let smp = &r.sample;
         for v in smp.mass.iter().chain(&smp.stiffness).chain(&smp.damping) {
-            cells.push(num(*v));
+            cells.push(csv_num(*v));
         }
-        cells.extend(smp.isolator.iter().map(|v| num(*v)));
-        cells.push(num(smp.btu_mu));
+        cells.extend(smp.isolator.iter().map(|v| csv_num(*v)));
+        cells.push(csv_num(smp.btu_mu));
         cells.push(smp.delay_periods.to_string());
-        cells.extend(r.noise.iter().map(|v| num(*v)));
-        cells.push(r.diverged_at_s.map_or(String::new(), num));
-        cells.extend(r.j.values().iter().map(|v| num(*v)));
+        cells.extend(r.noise.iter().map(|v| csv_num(*v)));
+        cells.push(r.diverged_at_s.map_or(String::new(), csv_num));
+        cells.extend(r.j.values().iter().map(|v| csv_num(*v)));
         cells.extend(
             r.vs_best
                 .iter()
                 .chain(std::iter::once(&r.j2_vs_nominal))
-                .map(|v| num(*v)),
+                .map(|v| csv_num(*v)),
         );
         let _ = writeln!(s, "{}", cells.join(","));
     }
@@ -651,14 +528,6 @@ pub fn stats(res: &RobustResult, case: &Nominal) -> Vec<(String, Stats)> {
         .collect()
 }
 
-fn f(v: f64, p: usize) -> String {
-    if v.is_finite() {
-        format!("{v:.p$}")
-    } else {
-        "–".into()
-    }
-}
-
 /// `summary.md`: per case, each configuration's distribution against its nominal run and the
 /// nominal plant's best constant current.
 pub fn summary_markdown(res: &RobustResult, spec: &RobustSpec, rc: &RobustConfig) -> String {
@@ -706,25 +575,25 @@ pub fn summary_markdown(res: &RobustResult, spec: &RobustSpec, rc: &RobustConfig
                 "| {name} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} % | {} | {} |",
                 st.runs,
                 st.diverged,
-                f(st.j2[0], 3),
-                f(st.j2[1], 3),
-                f(st.j2[2], 3),
-                f(st.j2[3], 3),
-                f(st.j2[4], 3),
-                f(ratio(st.j2[1], st.j2[0]), 3),
-                f(st.j1[0], 2),
-                f(st.j1[1], 2),
-                f(st.j1[2], 2),
-                f(st.j1[3], 2),
-                f(st.j1[4], 2),
-                f(st.j2_vs_best[0], 3),
-                f(st.j2_vs_best[1], 3),
-                f(st.j2_vs_best[2], 3),
-                f(st.j1_vs_best[0], 3),
-                f(st.j1_vs_best[1], 3),
+                md_num(st.j2[0], 3),
+                md_num(st.j2[1], 3),
+                md_num(st.j2[2], 3),
+                md_num(st.j2[3], 3),
+                md_num(st.j2[4], 3),
+                md_num(ratio(st.j2[1], st.j2[0]), 3),
+                md_num(st.j1[0], 2),
+                md_num(st.j1[1], 2),
+                md_num(st.j1[2], 2),
+                md_num(st.j1[3], 2),
+                md_num(st.j1[4], 2),
+                md_num(st.j2_vs_best[0], 3),
+                md_num(st.j2_vs_best[1], 3),
+                md_num(st.j2_vs_best[2], 3),
+                md_num(st.j1_vs_best[0], 3),
+                md_num(st.j1_vs_best[1], 3),
                 st.j2_beats_best * 100.0,
-                f(st.j2_stable[0], 3),
-                f(st.j2_stable[1], 3)
+                md_num(st.j2_stable[0], 3),
+                md_num(st.j2_stable[1], 3)
             );
         }
     }
