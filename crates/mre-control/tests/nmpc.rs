@@ -3,6 +3,8 @@
 //! and the clamp along the whole run, and one real-time iteration's first move is close to the
 //! first move of the same NLP iterated to convergence (Clarabel on every SQP step).
 
+#![allow(clippy::needless_range_loop)]
+
 mod mpc_support;
 
 use mpc_support::*;
