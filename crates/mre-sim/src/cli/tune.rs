@@ -18,8 +18,9 @@ pub struct TuneArgs {
     /// `controllers.mpc.deflection_weight=10,100`; repeatable. Default: the controller's grid.
     #[arg(long = "param")]
     pub grid: Vec<String>,
-    /// The index to minimise (over the best constant current's): j1 (peak) or j2 (RMS).
-    #[arg(long, default_value = "j2", value_parser = ["j1", "j2"])]
+    /// The index to minimise (over the best constant current's): j1 (peak), j2 (RMS) or j1j2
+    /// (their mean, each over its own best constant current).
+    #[arg(long, default_value = "j2", value_parser = ["j1", "j2", "j1j2"])]
     pub objective: String,
     /// Output folder for `tune.md` and `tuned.toml`.
     #[arg(long, default_value = "out/tune")]
@@ -57,10 +58,10 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     }
     spec.records = given_or(&args.batch.records, spec.records);
     spec.levels_g = given_or(&args.batch.levels, spec.levels_g);
-    spec.objective = if args.objective == "j1" {
-        Objective::PeakAccel
-    } else {
-        Objective::RmsAccel
+    spec.objective = match args.objective.as_str() {
+        "j1" => Objective::PeakAccel,
+        "j1j2" => Objective::PeakAndRms,
+        _ => Objective::RmsAccel,
     };
     let res = args
         .batch
