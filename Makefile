@@ -2,7 +2,7 @@
 CARGO ?= cargo
 THUMB := thumbv7em-none-eabihf
 
-.PHONY: test fmt clippy layout unit thumb main py-test py-sdist bench-peers
+.PHONY: test fmt clippy layout unit thumb main py-test py-sdist bench-peers browser-check
 
 test: fmt clippy layout unit thumb py-test
 
@@ -38,6 +38,22 @@ endif
 # The main job: the El Centro comparison with the bundled data.
 main:
 	$(CARGO) run --release -p mre-sim -- compare --out out/compare
+
+# The reports in a real browser (issue 23, DESIGN §15): a 20 s compare and a 2-record suite,
+# each report.html loaded from its file in headless chromium (DevTools over a pipe): no console
+# error, no fetch, every figure drawn with a non-zero size, the tables equal to table.csv /
+# suite.csv; first the checker must reject planted defects in a copy (--self-test).
+# Screenshots go to $(BROWSER_OUT)/screenshots.
+BROWSER_OUT ?= target/browser-check
+
+browser-check:
+	$(CARGO) build --release -p mre-sim
+	./target/release/mre-sim compare --duration 20 --quiet --out $(BROWSER_OUT)/compare > /dev/null
+	./target/release/mre-sim suite --records elcentro,sylmar-090 --levels 0.2 \
+	  --controllers mpc-nn,lyapunov --quiet --out $(BROWSER_OUT)/suite > /dev/null
+	python3 tests/browser/check_reports.py --self-test \
+	  $(BROWSER_OUT)/compare/report.html $(BROWSER_OUT)/suite/report.html \
+	  --screenshots $(BROWSER_OUT)/screenshots
 
 # The Python module: build `mre` into a virtual environment and run its pytest suite
 # (crates/mre-py/tests). The CLI-equality tests call the debug `mre-sim` binary; mypy checks

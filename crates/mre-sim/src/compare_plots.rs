@@ -28,7 +28,9 @@ pub fn write_plots(
 ) -> Result<Vec<String>> {
     let mut written = Vec::new();
     let (tf, tc) = (&fixed.output.trace, &chosen.output.trace);
-    let name = chosen.label.as_str();
+    // The settings as a reader writes them (`passive 2.00 A`), in titles and legends.
+    let shown = crate::html::figures::display_label(&chosen.label);
+    let name = shown.as_str();
     let n = tc.floors;
 
     // Floor accelerations, displacements and drifts.
@@ -141,7 +143,7 @@ pub fn write_plots(
         let label = if std::ptr::eq(e, fixed) {
             "fixed base".to_string()
         } else {
-            e.label.clone()
+            crate::html::figures::display_label(&e.label)
         };
         if !curves.iter().any(|(l, _)| *l == label) {
             curves.push((label, per_floor));

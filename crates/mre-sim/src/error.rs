@@ -105,6 +105,10 @@ pub enum Error {
     /// A spectrum could not be computed.
     #[error(transparent)]
     Spectrum(#[from] crate::spectrum::SpectrumError),
+    /// An input an analysis or a report refuses (floor spectra, `report.html`); the text names
+    /// what and where.
+    #[error("{0}")]
+    Input(String),
 }
 
 fn at(line: Option<usize>, column: Option<usize>) -> String {

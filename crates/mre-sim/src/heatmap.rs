@@ -52,7 +52,18 @@ pub fn save_heatmaps(path: &Path, title: &str, maps: &[HeatMap]) -> Result<(), P
     };
     let (cell_w, cell_h, left, top) = (92u32, 26u32, 150u32, 70u32);
     let panel_h = top + cell_h * first.rows.len() as u32 + 20;
-    let width = left + cell_w * first.cols.len() as u32 + 20;
+    // Wide enough for the titles too (about 0.62 em per character in bold sans-serif, 0.55 em
+    // in regular): a figure narrower than its title is cut off by the viewer.
+    let text_w = |s: &str, px: f64, em: f64| (s.chars().count() as f64 * px * em) as u32 + 30;
+    let width = maps
+        .iter()
+        .map(|m| text_w(&m.title, 16.0, 0.55))
+        .chain([
+            text_w(title, 20.0, 0.62),
+            left + cell_w * first.cols.len() as u32 + 20,
+        ])
+        .max()
+        .unwrap_or(0);
     let height = 50 + panel_h * maps.len() as u32;
     let root = SVGBackend::new(path, (width, height)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;

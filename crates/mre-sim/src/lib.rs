@@ -18,6 +18,8 @@
 //! - [`robust`]: the Monte Carlo over mismatch, noise and delay, `robust.csv`, `summary.md`;
 //! - [`tune`]: a grid over a controller's settings on the tuning records, the choice as TOML;
 //! - [`spectrum`]: amplitude spectra and acceleration transmissibility (FFT);
+//! - [`floor_spectrum`]: floor response spectra (what equipment on a floor feels);
+//! - [`html`] (feature `plots`): the self-contained `report.html` of every job;
 //! - [`export`]: the MPC QPs of a closed-loop run as JSON lines (for peer solvers);
 //! - [`plots`], [`heatmap`], [`compare_plots`], [`suite_plots`], [`robust_plots`] (feature `plots`): SVG
 //!   figures (plotters);
@@ -41,8 +43,11 @@ pub mod compare_plots;
 pub mod config;
 pub mod error;
 pub mod export;
+pub mod floor_spectrum;
 #[cfg(feature = "plots")]
 pub mod heatmap;
+#[cfg(feature = "plots")]
+pub mod html;
 pub mod imperfect;
 pub mod intensity;
 pub mod limits;

@@ -372,13 +372,32 @@ where
 }
 
 /// Writes an SVG figure at `path`: `title` on top, then `panels` in a grid of `columns`
-/// columns (row by row), each [`PANEL_SIZE`] pixels.
+/// columns (row by row), each [`PANEL_SIZE`] pixels (the text of [`render_svg`]).
 pub fn save_figure(
     path: &Path,
     title: &str,
     panels: &[Panel],
     columns: usize,
 ) -> Result<(), PlotError> {
+    let svg = render_figure(title, panels, columns, path)?;
+    std::fs::write(path, svg).map_err(|e| PlotError::Draw {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}
+
+/// The SVG text of a figure (as [`save_figure`] writes it), for inlining into an HTML page.
+pub fn render_svg(title: &str, panels: &[Panel], columns: usize) -> Result<String, PlotError> {
+    render_figure(title, panels, columns, Path::new("<inline figure>"))
+}
+
+/// Draws the figure into a string; `path` only names it in errors.
+fn render_figure(
+    title: &str,
+    panels: &[Panel],
+    columns: usize,
+    path: &Path,
+) -> Result<String, PlotError> {
     if panels.is_empty() {
         return Err(PlotError::NoPanels {
             title: title.into(),
@@ -397,59 +416,62 @@ pub fn save_figure(
         PANEL_SIZE.1 * rows as u32 + TITLE_HEIGHT,
     );
     let err = draw_err(path);
-    let root = SVGBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(&err)?;
-    let body = root
-        .titled(title, ("sans-serif", 26).into_font().style(FontStyle::Bold))
-        .map_err(&err)?;
-    let areas = body.split_evenly((rows, columns));
-    for ((panel, pts), area) in panels.iter().zip(&data).zip(&areas) {
-        let xs = || pts.iter().flatten().map(|p| p.0);
-        let ys = || pts.iter().flatten().map(|p| p.1);
-        let (x0, x1) = axis_range(xs(), panel.log_x, 0.0);
-        let (y0, y1) = axis_range(ys(), panel.log_y, 0.05);
-        let corner = legend_corner(pts, (x0, x1), (y0, y1), (panel.log_x, panel.log_y));
-        match (panel.log_x, panel.log_y) {
-            (false, false) => draw_panel::<_, RangedCoordf64, RangedCoordf64>(
-                area,
-                panel,
-                pts,
-                (x0..x1).into(),
-                (y0..y1).into(),
-                corner,
-                path,
-            )?,
-            (true, false) => draw_panel(
-                area,
-                panel,
-                pts,
-                (x0..x1).log_scale(),
-                RangedCoordf64::from(y0..y1),
-                corner,
-                path,
-            )?,
-            (false, true) => draw_panel(
-                area,
-                panel,
-                pts,
-                RangedCoordf64::from(x0..x1),
-                (y0..y1).log_scale(),
-                corner,
-                path,
-            )?,
-            (true, true) => draw_panel(
-                area,
-                panel,
-                pts,
-                (x0..x1).log_scale(),
-                (y0..y1).log_scale(),
-                corner,
-                path,
-            )?,
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(&err)?;
+        let body = root
+            .titled(title, ("sans-serif", 26).into_font().style(FontStyle::Bold))
+            .map_err(&err)?;
+        let areas = body.split_evenly((rows, columns));
+        for ((panel, pts), area) in panels.iter().zip(&data).zip(&areas) {
+            let xs = || pts.iter().flatten().map(|p| p.0);
+            let ys = || pts.iter().flatten().map(|p| p.1);
+            let (x0, x1) = axis_range(xs(), panel.log_x, 0.0);
+            let (y0, y1) = axis_range(ys(), panel.log_y, 0.05);
+            let corner = legend_corner(pts, (x0, x1), (y0, y1), (panel.log_x, panel.log_y));
+            match (panel.log_x, panel.log_y) {
+                (false, false) => draw_panel::<_, RangedCoordf64, RangedCoordf64>(
+                    area,
+                    panel,
+                    pts,
+                    (x0..x1).into(),
+                    (y0..y1).into(),
+                    corner,
+                    path,
+                )?,
+                (true, false) => draw_panel(
+                    area,
+                    panel,
+                    pts,
+                    (x0..x1).log_scale(),
+                    RangedCoordf64::from(y0..y1),
+                    corner,
+                    path,
+                )?,
+                (false, true) => draw_panel(
+                    area,
+                    panel,
+                    pts,
+                    RangedCoordf64::from(x0..x1),
+                    (y0..y1).log_scale(),
+                    corner,
+                    path,
+                )?,
+                (true, true) => draw_panel(
+                    area,
+                    panel,
+                    pts,
+                    (x0..x1).log_scale(),
+                    (y0..y1).log_scale(),
+                    corner,
+                    path,
+                )?,
+            }
         }
+        root.present().map_err(&err)?;
     }
-    root.present().map_err(&err)?;
-    Ok(())
+    Ok(svg)
 }
 
 #[cfg(test)]

@@ -628,7 +628,8 @@ pub fn summary_markdown(res: &SuiteResult, levels: &[f64]) -> String {
     );
     let _ = writeln!(s, "| index | definition | unit |\n|---|---|---|");
     for (j, d, u) in INDEX_NAMES {
-        let _ = writeln!(s, "| {j} | {d} | {u} |");
+        // A bar inside a cell is escaped, else it splits the cell (`|Σ m_i a_i|`).
+        let _ = writeln!(s, "| {j} | {} | {u} |", d.replace('|', "\\|"));
     }
     for set in [RecordSet::HeldOut, RecordSet::Tuning] {
         let records: Vec<&str> = {

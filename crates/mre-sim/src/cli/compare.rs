@@ -76,6 +76,9 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     );
     let rows = compare::write_outputs(&args.out, &entries, &title)?;
     out!("{}", compare::table_markdown(&rows, &title));
+    let spectra = crate::html::jobs::write_floor_spectra(&args.out, &entries)?;
+    let mut figure_files = Vec::new();
+    let mut chosen_label = None;
     if !args.no_plots {
         let fixed = entries.iter().find(|e| e.label == FIXED_BASE);
         let chosen = match &args.plot {
@@ -105,8 +108,23 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
                 chosen.label,
                 files.join(", ")
             );
+            figure_files = files;
         }
+        chosen_label = Some(chosen.label.clone());
     }
+    let chosen = chosen_label
+        .and_then(|l| entries.iter().find(|e| e.label == l))
+        .unwrap_or(&entries[entries.len() - 1]);
+    let report = crate::html::jobs::compare_report(
+        &args.out,
+        &cfg,
+        &entries,
+        chosen,
+        &title,
+        &figure_files,
+        &spectra,
+    )?;
+    outln!("report: {}", report.display());
     outln!(
         "wrote {} runs, table.md and table.csv to {} in {:.2} s",
         entries.len(),

@@ -75,6 +75,8 @@ pub fn run(args: &RobustArgs) -> anyhow::Result<()> {
     if !args.no_plots {
         files.extend(crate::robust_plots::write_plots(&args.out, &res)?);
     }
+    crate::html::jobs::robust_report(&args.out, &cfg, &res, &spec.records, &files)?;
+    files.push(crate::html::FILE_NAME.into());
     println!(
         "{} perturbed runs ({} cases × {} runs × ({} controllers + best constant)) in {wall:.1} s \
          on {} threads; wrote {} to {}",

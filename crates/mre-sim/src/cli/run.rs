@@ -111,8 +111,17 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         .unwrap_or_else(|| PathBuf::from("out").join(&args.controller));
     super::prepare_out_dir(&dir)?;
     super::print_warnings(&scenario.warnings);
-    let (summary, _) = scenario.run_to_dir(&args.controller, &dir)?;
+    let (summary, output) = scenario.run_to_dir(&args.controller, &dir)?;
     out!("{}", summary.table());
-    outln!("wrote {}/summary.json and timeseries.csv", dir.display());
+    let entry = crate::compare::Entry {
+        label: args.controller.clone(),
+        summary,
+        output,
+    };
+    crate::html::jobs::run_report(&dir, &scenario.config, &entry)?;
+    outln!(
+        "wrote {}/summary.json, timeseries.csv, floor_spectra.csv and report.html",
+        dir.display()
+    );
     Ok(())
 }

@@ -87,6 +87,8 @@ pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
             &spec.levels_g,
         )?);
     }
+    crate::html::jobs::suite_report(&args.out, &cfg, &res, &spec.records, &files)?;
+    files.push(crate::html::FILE_NAME.into());
     outln!(
         "{} runs ({} records × {} levels × ({} controllers + fixed base + constant-current sweep)) \
          in {wall:.1} s on {} threads; wrote {} to {}",

@@ -91,6 +91,12 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     std::fs::write(&p_toml, &toml_text)
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", p_toml.display()))?;
     out!("{md}\n{toml_text}");
-    outln!("wrote {} and {}", p_md.display(), p_toml.display());
+    let report = crate::html::jobs::tune_report(&args.out, &cfg, &spec, &res, &md, &toml_text)?;
+    outln!(
+        "wrote {}, {} and {}",
+        p_md.display(),
+        p_toml.display(),
+        report.display()
+    );
     Ok(())
 }
