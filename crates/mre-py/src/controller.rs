@@ -75,6 +75,8 @@ pub struct PyController {
     ctl: Box<dyn Controller<f64, FLOORS>>,
     /// The configuration it was built from, as TOML (for pickling).
     config_toml: String,
+    /// The keyword settings it was given, `key=value` (for the repr).
+    settings_text: Vec<String>,
 }
 
 #[pymethods]
@@ -98,10 +100,17 @@ impl PyController {
         }
         let cfg = call_config(py, config, None, None, settings, &[name])?;
         let ctl = build(&cfg, name).py_err(py)?;
+        let mut settings_text = Vec::new();
+        if let Some(d) = settings {
+            for (k, v) in d.iter() {
+                settings_text.push(format!("{}={}", k.str()?, v.repr()?));
+            }
+        }
         Ok(Self {
             name: name.to_string(),
             ctl,
             config_toml: config_text(&cfg)?,
+            settings_text,
         })
     }
 
@@ -146,8 +155,11 @@ impl PyController {
         self.ctl.reset();
     }
 
+    /// `Controller("passive", current_a=2.0)`: the name and the settings it was given.
     fn __repr__(&self) -> String {
-        format!("Controller({:?})", self.name)
+        let mut parts = vec![format!("'{}'", self.name)];
+        parts.extend(self.settings_text.iter().cloned());
+        format!("Controller({})", parts.join(", "))
     }
 }
 
@@ -226,6 +238,11 @@ impl PyPlant {
             base: base.to_string(),
             config_toml: config_text(&cfg)?,
         })
+    }
+
+    /// `Plant(base='isolated', n_floors=3)`.
+    fn __repr__(&self) -> String {
+        format!("Plant(base='{}', n_floors={})", self.base, self.n_floors())
     }
 
     /// Pickling: the configuration and the base condition.
@@ -329,6 +346,8 @@ pub fn controller_from_parts(py: Python<'_>, name: &str, config: &str) -> PyResu
         name: name.to_string(),
         ctl: build(&cfg, name).py_err(py)?,
         config_toml: config.to_string(),
+        // The settings live on in the configuration; the repr shows the name only.
+        settings_text: Vec::new(),
     })
 }
 

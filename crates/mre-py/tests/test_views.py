@@ -143,3 +143,25 @@ def test_example_compare_script_saves_a_figure(repo_root, tmp_path):
                         "--duration", "2", "--out", str(out)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert "a3_peak_reduction_pct" in r.stdout and out.stat().st_size > 1000
+
+
+def test_plot_window_and_notebook_table(result):
+    pytest.importorskip("matplotlib")
+    fig, axes = result.plot(tlim=(1.0, 3.0))
+    assert axes[-1].get_xlim() == (1.0, 3.0)
+    with pytest.raises(mre.MreError, match="tlim"):
+        result.plot(tlim=(3.0, 1.0))
+    page = result._repr_html_()
+    assert page.startswith("<table>") and "</table>" in page
+    # The table holds the summary's peaks, as printed to 3 decimals.
+    for a in result.summary["peak_abs_accel_mps2"]:
+        assert f"{a:.3f}" in page
+    assert "<script" not in page
+
+
+def test_controller_and_plant_reprs_show_their_settings():
+    c = mre.Controller("passive", current_a=2.0)
+    assert repr(c) == "Controller('passive', current_a=2.0)"
+    assert repr(mre.Controller("lyapunov")) == "Controller('lyapunov')"
+    assert repr(mre.Plant()) == "Plant(base='isolated', n_floors=3)"
+    assert repr(mre.Plant(base="fixed")) == "Plant(base='fixed', n_floors=3)"

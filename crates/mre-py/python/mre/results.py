@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from os import PathLike
-from typing import Any, Dict, List, Optional, Sequence, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -159,15 +159,21 @@ class SimulationResult:
         cols["f_isolator_n"] = self.force_isolator
         return pd.DataFrame(cols, index=pd.Index(self.time, name="t_s"))
 
-    def plot(self, floors: Optional[Sequence[int]] = None):
+    def plot(self, floors: Optional[Sequence[int]] = None,
+             tlim: Optional[Tuple[float, float]] = None):
         """Report-ready time histories: ground acceleration (m/s²), floor displacements
         relative to the ground (mm), absolute floor accelerations (m/s²) and, on the
         isolator, the coil current (A) and the isolator forces (N) on panels of their own.
         Floors differ by colour and line style and every panel has a legend; a diverged run
         is marked (a red line at ``diverged_at_s`` and the title). ``floors`` are 1-based
-        (default all). Returns ``(fig, axes)``. Needs matplotlib; works headless
+        (default all). ``tlim=(t0, t1)`` (s) shows only that window, e.g. around the
+        strongest motion. Returns ``(fig, axes)``. Needs matplotlib; works headless
         (``MPLBACKEND=Agg``)."""
         plt = _require_pyplot()
+        if tlim is not None:
+            t0, t1 = (float(v) for v in tlim)
+            if not (np.isfinite(t0) and np.isfinite(t1) and t0 < t1):
+                raise MreError(f"tlim {tlim!r}: expected (t0, t1) with t0 < t1, in seconds")
         floors = list(floors) if floors is not None else list(range(1, self.n_floors + 1))
         for f in floors:
             if not 1 <= f <= self.n_floors:
@@ -204,9 +210,35 @@ class SimulationResult:
             ax.grid(True, lw=0.3, alpha=0.5)
             ax.legend(loc="upper right", fontsize="small", ncol=4)
         axes[-1].set_xlabel("time (s)")
+        if tlim is not None:
+            axes[-1].set_xlim(t0, t1)
         fig.suptitle(title, color="red" if self.diverged_at_s is not None else "black")
         fig.tight_layout()
         return fig, axes
+
+    def _repr_html_(self) -> str:
+        """A compact table of the peaks for notebooks (plain HTML, escaped)."""
+        import html
+
+        s = self.summary
+        rows = [("record", f"{s.get('record', '')} ×{s.get('scale', '')}"),
+                ("PGA (g)", f"{s.get('pga_g', float('nan')):.3f}"),
+                ("duration (s)", f"{s.get('duration_s', float('nan')):.2f}")]
+        for i, a in enumerate(s.get("peak_abs_accel_mps2", [])):
+            rows.append((f"peak a{i + 1} (m/s²)", f"{a:.3f}"))
+        for key, label, k in (("peak_isolator_stroke_m", "peak stroke (mm)", 1e3),
+                              ("peak_current_a", "peak current (A)", 1.0),
+                              ("rms_current_a", "RMS current (A)", 1.0)):
+            if s.get(key) is not None:
+                rows.append((label, f"{s[key] * k:.3f}"))
+        if self.diverged_at_s is not None:
+            rows.append(("DIVERGED at (s)", f"{self.diverged_at_s:.3f}"))
+        for w in s.get("warnings", []) or []:
+            rows.append(("warning", str(w)))
+        body = "".join(f"<tr><th style='text-align:left'>{html.escape(k)}</th>"
+                       f"<td>{html.escape(v)}</td></tr>" for k, v in rows)
+        return (f"<table><caption>SimulationResult: {html.escape(self.controller)}</caption>"
+                f"{body}</table>")
 
     def __repr__(self) -> str:
         diverged = (
