@@ -14,7 +14,8 @@
 //! - [`state_space`]: the linear model with the isolator force as input;
 //! - [`discretize`]: matrix exponential and zero-order-hold discretisation;
 //! - [`plant`]: the nonlinear plants and their fixed-step RK4 integrator;
-//! - [`energy`]: stored energy and dissipated power, for energy-balance checks.
+//! - [`energy`]: stored energy and dissipated power, for energy-balance checks;
+//! - [`planar`]: the cabinet in plan, `(x, y, θ)` per floor on two separately driven pads.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -25,6 +26,7 @@ pub mod discretize;
 pub mod energy;
 pub mod error;
 pub mod isolator;
+pub mod planar;
 pub mod plant;
 pub mod real;
 pub mod state_space;
