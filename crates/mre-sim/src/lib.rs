@@ -10,6 +10,8 @@
 //!   RK4 stability check of the plant step against the highest natural frequency;
 //! - [`intensity`]: PGA, PGV, Arias intensity, scaling to a PGA, response spectra;
 //! - [`sim`]: the closed loop (RK4 plant, sampled controller, held command);
+//! - [`record_pair`], [`planar_sim`], [`planar_report`]: the cabinet in plan on two pads
+//!   under both ground components (DESIGN §14): record pairs, the loop, its summary;
 //! - [`scenario`]: a configuration with its record, run by controller name, 1–6 floors;
 //! - [`report`]: `summary.json`, `timeseries.csv` and the printed table;
 //! - [`compare`]: every controller against the fixed base, the peak-response table;
@@ -46,10 +48,13 @@ pub mod heatmap;
 pub mod imperfect;
 pub mod intensity;
 pub mod limits;
+pub mod planar_report;
+pub mod planar_sim;
 pub mod plausibility;
 #[cfg(feature = "plots")]
 pub mod plots;
 pub mod record;
+pub mod record_pair;
 pub mod report;
 pub mod robust;
 #[cfg(feature = "plots")]

@@ -233,15 +233,23 @@ impl<T: Real, const N: usize> PlanarPlant<T, N> {
         at_point(p, rel) + Vector2::new(ag[0], ag[1])
     }
 
+    /// The largest absolute acceleration magnitude (m/s²) over the four plan corners of one
+    /// floor whose relative diaphragm acceleration is `rel`.
+    pub fn corner_accel(&self, rel: &Vector3<T>, ag: [T; 2]) -> T {
+        self.building
+            .plan()
+            .corners()
+            .iter()
+            .fold(T::zero(), |m, p| {
+                m.max(Self::absolute_at(*p, rel, ag).norm())
+            })
+    }
+
     /// The largest absolute acceleration magnitude (m/s²) over the four plan corners of every
     /// floor, for relative accelerations `rel`.
     pub fn worst_corner_accel(&self, rel: &[Vector3<T>; N], ag: [T; 2]) -> T {
-        let corners = self.building.plan().corners();
-        rel.iter().fold(T::zero(), |m, a| {
-            corners
-                .iter()
-                .fold(m, |m, p| m.max(Self::absolute_at(*p, a, ag).norm()))
-        })
+        rel.iter()
+            .fold(T::zero(), |m, a| m.max(self.corner_accel(a, ag)))
     }
 
     /// One classical RK4 step of `dt` (s) with the ground acceleration at `t`, `t + dt/2` and

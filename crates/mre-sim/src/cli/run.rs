@@ -83,8 +83,13 @@ pub struct RunArgs {
     #[arg(long, default_value = "passive")]
     pub controller: String,
     /// Constant current (A) for `--controller passive`. Overrides the config (default 0).
-    #[arg(long, allow_negative_numbers = true)]
-    pub current: Option<f64>,
+    /// With `--planar`: one current for both pads, or one per pad (`--current 2,3`).
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',')]
+    pub current: Option<Vec<f64>>,
+    /// The cabinet in plan on two pads under a record pair (`--record elcentro-pair`, …;
+    /// DESIGN §14); a single record is the x component with the ground at rest along y.
+    #[arg(long)]
+    pub planar: bool,
     /// Output folder for summary.json and timeseries.csv (default `out/<controller>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -92,8 +97,14 @@ pub struct RunArgs {
 
 /// Runs `mre-sim run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
+    if args.planar {
+        return super::planar_run::run(args);
+    }
     let mut cfg = args.scenario.config()?;
-    if let Some(i) = args.current {
+    if let Some(v) = &args.current {
+        let [i] = v[..] else {
+            anyhow::bail!("--current takes one value (two, one per pad, only with --planar)")
+        };
         if args.controller != mre_control::baselines::PASSIVE {
             anyhow::bail!(
                 "--current {i} sets the constant current of `--controller passive`; \

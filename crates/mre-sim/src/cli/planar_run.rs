@@ -1,0 +1,46 @@
+//! `mre-sim run --planar`: the cabinet in plan on two pads under a record pair (DESIGN §14);
+//! prints the planar table and writes `summary.json` and `timeseries.csv`.
+
+use std::path::PathBuf;
+
+use mre_model::planar::{Plan, PADS};
+
+use crate::planar_report::{PlanarScenario, FIXED_BASE};
+
+/// The pad currents from `--current`: none (0 A on both pads), one value (both pads) or one
+/// per pad.
+fn pad_currents(values: Option<&[f64]>) -> anyhow::Result<[f64; PADS]> {
+    match values.unwrap_or(&[]) {
+        [] => Ok([0.0; PADS]),
+        [i] => Ok([*i; PADS]),
+        [a, b] => Ok([*a, *b]),
+        v => anyhow::bail!(
+            "--current with --planar takes one current (both pads) or two (pad 1 at y = +0.35 m, \
+             pad 2 at y = -0.35 m), e.g. `--current 2,2`; got {} values",
+            v.len()
+        ),
+    }
+}
+
+/// Runs `mre-sim run --planar`.
+pub fn run(args: &super::run::RunArgs) -> anyhow::Result<()> {
+    let cfg = args.scenario.config()?;
+    let currents = match args.controller.as_str() {
+        FIXED_BASE => None,
+        mre_control::baselines::PASSIVE => Some(pad_currents(args.current.as_deref())?),
+        other => anyhow::bail!(
+            "--planar runs `--controller passive` (constant pad currents) or `fixed-base`; \
+             controller `{other}` has no planar version yet"
+        ),
+    };
+    let scenario = PlanarScenario::new(cfg, Plan::default())?;
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(format!("planar-{}", args.controller)));
+    super::prepare_out_dir(&dir)?;
+    let (summary, _) = scenario.run_to_dir(currents, &dir)?;
+    out!("{}", summary.table());
+    outln!("wrote {}/summary.json and timeseries.csv", dir.display());
+    Ok(())
+}
