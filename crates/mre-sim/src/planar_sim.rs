@@ -156,11 +156,11 @@ pub fn run_planar<const N: usize>(
         let rel = plant.relative_accel(&s, ag, cmd);
         tr.t.push(t);
         tr.ag.push(ag);
-        for i in 0..N {
-            tr.q.push(s.q[i].into());
-            tr.v.push(s.v[i].into());
-            tr.a.push([rel[i][0] + ag[0], rel[i][1] + ag[1], rel[i][2]]);
-            tr.corner.push(plant.corner_accel(&rel[i], ag));
+        for ((q, v), r) in s.q.iter().zip(&s.v).zip(&rel) {
+            tr.q.push((*q).into());
+            tr.v.push((*v).into());
+            tr.a.push([r[0] + ag[0], r[1] + ag[1], r[2]]);
+            tr.corner.push(plant.corner_accel(r, ag));
         }
         tr.current.push(cmd);
         tr.stroke.push(if isolated {

@@ -100,7 +100,7 @@ fn each_pads_clamp_holds_in_the_time_series() {
     let tr = &out.trace;
     let mut held = [6.0; 2];
     for k in 0..tr.len() {
-        for p in 0..2 {
+        for (p, h) in held.iter_mut().enumerate() {
             let i = tr.current[k][p];
             if tr.control[k] {
                 let safe = device.safe_current(tr.stroke[k][p]);
@@ -112,10 +112,10 @@ fn each_pads_clamp_holds_in_the_time_series() {
                     (i - 6.0f64.min(safe)).abs() < 1e-12,
                     "the clamp lowers only as needed"
                 );
-                held[p] = i;
+                *h = i;
             } else {
                 assert_eq!(
-                    i, held[p],
+                    i, *h,
                     "row {k}, pad {p}: the current is held between updates"
                 );
             }
