@@ -5,10 +5,11 @@
 use std::io::Write;
 use std::path::Path;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
+use crate::config::{Channel, FaultConfig};
 use crate::error::Error;
-use crate::sim::{Counters, RunOutput};
+use crate::sim::{Counters, RunOutput, Trace};
 
 /// Identifies a run in its summary.
 #[derive(Debug, Clone, PartialEq)]
@@ -93,39 +94,10 @@ pub struct Summary {
     pub rms_force_error_n: Option<f64>,
     /// Peak |desired − produced| isolator force (N).
     pub peak_force_error_n: Option<f64>,
-    /// Control steps whose optimisation did not end solved.
-    pub solver_failures: u64,
-    /// Control steps that used a fallback command.
-    pub fallbacks: u64,
-    /// Control steps where the network was asked outside its training range.
-    pub nn_out_of_range_steps: u64,
-    /// Control steps where the semi-active band overrode the MPC's |u| or |Δu| bound.
-    #[serde(default)]
-    pub bounds_relaxed_steps: u64,
-    /// Solver iterations over the run, summed.
-    #[serde(default)]
-    pub solver_iterations: u64,
-    /// Control steps where the safety clamp lowered the current.
-    #[serde(default)]
-    pub clamped_steps: u64,
-    /// Control steps the network's guard handed to the analytic inverse.
-    #[serde(default)]
-    pub inverse_handed_off_steps: u64,
-    /// Control steps whose inverse output was not finite (0 A given).
-    #[serde(default)]
-    pub inverse_not_finite_steps: u64,
-    /// Control steps where the energy rule lowered the current.
-    #[serde(default)]
-    pub current_lowered_steps: u64,
-    /// Control steps whose wanted force lay below the achievable band (two-stage controllers).
-    #[serde(default)]
-    pub saturated_low_steps: u64,
-    /// Control steps whose wanted force lay above the achievable band.
-    #[serde(default)]
-    pub saturated_high_steps: u64,
-    /// Control steps where the stroke guard lowered the current.
-    #[serde(default)]
-    pub stroke_guard_steps: u64,
+    /// The controller's counters ([`Counters`], the one schema), flattened: each is a
+    /// top-level key of `summary.json`.
+    #[serde(flatten)]
+    pub counters: Counters,
     /// Fraction of control steps whose command was 0 A or at the safe ceiling `I_safe(x)`
     /// (–); null on a fixed base.
     #[serde(default)]
@@ -136,7 +108,7 @@ pub struct Summary {
     pub wall_time_s: f64,
     /// The faults of the run and the response after each (absent when there are none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub faults: Option<Vec<crate::imperfect::FaultReport>>,
+    pub faults: Option<Vec<FaultReport>>,
     /// Warnings about legal but implausible settings or records (see
     /// [`plausibility`](crate::plausibility)); empty when all is plausible.
     #[serde(default)]
@@ -204,18 +176,6 @@ impl Summary {
         }));
         let Counters {
             control_steps,
-            solver_failures,
-            fallbacks,
-            inverse_out_of_range_steps,
-            clamped_steps,
-            bounds_relaxed_steps,
-            iterations,
-            inverse_handed_off_steps,
-            inverse_not_finite_steps,
-            current_lowered_steps,
-            saturated_low_steps,
-            saturated_high_steps,
-            stroke_guard_steps,
             zero_current_steps,
             ceiling_current_steps,
             ..
@@ -257,18 +217,7 @@ impl Summary {
             peak_base_shear_n: base_shear,
             rms_force_error_n: (!errors.is_empty()).then(|| rms(errors.iter().copied())),
             peak_force_error_n: (!errors.is_empty()).then(|| peak(errors.iter().copied())),
-            solver_failures,
-            fallbacks,
-            nn_out_of_range_steps: inverse_out_of_range_steps,
-            bounds_relaxed_steps,
-            solver_iterations: iterations,
-            clamped_steps,
-            inverse_handed_off_steps,
-            inverse_not_finite_steps,
-            current_lowered_steps,
-            saturated_low_steps,
-            saturated_high_steps,
-            stroke_guard_steps,
+            counters: out.counters,
             current_at_limit_fraction: at_limit,
             diverged_at_s: out.diverged_at_s,
             wall_time_s: out.wall_time_s,
@@ -339,10 +288,11 @@ impl Summary {
                 "force error (desired - produced): rms {r:.2} N, peak {p:.2} N\n"
             ));
         }
-        if self.solver_failures + self.fallbacks + self.nn_out_of_range_steps > 0 {
+        let c = &self.counters;
+        if c.solver_failures + c.fallbacks + c.inverse_out_of_range_steps > 0 {
             s.push_str(&format!(
                 "solver failures {}, fallbacks {}, network out-of-range steps {}\n",
-                self.solver_failures, self.fallbacks, self.nn_out_of_range_steps
+                c.solver_failures, c.fallbacks, c.inverse_out_of_range_steps
             ));
         }
         if let Some(t) = self.diverged_at_s {
@@ -398,4 +348,76 @@ fn fmt_time(t: f64) -> String {
     // Times are multiples of dt: print them short and exact enough.
     let s = format!("{t:.6}");
     s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// Seconds after a fault over which its response is reported (s).
+pub const FAULT_WINDOW_S: f64 = 5.0;
+
+/// A fault and the response after it, in `summary.json` (`faults`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FaultReport {
+    /// What failed (`coil-open`, …).
+    pub kind: String,
+    /// When (s).
+    pub t_s: f64,
+    /// Until when (s), for a windowed sensor fault.
+    pub until_s: Option<f64>,
+    /// The channel of a sensor fault (`x`, `v`, `ag`, with the floor, e.g. `v1`).
+    pub channel: Option<String>,
+    /// Peak absolute floor acceleration, max over floors, in the 5 s after the fault (m/s²).
+    pub peak_accel_after_mps2: f64,
+    /// RMS absolute floor acceleration, max over floors, in the 5 s after the fault (m/s²).
+    pub rms_accel_after_mps2: f64,
+    /// Peak coil current in the 5 s after the fault (A).
+    pub peak_current_after_a: f64,
+}
+
+/// The fault reports of a run.
+pub fn fault_reports(faults: &[FaultConfig], trace: &Trace) -> Vec<FaultReport> {
+    faults
+        .iter()
+        .map(|f| {
+            let rows: Vec<usize> = (0..trace.len())
+                .filter(|&k| trace.t[k] >= f.t_s && trace.t[k] <= f.t_s + FAULT_WINDOW_S)
+                .collect();
+            let mut peak = 0.0_f64;
+            let mut rms = 0.0_f64;
+            for i in 0..trace.floors {
+                let (mut p, mut s2) = (0.0_f64, 0.0);
+                for &k in &rows {
+                    let a = trace.a_row(k)[i];
+                    p = p.max(a.abs());
+                    s2 += a * a;
+                }
+                peak = peak.max(p);
+                if !rows.is_empty() {
+                    rms = rms.max((s2 / rows.len() as f64).sqrt());
+                }
+            }
+            let peak_current = rows
+                .iter()
+                .filter_map(|&k| trace.current[k])
+                .fold(0.0_f64, |m, i| m.max(i.abs()));
+            let channel = f.channel.map(|c| {
+                let base = match c {
+                    Channel::X => "x",
+                    Channel::V => "v",
+                    Channel::Ag => "ag",
+                };
+                match f.floor {
+                    Some(n) => format!("{base}{n}"),
+                    None => base.to_string(),
+                }
+            });
+            FaultReport {
+                kind: f.kind.label().into(),
+                t_s: f.t_s,
+                until_s: f.duration_s.map(|d| f.t_s + d),
+                channel,
+                peak_accel_after_mps2: peak,
+                rms_accel_after_mps2: rms,
+                peak_current_after_a: peak_current,
+            }
+        })
+        .collect()
 }
