@@ -10,11 +10,11 @@ use serde::Serialize;
 
 use crate::config::Config;
 use crate::error::{Error, Result};
+use crate::indices::Indices;
 use crate::planar_sim::{run_planar, ConstantCurrents, PlanarRunOutput};
 use crate::record_pair::GroundPair;
 use crate::report::{RunInfo, Summary};
 use crate::sim::{Counters, RunOutput, Trace};
-use crate::suite::Indices;
 
 /// The §9 response indices of one direction (x or y) at the floors' geometric centres.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -7,8 +7,10 @@ use std::time::Instant;
 
 use mre_model::planar::{PlanarPlant, PlanarState, PADS};
 
+use crate::config::SimSettings;
+use crate::error::SimError;
 use crate::record_pair::GroundPair;
-use crate::sim::{plant_steps, SimError, SimSettings};
+use crate::sim::plant_steps;
 
 /// What a planar controller sees at a control instant.
 #[derive(Debug, Clone, Copy)]

@@ -49,37 +49,24 @@ pub fn stored<T: Real, const N: usize>(
     kinetic(p, s) + storey_energy(p, s) + pad_energy(p, s, currents)
 }
 
-/// Power (W) fed in by the ground: `−Σ q̇ᵢᵀ Mᵢ r`, `r = (a_gx, a_gy, 0)`.
+/// Power (W) fed in by the ground: `−Σ q̇ᵢᵀ Mᵢ r`, `r = (a_gx, a_gy, 0)`
+/// ([`PlanarPlant::input_power`]).
 pub fn input_power<T: Real, const N: usize>(
     p: &PlanarPlant<T, N>,
     s: &PlanarState<T, N>,
     ag: [T; 2],
 ) -> T {
-    let r = Vector3::new(ag[0], ag[1], T::zero());
-    (0..N).fold(T::zero(), |e, i| {
-        e - s.v[i].dot(&(p.building.mass_matrix(i) * r))
-    })
+    p.input_power(s, ag)
 }
 
-/// Power (W) dissipated by the column dampers and, on the isolator, by the pads.
+/// Power (W) dissipated by the column dampers and, on the isolator, by the pads
+/// ([`PlanarPlant::dissipation`]).
 pub fn dissipation<T: Real, const N: usize>(
     p: &PlanarPlant<T, N>,
     s: &PlanarState<T, N>,
     currents: [T; PADS],
 ) -> T {
-    let mut w = T::zero();
-    for i in 0..N {
-        if PlanarBuilding::<T, N>::has_storey(i, p.base) {
-            let d = drift(s, i, |st, j| st.v[j]);
-            w += d.dot(&(p.building.storey_damping(i) * d));
-        }
-    }
-    if p.base == BaseCondition::Isolated {
-        for (k, (pad, &i)) in p.pads.iter().zip(currents.iter()).enumerate() {
-            w += pad.dissipation(&p.pad_rate(s, k), i);
-        }
-    }
-    w
+    p.dissipation(s, currents)
 }
 
 fn drift<T: Real, const N: usize>(

@@ -252,6 +252,32 @@ impl<T: Real, const N: usize> PlanarPlant<T, N> {
             .fold(T::zero(), |m, a| m.max(self.corner_accel(a, ag)))
     }
 
+    /// Power (W) fed in by the ground: `−Σ q̇ᵢᵀ Mᵢ r`, `r = (a_gx, a_gy, 0)`.
+    pub fn input_power(&self, s: &PlanarState<T, N>, ag: [T; 2]) -> T {
+        let r = Vector3::new(ag[0], ag[1], T::zero());
+        (0..N).fold(T::zero(), |e, i| {
+            e - s.v[i].dot(&(self.building.mass_matrix(i) * r))
+        })
+    }
+
+    /// Power (W) dissipated by the column dampers and, on the isolator, by the pads at the
+    /// currents (A).
+    pub fn dissipation(&self, s: &PlanarState<T, N>, currents: [T; PADS]) -> T {
+        let mut w = T::zero();
+        for i in 0..N {
+            if PlanarBuilding::<T, N>::has_storey(i, self.base) {
+                let d = if i == 0 { s.v[0] } else { s.v[i] - s.v[i - 1] };
+                w += d.dot(&(self.building.storey_damping(i) * d));
+            }
+        }
+        if self.base == BaseCondition::Isolated {
+            for (k, (pad, &i)) in self.pads.iter().zip(currents.iter()).enumerate() {
+                w += pad.dissipation(&self.pad_rate(s, k), i);
+            }
+        }
+        w
+    }
+
     /// One classical RK4 step of `dt` (s) with the ground acceleration at `t`, `t + dt/2` and
     /// `t + dt` (m/s², two components each) and the currents held.
     pub fn rk4_step(
@@ -310,8 +336,8 @@ impl<T: Real, const N: usize> PlanarPlant<T, N> {
                 (&y4, ag[2], T::one()),
             ];
             for (y, g, wt) in stages {
-                w.input += super::energy::input_power(self, y, g) * wt * sixth;
-                w.dissipated += super::energy::dissipation(self, y, currents) * wt * sixth;
+                w.input += self.input_power(y, g) * wt * sixth;
+                w.dissipated += self.dissipation(y, currents) * wt * sixth;
             }
         }
         (out, w)

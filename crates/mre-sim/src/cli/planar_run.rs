@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use mre_model::planar::{Plan, PADS};
 
+use crate::config::Config;
 use crate::planar_report::{PlanarScenario, FIXED_BASE};
 
 /// The pad currents from `--current`: none (0 A on both pads), one value (both pads) or one
@@ -22,22 +23,25 @@ fn pad_currents(values: Option<&[f64]>) -> anyhow::Result<[f64; PADS]> {
     }
 }
 
-/// Runs `mre-sim run --planar`.
-pub fn run(args: &super::run::RunArgs) -> anyhow::Result<()> {
-    let cfg = args.scenario.config()?;
-    let currents = match args.controller.as_str() {
+/// Runs `mre-sim run --planar` on the configuration `cfg` (command-line overrides applied)
+/// with `controller` (`passive` or `fixed-base`), the `--current` values and the output folder
+/// (default `out/planar-<controller>`).
+pub fn run(
+    cfg: Config,
+    controller: &str,
+    current: Option<&[f64]>,
+    out: Option<PathBuf>,
+) -> anyhow::Result<()> {
+    let currents = match controller {
         FIXED_BASE => None,
-        mre_control::baselines::PASSIVE => Some(pad_currents(args.current.as_deref())?),
+        mre_control::baselines::PASSIVE => Some(pad_currents(current)?),
         other => anyhow::bail!(
             "--planar runs `--controller passive` (constant pad currents) or `fixed-base`; \
              controller `{other}` has no planar version yet"
         ),
     };
     let scenario = PlanarScenario::new(cfg, Plan::default())?;
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(format!("planar-{}", args.controller)));
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(format!("planar-{controller}")));
     super::prepare_out_dir(&dir)?;
     let (summary, _) = scenario.run_to_dir(currents, &dir)?;
     out!("{}", summary.table());

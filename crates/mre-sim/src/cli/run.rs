@@ -98,7 +98,8 @@ pub struct RunArgs {
 /// Runs `mre-sim run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     if args.planar {
-        return super::planar_run::run(args);
+        let (current, out) = (args.current.as_deref(), args.out.clone());
+        return super::planar_run::run(args.scenario.config()?, &args.controller, current, out);
     }
     let mut cfg = args.scenario.config()?;
     if let Some(v) = &args.current {
