@@ -63,15 +63,15 @@ impl<T: Real> Btu<T> {
         self.weight_n
     }
 
+    /// Sign-regularisation velocity v_ε (m/s).
+    pub fn v_eps(&self) -> T {
+        self.v_eps
+    }
+
     /// Resisting force (N) at velocity `v` (m/s), same sign as `v`.
     #[inline]
     pub fn force(&self, v: T) -> T {
         self.mu * self.weight_n * (v / self.v_eps).tanh()
-    }
-
-    /// Sign-regularisation velocity v_ε (m/s).
-    pub fn v_eps(&self) -> T {
-        self.v_eps
     }
 
     /// Slope `dF_BTU/dv = μ·W·(1 − tanh²(v / v_ε)) / v_ε` (N·s/m) at velocity `v` (m/s).
