@@ -97,6 +97,9 @@ pub struct Diagnostics {
     /// The primary law let a physical constraint (the semi-active band) override a design
     /// bound (`|u| ≤ u_max`, `|Δu| ≤ Δu_max`) this step; see `MpcSettings::relax_rate_to_band`.
     pub bounds_relaxed: bool,
+    /// The stroke fail-safe was engaged: the current is 0 A whatever the law asked
+    /// (`limits.fail_safe_on_m`, issue 25).
+    pub fail_safe: bool,
 }
 
 /// What the controller asks for.

@@ -13,12 +13,14 @@ use core::mem::MaybeUninit;
 
 use mre_model::{Btu, Isolator, ModelError, ShearBuilding, CABINET_FLOORS};
 
+use crate::fail_safe::FailSafe;
 use crate::mpc::{MpcError, StaticFixedMpc};
 use crate::nn::{default_weights as dw, NnError, NnInverse};
 use crate::two_stage::TwoStage;
 
 /// The firmware controller's type.
-pub type MpcNnF32 = TwoStage<StaticFixedMpc<f32, CABINET_FLOORS, 6, 20>, NnInverse<f32>, f32>;
+pub type MpcNnF32 =
+    FailSafe<TwoStage<StaticFixedMpc<f32, CABINET_FLOORS, 6, 20>, NnInverse<f32>, f32>, f32>;
 
 /// Why the firmware controller could not be built (none of these happen with the shipped
 /// constants; each is checked, not assumed).
@@ -60,5 +62,6 @@ pub fn mpc_nn_f32_in(slot: &mut MaybeUninit<MpcNnF32>) -> Result<&mut MpcNnF32, 
     let c = TwoStage::new("mpc-nn", mpc, nn, iso, btu)
         .with_force_tolerance(crate::two_stage::DEFAULT_FORCE_TOLERANCE_N as f32)
         .with_stroke_guard(crate::two_stage::DEFAULT_STROKE_GUARD_M as f32);
-    Ok(slot.write(c))
+    // Behind the stroke fail-safe of the isolator's limits, as every host controller.
+    Ok(slot.write(FailSafe::new(c, &iso)))
 }

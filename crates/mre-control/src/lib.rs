@@ -23,6 +23,7 @@
 pub mod baselines;
 pub mod controller;
 pub mod embedded;
+pub mod fail_safe;
 pub mod inverse;
 pub mod mpc;
 pub mod nn;
@@ -31,6 +32,7 @@ pub mod registry;
 pub mod two_stage;
 
 pub use controller::{Command, Controller, Diagnostics, Fallback, Measurement, SolveStatus};
+pub use fail_safe::FailSafe;
 pub use inverse::{AnalyticInverse, InverseModel, InverseOutput};
 pub use nn::NnInverse;
 pub use two_stage::{PrimaryLaw, TwoStage};

@@ -15,6 +15,7 @@ use crate::baselines::{
     LyapunovSettings, OnOffSettings, PassiveSettings, SlidingModeSettings,
 };
 use crate::controller::{Command, Controller, Measurement};
+use crate::fail_safe::FailSafe;
 use crate::inverse::AnalyticInverse;
 use crate::mpc::{AnyMpc, BandMode, MpcError, MpcSettings};
 use crate::nn::{LoadError, NnGuard, NnInverse};
@@ -246,6 +247,19 @@ impl<const F: usize, const S: usize> Controller<f64, F> for AnyController<F, S> 
 /// The MPC takes `ts` as its period: a `controllers.mpc.ts` set to another value is an error
 /// (the period is set once, for the run).
 pub fn build<const F: usize, const S: usize>(
+    name: &str,
+    cfg: &ControllersConfig,
+    isolator: Isolator<f64>,
+    btu: Btu<f64>,
+    building: ShearBuilding<f64, F>,
+    ts: f64,
+) -> Result<FailSafe<AnyController<F, S>, f64>, RegistryError> {
+    // Every law behind the isolator's stroke fail-safe (issue 25).
+    build_law(name, cfg, isolator, btu, building, ts).map(|c| FailSafe::new(c, &isolator))
+}
+
+/// [`build`] without the stroke fail-safe.
+fn build_law<const F: usize, const S: usize>(
     name: &str,
     cfg: &ControllersConfig,
     isolator: Isolator<f64>,

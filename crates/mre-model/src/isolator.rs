@@ -12,6 +12,7 @@
 
 use crate::error::{finite, positive, ModelError};
 use crate::real::{c, Real};
+use crate::robust_clamp::{worst_vertex, StrokeFailSafe};
 
 /// The eight identified parameters, in SI units.
 ///
@@ -162,6 +163,16 @@ pub struct IsolatorLimits<T> {
     pub min_stiffness_ratio: T,
     /// Deflection beyond which the model is extrapolated (m); DESIGN §2: 5 mm.
     pub envelope_m: T,
+    /// Relative half-width `h` of the parameter box the clamp holds for (every isolator
+    /// parameter within `±h·|p|` of its nominal value; 0.2: the `robust` study's ±20 %).
+    /// 0 gives the nominal clamp. See [`crate::robust_clamp`].
+    pub clamp_uncertainty: T,
+    /// Stroke fail-safe: from this |deflection| (m) on, the current is 0 A (0: off).
+    pub fail_safe_on_m: T,
+    /// The fail-safe releases once |deflection| has stayed below this (m), `0 < off < on`,
+    pub fail_safe_off_m: T,
+    /// for this many consecutive control steps (≥ 1).
+    pub fail_safe_release_steps: u32,
 }
 
 impl<T: Real> Default for IsolatorLimits<T> {
@@ -170,6 +181,10 @@ impl<T: Real> Default for IsolatorLimits<T> {
             i_max: c(6.0),
             min_stiffness_ratio: c(0.5),
             envelope_m: c(5e-3),
+            clamp_uncertainty: c(DEFAULT_CLAMP_UNCERTAINTY),
+            fail_safe_on_m: c(DEFAULT_FAIL_SAFE_ON_M),
+            fail_safe_off_m: c(DEFAULT_FAIL_SAFE_OFF_M),
+            fail_safe_release_steps: DEFAULT_FAIL_SAFE_RELEASE_STEPS,
         }
     }
 }
@@ -187,22 +202,72 @@ impl<T: Real> IsolatorLimits<T> {
                 hi: crate::real::to_f64(self.min_stiffness_ratio),
             });
         }
+        let h = self.clamp_uncertainty;
+        finite("isolator clamp_uncertainty", 0, h)?;
+        if h < T::zero() || h >= T::one() {
+            return Err(ModelError::EmptyRange {
+                what: "isolator clamp_uncertainty (relative half-width) must lie in [0, 1)",
+                lo: 0.0,
+                hi: crate::real::to_f64(h),
+            });
+        }
+        let (on, off) = (self.fail_safe_on_m, self.fail_safe_off_m);
+        finite("isolator fail_safe_on_m", 0, on)?;
+        finite("isolator fail_safe_off_m", 0, off)?;
+        if on < T::zero() || (on > T::zero() && !(off > T::zero() && off < on)) {
+            return Err(ModelError::EmptyRange {
+                what: "isolator fail-safe needs 0 < fail_safe_off_m < fail_safe_on_m (or fail_safe_on_m = 0: off)",
+                lo: crate::real::to_f64(off),
+                hi: crate::real::to_f64(on),
+            });
+        }
+        if self.fail_safe_release_steps == 0 {
+            return Err(ModelError::EmptyRange {
+                what: "isolator fail_safe_release_steps must be at least 1",
+                lo: 1.0,
+                hi: 0.0,
+            });
+        }
         Ok(())
     }
+
+    /// The stroke fail-safe these limits configure (not engaged).
+    pub fn fail_safe(&self) -> StrokeFailSafe<T> {
+        StrokeFailSafe::new(
+            self.fail_safe_on_m,
+            self.fail_safe_off_m,
+            self.fail_safe_release_steps,
+        )
+    }
 }
+
+/// Default relative half-width of the clamp's parameter box: the `robust` study's ±20 % on
+/// every isolator parameter (issue 25).
+pub const DEFAULT_CLAMP_UNCERTAINTY: f64 = 0.2;
+/// Default fail-safe engage stroke (m); chosen on the tuning records (issue 25).
+pub const DEFAULT_FAIL_SAFE_ON_M: f64 = 12e-3;
+/// Default fail-safe release stroke (m).
+pub const DEFAULT_FAIL_SAFE_OFF_M: f64 = 9e-3;
+/// Default number of consecutive control steps below the release stroke before the fail-safe
+/// releases (0.5 s at the 5 ms control period).
+pub const DEFAULT_FAIL_SAFE_RELEASE_STEPS: u32 = 100;
 
 /// The MRE mounts with their operating limits: force, band, inverse and safety clamp.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Isolator<T> {
     params: IsolatorParams<T>,
     limits: IsolatorLimits<T>,
+    /// The stiffness-lowering corner of the parameter box, which the clamp uses.
+    clamp: IsolatorParams<T>,
 }
 
 impl<T: Real> Default for Isolator<T> {
     fn default() -> Self {
+        let (params, limits) = (IsolatorParams::default(), IsolatorLimits::default());
         Self {
-            params: IsolatorParams::default(),
-            limits: IsolatorLimits::default(),
+            params,
+            limits,
+            clamp: worst_vertex(&params, limits.clamp_uncertainty),
         }
     }
 }
@@ -212,7 +277,19 @@ impl<T: Real> Isolator<T> {
     pub fn new(params: IsolatorParams<T>, limits: IsolatorLimits<T>) -> Result<Self, ModelError> {
         params.validate()?;
         limits.validate()?;
-        Ok(Self { params, limits })
+        let clamp = worst_vertex(&params, limits.clamp_uncertainty);
+        clamp.validate()?;
+        Ok(Self {
+            params,
+            limits,
+            clamp,
+        })
+    }
+
+    /// The parameter vector the safety clamp holds for: the stiffness-lowering corner of the
+    /// box `limits.clamp_uncertainty` (the nominal parameters when it is 0).
+    pub fn clamp_params(&self) -> &IsolatorParams<T> {
+        &self.clamp
     }
 
     /// The model parameters.
@@ -238,14 +315,18 @@ impl<T: Real> Isolator<T> {
     }
 
     /// Largest current in `[0, i_max]` that keeps the tangent stiffness at or above
-    /// `min_stiffness_ratio · k(0)` at deflection `x` (m), A.
+    /// `min_stiffness_ratio · k(0)` at deflection `x` (m) for *every* parameter vector of the
+    /// box `limits.clamp_uncertainty` (each side's own k(0)), A. Exact: the condition is
+    /// linear in the parameters with non-negative coefficients, so the box's lower corner
+    /// decides it ([`crate::robust_clamp`] has the proof); the quadratic in I at that corner
+    /// is solved in closed form.
     ///
     /// Returns 0 when even zero current violates the bound, and 0 for a non-finite `x`.
     pub fn safe_current(&self, x: T) -> T {
         if !x.is_finite() {
             return T::zero();
         }
-        let p = &self.params;
+        let p = &self.clamp;
         let three_x2 = c::<T>(3.0) * x * x;
         // g(I) = k(I) + 3x²α(I) − r·k0 = g0 + g1·I + g2·I²; the safe set is {I ≥ 0 : g(I) ≥ 0}.
         let g0 = p.k0 * (T::one() - self.limits.min_stiffness_ratio) + three_x2 * p.alpha0;
@@ -446,8 +527,14 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
+    /// The nominal clamp (no parameter box): these tests pin the nominal algebra; the box is
+    /// tested in `robust_clamp`.
     fn iso() -> Isolator<f64> {
-        Isolator::default()
+        let l = IsolatorLimits {
+            clamp_uncertainty: 0.0,
+            ..Default::default()
+        };
+        Isolator::new(IsolatorParams::default(), l).unwrap()
     }
 
     #[test]

@@ -27,6 +27,7 @@ pub mod error;
 pub mod isolator;
 pub mod plant;
 pub mod real;
+pub mod robust_clamp;
 pub mod state_space;
 
 pub use btu::Btu;
@@ -36,6 +37,7 @@ pub use error::ModelError;
 pub use isolator::{Isolator, IsolatorLimits, IsolatorParams};
 pub use plant::{Actuation, FixedBasePlant, IsolatedPlant, Plant, State};
 pub use real::{c, Real};
+pub use robust_clamp::StrokeFailSafe;
 pub use state_space::StateSpace;
 
 /// Standard gravity (m/s²), used to turn records in g into m/s² (DESIGN §1).

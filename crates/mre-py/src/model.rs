@@ -60,6 +60,8 @@ impl PyIsolator {
                 l.min_stiffness_ratio,
             )?,
             envelope_m: or("envelope_m", envelope_m, l.envelope_m)?,
+            // The clamp's parameter box and the stroke fail-safe keep their defaults.
+            ..l
         };
         Ok(Self {
             iso: Isolator::new(params, limits).py_err(py)?,

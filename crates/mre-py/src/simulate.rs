@@ -105,6 +105,7 @@ fn counters<'py>(py: Python<'py>, out: &RunOutput) -> PyResult<Bound<'py, PyDict
     d.set_item("saturated_low_steps", c.saturated_low_steps)?;
     d.set_item("saturated_high_steps", c.saturated_high_steps)?;
     d.set_item("stroke_guard_steps", c.stroke_guard_steps)?;
+    d.set_item("fail_safe_steps", c.fail_safe_steps)?;
     d.set_item("zero_current_steps", c.zero_current_steps)?;
     d.set_item("ceiling_current_steps", c.ceiling_current_steps)?;
     Ok(d)

@@ -80,7 +80,12 @@ def test_safe_current_keeps_half_the_stiffness():
     x = 4e-3
     i = iso.safe_current(x)
     assert 0 < i < 6
-    assert iso.tangent_stiffness(x, i) == pytest.approx(0.5 * ARTICLE["k0"], rel=1e-9)
+    # The clamp holds for the ±20 % box (issue 25): it binds at the box's stiffness-lowering
+    # corner (k1, k0, alpha0 at 0.8x; alpha1, alpha2 at 1.2x), at half that corner's k0 ...
+    corner = mre.Isolator(**{k: v * (0.8 if v > 0 else 1.2) for k, v in ARTICLE.items()})
+    assert corner.tangent_stiffness(x, i) == pytest.approx(0.5 * 0.8 * ARTICLE["k0"], rel=1e-9)
+    # ... and the nominal device keeps more than half of its own.
+    assert iso.tangent_stiffness(x, i) > 0.5 * ARTICLE["k0"]
     assert iso.clamp_current(x, 6.0) == pytest.approx(i)
     assert iso.clamp_current(x, -1.0) == 0.0
 

@@ -21,6 +21,8 @@ SUMMARY_KEYS = {
     "inverse_handed_off_steps", "inverse_not_finite_steps", "current_lowered_steps",
     "saturated_low_steps", "saturated_high_steps", "stroke_guard_steps",
     "current_at_limit_fraction",
+    # issue 25: the stroke fail-safe
+    "fail_safe_steps",
 }
 
 

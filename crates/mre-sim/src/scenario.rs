@@ -346,10 +346,13 @@ fn run_external_sized<const N: usize, const S: usize>(
         isolator,
         btu,
     };
-    let mut ctl = External {
-        inner: controller,
-        isolator,
-    };
+    let mut ctl = mre_control::FailSafe::new(
+        External {
+            inner: controller,
+            isolator,
+        },
+        &isolator,
+    );
     let out = run_isolated::<N>(&plant, &mut ctl, &sc.record, sc.duration, &cfg.sim)?;
     let info = sc.info(label, Some(isolator.limits().envelope_m));
     let mut summary = Summary::new(&info, &out);

@@ -135,6 +135,8 @@ pub struct Counters {
     pub saturated_high_steps: u64,
     /// Steps where the stroke guard lowered the current.
     pub stroke_guard_steps: u64,
+    /// Steps where the stroke fail-safe held the current at 0 A (issue 25).
+    pub fail_safe_steps: u64,
     /// Steps whose command was 0 A (any controller).
     pub zero_current_steps: u64,
     /// Steps whose command was at the safe ceiling `I_safe(x) > 0` (any controller).
@@ -153,6 +155,7 @@ impl Counters {
         self.saturated_low_steps += u64::from(d.saturated_low);
         self.saturated_high_steps += u64::from(d.saturated_high);
         self.stroke_guard_steps += u64::from(d.stroke_guard);
+        self.fail_safe_steps += u64::from(d.fail_safe);
         self.solver_failures += u64::from(!d.status.is_ok());
         self.fallbacks += u64::from(d.fallback != Fallback::None);
         self.inverse_out_of_range_steps += u64::from(d.inverse_out_of_range);

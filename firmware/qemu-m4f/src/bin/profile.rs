@@ -41,14 +41,18 @@ mod mcu {
                     ag,
                 };
                 let t0 = ticks.now();
-                let (u, _) = ctrl.primary.desired_force(&m);
+                let (u, _) = ctrl.inner_mut().primary.desired_force(&m);
                 let d1 = ticks.elapsed_since(t0);
                 let (x, v) = (s.x[0], s.v[0]);
                 let t1 = ticks.now();
-                let o = ctrl.inverse.current(x, v, u - plant.btu.force(v));
+                let o = ctrl
+                    .inner_mut()
+                    .inverse
+                    .current(x, v, u - plant.btu.force(v));
                 let d2 = ticks.elapsed_since(t1);
                 current = iso.clamp_current(x, o.current);
-                ctrl.primary
+                ctrl.inner_mut()
+                    .primary
                     .observe_applied(iso.force(x, v, current) + plant.btu.force(v));
                 t_mpc += u64::from(d1);
                 t_nn += u64::from(d2);
