@@ -6,126 +6,36 @@ use std::time::Instant;
 use mre_control::{Command, Controller, Fallback, Measurement};
 use mre_model::{Actuation, FixedBasePlant, IsolatedPlant, Plant, State};
 
+use crate::config::SimSettings;
+use crate::error::SimError;
 use crate::imperfect::Imperfect;
 use crate::record::GroundMotion;
 
-/// Errors in the settings of a run.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum SimError {
-    /// A step size or duration that is not a positive finite number.
-    #[error("{what} must be a positive finite number, got {value}")]
-    NotPositive {
-        /// Which setting.
-        what: &'static str,
-        /// The value given.
-        value: f64,
-    },
-    /// The control period is not a whole number of plant steps.
-    #[error("control period ts = {ts} s must be a whole multiple of the plant step dt = {dt} s")]
-    PeriodNotMultiple {
-        /// Control period (s).
-        ts: f64,
-        /// Plant step (s).
-        dt: f64,
-    },
-    /// The ground motion is empty or has a bad time step.
-    #[error("ground motion: {0}")]
-    Ground(String),
-    /// The run would take more plant steps than `sim.max_steps` allows.
-    #[error(
-        "the run needs {steps} plant steps (duration {duration_s} s / dt {dt_s} s), more than \
-         sim.max_steps = {max}; shorten it (--duration), lengthen dt, or raise sim.max_steps \
-         (up to {ceiling})",
-        ceiling = crate::limits::MAX_STEPS_CEILING
-    )]
-    TooManySteps {
-        /// Steps asked for (duration / dt), rounded.
-        steps: f64,
-        /// Duration (s).
-        duration_s: f64,
-        /// Plant step (s).
-        dt_s: f64,
-        /// The limit.
-        max: u64,
-    },
-}
-
-/// Step sizes and limits of a run.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct SimSettings {
-    /// Plant integration step (s); DESIGN §3: 1 ms.
-    pub dt: f64,
-    /// Control period (s), a multiple of `dt`; DESIGN §3: 5 ms.
-    pub ts: f64,
-    /// Isolator stroke (m) at which the run is declared diverged (the mechanical stop): 50 mm.
-    pub stop_stroke_m: f64,
-    /// Most plant steps of one run (memory bound), [`crate::limits::DEFAULT_MAX_STEPS`].
-    pub max_steps: u64,
-}
-
-impl Default for SimSettings {
-    fn default() -> Self {
-        Self {
-            dt: 1e-3,
-            ts: 5e-3,
-            stop_stroke_m: 0.05,
-            max_steps: crate::limits::DEFAULT_MAX_STEPS,
-        }
-    }
-}
-
-impl SimSettings {
-    /// Checks the step sizes; returns the number of plant steps per control period.
-    pub fn validate(&self) -> Result<usize, SimError> {
-        for (what, value) in [
-            ("dt (s)", self.dt),
-            ("ts (s)", self.ts),
-            ("stop_stroke_m (m)", self.stop_stroke_m),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(SimError::NotPositive { what, value });
-            }
-        }
-        if self.max_steps == 0 || self.max_steps > crate::limits::MAX_STEPS_CEILING {
-            return Err(SimError::NotPositive {
-                what: "max_steps (at most 1e9)",
-                value: self.max_steps as f64,
-            });
-        }
-        let ratio = (self.ts / self.dt).round();
-        if ratio < 1.0 || ((ratio * self.dt - self.ts) / self.ts).abs() > 1e-9 {
-            return Err(SimError::PeriodNotMultiple {
-                ts: self.ts,
-                dt: self.dt,
-            });
-        }
-        Ok(ratio as usize)
-    }
-}
-
-/// Counters of what happened in the controller over a run.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+/// Counters of what happened in the controller over a run: the one schema of the counters.
+/// serde carries these names, unchanged, into `summary.json` (flattened into
+/// [`Summary`](crate::report::Summary)), `suite.csv`, Python's `SimulationResult.counters`
+/// and `load_result`; the C API's per-step flags (`MreDiag`) have the same names without
+/// `_steps`. Each counter but `control_steps` and `solver_iterations` counts control steps.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct Counters {
-    /// Control steps.
-    pub control_steps: u64,
     /// Steps whose optimisation did not end solved.
     pub solver_failures: u64,
     /// Steps that used a fallback command.
     pub fallbacks: u64,
-    /// Steps where the inverse model was asked outside its training range.
+    /// Steps where the inverse model was asked outside its training range (`nn_out_of_range_steps`
+    /// in summaries before issue 20).
+    #[serde(alias = "nn_out_of_range_steps")]
     pub inverse_out_of_range_steps: u64,
-    /// Steps where the safety clamp lowered the current.
-    pub clamped_steps: u64,
-    /// Steps with a non-finite measurement.
-    pub input_not_finite_steps: u64,
     /// Steps where the semi-active band overrode the MPC's |u| or |Δu| bound.
     pub bounds_relaxed_steps: u64,
-    /// Solver iterations, summed.
-    pub iterations: u64,
+    /// Solver iterations, summed over the run.
+    pub solver_iterations: u64,
+    /// Steps where the safety clamp lowered the current.
+    pub clamped_steps: u64,
     /// Steps the inverse handed to its fallback (the network's guard to the analytic inverse).
     pub inverse_handed_off_steps: u64,
-    /// Steps whose inverse output was not finite.
+    /// Steps whose inverse output was not finite (0 A given).
     pub inverse_not_finite_steps: u64,
     /// Steps where the energy rule lowered the current.
     pub current_lowered_steps: u64,
@@ -135,12 +45,37 @@ pub struct Counters {
     pub saturated_high_steps: u64,
     /// Steps where the stroke guard lowered the current.
     pub stroke_guard_steps: u64,
+    /// Control steps.
+    pub control_steps: u64,
+    /// Steps with a non-finite measurement.
+    pub input_not_finite_steps: u64,
     /// Steps where the stroke fail-safe held the current at 0 A (issue 25).
     pub fail_safe_steps: u64,
     /// Steps whose command was 0 A (any controller).
     pub zero_current_steps: u64,
     /// Steps whose command was at the safe ceiling `I_safe(x) > 0` (any controller).
     pub ceiling_current_steps: u64,
+}
+
+impl Counters {
+    /// The counters' names (the serde names), in alphabetical order.
+    pub fn names() -> Vec<String> {
+        match serde_json::to_value(Self::default()) {
+            Ok(serde_json::Value::Object(m)) => m.keys().cloned().collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// The counters as (name, value) pairs, in alphabetical order of the names.
+    pub fn pairs(&self) -> Vec<(String, u64)> {
+        match serde_json::to_value(self) {
+            Ok(serde_json::Value::Object(m)) => m
+                .into_iter()
+                .map(|(k, v)| (k, v.as_u64().unwrap_or(0)))
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
 }
 
 impl Counters {
@@ -162,7 +97,7 @@ impl Counters {
         self.clamped_steps += u64::from(d.clamped);
         self.input_not_finite_steps += u64::from(d.input_not_finite);
         self.bounds_relaxed_steps += u64::from(d.bounds_relaxed);
-        self.iterations += u64::from(d.iterations);
+        self.solver_iterations += u64::from(d.iterations);
     }
 }
 
