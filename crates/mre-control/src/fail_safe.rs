@@ -21,7 +21,7 @@ impl<C, T: Real> FailSafe<C, T> {
     pub fn new(inner: C, isolator: &Isolator<T>) -> Self {
         Self {
             inner,
-            guard: isolator.limits().fail_safe(),
+            guard: StrokeFailSafe::from_limits(isolator.limits()),
         }
     }
 

@@ -12,7 +12,6 @@
 
 use crate::error::{finite, positive, ModelError};
 use crate::real::{c, Real};
-use crate::robust_clamp::{worst_vertex, StrokeFailSafe};
 
 /// The eight identified parameters, in SI units.
 ///
@@ -143,6 +142,15 @@ impl<T: Real> IsolatorParams<T> {
         ]
     }
 
+    /// The lower corner of the relative box `p_j ± h·|p_j|` around these parameters: each
+    /// moved by `h·|p_j|` in the direction that lowers the tangent stiffness (down for k1, k0,
+    /// α0; more negative for α1, α2; the damping terms, which do not enter the clamp, down as
+    /// well). `h` is the relative half-width (0.2: ±20 %); `h = 0` gives the parameters
+    /// themselves. Why this corner decides the clamp exactly: [`crate::robust_clamp`].
+    pub fn lower_corner(&self, h: T) -> Self {
+        Self::from_array(self.to_array().map(|v| v - h * v.abs()))
+    }
+
     /// Potential energy stored in the elastic part at deflection `x` and constant current,
     /// `k(I)x²/2 + α(I)x⁴/4`, J.
     pub fn potential(&self, x: T, i: T) -> T {
@@ -230,15 +238,6 @@ impl<T: Real> IsolatorLimits<T> {
         }
         Ok(())
     }
-
-    /// The stroke fail-safe these limits configure (not engaged).
-    pub fn fail_safe(&self) -> StrokeFailSafe<T> {
-        StrokeFailSafe::new(
-            self.fail_safe_on_m,
-            self.fail_safe_off_m,
-            self.fail_safe_release_steps,
-        )
-    }
 }
 
 /// Default relative half-width of the clamp's parameter box: the `robust` study's ±20 % on
@@ -267,7 +266,7 @@ impl<T: Real> Default for Isolator<T> {
         Self {
             params,
             limits,
-            clamp: worst_vertex(&params, limits.clamp_uncertainty),
+            clamp: params.lower_corner(limits.clamp_uncertainty),
         }
     }
 }
@@ -277,7 +276,7 @@ impl<T: Real> Isolator<T> {
     pub fn new(params: IsolatorParams<T>, limits: IsolatorLimits<T>) -> Result<Self, ModelError> {
         params.validate()?;
         limits.validate()?;
-        let clamp = worst_vertex(&params, limits.clamp_uncertainty);
+        let clamp = params.lower_corner(limits.clamp_uncertainty);
         clamp.validate()?;
         Ok(Self {
             params,

@@ -43,7 +43,8 @@
 //!
 //! necessary because `p_lo ∈ B`, sufficient because it is the minimum. With the relative box
 //! the corner is `k0, k1, α0` lowered by `h` (positive) and `α1, α2` raised in magnitude by
-//! `h` (negative): `lo_j = p_j − h·|p_j|` ([`worst_vertex`]).
+//! `h` (negative): `lo_j = p_j − h·|p_j|` ([`IsolatorParams::lower_corner`]; this module
+//! depends on [`crate::isolator`], not the other way round).
 //!
 //! # The safe current in closed form
 //!
@@ -69,16 +70,13 @@
 //! passes through x = 0 twice a cycle, so a stroke threshold alone would release it every
 //! half cycle and let a law that pumps the mount at high frequency pump it again).
 
-use crate::isolator::IsolatorParams;
+use crate::isolator::{IsolatorLimits, IsolatorParams};
 use crate::real::Real;
 
-/// The lower corner of the relative box `p_j ± h·|p_j|` around `p`: each parameter moved by
-/// `h·|p_j|` in the direction that lowers the tangent stiffness (down for k1, k0, α0; more
-/// negative for α1, α2; the damping terms, which do not enter the clamp, down as well).
-///
-/// `h` is the relative half-width (0.2: ±20 %); `h = 0` gives `p` itself.
+/// The lower corner of the relative box `p_j ± h·|p_j|` around `p`
+/// ([`IsolatorParams::lower_corner`]).
 pub fn worst_vertex<T: Real>(p: &IsolatorParams<T>, h: T) -> IsolatorParams<T> {
-    IsolatorParams::from_array(p.to_array().map(|v| v - h * v.abs()))
+    p.lower_corner(h)
 }
 
 /// The stroke fail-safe: 0 A from `|x| ≥ on` (m) until `|x| < off` (m), `0 < off < on`, has
@@ -107,6 +105,16 @@ impl<T: Real> StrokeFailSafe<T> {
             engaged: false,
             below: 0,
         }
+    }
+
+    /// The fail-safe the isolator limits configure (`fail_safe_on_m`, `fail_safe_off_m`,
+    /// `fail_safe_release_steps`), not engaged.
+    pub fn from_limits(l: &IsolatorLimits<T>) -> Self {
+        Self::new(
+            l.fail_safe_on_m,
+            l.fail_safe_off_m,
+            l.fail_safe_release_steps,
+        )
     }
 
     /// Whether the fail-safe is configured at all (`on > 0`).
