@@ -152,6 +152,9 @@ impl PyController {
 }
 
 #[derive(Debug, Clone, Copy)]
+// One plant per Python object, built once: the size gap (the isolator carries its clamp's
+// parameter corner since issue 25) costs a few hundred bytes, not a copy per step.
+#[allow(clippy::large_enum_variant)]
 enum PlantKind {
     Isolated(IsolatedPlant<f64, FLOORS>),
     Fixed(FixedBasePlant<f64, FLOORS>),
