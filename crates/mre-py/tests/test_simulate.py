@@ -23,6 +23,8 @@ SUMMARY_KEYS = {
     "current_at_limit_fraction",
     # issue 20: every counter reaches the summary (one schema)
     "control_steps", "input_not_finite_steps", "zero_current_steps", "ceiling_current_steps",
+    # issue 25: the stroke fail-safe
+    "fail_safe_steps",
 }
 
 
