@@ -186,7 +186,7 @@ FUZZ_CARGO := cd fuzz && RUSTC_BOOTSTRAP=1 $(CARGO) fuzz
 # in under two minutes on two cores, against about fifteen for release with ASan).
 FUZZ_PROFILE ?=
 
-.PHONY: fuzz fuzz-build fuzz-smoke
+.PHONY: fuzz fuzz-build fuzz-smoke fuzz-long
 
 fuzz-build:
 	$(FUZZ_CARGO) build -a $(FUZZ_PROFILE)
@@ -203,3 +203,18 @@ fuzz: fuzz-build
 
 fuzz-smoke:
 	$(MAKE) fuzz FUZZ_TIME=$(or $(FUZZ_SMOKE_TIME),5) FUZZ_PROFILE=--dev
+
+# The long campaign (issue 21): every target runs FUZZ_RUNS executions (default 10^7) with no
+# time limit, release build with ASan. Hours per target on two shared cores: not part of CI
+# (the smoke above is); run it with `nohup make fuzz-long &` on an idle machine.
+FUZZ_RUNS ?= 10000000
+
+fuzz-long: fuzz-build
+	@set -e; for t in $(FUZZ_TARGETS); do \
+	  mkdir -p fuzz/corpus/$$t; \
+	  echo "== fuzz $$t ($(FUZZ_RUNS) executions)"; \
+	  if ! ( $(FUZZ_CARGO) run -a $(FUZZ_PROFILE) $$t corpus/$$t seeds/$$t -- -runs=$(FUZZ_RUNS) $(FUZZ_FLAGS) > target/fuzz-long-$$t.log 2>&1 ); then \
+	    tail -n 40 fuzz/target/fuzz-long-$$t.log; echo "!!! fuzz target $$t FAILED (log fuzz/target/fuzz-long-$$t.log)"; exit 1; \
+	  fi; \
+	  grep -E "^Done [0-9]+ runs" fuzz/target/fuzz-long-$$t.log | tail -n 1; \
+	done

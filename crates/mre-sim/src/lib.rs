@@ -43,9 +43,11 @@ pub mod error;
 pub mod export;
 #[cfg(feature = "plots")]
 pub mod heatmap;
+pub mod held_out;
 pub mod imperfect;
 pub mod intensity;
 pub mod limits;
+pub mod magnitudes;
 pub mod plausibility;
 #[cfg(feature = "plots")]
 pub mod plots;

@@ -34,16 +34,7 @@ pub const MAX_PLAUSIBLE_PGA_G: f64 = 3.0;
 
 /// Checks a scenario's settings against its (scaled, truncated) record; returns the warnings.
 pub fn check(cfg: &Config, record: &GroundMotion, duration_s: f64) -> Result<Vec<String>> {
-    let mut warnings = Vec::new();
-    check_isolator(cfg)?;
-    for (i, &m) in cfg.structure.masses.iter().enumerate() {
-        if !(PLAUSIBLE_MASS_KG[0]..=PLAUSIBLE_MASS_KG[1]).contains(&m) {
-            warnings.push(format!(
-                "structure.masses[{i}] = {m:e} kg is implausible for a floor (expected {:e} to {:e} kg)",
-                PLAUSIBLE_MASS_KG[0], PLAUSIBLE_MASS_KG[1]
-            ));
-        }
-    }
+    let mut warnings = check_model(cfg, "")?;
     if record.dt > MAX_PLAUSIBLE_RECORD_DT_S {
         warnings.push(format!(
             "record {}: time step {} s is longer than any accelerograph's (0.005 to 0.02 s); \
@@ -73,15 +64,66 @@ pub fn check(cfg: &Config, record: &GroundMotion, duration_s: f64) -> Result<Vec
         ));
     }
     let _ = duration_s;
+    Ok(warnings)
+}
+
+/// The checks of [`check`] that concern the model alone, for the plant as built (`[plant]`):
+/// `plant_cfg` is the configuration with the overrides applied
+/// ([`PlantConfig::apply`](crate::imperfect::PlantConfig::apply)). Refusals and warnings name
+/// the `plant.` keys, so that an override gets exactly the refusals of the nominal model
+/// (negative damping, softening inside the envelope, a time step too long for its modes).
+pub fn check_plant(plant_cfg: &Config) -> Result<Vec<String>> {
+    check_model(plant_cfg, "plant.")
+}
+
+/// A current limit (A) beyond which `limits.i_max` is refused: c(I) and k(I) of the
+/// article's quadratic/linear laws are meaningless (and overflow) far beyond the coil's
+/// rating (6 A, Table 1 of the article); 100 A is more than any MR coil of this size takes.
+pub const MAX_I_MAX_A: f64 = 100.0;
+
+/// An error of building the plant's model (`[plant]` applied) renamed to its `plant.`
+/// section, so that the message does not blame the nominal `[structure]`/`[isolator]`/`[btu]`.
+pub fn in_plant(e: Error) -> Error {
+    match e {
+        Error::Model { section, source } => Error::Model {
+            section: match section {
+                "structure" => "plant.structure",
+                "isolator" => "plant.isolator",
+                "btu" => "plant.btu",
+                other => other,
+            },
+            source,
+        },
+        other => other,
+    }
+}
+
+/// The model checks; `prefix` is prepended to every key (`""` or `"plant."`).
+fn check_model(cfg: &Config, prefix: &str) -> Result<Vec<String>> {
+    let mut warnings = Vec::new();
+    check_isolator(cfg, prefix)?;
+    for (i, &m) in cfg.structure.masses.iter().enumerate() {
+        if !(PLAUSIBLE_MASS_KG[0]..=PLAUSIBLE_MASS_KG[1]).contains(&m) {
+            warnings.push(format!(
+                "{prefix}structure.masses[{i}] = {m:e} kg is implausible for a floor (expected {:e} to {:e} kg)",
+                PLAUSIBLE_MASS_KG[0], PLAUSIBLE_MASS_KG[1]
+            ));
+        }
+    }
     let (rate, what) = stiffest_rate(cfg)?;
+    let whose = if prefix.is_empty() {
+        "the structure's"
+    } else {
+        "the plant's ([plant])"
+    };
     let wdt = rate * cfg.sim.dt;
-    if wdt > RK4_REFUSE {
+    if !wdt.is_finite() || wdt > RK4_REFUSE {
         return Err(Error::config(
             "sim.dt",
             format!(
-                "numerical instability: dt = {} s is too long for RK4 on the structure's {what} \
+                "numerical instability: dt = {} s is too long for RK4 on {whose} {what} \
                  ({rate:.4e} rad/s, ω·dt = {wdt:.3} > {RK4_REFUSE}; RK4 is unstable beyond 2.8); \
-                 use dt <= {:.3e} s, or check the masses, stiffnesses and dampings",
+                 use dt <= {:.3e} s, or check the {prefix}structure masses, stiffnesses and dampings",
                 cfg.sim.dt,
                 RK4_REFUSE / rate
             ),
@@ -89,7 +131,7 @@ pub fn check(cfg: &Config, record: &GroundMotion, duration_s: f64) -> Result<Vec
     }
     if wdt > RK4_WARN {
         warnings.push(format!(
-            "sim.dt = {} s resolves the structure's {what} ({:.1} Hz) poorly (ω·dt = {wdt:.2}); \
+            "sim.dt = {} s resolves {whose} {what} ({:.1} Hz) poorly (ω·dt = {wdt:.2}); \
              dt <= {:.2e} s is advised",
             cfg.sim.dt,
             rate / std::f64::consts::TAU,
@@ -137,15 +179,25 @@ pub fn check_nn_period(cfg: &Config, controller: &str) -> Result<()> {
 /// Impossible isolator parameters: a damping c(I) or a stiffness k(I) that is negative for
 /// some current in [0, i_max], or a tangent stiffness at 0 A that is negative inside the
 /// identification envelope.
-fn check_isolator(cfg: &Config) -> Result<()> {
+fn check_isolator(cfg: &Config, prefix: &str) -> Result<()> {
     let p = &cfg.isolator;
     let l = &cfg.limits;
+    if l.i_max > MAX_I_MAX_A {
+        return Err(Error::config(
+            "limits.i_max",
+            format!(
+                "{:e} A is beyond any coil of this kind (the article's is rated 6 A); at most \
+                 {MAX_I_MAX_A} A is accepted",
+                l.i_max
+            ),
+        ));
+    }
     let grid = (0..=60).map(|k| l.i_max * k as f64 / 60.0);
     for i in grid {
         let c = p.sigma0 + p.sigma1 * i + p.sigma2 * i * i;
-        if c < 0.0 {
+        if !(c >= 0.0) {
             return Err(Error::config(
-                "isolator.sigma0/sigma1/sigma2",
+                format!("{prefix}isolator.sigma0/sigma1/sigma2"),
                 format!(
                     "negative damping: c(I) = σ0 + σ1·I + σ2·I² = {c:.4e} N·s/m at I = {i:.2} A \
                      (within 0..i_max = {} A); a passive elastomer cannot generate energy",
@@ -154,18 +206,18 @@ fn check_isolator(cfg: &Config) -> Result<()> {
             ));
         }
         let k = p.k0 + p.k1 * i;
-        if k <= 0.0 {
+        if !(k > 0.0) {
             return Err(Error::config(
-                "isolator.k0/k1",
+                format!("{prefix}isolator.k0/k1"),
                 format!("stiffness k(I) = k0 + k1·I = {k:.4e} N/m at I = {i:.2} A is not positive"),
             ));
         }
     }
     let e = l.envelope_m;
     let kt = p.k0 + 3.0 * p.alpha0 * e * e;
-    if kt < 0.0 {
+    if !(kt >= 0.0) {
         return Err(Error::config(
-            "isolator.alpha0",
+            format!("{prefix}isolator.alpha0"),
             format!(
                 "tangent stiffness k0 + 3·α0·x² = {kt:.4e} N/m is negative at x = {e} m, inside \
                  the identification envelope (limits.envelope_m), even at 0 A"

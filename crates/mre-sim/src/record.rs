@@ -122,6 +122,19 @@ pub enum RecordError {
         /// Relative tolerance applied.
         tol: f64,
     },
+    /// An AT2 header states a unit this reader does not know (not read as g).
+    #[error(
+        "{file}, line {line}: the header states units `{header}`, which this reader does not \
+         know (known: G, CM/S/S or CM/SEC/SEC or GAL, M/S/S, MM/S/S)"
+    )]
+    UnknownAt2Unit {
+        /// File or record name.
+        file: String,
+        /// 1-based line of the `UNITS` header.
+        line: usize,
+        /// The header line.
+        header: String,
+    },
     /// The CSV acceleration header does not state a unit this reader knows.
     #[error(
         "{file}, line 1: acceleration column header `{header}` states no known unit; put the \
@@ -217,6 +230,12 @@ impl GroundMotion {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(invalid(format!(
                 "time step {dt} s must be finite and positive"
+            )));
+        }
+        if dt < crate::limits::MIN_RECORD_DT_S {
+            return Err(invalid(format!(
+                "time step {dt:e} s is shorter than any accelerograph samples ({} s, 10 kHz)",
+                crate::limits::MIN_RECORD_DT_S
             )));
         }
         if accel.is_empty() {
@@ -507,6 +526,16 @@ fn parse_npts_dt(line: &str, file: &str, lineno: usize) -> Result<(usize, f64), 
             message: format!("DT = {dt} s must be finite and positive"),
         });
     }
+    if dt < crate::limits::MIN_RECORD_DT_S {
+        return Err(RecordError::BadDt {
+            file: file.into(),
+            line: lineno,
+            message: format!(
+                "DT = {dt:e} s is shorter than any accelerograph samples ({} s, 10 kHz)",
+                crate::limits::MIN_RECORD_DT_S
+            ),
+        });
+    }
     Ok((npts, dt))
 }
 
@@ -542,12 +571,13 @@ fn parse_at2(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordE
             ),
         });
     }
+    let unit = at2_unit(&lines[..header_idx], file)?;
     // Never trust the header for the allocation: the values present bound it too.
     let mut accel = Vec::with_capacity(npts.min(text.len() / 2 + 1));
     for (k, line) in lines.iter().enumerate().skip(header_idx + 1) {
         for token in line.split(|c: char| c.is_whitespace() || c == ',') {
             if !token.is_empty() {
-                let a = number(token, file, k + 1)? * G;
+                let a = number(token, file, k + 1)? * unit;
                 if !a.is_finite() {
                     // Finite in g, but beyond f64 in m/s² (|a| > 1.8e307 g).
                     return Err(RecordError::NonFinite {
@@ -577,6 +607,42 @@ fn parse_at2(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordE
         accel,
         source: file.into(),
     })
+}
+
+/// The unit (m/s² per unit) of an AT2 record's values, from a `UNITS` line of the lines
+/// before `NPTS` (PEER: "ACCELERATION TIME SERIES IN UNITS OF G"). No `UNITS` word: g, as
+/// PEER files are. `CM/S/S`, `CM/SEC/SEC`, `CM/S2`, `GAL` (cm/s²), `M/S/S` and `MM/S/S` are
+/// converted; any other stated unit is refused rather than read as g.
+fn at2_unit(header: &[&str], file: &str) -> Result<f64, RecordError> {
+    for (k, line) in header.iter().enumerate() {
+        let u = line.to_ascii_uppercase();
+        let Some(pos) = u.find("UNITS") else { continue };
+        let rest = u[pos + 5..].trim_start();
+        let rest = rest.strip_prefix("OF").unwrap_or(rest).trim_start();
+        let rest = rest.trim_start_matches([':', '=', ' ']);
+        let word: String = rest
+            .split(|c: char| c.is_whitespace() || c == ',' || c == '(' || c == ')')
+            .find(|w| !w.is_empty())
+            .unwrap_or("")
+            .replace("SEC", "S")
+            .replace('^', "")
+            .replace('²', "2");
+        let factor = match word.as_str() {
+            "G" => G,
+            "CM/S/S" | "CM/S2" | "GAL" | "GALS" => 0.01,
+            "M/S/S" | "M/S2" => 1.0,
+            "MM/S/S" | "MM/S2" => 0.001,
+            _ => {
+                return Err(RecordError::UnknownAt2Unit {
+                    file: file.into(),
+                    line: k + 1,
+                    header: line.trim().to_string(),
+                })
+            }
+        };
+        return Ok(factor);
+    }
+    Ok(G)
 }
 
 /// The words of a header, lower case, `²` as `2`, `^` and spaces removed, split at anything
@@ -706,6 +772,16 @@ fn parse_csv(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordE
                 "time runs from {} s to {} s: it must increase",
                 times[0],
                 times[n - 1]
+            ),
+        });
+    }
+    if dt < crate::limits::MIN_RECORD_DT_S {
+        return Err(RecordError::BadDt {
+            file: file.into(),
+            line: lines[1],
+            message: format!(
+                "time step {dt:e} s is shorter than any accelerograph samples ({} s, 10 kHz)",
+                crate::limits::MIN_RECORD_DT_S
             ),
         });
     }

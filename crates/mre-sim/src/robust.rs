@@ -334,12 +334,7 @@ pub fn run_robust(
         }
     }
     for &l in &spec.levels_g {
-        if !(l.is_finite() && l > 0.0) {
-            return Err(Error::config(
-                "robust.levels",
-                format!("a target PGA must be a positive finite number of g, got {l}"),
-            ));
-        }
+        crate::magnitudes::check_level("robust.levels", l)?;
     }
     let cases = suite::cases(base, &spec.records, &spec.levels_g)?;
     let floors = base.floors()?;
@@ -348,7 +343,25 @@ pub fn run_robust(
     let configs: Vec<String> = std::iter::once(BEST_CONSTANT.to_string())
         .chain(spec.controllers.iter().cloned())
         .collect();
-    let total = cases.len() * (n_nominal + spec.n * configs.len());
+    let n_perturbed = spec
+        .n
+        .checked_mul(configs.len())
+        .and_then(|k| k.checked_mul(cases.len()))
+        .filter(|&k| k <= crate::limits::MAX_ROBUST_RUNS)
+        .ok_or_else(|| {
+            Error::config(
+                "robust.n",
+                format!(
+                    "--n {} × {} configurations × {} cases is more than the {} perturbed runs a \
+                     study may hold (limits::MAX_ROBUST_RUNS)",
+                    spec.n,
+                    configs.len(),
+                    cases.len(),
+                    crate::limits::MAX_ROBUST_RUNS
+                ),
+            )
+        })?;
+    let total = cases.len() * n_nominal + n_perturbed;
     let done = std::sync::atomic::AtomicUsize::new(0);
     let tick = || {
         let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;

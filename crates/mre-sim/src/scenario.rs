@@ -96,8 +96,10 @@ impl Scenario {
         check_structure(&config, floors)?;
         config.isolator()?;
         config.btu(mass)?;
-        check_imperfections(&config, floors, duration)?;
-        let warnings = crate::plausibility::check(&config, &record, duration)?;
+        let plant_warnings = check_imperfections(&config, floors, duration)?;
+        let mut warnings = crate::plausibility::check(&config, &record, duration)?;
+        warnings.extend(plant_warnings);
+        warnings.extend(crate::magnitudes::check(&config)?);
         crate::sim::plant_steps(duration, &config.sim)?;
         Ok(Self {
             config,
@@ -175,20 +177,25 @@ impl Scenario {
     }
 }
 
-/// Checks `[plant]`, `[sensors]`, the coil dynamics and `[[faults]]` (errors name the key).
-fn check_imperfections(cfg: &Config, floors: usize, duration: f64) -> Result<()> {
+/// Checks `[plant]` (the nominal model's checks, keys named `plant.…`), `[sensors]`, the coil
+/// dynamics and `[[faults]]` (errors name the key); returns the plant's warnings.
+fn check_imperfections(cfg: &Config, floors: usize, duration: f64) -> Result<Vec<String>> {
+    let mut warnings = Vec::new();
     if !cfg.plant.is_nominal() {
+        use crate::plausibility::in_plant;
         let p = cfg.plant.apply(cfg)?;
-        check_structure(&p, floors)?;
-        p.isolator()?;
-        p.btu(p.structure.masses.iter().sum())?;
+        check_structure(&p, floors).map_err(in_plant)?;
+        p.isolator().map_err(in_plant)?;
+        p.btu(p.structure.masses.iter().sum()).map_err(in_plant)?;
+        warnings = crate::plausibility::check_plant(&p)?;
     }
     cfg.sensors.validate()?;
     crate::imperfect::validate_coil(cfg)?;
     for (i, f) in cfg.faults.iter().enumerate() {
         f.validate(i, duration, floors, cfg.limits.i_max)?;
     }
-    cfg.robust.validate()
+    cfg.robust.validate()?;
+    Ok(warnings)
 }
 
 fn check_structure(cfg: &Config, floors: usize) -> Result<()> {

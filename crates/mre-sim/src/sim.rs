@@ -48,6 +48,24 @@ pub enum SimError {
         /// The limit.
         max: u64,
     },
+    /// The run's time series would not fit in the memory bound.
+    #[error(
+        "the run's {steps} plant steps (duration {duration_s} s / dt {dt_s} s) would need \
+         {gib:.1} GiB of memory for the time series, more than the {limit:.0} GiB allowed \
+         (limits::MAX_TRACE_BYTES); shorten it (--duration) or lengthen dt",
+        gib = bytes / 1024f64.powi(3),
+        limit = crate::limits::MAX_TRACE_BYTES / 1024f64.powi(3)
+    )]
+    TooMuchMemory {
+        /// Steps asked for.
+        steps: usize,
+        /// Duration (s).
+        duration_s: f64,
+        /// Plant step (s).
+        dt_s: f64,
+        /// Bytes the time series would take (for the largest structure).
+        bytes: f64,
+    },
 }
 
 /// Step sizes and limits of a run.
@@ -304,12 +322,25 @@ fn check_ground(g: &GroundMotion) -> Result<(), SimError> {
 /// The number of plant steps of a run, bounded by `settings.max_steps` (checked before the
 /// time series are allocated).
 pub fn plant_steps(duration: f64, settings: &SimSettings) -> Result<usize, SimError> {
-    crate::limits::steps(duration, settings.dt, settings.max_steps).ok_or(SimError::TooManySteps {
-        steps: (duration / settings.dt).round(),
-        duration_s: duration,
-        dt_s: settings.dt,
-        max: settings.max_steps,
-    })
+    let n = crate::limits::steps(duration, settings.dt, settings.max_steps).ok_or(
+        SimError::TooManySteps {
+            steps: (duration / settings.dt).round(),
+            duration_s: duration,
+            dt_s: settings.dt,
+            max: settings.max_steps,
+        },
+    )?;
+    // Bounded for the largest structure, so that the check needs no floor count.
+    let bytes = (n as f64 + 1.0) * crate::limits::trace_bytes_per_step(mre_model::MAX_FLOORS);
+    if bytes > crate::limits::MAX_TRACE_BYTES {
+        return Err(SimError::TooMuchMemory {
+            steps: n,
+            duration_s: duration,
+            dt_s: settings.dt,
+            bytes,
+        });
+    }
+    Ok(n)
 }
 
 /// Runs the fixed-base structure through the ground motion for `duration` (s).

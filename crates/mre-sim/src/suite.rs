@@ -334,12 +334,7 @@ pub fn run_suite(
         }
     }
     for &l in &spec.levels_g {
-        if !(l.is_finite() && l > 0.0) {
-            return Err(Error::config(
-                "suite.levels",
-                format!("a target PGA must be a positive finite number of g, got {l}"),
-            ));
-        }
+        crate::magnitudes::check_level("suite.levels", l)?;
     }
     let i_max = base.limits.i_max;
     let sweep = sweep_currents(i_max);

@@ -170,10 +170,18 @@ pub fn tune(
         ));
     }
     for r in &spec.records {
-        if catalogue::find(r).is_some_and(|b| b.set == RecordSet::HeldOut) {
+        if let Some((b, how)) = crate::held_out::find(r) {
+            let by = match how {
+                "name" => String::new(),
+                "sha256" => format!(" (its sha256 is that of data/{})", b.file),
+                _ => format!(" (its samples are those of data/{})", b.file),
+            };
             return Err(Error::config(
                 "tune",
-                format!("`{r}` is a held-out record: tune on the tuning records only"),
+                format!(
+                    "`{r}` is the held-out record {}{by}: tune on the tuning records only",
+                    b.name
+                ),
             ));
         }
     }
@@ -247,7 +255,10 @@ pub fn tune(
             }
         })
         .collect();
+    // A candidate whose score is not a finite number (an objective of 0 in the reference,
+    // a NaN from a run) is never chosen.
     let best = (0..candidates.len())
+        .filter(|&k| candidates[k].score.is_finite() && candidates[k].worst.is_finite())
         .min_by(|&a, &b| {
             let (x, y) = (&candidates[a], &candidates[b]);
             x.diverged
@@ -255,7 +266,17 @@ pub fn tune(
                 .then(x.score.total_cmp(&y.score))
                 .then(x.worst.total_cmp(&y.worst))
         })
-        .unwrap_or(0);
+        .ok_or_else(|| {
+            Error::config(
+                "tune",
+                format!(
+                    "no candidate of {} has a finite score (median {} / best constant current); \
+                     nothing is chosen",
+                    spec.controller,
+                    spec.objective.label()
+                ),
+            )
+        })?;
     Ok(TuneResult { candidates, best })
 }
 

@@ -22,6 +22,14 @@ fn catalogue_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/bad_inputs/cli.cases")
 }
 
+/// The repository's `data/` folder (`{data}` in a case).
+fn data_dir() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data")
+        .display()
+        .to_string()
+}
+
 /// Content escapes: `\n`, `\r`, `\t`, `\\`, `\xHH`.
 fn unescape(s: &str) -> Vec<u8> {
     let b = s.as_bytes();
@@ -98,11 +106,24 @@ fn check(case: &Case, root: &Path) -> Option<String> {
     let d = root.join(&case.id);
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
+    let data = data_dir();
     for (name, content) in &case.files {
-        std::fs::write(d.join(name), content).unwrap();
+        // `name=<{data}/file`: a byte copy of a file of the repository's `data/`.
+        let bytes = match std::str::from_utf8(content)
+            .ok()
+            .and_then(|c| c.strip_prefix('<'))
+        {
+            Some(src) => std::fs::read(src.replace("{data}", &data)).expect("copied file"),
+            None => content.clone(),
+        };
+        std::fs::write(d.join(name), bytes).unwrap();
     }
     let ds = d.display().to_string();
-    let args: Vec<String> = case.args.iter().map(|a| a.replace("{d}", &ds)).collect();
+    let args: Vec<String> = case
+        .args
+        .iter()
+        .map(|a| a.replace("{d}", &ds).replace("{data}", &data))
+        .collect();
     let out = Command::new(BIN)
         .args(&args)
         .current_dir(&d)

@@ -154,6 +154,12 @@ pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> 
         if n == 0 {
             anyhow::bail!("--threads must be at least 1");
         }
+        if n > crate::limits::MAX_THREADS {
+            anyhow::bail!(
+                "--threads {n} is more than the {} threads a pool may have",
+                crate::limits::MAX_THREADS
+            );
+        }
         pool = pool.num_threads(n);
     }
     Ok(pool.build()?)
