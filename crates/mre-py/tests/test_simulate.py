@@ -19,7 +19,7 @@ SUMMARY_KEYS = {
     # issue 12: idle current, the inverse's counters, the share of steps at a current limit
     "idle_current_a", "idle_window_peak_ground_mps2", "clamped_steps",
     "inverse_handed_off_steps", "inverse_not_finite_steps", "current_lowered_steps",
-    "saturated_low_steps", "saturated_high_steps", "stroke_guard_steps",
+    "saturated_low_steps", "saturated_high_steps", "stroke_guard_steps", "input_not_finite_steps",
     "current_at_limit_fraction",
 }
 

@@ -42,6 +42,7 @@ pub mod config;
 pub mod error;
 pub mod export;
 #[cfg(feature = "plots")]
+pub mod flags;
 pub mod heatmap;
 pub mod held_out;
 pub mod imperfect;

@@ -14,7 +14,9 @@ fn main() -> std::process::ExitCode {
             std::process::ExitCode::from(EXIT_BROKEN_PIPE)
         }
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // A full or closed stderr must not turn the error into a panic (exit 101).
+            use std::io::Write as _;
+            let _ = writeln!(std::io::stderr(), "error: {e:#}");
             std::process::ExitCode::FAILURE
         }
     }

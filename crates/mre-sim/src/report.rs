@@ -126,6 +126,10 @@ pub struct Summary {
     /// Control steps where the stroke guard lowered the current.
     #[serde(default)]
     pub stroke_guard_steps: u64,
+    /// Control steps whose measurement was not finite (a lost sensor, `sensor-lost` fault):
+    /// the safe command (0 A) was given without calling the controller.
+    #[serde(default)]
+    pub input_not_finite_steps: u64,
     /// Fraction of control steps whose command was 0 A or at the safe ceiling `I_safe(x)`
     /// (–); null on a fixed base.
     #[serde(default)]
@@ -216,6 +220,7 @@ impl Summary {
             saturated_low_steps,
             saturated_high_steps,
             stroke_guard_steps,
+            input_not_finite_steps,
             zero_current_steps,
             ceiling_current_steps,
             ..
@@ -269,6 +274,7 @@ impl Summary {
             saturated_low_steps,
             saturated_high_steps,
             stroke_guard_steps,
+            input_not_finite_steps,
             current_at_limit_fraction: at_limit,
             diverged_at_s: out.diverged_at_s,
             wall_time_s: out.wall_time_s,

@@ -216,6 +216,7 @@ fn run_sized<const N: usize, const S: usize>(
         let out = run_fixed_base(&FixedBasePlant { building }, ground, sc.duration, &cfg.sim)?;
         let mut summary = Summary::new(&sc.info(controller, None), &out);
         summary.warnings.clone_from(&sc.warnings);
+        crate::flags::flag_run(&mut summary, &out, None, None);
         return Ok((summary, out));
     }
     crate::plausibility::check_nn_period(cfg, controller)?;
@@ -246,10 +247,14 @@ fn run_sized<const N: usize, const S: usize>(
         cfg.sim.ts,
     )?;
     let info = sc.info(controller, Some(isolator.limits().envelope_m));
+    let asked = (controller == mre_control::baselines::PASSIVE)
+        .then_some(cfg.controllers.passive.current_a);
+    let plant_params = *plant.isolator.params();
     if crate::imperfect::loop_is_ideal(cfg) {
         let out = run_isolated(&plant, &mut ctl, ground, sc.duration, &cfg.sim)?;
         let mut summary = Summary::new(&info, &out);
         summary.warnings.clone_from(&sc.warnings);
+        crate::flags::flag_run(&mut summary, &out, Some(&plant_params), asked);
         return Ok((summary, out));
     }
     let mut imp = Imperfect::<N>::new(cfg, isolator.limits().i_max);
@@ -263,6 +268,7 @@ fn run_sized<const N: usize, const S: usize>(
     )?;
     let mut summary = Summary::new(&info, &out);
     summary.warnings.clone_from(&sc.warnings);
+    crate::flags::flag_run(&mut summary, &out, Some(&plant_params), asked);
     if !cfg.faults.is_empty() {
         summary.faults = Some(crate::imperfect::fault_reports(&cfg.faults, &out.trace));
     }

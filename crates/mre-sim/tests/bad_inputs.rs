@@ -270,3 +270,99 @@ fn a_full_disk_on_stdout_is_an_error() {
     );
     assert!(!stderr.contains("panicked"), "stderr: {stderr}");
 }
+
+/// Issue 21, class 8: `robust` to `/dev/full` is an error (exit 1), not a panic; so is any
+/// subcommand whose stderr is full (a warning or the error itself cannot be written: the exit
+/// status still says what happened, and nothing panics with exit 101).
+#[test]
+fn full_stdout_and_full_stderr_never_panic() {
+    let open_full = || std::fs::OpenOptions::new().write(true).open("/dev/full");
+    if open_full().is_err() {
+        eprintln!("no /dev/full here: skipped");
+        return;
+    }
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("full21");
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let robust = [
+        "robust",
+        "--n",
+        "1",
+        "--controllers",
+        "lqr-inverse",
+        "--records",
+        "sylmar-090",
+        "--levels",
+        "0.1",
+        "--quiet",
+        "--no-plots",
+        "--out",
+    ];
+    let out = Command::new(BIN)
+        .args(robust)
+        .arg(d.join("r"))
+        .stdout(open_full().unwrap())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "stderr: {stderr}");
+    assert!(stderr.contains("No space left on device"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    // A warning (implausible plant mass) written to a full stderr: the run still succeeds.
+    std::fs::write(
+        d.join("c.toml"),
+        "[plant.structure]\nmasses = [0.05, 30.0, 30.0]\n",
+    )
+    .unwrap();
+    let st = Command::new(BIN)
+        .args(["run", "--duration", "0.05", "--dt", "0.0001", "--config"])
+        .arg(d.join("c.toml"))
+        .arg("--out")
+        .arg(d.join("w"))
+        .stdout(Stdio::null())
+        .stderr(open_full().unwrap())
+        .status()
+        .unwrap();
+    assert_eq!(st.code(), Some(0));
+    // An error written to a full stderr: exit 1, not 101.
+    let st = Command::new(BIN)
+        .args(["run", "--config", "/no/such.toml"])
+        .stderr(open_full().unwrap())
+        .status()
+        .unwrap();
+    assert_eq!(st.code(), Some(1));
+}
+
+/// Issue 21, class 8: `robust | head -0` (the reader gone at once) ends with the shell's
+/// SIGPIPE status, quietly, and its files are written.
+#[test]
+fn robust_on_a_closed_pipe_ends_quietly() {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("pipe21");
+    let _ = std::fs::remove_dir_all(&d);
+    let mut child = Command::new(BIN)
+        .args([
+            "robust",
+            "--n",
+            "1",
+            "--controllers",
+            "lqr-inverse",
+            "--records",
+            "sylmar-090",
+            "--levels",
+            "0.1",
+            "--quiet",
+            "--no-plots",
+            "--out",
+        ])
+        .arg(&d)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(141), "stderr: {stderr}");
+    assert!(stderr.trim().is_empty(), "stderr: {stderr}");
+    assert!(d.join("robust.csv").exists());
+}

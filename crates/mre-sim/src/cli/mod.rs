@@ -127,8 +127,11 @@ pub fn prepare_out_dir(dir: &Path) -> anyhow::Result<()> {
 
 /// Prints a scenario's warnings on stderr, one `warning:` line each.
 pub fn print_warnings(warnings: &[String]) {
+    use std::io::Write as _;
+    // A full or closed stderr must not turn a warning into a panic (issue 21, class 8).
+    let mut err = std::io::stderr().lock();
     for w in warnings {
-        eprintln!("warning: {w}");
+        let _ = writeln!(err, "warning: {w}");
     }
 }
 

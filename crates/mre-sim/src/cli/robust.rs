@@ -75,7 +75,7 @@ pub fn run(args: &RobustArgs) -> anyhow::Result<()> {
     if !args.no_plots {
         files.extend(crate::robust_plots::write_plots(&args.out, &res)?);
     }
-    println!(
+    outln!(
         "{} perturbed runs ({} cases × {} runs × ({} controllers + best constant)) in {wall:.1} s \
          on {} threads; wrote {} to {}",
         res.rows.len(),

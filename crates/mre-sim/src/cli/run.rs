@@ -112,6 +112,8 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     super::prepare_out_dir(&dir)?;
     super::print_warnings(&scenario.warnings);
     let (summary, _) = scenario.run_to_dir(&args.controller, &dir)?;
+    // What the run itself found (an untrustworthy result), after the scenario's warnings.
+    super::print_warnings(&summary.warnings[scenario.warnings.len().min(summary.warnings.len())..]);
     out!("{}", summary.table());
     outln!("wrote {}/summary.json and timeseries.csv", dir.display());
     Ok(())

@@ -6,7 +6,7 @@
 //! seed with the lowest early-stopping error (never chosen by test figures) and, with
 //! `--report DIR`, writes `DIR/seeds.csv` and `DIR/seeds.md`.
 
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write as _};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -132,7 +132,8 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     };
     let report = train_inverse::<50>(&data, info, &opts, |e| {
         if args.log_epochs {
-            eprintln!(
+            let _ = writeln!(
+                std::io::stderr(),
                 "epoch {:4}  mse {:.4e}  val {:.4e}  mu {:.0e}  grad {:.2e}  fails {}  {:.1} s",
                 e.epoch,
                 e.mse,
@@ -231,7 +232,8 @@ fn run_seeds(
     let report = train_seeds::<50>(data, info, opts, shares, seeds, |run, dt| {
         if !quiet {
             let m = &run.report.weights.training;
-            eprintln!(
+            let _ = writeln!(
+                std::io::stderr(),
                 "seed {:3}: {} epochs (best {}), {}, val MSE {:.4e} A², {:.1} s",
                 m.seed,
                 m.epochs,
