@@ -35,6 +35,7 @@ pub mod catalogue;
 #[cfg(feature = "cli")]
 #[doc(hidden)]
 pub mod cli;
+pub mod closed_loop;
 pub mod compare;
 #[cfg(feature = "plots")]
 pub mod compare_plots;

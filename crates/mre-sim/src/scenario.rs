@@ -6,14 +6,13 @@
 use std::path::Path;
 
 use mre_control::registry::{self, FIXED_BASE};
-use mre_model::{FixedBasePlant, IsolatedPlant, MAX_FLOORS};
+use mre_model::{FixedBasePlant, MAX_FLOORS};
 
 use crate::config::Config;
 use crate::error::{Error, Result};
-use crate::imperfect::Imperfect;
 use crate::record::GroundMotion;
 use crate::report::{write_timeseries, RunInfo, Summary};
-use crate::sim::{run_fixed_base, run_isolated, run_isolated_with, RunOutput};
+use crate::sim::{run_fixed_base, RunOutput};
 
 /// Calls `f::<N, 2N>(args…)` for the run-time floor count `n` (1 to [`MAX_FLOORS`]): the one
 /// place where the size of the structure becomes a const generic.
@@ -126,7 +125,10 @@ impl Scenario {
             ts_s: self.config.sim.ts,
             envelope_m: envelope,
             pga_g: self.record.pga_g(),
-            masses: self.config.structure.masses.clone(),
+            // The masses of the cabinet as built (the base shear is Σ m·a of the plant).
+            masses: (self.config.plant.structure.masses.as_ref())
+                .unwrap_or(&self.config.structure.masses)
+                .clone(),
             coil_resistance_ohm: envelope.map(|_| self.config.coil.resistance_ohm),
         }
     }
@@ -213,6 +215,8 @@ fn run_sized<const N: usize, const S: usize>(
     let building = cfg.building::<N>()?;
     let ground = &sc.record;
     if controller == FIXED_BASE {
+        // The reference is the same cabinet as built (`[plant]`), on a fixed base.
+        let building = crate::closed_loop::plant::<N>(cfg)?.building;
         let out = run_fixed_base(&FixedBasePlant { building }, ground, sc.duration, &cfg.sim)?;
         let mut summary = Summary::new(&sc.info(controller, None), &out);
         summary.warnings.clone_from(&sc.warnings);
@@ -222,22 +226,7 @@ fn run_sized<const N: usize, const S: usize>(
     crate::plausibility::check_nn_period(cfg, controller)?;
     let isolator = cfg.isolator()?;
     let btu = cfg.btu(building.total_mass())?;
-    // The plant may differ from the model the controllers are built from (`[plant]`).
-    let plant = if cfg.plant.is_nominal() {
-        IsolatedPlant {
-            building,
-            isolator,
-            btu,
-        }
-    } else {
-        let p = cfg.plant.apply(cfg)?;
-        let b = p.building::<N>()?;
-        IsolatedPlant {
-            building: b,
-            isolator: p.isolator()?,
-            btu: p.btu(b.total_mass())?,
-        }
-    };
+    // The controllers are built from the nominal model; the plant may differ (`[plant]`).
     let mut ctl = registry::build::<N, S>(
         controller,
         &cfg.controllers,
@@ -249,30 +238,7 @@ fn run_sized<const N: usize, const S: usize>(
     let info = sc.info(controller, Some(isolator.limits().envelope_m));
     let asked = (controller == mre_control::baselines::PASSIVE)
         .then_some(cfg.controllers.passive.current_a);
-    let plant_params = *plant.isolator.params();
-    if crate::imperfect::loop_is_ideal(cfg) {
-        let out = run_isolated(&plant, &mut ctl, ground, sc.duration, &cfg.sim)?;
-        let mut summary = Summary::new(&info, &out);
-        summary.warnings.clone_from(&sc.warnings);
-        crate::flags::flag_run(&mut summary, &out, Some(&plant_params), asked);
-        return Ok((summary, out));
-    }
-    let mut imp = Imperfect::<N>::new(cfg, isolator.limits().i_max);
-    let out = run_isolated_with(
-        &plant,
-        &mut ctl,
-        ground,
-        sc.duration,
-        &cfg.sim,
-        Some(&mut imp),
-    )?;
-    let mut summary = Summary::new(&info, &out);
-    summary.warnings.clone_from(&sc.warnings);
-    crate::flags::flag_run(&mut summary, &out, Some(&plant_params), asked);
-    if !cfg.faults.is_empty() {
-        summary.faults = Some(crate::imperfect::fault_reports(&cfg.faults, &out.trace));
-    }
-    Ok((summary, out))
+    crate::closed_loop::run::<N>(sc, &mut ctl, &info, &isolator, asked)
 }
 
 /// First-mode periods of the structure (s), see [`Scenario::first_periods`].
@@ -350,24 +316,13 @@ fn run_external_sized<const N: usize, const S: usize>(
     label: &str,
     controller: &mut dyn ExternalController,
 ) -> Result<(Summary, RunOutput)> {
-    let cfg = &sc.config;
-    let building = cfg.building::<N>()?;
-    let isolator = cfg.isolator()?;
-    let btu = cfg.btu(building.total_mass())?;
-    let plant = IsolatedPlant {
-        building,
-        isolator,
-        btu,
-    };
+    let isolator = sc.config.isolator()?;
     let mut ctl = External {
         inner: controller,
         isolator,
     };
-    let out = run_isolated::<N>(&plant, &mut ctl, &sc.record, sc.duration, &cfg.sim)?;
     let info = sc.info(label, Some(isolator.limits().envelope_m));
-    let mut summary = Summary::new(&info, &out);
-    summary.warnings.clone_from(&sc.warnings);
-    Ok((summary, out))
+    crate::closed_loop::run::<N>(sc, &mut ctl, &info, &isolator, None)
 }
 
 /// Writes a run's `summary.json` and `timeseries.csv` into `dir`.
