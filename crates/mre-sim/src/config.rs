@@ -184,13 +184,18 @@ impl Config {
         })?;
         let mut arr = [0.0; 8];
         for (slot, key) in arr.iter_mut().zip(mre_model::isolator::PARAM_NAMES) {
-            *slot = v
-                .get(key)
-                .and_then(|x| x.as_f64())
-                .ok_or_else(|| Error::Params {
+            *slot = match v.get(key) {
+                None => {
+                    return Err(Error::Params {
+                        path: path.to_path_buf(),
+                        message: format!("missing number `{key}`"),
+                    })
+                }
+                Some(x) => x.as_f64().ok_or_else(|| Error::Params {
                     path: path.to_path_buf(),
-                    message: format!("missing number `{key}`"),
-                })?;
+                    message: format!("`{key}` must be a JSON number, got {x}"),
+                })?,
+            };
         }
         self.isolator = IsolatorParams::from_array(arr);
         Ok(())

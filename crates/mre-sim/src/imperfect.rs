@@ -418,6 +418,16 @@ impl FaultConfig {
                     "a sensor fault needs a channel: \"x\", \"v\" or \"ag\"",
                 ))
             }
+            (false, Some(c)) => {
+                return Err(Error::config(
+                    key("channel"),
+                    format!(
+                        "only for a sensor fault; a {} fault acts on the coil current, not on \
+                         channel {c:?}",
+                        self.kind.label()
+                    ),
+                ))
+            }
             (false, _) if self.floor.is_some() => {
                 return Err(Error::config(key("floor"), "only for a sensor fault"))
             }

@@ -31,6 +31,8 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod applies;
+pub mod atomic;
 pub mod catalogue;
 #[cfg(feature = "cli")]
 #[doc(hidden)]

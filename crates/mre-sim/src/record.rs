@@ -50,6 +50,16 @@ pub enum RecordError {
         /// Number of samples found.
         found: usize,
     },
+    /// An AT2 record of one sample (NPTS = 1): it lasts no time.
+    #[error(
+        "{file}, line {line}: NPTS = 1: a record of one sample lasts 0 s; at least two are needed"
+    )]
+    OneSample {
+        /// File or record name.
+        file: String,
+        /// 1-based line of the header.
+        line: usize,
+    },
     /// A value parsed as NaN or ±infinity.
     #[error("{file}, line {line}: value `{value}` is not finite")]
     NonFinite {
@@ -416,6 +426,16 @@ pub fn load_bundled(b: &crate::catalogue::Bundled) -> Result<GroundMotion, Recor
 /// `corralitos-000`, …), else a file path (see [`GroundMotion::read`]). A bare word that is
 /// neither is an error listing the bundled names.
 pub fn resolve(spec: &str) -> Result<GroundMotion, RecordError> {
+    if spec.trim().is_empty() {
+        return Err(RecordError::Invalid {
+            name: spec.into(),
+            message: format!(
+                "an empty record name or path (check --records / --record / record.name); \
+                 bundled: {}",
+                crate::catalogue::known_names()
+            ),
+        });
+    }
     if let Some(b) = crate::catalogue::find(spec) {
         return load_bundled(b);
     }
@@ -599,6 +619,13 @@ fn parse_at2(text: &str, file: &str, name: &str) -> Result<GroundMotion, RecordE
             line: header_line,
             header: npts,
             found: accel.len(),
+        });
+    }
+    if accel.len() < 2 {
+        // One sample lasts no time: nothing could be run on it.
+        return Err(RecordError::OneSample {
+            file: file.into(),
+            line: header_line,
         });
     }
     Ok(GroundMotion {

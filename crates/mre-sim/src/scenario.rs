@@ -221,6 +221,9 @@ fn run_sized<const N: usize, const S: usize>(
         let mut summary = Summary::new(&sc.info(controller, None), &out);
         summary.warnings.clone_from(&sc.warnings);
         crate::flags::flag_run(&mut summary, &out, None, None);
+        summary
+            .warnings
+            .extend(crate::applies::run_warnings(cfg, controller));
         return Ok((summary, out));
     }
     crate::plausibility::check_nn_period(cfg, controller)?;
@@ -238,7 +241,11 @@ fn run_sized<const N: usize, const S: usize>(
     let info = sc.info(controller, Some(isolator.limits().envelope_m));
     let asked = (controller == mre_control::baselines::PASSIVE)
         .then_some(cfg.controllers.passive.current_a);
-    crate::closed_loop::run::<N>(sc, &mut ctl, &info, &isolator, asked)
+    let (mut summary, out) = crate::closed_loop::run::<N>(sc, &mut ctl, &info, &isolator, asked)?;
+    summary
+        .warnings
+        .extend(crate::applies::run_warnings(cfg, controller));
+    Ok((summary, out))
 }
 
 /// First-mode periods of the structure (s), see [`Scenario::first_periods`].
@@ -328,11 +335,13 @@ fn run_external_sized<const N: usize, const S: usize>(
 /// Writes a run's `summary.json` and `timeseries.csv` into `dir`.
 pub fn write_run(dir: &Path, summary: &Summary, out: &RunOutput) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
+    // Each file is written under a temporary name and renamed once complete, the time series
+    // first: a full disk leaves neither a truncated file nor a summary without its series.
+    let ts = dir.join("timeseries.csv");
+    crate::atomic::write_with(&ts, |tmp| write_timeseries(tmp, out))?;
     let path = dir.join("summary.json");
-    summary
-        .write_json(&path)
-        .map_err(|e| Error::write(&path, e))?;
-    let path = dir.join("timeseries.csv");
-    write_timeseries(&path, out).map_err(|e| Error::write(&path, e))?;
+    crate::atomic::write_with(&path, |tmp| summary.write_json(tmp)).inspect_err(|_| {
+        let _ = std::fs::remove_file(&ts);
+    })?;
     Ok(())
 }

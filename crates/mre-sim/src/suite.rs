@@ -286,7 +286,14 @@ pub fn cases(base: &Config, records: &[String], levels: &[f64]) -> Result<Vec<Ca
             let mut cfg = base.clone();
             cfg.record.scale = 1.0;
             cfg.record.pga_g = Some(level);
-            let scenario = Scenario::with_record(cfg, record.clone())?;
+            // A setting valid for one record may not be for another (a fault time beyond
+            // its end): say which case refused it.
+            let scenario = Scenario::with_record(cfg, record.clone()).map_err(|e| {
+                Error::config(
+                    format!("record `{r}` at PGA {level} g"),
+                    crate::error::report(&e),
+                )
+            })?;
             out.push(Case {
                 record: r.clone(),
                 set,
@@ -329,6 +336,13 @@ pub fn run_suite(
         ));
     }
     for c in &spec.controllers {
+        if c == registry::FIXED_BASE {
+            return Err(Error::config(
+                "suite.controllers",
+                "`fixed-base` is the reference every case runs anyway; list only controllers \
+                 of the isolator",
+            ));
+        }
         if !registry::NAMES.contains(&c.as_str()) {
             return Err(registry::RegistryError::Unknown { name: c.clone() }.into());
         }

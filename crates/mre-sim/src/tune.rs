@@ -185,6 +185,8 @@ pub fn tune(
             ));
         }
     }
+    let keys: Vec<&str> = spec.grid.iter().map(|(k, _)| k.as_str()).collect();
+    crate::applies::check_tune_keys(&spec.controller, &keys)?;
     let cs = cases(base, &spec.records, &spec.levels_g)?;
     let points = grid_points(&spec.grid);
     let configs: Vec<Config> = points

@@ -154,16 +154,16 @@ fn check(case: &Case, root: &Path) -> Option<String> {
         let (hay, what) = match e.strip_prefix('@') {
             Some(spec) => {
                 let (file, text) = spec.split_once(':').expect("@file:text");
+                // `!@file:` (empty text): neither the file nor a folder of that name may exist.
+                if negate && text.is_empty() {
+                    if d.join(file).exists() {
+                        problems.push(format!("{file} must not be written"));
+                    }
+                    continue;
+                }
                 let content = std::fs::read_to_string(d.join(file)).ok();
                 if content.is_none() && !negate {
                     problems.push(format!("{file} was not written"));
-                    continue;
-                }
-                // `!@file:` (empty text): the file must not exist.
-                if negate && text.is_empty() {
-                    if content.is_some() {
-                        problems.push(format!("{file} must not be written"));
-                    }
                     continue;
                 }
                 (content.unwrap_or_default(), text.to_string())

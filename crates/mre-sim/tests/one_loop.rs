@@ -112,3 +112,22 @@ fn a_law_written_as_built_in_and_as_external_gives_the_same_run_under_every_sett
         }
     }
 }
+
+/// Issue 21, class 3: the fixed base is the cabinet as built. A `[plant]` mass override gives
+/// the same fixed-base run as a nominal structure of those masses, and differs from the
+/// nominal fixed base; the isolated runs see the same plant, so the reductions compare one
+/// cabinet.
+#[test]
+fn the_fixed_base_runs_the_plant_as_built() {
+    let plant = scenario("[plant.structure]\nmasses = [40.0, 40.0, 40.0]\n");
+    let same = scenario("[structure]\nmasses = [40.0, 40.0, 40.0]\n");
+    let nominal = scenario("");
+    let (s_plant, fb_plant) = plant.run("fixed-base").unwrap();
+    let (_, fb_same) = same.run("fixed-base").unwrap();
+    let (_, fb_nominal) = nominal.run("fixed-base").unwrap();
+    assert_eq!(fb_plant.trace, fb_same.trace);
+    assert_ne!(fb_plant.trace.x, fb_nominal.trace.x);
+    // The base shear Σ m·a uses the plant's masses.
+    let (s_same, _) = same.run("fixed-base").unwrap();
+    assert_eq!(s_plant.peak_base_shear_n, s_same.peak_base_shear_n);
+}

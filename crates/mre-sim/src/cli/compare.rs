@@ -41,7 +41,6 @@ pub fn variants(cfg: &crate::config::Config) -> anyhow::Result<Vec<Variant>> {
 /// Runs `mre-sim compare`.
 pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     let cfg = args.scenario.config()?;
-    super::prepare_out_dir(&args.out)?;
     let mut vs = variants(&cfg)?;
     if !args.only.is_empty() {
         let known: Vec<String> = vs.iter().map(|v| v.label.clone()).collect();
@@ -55,6 +54,18 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         }
         vs.retain(|v| args.only.contains(&v.label));
     }
+    // Everything that can be refused is refused before the first run and the first folder.
+    if let (Some(p), false) = (&args.plot, args.no_plots) {
+        if !vs.iter().any(|v| &v.label == p) {
+            let known: Vec<&str> = vs.iter().map(|v| v.label.as_str()).collect();
+            anyhow::bail!(
+                "--plot: `{p}` is not among the variants run; known: {}",
+                known.join(", ")
+            );
+        }
+    }
+    crate::scenario::Scenario::new(cfg.clone())?;
+    let _out_dir = super::prepare_out_dir(&args.out)?;
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
@@ -99,12 +110,21 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
                 .iter()
                 .filter(|e| e.label.starts_with("passive"))
                 .collect();
-            let files = crate::compare_plots::write_plots(&args.out, fixed, chosen, &others)?;
-            outln!(
-                "figures ({} vs fixed base): {}",
-                chosen.label,
-                files.join(", ")
-            );
+            match crate::compare_plots::write_plots(&args.out, fixed, chosen, &others) {
+                Ok(files) => outln!(
+                    "figures ({} vs fixed base): {}",
+                    chosen.label,
+                    files.join(", ")
+                ),
+                // A run too short for a panel (e.g. --duration 0.001): the table and the runs
+                // stand; the figures are skipped, said once.
+                Err(crate::Error::Plot(e @ crate::plots::PlotError::EmptySeries { .. })) => {
+                    super::print_warnings(&[format!(
+                        "figures not drawn: {e} (the run is too short for them)"
+                    )]);
+                }
+                Err(e) => return Err(e.into()),
+            }
         }
     }
     outln!(

@@ -2,7 +2,7 @@
 //! and a `run` function; `main.rs` only dispatches.
 
 use std::io::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
 
@@ -114,15 +114,43 @@ pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
 
 /// Checks, before a long run, that the output folder can be created and written: creates it
 /// and a probe file in it (removed again).
-pub fn prepare_out_dir(dir: &Path) -> anyhow::Result<()> {
+pub fn prepare_out_dir(dir: &Path) -> anyhow::Result<OutDir> {
     use anyhow::Context as _;
+    // The folders this call creates, deepest first, so that a refusal leaves none behind.
+    let mut created = Vec::new();
+    let mut p = Some(dir);
+    while let Some(d) = p.filter(|d| !d.as_os_str().is_empty() && !d.exists()) {
+        created.push(d.to_path_buf());
+        p = d.parent();
+    }
+    let guard = OutDir { created };
     std::fs::create_dir_all(dir)
         .with_context(|| format!("--out {}: cannot create the output folder", dir.display()))?;
     let probe = dir.join(".mre-sim-write-probe");
     std::fs::write(&probe, b"")
         .with_context(|| format!("--out {}: the output folder is not writable", dir.display()))?;
     let _ = std::fs::remove_file(&probe);
-    Ok(())
+    Ok(guard)
+}
+
+/// The output folder of a command (from [`prepare_out_dir`]): when dropped, the folders it
+/// created that are still empty are removed (issue 21, class 11: a refused or failed command
+/// leaves no empty folder behind). A folder with any file in it is kept.
+#[derive(Debug)]
+#[must_use = "the folder is removed again when this is dropped, if still empty"]
+pub struct OutDir {
+    created: Vec<PathBuf>,
+}
+
+impl Drop for OutDir {
+    fn drop(&mut self) {
+        for d in &self.created {
+            // `remove_dir` removes empty folders only.
+            if std::fs::remove_dir(d).is_err() {
+                break;
+            }
+        }
+    }
 }
 
 /// Prints a scenario's warnings on stderr, one `warning:` line each.

@@ -109,7 +109,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&args.controller));
-    super::prepare_out_dir(&dir)?;
+    let _out_dir = super::prepare_out_dir(&dir)?;
     super::print_warnings(&scenario.warnings);
     let (summary, _) = scenario.run_to_dir(&args.controller, &dir)?;
     // What the run itself found (an untrustworthy result), after the scenario's warnings.

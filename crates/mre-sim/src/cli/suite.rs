@@ -66,7 +66,7 @@ impl SuiteArgs {
 pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
     let cfg = args.scenario.config()?;
     let spec = args.spec();
-    super::prepare_out_dir(&args.out)?;
+    let _out_dir = super::prepare_out_dir(&args.out)?;
     let bar = super::runs_bar(args.quiet);
     let pool = super::thread_pool(args.threads)?;
     let start = std::time::Instant::now();

@@ -74,7 +74,7 @@ pub struct TrainArgs {
 pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     // The output's folder is checked before the (long) training, not after it.
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        super::prepare_out_dir(dir)?;
+        let _out_dir = super::prepare_out_dir(dir)?;
     }
     let (data, info) = InverseData::read_with_info(&args.data)?;
     let time_limit = match args.time_limit_s {

@@ -46,7 +46,7 @@ fn parse_value(raw: &str) -> toml::Value {
 /// Runs `mre-sim tune`.
 pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     let cfg = args.scenario.config()?;
-    super::prepare_out_dir(&args.out)?;
+    let _out_dir = super::prepare_out_dir(&args.out)?;
     let mut spec = if args.grid.is_empty() {
         TuneSpec::new(&args.controller)?
     } else {

@@ -1,0 +1,106 @@
+//! Settings with nothing to apply to (issue 21, class 4): a `[controllers.<law>]` section set
+//! for a run of another controller, `[sensors]`/`[coil]`/`[[faults]]` on the fixed base, a
+//! `tune` key the controller never reads. Each is either refused (where the user's intent
+//! cannot be met: tuning a key nobody reads) or warned (where the run is still what was
+//! asked: one configuration shared by several controllers, as `compare` and `suite` do).
+
+use mre_control::registry::{self, ControllersConfig};
+
+use crate::config::Config;
+use crate::error::{Error, Result};
+
+/// The `[controllers.…]` sections a controller reads (its own settings, and for the MPCs the
+/// network and the secondary stage).
+pub fn sections_read_by(controller: &str) -> &'static [&'static str] {
+    match controller {
+        "passive" => &["passive"],
+        "on-off" => &["on_off"],
+        "lyapunov" => &["lyapunov"],
+        "clipped-optimal" => &["clipped_optimal"],
+        "lqr-inverse" => &["lqr_inverse"],
+        "sliding-mode" => &["sliding_mode"],
+        c if c.starts_with(registry::MPC_NN) => &["mpc", "nn", "inverse"],
+        c if c.starts_with(registry::MPC_ANALYTIC) => &["mpc", "inverse"],
+        _ => &[],
+    }
+}
+
+/// The `[controllers.…]` sections that differ from their defaults.
+pub fn sections_set(cfg: &ControllersConfig) -> Vec<String> {
+    let (Ok(toml::Value::Table(ours)), Ok(toml::Value::Table(base))) = (
+        toml::Value::try_from(cfg),
+        toml::Value::try_from(ControllersConfig::default()),
+    ) else {
+        return Vec::new();
+    };
+    ours.iter()
+        .filter(|(k, v)| base.get(*k) != Some(*v))
+        .map(|(k, _)| k.clone())
+        .collect()
+}
+
+/// Warnings of a run of `controller` on `cfg`: settings it does not read.
+pub fn run_warnings(cfg: &Config, controller: &str) -> Vec<String> {
+    let mut w = Vec::new();
+    if controller == registry::FIXED_BASE {
+        let mut idle = Vec::new();
+        if !cfg.sensors.is_perfect() {
+            idle.push("[sensors]");
+        }
+        if cfg.coil.tau_s != 0.0 || cfg.coil.slew_a_per_s != 0.0 {
+            idle.push("[coil]");
+        }
+        if !cfg.faults.is_empty() {
+            idle.push("[[faults]]");
+        }
+        if !idle.is_empty() {
+            w.push(format!(
+                "{} set, but the fixed base has no isolator, coil or controller: not applied to \
+                 this run",
+                idle.join(", ")
+            ));
+        }
+        return w;
+    }
+    let read = sections_read_by(controller);
+    for s in sections_set(&cfg.controllers) {
+        if !read.contains(&s.as_str()) {
+            w.push(format!(
+                "[controllers.{s}] is set, but controller `{controller}` does not read it: not \
+                 applied to this run"
+            ));
+        }
+    }
+    w
+}
+
+/// Refuses a `tune` grid key that `controller` never reads (every candidate would be the same
+/// run) and a key given twice (the second would silently replace the first).
+pub fn check_tune_keys(controller: &str, keys: &[&str]) -> Result<()> {
+    for (k, key) in keys.iter().enumerate() {
+        if keys[..k].contains(key) {
+            return Err(Error::config(
+                "tune",
+                format!("--param `{key}` is given twice; give all its values once (KEY=V1,V2,…)"),
+            ));
+        }
+        if let Some(rest) = key.strip_prefix("controllers.") {
+            let section = rest.split('.').next().unwrap_or("");
+            let read = sections_read_by(controller);
+            if !read.contains(&section) {
+                return Err(Error::config(
+                    "tune",
+                    format!(
+                        "--param `{key}`: controller `{controller}` does not read \
+                         [controllers.{section}] (it reads {}); every candidate would be the same run",
+                        read.iter()
+                            .map(|s| format!("[controllers.{s}]"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
