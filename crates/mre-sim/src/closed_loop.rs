@@ -63,7 +63,7 @@ pub fn run<const N: usize>(
         asked_current_a,
     );
     if !cfg.faults.is_empty() {
-        summary.faults = Some(crate::imperfect::fault_reports(&cfg.faults, &out.trace));
+        summary.faults = Some(crate::report::fault_reports(&cfg.faults, &out.trace));
     }
     Ok((summary, out))
 }
