@@ -16,6 +16,16 @@ import mre
 DELAY_S = 0.3
 
 
+@pytest.fixture(autouse=True)
+def default_sigint_handler():
+    """Each test installs the SIGINT handler it needs (issue 21, class 14): a parent that
+    ignores SIGINT (a shell's background job, `nohup`) passes SIG_IGN on, and Python then
+    installs no KeyboardInterrupt handler at start-up."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
 def _interrupted_within(call, limit_s=0.5):
     """Runs `call`, sends SIGINT to the main thread after DELAY_S, returns the seconds from
     the signal to the KeyboardInterrupt."""

@@ -55,6 +55,7 @@ pub mod magnitudes;
 pub mod plausibility;
 #[cfg(feature = "plots")]
 pub mod plots;
+pub mod provenance;
 pub mod record;
 pub mod report;
 pub mod robust;

@@ -189,21 +189,43 @@ fn ratio(a: f64, b: f64) -> f64 {
     }
 }
 
+/// The scenario of one perturbed run: the plant as built (`[plant]`, else the nominal model)
+/// times the sample's factors; the sensors' own `[sensors]` noise combined with the study's
+/// (independent, so the standard deviations add in quadrature; issue 21, class 5: the
+/// controller rows see the configured noise too) and the larger of the two delays.
 fn perturbed(sc: &Scenario, s: &Sample, noise: [f64; 3]) -> Scenario {
     let mut sc = sc.clone();
+    // `[plant]` was checked when the scenario was built; the nominal model is the fallback.
+    let built = sc
+        .config
+        .plant
+        .apply(&sc.config)
+        .unwrap_or_else(|_| sc.config.clone());
     let c = &mut sc.config;
     let times = |v: &[f64], f: &[f64]| v.iter().zip(f).map(|(a, b)| a * b).collect::<Vec<_>>();
-    c.plant.structure.masses = Some(times(&c.structure.masses, &s.mass));
-    c.plant.structure.stiffness = Some(times(&c.structure.stiffness, &s.stiffness));
-    c.plant.structure.damping = Some(times(&c.structure.damping, &s.damping));
-    c.plant.isolator = PlantIsolator::scaled(&c.isolator, &s.isolator);
-    c.plant.btu.mu = Some(c.btu.mu * s.btu_mu);
-    c.sensors.noise_x_m = noise[0];
-    c.sensors.noise_v_mps = noise[1];
-    c.sensors.noise_ag_mps2 = noise[2];
-    c.sensors.delay_periods = s.delay_periods;
+    c.plant.structure.masses = Some(times(&built.structure.masses, &s.mass));
+    c.plant.structure.stiffness = Some(times(&built.structure.stiffness, &s.stiffness));
+    c.plant.structure.damping = Some(times(&built.structure.damping, &s.damping));
+    c.plant.isolator = PlantIsolator::scaled(&built.isolator, &s.isolator);
+    c.plant.btu.mu = Some(built.btu.mu * s.btu_mu);
+    let own = [
+        c.sensors.noise_x_m,
+        c.sensors.noise_v_mps,
+        c.sensors.noise_ag_mps2,
+    ];
+    let total = effective_noise(own, noise);
+    c.sensors.noise_x_m = total[0];
+    c.sensors.noise_v_mps = total[1];
+    c.sensors.noise_ag_mps2 = total[2];
+    c.sensors.delay_periods = c.sensors.delay_periods.max(s.delay_periods);
     c.sensors.seed = s.noise_seed;
     sc
+}
+
+/// The noise standard deviations of a perturbed run: the configured ones and the study's,
+/// added in quadrature (x m, v m/s, a_g m/s²).
+fn effective_noise(own: [f64; 3], study: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|k| own[k].hypot(study[k]))
 }
 
 /// Runs the Monte Carlo on the base configuration (its `[robust]` ranges); `progress` is
@@ -350,7 +372,12 @@ pub fn run_robust(
             let name = if k == 0 { PASSIVE } else { configs[k].as_str() };
             let out = sc.run(name);
             tick();
-            out.map(|(s, out)| (smp, noise, s.diverged_at_s, Indices::of(&s, &out.trace)))
+            // The noise the run had, as robust.csv reports it.
+            let cfg_noise = {
+                let n = &sc.config.sensors;
+                [n.noise_x_m, n.noise_v_mps, n.noise_ag_mps2]
+            };
+            out.map(|(s, out)| (smp, cfg_noise, s.diverged_at_s, Indices::of(&s, &out.trace)))
         })
         .collect();
     let mut rows = Vec::with_capacity(results.len());

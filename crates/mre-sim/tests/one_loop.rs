@@ -131,3 +131,40 @@ fn the_fixed_base_runs_the_plant_as_built() {
     let (s_same, _) = same.run("fixed-base").unwrap();
     assert_eq!(s_plant.peak_base_shear_n, s_same.peak_base_shear_n);
 }
+
+/// Issue 21, class 5: `robust` applies the configured `[sensors]` noise to the controller
+/// rows (not only to the reference sweep) and reports the noise each run had.
+#[test]
+fn robust_controller_rows_see_the_configured_sensor_noise() {
+    use mre_sim::robust::{run_robust, RobustSpec};
+    let spec = RobustSpec {
+        n: 2,
+        seed: 1,
+        controllers: vec!["lyapunov".into()],
+        records: vec!["sylmar-090".into()],
+        levels_g: vec![0.1],
+    };
+    let run = |toml: &str| {
+        let mut cfg = Config::from_toml_named(toml, "t.toml").unwrap();
+        cfg.record.duration = Some(4.0);
+        run_robust(&cfg, &spec, &|_| {}).unwrap()
+    };
+    let quiet = run("");
+    let noisy = run("[sensors]\nnoise_x_m = 3e-4\nseed = 5\n");
+    let rows = |r: &mre_sim::robust::RobustResult| {
+        r.rows
+            .iter()
+            .filter(|row| row.configuration == "lyapunov")
+            .map(|row| (row.noise, row.j))
+            .collect::<Vec<_>>()
+    };
+    let (q, n) = (rows(&quiet), rows(&noisy));
+    assert_eq!(q.len(), 2);
+    for ((qn, qj), (nn, nj)) in q.iter().zip(&n) {
+        assert!(
+            nn[0] >= 3e-4 && nn[0] > qn[0],
+            "noise reported {nn:?} vs {qn:?}"
+        );
+        assert_ne!(qj, nj, "the controller rows must differ with noise");
+    }
+}

@@ -71,7 +71,12 @@ pub fn run(args: &RobustArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     robust::write_outputs(&args.out, &res, &spec, &cfg.robust)?;
-    let mut files = vec!["robust.csv".to_string(), "summary.md".to_string()];
+    crate::provenance::write_settings(&args.out, &cfg, "robust")?;
+    let mut files = vec![
+        "robust.csv".to_string(),
+        "summary.md".to_string(),
+        "settings.toml".to_string(),
+    ];
     if !args.no_plots {
         files.extend(crate::robust_plots::write_plots(&args.out, &res)?);
     }

@@ -79,6 +79,7 @@ pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     suite::write_outputs(&args.out, &res, &spec.levels_g)?;
+    crate::provenance::write_settings(&args.out, &cfg, "suite")?;
     let mut files = vec!["suite.csv".to_string(), "summary.md".to_string()];
     if !args.no_plots {
         files.extend(crate::suite_plots::write_plots(
