@@ -111,6 +111,18 @@ impl PyIsolator {
         current: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let iso = self.iso;
+        // A current outside 0..i_max is outside the identified law (issue 21, class 13).
+        let i_max = iso.limits().i_max;
+        let currents: crate::args::Floats<'py> = crate::args::arg("current", current)?;
+        if let Some(bad) = currents
+            .as_array()
+            .iter()
+            .find(|i| !(0.0..=i_max).contains(*i))
+        {
+            return Err(value_error(format!(
+                "current = {bad} A is outside 0 to i_max = {i_max} A"
+            )));
+        }
         map3(py, ("x", x), ("v", v), ("current", current), |x, v, i| {
             iso.force(x, v, i)
         })

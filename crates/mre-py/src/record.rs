@@ -217,7 +217,9 @@ impl PyRecord {
 #[pyfunction]
 pub fn load_record(py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<PyRecord> {
     let path: PathBuf = arg("path", path)?;
-    let gm = py.detach(|| GroundMotion::read(&path)).py_err(py)?;
+    // A bundled record's short name (`sylmar-090`, …) or a file path, as `--record` takes.
+    let spec = path.to_string_lossy().into_owned();
+    let gm = py.detach(|| record::resolve(&spec)).py_err(py)?;
     Ok(PyRecord { gm })
 }
 

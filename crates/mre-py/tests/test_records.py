@@ -89,3 +89,12 @@ def test_scaled_and_truncated():
     assert len(t) == 1001 and t.duration == pytest.approx(10.0)
     with pytest.raises(ValueError):
         r.scaled(float("inf"))
+
+
+def test_load_record_takes_every_bundled_name():
+    # Issue 21, class 13: the names its message lists are the names it takes.
+    names = ["elcentro", "elcentro-270", "elcentro-chopra", "corralitos-000", "corralitos-090",
+             "sylmar-090", "sylmar-360", "pacoima-164", "pacoima-254"]
+    for name in names:
+        r = mre.load_record(name)
+        assert r.name == name and len(r) > 100, name

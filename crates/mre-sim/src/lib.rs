@@ -44,8 +44,8 @@ pub mod compare_plots;
 pub mod config;
 pub mod error;
 pub mod export;
-#[cfg(feature = "plots")]
 pub mod flags;
+#[cfg(feature = "plots")]
 pub mod heatmap;
 pub mod held_out;
 pub mod imperfect;
