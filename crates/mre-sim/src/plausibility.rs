@@ -195,7 +195,7 @@ fn check_isolator(cfg: &Config, prefix: &str) -> Result<()> {
     let grid = (0..=60).map(|k| l.i_max * k as f64 / 60.0);
     for i in grid {
         let c = p.sigma0 + p.sigma1 * i + p.sigma2 * i * i;
-        if !(c >= 0.0) {
+        if c.is_nan() || c < 0.0 {
             return Err(Error::config(
                 format!("{prefix}isolator.sigma0/sigma1/sigma2"),
                 format!(
@@ -206,7 +206,7 @@ fn check_isolator(cfg: &Config, prefix: &str) -> Result<()> {
             ));
         }
         let k = p.k0 + p.k1 * i;
-        if !(k > 0.0) {
+        if k.is_nan() || k <= 0.0 {
             return Err(Error::config(
                 format!("{prefix}isolator.k0/k1"),
                 format!("stiffness k(I) = k0 + k1·I = {k:.4e} N/m at I = {i:.2} A is not positive"),
@@ -215,7 +215,7 @@ fn check_isolator(cfg: &Config, prefix: &str) -> Result<()> {
     }
     let e = l.envelope_m;
     let kt = p.k0 + 3.0 * p.alpha0 * e * e;
-    if !(kt >= 0.0) {
+    if kt.is_nan() || kt < 0.0 {
         return Err(Error::config(
             format!("{prefix}isolator.alpha0"),
             format!(
