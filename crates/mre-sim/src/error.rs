@@ -243,6 +243,24 @@ pub enum SimError {
         /// The limit.
         max: u64,
     },
+    /// The run's time series would not fit in the memory bound.
+    #[error(
+        "the run's {steps} plant steps (duration {duration_s} s / dt {dt_s} s) would need \
+         {gib:.1} GiB of memory for the time series, more than the {limit:.0} GiB allowed \
+         (limits::MAX_TRACE_BYTES); shorten it (--duration) or lengthen dt",
+        gib = bytes / 1024f64.powi(3),
+        limit = crate::limits::MAX_TRACE_BYTES / 1024f64.powi(3)
+    )]
+    TooMuchMemory {
+        /// Steps asked for.
+        steps: usize,
+        /// Duration (s).
+        duration_s: f64,
+        /// Plant step (s).
+        dt_s: f64,
+        /// Bytes the time series would take (for the largest structure).
+        bytes: f64,
+    },
 }
 
 #[cfg(test)]

@@ -8,14 +8,13 @@
 use std::path::Path;
 
 use mre_control::registry::{self, FIXED_BASE};
-use mre_model::{FixedBasePlant, IsolatedPlant, MAX_FLOORS};
+use mre_model::{FixedBasePlant, MAX_FLOORS};
 
 use crate::config::Config;
 use crate::error::{Error, Result};
-use crate::imperfect::Imperfect;
 use crate::record::GroundMotion;
 use crate::report::{write_timeseries, RunInfo, Summary};
-use crate::sim::{run_fixed_base, run_isolated, run_isolated_with, RunOutput};
+use crate::sim::{run_fixed_base, RunOutput};
 
 /// Calls `f::<N, 2N>(args…)` for the run-time floor count `n` (1 to [`MAX_FLOORS`]): the one
 /// place where the size of the structure becomes a const generic.
@@ -98,8 +97,10 @@ impl Scenario {
         check_structure(&config, floors)?;
         config.isolator()?;
         config.btu(mass)?;
-        check_imperfections(&config, floors, duration)?;
-        let warnings = crate::plausibility::check(&config, &record, duration)?;
+        let plant_warnings = check_imperfections(&config, floors, duration)?;
+        let mut warnings = crate::plausibility::check(&config, &record, duration)?;
+        warnings.extend(plant_warnings);
+        warnings.extend(crate::magnitudes::check(&config)?);
         crate::sim::plant_steps(duration, &config.sim)?;
         Ok(Self {
             config,
@@ -126,7 +127,10 @@ impl Scenario {
             ts_s: self.config.sim.ts,
             envelope_m: envelope,
             pga_g: self.record.pga_g(),
-            masses: self.config.structure.masses.clone(),
+            // The masses of the cabinet as built (the base shear is Σ m·a of the plant).
+            masses: (self.config.plant.structure.masses.as_ref())
+                .unwrap_or(&self.config.structure.masses)
+                .clone(),
             coil_resistance_ohm: envelope.map(|_| self.config.coil.resistance_ohm),
         }
     }
@@ -177,20 +181,25 @@ impl Scenario {
     }
 }
 
-/// Checks `[plant]`, `[sensors]`, the coil dynamics and `[[faults]]` (errors name the key).
-fn check_imperfections(cfg: &Config, floors: usize, duration: f64) -> Result<()> {
+/// Checks `[plant]` (the nominal model's checks, keys named `plant.…`), `[sensors]`, the coil
+/// dynamics and `[[faults]]` (errors name the key); returns the plant's warnings.
+fn check_imperfections(cfg: &Config, floors: usize, duration: f64) -> Result<Vec<String>> {
+    let mut warnings = Vec::new();
     if !cfg.plant.is_nominal() {
+        use crate::plausibility::in_plant;
         let p = cfg.plant.apply(cfg)?;
-        check_structure(&p, floors)?;
-        p.isolator()?;
-        p.btu(p.structure.masses.iter().sum())?;
+        check_structure(&p, floors).map_err(in_plant)?;
+        p.isolator().map_err(in_plant)?;
+        p.btu(p.structure.masses.iter().sum()).map_err(in_plant)?;
+        warnings = crate::plausibility::check_plant(&p)?;
     }
     cfg.sensors.validate()?;
     crate::imperfect::validate_coil(cfg)?;
     for (i, f) in cfg.faults.iter().enumerate() {
         f.validate(i, duration, floors, cfg.limits.i_max)?;
     }
-    cfg.robust.validate()
+    cfg.robust.validate()?;
+    Ok(warnings)
 }
 
 fn check_structure(cfg: &Config, floors: usize) -> Result<()> {
@@ -208,30 +217,21 @@ fn run_sized<const N: usize, const S: usize>(
     let building = cfg.building::<N>()?;
     let ground = &sc.record;
     if controller == FIXED_BASE {
+        // The reference is the same cabinet as built (`[plant]`), on a fixed base.
+        let building = crate::closed_loop::plant::<N>(cfg)?.building;
         let out = run_fixed_base(&FixedBasePlant { building }, ground, sc.duration, &cfg.sim)?;
         let mut summary = Summary::new(&sc.info(controller, None), &out);
         summary.warnings.clone_from(&sc.warnings);
+        crate::flags::flag_run(&mut summary, &out, None, None);
+        summary
+            .warnings
+            .extend(crate::applies::run_warnings(cfg, controller));
         return Ok((summary, out));
     }
     crate::plausibility::check_nn_period(cfg, controller)?;
     let isolator = cfg.isolator()?;
     let btu = cfg.btu(building.total_mass())?;
-    // The plant may differ from the model the controllers are built from (`[plant]`).
-    let plant = if cfg.plant.is_nominal() {
-        IsolatedPlant {
-            building,
-            isolator,
-            btu,
-        }
-    } else {
-        let p = cfg.plant.apply(cfg)?;
-        let b = p.building::<N>()?;
-        IsolatedPlant {
-            building: b,
-            isolator: p.isolator()?,
-            btu: p.btu(b.total_mass())?,
-        }
-    };
+    // The controllers are built from the nominal model; the plant may differ (`[plant]`).
     let mut ctl = registry::build::<N, S>(
         controller,
         &cfg.controllers,
@@ -241,26 +241,12 @@ fn run_sized<const N: usize, const S: usize>(
         cfg.sim.ts,
     )?;
     let info = sc.info(controller, Some(isolator.limits().envelope_m));
-    if crate::imperfect::loop_is_ideal(cfg) {
-        let out = run_isolated(&plant, &mut ctl, ground, sc.duration, &cfg.sim)?;
-        let mut summary = Summary::new(&info, &out);
-        summary.warnings.clone_from(&sc.warnings);
-        return Ok((summary, out));
-    }
-    let mut imp = Imperfect::<N>::new(cfg, isolator.limits().i_max);
-    let out = run_isolated_with(
-        &plant,
-        &mut ctl,
-        ground,
-        sc.duration,
-        &cfg.sim,
-        Some(&mut imp),
-    )?;
-    let mut summary = Summary::new(&info, &out);
-    summary.warnings.clone_from(&sc.warnings);
-    if !cfg.faults.is_empty() {
-        summary.faults = Some(crate::report::fault_reports(&cfg.faults, &out.trace));
-    }
+    let asked = (controller == mre_control::baselines::PASSIVE)
+        .then_some(cfg.controllers.passive.current_a);
+    let (mut summary, out) = crate::closed_loop::run::<N>(sc, &mut ctl, &info, &isolator, asked)?;
+    summary
+        .warnings
+        .extend(crate::applies::run_warnings(cfg, controller));
     Ok((summary, out))
 }
 
@@ -339,15 +325,7 @@ fn run_external_sized<const N: usize, const S: usize>(
     label: &str,
     controller: &mut dyn ExternalController,
 ) -> Result<(Summary, RunOutput)> {
-    let cfg = &sc.config;
-    let building = cfg.building::<N>()?;
-    let isolator = cfg.isolator()?;
-    let btu = cfg.btu(building.total_mass())?;
-    let plant = IsolatedPlant {
-        building,
-        isolator,
-        btu,
-    };
+    let isolator = sc.config.isolator()?;
     let mut ctl = mre_control::FailSafe::new(
         External {
             inner: controller,
@@ -355,21 +333,20 @@ fn run_external_sized<const N: usize, const S: usize>(
         },
         &isolator,
     );
-    let out = run_isolated::<N>(&plant, &mut ctl, &sc.record, sc.duration, &cfg.sim)?;
     let info = sc.info(label, Some(isolator.limits().envelope_m));
-    let mut summary = Summary::new(&info, &out);
-    summary.warnings.clone_from(&sc.warnings);
-    Ok((summary, out))
+    crate::closed_loop::run::<N>(sc, &mut ctl, &info, &isolator, None)
 }
 
 /// Writes a run's `summary.json` and `timeseries.csv` into `dir`.
 pub fn write_run(dir: &Path, summary: &Summary, out: &RunOutput) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
+    // Each file is written under a temporary name and renamed once complete, the time series
+    // first: a full disk leaves neither a truncated file nor a summary without its series.
+    let ts = dir.join("timeseries.csv");
+    crate::atomic::write_with(&ts, |tmp| write_timeseries(tmp, out))?;
     let path = dir.join("summary.json");
-    summary
-        .write_json(&path)
-        .map_err(|e| Error::write(&path, e))?;
-    let path = dir.join("timeseries.csv");
-    write_timeseries(&path, out).map_err(|e| Error::write(&path, e))?;
+    crate::atomic::write_with(&path, |tmp| summary.write_json(tmp)).inspect_err(|_| {
+        let _ = std::fs::remove_file(&ts);
+    })?;
     Ok(())
 }

@@ -242,12 +242,25 @@ fn check_ground(g: &GroundMotion) -> Result<(), SimError> {
 /// The number of plant steps of a run, bounded by `settings.max_steps` (checked before the
 /// time series are allocated).
 pub fn plant_steps(duration: f64, settings: &SimSettings) -> Result<usize, SimError> {
-    crate::limits::steps(duration, settings.dt, settings.max_steps).ok_or(SimError::TooManySteps {
-        steps: (duration / settings.dt).round(),
-        duration_s: duration,
-        dt_s: settings.dt,
-        max: settings.max_steps,
-    })
+    let n = crate::limits::steps(duration, settings.dt, settings.max_steps).ok_or(
+        SimError::TooManySteps {
+            steps: (duration / settings.dt).round(),
+            duration_s: duration,
+            dt_s: settings.dt,
+            max: settings.max_steps,
+        },
+    )?;
+    // Bounded for the largest structure, so that the check needs no floor count.
+    let bytes = (n as f64 + 1.0) * crate::limits::trace_bytes_per_step(mre_model::MAX_FLOORS);
+    if bytes > crate::limits::MAX_TRACE_BYTES {
+        return Err(SimError::TooMuchMemory {
+            steps: n,
+            duration_s: duration,
+            dt_s: settings.dt,
+            bytes,
+        });
+    }
+    Ok(n)
 }
 
 /// Runs the fixed-base structure through the ground motion for `duration` (s).

@@ -22,6 +22,14 @@ fn catalogue_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/bad_inputs/cli.cases")
 }
 
+/// The repository's `data/` folder (`{data}` in a case).
+fn data_dir() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data")
+        .display()
+        .to_string()
+}
+
 /// Content escapes: `\n`, `\r`, `\t`, `\\`, `\xHH`.
 fn unescape(s: &str) -> Vec<u8> {
     let b = s.as_bytes();
@@ -98,11 +106,24 @@ fn check(case: &Case, root: &Path) -> Option<String> {
     let d = root.join(&case.id);
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
+    let data = data_dir();
     for (name, content) in &case.files {
-        std::fs::write(d.join(name), content).unwrap();
+        // `name=<{data}/file`: a byte copy of a file of the repository's `data/`.
+        let bytes = match std::str::from_utf8(content)
+            .ok()
+            .and_then(|c| c.strip_prefix('<'))
+        {
+            Some(src) => std::fs::read(src.replace("{data}", &data)).expect("copied file"),
+            None => content.clone(),
+        };
+        std::fs::write(d.join(name), bytes).unwrap();
     }
     let ds = d.display().to_string();
-    let args: Vec<String> = case.args.iter().map(|a| a.replace("{d}", &ds)).collect();
+    let args: Vec<String> = case
+        .args
+        .iter()
+        .map(|a| a.replace("{d}", &ds).replace("{data}", &data))
+        .collect();
     let out = Command::new(BIN)
         .args(&args)
         .current_dir(&d)
@@ -133,16 +154,16 @@ fn check(case: &Case, root: &Path) -> Option<String> {
         let (hay, what) = match e.strip_prefix('@') {
             Some(spec) => {
                 let (file, text) = spec.split_once(':').expect("@file:text");
+                // `!@file:` (empty text): neither the file nor a folder of that name may exist.
+                if negate && text.is_empty() {
+                    if d.join(file).exists() {
+                        problems.push(format!("{file} must not be written"));
+                    }
+                    continue;
+                }
                 let content = std::fs::read_to_string(d.join(file)).ok();
                 if content.is_none() && !negate {
                     problems.push(format!("{file} was not written"));
-                    continue;
-                }
-                // `!@file:` (empty text): the file must not exist.
-                if negate && text.is_empty() {
-                    if content.is_some() {
-                        problems.push(format!("{file} must not be written"));
-                    }
                     continue;
                 }
                 (content.unwrap_or_default(), text.to_string())
@@ -248,4 +269,100 @@ fn a_full_disk_on_stdout_is_an_error() {
         "stderr: {stderr}"
     );
     assert!(!stderr.contains("panicked"), "stderr: {stderr}");
+}
+
+/// Issue 21, class 8: `robust` to `/dev/full` is an error (exit 1), not a panic; so is any
+/// subcommand whose stderr is full (a warning or the error itself cannot be written: the exit
+/// status still says what happened, and nothing panics with exit 101).
+#[test]
+fn full_stdout_and_full_stderr_never_panic() {
+    let open_full = || std::fs::OpenOptions::new().write(true).open("/dev/full");
+    if open_full().is_err() {
+        eprintln!("no /dev/full here: skipped");
+        return;
+    }
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("full21");
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let robust = [
+        "robust",
+        "--n",
+        "1",
+        "--controllers",
+        "lqr-inverse",
+        "--records",
+        "sylmar-090",
+        "--levels",
+        "0.1",
+        "--quiet",
+        "--no-plots",
+        "--out",
+    ];
+    let out = Command::new(BIN)
+        .args(robust)
+        .arg(d.join("r"))
+        .stdout(open_full().unwrap())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "stderr: {stderr}");
+    assert!(stderr.contains("No space left on device"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    // A warning (implausible plant mass) written to a full stderr: the run still succeeds.
+    std::fs::write(
+        d.join("c.toml"),
+        "[plant.structure]\nmasses = [0.05, 30.0, 30.0]\n",
+    )
+    .unwrap();
+    let st = Command::new(BIN)
+        .args(["run", "--duration", "0.05", "--dt", "0.0001", "--config"])
+        .arg(d.join("c.toml"))
+        .arg("--out")
+        .arg(d.join("w"))
+        .stdout(Stdio::null())
+        .stderr(open_full().unwrap())
+        .status()
+        .unwrap();
+    assert_eq!(st.code(), Some(0));
+    // An error written to a full stderr: exit 1, not 101.
+    let st = Command::new(BIN)
+        .args(["run", "--config", "/no/such.toml"])
+        .stderr(open_full().unwrap())
+        .status()
+        .unwrap();
+    assert_eq!(st.code(), Some(1));
+}
+
+/// Issue 21, class 8: `robust | head -0` (the reader gone at once) ends with the shell's
+/// SIGPIPE status, quietly, and its files are written.
+#[test]
+fn robust_on_a_closed_pipe_ends_quietly() {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("pipe21");
+    let _ = std::fs::remove_dir_all(&d);
+    let mut child = Command::new(BIN)
+        .args([
+            "robust",
+            "--n",
+            "1",
+            "--controllers",
+            "lqr-inverse",
+            "--records",
+            "sylmar-090",
+            "--levels",
+            "0.1",
+            "--quiet",
+            "--no-plots",
+            "--out",
+        ])
+        .arg(&d)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(141), "stderr: {stderr}");
+    assert!(stderr.trim().is_empty(), "stderr: {stderr}");
+    assert!(d.join("robust.csv").exists());
 }

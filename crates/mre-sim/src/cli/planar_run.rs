@@ -42,7 +42,7 @@ pub fn run(
     };
     let scenario = PlanarScenario::new(cfg, Plan::default())?;
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join(format!("planar-{controller}")));
-    super::prepare_out_dir(&dir)?;
+    let _out_dir = super::prepare_out_dir(&dir)?;
     let (summary, _) = scenario.run_to_dir(currents, &dir)?;
     out!("{}", summary.table());
     outln!("wrote {}/summary.json and timeseries.csv", dir.display());

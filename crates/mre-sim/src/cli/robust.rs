@@ -40,13 +40,18 @@ pub fn run(args: &RobustArgs) -> anyhow::Result<()> {
         controllers: given_or(&args.controllers, d.controllers),
         levels_g: given_or(&args.batch.levels, d.levels_g),
     };
-    super::prepare_out_dir(&args.out)?;
+    let _out_dir = super::prepare_out_dir(&args.out)?;
     let ran = args
         .batch
         .run(|progress| robust::run_robust(&cfg, &spec, progress))?;
     let (res, wall) = (ran.result, ran.wall_s);
     robust::write_outputs(&args.out, &res, &spec, &cfg.robust)?;
-    let mut files = vec!["robust.csv".to_string(), "summary.md".to_string()];
+    crate::provenance::write_settings(&args.out, &cfg, "robust")?;
+    let mut files = vec![
+        "robust.csv".to_string(),
+        "summary.md".to_string(),
+        "settings.toml".to_string(),
+    ];
     if !args.no_plots {
         files.extend(crate::robust_plots::write_plots(&args.out, &res)?);
     }

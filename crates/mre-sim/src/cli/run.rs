@@ -121,9 +121,11 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&args.controller));
-    super::prepare_out_dir(&dir)?;
+    let _out_dir = super::prepare_out_dir(&dir)?;
     super::print_warnings(&scenario.warnings);
     let (summary, output) = scenario.run_to_dir(&args.controller, &dir)?;
+    // What the run itself found (an untrustworthy result), after the scenario's warnings.
+    super::print_warnings(&summary.warnings[scenario.warnings.len().min(summary.warnings.len())..]);
     out!("{}", summary.table());
     let entry = crate::compare::Entry {
         label: args.controller.clone(),

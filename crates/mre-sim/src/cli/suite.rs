@@ -50,12 +50,13 @@ impl SuiteArgs {
 pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
     let cfg = args.batch.scenario.config()?;
     let spec = args.spec();
-    super::prepare_out_dir(&args.out)?;
+    let _out_dir = super::prepare_out_dir(&args.out)?;
     let ran = args
         .batch
         .run(|progress| suite::run_suite(&cfg, &spec, progress))?;
     let (res, wall) = (ran.result, ran.wall_s);
     suite::write_outputs(&args.out, &res, &spec.levels_g)?;
+    crate::provenance::write_settings(&args.out, &cfg, "suite")?;
     let mut files = vec!["suite.csv".to_string(), "summary.md".to_string()];
     if !args.no_plots {
         files.extend(crate::suite_plots::write_plots(
