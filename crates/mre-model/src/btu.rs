@@ -63,6 +63,11 @@ impl<T: Real> Btu<T> {
         self.weight_n
     }
 
+    /// Sign-regularisation velocity v_ε (m/s).
+    pub fn v_eps(&self) -> T {
+        self.v_eps
+    }
+
     /// Resisting force (N) at velocity `v` (m/s), same sign as `v`.
     #[inline]
     pub fn force(&self, v: T) -> T {

@@ -16,6 +16,7 @@
 //! - [`suite`]: every controller × record × intensity, the indices J1–J12, `suite.csv`;
 //! - [`imperfect`]: plant ≠ model, sensors, coil lag and slew, faults (all off by default);
 //! - [`robust`]: the Monte Carlo over mismatch, noise and delay, `robust.csv`, `summary.md`;
+//! - [`bound`]: the physical limit, the clairvoyant current schedule (forward, adjoint, PANOC);
 //! - [`tune`]: a grid over a controller's settings on the tuning records, the choice as TOML;
 //! - [`spectrum`]: amplitude spectra and acceleration transmissibility (FFT);
 //! - [`export`]: the MPC QPs of a closed-loop run as JSON lines (for peer solvers);
@@ -31,6 +32,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod bound;
 pub mod catalogue;
 #[cfg(feature = "cli")]
 #[doc(hidden)]

@@ -24,6 +24,7 @@ macro_rules! outln {
     };
 }
 
+pub mod bound;
 pub mod campaign;
 pub mod compare;
 pub mod export_qps;
@@ -60,6 +61,8 @@ pub enum Command {
     Robust(robust::RobustArgs),
     /// Tune a controller's settings on the tuning records only (a grid); writes tuned.toml.
     Tune(tune::TuneArgs),
+    /// The physical limit: the clairvoyant current schedule of a record (adjoint + PANOC).
+    Bound(bound::BoundArgs),
     /// Synthesise the bench-test campaign (tests.csv, inverse.csv, campaign.json).
     Campaign(campaign::CampaignArgs),
     /// Identify the isolator's eight parameters from bench tests (bounded linear least squares, or the article's GA + LM).
@@ -82,6 +85,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Suite(a) => suite::run(&a),
         Command::Robust(a) => robust::run(&a),
         Command::Tune(a) => tune::run(&a),
+        Command::Bound(a) => bound::run(&a),
         Command::Campaign(a) => campaign::run(&a),
         Command::Identify(a) => identify::run(&a),
         Command::Train(a) => train::run(&a),

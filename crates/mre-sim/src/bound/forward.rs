@@ -1,0 +1,186 @@
+//! The plant of a run as a function of the current schedule (DESIGN §12).
+//!
+//! One current `u_j ∈ [0, i_max]` (A) per control period `j`; at the start of the period
+//! (plant step `k = j·r`, `r = ts/dt`) it is passed through the safety clamp of every
+//! controller, `I_j = min(u_j, I_safe(x_r1(t_k)))`, and held over the period. The plant is
+//! integrated by the same RK4 step (the same code) as [`crate::sim::run_isolated`], with the
+//! ground acceleration at `t`, `t + dt/2`, `t + dt` from the same interpolation, so the
+//! trajectory here and the trajectory of `run` with a replay controller are the same numbers.
+
+use mre_model::{Actuation, IsolatedPlant, Isolator, Plant, State};
+
+use crate::record::GroundMotion;
+use crate::sim::{SimError, SimSettings};
+
+/// The discrete problem: plant, clamp, steps and the ground acceleration at every instant
+/// the integrator needs it.
+#[derive(Debug, Clone)]
+pub struct Plan<const N: usize> {
+    /// The plant integrated (may differ from the controllers' model under `[plant]`).
+    pub plant: IsolatedPlant<f64, N>,
+    /// The isolator model whose safety clamp `I_safe(x)` applies the current (the one every
+    /// controller clamps with).
+    pub clamp: Isolator<f64>,
+    /// Plant step (s).
+    pub dt: f64,
+    /// Plant steps per control period (`ts / dt`).
+    pub ratio: usize,
+    /// Plant steps of the run (`n`; the trace has `n + 1` rows).
+    pub steps: usize,
+    /// Stroke (m) beyond which the run is declared diverged.
+    pub stop_stroke_m: f64,
+    /// Ground acceleration at each row `t_k = k·dt` (m/s²), `n + 1` values.
+    pub(crate) ag_row: Vec<f64>,
+    /// Ground acceleration at `t_k + dt/2` (m/s²), `n` values.
+    pub(crate) ag_mid: Vec<f64>,
+    /// Ground acceleration at `t_k + dt` (m/s²), `n` values.
+    pub(crate) ag_end: Vec<f64>,
+}
+
+/// One simulated schedule: states, accelerations, the applied currents and where the clamp
+/// bound.
+#[derive(Debug, Clone, Default)]
+pub struct Trajectory<const N: usize> {
+    /// State at every row (`n + 1`, fewer if the run diverged).
+    pub states: Vec<State<f64, N>>,
+    /// Absolute floor accelerations (m/s²), row-major, `N` per row.
+    pub accel: Vec<f64>,
+    /// Applied current of every period (A), after the clamp.
+    pub applied: Vec<f64>,
+    /// Per period: `Some(dI_safe/dx_r1)` (A/m) where the clamp set the current, `None` where
+    /// the commanded current passed.
+    pub clamp_slope: Vec<Option<f64>>,
+    /// Time (s) at which the run diverged (non-finite state or stroke beyond the stop).
+    pub diverged_at_s: Option<f64>,
+}
+
+impl<const N: usize> Trajectory<N> {
+    /// Rows simulated.
+    pub fn rows(&self) -> usize {
+        self.states.len()
+    }
+}
+
+impl<const N: usize> Plan<N> {
+    /// The plan of a run of `duration` (s) on `ground` with the step sizes of `settings`.
+    pub fn new(
+        plant: IsolatedPlant<f64, N>,
+        clamp: Isolator<f64>,
+        ground: &GroundMotion,
+        duration: f64,
+        settings: &SimSettings,
+    ) -> Result<Self, SimError> {
+        let ratio = settings.validate()?;
+        if ground.accel.is_empty() || ground.accel.iter().any(|a| !a.is_finite()) {
+            return Err(SimError::Ground(format!(
+                "record {} is empty or has a non-finite sample",
+                ground.name
+            )));
+        }
+        if !(duration.is_finite() && duration > 0.0) {
+            return Err(SimError::NotPositive {
+                what: "duration (s)",
+                value: duration,
+            });
+        }
+        let n = crate::sim::plant_steps(duration, settings)?;
+        let dt = settings.dt;
+        // The same calls as the loop's `ground_triplet` and row value.
+        let ag_row = (0..=n).map(|k| ground.accel_at(k as f64 * dt)).collect();
+        let ag_mid = (0..n)
+            .map(|k| ground.accel_at(k as f64 * dt + 0.5 * dt))
+            .collect();
+        let ag_end = (0..n)
+            .map(|k| ground.accel_at(k as f64 * dt + dt))
+            .collect();
+        Ok(Self {
+            plant,
+            clamp,
+            dt,
+            ratio,
+            steps: n,
+            stop_stroke_m: settings.stop_stroke_m,
+            ag_row,
+            ag_mid,
+            ag_end,
+        })
+    }
+
+    /// Number of control periods `K = ⌊n / r⌋ + 1` (one current each).
+    pub fn periods(&self) -> usize {
+        self.steps / self.ratio + 1
+    }
+
+    /// Largest current (A).
+    pub fn i_max(&self) -> f64 {
+        self.clamp.limits().i_max
+    }
+
+    /// Slope `dI_safe/dx` (A/m) of the safe current where it lies strictly inside
+    /// `(0, i_max)`: the implicit derivative of its defining root `g(I, x) = 0`,
+    /// `g = k0(1 − r) + k1·I + 3x²(α0 + α1·I + α2·I²)`; 0 elsewhere.
+    pub fn safe_slope(&self, x: f64, i_safe: f64) -> f64 {
+        if !(i_safe > 0.0 && i_safe < self.i_max()) {
+            return 0.0;
+        }
+        let p = self.clamp.params();
+        let alpha = p.alpha0 + (p.alpha1 + p.alpha2 * i_safe) * i_safe;
+        let dg_dx = 6.0 * x * alpha;
+        let dg_di = p.k1 + 3.0 * x * x * (p.alpha1 + 2.0 * p.alpha2 * i_safe);
+        if dg_di == 0.0 {
+            0.0
+        } else {
+            -dg_dx / dg_di
+        }
+    }
+
+    /// Simulates schedule `u` (A, one per period, in `[0, i_max]`) into `tr`.
+    ///
+    /// # Panics
+    /// If `u` does not have [`periods`](Self::periods) entries (a programming error).
+    pub fn simulate(&self, u: &[f64], tr: &mut Trajectory<N>) {
+        assert_eq!(u.len(), self.periods(), "one current per control period");
+        let n = self.steps;
+        tr.states.clear();
+        tr.accel.clear();
+        tr.applied.clear();
+        tr.clamp_slope.clear();
+        tr.diverged_at_s = None;
+        tr.states.reserve(n + 1);
+        tr.accel.reserve((n + 1) * N);
+        let mut s = State::<f64, N>::rest();
+        let mut current = 0.0;
+        for k in 0..=n {
+            if !s.is_finite() || s.x[0].abs() > self.stop_stroke_m {
+                tr.diverged_at_s = Some(k as f64 * self.dt);
+                break;
+            }
+            if k % self.ratio == 0 {
+                let uj = u[k / self.ratio];
+                let is = self.clamp.safe_current(s.x[0]);
+                // As the replay controller: `Isolator::clamp_current`.
+                current = self.clamp.clamp_current_to(uj, is);
+                tr.applied.push(current);
+                // The clamp sets the current where the command exceeds I_safe (the current
+                // then follows x_r1), or where a command below 0 is raised to 0.
+                tr.clamp_slope.push(if uj > is {
+                    Some(self.safe_slope(s.x[0], is))
+                } else if uj < 0.0 {
+                    Some(0.0)
+                } else {
+                    None
+                });
+            }
+            let act = Actuation::Current(current);
+            let ag = self.ag_row[k];
+            tr.states.push(s);
+            tr.accel
+                .extend(self.plant.absolute_accel(&s, ag, act).iter());
+            if k < n {
+                s = self
+                    .plant
+                    .rk4_step(&s, self.dt, [ag, self.ag_mid[k], self.ag_end[k]], act);
+            }
+        }
+    }
+}

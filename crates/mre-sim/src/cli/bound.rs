@@ -1,0 +1,220 @@
+//! `mre-sim bound`: the clairvoyant current schedule of one record (DESIGN §12); writes
+//! `summary.json` and `timeseries.csv` as `run` does, plus `schedule.csv`, `convergence.csv`
+//! and `bound.json`, and prints its true J1/J2 against the per-index best constant current.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use anyhow::Context as _;
+use mre_fit::train::StopFlag;
+
+use crate::bound::{self, BoundResult, BoundSettings, SolverSettings, Target};
+use crate::cli::run::ScenarioArgs;
+use crate::scenario::{write_run, Scenario};
+
+/// `mre-sim bound`.
+#[derive(Debug, clap::Args)]
+pub struct BoundArgs {
+    /// Scenario options (record, --pga / --scale, duration, steps, configuration).
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// The index minimised: `j2` (RMS floor acceleration), `j1` (peak), or `mix`.
+    #[arg(long, default_value = "j2")]
+    pub objective: String,
+    /// Weights `a,b` of the mix `a·J2/J2_best + b·J1/J1_best` (default 1,1).
+    #[arg(long, value_delimiter = ',', num_args = 2)]
+    pub weights: Option<Vec<f64>>,
+    /// Weight of the mean squared period-to-period current change (objective units per A²).
+    #[arg(long, default_value_t = 0.0)]
+    pub rate_penalty: f64,
+    /// Starting schedules, comma-separated: `best-constant` and controller names (their
+    /// applied schedules).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "best-constant,sliding-mode,lqr-inverse,mpc-nn"
+    )]
+    pub starts: Vec<String>,
+    /// Most solver iterations per start and stage.
+    #[arg(long, default_value_t = 2000)]
+    pub max_iter: usize,
+    /// Most wall time per start and stage (s).
+    #[arg(long, default_value_t = 20.0)]
+    pub max_time: f64,
+    /// Stop when the projected-gradient norm falls to this (A).
+    #[arg(long, default_value_t = 1e-8)]
+    pub pg_tol: f64,
+    /// Output folder (default `out/bound-<objective>`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The bound settings of the command line.
+pub fn settings_of(args: &BoundArgs) -> anyhow::Result<BoundSettings> {
+    let target = match args.objective.as_str() {
+        "j2" => Target::J2,
+        "j1" => Target::J1,
+        "mix" => {
+            let w = args.weights.clone().unwrap_or_else(|| vec![1.0, 1.0]);
+            Target::Mix { a: w[0], b: w[1] }
+        }
+        o => anyhow::bail!("--objective {o}: expected j2, j1 or mix"),
+    };
+    if args.weights.is_some() && !matches!(target, Target::Mix { .. }) {
+        anyhow::bail!("--weights applies to --objective mix only");
+    }
+    if !(args.max_time.is_finite() && args.max_time > 0.0) {
+        anyhow::bail!(
+            "--max-time {}: must be a positive number of seconds",
+            args.max_time
+        );
+    }
+    if !(args.pg_tol.is_finite() && args.pg_tol > 0.0) {
+        anyhow::bail!("--pg-tol {}: must be a positive number (A)", args.pg_tol);
+    }
+    let s = BoundSettings {
+        target,
+        rate_penalty: args.rate_penalty,
+        solver: SolverSettings {
+            max_iter: args.max_iter,
+            max_time: Duration::from_secs_f64(args.max_time),
+            pg_tol: args.pg_tol,
+            ..Default::default()
+        },
+        starts: args.starts.clone(),
+        ..Default::default()
+    };
+    s.validate()?;
+    Ok(s)
+}
+
+/// Runs `mre-sim bound`.
+pub fn run(args: &BoundArgs) -> anyhow::Result<()> {
+    let settings = settings_of(args)?;
+    let sc = Scenario::new(args.scenario.config()?)?;
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(format!("bound-{}", args.objective)));
+    super::prepare_out_dir(&dir)?;
+    super::print_warnings(&sc.warnings);
+    let stop = StopFlag::default();
+    {
+        let s = stop.clone();
+        // A second handler cannot be installed (e.g. a second bound in one process): then
+        // Ctrl-C simply ends the process.
+        let _ = ctrlc::set_handler(move || s.raise());
+    }
+    let bar = if args.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new_spinner()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} [{elapsed}] {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+    );
+    let res = bound::bound(&sc, &settings, Some(&stop), &mut |start, rec| {
+        if rec.iteration % 10 == 0 {
+            bar.set_message(format!(
+                "start {start}: evaluation {} objective {:.6} projected gradient {:.2e} (Ctrl-C keeps the best)",
+                rec.iteration, rec.objective, rec.pg_norm
+            ));
+            bar.tick();
+        }
+    })?;
+    bar.finish_and_clear();
+    write_outputs(&dir, &res)?;
+    out!("{}", report_text(&res));
+    outln!(
+        "wrote {}/summary.json, timeseries.csv, schedule.csv, convergence.csv, bound.json",
+        dir.display()
+    );
+    Ok(())
+}
+
+/// The printed report: true J1/J2 against the per-index best constant, every start.
+pub fn report_text(res: &BoundResult) -> String {
+    let mut s = String::new();
+    let (j1, j2) = (res.j1(), res.j2());
+    let _ = writeln!(
+        s,
+        "clairvoyant-{} on {} ({} periods of {} s), {:.1} s",
+        res.target.name(),
+        res.summary.record,
+        res.commanded.len(),
+        res.ts,
+        res.wall_time_s
+    );
+    let _ = writeln!(
+        s,
+        "  J2 {:.4} m/s2 = {:.3} x the J2-best constant ({:.2} A: {:.4})",
+        j2,
+        j2 / res.best_j2.j2,
+        res.best_j2.current_a,
+        res.best_j2.j2
+    );
+    let _ = writeln!(
+        s,
+        "  J1 {:.4} m/s2 = {:.3} x the J1-best constant ({:.2} A: {:.4})",
+        j1,
+        j1 / res.best_j1.j1,
+        res.best_j1.current_a,
+        res.best_j1.j1
+    );
+    let _ = writeln!(s, "  start            objective: start -> reached   J1      J2     evals  stop        pg      time");
+    for (i, r) in res.starts.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "{} {:16} {:>12.5} -> {:<10.5} {:7.4} {:7.4} {:6} {:11} {:.1e} {:5.1} s",
+            if i == res.best_start { "*" } else { " " },
+            r.start,
+            r.objective_start,
+            r.objective,
+            r.j1,
+            r.j2,
+            r.simulations,
+            format!("{:?}", r.stop).to_lowercase(),
+            r.pg_norm,
+            r.wall_time_s
+        );
+    }
+    s
+}
+
+/// Writes the run files, `schedule.csv`, `convergence.csv` and `bound.json` into `dir`.
+pub fn write_outputs(dir: &Path, res: &BoundResult) -> anyhow::Result<()> {
+    write_run(dir, &res.summary, &res.run)?;
+    let mut sched = String::from("t_s,commanded_a,applied_a\n");
+    for (j, (c, a)) in res.commanded.iter().zip(&res.applied).enumerate() {
+        let _ = writeln!(sched, "{},{c},{a}", j as f64 * res.ts);
+    }
+    let p = dir.join("schedule.csv");
+    std::fs::write(&p, sched).with_context(|| format!("writing {}", p.display()))?;
+    let mut conv = String::from("iteration,objective,projected_gradient_norm\n");
+    for r in &res.history {
+        let _ = writeln!(conv, "{},{},{}", r.iteration, r.objective, r.pg_norm);
+    }
+    let p = dir.join("convergence.csv");
+    std::fs::write(&p, conv).with_context(|| format!("writing {}", p.display()))?;
+    let json = serde_json::json!({
+        "objective": res.target.name(),
+        "j1_mps2": res.j1(),
+        "j2_mps2": res.j2(),
+        "j1_vs_j1_best_constant": res.j1() / res.best_j1.j1,
+        "j2_vs_j2_best_constant": res.j2() / res.best_j2.j2,
+        "best_constant_j1": res.best_j1,
+        "best_constant_j2": res.best_j2,
+        "starts": res.starts,
+        "kept_start": res.starts[res.best_start].start,
+        "wall_time_s": res.wall_time_s,
+    });
+    let p = dir.join("bound.json");
+    std::fs::write(&p, serde_json::to_string_pretty(&json)?)
+        .with_context(|| format!("writing {}", p.display()))?;
+    Ok(())
+}

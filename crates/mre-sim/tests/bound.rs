@@ -1,0 +1,215 @@
+//! The clairvoyant bound (DESIGN §12): adjoint gradient against central finite differences
+//! (with steps where the safety clamp binds), a three-period problem against a grid search,
+//! the schedule replayed by the ordinary loop, and the stopping test at the answer.
+
+use std::time::Duration;
+
+use mre_sim::bound::{
+    self, BoundSettings, Objective, Plan, SolverSettings, StopReason, Target, Trajectory,
+};
+use mre_sim::config::Config;
+use mre_sim::scenario::Scenario;
+use rand::{Rng, SeedableRng};
+
+fn scenario(scale: f64, duration: f64, ts: f64) -> Scenario {
+    let mut cfg = Config::default();
+    cfg.record.scale = scale;
+    cfg.record.duration = Some(duration);
+    cfg.sim.ts = ts;
+    Scenario::new(cfg).unwrap()
+}
+
+fn j2_objective() -> Objective {
+    Objective {
+        w_j2: 1.0,
+        w_j1: 0.0,
+        j2_beta: 50.0,
+        j1_scale: 1.0,
+        rate_penalty: 0.0,
+    }
+}
+
+/// Central differences of `obj` at `u` along period `j`.
+fn central(plan: &Plan<3>, obj: &Objective, u: &[f64], j: usize, h: f64) -> f64 {
+    let mut up = u.to_vec();
+    up[j] += h;
+    let mut dn = u.to_vec();
+    dn[j] -= h;
+    (plan.objective_value(obj, &up).unwrap() - plan.objective_value(obj, &dn).unwrap()) / (2.0 * h)
+}
+
+fn check_gradient(obj: &Objective, scale: f64, seed: u64) {
+    // El Centro scaled up over its strong part: the stroke reaches the clamp at high current.
+    let sc = scenario(scale, 4.0, 0.005);
+    let plan = bound::plan_of::<3>(&sc).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let k = plan.periods();
+    let u: Vec<f64> = (0..k).map(|_| rng.random_range(0.05..5.95)).collect();
+    let mut tr = Trajectory::default();
+    plan.simulate(&u, &mut tr);
+    let binding = tr.clamp_slope.iter().filter(|s| s.is_some()).count();
+    assert!(
+        binding > 10,
+        "the test needs clamp-binding periods, got {binding}"
+    );
+    let (_, g) = plan.objective_and_gradient(obj, &u).unwrap();
+    let gmax = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    // Periods before, among and after the clamp-binding ones, and the clamped ones themselves.
+    let first_bind = tr.clamp_slope.iter().position(|s| s.is_some()).unwrap();
+    let mut picks: Vec<usize> = (0..12).map(|_| rng.random_range(0..k)).collect();
+    picks.extend([
+        0,
+        first_bind,
+        first_bind.saturating_sub(1),
+        first_bind.saturating_sub(3),
+        k - 2,
+    ]);
+    let mut worst = 0.0f64;
+    for j in picks {
+        let fd = central(&plan, obj, &u, j, 1e-5);
+        let err = (fd - g[j]).abs() / gmax;
+        worst = worst.max(err);
+        assert!(
+            err < 1e-6,
+            "period {j}: adjoint {} vs central difference {fd} (rel {err:e})",
+            g[j]
+        );
+        if tr.clamp_slope[j].is_some() && obj.rate_penalty == 0.0 {
+            assert_eq!(
+                g[j], 0.0,
+                "a clamped period has no effect through its command"
+            );
+        }
+    }
+    eprintln!("worst relative error {worst:e}, {binding} clamp-binding periods of {k}");
+}
+
+#[test]
+fn adjoint_matches_central_differences_j2() {
+    check_gradient(&j2_objective(), 2.5, 1);
+}
+
+#[test]
+fn adjoint_matches_central_differences_j1_mix_and_rate() {
+    let obj = Objective {
+        w_j2: 0.4,
+        w_j1: 0.1,
+        j2_beta: 50.0,
+        j1_scale: 0.3,
+        rate_penalty: 0.2,
+    };
+    check_gradient(&obj, 3.0, 2);
+}
+
+#[test]
+fn three_period_optimum_matches_a_grid_search() {
+    // ts = 0.4 s over 0.8 s: three periods (the third holds the last row only).
+    let mut cfg = Config::default();
+    cfg.record.duration = Some(0.8);
+    cfg.record.scale = 4.0;
+    cfg.sim.ts = 0.4;
+    let sc = Scenario::new(cfg).unwrap();
+    let plan = bound::plan_of::<3>(&sc).unwrap();
+    assert_eq!(plan.periods(), 3);
+    let obj = j2_objective();
+    // Grid of 0.25 A, then 0.01 A around the best.
+    let f = |u: &[f64]| plan.objective_value(&obj, u).unwrap();
+    let grid = |c: [f64; 3], step: f64, half: i32| {
+        let mut best = (f64::INFINITY, c);
+        for a in -half..=half {
+            for b in -half..=half {
+                for d in -half..=half {
+                    let u = [
+                        c[0] + a as f64 * step,
+                        c[1] + b as f64 * step,
+                        c[2] + d as f64 * step,
+                    ];
+                    if u.iter().all(|x| (0.0..=6.0).contains(x)) {
+                        let v = f(&u);
+                        if v < best.0 {
+                            best = (v, u);
+                        }
+                    }
+                }
+            }
+        }
+        best
+    };
+    let coarse = grid([3.0; 3], 0.25, 12);
+    let fine = grid(coarse.1, 0.01, 25);
+    let settings = SolverSettings {
+        max_iter: 500,
+        max_time: Duration::from_secs(60),
+        pg_tol: 1e-9,
+        lbfgs_memory: 5,
+    };
+    let sol = plan.minimise(&obj, &[3.0; 3], &settings, None, &mut |_| {});
+    eprintln!(
+        "grid {:?} -> {:e}; solver {:?} -> {:e} ({:?}, pg {:e})",
+        fine.1, fine.0, sol.u, sol.objective, sol.stop, sol.pg_norm
+    );
+    assert!(
+        sol.objective <= fine.0 + 1e-9 * fine.0,
+        "solver {} above grid {}",
+        sol.objective,
+        fine.0
+    );
+    for j in 0..3 {
+        assert!(
+            (sol.u[j] - fine.1[j]).abs() < 0.02,
+            "period {j}: solver {} grid {}",
+            sol.u[j],
+            fine.1[j]
+        );
+    }
+    // The stopping test holds at the answer.
+    assert_eq!(sol.stop, StopReason::Converged);
+    assert!(sol.pg_norm <= 1e-9, "projected gradient {}", sol.pg_norm);
+}
+
+#[test]
+fn bound_schedule_replayed_by_run_gives_the_same_indices() {
+    // CI-sized bound: 2 s of El Centro ×2, J2 then mix, two starts.
+    let sc = scenario(2.0, 2.0, 0.005);
+    for target in [Target::J2, Target::Mix { a: 1.0, b: 1.0 }] {
+        let settings = BoundSettings {
+            target,
+            starts: vec![bound::BEST_CONSTANT.into(), "sliding-mode".into()],
+            solver: SolverSettings {
+                max_iter: 40,
+                max_time: Duration::from_secs(30),
+                ..Default::default()
+            },
+            j1_scales: vec![0.03, 0.01],
+            ..Default::default()
+        };
+        let res = bound::bound(&sc, &settings, None, &mut |_, _| {}).unwrap();
+        let plan = bound::plan_of::<3>(&sc).unwrap();
+        let mut tr = Trajectory::default();
+        plan.simulate(&res.commanded, &mut tr);
+        let (j1, j2) = bound::true_indices(&tr.accel, 3);
+        // The replay through the ordinary loop reproduces the bound's indices bit for bit.
+        assert_eq!(res.j1(), j1);
+        assert_eq!(res.j2(), j2);
+        let kept = &res.starts[res.best_start];
+        assert_eq!((kept.j1, kept.j2), (j1, j2));
+        // The applied currents are those of the run's trace at the period starts.
+        for (j, a) in res.applied.iter().enumerate() {
+            assert_eq!(res.run.trace.current[j * 5], Some(*a));
+        }
+        // Feasible, and no worse than the best constant on its own index.
+        assert!(res.commanded.iter().all(|u| (0.0..=6.0).contains(u)));
+        match target {
+            Target::J2 => assert!(j2 < res.best_j2.j2, "{j2} vs {}", res.best_j2.j2),
+            _ => {
+                let mix = j2 / res.best_j2.j2 + j1 / res.best_j1.j1;
+                let best = res
+                    .starts
+                    .iter()
+                    .map(|s| s.objective_start)
+                    .fold(f64::INFINITY, f64::min);
+                assert!(mix <= best, "{mix} vs start {best}");
+            }
+        }
+    }
+}
