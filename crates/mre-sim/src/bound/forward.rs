@@ -9,8 +9,9 @@
 
 use mre_model::{Actuation, IsolatedPlant, Isolator, Plant, State};
 
+use crate::config::SimSettings;
+use crate::error::SimError;
 use crate::record::GroundMotion;
-use crate::sim::{SimError, SimSettings};
 
 /// The discrete problem: plant, clamp, steps and the ground acceleration at every instant
 /// the integrator needs it.

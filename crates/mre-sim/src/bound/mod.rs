@@ -19,8 +19,8 @@ pub mod replay;
 
 use std::time::Instant;
 
-use mre_fit::train::StopFlag;
 use mre_model::{IsolatedPlant, Isolator};
+use std::sync::atomic::AtomicBool;
 
 use crate::error::{Error, Result};
 use crate::report::{RunInfo, Summary};
@@ -217,7 +217,7 @@ pub type Progress<'a> = &'a mut dyn FnMut(&str, &IterRecord);
 pub fn bound(
     sc: &Scenario,
     settings: &BoundSettings,
-    stop: Option<&StopFlag>,
+    stop: Option<&AtomicBool>,
     progress: Progress<'_>,
 ) -> Result<BoundResult> {
     settings.validate()?;
@@ -355,7 +355,7 @@ pub fn stages(settings: &BoundSettings, b1: &ConstantBest, b2: &ConstantBest) ->
 fn bound_sized<const N: usize>(
     sc: &Scenario,
     settings: &BoundSettings,
-    stop: Option<&StopFlag>,
+    stop: Option<&AtomicBool>,
     progress: Progress<'_>,
 ) -> Result<BoundResult> {
     let started = Instant::now();

@@ -11,11 +11,11 @@
 use std::cell::RefCell;
 use std::time::Duration;
 
-use mre_fit::train::StopFlag;
 use optimization_engine::constraints::Rectangle;
 use optimization_engine::core::ExitStatus;
 use optimization_engine::panoc::{PANOCCache, PANOCOptimizer};
 use optimization_engine::{Problem, SolverError};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::forward::{Plan, Trajectory};
 use super::objective::Objective;
@@ -176,7 +176,7 @@ impl<const N: usize> Plan<N> {
         obj: &Objective,
         start: &[f64],
         settings: &SolverSettings,
-        stop: Option<&StopFlag>,
+        stop: Option<&AtomicBool>,
         on_iter: &mut dyn FnMut(&IterRecord),
     ) -> Solution {
         let hi = self.i_max();
@@ -201,7 +201,7 @@ impl<const N: usize> Plan<N> {
         let bounds = Rectangle::new(Some(&lo), Some(&up));
         let cost = |x: &[f64], c: &mut f64| -> Result<(), SolverError> {
             let mut w = work.borrow_mut();
-            if stop.is_some_and(StopFlag::is_raised) {
+            if stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
                 w.stop = Some(StopReason::Interrupted);
                 return Err(SolverError::Cost("interrupted"));
             }
@@ -232,7 +232,7 @@ impl<const N: usize> Plan<N> {
                 w.stop = Some(StopReason::Converged);
                 return Err(SolverError::Cost("converged"));
             }
-            if stop.is_some_and(StopFlag::is_raised) {
+            if stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
                 w.stop = Some(StopReason::Interrupted);
                 return Err(SolverError::Cost("interrupted"));
             }

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::Context as _;
-use mre_fit::train::StopFlag;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use crate::bound::{self, BoundResult, BoundSettings, SolverSettings, Target};
 use crate::cli::run::ScenarioArgs;
@@ -102,12 +103,12 @@ pub fn run(args: &BoundArgs) -> anyhow::Result<()> {
         .unwrap_or_else(|| PathBuf::from("out").join(format!("bound-{}", args.objective)));
     super::prepare_out_dir(&dir)?;
     super::print_warnings(&sc.warnings);
-    let stop = StopFlag::default();
+    let stop = Arc::new(AtomicBool::new(false));
     {
         let s = stop.clone();
         // A second handler cannot be installed (e.g. a second bound in one process): then
         // Ctrl-C simply ends the process.
-        let _ = ctrlc::set_handler(move || s.raise());
+        let _ = ctrlc::set_handler(move || s.store(true, Ordering::Relaxed));
     }
     let bar = if args.quiet {
         indicatif::ProgressBar::hidden()
@@ -118,7 +119,7 @@ pub fn run(args: &BoundArgs) -> anyhow::Result<()> {
         indicatif::ProgressStyle::with_template("{spinner} [{elapsed}] {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
     );
-    let res = bound::bound(&sc, &settings, Some(&stop), &mut |start, rec| {
+    let res = bound::bound(&sc, &settings, Some(&*stop), &mut |start, rec| {
         if rec.iteration % 10 == 0 {
             bar.set_message(format!(
                 "start {start}: evaluation {} objective {:.6} projected gradient {:.2e} (Ctrl-C keeps the best)",

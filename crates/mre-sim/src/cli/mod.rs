@@ -24,6 +24,7 @@ macro_rules! outln {
     };
 }
 
+pub mod batch;
 pub mod bound;
 pub mod campaign;
 pub mod compare;
