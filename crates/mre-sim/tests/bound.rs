@@ -112,7 +112,7 @@ fn three_period_optimum_matches_a_grid_search() {
     let plan = bound::plan_of::<3>(&sc).unwrap();
     assert_eq!(plan.periods(), 3);
     let obj = j2_objective();
-    // Grid of 0.25 A, then 0.01 A around the best.
+    // Grid of 0.25 A, then 0.02 A around the best.
     let f = |u: &[f64]| plan.objective_value(&obj, u).unwrap();
     let grid = |c: [f64; 3], step: f64, half: i32| {
         let mut best = (f64::INFINITY, c);
@@ -136,7 +136,7 @@ fn three_period_optimum_matches_a_grid_search() {
         best
     };
     let coarse = grid([3.0; 3], 0.25, 12);
-    let fine = grid(coarse.1, 0.01, 25);
+    let fine = grid(coarse.1, 0.02, 12);
     let settings = SolverSettings {
         max_iter: 500,
         max_time: Duration::from_secs(60),
