@@ -23,6 +23,7 @@
 //! - [`suite`]: every controller × record × intensity, `suite.csv`;
 //! - [`imperfect`]: plant ≠ model, sensors, coil lag and slew, faults (all off by default);
 //! - [`robust`]: the Monte Carlo over mismatch, noise and delay, `robust.csv`, `summary.md`;
+//! - [`bound`]: the physical limit, the clairvoyant current schedule (forward, adjoint, PANOC);
 //! - [`tune`]: a grid over a controller's settings on the tuning records, the choice as TOML;
 //! - [`spectrum`]: amplitude spectra and acceleration transmissibility (FFT);
 //! - [`floor_spectrum`]: floor response spectra (what equipment on a floor feels);
@@ -61,6 +62,7 @@
 
 pub mod applies;
 pub mod atomic;
+pub mod bound;
 pub mod catalogue;
 #[cfg(feature = "cli")]
 #[doc(hidden)]
