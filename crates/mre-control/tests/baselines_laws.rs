@@ -82,7 +82,12 @@ fn on_off_is_high_exactly_when_moving_away() {
     for &x in &[-2e-3, -1e-4, 0.0, 1e-4, 2e-3] {
         for &v in &[-0.1, -1e-6, 0.0, 1e-6, 0.1] {
             let cmd = c.step(&meas([x; 3], [v; 3], 0.0));
-            let expect = if x * v > 0.0 { 6.0 } else { 0.0 };
+            // On when moving away, at the ceiling the (robust) safety clamp admits there.
+            let expect = if x * v > 0.0 {
+                iso.safe_current(x).min(6.0)
+            } else {
+                0.0
+            };
             assert_eq!(cmd.current, expect, "x={x} v={v}");
         }
     }

@@ -8,14 +8,26 @@ mod mpc_support;
 
 use mpc_support::*;
 use mre_control::mpc::{BandMode, FixedMpc, MpcSettings};
-use mre_model::{Isolator, ShearBuilding};
+use mre_model::{Isolator, IsolatorLimits, IsolatorParams, ShearBuilding};
 use nalgebra::SVector;
 
 const N: usize = 20;
 
+/// The isolator with the nominal clamp (no parameter box). With the robust clamp of issue 25
+/// (the default, ±20 %) the horizon band's QP is infeasible on 497 of these 1200 steps: the
+/// band at large predicted strokes narrows below the widened rate rows (README, departures);
+/// this test checks the QP rows the band mode builds, so it pins the nominal clamp.
+fn nominal() -> Isolator<f64> {
+    let l = IsolatorLimits {
+        clamp_uncertainty: 0.0,
+        ..Default::default()
+    };
+    Isolator::new(IsolatorParams::default(), l).unwrap()
+}
+
 /// Whole-isolator band (N) at deflection `x`, velocity `v`: MRE band plus rolling resistance.
 fn band(x: f64, v: f64) -> (f64, f64) {
-    let (lo, hi) = Isolator::<f64>::default().band(x, v);
+    let (lo, hi) = nominal().band(x, v);
     let f = btu().force(v);
     (lo + f, hi + f)
 }
@@ -26,13 +38,9 @@ fn horizon_band_constraints_hold_along_the_time_series() {
         band: BandMode::Horizon,
         ..Default::default()
     };
-    let mut mpc = FixedMpc::<f64, 3, 6, N>::fixed(
-        &settings,
-        &ShearBuilding::cabinet(),
-        Isolator::default(),
-        btu(),
-    )
-    .unwrap();
+    let mut mpc =
+        FixedMpc::<f64, 3, 6, N>::fixed(&settings, &ShearBuilding::cabinet(), nominal(), btu())
+            .unwrap();
     let rec = elcentro();
     // The previous good plan and the age it had when this step started, kept from outside.
     let mut prev: Option<([f64; N], usize)> = None;

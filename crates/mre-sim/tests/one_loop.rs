@@ -90,7 +90,7 @@ fn a_law_written_as_built_in_and_as_external_gives_the_same_run_under_every_sett
         }
         if what == "faults" {
             assert!(
-                s_ext.input_not_finite_steps > 0,
+                s_ext.counters.input_not_finite_steps > 0,
                 "the lost sensor is counted"
             );
             // After the coil opened at 5 s, no current flows.

@@ -101,7 +101,7 @@ pub fn run(args: &BoundArgs) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(format!("bound-{}", args.objective)));
-    super::prepare_out_dir(&dir)?;
+    let _out_dir = super::prepare_out_dir(&dir)?;
     super::print_warnings(&sc.warnings);
     let stop = Arc::new(AtomicBool::new(false));
     {
