@@ -599,6 +599,17 @@ impl Campaign {
     }
 }
 
+/// The limits of a bench test: the device at its own parameters, so the deflection caps follow
+/// the nominal clamp (`clamp_uncertainty = 0`). The parameter box of the control-side clamp
+/// (issue 25) is a margin for a controller that does not know the device, not part of a test
+/// bench; keeping the bench nominal also keeps the shipped campaigns and network reproducible.
+pub fn bench_limits() -> IsolatorLimits<f64> {
+    IsolatorLimits {
+        clamp_uncertainty: 0.0,
+        ..IsolatorLimits::default()
+    }
+}
+
 /// Largest peak deflection (m, at most `cap`) at which `current` (A) stays within the safety
 /// clamp, found by bisection on [`Isolator::safe_current`].
 fn deflection_cap(iso: &Isolator<f64>, current: f64, cap: f64) -> f64 {
@@ -730,7 +741,7 @@ pub fn generate(
     seed: u64,
 ) -> Result<Campaign, CampaignError> {
     settings.validate()?;
-    let iso = Isolator::new(*params, IsolatorLimits::default()).map_err(CampaignError::Params)?;
+    let iso = Isolator::new(*params, bench_limits()).map_err(CampaignError::Params)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let s = settings;
     let tau = std::f64::consts::TAU;
@@ -1746,7 +1757,7 @@ mod tests {
 
     #[test]
     fn cap_matches_safety_clamp_at_six_amps() {
-        let iso = Isolator::<f64>::default();
+        let iso = Isolator::new(IsolatorParams::default(), bench_limits()).unwrap();
         let x = deflection_cap(&iso, 6.0, 5e-3);
         assert!(x > 2.0e-3 && x < 3.05e-3, "{x}");
         assert!((iso.safe_current(x) - 6.0).abs() < 1e-6);

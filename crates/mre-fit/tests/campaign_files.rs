@@ -138,7 +138,7 @@ fn noise_level_is_as_requested_and_ranges_hold() {
     let s = CampaignSettings::default();
     let p = IsolatorParams::default();
     let c = generate(&s, &p, 11).unwrap();
-    let iso = Isolator::<f64>::default();
+    let iso = Isolator::new(IsolatorParams::default(), mre_fit::campaign::bench_limits()).unwrap();
     let mut sum_rel2 = 0.0;
     let mut n = 0usize;
     let mut has_fig8 = false;
@@ -326,7 +326,7 @@ fn wide_preset_covers_the_loop_and_keeps_the_clamp() {
     assert!(c.notes().iter().any(|n| n.contains("extrapolation")));
     assert!(sm.max_abs_velocity_mps > 0.3 && sm.max_abs_velocity_mps <= 0.35 + 1e-12);
     assert_eq!(sm.current_a, [0.0, 6.0]);
-    let iso = Isolator::<f64>::default();
+    let iso = Isolator::new(IsolatorParams::default(), mre_fit::campaign::bench_limits()).unwrap();
     let (mut steps, mut sweeps, mut broadband, mut clamped) = (0, 0, 0, 0usize);
     for (spec, t) in c.specs.iter().zip(&c.tests) {
         steps += usize::from(matches!(spec.current, CurrentProfile::Steps { .. }));

@@ -338,7 +338,10 @@ fn params_json_reads_as_an_isolator_section() {
         let id = identify(&c.tests, &with(method), 1).unwrap();
         let json = serde_json::to_string_pretty(&id.result).unwrap();
         let back: IdentifiedParams = serde_json::from_str(&json).unwrap();
-        assert_eq!(back.isolator_params(), id.result.params);
+        // serde_json's default float parser is correct to within one ulp, not exact (its
+        // `float_roundtrip` feature is off, as the shipped weights are read with it): 1e-15.
+        let e = rel_errors(&back.isolator_params(), &id.result.params);
+        assert!(e.iter().all(|&x| x <= 1e-15), "{e:?}");
         let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
         let obj = v.as_object_mut().unwrap();
         for k in PARAM_NAMES {

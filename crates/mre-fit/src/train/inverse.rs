@@ -38,7 +38,12 @@ impl Default for InverseTrainOptions {
             lm: LmSettings::default(),
             split: TrainSplit::default(),
             sample_period_s: 5e-3,
-            isolator: Isolator::default(),
+            // The analytic inverse the network is compared with, on the bench's nominal clamp.
+            isolator: Isolator::new(
+                mre_model::IsolatorParams::default(),
+                crate::campaign::bench_limits(),
+            )
+            .expect("the default parameters and limits are valid"),
         }
     }
 }

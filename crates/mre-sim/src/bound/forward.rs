@@ -124,7 +124,7 @@ impl<const N: usize> Plan<N> {
         if !(i_safe > 0.0 && i_safe < self.i_max()) {
             return 0.0;
         }
-        let p = self.clamp.params();
+        let p = self.clamp.clamp_params();
         let alpha = p.alpha0 + (p.alpha1 + p.alpha2 * i_safe) * i_safe;
         let dg_dx = 6.0 * x * alpha;
         let dg_di = p.k1 + 3.0 * x * x * (p.alpha1 + 2.0 * p.alpha2 * i_safe);
