@@ -21,7 +21,7 @@ fn every_counter_reaches_summary_json_and_reads_back() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     let names = Counters::names();
-    assert_eq!(names.len(), 16, "{names:?}");
+    assert_eq!(names.len(), 17, "{names:?}");
     for (name, value) in out.counters.pairs() {
         assert_eq!(json[&name].as_u64(), Some(value), "{name}");
     }

@@ -83,7 +83,13 @@ def test_results_say_what_ran():
         mre.simulate("sylmar-090", controller="passive", duration=1000.0)
 
 
+# The nominal clamp without the stroke fail-safe (issue 25 made the defaults hold): on-off
+# then pumps the isolator into the 50 mm stop on El Centro.
+NOMINAL_CLAMP = {"limits": {"clamp_uncertainty": 0.0, "fail_safe_on_m": 0.0}}
+
+
 def test_a_diverged_run_warns_and_shows_in_repr():
     with pytest.warns(mre.DivergedWarning, match="diverged"):
-        r = mre.simulate(mre.el_centro(), controller="on-off", duration=5.0)
+        r = mre.simulate(mre.el_centro(), controller="on-off", duration=5.0,
+                         config=NOMINAL_CLAMP)
     assert r.diverged_at_s is not None and "DIVERGED" in repr(r)

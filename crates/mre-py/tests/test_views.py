@@ -58,9 +58,12 @@ def test_a_diverged_run_is_marked_in_plots():
     pytest.importorskip("matplotlib")
     import matplotlib.pyplot as plt
 
-    # Six times El Centro at full current: the stroke runs past the stop.
+    # Six times El Centro at full current, on the nominal clamp without the stroke fail-safe
+    # (the defaults of issue 25 hold even there): the stroke runs past the stop.
+    nominal = {"limits": {"clamp_uncertainty": 0.0, "fail_safe_on_m": 0.0}}
     with pytest.warns(mre.DivergedWarning):
-        r = mre.simulate(controller="passive", current_a=6.0, duration=20.0, scale=6.0)
+        r = mre.simulate(controller="passive", current_a=6.0, duration=20.0, scale=6.0,
+                         config=nominal)
     assert r.diverged_at_s is not None
     fig, axes = r.plot()
     assert "DIVERGED" in fig._suptitle.get_text()
@@ -68,17 +71,18 @@ def test_a_diverged_run_is_marked_in_plots():
         assert any(ln.get_label() == "diverged" for ln in ax.get_lines())
     cmp = mre.compare(controllers={"fixed-base": "fixed-base",
                                    "p6": {"controller": "passive", "current_a": 6.0}},
-                      duration=20.0, scale=6.0)
+                      duration=20.0, scale=6.0, config=nominal)
     assert cmp["p6"]["diverged_at_s"] is not None
     fig2, axes2 = cmp.plot()
     assert "p6 (diverged)" in [t.get_text() for t in axes2[0].get_legend().get_texts()]
     assert cmp.plot(log=True)[1][0].get_yscale() == "log"
     assert cmp.plot(log=False)[1][0].get_yscale() == "linear"
-    # on-off diverges on El Centro: its bars are a thousand times the others, and the value
-    # axis goes logarithmic by itself.
+    # on-off diverges on El Centro with the nominal clamp: its bars are a thousand times the
+    # others, and the value axis goes logarithmic by itself.
     with pytest.warns(mre.DivergedWarning):
-        mre.simulate(controller="on-off", duration=10.0)
-    wild = mre.compare(controllers=["fixed-base", "passive", "on-off"], duration=10.0)
+        mre.simulate(controller="on-off", duration=10.0, config=nominal)
+    wild = mre.compare(controllers=["fixed-base", "passive", "on-off"], duration=10.0,
+                       config=nominal)
     assert wild["on-off"]["diverged_at_s"] is not None
     assert wild.plot()[1][0].get_yscale() == "log"
     assert mre.compare(controllers=["fixed-base", "passive"], duration=10.0).plot()[1][
