@@ -1,6 +1,6 @@
 //! ONE closed loop for every controller (issue 21, class 1): a built-in controller (by name)
-//! and a controller given from outside ([`ExternalController`](crate::scenario::ExternalController),
-//! e.g. a Python object) run on the same plant — `[plant]` applied —, through the same
+//! and a controller given from outside (`scenario::ExternalController`, e.g. a Python object)
+//! run on the same plant — `[plant]` applied —, through the same
 //! `[sensors]`, `[coil]` and `[[faults]]`, with the same counters, flags and fault reports.
 //! Only the law differs.
 
@@ -10,9 +10,23 @@ use mre_model::{IsolatedPlant, Isolator};
 use crate::config::Config;
 use crate::error::Result;
 use crate::imperfect::Imperfect;
+use crate::record::GroundMotion;
 use crate::report::{RunInfo, Summary};
-use crate::scenario::Scenario;
 use crate::sim::{run_isolated, run_isolated_with, RunOutput};
+
+/// What the loop takes from a scenario: its configuration, record, duration and warnings
+/// (borrowed, so that this module does not depend on `scenario`, which calls it).
+#[derive(Debug, Clone, Copy)]
+pub struct LoopSetup<'a> {
+    /// The configuration (`[plant]`, `[sensors]`, `[coil]`, `[[faults]]`, `[sim]`).
+    pub config: &'a Config,
+    /// The ground motion, scaled (m/s²).
+    pub record: &'a GroundMotion,
+    /// Duration to simulate (s).
+    pub duration: f64,
+    /// The scenario's warnings, carried into the summary.
+    pub warnings: &'a [String],
+}
 
 /// The plant a scenario's controllers act on: the nominal model, or `[plant]` applied to it.
 pub fn plant<const N: usize>(cfg: &Config) -> Result<IsolatedPlant<f64, N>> {
@@ -33,29 +47,29 @@ pub fn plant<const N: usize>(cfg: &Config) -> Result<IsolatedPlant<f64, N>> {
 /// (nominal) isolator, whose limits are the loop's; `asked_current_a` is the constant current
 /// of a `passive` run (for the clamp's flag).
 pub fn run<const N: usize>(
-    sc: &Scenario,
+    sc: &LoopSetup<'_>,
     ctl: &mut dyn Controller<f64, N>,
     info: &RunInfo,
     isolator: &Isolator<f64>,
     asked_current_a: Option<f64>,
 ) -> Result<(Summary, RunOutput)> {
-    let cfg = &sc.config;
+    let cfg = sc.config;
     let plant = plant::<N>(cfg)?;
     let out = if crate::imperfect::loop_is_ideal(cfg) {
-        run_isolated(&plant, ctl, &sc.record, sc.duration, &cfg.sim)?
+        run_isolated(&plant, ctl, sc.record, sc.duration, &cfg.sim)?
     } else {
         let mut imp = Imperfect::<N>::new(cfg, isolator.limits().i_max);
         run_isolated_with(
             &plant,
             ctl,
-            &sc.record,
+            sc.record,
             sc.duration,
             &cfg.sim,
             Some(&mut imp),
         )?
     };
     let mut summary = Summary::new(info, &out);
-    summary.warnings.clone_from(&sc.warnings);
+    summary.warnings = sc.warnings.to_vec();
     crate::flags::flag_run(
         &mut summary,
         &out,

@@ -53,6 +53,16 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The part of the scenario the closed loop reads.
+    pub fn loop_setup(&self) -> crate::closed_loop::LoopSetup<'_> {
+        crate::closed_loop::LoopSetup {
+            config: &self.config,
+            record: &self.record,
+            duration: self.duration,
+            warnings: &self.warnings,
+        }
+    }
+
     /// Loads the record named in the configuration and checks the whole setup.
     pub fn new(config: Config) -> Result<Self> {
         let record = crate::record::resolve(&config.record.name)?;
@@ -243,7 +253,8 @@ fn run_sized<const N: usize, const S: usize>(
     let info = sc.info(controller, Some(isolator.limits().envelope_m));
     let asked = (controller == mre_control::baselines::PASSIVE)
         .then_some(cfg.controllers.passive.current_a);
-    let (mut summary, out) = crate::closed_loop::run::<N>(sc, &mut ctl, &info, &isolator, asked)?;
+    let (mut summary, out) =
+        crate::closed_loop::run::<N>(&sc.loop_setup(), &mut ctl, &info, &isolator, asked)?;
     summary
         .warnings
         .extend(crate::applies::run_warnings(cfg, controller));
@@ -334,7 +345,7 @@ fn run_external_sized<const N: usize, const S: usize>(
         &isolator,
     );
     let info = sc.info(label, Some(isolator.limits().envelope_m));
-    crate::closed_loop::run::<N>(sc, &mut ctl, &info, &isolator, None)
+    crate::closed_loop::run::<N>(&sc.loop_setup(), &mut ctl, &info, &isolator, None)
 }
 
 /// Writes a run's `summary.json` and `timeseries.csv` into `dir`.
