@@ -35,7 +35,7 @@ fn fixed_base_peaks_match_the_exact_first_order_hold_solution() {
     }
     f[(2 * n, 2 * n + 1)] = 1.0;
     let phi = (f * h).exp();
-    let g = &sc.record;
+    let g = sc.record();
     let steps = out.trace.len();
     let mut z = vec![0.0; 2 * n];
     let (mut peak_a, mut peak_x) = (vec![0.0_f64; n], vec![0.0_f64; n]);

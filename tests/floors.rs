@@ -22,7 +22,7 @@ fn one_and_five_floors_run_under_every_controller() {
     for n in [1usize, 5] {
         let sc = Scenario::new(structure(n)).unwrap();
         assert_eq!(sc.floors(), n);
-        let i_max = sc.config.limits.i_max;
+        let i_max = sc.config().limits.i_max;
         for name in std::iter::once(FIXED_BASE).chain(NAMES) {
             let (s, out) = sc
                 .run(name)
@@ -147,7 +147,7 @@ fn an_external_controller_runs_in_the_same_loop_as_the_built_in_ones() {
     // A current above the safe one is clamped, a NaN one falls back to 0 A; both counted.
     let sc = Scenario::new(structure(3)).unwrap();
     let (_, out) = sc.run_external("too-much", &mut Constant(1e6, 0)).unwrap();
-    let i_max = sc.config.limits.i_max;
+    let i_max = sc.config().limits.i_max;
     assert!(out.trace.current.iter().flatten().all(|c| *c <= i_max));
     assert_eq!(out.counters.clamped_steps, out.counters.control_steps);
     let (_, out) = sc.run_external("nan", &mut Constant(f64::NAN, 0)).unwrap();

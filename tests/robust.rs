@@ -79,8 +79,8 @@ fn explicit_zero_imperfections_give_byte_identical_runs() {
         let forced = run_isolated_with(
             &plant,
             &mut ctl,
-            &sc.record,
-            sc.duration,
+            sc.record(),
+            sc.duration(),
             &cfg.sim,
             Some(&mut imp),
         )
@@ -89,7 +89,7 @@ fn explicit_zero_imperfections_give_byte_identical_runs() {
         assert_eq!(forced.counters, out_default.counters, "{name}");
         let mut ctl =
             registry::build::<3, 6>(name, &cfg.controllers, iso, btu, b, cfg.sim.ts).unwrap();
-        let plain = run_isolated(&plant, &mut ctl, &sc.record, sc.duration, &cfg.sim).unwrap();
+        let plain = run_isolated(&plant, &mut ctl, sc.record(), sc.duration(), &cfg.sim).unwrap();
         assert_eq!(plain.trace, forced.trace, "{name}");
     }
 }
@@ -190,7 +190,7 @@ fn every_fault_keeps_a_finite_clamped_current_and_is_reported() {
     for (fault, kind) in faults {
         let text = format!("[record]\nduration = 8.0\n[[faults]]\n{fault}\n");
         let sc = Scenario::new(Config::from_toml(&text).unwrap()).unwrap();
-        let i_max = sc.config.limits.i_max;
+        let i_max = sc.config().limits.i_max;
         for name in CONTROLLERS {
             let (s, out) = sc.run(name).unwrap();
             let tr = &out.trace;

@@ -19,8 +19,8 @@ fuzz_target!(|data: &[u8]| {
         Err(e) => panic!("fixed record refused: {e}"),
     };
     if let Ok(sc) = Scenario::with_record(cfg, record) {
-        assert!(sc.duration.is_finite() && sc.duration > 0.0);
-        assert!(mre_sim::sim::plant_steps(sc.duration, &sc.config.sim).is_ok());
+        assert!(sc.duration().is_finite() && sc.duration() > 0.0);
+        assert!(mre_sim::sim::plant_steps(sc.duration(), &sc.config().sim).is_ok());
         let _ = sc.first_periods();
     }
 });

@@ -27,6 +27,7 @@ impl<T: Real, const N: usize> Measurement<T, N> {
 /// How an optimisation-based step ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "std", derive(serde::Serialize))]
+#[non_exhaustive]
 pub enum SolveStatus {
     /// The controller solves no optimisation problem.
     #[default]
@@ -56,6 +57,7 @@ impl SolveStatus {
 /// Which fallback a step took when its primary law failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "std", derive(serde::Serialize))]
+#[non_exhaustive]
 pub enum Fallback {
     /// No fallback: the primary law's result was used.
     #[default]

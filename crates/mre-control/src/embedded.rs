@@ -25,6 +25,7 @@ pub type MpcNnF32 =
 /// Why the firmware controller could not be built (none of these happen with the shipped
 /// constants; each is checked, not assumed).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum SetupError {
     /// The rolling-resistance model.
     Model(ModelError),

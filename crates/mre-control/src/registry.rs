@@ -140,6 +140,7 @@ impl ControllersConfig {
 
 /// What went wrong while building a controller by name.
 #[derive(Debug)]
+#[non_exhaustive]
 pub enum RegistryError {
     /// The name is neither a controller nor the fixed base.
     Unknown {

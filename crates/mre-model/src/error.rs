@@ -4,6 +4,7 @@ use core::fmt;
 
 /// What is wrong with the numbers a model was built from.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum ModelError {
     /// A quantity that must be strictly positive is not (e.g. a mass, a stiffness).
     NotPositive {

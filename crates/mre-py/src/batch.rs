@@ -127,7 +127,7 @@ pub fn run_jobs<'py>(py: Python<'py>, jobs: &Bound<'py, PyAny>) -> PyResult<Boun
                 summary,
                 out: j.keep_trace.then_some(run),
                 indices,
-                scale: sc.scale,
+                scale: sc.scale(),
             });
         }
         Ok(out)

@@ -55,7 +55,7 @@ pub fn run<const N: usize>(
 ) -> Result<(Summary, RunOutput)> {
     let cfg = sc.config;
     let plant = plant::<N>(cfg)?;
-    let out = if crate::imperfect::loop_is_ideal(cfg) {
+    let out = if cfg.loop_is_ideal() {
         run_isolated(&plant, ctl, sc.record, sc.duration, &cfg.sim)?
     } else {
         let mut imp = Imperfect::<N>::new(cfg, isolator.limits().i_max);

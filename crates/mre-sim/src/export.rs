@@ -216,7 +216,7 @@ fn export_n<const N: usize>(
     settings: &MpcSettings,
     out: &mut dyn Write,
 ) -> Result<ExportStats> {
-    let cfg = &sc.config;
+    let cfg = sc.config();
     let iso = cfg.isolator()?;
     let building = cfg.building::<FLOORS>()?;
     let btu = cfg.btu(building.total_mass())?;
@@ -258,7 +258,7 @@ fn export_n<const N: usize>(
         isolator: iso,
         btu,
     };
-    run_isolated(&plant, &mut rec, &sc.record, sc.duration, &cfg.sim)?;
+    run_isolated(&plant, &mut rec, sc.record(), sc.duration(), &cfg.sim)?;
     if let Some(e) = rec.error {
         return Err(Error::write("the QP output", e));
     }
@@ -274,9 +274,9 @@ pub fn export_qps(sc: &Scenario, horizon: usize, out: &mut dyn Write) -> Result<
             sc.floors()
         )));
     }
-    let mut s = sc.config.controllers.mpc;
+    let mut s = sc.config().controllers.mpc;
     s.horizon = horizon;
-    s.ts = sc.config.sim.ts;
+    s.ts = sc.config().sim.ts;
     s.validate().map_err(|source| RegistryError::Mpc {
         name: MPC_NN,
         source,

@@ -13,7 +13,6 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::{Channel, Config, FaultConfig, FaultKind, SensorConfig, VelocitySource};
-use crate::error::{Error, Result};
 
 /// A standard normal number (Box–Muller).
 pub(crate) fn normal(rng: &mut ChaCha8Rng) -> f64 {
@@ -208,35 +207,6 @@ impl<const N: usize> Imperfect<N> {
         self.current = i;
         i
     }
-}
-
-/// Whether a configuration asks for any imperfection of the loop (sensors, coil dynamics or
-/// faults); the plant overrides are apart (they change the plant, not the loop).
-pub fn loop_is_ideal(cfg: &Config) -> bool {
-    cfg.sensors.is_perfect()
-        && cfg.coil.tau_s == 0.0
-        && cfg.coil.slew_a_per_s == 0.0
-        && cfg.faults.is_empty()
-}
-
-/// Checks the coil dynamics; errors name the key.
-pub fn validate_coil(cfg: &Config) -> Result<()> {
-    for (key, v, what) in [
-        ("coil.tau_s", cfg.coil.tau_s, "a time constant L/R (s)"),
-        (
-            "coil.slew_a_per_s",
-            cfg.coil.slew_a_per_s,
-            "a slew rate (A/s)",
-        ),
-    ] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(Error::config(
-                key,
-                format!("{what} must be finite and >= 0 (0: none), got {v}"),
-            ));
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -133,15 +133,7 @@ pub fn ratio(a: f64, b: f64) -> f64 {
     }
 }
 
-/// Root mean square (0 for no values).
-pub fn rms(v: impl Iterator<Item = f64>) -> f64 {
-    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
-    if n == 0 {
-        0.0
-    } else {
-        (s / n as f64).sqrt()
-    }
-}
+pub use crate::report::rms;
 
 /// A CSV cell: shortest round-trip exponent form, empty when not finite.
 pub fn csv_num(v: f64) -> String {

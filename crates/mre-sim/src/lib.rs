@@ -16,6 +16,8 @@
 //! - [`sim`]: the closed loop (RK4 plant, sampled controller, held command);
 //! - [`record_pair`], [`planar_sim`], [`planar_report`]: the cabinet in plan on two pads
 //!   under both ground components (DESIGN §14): record pairs, the loop, its summary;
+//! - [`simulation`]: the typed entry point: [`Simulation`], its builder, [`Controller`] with
+//!   typed settings, [`RunResult`];
 //! - [`scenario`]: a configuration with its record, run by controller name, 1–6 floors;
 //! - [`report`]: `summary.json`, `timeseries.csv` and the printed table;
 //! - [`compare`]: every controller against the fixed base, the peak-response table;
@@ -40,23 +42,33 @@
 //! offline subcommands; implies `plots`), both on by default. A library user such as the
 //! Python module turns both off.
 //!
-//! A run, from the crate root: a configuration (every field defaults to the reference cabinet
-//! on El Centro), a [`Scenario`] that checks it and resolves the record, then a controller by
-//! name; the [`Summary`] carries the [`Counters`] of the [`RunOutput`] under the names of
-//! `summary.json`.
+//! A run, from the crate root: a [`Simulation`] built over a [`Config`] (every part defaults
+//! to the reference cabinet on El Centro) with a typed [`Controller`], checked once by
+//! [`SimulationBuilder::build`], run into one [`RunResult`]: the [`Summary`] (the contents of
+//! `summary.json`, its [`Counters`] under the same names) and the [`RunOutput`] (time series).
 //!
 //! ```
-//! use mre_sim::{Config, Scenario};
+//! use mre_sim::{Controller, MpcNnSettings, Simulation};
 //!
-//! let mut cfg = Config::default();
-//! cfg.record.duration = Some(2.0); // s
-//! cfg.controllers.passive.current_a = 1.5; // A
-//! let (summary, out) = Scenario::new(cfg)?.run("passive")?;
-//! assert_eq!(summary.counters, out.counters);
-//! assert_eq!(out.counters.control_steps, 401); // 2 s at ts = 5 ms, both ends
-//! assert!(summary.peak_abs_accel_mps2.iter().all(|a| *a > 0.0)); // m/s²
+//! let mut settings = MpcNnSettings::default();
+//! settings.mpc.horizon = 10; // control periods
+//! let run = Simulation::builder()
+//!     .record("elcentro")
+//!     .pga(0.3) // g
+//!     .duration(2.0) // s
+//!     .floors(3)
+//!     .controller(Controller::MpcNn(settings))
+//!     .build()?
+//!     .run()?;
+//! assert_eq!(run.summary.counters, run.output.counters);
+//! assert_eq!(run.output.counters.control_steps, 401); // 2 s at ts = 5 ms, both ends
+//! assert!(run.summary.peak_abs_accel_mps2.iter().all(|a| *a > 0.0)); // m/s²
 //! # Ok::<(), mre_sim::Error>(())
 //! ```
+//!
+//! The command line's way, a controller by name with its settings in the configuration's
+//! `[controllers.…]` tables (dotted keys such as `controllers.mpc.horizon`), reads the same
+//! types: [`Controller::configured`]; [`Scenario::run`] runs a controller by name.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -100,6 +112,7 @@ pub mod robust;
 pub mod robust_plots;
 pub mod scenario;
 pub mod sim;
+pub mod simulation;
 pub mod spectrum;
 pub mod suite;
 #[cfg(feature = "plots")]
@@ -111,3 +124,8 @@ pub use error::{Error, Result};
 pub use report::Summary;
 pub use scenario::Scenario;
 pub use sim::{Counters, RunOutput};
+pub use simulation::{
+    ClippedOptimalSettings, Controller, ControllersConfig, InverseConfig, LqrSettings,
+    LyapunovSettings, MpcAnalyticSettings, MpcNnSettings, MpcSettings, NmpcSettings, NnConfig,
+    OnOffSettings, PassiveSettings, RunResult, Simulation, SimulationBuilder, SlidingModeSettings,
+};

@@ -13,7 +13,7 @@ use crate::error::{Error, Result};
 use crate::indices::Indices;
 use crate::planar_sim::{run_planar, ConstantCurrents, PlanarRunOutput};
 use crate::record_pair::GroundPair;
-use crate::report::{RunInfo, Summary};
+use crate::report::{peak, rms, RunInfo, Summary};
 use crate::sim::{Counters, RunOutput, Trace};
 
 /// The §9 response indices of one direction (x or y) at the floors' geometric centres.
@@ -60,9 +60,9 @@ pub struct PadStats {
     pub clamped_steps: u64,
 }
 
-/// The contents of a planar `summary.json`.
+/// What identifies a planar run: the first keys of its `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PlanarSummary {
+pub struct PlanarRunHeader {
     /// `passive` or `fixed-base`.
     pub controller: String,
     /// Requested pad currents (A); `None` on a fixed base.
@@ -81,6 +81,14 @@ pub struct PlanarSummary {
     pub dt_s: f64,
     /// Control period (s).
     pub ts_s: f64,
+}
+
+/// The contents of a planar `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanarSummary {
+    /// The run (flattened: its fields are top-level keys).
+    #[serde(flatten)]
+    pub header: PlanarRunHeader,
     /// The plan (dimensions, eccentricity, pad positions; m).
     pub plan: Plan<f64>,
     /// Indices along x.
@@ -105,19 +113,6 @@ pub struct PlanarSummary {
     pub diverged_at_s: Option<f64>,
     /// Wall time of the integration (s).
     pub wall_time_s: f64,
-}
-
-fn peak(it: impl Iterator<Item = f64>) -> f64 {
-    it.fold(0.0, |m, v| m.max(v.abs()))
-}
-
-fn rms(it: impl Iterator<Item = f64>) -> f64 {
-    let (s, n) = it.fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1));
-    if n == 0 {
-        0.0
-    } else {
-        (s / n as f64).sqrt()
-    }
 }
 
 /// The motion along direction `d` (0 = x, 1 = y) at the floors' centres as a unidirectional
@@ -146,24 +141,8 @@ pub fn direction_output(out: &PlanarRunOutput, d: usize) -> RunOutput {
 /// Settings of a planar run needed for its summary.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanarRunInfo {
-    /// `passive` or `fixed-base`.
-    pub controller: String,
-    /// Requested pad currents (A); `None` on a fixed base.
-    pub currents_a: Option<[f64; PADS]>,
-    /// The record pair as run.
-    pub record: String,
-    /// Component names (x, y).
-    pub components: [String; 2],
-    /// Scale factor (–).
-    pub scale: f64,
-    /// PGA of the larger component as run (g).
-    pub pga_g: f64,
-    /// Duration (s).
-    pub duration_s: f64,
-    /// Plant step (s).
-    pub dt_s: f64,
-    /// Control period (s).
-    pub ts_s: f64,
+    /// What identifies the run.
+    pub header: PlanarRunHeader,
     /// Identification envelope (m).
     pub envelope_m: f64,
     /// Floor masses (kg).
@@ -175,17 +154,18 @@ pub struct PlanarRunInfo {
 }
 
 fn direction_indices(info: &PlanarRunInfo, out: &PlanarRunOutput, d: usize) -> DirectionIndices {
-    let isolated = info.currents_a.is_some();
+    let h = &info.header;
+    let isolated = h.currents_a.is_some();
     let one = direction_output(out, d);
     let ri = RunInfo {
-        controller: info.controller.clone(),
-        record: info.record.clone(),
-        scale: info.scale,
-        duration_s: info.duration_s,
-        dt_s: info.dt_s,
-        ts_s: info.ts_s,
+        controller: h.controller.clone(),
+        record: h.record.clone(),
+        scale: h.scale,
+        duration_s: h.duration_s,
+        dt_s: h.dt_s,
+        ts_s: h.ts_s,
         envelope_m: isolated.then_some(info.envelope_m),
-        pga_g: info.pga_g,
+        pga_g: h.pga_g,
         masses: info.masses.clone(),
         coil_resistance_ohm: None,
     };
@@ -204,7 +184,7 @@ fn direction_indices(info: &PlanarRunInfo, out: &PlanarRunOutput, d: usize) -> D
 
 fn pad_stats(info: &PlanarRunInfo, out: &PlanarRunOutput, p: usize) -> PadStats {
     let tr = &out.trace;
-    let dt = info.dt_s;
+    let dt = info.header.dt_s;
     let stroke = || tr.stroke.iter().map(move |s| s[p]);
     let current = || tr.current.iter().map(move |c| c[p]);
     let duration = tr.len().saturating_sub(1) as f64 * dt;
@@ -245,21 +225,13 @@ impl PlanarSummary {
         let theta_dd = (0..n)
             .map(|i| peak(tr.floor(&tr.a, i).map(|a| a[2])))
             .fold(0.0, f64::max);
-        let pads = if info.currents_a.is_some() {
+        let pads = if info.header.currents_a.is_some() {
             (0..PADS).map(|p| pad_stats(info, out, p)).collect()
         } else {
             Vec::new()
         };
         Self {
-            controller: info.controller.clone(),
-            currents_a: info.currents_a,
-            record: info.record.clone(),
-            components: info.components.clone(),
-            scale: info.scale,
-            pga_g: info.pga_g,
-            duration_s: info.duration_s,
-            dt_s: info.dt_s,
-            ts_s: info.ts_s,
+            header: info.header.clone(),
             plan: info.plan,
             x: direction_indices(info, out, 0),
             y: direction_indices(info, out, 1),
@@ -277,16 +249,12 @@ impl PlanarSummary {
 
     /// The printed table: the planar indices, one line each.
     pub fn table(&self) -> String {
+        let h = &self.header;
         let mut s = format!(
             "planar {} on {} ({} along x, {} along y), PGA {:.3} g, {:.1} s\n",
-            self.controller,
-            self.record,
-            self.components[0],
-            self.components[1],
-            self.pga_g,
-            self.duration_s
+            h.controller, h.record, h.components[0], h.components[1], h.pga_g, h.duration_s
         );
-        if let Some(c) = self.currents_a {
+        if let Some(c) = h.currents_a {
             s += &format!(
                 "  pad currents               {:.3} A, {:.3} A\n",
                 c[0], c[1]
@@ -421,27 +389,11 @@ impl PlanarScenario {
 
     /// A scenario on a pair given as data.
     pub fn with_pair(config: Config, plan: Plan<f64>, ground: GroundPair) -> Result<Self> {
-        let scale = match config.record.pga_g {
-            None => config.record.scale,
-            Some(_) if config.record.scale != 1.0 => {
-                return Err(Error::config(
-                    "record.pga_g",
-                    "give either a scale factor or a target PGA, not both",
-                ))
-            }
-            Some(target) => ground.factor_for_pga(target)?,
-        };
+        let scale = config
+            .record
+            .scale_factor(|target| Ok(ground.factor_for_pga(target)?))?;
         let ground = ground.scaled(scale)?;
-        let duration = match config.record.duration {
-            None => ground.duration(),
-            Some(d) if d.is_finite() && d > 0.0 => d.min(ground.duration()),
-            Some(d) => {
-                return Err(Error::config(
-                    "record.duration",
-                    format!("must be a positive number of seconds, got {d}"),
-                ))
-            }
-        };
+        let duration = config.record.duration_of(ground.duration())?;
         config.sim.validate()?;
         plan.validate().map_err(|source| Error::Model {
             section: "plan",
@@ -459,15 +411,17 @@ impl PlanarScenario {
 
     fn info(&self, controller: &str, currents: Option<[f64; PADS]>) -> Result<PlanarRunInfo> {
         Ok(PlanarRunInfo {
-            controller: controller.into(),
-            currents_a: currents,
-            record: self.ground.name.clone(),
-            components: [self.ground.x.name.clone(), self.ground.y.name.clone()],
-            scale: self.scale,
-            pga_g: self.ground.pga_g(),
-            duration_s: self.duration,
-            dt_s: self.config.sim.dt,
-            ts_s: self.config.sim.ts,
+            header: PlanarRunHeader {
+                controller: controller.into(),
+                currents_a: currents,
+                record: self.ground.name.clone(),
+                components: [self.ground.x.name.clone(), self.ground.y.name.clone()],
+                scale: self.scale,
+                pga_g: self.ground.pga_g(),
+                duration_s: self.duration,
+                dt_s: self.config.sim.dt,
+                ts_s: self.config.sim.ts,
+            },
             envelope_m: self.config.limits.envelope_m,
             masses: self.config.structure.masses.clone(),
             coil_resistance_ohm: self.config.coil.resistance_ohm,

@@ -50,6 +50,20 @@ pub struct Panel<'a> {
     pub log_y: bool,
 }
 
+impl<'a> Panel<'a> {
+    /// A panel over time: x axis `t (s)`, both axes linear.
+    pub fn over_time(title: impl Into<String>, y_label: &str, series: Vec<Series<'a>>) -> Self {
+        Self {
+            title: title.into(),
+            x_label: "t (s)".into(),
+            y_label: y_label.into(),
+            series,
+            log_x: false,
+            log_y: false,
+        }
+    }
+}
+
 /// Why a figure could not be drawn.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]

@@ -118,11 +118,13 @@ pub struct Summary {
 /// Length of the window (s) at the end of a run over which the idle current is averaged.
 pub const IDLE_WINDOW_S: f64 = 5.0;
 
-fn peak(it: impl Iterator<Item = f64>) -> f64 {
+/// Peak absolute value (0 for no values).
+pub(crate) fn peak(it: impl Iterator<Item = f64>) -> f64 {
     it.fold(0.0, |m, v| m.max(v.abs()))
 }
 
-fn rms(it: impl Iterator<Item = f64>) -> f64 {
+/// Root mean square (0 for no values).
+pub fn rms(it: impl Iterator<Item = f64>) -> f64 {
     let (s, n) = it.fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1));
     if n == 0 {
         0.0

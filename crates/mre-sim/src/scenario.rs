@@ -37,18 +37,14 @@ macro_rules! with_floors {
 
 /// A configuration with its record loaded and scaled.
 #[derive(Debug, Clone)]
+///
+/// What [`Scenario::new`] checked stays as checked: the fields are read through accessors.
 pub struct Scenario {
-    /// The configuration.
-    pub config: Config,
-    /// The ground motion, scaled (m/s²).
-    pub record: GroundMotion,
-    /// Duration to simulate (s).
-    pub duration: f64,
-    /// The factor the record was scaled by (from `record.scale` or `record.pga_g`).
-    pub scale: f64,
-    /// Warnings on legal but implausible settings ([`crate::plausibility::check`]); each run's
-    /// summary carries them.
-    pub warnings: Vec<String>,
+    config: Config,
+    record: GroundMotion,
+    duration: f64,
+    scale: f64,
+    warnings: Vec<String>,
     floors: usize,
 }
 
@@ -72,27 +68,11 @@ impl Scenario {
     /// A scenario on a record given as data (its name is kept); the configuration's
     /// `record.scale` and `record.duration` apply to it, `record.name` is not used.
     pub fn with_record(config: Config, record: GroundMotion) -> Result<Self> {
-        let scale = match config.record.pga_g {
-            None => config.record.scale,
-            Some(_) if config.record.scale != 1.0 => {
-                return Err(Error::config(
-                    "record.pga_g",
-                    "give either a scale factor or a target PGA, not both",
-                ))
-            }
-            Some(target) => crate::intensity::factor_for_pga(&record, target)?,
-        };
+        let scale = config
+            .record
+            .scale_factor(|target| Ok(crate::intensity::factor_for_pga(&record, target)?))?;
         let record = record.scaled(scale)?;
-        let duration = match config.record.duration {
-            None => record.duration(),
-            Some(d) if d.is_finite() && d > 0.0 => d.min(record.duration()),
-            Some(d) => {
-                return Err(Error::config(
-                    "record.duration",
-                    format!("must be a positive number of seconds, got {d}"),
-                ))
-            }
-        };
+        let duration = config.record.duration_of(record.duration())?;
         config.sim.validate()?;
         let r = config.coil.resistance_ohm;
         if !(r.is_finite() && r >= 0.0) {
@@ -125,6 +105,66 @@ impl Scenario {
     /// Number of floors of the structure.
     pub fn floors(&self) -> usize {
         self.floors
+    }
+
+    /// The configuration, as checked.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The ground motion, scaled (m/s²).
+    pub fn record(&self) -> &GroundMotion {
+        &self.record
+    }
+
+    /// Duration to simulate (s).
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// The factor the record was scaled by (from `record.scale` or `record.pga_g`).
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// Warnings on legal but implausible settings ([`crate::plausibility::check`]); each run's
+    /// summary carries them.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// The same scenario with the `passive` controller's constant current set to `current_a`
+    /// (A): the constant-current sweeps of suite, robust and tune (a controller setting,
+    /// checked when the controller is built).
+    pub fn with_passive_current(&self, current_a: f64) -> Self {
+        let mut sc = self.clone();
+        sc.config.controllers.passive.current_a = current_a;
+        sc
+    }
+
+    /// The same scenario under a tune candidate's configuration (its `[record]` replaced by
+    /// this scenario's). Not checked again: a candidate differs from the checked base only in
+    /// the controller settings tune may grid over ([`crate::applies::check_tune_keys`]), which
+    /// are checked when the controller is built.
+    pub(crate) fn with_candidate(&self, candidate: &Config) -> Self {
+        let mut sc = self.clone();
+        sc.config = candidate.clone();
+        sc.config.record = self.config.record.clone();
+        sc
+    }
+
+    /// The same scenario on another plant and sensors (robust's perturbed runs). Not checked
+    /// again: the caller keeps them inside what [`Scenario::new`] accepted (robust's factors are
+    /// positive by [`crate::config::RobustConfig::validate`], its noise and delay non-negative).
+    pub(crate) fn with_plant_and_sensors(
+        &self,
+        plant: crate::config::PlantConfig,
+        sensors: crate::config::SensorConfig,
+    ) -> Self {
+        let mut sc = self.clone();
+        sc.config.plant = plant;
+        sc.config.sensors = sensors;
+        sc
     }
 
     fn info(&self, controller: &str, envelope: Option<f64>) -> RunInfo {
@@ -204,7 +244,7 @@ fn check_imperfections(cfg: &Config, floors: usize, duration: f64) -> Result<Vec
         warnings = crate::plausibility::check_plant(&p)?;
     }
     cfg.sensors.validate()?;
-    crate::imperfect::validate_coil(cfg)?;
+    cfg.coil.validate()?;
     for (i, f) in cfg.faults.iter().enumerate() {
         f.validate(i, duration, floors, cfg.limits.i_max)?;
     }

@@ -259,11 +259,9 @@ pub fn run_suite(
             let sc = &cases[c].3;
             let r = match job {
                 Job::FixedBase => sc.run(FIXED_BASE),
-                Job::Sweep(i) => {
-                    let mut s2 = sc.clone();
-                    s2.config.controllers.passive.current_a = *i;
-                    s2.run(mre_control::baselines::PASSIVE)
-                }
+                Job::Sweep(i) => sc
+                    .with_passive_current(*i)
+                    .run(mre_control::baselines::PASSIVE),
                 Job::Controller(name) => sc.run(name),
             }
             .map(|(s, out)| {
@@ -313,7 +311,7 @@ pub fn run_suite(
                 record: record.clone(),
                 set: *set,
                 level_g: *level,
-                scale: sc.scale,
+                scale: sc.scale(),
                 configuration,
                 role,
                 current_a,

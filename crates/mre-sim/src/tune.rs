@@ -246,9 +246,7 @@ pub fn tune(
             let mut choice = (f64::INFINITY, f64::NAN);
             let mut best_j2 = f64::INFINITY;
             for &i in &sweep {
-                let mut sc = case.scenario.clone();
-                sc.config.controllers.passive.current_a = i;
-                let (s, out) = sc.run(PASSIVE)?;
+                let (s, out) = case.scenario.with_passive_current(i).run(PASSIVE)?;
                 tick();
                 let j = Indices::of(&s, &out.trace);
                 if !j.diverged && j.peak_accel < choice.0 {
@@ -271,9 +269,7 @@ pub fn tune(
     let runs: Vec<Indices> = work
         .par_iter()
         .map(|&(k, c)| {
-            let mut sc = cs[c].scenario.clone();
-            sc.config = configs[k].clone();
-            sc.config.record = cs[c].scenario.config.record.clone();
+            let sc = cs[c].scenario.with_candidate(&configs[k]);
             let (s, out) = sc.run(&spec.controller)?;
             tick();
             Ok(Indices::of(&s, &out.trace))

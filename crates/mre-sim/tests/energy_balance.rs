@@ -40,7 +40,7 @@ fn balance<P: Plant<f64, 3>>(
 fn isolated_passive_run_balances_energy() {
     let sc = Scenario::new(Config::default()).unwrap();
     let (_, out) = sc.run("passive").unwrap();
-    let cfg = &sc.config;
+    let cfg = sc.config();
     let building = cfg.building::<3>().unwrap();
     let plant = IsolatedPlant {
         building,
@@ -69,7 +69,7 @@ fn fixed_base_run_balances_energy() {
     let sc = Scenario::new(Config::default()).unwrap();
     let (_, out) = sc.run("fixed-base").unwrap();
     let plant = FixedBasePlant {
-        building: sc.config.building::<3>().unwrap(),
+        building: sc.config().building::<3>().unwrap(),
     };
     let (w_in, w_d, e_end) = balance(
         &plant,

@@ -7,6 +7,7 @@ use mre_model::{real::to_f64, ModelError, Real};
 
 /// What went wrong while building a baseline controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum BaselineError {
     /// The isolator, building or sampling period was rejected by the model.
     Model(ModelError),

@@ -27,6 +27,7 @@ pub use weights::{LoadError, NnWeights};
 
 /// What is wrong with a network's parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum NnError {
     /// A parameter is NaN or infinite (`index`, and `sub` for a matrix, locate it).
     NotFinite {

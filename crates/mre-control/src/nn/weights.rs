@@ -241,6 +241,7 @@ pub struct ForceErrorMeta {
 
 /// Why a weights file could not be loaded.
 #[derive(Debug)]
+#[non_exhaustive]
 pub enum LoadError {
     /// The file could not be read.
     Io {

@@ -221,7 +221,7 @@ pub fn bound(
     progress: Progress<'_>,
 ) -> Result<BoundResult> {
     settings.validate()?;
-    if !crate::imperfect::loop_is_ideal(&sc.config) {
+    if !sc.config().loop_is_ideal() {
         return Err(Error::config(
             "sensors / coil / faults",
             "the bound is an open-loop schedule on the ideal loop: turn off sensor \
@@ -244,7 +244,7 @@ pub fn bound(
 
 /// The plant of a run of `sc` (the `[plant]` overrides applied) and the clamp's isolator.
 pub fn plan_of<const N: usize>(sc: &Scenario) -> Result<Plan<N>> {
-    let cfg = &sc.config;
+    let cfg = sc.config();
     let building = cfg.building::<N>()?;
     let isolator = cfg.isolator()?;
     let plant = if cfg.plant.is_nominal() {
@@ -265,8 +265,8 @@ pub fn plan_of<const N: usize>(sc: &Scenario) -> Result<Plan<N>> {
     Ok(Plan::new(
         plant,
         isolator,
-        &sc.record,
-        sc.duration,
+        sc.record(),
+        sc.duration(),
         &cfg.sim,
     )?)
 }
@@ -459,25 +459,30 @@ fn bound_sized<const N: usize>(
     };
     plan.simulate(&commanded, &mut tr);
     let applied = tr.applied.clone();
-    let cfg = &sc.config;
+    let cfg = sc.config();
     let label = format!("clairvoyant-{}", settings.target.name());
     let mut replay = Replay::new(commanded.clone(), plan.clamp);
-    let run =
-        crate::sim::run_isolated(&plan.plant, &mut replay, &sc.record, sc.duration, &cfg.sim)?;
+    let run = crate::sim::run_isolated(
+        &plan.plant,
+        &mut replay,
+        sc.record(),
+        sc.duration(),
+        &cfg.sim,
+    )?;
     let info = RunInfo {
         controller: label,
-        record: sc.record.name.clone(),
-        scale: sc.scale,
-        duration_s: sc.duration,
+        record: sc.record().name.clone(),
+        scale: sc.scale(),
+        duration_s: sc.duration(),
         dt_s: cfg.sim.dt,
         ts_s: cfg.sim.ts,
         envelope_m: Some(plan.clamp.limits().envelope_m),
-        pga_g: sc.record.pga_g(),
+        pga_g: sc.record().pga_g(),
         masses: cfg.structure.masses.clone(),
         coil_resistance_ohm: Some(cfg.coil.resistance_ohm),
     };
     let mut summary = Summary::new(&info, &run);
-    summary.warnings.clone_from(&sc.warnings);
+    summary.warnings = sc.warnings().to_vec();
     Ok(BoundResult {
         target: settings.target,
         commanded,
@@ -496,5 +501,5 @@ fn bound_sized<const N: usize>(
 
 /// The isolator of the safety clamp of a scenario (the controllers' model).
 pub fn clamp_isolator(sc: &Scenario) -> Result<Isolator<f64>> {
-    sc.config.isolator()
+    sc.config().isolator()
 }

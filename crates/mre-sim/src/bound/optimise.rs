@@ -62,6 +62,7 @@ pub struct IterRecord {
 /// Why a solve ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum StopReason {
     /// The projected gradient (or PANOC's own residual) fell below tolerance.
     Converged,

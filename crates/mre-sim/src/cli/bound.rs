@@ -102,7 +102,7 @@ pub fn run(args: &BoundArgs) -> anyhow::Result<()> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(format!("bound-{}", args.objective)));
     let _out_dir = super::prepare_out_dir(&dir)?;
-    super::print_warnings(&sc.warnings);
+    super::print_warnings(sc.warnings());
     let stop = Arc::new(AtomicBool::new(false));
     {
         let s = stop.clone();

@@ -38,7 +38,7 @@ pub fn run(args: &RecordArgs) -> anyhow::Result<()> {
     };
     cfg.record.name = args.name.clone();
     let sc = Scenario::new(cfg)?;
-    let g = &sc.record;
+    let g = sc.record();
     let i = intensity(g);
     let out = args.out.clone().unwrap_or_else(|| {
         let stem = std::path::Path::new(&g.name)

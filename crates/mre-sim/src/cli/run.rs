@@ -122,17 +122,19 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&args.controller));
     let _out_dir = super::prepare_out_dir(&dir)?;
-    super::print_warnings(&scenario.warnings);
+    super::print_warnings(scenario.warnings());
     let (summary, output) = scenario.run_to_dir(&args.controller, &dir)?;
     // What the run itself found (an untrustworthy result), after the scenario's warnings.
-    super::print_warnings(&summary.warnings[scenario.warnings.len().min(summary.warnings.len())..]);
+    super::print_warnings(
+        &summary.warnings[scenario.warnings().len().min(summary.warnings.len())..],
+    );
     out!("{}", summary.table());
     let entry = crate::compare::Entry {
         label: args.controller.clone(),
         summary,
         output,
     };
-    crate::html::jobs::run_report(&dir, &scenario.config, &entry)?;
+    crate::html::jobs::run_report(&dir, scenario.config(), &entry)?;
     outln!(
         "wrote {}/summary.json, timeseries.csv, floor_spectra.csv and report.html",
         dir.display()

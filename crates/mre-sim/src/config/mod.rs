@@ -78,6 +78,34 @@ pub struct RecordConfig {
     pub duration: Option<f64>,
 }
 
+impl RecordConfig {
+    /// The factor a record is scaled by: `scale`, or with `pga_g` the factor
+    /// `factor_for_pga(pga_g)` that brings the record to it (then `scale` must stay 1).
+    pub fn scale_factor(&self, factor_for_pga: impl FnOnce(f64) -> Result<f64>) -> Result<f64> {
+        match self.pga_g {
+            None => Ok(self.scale),
+            Some(_) if self.scale != 1.0 => Err(Error::config(
+                "record.pga_g",
+                "give either a scale factor or a target PGA, not both",
+            )),
+            Some(target) => factor_for_pga(target),
+        }
+    }
+
+    /// The duration to simulate (s) of a record `full_s` long: `duration`, at most the
+    /// record's, or the whole record when absent.
+    pub fn duration_of(&self, full_s: f64) -> Result<f64> {
+        match self.duration {
+            None => Ok(full_s),
+            Some(d) if d.is_finite() && d > 0.0 => Ok(d.min(full_s)),
+            Some(d) => Err(Error::config(
+                "record.duration",
+                format!("must be a positive number of seconds, got {d}"),
+            )),
+        }
+    }
+}
+
 impl Default for RecordConfig {
     fn default() -> Self {
         Self {
@@ -103,6 +131,24 @@ pub struct CoilConfig {
     pub tau_s: f64,
     /// Slew-rate limit of the driver (A/s); 0: none.
     pub slew_a_per_s: f64,
+}
+
+impl CoilConfig {
+    /// Checks the coil dynamics; errors name the key.
+    pub fn validate(&self) -> Result<()> {
+        for (key, v, what) in [
+            ("coil.tau_s", self.tau_s, "a time constant L/R (s)"),
+            ("coil.slew_a_per_s", self.slew_a_per_s, "a slew rate (A/s)"),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::config(
+                    key,
+                    format!("{what} must be finite and >= 0 (0: none), got {v}"),
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Default for CoilConfig {
@@ -150,6 +196,15 @@ pub struct Config {
 pub use mre_model::MAX_FLOORS;
 
 impl Config {
+    /// Whether the configuration asks for no imperfection of the loop (sensors, coil dynamics
+    /// or faults); the plant overrides are apart (they change the plant, not the loop).
+    pub fn loop_is_ideal(&self) -> bool {
+        self.sensors.is_perfect()
+            && self.coil.tau_s == 0.0
+            && self.coil.slew_a_per_s == 0.0
+            && self.faults.is_empty()
+    }
+
     /// Reads a TOML file; errors name the file, the line and the offending key.
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::read(path, e))?;

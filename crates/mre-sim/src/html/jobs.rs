@@ -43,6 +43,39 @@ pub fn file_figures(dir: &Path, files: &[String]) -> Result<Vec<Block>> {
         .collect()
 }
 
+/// The `Figures` section of a batch job: the SVG files it wrote, or a line saying there are
+/// none.
+fn figures_section(dir: &Path, figure_files: &[String]) -> Result<Section> {
+    let mut figs = file_figures(dir, figure_files)?;
+    if figs.is_empty() {
+        figs.push(Block::Text("No figures (run with --no-plots).".into()));
+    }
+    Ok(Section::new("Figures", figs))
+}
+
+/// The `Summary` section of a batch job: its `summary.md`, read back.
+fn summary_section(dir: &Path) -> Result<Section> {
+    let path = dir.join("summary.md");
+    let md = std::fs::read_to_string(&path).map_err(|e| Error::read(&path, e))?;
+    Ok(Section::new("Summary", vec![Block::Markdown(md)]))
+}
+
+/// A CSV file the job wrote, folded: `<file>: <rows> runs`, open when asked.
+fn folded_csv(dir: &Path, file: &str, rows: usize, open: bool) -> Result<Block> {
+    Ok(Block::Details {
+        summary: format!("{file}: {rows} runs"),
+        open,
+        blocks: vec![Block::Table(Table::from_csv_path(&dir.join(file), file)?)],
+    })
+}
+
+/// Writes the page as `<dir>/report.html`; returns its path.
+fn write_page(dir: &Path, page: &Page) -> Result<PathBuf> {
+    let path = dir.join(FILE_NAME);
+    write_report(&path, page)?;
+    Ok(path)
+}
+
 /// The warnings of a set of runs: each scenario warning once, then every divergence and every
 /// run that left the isolator's envelope.
 fn run_warnings(entries: &[&Entry]) -> Vec<String> {
@@ -222,9 +255,7 @@ pub fn compare_report(
                 .collect(),
         )],
     ));
-    let path = dir.join(FILE_NAME);
-    write_report(&path, &page)?;
-    Ok(path)
+    write_page(dir, &page)
 }
 
 /// The `run` page (short): the summary table, the strong-motion window, the current envelope
@@ -262,9 +293,7 @@ pub fn run_report(dir: &Path, cfg: &Config, entry: &Entry) -> Result<PathBuf> {
     }
     figs.push(Block::Table(spectra_peaks_table(&runs)?));
     page.sections.push(Section::new("Figures", figs));
-    let path = dir.join(FILE_NAME);
-    write_report(&path, &page)?;
-    Ok(path)
+    write_page(dir, &page)
 }
 
 /// The `suite` page: `summary.md`, the figures the job wrote, and `suite.csv` (folded).
@@ -290,29 +319,18 @@ pub fn suite_report(
             ));
         }
     }
-    let md = std::fs::read_to_string(dir.join("summary.md"))
-        .map_err(|e| Error::read(dir.join("summary.md"), e))?;
-    page.sections
-        .push(Section::new("Summary", vec![Block::Markdown(md)]));
-    let mut figs = file_figures(dir, figure_files)?;
-    if figs.is_empty() {
-        figs.push(Block::Text("No figures (run with --no-plots).".into()));
-    }
-    page.sections.push(Section::new("Figures", figs));
+    page.sections.push(summary_section(dir)?);
+    page.sections.push(figures_section(dir, figure_files)?);
     page.sections.push(Section::new(
         "Every run (suite.csv)",
-        vec![Block::Details {
-            summary: format!("suite.csv: {} runs", res.rows.len()),
-            open: res.rows.len() <= 60,
-            blocks: vec![Block::Table(Table::from_csv_path(
-                &dir.join("suite.csv"),
-                "suite.csv",
-            )?)],
-        }],
+        vec![folded_csv(
+            dir,
+            "suite.csv",
+            res.rows.len(),
+            res.rows.len() <= 60,
+        )?],
     ));
-    let path = dir.join(FILE_NAME);
-    write_report(&path, &page)?;
-    Ok(path)
+    write_page(dir, &page)
 }
 
 /// Rows of `robust.csv` up to which the page holds the whole table.
@@ -350,24 +368,10 @@ pub fn robust_report(
                 .push(format!("{c}: {k} perturbed runs DIVERGED"));
         }
     }
-    let md = std::fs::read_to_string(dir.join("summary.md"))
-        .map_err(|e| Error::read(dir.join("summary.md"), e))?;
-    page.sections
-        .push(Section::new("Summary", vec![Block::Markdown(md)]));
-    let mut figs = file_figures(dir, figure_files)?;
-    if figs.is_empty() {
-        figs.push(Block::Text("No figures (run with --no-plots).".into()));
-    }
-    page.sections.push(Section::new("Figures", figs));
+    page.sections.push(summary_section(dir)?);
+    page.sections.push(figures_section(dir, figure_files)?);
     let table = if res.rows.len() <= ROBUST_TABLE_MAX_ROWS {
-        Block::Details {
-            summary: format!("robust.csv: {} runs", res.rows.len()),
-            open: false,
-            blocks: vec![Block::Table(Table::from_csv_path(
-                &dir.join("robust.csv"),
-                "robust.csv",
-            )?)],
-        }
+        folded_csv(dir, "robust.csv", res.rows.len(), false)?
     } else {
         Block::Text(format!(
             "robust.csv has {} rows (more than {ROBUST_TABLE_MAX_ROWS}); it is not copied into \
@@ -377,9 +381,7 @@ pub fn robust_report(
     };
     page.sections
         .push(Section::new("Every run (robust.csv)", vec![table]));
-    let path = dir.join(FILE_NAME);
-    write_report(&path, &page)?;
-    Ok(path)
+    write_page(dir, &page)
 }
 
 /// The `tune` page: the candidates' table (`tune.md`) and the chosen settings (`tuned.toml`).
@@ -449,7 +451,5 @@ pub fn tune_report(
         "Chosen settings (tuned.toml)",
         vec![Block::Code(tuned_toml.into())],
     ));
-    let path = dir.join(FILE_NAME);
-    write_report(&path, &page)?;
-    Ok(path)
+    write_page(dir, &page)
 }

@@ -10,7 +10,6 @@ use super::{Nominal, RobustResult, RobustRow, RobustSpec, BEST_CONSTANT};
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::indices::{ratio, rms, Indices};
-use crate::scenario::Scenario;
 use crate::suite;
 
 /// Runs the Monte Carlo on the base configuration (its `[robust]` ranges); `progress` is
@@ -75,11 +74,6 @@ pub fn run_robust(
         let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         progress(total.max(k));
     };
-    let passive_at = |sc: &Scenario, i: f64| {
-        let mut s2 = sc.clone();
-        s2.config.controllers.passive.current_a = i;
-        s2
-    };
 
     // Phase 1: the nominal plant: the sweep and each controller.
     let work: Vec<(usize, usize)> = (0..cases.len())
@@ -90,7 +84,7 @@ pub fn run_robust(
         .map(|&(c, k)| {
             let sc = &cases[c].scenario;
             let r = if k < sweep.len() {
-                passive_at(sc, sweep[k]).run(PASSIVE)
+                sc.with_passive_current(sweep[k]).run(PASSIVE)
             } else {
                 sc.run(&spec.controllers[k - sweep.len()])
             };
@@ -149,7 +143,7 @@ pub fn run_robust(
                 sig.map(|x| rc.noise_fraction * x)
             };
             let sc = if k == 0 {
-                passive_at(&cases[c].scenario, best_current[c])
+                cases[c].scenario.with_passive_current(best_current[c])
             } else {
                 cases[c].scenario.clone()
             };
@@ -159,7 +153,7 @@ pub fn run_robust(
             tick();
             // The noise the run had, as robust.csv reports it.
             let cfg_noise = {
-                let n = &sc.config.sensors;
+                let n = &sc.config().sensors;
                 [n.noise_x_m, n.noise_v_mps, n.noise_ag_mps2]
             };
             out.map(|(s, out)| (smp, cfg_noise, s.diverged_at_s, Indices::of(&s, &out.trace)))

@@ -74,32 +74,29 @@ pub fn sample(cfg: &RobustConfig, seed: u64, run: u64, floors: usize) -> Sample 
 /// (independent, so the standard deviations add in quadrature; issue 21, class 5: the
 /// controller rows see the configured noise too) and the larger of the two delays.
 pub(super) fn perturbed(sc: &Scenario, s: &Sample, noise: [f64; 3]) -> Scenario {
-    let mut sc = sc.clone();
+    let cfg = sc.config();
     // `[plant]` was checked when the scenario was built; the nominal model is the fallback.
-    let built = sc
-        .config
-        .plant
-        .apply(&sc.config)
-        .unwrap_or_else(|_| sc.config.clone());
-    let c = &mut sc.config;
+    let built = cfg.plant.apply(cfg).unwrap_or_else(|_| cfg.clone());
     let times = |v: &[f64], f: &[f64]| v.iter().zip(f).map(|(a, b)| a * b).collect::<Vec<_>>();
-    c.plant.structure.masses = Some(times(&built.structure.masses, &s.mass));
-    c.plant.structure.stiffness = Some(times(&built.structure.stiffness, &s.stiffness));
-    c.plant.structure.damping = Some(times(&built.structure.damping, &s.damping));
-    c.plant.isolator = PlantIsolator::scaled(&built.isolator, &s.isolator);
-    c.plant.btu.mu = Some(built.btu.mu * s.btu_mu);
+    let mut plant = cfg.plant.clone();
+    plant.structure.masses = Some(times(&built.structure.masses, &s.mass));
+    plant.structure.stiffness = Some(times(&built.structure.stiffness, &s.stiffness));
+    plant.structure.damping = Some(times(&built.structure.damping, &s.damping));
+    plant.isolator = PlantIsolator::scaled(&built.isolator, &s.isolator);
+    plant.btu.mu = Some(built.btu.mu * s.btu_mu);
+    let mut sensors = cfg.sensors;
     let own = [
-        c.sensors.noise_x_m,
-        c.sensors.noise_v_mps,
-        c.sensors.noise_ag_mps2,
+        sensors.noise_x_m,
+        sensors.noise_v_mps,
+        sensors.noise_ag_mps2,
     ];
     let total = effective_noise(own, noise);
-    c.sensors.noise_x_m = total[0];
-    c.sensors.noise_v_mps = total[1];
-    c.sensors.noise_ag_mps2 = total[2];
-    c.sensors.delay_periods = c.sensors.delay_periods.max(s.delay_periods);
-    c.sensors.seed = s.noise_seed;
-    sc
+    sensors.noise_x_m = total[0];
+    sensors.noise_v_mps = total[1];
+    sensors.noise_ag_mps2 = total[2];
+    sensors.delay_periods = sensors.delay_periods.max(s.delay_periods);
+    sensors.seed = s.noise_seed;
+    sc.with_plant_and_sensors(plant, sensors)
 }
 
 /// The noise standard deviations of a perturbed run: the configured ones and the study's,
