@@ -72,32 +72,32 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-pub mod applies;
-pub mod atomic;
+pub(crate) mod applies;
+pub(crate) mod atomic;
 pub mod bound;
 pub mod catalogue;
 #[cfg(feature = "cli")]
 #[doc(hidden)]
 pub mod cli;
-pub mod closed_loop;
+pub(crate) mod closed_loop;
 pub mod compare;
 #[cfg(feature = "plots")]
 pub mod compare_plots;
 pub mod config;
 pub mod error;
 pub mod export;
-pub mod flags;
+pub(crate) mod flags;
 pub mod floor_spectrum;
 #[cfg(feature = "plots")]
 pub mod heatmap;
-pub mod held_out;
+pub(crate) mod held_out;
 #[cfg(feature = "plots")]
 pub mod html;
 pub mod imperfect;
 pub mod indices;
 pub mod intensity;
 pub mod limits;
-pub mod magnitudes;
+pub(crate) mod magnitudes;
 pub mod planar_report;
 pub mod planar_sim;
 pub mod plausibility;

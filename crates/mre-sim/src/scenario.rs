@@ -50,7 +50,7 @@ pub struct Scenario {
 
 impl Scenario {
     /// The part of the scenario the closed loop reads.
-    pub fn loop_setup(&self) -> crate::closed_loop::LoopSetup<'_> {
+    pub(crate) fn loop_setup(&self) -> crate::closed_loop::LoopSetup<'_> {
         crate::closed_loop::LoopSetup {
             config: &self.config,
             record: &self.record,

@@ -75,7 +75,7 @@ fn a_law_written_as_built_in_and_as_external_gives_the_same_run_under_every_sett
         if what == "sensors" {
             // The controller was given measured, not true, displacements.
             let true_x: Vec<f64> = external.trace.x_floor(0).collect();
-            let ratio = (sc.config.sim.ts / sc.config.sim.dt).round() as usize;
+            let ratio = (sc.config().sim.ts / sc.config().sim.dt).round() as usize;
             let differs = ext
                 .seen_x
                 .iter()
