@@ -44,57 +44,28 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn to_f32(m: &Measurement<f64, 3>) -> Measurement<f32, 3> {
-    let mut s = mre_model::State::<f32, 3>::rest();
-    for i in 0..3 {
-        s.x[i] = m.state.x[i] as f32;
-        s.v[i] = m.state.v[i] as f32;
-    }
-    Measurement {
-        t: m.t as f32,
-        state: s,
-        ag: m.ag as f32,
-    }
-}
-
 fn benches(c: &mut Criterion) {
     let ms = common::measurements(2.0, 4.0);
-    let ms32: Vec<Measurement<f32, 3>> = ms.iter().map(to_f32).collect();
+    let ms32: Vec<Measurement<f32, 3>> = ms.iter().map(common::to_f32).collect();
     let iso = Isolator::default();
     let plant = IsolatedPlant::new(ShearBuilding::cabinet(), iso).expect("plant");
     let s = common::settings(20);
     let nn = NnInverse::<f64>::default_network_with(iso);
 
     let mpc = FixedMpc::<f64, 3, 6, 20>::fixed(&s, &plant.building, iso, plant.btu).expect("MPC");
-    let mut fixed = TwoStage::new("mpc-nn", mpc, nn, iso, plant.btu);
+    let mut fixed = TwoStage::new("mpc-nn", mpc, nn, plant.btu);
     let before = ALLOCS.load(Ordering::Relaxed);
     for m in ms.iter().cycle().take(1000) {
         black_box(Controller::<f64, 3>::step(&mut fixed, black_box(m)));
     }
     let allocs = ALLOCS.load(Ordering::Relaxed) - before;
     println!("control_step: heap allocations in 1000 mpc-nn fixed N=20 steps: {allocs}");
-    // Per-step median and p99 (criterion reports batch means): each step timed alone
-    // (the clock adds some 20-40 ns).
-    let mut failed = 0u32;
-    let mut t_ns: Vec<f64> = ms
-        .iter()
-        .cycle()
-        .take(4 * ms.len())
-        .map(|m| {
-            let t0 = std::time::Instant::now();
-            let cmd = black_box(Controller::<f64, 3>::step(&mut fixed, black_box(m)));
-            let dt = t0.elapsed().as_secs_f64() * 1e9;
-            failed += u32::from(!cmd.diag.status.is_ok());
-            dt
-        })
-        .collect();
-    t_ns.sort_by(f64::total_cmp);
-    println!(
-        "control_step: mpc-nn fixed N=20 f64 per step over {} steps: median {:.0} ns, p99 {:.0} ns; failed solves {failed}",
-        t_ns.len(),
-        t_ns[t_ns.len() / 2],
-        t_ns[t_ns.len() * 99 / 100]
-    );
+    common::per_step_times("control_step: mpc-nn fixed N=20 f64", &ms, 4, |m| {
+        Controller::<f64, 3>::step(&mut fixed, m)
+            .diag
+            .status
+            .is_ok()
+    });
 
     let mut g = c.benchmark_group("control_step");
     g.warm_up_time(Duration::from_millis(500))
@@ -118,7 +89,6 @@ fn benches(c: &mut Criterion) {
         "mpc-nn",
         mpc32,
         NnInverse::<f32>::default_network_with(iso32),
-        iso32,
         plant32.btu,
     );
     let (mut i, mut failed) = (0, 0u64);
@@ -133,7 +103,7 @@ fn benches(c: &mut Criterion) {
     println!("control_step: mpc-nn fixed N=20 f32: {failed} failed solves in {i} steps");
 
     let mpc = ClarabelMpc::<3, 6, 20>::clarabel(&s, &plant.building, iso, plant.btu).expect("MPC");
-    let mut clar = TwoStage::new("mpc-nn", mpc, nn, iso, plant.btu);
+    let mut clar = TwoStage::new("mpc-nn", mpc, nn, plant.btu);
     let (mut i, mut failed) = (0, 0u64);
     g.bench_function("mpc-nn clarabel N=20 f64", |b| {
         b.iter(|| {

@@ -98,7 +98,7 @@ fn device_steps(rec: &[f64]) -> (Vec<QpStep<f64, 20>>, u32) {
     let mpc =
         FixedMpc::<f64, 3, 6, 20>::fixed(&settings(20), &plant.building, iso, plant.btu).unwrap();
     let nn = NnInverse::<f64>::default_network_with(iso);
-    let mut ctl = TwoStage::new("mpc-nn", mpc, nn, iso, plant.btu);
+    let mut ctl = TwoStage::new("mpc-nn", mpc, nn, plant.btu);
     let mut s = State::<f64, 3>::rest();
     let (mut steps, mut failed) = (Vec::new(), 0);
     let periods = ((rec.len() - 1) * 2) + 1;
@@ -207,13 +207,7 @@ fn bench_step(c: &mut Criterion, rec: &[f64]) {
     let plant = IsolatedPlant::new(ShearBuilding::cabinet(), iso).unwrap();
     let s = settings(20);
     let mpc = FixedMpc::<f64, 3, 6, 20>::fixed(&s, &plant.building, iso, plant.btu).unwrap();
-    let mut ctl = TwoStage::new(
-        "mpc-analytic",
-        mpc,
-        AnalyticInverse::new(iso),
-        iso,
-        plant.btu,
-    );
+    let mut ctl = TwoStage::new("mpc-analytic", mpc, AnalyticInverse::new(iso), plant.btu);
     let mut i = 0;
     let mut g = c.benchmark_group("controller_step");
     g.warm_up_time(std::time::Duration::from_secs(1))
@@ -228,13 +222,7 @@ fn bench_step(c: &mut Criterion, rec: &[f64]) {
     let mpc =
         mre_control::mpc::ClarabelMpc::<3, 6, 20>::clarabel(&s, &plant.building, iso, plant.btu)
             .unwrap();
-    let mut ctl = TwoStage::new(
-        "mpc-analytic",
-        mpc,
-        AnalyticInverse::new(iso),
-        iso,
-        plant.btu,
-    );
+    let mut ctl = TwoStage::new("mpc-analytic", mpc, AnalyticInverse::new(iso), plant.btu);
     let mut i = 0;
     g.bench_function("mpc-analytic clarabel N=20", |b| {
         b.iter(|| {

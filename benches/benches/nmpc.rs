@@ -15,41 +15,14 @@ use mre_control::nmpc::{Nmpc, NmpcSettings};
 use mre_control::{Controller, Measurement};
 use mre_model::{IsolatedPlant, Isolator, ShearBuilding};
 
-fn to_f32(m: &Measurement<f64, 3>) -> Measurement<f32, 3> {
-    let mut s = mre_model::State::<f32, 3>::rest();
-    for i in 0..3 {
-        s.x[i] = m.state.x[i] as f32;
-        s.v[i] = m.state.v[i] as f32;
-    }
-    Measurement {
-        t: m.t as f32,
-        state: s,
-        ag: m.ag as f32,
-    }
-}
-
 fn benches(c: &mut Criterion) {
     let ms = common::measurements(2.0, 4.0);
-    let ms32: Vec<Measurement<f32, 3>> = ms.iter().map(to_f32).collect();
+    let ms32: Vec<Measurement<f32, 3>> = ms.iter().map(common::to_f32).collect();
     let plant = IsolatedPlant::new(ShearBuilding::cabinet(), Isolator::default()).expect("plant");
     let mut ctl = Nmpc::<f64, 3, 20>::new(&NmpcSettings::default(), plant).expect("nmpc");
-    let mut t_ns: Vec<f64> = ms
-        .iter()
-        .cycle()
-        .take(4 * ms.len())
-        .map(|m| {
-            let t0 = std::time::Instant::now();
-            black_box(Controller::<f64, 3>::step(&mut ctl, black_box(m)));
-            t0.elapsed().as_secs_f64() * 1e9
-        })
-        .collect();
-    t_ns.sort_by(f64::total_cmp);
-    println!(
-        "nmpc: N=20 f64 per step over {} steps: median {:.0} ns, p99 {:.0} ns",
-        t_ns.len(),
-        t_ns[t_ns.len() / 2],
-        t_ns[t_ns.len() * 99 / 100]
-    );
+    common::per_step_times("nmpc: N=20 f64", &ms, 4, |m| {
+        Controller::<f64, 3>::step(&mut ctl, m).diag.status.is_ok()
+    });
     let mut g = c.benchmark_group("nmpc");
     g.warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(2));

@@ -7,6 +7,52 @@ use mre_control::{Controller, Measurement, NnInverse, TwoStage};
 use mre_model::{IsolatedPlant, Isolator, Plant, ShearBuilding, State};
 use mre_sim::record::GroundMotion;
 
+/// A measurement in `f32` (the firmware's arithmetic), rounded from `f64`.
+pub fn to_f32(m: &Measurement<f64, 3>) -> Measurement<f32, 3> {
+    let mut s = State::<f32, 3>::rest();
+    for i in 0..3 {
+        s.x[i] = m.state.x[i] as f32;
+        s.v[i] = m.state.v[i] as f32;
+    }
+    Measurement {
+        t: m.t as f32,
+        state: s,
+        ag: m.ag as f32,
+    }
+}
+
+/// Per-step wall times (criterion reports batch means): `step` is called on each of
+/// `laps` passes over `ms`, each call timed alone (the clock adds some 20-40 ns). Returns
+/// the median and p99 (ns) and the number of steps whose solve failed (`step` returns
+/// whether it did). Prints them after `label`.
+pub fn per_step_times<M>(
+    label: &str,
+    ms: &[M],
+    laps: usize,
+    mut step: impl FnMut(&M) -> bool,
+) -> (f64, f64, u64) {
+    let mut failed = 0u64;
+    let mut t_ns: Vec<f64> = ms
+        .iter()
+        .cycle()
+        .take(laps * ms.len())
+        .map(|m| {
+            let t0 = std::time::Instant::now();
+            let ok = std::hint::black_box(step(std::hint::black_box(m)));
+            let dt = t0.elapsed().as_secs_f64() * 1e9;
+            failed += u64::from(!ok);
+            dt
+        })
+        .collect();
+    t_ns.sort_by(f64::total_cmp);
+    let (median, p99) = (t_ns[t_ns.len() / 2], t_ns[t_ns.len() * 99 / 100]);
+    println!(
+        "{label} per step over {} steps: median {median:.0} ns, p99 {p99:.0} ns; failed solves {failed}",
+        t_ns.len()
+    );
+    (median, p99, failed)
+}
+
 /// The bundled El Centro record (PEER NGA RSN 6, N-S), m/s².
 pub fn elcentro() -> GroundMotion {
     mre_sim::record::resolve("elcentro").expect("bundled El Centro record")
@@ -33,7 +79,6 @@ pub fn measurements(from: f64, to: f64) -> Vec<Measurement<f64, 3>> {
         "mpc-nn",
         mpc,
         NnInverse::<f64>::default_network_with(iso),
-        iso,
         plant.btu,
     );
     let (dt, ratio) = (1e-3, 5);

@@ -40,8 +40,22 @@ impl<T: Real> InverseOutput<T> {
 ///
 /// Implementations keep what they need of the past (e.g. the deflection one period ago).
 pub trait InverseModel<T: Real> {
-    /// Current for the wanted MRE force `force` (N) at deflection `x` (m), velocity `v` (m/s).
-    fn current(&mut self, x: T, v: T, force: T) -> InverseOutput<T>;
+    /// Current for the wanted MRE force `force` (N) at deflection `x` (m), velocity `v` (m/s),
+    /// within `[0, i_safe]`, where `i_safe` (A) is the safe current at `x` that the caller has
+    /// already computed for this step (a two-stage controller computes it once per step for
+    /// the clamp, the stroke guard, the band and this call; DESIGN §2.5).
+    fn current_within(&mut self, x: T, v: T, force: T, i_safe: T) -> InverseOutput<T>;
+
+    /// The isolator model whose safety clamp this inverse holds to.
+    fn isolator(&self) -> &Isolator<T>;
+
+    /// As [`current_within`](Self::current_within) with the safe current computed here from
+    /// [`isolator`](Self::isolator) (for a caller that has not computed it).
+    #[inline]
+    fn current(&mut self, x: T, v: T, force: T) -> InverseOutput<T> {
+        let i_safe = self.isolator().safe_current(x);
+        self.current_within(x, v, force, i_safe)
+    }
 
     /// Forgets the past.
     fn reset(&mut self);
@@ -63,8 +77,14 @@ impl<T: Real> AnalyticInverse<T> {
 }
 
 impl<T: Real> InverseModel<T> for AnalyticInverse<T> {
-    fn current(&mut self, x: T, v: T, force: T) -> InverseOutput<T> {
-        InverseOutput::plain(self.isolator.inverse(x, v, force))
+    #[inline]
+    fn current_within(&mut self, x: T, v: T, force: T, i_safe: T) -> InverseOutput<T> {
+        // `Isolator::inverse` is exactly this with `i_safe = safe_current(x)`.
+        InverseOutput::plain(self.isolator.inverse_over(x, v, force, T::zero(), i_safe))
+    }
+
+    fn isolator(&self) -> &Isolator<T> {
+        &self.isolator
     }
 
     fn reset(&mut self) {}

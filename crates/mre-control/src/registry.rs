@@ -327,7 +327,7 @@ fn build_law<const F: usize, const S: usize>(
     if mpc_name == MPC_ANALYTIC {
         let inv = AnalyticInverse::new(isolator);
         return Ok(AnyController::MpcAnalytic(
-            TwoStage::new(MPC_ANALYTIC, mpc, inv, isolator, btu)
+            TwoStage::new(MPC_ANALYTIC, mpc, inv, btu)
                 .with_force_tolerance(tol)
                 .with_stroke_guard(guard),
         ));
@@ -339,7 +339,7 @@ fn build_law<const F: usize, const S: usize>(
     };
     let nn = nn.with_guard(cfg.nn.guard);
     Ok(AnyController::MpcNn(
-        TwoStage::new(MPC_NN, mpc, nn, isolator, btu)
+        TwoStage::new(MPC_NN, mpc, nn, btu)
             .with_force_tolerance(tol)
             .with_stroke_guard(guard),
     ))

@@ -1,12 +1,12 @@
 //! The two-stage structure of the article (Section 4): a primary law gives the desired isolator
 //! force, an inverse model turns it into a current, the safety clamp bounds it.
 //!
-//! After the clamp the energy rule ([`Isolator::lowest_current_within`]) lowers the current to
+//! After the clamp the energy rule ([`mre_model::Isolator::lowest_current_within`]) lowers the current to
 //! the lowest one that makes the wanted force as well, within a tolerance; and every step is
 //! classified the same way whatever the inverse (saturated low or high, handed off, not
 //! finite), so the counters of `mpc-nn` and `mpc-analytic` compare.
 
-use mre_model::{c, Btu, Isolator, Real};
+use mre_model::{c, Btu, Real};
 
 use crate::controller::{Command, Controller, Diagnostics, Measurement};
 use crate::inverse::InverseModel;
@@ -16,6 +16,15 @@ pub trait PrimaryLaw<T: Real, const N: usize> {
     /// Desired isolator force (N) and the step's diagnostics (solver status, fallback, …).
     /// Called only with finite measurements. Allocation-free, never panics.
     fn desired_force(&mut self, m: &Measurement<T, N>) -> (T, Diagnostics);
+
+    /// As [`desired_force`](Self::desired_force) with the safe current `i_safe` (A) at the
+    /// measured deflection `m.state.x[0]` already known: a two-stage controller computes it
+    /// once per step and hands it here (the MPC's first-move band needs it). Default: ignored.
+    #[inline]
+    fn desired_force_within(&mut self, m: &Measurement<T, N>, i_safe: T) -> (T, Diagnostics) {
+        let _ = i_safe;
+        self.desired_force(m)
+    }
 
     /// Tells the law what force the isolator actually produced in the last period (N),
     /// e.g. to shift a plan. Default: ignored.
@@ -46,30 +55,24 @@ pub struct TwoStage<P, I, T> {
     pub primary: P,
     /// The secondary stage.
     pub inverse: I,
-    isolator: Isolator<T>,
     btu: Btu<T>,
     tol: T,
     stroke_guard: T,
 }
 
 impl<P, I, T: Real> TwoStage<P, I, T> {
-    /// Joins a primary law and an inverse model; `isolator` gives the safety clamp and the
-    /// produced-force estimate, `btu` the rolling resistance subtracted before inversion.
+    /// Joins a primary law and an inverse model; the inverse's isolator model
+    /// ([`InverseModel::isolator`], the one copy the two stages share) gives the safety clamp
+    /// and the produced-force estimate, `btu` the rolling resistance subtracted before
+    /// inversion.
     /// The energy rule and the stroke guard are off (the literature's two-stage structure);
     /// `mpc-nn` and `mpc-analytic` turn them on ([`Self::with_force_tolerance`]).
     #[inline]
-    pub fn new(
-        name: &'static str,
-        primary: P,
-        inverse: I,
-        isolator: Isolator<T>,
-        btu: Btu<T>,
-    ) -> Self {
+    pub fn new(name: &'static str, primary: P, inverse: I, btu: Btu<T>) -> Self {
         Self {
             name,
             primary,
             inverse,
-            isolator,
             btu,
             tol: T::zero(),
             stroke_guard: c::<T>(f64::INFINITY),
@@ -126,13 +129,14 @@ where
         if !m.is_finite() {
             return Command::safe();
         }
-        let (u, mut diag) = self.primary.desired_force(m);
         let (x, v) = (m.state.x[0], m.state.v[0]);
+        // The safe current, once per step: the primary law's band, the inverse, the clamp, the
+        // stroke guard and the saturation test all need it at the measured deflection.
+        let i_safe = self.inverse.isolator().safe_current(x);
+        let (u, mut diag) = self.primary.desired_force_within(m, i_safe);
         let wanted_mre = u - self.btu.force(v);
-        let out = self.inverse.current(x, v, wanted_mre);
-        let iso = &self.isolator;
-        // The safe current, once: the clamp, the stroke guard and the band all need it.
-        let i_safe = iso.safe_current(x);
+        let out = self.inverse.current_within(x, v, wanted_mre, i_safe);
+        let iso = self.inverse.isolator();
         let safe = iso.clamp_current_to(out.current, i_safe);
         let mut clamped = safe;
         let g = self.stroke_guard;
@@ -180,7 +184,7 @@ where
 mod tests {
     use super::*;
     use crate::inverse::{AnalyticInverse, InverseOutput};
-    use mre_model::State;
+    use mre_model::{Isolator, State};
 
     /// A primary law asking for a fixed whole-isolator force.
     struct Constant(f64);
@@ -192,10 +196,13 @@ mod tests {
     }
 
     /// An inverse that always answers the same current, like a network at zero force.
-    struct Fixed(f64);
+    struct Fixed(f64, Isolator<f64>);
     impl InverseModel<f64> for Fixed {
-        fn current(&mut self, _: f64, _: f64, _: f64) -> InverseOutput<f64> {
+        fn current_within(&mut self, _: f64, _: f64, _: f64, _: f64) -> InverseOutput<f64> {
             InverseOutput::plain(self.0)
+        }
+        fn isolator(&self) -> &Isolator<f64> {
+            &self.1
         }
         fn reset(&mut self) {}
     }
@@ -219,7 +226,7 @@ mod tests {
     fn the_energy_rule_drops_an_idle_current_to_zero() {
         let (iso, btu) = parts();
         // At rest an inverse answering 2.9 A makes no force anyone asked for: 0 A does as well.
-        let mut c = TwoStage::new("t", Constant(0.0), Fixed(2.9), iso, btu)
+        let mut c = TwoStage::new("t", Constant(0.0), Fixed(2.9, iso), btu)
             .with_force_tolerance(DEFAULT_FORCE_TOLERANCE_N);
         let cmd = Controller::<f64, 1>::step(&mut c, &at(0.0, 0.0));
         assert_eq!(cmd.current, 0.0);
@@ -237,7 +244,7 @@ mod tests {
         let (iso, btu) = parts();
         let (x, v) = (3e-3, 0.05);
         let want = iso.force(x, v, 4.0) + btu.force(v);
-        let mut c = TwoStage::new("t", Constant(want), AnalyticInverse::new(iso), iso, btu)
+        let mut c = TwoStage::new("t", Constant(want), AnalyticInverse::new(iso), btu)
             .with_force_tolerance(DEFAULT_FORCE_TOLERANCE_N);
         let cmd = Controller::<f64, 1>::step(&mut c, &at(x, v));
         let produced = iso.force(x, v, cmd.current) + btu.force(v);
@@ -255,10 +262,10 @@ mod tests {
         let (lo, hi) = iso.band(x, v);
         for (want, low, high) in [(hi + 200.0, false, true), (lo - 200.0, true, false)] {
             let f = want + btu.force(v);
-            let mut a = TwoStage::new("a", Constant(f), AnalyticInverse::new(iso), iso, btu);
+            let mut a = TwoStage::new("a", Constant(f), AnalyticInverse::new(iso), btu);
             let ca = Controller::<f64, 1>::step(&mut a, &at(x, v));
             // A "network" answering the current the analytic inverse gives is flagged alike.
-            let mut n = TwoStage::new("n", Constant(f), Fixed(ca.current), iso, btu);
+            let mut n = TwoStage::new("n", Constant(f), Fixed(ca.current, iso), btu);
             let cn = Controller::<f64, 1>::step(&mut n, &at(x, v));
             for d in [ca.diag, cn.diag] {
                 assert_eq!(
@@ -277,10 +284,10 @@ mod tests {
         // A law wanting the softest force: the analytic inverse then asks for a high current.
         let soft = |x: f64| Constant(-1e4 * x.signum());
         let mk = |x: f64| {
-            TwoStage::new("t", soft(x), AnalyticInverse::new(iso), iso, btu).with_stroke_guard(g)
+            TwoStage::new("t", soft(x), AnalyticInverse::new(iso), btu).with_stroke_guard(g)
         };
         let free = |x: f64, v: f64| {
-            let mut c = TwoStage::new("t", soft(x), AnalyticInverse::new(iso), iso, btu);
+            let mut c = TwoStage::new("t", soft(x), AnalyticInverse::new(iso), btu);
             Controller::<f64, 1>::step(&mut c, &at(x, v)).current
         };
         // Moving outward at 1.5 g: at most half the safe current; at 2 g and beyond: 0 A.

@@ -2,50 +2,14 @@
 //! backend over 10,000 steps; for Clarabel, the count is measured and printed, and shown to be
 //! Clarabel's own (the wrapper adds none).
 
+mod alloc_support;
 mod mpc_support;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-
+use alloc_support::count;
 use mpc_support::*;
 use mre_control::mpc::{BandMode, ClarabelMpc, FixedMpc, MpcSettings, QpSolver};
 use mre_control::{AnalyticInverse, Controller, Measurement, PrimaryLaw, TwoStage};
 use mre_model::{Actuation, Isolator, Plant, ShearBuilding, State};
-
-struct Counting;
-
-static COUNT: AtomicU64 = AtomicU64::new(0);
-static ON: AtomicBool = AtomicBool::new(false);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ON.load(Ordering::Relaxed) {
-            COUNT.fetch_add(1, Ordering::Relaxed);
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if ON.load(Ordering::Relaxed) {
-            COUNT.fetch_add(1, Ordering::Relaxed);
-        }
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Allocations made by `f` (this test file runs one test at a time: see `main_like`).
-fn count<R>(f: impl FnOnce() -> R) -> (R, u64) {
-    COUNT.store(0, Ordering::SeqCst);
-    ON.store(true, Ordering::SeqCst);
-    let r = f();
-    ON.store(false, Ordering::SeqCst);
-    (r, COUNT.load(Ordering::SeqCst))
-}
 
 /// Measurements of an El Centro closed loop (ideal actuator, no band), made before counting.
 fn measurements(steps: usize) -> Vec<Measurement<f64, 3>> {
@@ -66,7 +30,6 @@ fn measurements(steps: usize) -> Vec<Measurement<f64, 3>> {
     out
 }
 
-// One test function, so no other test thread allocates while counting.
 #[test]
 fn allocations_per_step() {
     let ms = measurements(10_000);
@@ -76,7 +39,7 @@ fn allocations_per_step() {
     // Fixed-size backend inside the whole two-stage controller, with the plant stepping.
     let mpc =
         FixedMpc::<f64, 3, 6, 20>::fixed(&settings, &ShearBuilding::cabinet(), iso, btu()).unwrap();
-    let mut ctl = TwoStage::new("mpc-analytic", mpc, AnalyticInverse::new(iso), iso, btu());
+    let mut ctl = TwoStage::new("mpc-analytic", mpc, AnalyticInverse::new(iso), btu());
     let plant = plant();
     let (acc, fixed_allocs) = count(|| {
         let mut acc = 0.0;

@@ -1,41 +1,13 @@
 //! Heap allocations of the nonlinear MPC's control step, counted by a global allocator: none
 //! over 400 steps of El Centro ×1.0 (measurements made before counting).
 
+mod alloc_support;
 mod mpc_support;
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use mpc_support::*;
 use mre_control::nmpc::{Nmpc, NmpcSettings};
 use mre_control::{Controller, Measurement};
 use mre_model::{Actuation, Plant, State};
-
-struct Counting;
-
-static COUNT: AtomicU64 = AtomicU64::new(0);
-static ON: AtomicBool = AtomicBool::new(false);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ON.load(Ordering::Relaxed) {
-            COUNT.fetch_add(1, Ordering::Relaxed);
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if ON.load(Ordering::Relaxed) {
-            COUNT.fetch_add(1, Ordering::Relaxed);
-        }
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn nmpc_step_allocates_nothing() {
@@ -61,14 +33,8 @@ fn nmpc_step_allocates_nothing() {
         }
     }
     ctl.reset();
-    COUNT.store(0, Ordering::SeqCst);
-    ON.store(true, Ordering::SeqCst);
-    let mut sum = 0.0;
-    for m in &ms {
-        sum += ctl.step(m).current;
-    }
-    ON.store(false, Ordering::SeqCst);
-    let n = COUNT.load(Ordering::SeqCst);
+    alloc_support::assert_counter_works();
+    let (sum, n) = alloc_support::count(|| ms.iter().map(|m| ctl.step(m).current).sum::<f64>());
     assert!(sum.is_finite());
     assert_eq!(n, 0, "allocations in 400 nmpc steps");
 }

@@ -1,31 +1,11 @@
 //! The control step of every baseline makes no heap allocation (counted by a wrapping
 //! global allocator, per thread).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+mod alloc_support;
 
 use mre_control::baselines::{build, BaselineConfig, NAMES};
 use mre_control::{Controller, Measurement};
 use mre_model::{Btu, Isolator, ShearBuilding, State};
-
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn control_steps_do_not_allocate() {
@@ -33,14 +13,10 @@ fn control_steps_do_not_allocate() {
     let iso = Isolator::<f64>::default();
     let btu = Btu::for_mass(bld.total_mass()).unwrap();
     let cfg = BaselineConfig::<f64>::default();
-    // The counter sees allocations.
-    let c0 = ALLOCS.with(|a| a.get());
-    let v = std::hint::black_box(Vec::<u8>::with_capacity(16));
-    assert!(ALLOCS.with(|a| a.get()) > c0 && v.capacity() >= 16);
-    drop(v);
+    alloc_support::assert_counter_works();
     for name in NAMES {
         let mut c = build::<f64, 3, 6>(name, iso, btu, bld, 5e-3, &cfg).unwrap();
-        let before = ALLOCS.with(|a| a.get());
+        let before = alloc_support::allocations();
         let mut sum = 0.0;
         for k in 0..1000 {
             let t = k as f64 * 5e-3;
@@ -56,7 +32,7 @@ fn control_steps_do_not_allocate() {
             };
             sum += c.step(&m).current;
         }
-        let after = ALLOCS.with(|a| a.get());
+        let after = alloc_support::allocations();
         assert_eq!(
             after - before,
             0,

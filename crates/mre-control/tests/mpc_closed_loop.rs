@@ -146,12 +146,11 @@ fn semi_active_band_backends_agree_where_solved() {
     }
 }
 
-/// Known defect (found at the issue-25 merge): with the robust clamp (the default ±20 % box)
-/// and band `first`, the fixed-size solver ends one El Centro step (615) reporting success
-/// with a row violated by 0.09 N (row 1: −59.61 against a lower bound of −59.53). The tests
-/// above pin the nominal clamp, under which every row holds; this one is kept to be fixed.
+/// With the robust clamp (the default ±20 % box) and band `first`, every row of every solved
+/// step holds and the backends agree. Kept ignored after the issue-25 merge as a defect of the
+/// fixed-size solver (El Centro step 615 reported solved with row 1 violated by 0.09 N); it
+/// does not reproduce on this code (debug opt-level 0 and 1, release), so it guards again.
 #[test]
-#[ignore = "known defect of the fixed-size solver under the robust clamp: step 615, row 1"]
 fn semi_active_band_rows_hold_with_the_robust_clamp() {
     let settings = MpcSettings {
         band: BandMode::First,

@@ -122,7 +122,6 @@ fn non_finite_measurement_is_handled() {
         "mpc-analytic",
         mpc(MpcSettings::default()),
         AnalyticInverse::new(iso),
-        iso,
         btu(),
     );
     m.ag = f64::INFINITY;

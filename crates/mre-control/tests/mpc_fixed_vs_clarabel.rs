@@ -22,7 +22,7 @@ fn fixed_and_clarabel_agree_on_the_first_move_at_every_step() {
         FixedMpc::<f64, 3, 6, N>::fixed(&s, &plant.building, plant.isolator, plant.btu).unwrap();
     let h = mpc.prediction().h;
     let nn = NnInverse::<f64>::default_network_with(plant.isolator);
-    let mut ctl = TwoStage::new("mpc-nn", mpc, nn, plant.isolator, plant.btu);
+    let mut ctl = TwoStage::new("mpc-nn", mpc, nn, plant.btu);
     let mut clar = ClarabelQp::<N>::from_settings(&h, &s).unwrap();
     let mut sc = QpSolution::default();
 

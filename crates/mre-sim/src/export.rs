@@ -241,7 +241,7 @@ fn export_n<const N: usize>(
         source,
     })?;
     let mut rec = Recorder::<N> {
-        ctl: TwoStage::new("mpc-nn", mpc, nn, iso, btu),
+        ctl: TwoStage::new("mpc-nn", mpc, nn, btu),
         fixed,
         fixed_sol: QpSolution::default(),
         out,

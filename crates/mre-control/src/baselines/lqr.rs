@@ -152,7 +152,6 @@ impl<T: Real, const N: usize, const S: usize> PrimaryLaw<T, N> for LqrLaw<T, N, 
 pub fn lqr_with_inverse<T: Real, I: InverseModel<T>, const N: usize, const S: usize>(
     name: &'static str,
     inverse: I,
-    isolator: Isolator<T>,
     btu: Btu<T>,
     building: ShearBuilding<T, N>,
     ts: T,
@@ -160,7 +159,7 @@ pub fn lqr_with_inverse<T: Real, I: InverseModel<T>, const N: usize, const S: us
 ) -> Result<TwoStage<LqrLaw<T, N, S>, I, T>, BaselineError> {
     let d = lqr_design::<T, N, S>(&building, ts, settings, name)?;
     let law = LqrLaw::from_design(&d, settings.force_limit_n);
-    Ok(TwoStage::new(name, law, inverse, isolator, btu))
+    Ok(TwoStage::new(name, law, inverse, btu))
 }
 
 /// `lqr-inverse`: LQR desired force + the analytic inverse of the isolator model
@@ -175,7 +174,6 @@ pub fn lqr_inverse<T: Real, const N: usize, const S: usize>(
     lqr_with_inverse(
         LQR_INVERSE,
         AnalyticInverse::new(isolator),
-        isolator,
         btu,
         building,
         ts,

@@ -126,7 +126,6 @@ pub fn sliding_mode<T: Real, const N: usize>(
         SLIDING_MODE,
         law,
         AnalyticInverse::new(isolator),
-        isolator,
         btu,
     ))
 }

@@ -42,8 +42,13 @@ pub struct Mpc<T, const F: usize, const S: usize, const N: usize, B, P = Predict
     relax_rate: bool,
     rate_relaxed: u64,
     horizon_retries: u64,
+    /// Whether the last step moved box rows `1..N` or rate rows off their setup values
+    /// (`±u_max`, `±du_max`, written once at setup): only then are they written again.
+    boxes_moved: bool,
+    rates_moved: bool,
     /// Wall time of the last solve, by our own clock (Clarabel's `solve_time` includes setup).
-    #[cfg(feature = "std")]
+    /// Feature `solve-timing` only (off by default and on the MCU: two clock reads a step).
+    #[cfg(feature = "solve-timing")]
     solve_time: std::time::Duration,
     /// Last good plan, the state and preview it was made from, and how many periods ago.
     plan: [T; N],
@@ -184,7 +189,9 @@ where
             relax_rate: settings.relax_rate_to_band,
             rate_relaxed: 0,
             horizon_retries: 0,
-            #[cfg(feature = "std")]
+            boxes_moved: false,
+            rates_moved: false,
+            #[cfg(feature = "solve-timing")]
             solve_time: std::time::Duration::ZERO,
             plan: [T::zero(); N],
             plan_z0: SVector::zeros(),
@@ -257,8 +264,9 @@ where
         self.horizon_retries
     }
 
-    /// Wall time of the last step's solve(s) (`std` only; measured with `Instant`).
-    #[cfg(feature = "std")]
+    /// Wall time of the last step's solve(s) (feature `solve-timing`; measured with
+    /// `Instant`).
+    #[cfg(feature = "solve-timing")]
     pub fn last_solve_time(&self) -> std::time::Duration {
         self.solve_time
     }
@@ -276,24 +284,40 @@ where
 
     /// Whole-isolator force band `[F_min, F_max]` (N) at deflection `x`, velocity `v`.
     fn band_at(&self, x: T, v: T) -> (T, T) {
-        let (lo, hi) = self.isolator.band(x, v);
+        self.band_within(x, v, self.isolator.safe_current(x))
+    }
+
+    /// As [`band_at`](Self::band_at) with the safe current `i_safe` (A) at `x` known.
+    fn band_within(&self, x: T, v: T, i_safe: T) -> (T, T) {
+        let (lo, hi) = self.isolator.band_over(x, v, T::zero(), i_safe);
         let f = self.btu.force(v);
         (lo + f, hi + f)
     }
 
-    /// Fills the QP data of this step.
-    fn build_qp(&mut self, z0: &SVector<T, S>, w: T, u_prev: T, band: BandMode) {
+    /// Fills the QP data of this step; `i_safe` (A) is the safe current at `z0[0]`.
+    ///
+    /// The bounds `±u_max`, `±du_max` are written at setup ([`QpStep::new`]); a step rewrites
+    /// only the rows the previous step moved (row 0 always).
+    fn build_qp(&mut self, z0: &SVector<T, S>, w: T, u_prev: T, band: BandMode, i_safe: T) {
         self.pred
             .borrow()
             .linear_term(z0, w, u_prev, &mut self.qp.g);
-        for j in 0..N {
-            self.qp.lo[j] = -self.u_max;
-            self.qp.hi[j] = self.u_max;
-            self.qp.rate_lo[j] = -self.du_max;
-            self.qp.rate_hi[j] = self.du_max;
+        if self.boxes_moved {
+            for j in 1..N {
+                self.qp.lo[j] = -self.u_max;
+                self.qp.hi[j] = self.u_max;
+            }
+            self.boxes_moved = false;
         }
-        self.qp.lo[0] = self.qp.lo[0].max(u_prev - self.du_max);
-        self.qp.hi[0] = self.qp.hi[0].min(u_prev + self.du_max);
+        if self.rates_moved {
+            for j in 1..N {
+                self.qp.rate_lo[j] = -self.du_max;
+                self.qp.rate_hi[j] = self.du_max;
+            }
+            self.rates_moved = false;
+        }
+        self.qp.lo[0] = (-self.u_max).max(u_prev - self.du_max);
+        self.qp.hi[0] = self.u_max.min(u_prev + self.du_max);
         if band == BandMode::None {
             if self.qp.lo[0] > self.qp.hi[0] && self.relax_rate {
                 // The force applied last period lies beyond u_max by more than Δu_max (the
@@ -306,7 +330,7 @@ where
             }
             return;
         }
-        let (blo, bhi) = self.band_at(z0[0], z0[F]);
+        let (blo, bhi) = self.band_within(z0[0], z0[F], i_safe);
         let (lo, hi) = (self.qp.lo[0].max(blo), self.qp.hi[0].min(bhi));
         if lo <= hi || !self.relax_rate {
             self.qp.lo[0] = lo;
@@ -324,6 +348,7 @@ where
         if self.relax_rate {
             // Keep a constant plan from u_0 feasible: later boxes reach the first row.
             let (lo0, hi0) = (self.qp.lo[0], self.qp.hi[0]);
+            self.boxes_moved = true;
             for j in 1..N {
                 self.qp.lo[j] = self.qp.lo[j].min(lo0);
                 self.qp.hi[j] = self.qp.hi[j].max(hi0);
@@ -339,6 +364,7 @@ where
             }
             let mut traj = [SVector::<T, S>::zeros(); N];
             self.prediction().simulate(z0, w, &shifted, &mut traj);
+            self.boxes_moved = true;
             for j in 1..N {
                 // traj[j − 1] = z_{k+j}, the state when move j starts.
                 let z = &traj[j - 1];
@@ -371,13 +397,14 @@ where
                     }
                 }
                 self.rate_relaxed += u64::from(widened);
+                self.rates_moved |= widened;
             }
         }
     }
 
     /// Solves the QP in `self.qp` (an empty row is infeasible without calling the solver).
     fn solve(&mut self) {
-        #[cfg(feature = "std")]
+        #[cfg(feature = "solve-timing")]
         let t0 = std::time::Instant::now();
         if self.qp.empty_row().is_some() {
             self.sol.status = SolveStatus::Infeasible;
@@ -385,13 +412,15 @@ where
         } else {
             self.solver.solve_step_data(&self.qp, &mut self.sol);
         }
-        #[cfg(feature = "std")]
+        #[cfg(feature = "solve-timing")]
         {
             self.solve_time = t0.elapsed();
         }
     }
 
-    fn step(&mut self, m: &Measurement<T, F>) -> (T, Diagnostics) {
+    /// One step; `i_safe` (A) is the safe current at the measured deflection (computed by
+    /// the caller when it is given, here otherwise).
+    fn step(&mut self, m: &Measurement<T, F>, i_safe: Option<T>) -> (T, Diagnostics) {
         let mut diag = Diagnostics::default();
         let relaxed_before = self.rate_relaxed;
         if !m.is_finite() {
@@ -418,14 +447,18 @@ where
             Some(u) => u,
             None => self.passive(x, v).max(-self.u_max).min(self.u_max),
         };
-        self.build_qp(&z0, w, u_prev, self.band);
+        let i_safe = match i_safe {
+            Some(i) => i,
+            None => self.isolator.safe_current(x),
+        };
+        self.build_qp(&z0, w, u_prev, self.band, i_safe);
         self.solve();
         let mut iterations = self.sol.iterations;
         if self.band == BandMode::Horizon && self.sol.status == SolveStatus::Infeasible {
             // The bands along the old prediction need not be reachable from one another
             // within Δu_max: keep the first move's band only before falling back.
             self.horizon_retries += 1;
-            self.build_qp(&z0, w, u_prev, BandMode::First);
+            self.build_qp(&z0, w, u_prev, BandMode::First, i_safe);
             self.solve();
             iterations += self.sol.iterations;
         }
@@ -467,7 +500,12 @@ where
     P: Borrow<Prediction<T, F, S, N>>,
 {
     fn desired_force(&mut self, m: &Measurement<T, F>) -> (T, Diagnostics) {
-        self.step(m)
+        self.step(m, None)
+    }
+
+    #[inline]
+    fn desired_force_within(&mut self, m: &Measurement<T, F>, i_safe: T) -> (T, Diagnostics) {
+        self.step(m, Some(i_safe))
     }
 
     fn observe_applied(&mut self, force: T) {

@@ -170,6 +170,10 @@ impl<const F: usize, const S: usize> PrimaryLaw<f64, F> for AnyMpc<F, S> {
         each!(self, x => x.desired_force(m))
     }
 
+    fn desired_force_within(&mut self, m: &Measurement<f64, F>, i_safe: f64) -> (f64, Diagnostics) {
+        each!(self, x => x.desired_force_within(m, i_safe))
+    }
+
     fn observe_applied(&mut self, force: f64) {
         each!(self, x => x.observe_applied(force))
     }

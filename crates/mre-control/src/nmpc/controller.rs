@@ -79,6 +79,9 @@ pub struct RtiQp<T, const N: usize> {
     pub step: QpStep<T, N>,
     /// The plan the correction applies to (A).
     pub base: [T; N],
+    /// The current ceiling of each move, `min(i_max, I_safe(x̂_j))` at the linearisation's
+    /// stroke (A): computed once here, used by the box and by the correction's clamp.
+    pub cap: [T; N],
 }
 
 impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
@@ -239,12 +242,14 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             }
         }
         // Box along the horizon: 0 ≤ u_j ≤ min(i_max, I_safe(x̂_j)).
+        let mut caps = [T::zero(); N];
         for j in 0..N {
             let cap = self
                 .plant
                 .isolator
                 .safe_current(lin.x1_start[j])
                 .min(self.i_max);
+            caps[j] = cap;
             step.lo[j] = -base[j];
             step.hi[j] = cap - base[j];
             if j > 0 {
@@ -271,6 +276,7 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             h,
             step,
             base: *base,
+            cap: caps,
         }
     }
 
@@ -299,12 +305,7 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             return (self.sol.status, self.sol.iterations);
         }
         for j in 0..N {
-            let cap = self
-                .plant
-                .isolator
-                .safe_current(self.lin.x1_start[j])
-                .min(self.i_max);
-            out[j] = (base[j] + self.sol.u[j]).max(T::zero()).min(cap);
+            out[j] = (base[j] + self.sol.u[j]).max(T::zero()).min(qp.cap[j]);
         }
         (SolveStatus::Solved, self.sol.iterations)
     }
@@ -389,12 +390,7 @@ pub fn converged_plan<const F: usize, const N: usize>(
         let d = solve(&qp)?;
         let mut step = 0.0_f64;
         for j in 0..N {
-            let cap = ctl
-                .plant
-                .isolator
-                .safe_current(lin.x1_start[j])
-                .min(ctl.i_max);
-            let next = (plan[j] + d[j]).clamp(0.0, cap);
+            let next = (plan[j] + d[j]).clamp(0.0, qp.cap[j]);
             step = step.max((next - plan[j]).abs());
             plan[j] = next;
         }

@@ -143,6 +143,12 @@ impl<T: Real, const H: usize> NnInverse<T, H> {
     /// `[0, I_safe(x)]` (`clamped` when the safety bound lowered it). Non-finite inputs give
     /// 0 A with `out_of_range` set; a non-finite network output gives 0 A with `non_finite`.
     pub fn evaluate(&self, x: T, x_prev: T, v: T, force: T) -> InverseOutput<T> {
+        self.evaluate_within(x, x_prev, v, force, self.isolator.safe_current(x))
+    }
+
+    /// As [`evaluate`](Self::evaluate) with the safe current `i_safe` (A) at `x` already
+    /// known (computed once per step by the caller).
+    pub fn evaluate_within(&self, x: T, x_prev: T, v: T, force: T, i_safe: T) -> InverseOutput<T> {
         let raw = [x, x_prev, v, force];
         if !raw.iter().all(|r| r.is_finite()) {
             return InverseOutput {
@@ -165,11 +171,10 @@ impl<T: Real, const H: usize> NnInverse<T, H> {
             return InverseOutput {
                 out_of_range,
                 handed_off: true,
-                ..InverseOutput::plain(self.isolator.inverse(x, v, force))
+                ..InverseOutput::plain(self.isolator.inverse_over(x, v, force, T::zero(), i_safe))
             };
         }
         let wanted = self.net.predict(&input);
-        let i_safe = self.isolator.safe_current(x);
         let (current, clamped, non_finite) = if !wanted.is_finite() {
             (T::zero(), false, true)
         } else if wanted > i_safe {
@@ -206,12 +211,16 @@ impl<T: Real> NnInverse<T, 50> {
 }
 
 impl<T: Real, const H: usize> InverseModel<T> for NnInverse<T, H> {
-    fn current(&mut self, x: T, v: T, force: T) -> InverseOutput<T> {
+    fn isolator(&self) -> &Isolator<T> {
+        &self.isolator
+    }
+
+    fn current_within(&mut self, x: T, v: T, force: T, i_safe: T) -> InverseOutput<T> {
         self.stats.steps += 1;
         let x_prev = self.x_prev.unwrap_or(x);
         // A non-finite deflection must not poison the next step's x(t − Ts).
         self.x_prev = if x.is_finite() { Some(x) } else { None };
-        let out = self.evaluate(x, x_prev, v, force);
+        let out = self.evaluate_within(x, x_prev, v, force, i_safe);
         self.stats.out_of_range += u64::from(out.out_of_range);
         self.stats.clamped += u64::from(out.clamped);
         self.stats.handed_off += u64::from(out.handed_off);
