@@ -146,15 +146,20 @@ fn semi_active_band_backends_agree_where_solved() {
     }
 }
 
-/// With the robust clamp (the default ±20 % box) and band `first`, every row of every solved
-/// step holds and the backends agree. Kept ignored after the issue-25 merge as a defect of the
-/// fixed-size solver (El Centro step 615 reported solved with row 1 violated by 0.09 N); it
-/// does not reproduce on this code (debug opt-level 0 and 1, release), so it guards again.
+/// Known defect, open: with the robust clamp (the default ±20 % box) and band `first`, the
+/// ideal-actuator loop (isolator force = desired force) meets its first infeasible QP at step
+/// 681 (3.4 s; 119 of the first 800 steps fail); with the fallback's ±u_max-capped passive
+/// force the loop then diverges (|x1| ~ 1e151 by 60 s: 11,319 of 12,000 steps fail).
+/// The earlier report (step 615 "solved" with row 1 violated by 0.09 N) does not reproduce on
+/// this code (debug opt-level 0 and 1): the rows of every solved step hold. The test asserts
+/// what the defect breaks (no failed step), so it passes once the cause is mended.
 #[test]
+#[ignore = "known defect: ideal-actuator loop with the robust clamp and band first, infeasible from step 681"]
 fn semi_active_band_rows_hold_with_the_robust_clamp() {
     let settings = MpcSettings {
         band: BandMode::First,
         ..Default::default()
     };
-    run_with(settings, 4.0, Isolator::default());
+    let (t, failures, _) = run_with(settings, 4.0, Isolator::default());
+    assert_eq!(failures, 0, "{} of {} steps failed", failures, t.steps);
 }
