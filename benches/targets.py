@@ -79,8 +79,8 @@ def main():
                  ratio <= 1.05)
         best = None
         for c in controllers:
-            j2 = median(by_config(rs, c, "J2_vs_best_constant").values())
-            j1 = median(by_config(rs, c, "J1_vs_best_constant").values())
+            j2 = median(by_config(rs, c, "J2_vs_best_constant_for_J2").values())
+            j1 = median(by_config(rs, c, "J1_vs_best_constant_for_J1").values())
             if best is None or j2 < best[1]:
                 best = (c, j2, j1)
         if best:
@@ -89,11 +89,11 @@ def main():
                  f"{j2:.3f}", "≤ 0.80", j2 <= 0.80)
             line(f"best controller ({c}) peak vs best constant (median)", f"{level} g",
                  f"{j1:.3f}", "≤ 0.90", j1 <= 0.90)
-            j1s = {k: median(by_config(rs, k, "J1_vs_best_constant").values()) for k in controllers}
+            j1s = {k: median(by_config(rs, k, "J1_vs_best_constant_for_J1").values()) for k in controllers}
             k = min(j1s, key=j1s.get)
             line(f"lowest peak ratio of any controller ({k})", f"{level} g", f"{j1s[k]:.3f}",
                  "≤ 0.90", j1s[k] <= 0.90)
-        per_run = by_config(rs, "mpc-nn", "J2_vs_best_constant")
+        per_run = by_config(rs, "mpc-nn", "J2_vs_best_constant_for_J2")
         if per_run:
             worst = max(per_run.values())
             line("mpc-nn RMS vs best constant, worst held-out run", f"{level} g", f"{worst:.3f}",

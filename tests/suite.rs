@@ -114,3 +114,68 @@ fn cli_suite_writes_its_files_and_refuses_bad_levels() {
     .unwrap_err();
     assert!(format!("{e:#}").contains("positive"), "{e:#}");
 }
+
+/// Each index is judged against the constant current best for THAT index: on a case where the
+/// J1-best and the J2-best constants differ, the ratios equal the controller's index over the
+/// per-index minimum of the sweep, computed here from the sweep rows, and the J1-chosen
+/// columns keep the old reference.
+#[test]
+fn each_index_is_judged_against_the_constant_best_for_it() {
+    let (cfg, spec) = small();
+    let res = run_suite(&cfg, &spec, &|_| {}).unwrap();
+    let mut differing = 0;
+    for rec in &spec.records {
+        for &level in &spec.levels_g {
+            let case: Vec<_> = res
+                .rows
+                .iter()
+                .filter(|r| &r.record == rec && r.level_g == level)
+                .collect();
+            let sweep: Vec<_> = case
+                .iter()
+                .filter(|r| matches!(r.role, Role::Sweep | Role::BestConstant) && !r.j.diverged)
+                .collect();
+            // The per-index minima and the currents that reach them (first = lower current).
+            let argmin = |f: &dyn Fn(&mre_sim::indices::Indices) -> f64| {
+                let mut best = (f64::INFINITY, f64::NAN);
+                for r in &sweep {
+                    if f(&r.j) < best.0 {
+                        best = (f(&r.j), r.current_a.unwrap());
+                    }
+                }
+                best
+            };
+            let (j1_min, j1_at) = argmin(&|j| j.peak_accel);
+            let (j2_min, j2_at) = argmin(&|j| j.rms_accel);
+            let (j6_min, _) = argmin(&|j| j.peak_base_shear);
+            let j1_best_row = case.iter().find(|r| r.role == Role::BestConstant).unwrap();
+            assert_eq!(j1_best_row.current_a, Some(j1_at));
+            if j1_at != j2_at {
+                differing += 1;
+            }
+            for r in &case {
+                assert_eq!(r.best_current_a, [j1_at, j2_at], "{rec} {level}");
+                assert!((r.vs_best[0] - r.j.peak_accel / j1_min).abs() < 1e-12);
+                assert!((r.vs_best[1] - r.j.rms_accel / j2_min).abs() < 1e-12);
+                assert!((r.vs_best[5] - r.j.peak_base_shear / j6_min).abs() < 1e-12);
+                // The J1-chosen reference, as before.
+                assert!((r.vs_passive[1] - r.j.rms_accel / j1_best_row.j.rms_accel).abs() < 1e-12);
+            }
+        }
+    }
+    assert!(
+        differing > 0,
+        "the small suite must have a case where the J1- and J2-best constants differ"
+    );
+    // suite.csv carries both references under names that cannot be confused.
+    let csv = csv_text(&res);
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    for h in [
+        "J2_vs_best_constant_for_J2",
+        "J2_vs_J1_best_constant",
+        "best_constant_for_J2_a",
+    ] {
+        assert!(header.contains(&h), "{h}");
+    }
+    assert!(!header.contains(&"J2_vs_best_constant"));
+}

@@ -160,3 +160,40 @@ pub fn md_num(v: f64, p: usize) -> String {
         "–".into()
     }
 }
+
+/// The indices that are judged against a best constant current (J1–J6), in table order.
+pub const REFERENCED: [&str; 6] = ["J1", "J2", "J3", "J4", "J5", "J6"];
+
+/// J1–J6 of a run in [`REFERENCED`] order (SI units).
+pub fn referenced_values(j: &Indices) -> [f64; 6] {
+    [
+        j.peak_accel,
+        j.rms_accel,
+        j.peak_drift,
+        j.peak_stroke,
+        j.rms_stroke,
+        j.peak_base_shear,
+    ]
+}
+
+/// For each of J1–J6, the position in `sweep` (the constant-current sweep, in increasing
+/// current) of the run best for THAT index: the lowest value among the runs that did not
+/// diverge, ties to the lower current; 0 when every run diverged. Entry 0 is the J1-chosen
+/// best constant current of DESIGN §9, entry 1 the J2-chosen one.
+pub fn best_per_index(sweep: &[Indices]) -> [usize; 6] {
+    std::array::from_fn(|n| {
+        (0..sweep.len())
+            .filter(|&k| !sweep[k].diverged)
+            .min_by(|&a, &b| {
+                referenced_values(&sweep[a])[n].total_cmp(&referenced_values(&sweep[b])[n])
+            })
+            .unwrap_or(0)
+    })
+}
+
+/// J1–J6 of `j`, each divided by the same index of the sweep run best for that index
+/// (`best` from [`best_per_index`]): the fair reference (DESIGN §9).
+pub fn vs_best_per_index(j: &Indices, sweep: &[Indices], best: &[usize; 6]) -> [f64; 6] {
+    let v = referenced_values(j);
+    std::array::from_fn(|n| ratio(v[n], referenced_values(&sweep[best[n]])[n]))
+}

@@ -14,7 +14,10 @@ use rayon::prelude::*;
 use crate::catalogue::{self, RecordSet};
 use crate::config::Config;
 use crate::error::{Error, Result};
-use crate::indices::{csv_num, md_num, median, ratio, Indices, INDEX_NAMES};
+use crate::indices::{
+    best_per_index, csv_num, md_num, median, ratio, vs_best_per_index, Indices, INDEX_NAMES,
+    REFERENCED,
+};
 use crate::report::Summary;
 use crate::scenario::Scenario;
 
@@ -57,7 +60,9 @@ pub enum Role {
     FixedBase,
     /// A constant current of the sweep.
     Sweep,
-    /// The sweep's best constant current (lowest J1, the floor-peak acceleration).
+    /// The sweep's J1-chosen best constant current (lowest J1, the floor-peak acceleration;
+    /// the reference of the `_vs_J1_best_constant` columns). The constant best for each other
+    /// index is named in [`Row::best_current_a`].
     BestConstant,
     /// A controller.
     Controller,
@@ -132,8 +137,14 @@ pub struct Row {
     pub stats: LoopStats,
     /// J1, J2, J3, J6 divided by the fixed base's.
     pub vs_fixed: [f64; 4],
-    /// J1, J2, J3, J4, J5, J6 divided by the best constant current's.
+    /// J1, J2, J3, J4, J5, J6 divided by the J1-chosen best constant current's (the one
+    /// run with [`Role::BestConstant`]); kept for comparison with earlier tables.
     pub vs_passive: [f64; 6],
+    /// J1 … J6, each divided by the constant current best FOR THAT INDEX (DESIGN §9: the fair
+    /// reference; J2 against the J2-best constant, …).
+    pub vs_best: [f64; 6],
+    /// The constant currents best for J1 and for J2 in this row's case (A).
+    pub best_current_a: [f64; 2],
 }
 
 /// The result of a suite.
@@ -295,6 +306,8 @@ pub fn run_suite(
         let swept: Vec<Indices> = runs[1..=sweep.len()].iter().map(|r| r.1).collect();
         let best = 1 + best_constant(&swept);
         let passive = runs[best].1;
+        let per_index = best_per_index(&swept);
+        let best_current_a = [sweep[per_index[0]], sweep[per_index[1]]];
         for (k, (s, j)) in runs.iter().enumerate() {
             let (configuration, role, current_a) = match &jobs[k] {
                 Job::FixedBase => (FIXED_BASE.to_string(), Role::FixedBase, None),
@@ -334,6 +347,8 @@ pub fn run_suite(
                     ratio(j.rms_stroke, passive.rms_stroke),
                     ratio(j.peak_base_shear, passive.peak_base_shear),
                 ],
+                vs_best: vs_best_per_index(j, &swept, &per_index),
+                best_current_a,
             });
         }
     }
@@ -370,7 +385,11 @@ pub fn csv_header() -> Vec<String> {
     ];
     h.extend(keys.map(String::from));
     h.extend(["J1", "J2", "J3", "J6"].map(|j| format!("{j}_vs_fixed")));
-    h.extend(["J1", "J2", "J3", "J4", "J5", "J6"].map(|j| format!("{j}_vs_best_constant")));
+    // Two references, named so they cannot be confused: each index against the constant best
+    // for that index (the fair one, DESIGN §9), and every index against the J1-chosen constant.
+    h.extend(REFERENCED.map(|j| format!("{j}_vs_best_constant_for_{j}")));
+    h.extend(REFERENCED.map(|j| format!("{j}_vs_J1_best_constant")));
+    h.extend(["best_constant_for_J1_a", "best_constant_for_J2_a"].map(String::from));
     h.extend(
         [
             "idle_current_a",
@@ -401,7 +420,14 @@ pub fn csv_text(res: &SuiteResult) -> String {
             r.diverged_at_s.map_or(String::new(), csv_num),
         ];
         cells.extend(r.j.values().iter().map(|v| csv_num(*v)));
-        cells.extend(r.vs_fixed.iter().chain(&r.vs_passive).map(|v| csv_num(*v)));
+        cells.extend(
+            r.vs_fixed
+                .iter()
+                .chain(&r.vs_best)
+                .chain(&r.vs_passive)
+                .map(|v| csv_num(*v)),
+        );
+        cells.extend(r.best_current_a.map(|i| format!("{i}")));
         let st = &r.stats;
         cells.extend(
             [
@@ -424,8 +450,13 @@ pub fn csv_text(res: &SuiteResult) -> String {
     s
 }
 
-/// The configurations reported in the tables: the controllers, the best constant current and
-/// the fixed base, in that order.
+/// Label of the J1-chosen best constant current in the tables.
+pub const BEST_J1_LABEL: &str = "best-constant-j1";
+/// Label of the J2-chosen best constant current in the tables.
+pub const BEST_J2_LABEL: &str = "best-constant-j2";
+
+/// The configurations reported in the tables: the controllers, the constant currents best
+/// for J1 and for J2, and the fixed base, in that order.
 fn reported(res: &SuiteResult) -> Vec<String> {
     let mut names: Vec<String> = Vec::new();
     for r in &res.rows {
@@ -433,21 +464,41 @@ fn reported(res: &SuiteResult) -> Vec<String> {
             names.push(r.configuration.clone());
         }
     }
-    names.push("best-constant".into());
+    names.push(BEST_J1_LABEL.into());
+    names.push(BEST_J2_LABEL.into());
     names.push(FIXED_BASE.into());
     names
 }
 
-fn label_of(r: &Row) -> &str {
-    match r.role {
-        Role::BestConstant => "best-constant",
-        _ => &r.configuration,
+/// Whether row `r` is the run the tables call `name` (a sweep run can be both the J1- and
+/// the J2-best constant current).
+fn is_named(r: &Row, name: &str) -> bool {
+    match name {
+        BEST_J1_LABEL => r.role == Role::BestConstant,
+        BEST_J2_LABEL => {
+            matches!(r.role, Role::Sweep | Role::BestConstant)
+                && r.current_a == Some(r.best_current_a[1])
+        }
+        _ => r.role != Role::Sweep && r.role != Role::BestConstant && r.configuration == name,
+    }
+}
+
+/// The table label of a run: its configuration, or which best constant current it is.
+fn label_of(r: &Row) -> String {
+    let j1 = r.role == Role::BestConstant;
+    let j2 = is_named(r, BEST_J2_LABEL);
+    match (j1, j2) {
+        (true, true) => format!("{BEST_J1_LABEL} = {BEST_J2_LABEL}"),
+        (true, false) => BEST_J1_LABEL.into(),
+        (false, true) => BEST_J2_LABEL.into(),
+        _ => r.configuration.clone(),
     }
 }
 
 /// Aggregates over the records of `set` at `level`: per configuration, the median and worst
-/// (largest) of J1 and J2 against the best constant current, medians of J1, J2, J9, J10, and
-/// the count of divergences. Rows: (configuration, values).
+/// (largest) of J1 against the J1-best constant current and of J2 against the J2-best one
+/// (each index against the constant best for it), medians of J1, J2, J9, J10, and the count
+/// of divergences. Rows: (configuration, values).
 pub fn aggregate(res: &SuiteResult, set: RecordSet, level: f64) -> Vec<(String, [f64; 9])> {
     reported(res)
         .into_iter()
@@ -455,7 +506,7 @@ pub fn aggregate(res: &SuiteResult, set: RecordSet, level: f64) -> Vec<(String, 
             let rows: Vec<&Row> = res
                 .rows
                 .iter()
-                .filter(|r| r.set == set && r.level_g == level && label_of(r) == name)
+                .filter(|r| r.set == set && r.level_g == level && is_named(r, &name))
                 .collect();
             if rows.is_empty() {
                 return None;
@@ -467,11 +518,11 @@ pub fn aggregate(res: &SuiteResult, set: RecordSet, level: f64) -> Vec<(String, 
                 name,
                 [
                     median(&col(&|r| r.j.peak_accel)),
-                    median(&col(&|r| r.vs_passive[0])),
-                    worst(col(&|r| r.vs_passive[0])),
+                    median(&col(&|r| r.vs_best[0])),
+                    worst(col(&|r| r.vs_best[0])),
                     median(&col(&|r| r.j.rms_accel)),
-                    median(&col(&|r| r.vs_passive[1])),
-                    worst(col(&|r| r.vs_passive[1])),
+                    median(&col(&|r| r.vs_best[1])),
+                    worst(col(&|r| r.vs_best[1])),
                     median(&col(&|r| r.j.current_tv)),
                     median(&col(&|r| r.j.coil_energy)),
                     div,
@@ -488,9 +539,12 @@ pub fn summary_markdown(res: &SuiteResult, levels: &[f64]) -> String {
     let _ = writeln!(
         s,
         "Each record scaled to each target PGA; every controller against the fixed base and \
-         against the **best constant current** of the same record and level (sweep 0 to i_max \
-         in {SWEEP_STEP_A} A steps, lowest J1 among the runs that did not diverge). Ratios \
-         below 1 beat the best constant current. Indices:\n"
+         against the **best constant current for each index** of the same record and level \
+         (sweep 0 to i_max in {SWEEP_STEP_A} A steps): J1 is judged against the constant with \
+         the lowest J1 (`{BEST_J1_LABEL}`), J2 against the constant with the lowest J2 \
+         (`{BEST_J2_LABEL}`), each among the runs that did not diverge. Ratios below 1 beat \
+         that constant. `suite.csv` also has every index against the J1-chosen constant \
+         (`J*_vs_J1_best_constant`). Indices:\n"
     );
     let _ = writeln!(s, "| index | definition | unit |\n|---|---|---|");
     for (j, d, u) in INDEX_NAMES {
@@ -520,7 +574,7 @@ pub fn summary_markdown(res: &SuiteResult, levels: &[f64]) -> String {
             let _ = writeln!(s, "\n### PGA {level} g\n");
             let _ = writeln!(
                 s,
-                "| configuration | J1 median (m/s²) | J1/best median | J1/best worst | J2 median (m/s²) | J2/best median | J2/best worst | J9 median (A/s) | J10 median (J) | diverged |"
+                "| configuration | J1 median (m/s²) | J1/J1-best median | J1/J1-best worst | J2 median (m/s²) | J2/J2-best median | J2/J2-best worst | J9 median (A/s) | J10 median (J) | diverged |"
             );
             let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
             for (name, v) in aggregate(res, set, level) {
@@ -551,21 +605,22 @@ pub fn summary_markdown(res: &SuiteResult, levels: &[f64]) -> String {
         let rows: Vec<&Row> = res
             .rows
             .iter()
-            .filter(|r| r.record == record && r.level_g == level && r.role != Role::Sweep)
+            .filter(|r| {
+                r.record == record
+                    && r.level_g == level
+                    && (r.role != Role::Sweep || is_named(r, BEST_J2_LABEL))
+            })
             .collect();
-        let best = rows
-            .iter()
-            .find(|r| r.role == Role::BestConstant)
-            .and_then(|r| r.current_a)
-            .unwrap_or(f64::NAN);
+        let [b1, b2] = rows.first().map_or([f64::NAN; 2], |r| r.best_current_a);
         let _ = writeln!(
             s,
-            "\n### {record} at PGA {level} g (scale {:.3}; best constant current {best:.2} A)\n",
+            "\n### {record} at PGA {level} g (scale {:.3}; best constant current for J1 {b1:.2} A, \
+             for J2 {b2:.2} A)\n",
             rows.first().map_or(f64::NAN, |r| r.scale)
         );
         let _ = writeln!(
             s,
-            "| configuration | J1 | J2 | J3 | J4 | J6 | J8 | J9 | J10 | J11 | J1/fixed | J2/fixed | J1/best | J2/best |"
+            "| configuration | J1 | J2 | J3 | J4 | J6 | J8 | J9 | J10 | J11 | J1/fixed | J2/fixed | J1/J1-best | J2/J2-best |"
         );
         let _ = writeln!(
             s,
@@ -589,8 +644,8 @@ pub fn summary_markdown(res: &SuiteResult, levels: &[f64]) -> String {
                 md_num(v[10], 2),
                 md_num(r.vs_fixed[0], 3),
                 md_num(r.vs_fixed[1], 3),
-                md_num(r.vs_passive[0], 3),
-                md_num(r.vs_passive[1], 3),
+                md_num(r.vs_best[0], 3),
+                md_num(r.vs_best[1], 3),
             );
         }
     }

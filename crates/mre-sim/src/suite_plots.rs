@@ -1,5 +1,5 @@
-//! The figures of the suite: heat maps of J1 and J2 against the best constant current
-//! (controllers × records, one panel per level) and, per record, the floor-peak acceleration
+//! The figures of the suite: heat maps of J1 and J2, each against the constant current best
+//! for it (controllers × records, one panel per level) and, per record, the floor-peak acceleration
 //! against the PGA for every configuration.
 
 use std::path::Path;
@@ -11,7 +11,7 @@ use crate::suite::{Role, Row, SuiteResult};
 
 fn label(r: &Row) -> String {
     match r.role {
-        Role::BestConstant => "best-constant".into(),
+        Role::BestConstant => crate::suite::BEST_J1_LABEL.into(),
         _ => r.configuration.clone(),
     }
 }
@@ -44,7 +44,7 @@ pub fn write_plots(dir: &Path, res: &SuiteResult, levels: &[f64]) -> Result<Vec<
         let maps: Vec<HeatMap> = levels
             .iter()
             .map(|&level| HeatMap {
-                title: format!("PGA {level} g: {what} / best constant current's"),
+                title: format!("PGA {level} g: {what} / the best constant current's for it"),
                 rows: &controllers,
                 cols: &records,
                 values: controllers
@@ -60,7 +60,7 @@ pub fn write_plots(dir: &Path, res: &SuiteResult, levels: &[f64]) -> Result<Vec<
                                             && &r.record == rec
                                             && r.level_g == level
                                     })
-                                    .map_or(f64::NAN, |r| r.vs_passive[idx])
+                                    .map_or(f64::NAN, |r| r.vs_best[idx])
                             })
                             .collect()
                     })
@@ -69,7 +69,7 @@ pub fn write_plots(dir: &Path, res: &SuiteResult, levels: &[f64]) -> Result<Vec<
             .collect();
         save_heatmaps(
             &dir.join(file),
-            &format!("{what} against the best constant current (green < 1 < red)"),
+            &format!("{what} against the constant current best for that index (green < 1 < red)"),
             &maps,
         )?;
         written.push(file.to_string());

@@ -1,7 +1,7 @@
 //! Tuning on the tuning records only (DESIGN §9): a grid over named settings of one
 //! controller, each candidate judged by the median, over the tuning records and levels, of an
-//! index divided by the best constant current's. The choice is written as TOML, so it can be
-//! reproduced and used (`--config`).
+//! index divided by the constant current best for that index (DESIGN §9). The choice is
+//! written as TOML, so it can be reproduced and used (`--config`).
 
 use std::fmt::Write as _;
 
@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use crate::catalogue::{self, RecordSet};
 use crate::config::Config;
 use crate::error::{Error, Result};
-use crate::indices::{median, Indices};
+use crate::indices::{median, ratio, Indices};
 use crate::suite::{cases, sweep_currents};
 
 /// The index a candidate is judged by.
@@ -27,18 +27,16 @@ pub enum Objective {
 }
 
 impl Objective {
-    fn of(self, j: &Indices) -> f64 {
-        match self {
-            Objective::PeakAccel => j.peak_accel,
-            Objective::RmsAccel | Objective::PeakAndRms => j.rms_accel,
-        }
-    }
-
-    /// The score of a run against its case's reference.
+    /// The score of a run against its case's reference: each index over the constant current
+    /// best for THAT index (DESIGN §9), J1 over the lowest J1 of the sweep, J2 over the lowest
+    /// J2.
     fn ratio(self, j: &Indices, r: &Reference) -> f64 {
+        let j1 = ratio(j.peak_accel, r.best_j1);
+        let j2 = ratio(j.rms_accel, r.best_j2);
         match self {
-            Objective::PeakAndRms => 0.5 * (j.peak_accel / r.best_j1 + j.rms_accel / r.best_j2),
-            _ => self.of(j) / r.of_j1_best,
+            Objective::PeakAccel => j1,
+            Objective::RmsAccel => j2,
+            Objective::PeakAndRms => 0.5 * (j1 + j2),
         }
     }
 
@@ -55,8 +53,6 @@ impl Objective {
 /// The constant-current references of one case.
 #[derive(Debug, Clone, Copy)]
 struct Reference {
-    /// The objective of the J1-best constant current.
-    of_j1_best: f64,
     /// The lowest J1 of the sweep.
     best_j1: f64,
     /// The lowest J2 of the sweep.
@@ -155,7 +151,7 @@ impl TuneSpec {
 pub struct Candidate {
     /// The settings, key by key.
     pub settings: Vec<(String, toml::Value)>,
-    /// Median over the cases of the objective divided by the best constant current's.
+    /// Median over the cases of the objective divided by the best constant current's for it.
     pub score: f64,
     /// Worst (largest) of those ratios.
     pub worst: f64,
@@ -238,12 +234,13 @@ pub fn tune(
         let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         progress(total.max(n));
     };
-    // The reference of each case: the objective of the best constant current (the lowest
-    // J1 among the sweep runs that did not diverge, as in the suite).
+    // The reference of each case: for each index, the constant current best for it (the
+    // lowest J1, the lowest J2, among the sweep runs that did not diverge; infinite, so no
+    // finite score, when every run diverged).
     let refs: Vec<Reference> = cs
         .par_iter()
         .map(|case| {
-            let mut choice = (f64::INFINITY, f64::NAN);
+            let mut best_j1 = f64::INFINITY;
             let mut best_j2 = f64::INFINITY;
             for &i in &sweep {
                 let mut sc = case.scenario.clone();
@@ -251,17 +248,15 @@ pub fn tune(
                 let (s, out) = sc.run(PASSIVE)?;
                 tick();
                 let j = Indices::of(&s, &out.trace);
-                if !j.diverged && j.peak_accel < choice.0 {
-                    choice = (j.peak_accel, spec.objective.of(&j));
-                }
                 if !j.diverged {
+                    best_j1 = best_j1.min(j.peak_accel);
                     best_j2 = best_j2.min(j.rms_accel);
                 }
             }
+            let finite = |x: f64| if x.is_finite() { x } else { f64::NAN };
             Ok(Reference {
-                of_j1_best: choice.1,
-                best_j1: choice.0,
-                best_j2,
+                best_j1: finite(best_j1),
+                best_j2: finite(best_j2),
             })
         })
         .collect::<Result<_>>()?;
@@ -339,7 +334,7 @@ pub fn chosen_toml(spec: &TuneSpec, res: &TuneResult) -> String {
         t.insert(parts[parts.len() - 1].to_string(), value.clone());
     }
     format!(
-        "# Chosen by `mre-sim tune {}` on {} at PGA {:?} g: median {}/best constant current \
+        "# Chosen by `mre-sim tune {}` on {} at PGA {:?} g: median {}/best constant current for the index \
          {:.4} (worst {:.4}, {} diverged runs).\n{}",
         spec.controller,
         spec.records.join(", "),
@@ -365,7 +360,7 @@ pub fn table_markdown(spec: &TuneSpec, res: &TuneResult) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "# Tuning of {} on {} (PGA {:?} g), by {} / best constant current\n",
+        "# Tuning of {} on {} (PGA {:?} g), by {} / the best constant current for each index\n",
         spec.controller,
         spec.records.join(", "),
         spec.levels_g,
