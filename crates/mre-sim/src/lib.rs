@@ -102,6 +102,7 @@ pub mod scenario;
 pub mod sim;
 pub mod spectrum;
 pub mod suite;
+pub mod suite_bound;
 #[cfg(feature = "plots")]
 pub mod suite_plots;
 pub mod tune;

@@ -66,6 +66,8 @@ pub enum Role {
     BestConstant,
     /// A controller.
     Controller,
+    /// A clairvoyant current schedule (`suite --bound`, [`crate::suite_bound`]).
+    Clairvoyant,
 }
 
 impl Role {
@@ -76,6 +78,7 @@ impl Role {
             Role::Sweep => "sweep",
             Role::BestConstant => "best-constant",
             Role::Controller => "controller",
+            Role::Clairvoyant => "clairvoyant",
         }
     }
 }
@@ -145,6 +148,9 @@ pub struct Row {
     pub vs_best: [f64; 6],
     /// The constant currents best for J1 and for J2 in this row's case (A).
     pub best_current_a: [f64; 2],
+    /// Gap closed of J1 and J2 (`suite --bound`, [`crate::suite_bound::gap_closed`]); NaN
+    /// without the bound.
+    pub gap_closed: [f64; 2],
 }
 
 /// The result of a suite.
@@ -349,6 +355,7 @@ pub fn run_suite(
                 ],
                 vs_best: vs_best_per_index(j, &swept, &per_index),
                 best_current_a,
+                gap_closed: [f64::NAN; 2],
             });
         }
     }
@@ -390,6 +397,7 @@ pub fn csv_header() -> Vec<String> {
     h.extend(REFERENCED.map(|j| format!("{j}_vs_best_constant_for_{j}")));
     h.extend(REFERENCED.map(|j| format!("{j}_vs_J1_best_constant")));
     h.extend(["best_constant_for_J1_a", "best_constant_for_J2_a"].map(String::from));
+    h.extend(["J1_gap_closed", "J2_gap_closed"].map(String::from));
     h.extend(
         [
             "idle_current_a",
@@ -428,6 +436,7 @@ pub fn csv_text(res: &SuiteResult) -> String {
                 .map(|v| csv_num(*v)),
         );
         cells.extend(r.best_current_a.map(|i| format!("{i}")));
+        cells.extend(r.gap_closed.map(csv_num));
         let st = &r.stats;
         cells.extend(
             [
@@ -461,6 +470,11 @@ fn reported(res: &SuiteResult) -> Vec<String> {
     let mut names: Vec<String> = Vec::new();
     for r in &res.rows {
         if r.role == Role::Controller && !names.contains(&r.configuration) {
+            names.push(r.configuration.clone());
+        }
+    }
+    for r in &res.rows {
+        if r.role == Role::Clairvoyant && !names.contains(&r.configuration) {
             names.push(r.configuration.clone());
         }
     }
@@ -658,7 +672,8 @@ pub fn write_outputs(dir: &Path, res: &SuiteResult, levels: &[f64]) -> Result<()
     let p = dir.join("suite.csv");
     std::fs::write(&p, csv_text(res)).map_err(|e| Error::write(&p, e))?;
     let p = dir.join("summary.md");
-    std::fs::write(&p, summary_markdown(res, levels)).map_err(|e| Error::write(&p, e))?;
+    let md = summary_markdown(res, levels) + &crate::suite_bound::gap_markdown(res, levels);
+    std::fs::write(&p, md).map_err(|e| Error::write(&p, e))?;
     Ok(())
 }
 

@@ -36,6 +36,7 @@ pub mod record;
 pub mod robust;
 pub mod run;
 pub mod suite;
+pub mod suite_bound;
 pub mod train;
 pub mod tune;
 

@@ -24,6 +24,9 @@ pub struct SuiteArgs {
     /// Write no figures.
     #[arg(long)]
     pub no_plots: bool,
+    /// Clairvoyant bounds and gap closed (`suite --bound`).
+    #[command(flatten)]
+    pub bound: super::suite_bound::SuiteBoundArgs,
 }
 
 impl SuiteArgs {
@@ -55,6 +58,10 @@ pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
         .batch
         .run(|progress| suite::run_suite(&cfg, &spec, progress))?;
     let (res, wall) = (ran.result, ran.wall_s);
+    let mut res = res;
+    let n_runs = res.rows.len();
+    let bound_note =
+        super::suite_bound::run(&args.bound, &args.batch, &cfg, &spec, &args.out, &mut res)?;
     suite::write_outputs(&args.out, &res, &spec.levels_g)?;
     crate::provenance::write_settings(&args.out, &cfg, "suite")?;
     let mut files = vec!["suite.csv".to_string(), "summary.md".to_string()];
@@ -70,7 +77,7 @@ pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
     outln!(
         "{} runs ({} records × {} levels × ({} controllers + fixed base + constant-current sweep)) \
          in {wall:.1} s on {} threads; wrote {} to {}",
-        res.rows.len(),
+        n_runs,
         spec.records.len(),
         spec.levels_g.len(),
         spec.controllers.len(),
@@ -78,5 +85,8 @@ pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
         files.join(", "),
         args.out.display()
     );
+    if let Some(note) = bound_note {
+        outln!("{note}");
+    }
     Ok(())
 }
