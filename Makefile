@@ -2,7 +2,7 @@
 CARGO ?= cargo
 THUMB := thumbv7em-none-eabihf
 
-.PHONY: test fmt clippy layout unit thumb main py-test py-sdist bench-peers browser-check
+.PHONY: test fmt clippy layout unit thumb main py-test py-sdist bench-peers browser-check bound-suite
 
 test: fmt clippy layout unit thumb py-test
 
@@ -41,6 +41,18 @@ endif
 # The main job: the El Centro comparison with the bundled data.
 main:
 	$(CARGO) run --release -p mre-sim -- compare --out out/compare
+
+# The physical limit over the held-out suite (issue 22, DESIGN §12): clairvoyant-j1/-j2/-mix
+# rows for every record and level and the gap closed of every controller; bounds are cached in
+# $(BOUND_OUT)/bound-cache, so a rerun recomputes only what changed. BOUND_TIME is the wall
+# time per start and stage of each bound (s).
+BOUND_OUT ?= out/bound-suite
+BOUND_TIME ?= 4
+BOUND_THREADS ?= 2
+
+bound-suite:
+	$(CARGO) run --release -p mre-sim -- suite --set held-out --bound \
+		--bound-max-time $(BOUND_TIME) --threads $(BOUND_THREADS) --out $(BOUND_OUT)
 
 # The reports in a real browser (issue 23, DESIGN §15): a 20 s compare and a 2-record suite,
 # each report.html loaded from its file in headless chromium (DevTools over a pipe): no console

@@ -24,7 +24,7 @@ pub struct BoundArgs {
     #[arg(long, default_value = "j2")]
     pub objective: String,
     /// Weights `a,b` of the mix `a·J2/J2_best + b·J1/J1_best` (default 1,1).
-    #[arg(long, value_delimiter = ',', num_args = 2)]
+    #[arg(long, value_delimiter = ',')]
     pub weights: Option<Vec<f64>>,
     /// Weight of the mean squared period-to-period current change (objective units per A²).
     #[arg(long, default_value_t = 0.0)]
@@ -61,6 +61,12 @@ pub fn settings_of(args: &BoundArgs) -> anyhow::Result<BoundSettings> {
         "j1" => Target::J1,
         "mix" => {
             let w = args.weights.clone().unwrap_or_else(|| vec![1.0, 1.0]);
+            if w.len() != 2 {
+                anyhow::bail!(
+                    "--weights: expected two weights `a,b` (of J2 and J1), got {} value(s)",
+                    w.len()
+                );
+            }
             Target::Mix { a: w[0], b: w[1] }
         }
         o => anyhow::bail!("--objective {o}: expected j2, j1 or mix"),

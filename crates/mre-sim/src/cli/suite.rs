@@ -53,6 +53,7 @@ impl SuiteArgs {
 pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
     let cfg = args.batch.scenario.config()?;
     let spec = args.spec();
+    let bound = super::suite_bound::spec_of(&args.bound, &args.out)?;
     let _out_dir = super::prepare_out_dir(&args.out)?;
     let ran = args
         .batch
@@ -60,8 +61,7 @@ pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
     let (res, wall) = (ran.result, ran.wall_s);
     let mut res = res;
     let n_runs = res.rows.len();
-    let bound_note =
-        super::suite_bound::run(&args.bound, &args.batch, &cfg, &spec, &args.out, &mut res)?;
+    let bound_note = super::suite_bound::run(bound, &args.batch, &cfg, &spec, &mut res)?;
     suite::write_outputs(&args.out, &res, &spec.levels_g)?;
     crate::provenance::write_settings(&args.out, &cfg, "suite")?;
     let mut files = vec!["suite.csv".to_string(), "summary.md".to_string()];

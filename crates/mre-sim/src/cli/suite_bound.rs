@@ -39,15 +39,8 @@ pub struct SuiteBoundArgs {
     pub bound_max_iter: usize,
 }
 
-/// Adds the bounds to `res` when `--bound` was given; returns a line for the terminal.
-pub fn run(
-    args: &SuiteBoundArgs,
-    batch: &BatchArgs,
-    cfg: &Config,
-    spec: &SuiteSpec,
-    out: &Path,
-    res: &mut SuiteResult,
-) -> anyhow::Result<Option<String>> {
+/// The bound settings of the flags (checked before any run), or `None` without `--bound`.
+pub fn spec_of(args: &SuiteBoundArgs, out: &Path) -> anyhow::Result<Option<BoundSuiteSpec>> {
     if !args.bound {
         return Ok(None);
     }
@@ -67,12 +60,25 @@ pub fn run(
         ..Default::default()
     };
     settings.validate()?;
-    let bspec = BoundSuiteSpec {
+    Ok(Some(BoundSuiteSpec {
         settings,
         cache_dir: args
             .bound_cache
             .clone()
             .unwrap_or_else(|| out.join("bound-cache")),
+    }))
+}
+
+/// Adds the bounds to `res` when `--bound` was given; returns a line for the terminal.
+pub fn run(
+    bspec: Option<BoundSuiteSpec>,
+    batch: &BatchArgs,
+    cfg: &Config,
+    spec: &SuiteSpec,
+    res: &mut SuiteResult,
+) -> anyhow::Result<Option<String>> {
+    let Some(bspec) = bspec else {
+        return Ok(None);
     };
     let mut taken = std::mem::replace(res, SuiteResult { rows: Vec::new() });
     let ran = batch.run(|progress| {
