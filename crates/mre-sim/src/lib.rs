@@ -115,6 +115,7 @@ pub mod sim;
 pub mod simulation;
 pub mod spectrum;
 pub mod suite;
+pub mod suite_bound;
 #[cfg(feature = "plots")]
 pub mod suite_plots;
 pub mod tune;
