@@ -17,6 +17,8 @@
 //! - [`plant`]: the nonlinear plants and their fixed-step RK4 integrator;
 //! - [`energy`]: stored energy and dissipated power, for energy-balance checks;
 //! - [`planar`]: the cabinet in plan, `(x, y, θ)` per floor on two separately driven pads.
+//! - [`params_file`] (feature `params-file`): the one reader of isolator-parameter files
+//!   (`params.json`, TOML).
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -27,6 +29,8 @@ pub mod discretize;
 pub mod energy;
 pub mod error;
 pub mod isolator;
+#[cfg(feature = "params-file")]
+pub mod params_file;
 pub mod planar;
 pub mod plant;
 pub mod real;

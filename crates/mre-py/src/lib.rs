@@ -35,6 +35,7 @@ pub mod interrupt;
 pub mod model;
 pub mod record;
 pub mod simulate;
+pub mod timeseries;
 pub mod train;
 
 #[pymodule]
@@ -70,5 +71,6 @@ fn _mre(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(identify::campaign, m)?)?;
     m.add_function(wrap_pyfunction!(batch::index_columns, m)?)?;
     m.add_function(wrap_pyfunction!(batch::save_run, m)?)?;
+    m.add_function(wrap_pyfunction!(timeseries::read_timeseries_raw, m)?)?;
     Ok(())
 }

@@ -18,6 +18,7 @@
 //!   under both ground components (DESIGN §14): record pairs, the loop, its summary;
 //! - [`scenario`]: a configuration with its record, run by controller name, 1–6 floors;
 //! - [`report`]: `summary.json`, `timeseries.csv` and the printed table;
+//! - [`timeseries`]: the layout of `timeseries.csv` and its one reader (Rust and Python);
 //! - [`compare`]: every controller against the fixed base, the peak-response table;
 //! - [`indices`]: the evaluation indices J1–J12 of a run, shared by suite, robust and tune;
 //! - [`suite`]: every controller × record × intensity, `suite.csv`;
@@ -104,6 +105,7 @@ pub mod spectrum;
 pub mod suite;
 #[cfg(feature = "plots")]
 pub mod suite_plots;
+pub mod timeseries;
 pub mod tune;
 
 pub use config::Config;

@@ -310,17 +310,13 @@ fn opt(v: Option<f64>) -> String {
 }
 
 /// Writes `timeseries.csv`: `t_s, ag_mps2, x1_m.., v1_mps.., a1_mps2.., current_a, f_desired_n,
-/// f_isolator_n`, one row per plant step (empty cells where a value does not apply).
+/// f_isolator_n` ([`crate::timeseries::header`]), one row per plant step (empty cells where a
+/// value does not apply); [`crate::timeseries::read_timeseries`] reads it back.
 pub fn write_timeseries(path: &Path, out: &RunOutput) -> std::io::Result<()> {
     let n = out.trace.floors;
     let f = std::fs::File::create(path)?;
     let mut w = std::io::BufWriter::new(f);
-    let mut header = vec!["t_s".to_string(), "ag_mps2".to_string()];
-    header.extend((1..=n).map(|i| format!("x{i}_m")));
-    header.extend((1..=n).map(|i| format!("v{i}_mps")));
-    header.extend((1..=n).map(|i| format!("a{i}_mps2")));
-    header.extend(["current_a", "f_desired_n", "f_isolator_n"].map(String::from));
-    writeln!(w, "{}", header.join(","))?;
+    writeln!(w, "{}", crate::timeseries::header(n).join(","))?;
     let tr = &out.trace;
     let mut line = String::with_capacity(256);
     for k in 0..tr.len() {

@@ -322,23 +322,16 @@ pub fn tune(
     Ok(TuneResult { candidates, best })
 }
 
-/// The chosen settings as a TOML configuration fragment.
-pub fn chosen_toml(spec: &TuneSpec, res: &TuneResult) -> String {
+/// The chosen settings as a TOML configuration fragment (errors if two grid keys collide, one
+/// a table of the other).
+pub fn chosen_toml(spec: &TuneSpec, res: &TuneResult) -> Result<String> {
     let c = &res.candidates[res.best];
     let mut root = toml::Table::new();
     for (key, value) in &c.settings {
-        let parts: Vec<&str> = key.split('.').collect();
-        let mut t = &mut root;
-        for p in &parts[..parts.len() - 1] {
-            t = t
-                .entry(p.to_string())
-                .or_insert_with(|| toml::Value::Table(Default::default()))
-                .as_table_mut()
-                .expect("tables only");
-        }
-        t.insert(parts[parts.len() - 1].to_string(), value.clone());
+        crate::config::dotted::set_dotted(&mut root, key, value.clone())
+            .map_err(|m| Error::config(key.as_str(), m))?;
     }
-    format!(
+    Ok(format!(
         "# Chosen by `mre-sim tune {}` on {} at PGA {:?} g: median {}/best constant current \
          {:.4} (worst {:.4}, {} diverged runs).\n{}",
         spec.controller,
@@ -349,7 +342,7 @@ pub fn chosen_toml(spec: &TuneSpec, res: &TuneResult) -> String {
         c.worst,
         c.diverged,
         toml::to_string(&root).unwrap_or_default()
-    )
+    ))
 }
 
 /// The candidates as a Markdown table, best first.

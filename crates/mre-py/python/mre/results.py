@@ -9,7 +9,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from ._mre import MreError, MreFileError, _counter_names, _save_run
+from ._mre import MreError, MreFileError, _counter_names, _read_timeseries, _save_run
 from .plotting import _require_pandas, _require_pyplot, _FLOOR_COLOURS, _FLOOR_STYLES
 
 
@@ -254,11 +254,12 @@ class SimulationResult:
 
 def load_result(directory: Union[str, "PathLike[str]"]) -> SimulationResult:
     """Reads a run folder (``summary.json`` and ``timeseries.csv``) written by
-    :meth:`SimulationResult.save` or by ``mre-sim run --out`` / ``compare --out``. Empty
-    cells (quantities that do not apply, e.g. the current on the fixed base) become NaN.
+    :meth:`SimulationResult.save` or by ``mre-sim run --out`` / ``compare --out``, with the
+    Rust reader of ``timeseries.csv``. Empty cells of ``current_a``, ``f_desired_n`` and
+    ``f_isolator_n`` (quantities that do not apply, e.g. the current on the fixed base) become
+    NaN; an empty cell in another column is refused.
     Raises :class:`MreFileError` for a missing file and :class:`MreError` naming the file and
     line for a malformed one."""
-    import csv
     import os
 
     d = os.fspath(directory)
@@ -274,24 +275,9 @@ def load_result(directory: Union[str, "PathLike[str]"]) -> SimulationResult:
     if not isinstance(summary, dict) or "peak_abs_accel_mps2" not in summary:
         raise MreError(f"{paths['summary.json']}: not a run summary (no peak_abs_accel_mps2)")
     n = len(summary["peak_abs_accel_mps2"])
-    expected = (["t_s", "ag_mps2"] + [f"x{i + 1}_m" for i in range(n)]
-                + [f"v{i + 1}_mps" for i in range(n)] + [f"a{i + 1}_mps2" for i in range(n)]
-                + ["current_a", "f_desired_n", "f_isolator_n"])
-    rows = []
-    ts = paths["timeseries.csv"]
-    with open(ts, newline="", encoding="utf-8") as f:
-        reader = csv.reader(f)
-        header = next(reader, None)
-        if header != expected:
-            raise MreError(f"{ts}, line 1: header {header} is not the {n}-floor layout {expected}")
-        for line, cells in enumerate(reader, 2):
-            if len(cells) != len(expected):
-                raise MreError(f"{ts}, line {line}: {len(cells)} cells, expected {len(expected)}")
-            try:
-                rows.append([float(c) if c else np.nan for c in cells])
-            except ValueError as e:
-                raise MreError(f"{ts}, line {line}: {e}") from None
-    data = np.array(rows, dtype=np.float64).reshape(len(rows), len(expected))
+    # The Rust reader of timeseries.csv (mre_sim::timeseries), so Python accepts and refuses a
+    # file as Rust does: header of the n-floor layout, numbers, only the last three optional.
+    data = _read_timeseries(paths["timeseries.csv"], n)
     col = 2
 
     def take(k: int) -> np.ndarray:

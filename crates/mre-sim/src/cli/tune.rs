@@ -68,7 +68,7 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
         .run(|progress| tune::tune(&cfg, &spec, progress))?
         .result;
     let md = tune::table_markdown(&spec, &res);
-    let toml_text = tune::chosen_toml(&spec, &res);
+    let toml_text = tune::chosen_toml(&spec, &res)?;
     let (p_md, p_toml) = (args.out.join("tune.md"), args.out.join("tuned.toml"));
     std::fs::write(&p_md, &md)
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", p_md.display()))?;

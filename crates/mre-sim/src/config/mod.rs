@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{toml_error, Error, Result};
 
+pub mod dotted;
 pub mod imperfect;
 pub mod robust;
 pub mod sim;
@@ -145,6 +146,33 @@ pub struct Config {
     pub robust: RobustConfig,
 }
 
+/// A parameters-file error as this crate's error, with the same message.
+fn params_error(e: mre_model::params_file::ParamsFileError) -> Error {
+    use mre_model::params_file::ParamsFileError as P;
+    match e {
+        P::Io { path, source } => Error::Read { path, source },
+        P::Syntax {
+            path,
+            line,
+            column,
+            message,
+        } => Error::Json {
+            path,
+            line: Some(line),
+            column: Some(column),
+            message,
+        },
+        P::Params { path, message } => Error::Params {
+            path,
+            message: format!("isolator parameters: {message}"),
+        },
+        other => Error::Params {
+            path: other.path().to_path_buf(),
+            message: other.to_string(),
+        },
+    }
+}
+
 /// Most floors a structure may have: the const-generic core is instantiated for 1 to
 /// [`MAX_FLOORS`](mre_model::MAX_FLOORS) floors.
 pub use mre_model::MAX_FLOORS;
@@ -166,46 +194,20 @@ impl Config {
         Self::from_toml(text).map_err(|e| toml_error(Path::new(name), text, &e))
     }
 
-    /// Replaces the isolator parameters by those of an identified `params.json` (its eight
-    /// top-level keys; other keys such as `std_error` are ignored).
+    /// Replaces the isolator parameters by those of an identified `params.json` (all eight
+    /// parameters; `std_error` and `report` skipped) or of a TOML file's `[isolator]` table,
+    /// read by the reader `mre-sim campaign --params` uses too
+    /// ([`mre_model::params_file`], whose rules say what is refused).
     pub fn load_params_json(&mut self, path: &Path) -> Result<()> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::read(path, e))?;
-        self.set_params_json(&text, path)
+        self.isolator = mre_model::params_file::read_params_file(path).map_err(params_error)?;
+        Ok(())
     }
 
     /// As [`load_params_json`](Self::load_params_json), from the file's text; `path` names
-    /// it in errors.
+    /// it in errors and its extension (`.toml`) chooses the format.
     pub fn set_params_json(&mut self, text: &str, path: &Path) -> Result<()> {
-        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| {
-            // serde_json's text ends with " at line L column C": said once, by the error.
-            let m = e.to_string();
-            let message = m
-                .rfind(" at line ")
-                .map_or(m.as_str(), |i| &m[..i])
-                .to_string();
-            Error::Json {
-                path: path.to_path_buf(),
-                line: Some(e.line()),
-                column: Some(e.column()),
-                message,
-            }
-        })?;
-        let mut arr = [0.0; 8];
-        for (slot, key) in arr.iter_mut().zip(mre_model::isolator::PARAM_NAMES) {
-            *slot = match v.get(key) {
-                None => {
-                    return Err(Error::Params {
-                        path: path.to_path_buf(),
-                        message: format!("missing number `{key}`"),
-                    })
-                }
-                Some(x) => x.as_f64().ok_or_else(|| Error::Params {
-                    path: path.to_path_buf(),
-                    message: format!("`{key}` must be a JSON number, got {x}"),
-                })?,
-            };
-        }
-        self.isolator = IsolatorParams::from_array(arr);
+        self.isolator =
+            mre_model::params_file::parse_params_str(text, path).map_err(params_error)?;
         Ok(())
     }
 
@@ -287,27 +289,10 @@ impl Config {
         let value: toml::Value = value.into();
         let mut tree = toml::Value::try_from(&*self)
             .map_err(|e| Error::config(key, format!("cannot represent the configuration: {e}")))?;
-        let mut slot = &mut tree;
-        let parts: Vec<&str> = key.split('.').collect();
-        for (i, part) in parts.iter().enumerate() {
-            let table = slot.as_table_mut().ok_or_else(|| {
-                Error::config(key, format!("`{}` is not a table", parts[..i].join(".")))
-            })?;
-            if i + 1 == parts.len() {
-                let mut value = value;
-                // An integer given for a number field is that number (`10` for 10.0).
-                if let (Some(toml::Value::Float(_)), toml::Value::Integer(n)) =
-                    (table.get(*part), &value)
-                {
-                    value = toml::Value::Float(*n as f64);
-                }
-                table.insert(part.to_string(), value);
-                break;
-            }
-            slot = table
-                .entry(part.to_string())
-                .or_insert_with(|| toml::Value::Table(Default::default()));
-        }
+        let root = tree
+            .as_table_mut()
+            .ok_or_else(|| Error::config(key, "the configuration is not a table"))?;
+        dotted::set_dotted(root, key, value).map_err(|m| Error::config(key, m))?;
         let cfg: Config = tree
             .try_into()
             .map_err(|e: toml::de::Error| Error::config(key, e.message().trim().to_string()))?;

@@ -72,27 +72,10 @@ pub enum DataError {
         /// What is wrong.
         msg: String,
     },
-    /// A parameters file (JSON or TOML) does not parse.
-    #[error("{path}, line {line}, column {column}: {msg}")]
-    Syntax {
-        /// The file.
-        path: PathBuf,
-        /// Line (1-based).
-        line: usize,
-        /// Column (1-based).
-        column: usize,
-        /// The parser's message.
-        msg: String,
-    },
-    /// A parameters file parses but does not hold isolator parameters (an unknown key, a
-    /// value of the wrong type).
-    #[error("{path}: isolator parameters: {msg}")]
-    Params {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        msg: String,
-    },
+    /// A parameters file (`params.json` or TOML) that cannot be used: unreadable, not
+    /// parsing, or not holding isolator parameters (the message names the key).
+    #[error(transparent)]
+    ParamsFile(#[from] mre_model::params_file::ParamsFileError),
     /// A JSON file could not be produced.
     #[error("{path}: cannot serialise")]
     Serialize {
@@ -103,21 +86,7 @@ pub enum DataError {
     },
 }
 
-/// 1-based (line, column) of byte `offset` in `text` (the whole text if `offset` is past
-/// its end or inside a character).
-pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = text.get(..offset).unwrap_or(text);
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
-}
-
-/// A JSON error's message without serde_json's " at line L column C" suffix.
-fn json_msg(e: &serde_json::Error) -> String {
-    let m = e.to_string();
-    let suffix = format!(" at line {} column {}", e.line(), e.column());
-    m.strip_suffix(&suffix).map_or(m.clone(), str::to_string)
-}
+pub(crate) use mre_model::params_file::line_col;
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DataError + '_ {
     move |source| DataError::Io {
