@@ -20,6 +20,7 @@
 //!   typed settings, [`RunResult`];
 //! - [`scenario`]: a configuration with its record, run by controller name, 1–6 floors;
 //! - [`report`]: `summary.json`, `timeseries.csv` and the printed table;
+//! - [`timeseries`]: the layout of `timeseries.csv` and its one reader (Rust and Python);
 //! - [`compare`]: every controller against the fixed base, the peak-response table;
 //! - [`indices`]: the evaluation indices J1–J12 of a run, shared by suite, robust and tune;
 //! - [`suite`]: every controller × record × intensity, `suite.csv`;
@@ -118,6 +119,7 @@ pub mod suite;
 pub mod suite_bound;
 #[cfg(feature = "plots")]
 pub mod suite_plots;
+pub mod timeseries;
 pub mod tune;
 
 pub use config::Config;
