@@ -59,9 +59,9 @@ struct BoundRun {
 /// The cache key of one bound: sha256 over every input that can change its result.
 fn cache_key(case: &Case, settings: &BoundSettings) -> Result<String> {
     let sc = &case.scenario;
-    let cfg = serde_json::to_string(&sc.config)
+    let cfg = serde_json::to_string(sc.config())
         .map_err(|e| Error::config("suite --bound", format!("configuration: {e}")))?;
-    let mut bytes = Vec::with_capacity(sc.record.accel.len() * 8 + 1024);
+    let mut bytes = Vec::with_capacity(sc.record().accel.len() * 8 + 1024);
     bytes.extend_from_slice(b"mre-sim bound cache v1\n");
     for part in [
         crate::html::VERSION,
@@ -72,10 +72,10 @@ fn cache_key(case: &Case, settings: &BoundSettings) -> Result<String> {
         bytes.extend_from_slice(part.as_bytes());
         bytes.push(b'\n');
     }
-    for v in [sc.scale, sc.duration, sc.record.dt] {
+    for v in [sc.scale(), sc.duration(), sc.record().dt] {
         bytes.extend_from_slice(&v.to_le_bytes());
     }
-    for a in &sc.record.accel {
+    for a in &sc.record().accel {
         bytes.extend_from_slice(&a.to_le_bytes());
     }
     Ok(crate::html::sha256_hex(&bytes))
@@ -254,7 +254,7 @@ pub fn add_bounds(
                 record: case.record.clone(),
                 set: case.set,
                 level_g: case.level_g,
-                scale: case.scenario.scale,
+                scale: case.scenario.scale(),
                 configuration: label.to_string(),
                 role: Role::Clairvoyant,
                 current_a: None,
