@@ -37,6 +37,16 @@ pub fn write_plots(
 /// One floor response of both runs: fixed base, then the chosen variant.
 type Pair = (Vec<f64>, Vec<f64>);
 
+/// A figure of [`response_figures`]: file, title, y label, the data of each panel and the
+/// panel titles.
+type ResponseFigure<'a> = (
+    &'a str,
+    &'a str,
+    &'a str,
+    &'a [Pair],
+    &'a dyn Fn(usize) -> String,
+);
+
 /// The drifts plotted: the top floor against floor 1 (three floors or more), then each storey
 /// above the isolator from the top down, as (upper, lower) floor indices.
 fn drift_pairs(floors: usize) -> Vec<(usize, usize)> {
@@ -77,7 +87,7 @@ fn response_figures(dir: &Path, tf: &Trace, tc: &Trace, name: &str) -> Result<Ve
         let (i, j) = pairs[k];
         format!("x{}r − x{}r", i + 1, j + 1)
     };
-    let figures: [(&str, &str, &str, &[Pair], &dyn Fn(usize) -> String); 3] = [
+    let figures: [ResponseFigure; 3] = [
         (
             "acceleration.svg",
             "Absolute floor acceleration",
