@@ -440,7 +440,7 @@ pub fn csv_text(res: &RobustResult) -> String {
     h.extend(
         suite::csv_header()
             .into_iter()
-            .filter(|c| c.starts_with('J') && !c.contains("_vs_")),
+            .filter(|c| c.starts_with('J') && !c.contains("_vs_") && !c.ends_with("_gap_closed")),
     );
     h.extend(
         [
