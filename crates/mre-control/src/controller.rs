@@ -137,4 +137,10 @@ pub trait Controller<T: Real, const N: usize> {
 
     /// Forgets all internal state (previous plan, previous deflection, …).
     fn reset(&mut self);
+
+    /// Whether the controller asks the loop to stop after its last step (an external
+    /// controller that failed: its caller reports why). The built-in ones never do.
+    fn halted(&self) -> bool {
+        false
+    }
 }

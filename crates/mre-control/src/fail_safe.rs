@@ -60,6 +60,10 @@ impl<C: Controller<T, N>, T: Real, const N: usize> Controller<T, N> for FailSafe
         self.guard.reset();
         self.inner.reset();
     }
+
+    fn halted(&self) -> bool {
+        self.inner.halted()
+    }
 }
 
 #[cfg(test)]

@@ -150,7 +150,9 @@ pub enum RegistryError {
     FixedBaseIsAPlant,
     /// The MPC's own `ts` disagrees with the run's control period.
     PeriodMismatch {
-        /// `controllers.mpc.ts` (s).
+        /// The table whose `ts` it is (`controllers.mpc`, `controllers.nmpc`).
+        table: &'static str,
+        /// Its `ts` (s).
         mpc_ts: f64,
         /// The run's control period (s).
         ts: f64,
@@ -195,9 +197,9 @@ impl fmt::Display for RegistryError {
                 f,
                 "`{FIXED_BASE}` is a plant configuration, not a controller: run it as a plant"
             ),
-            RegistryError::PeriodMismatch { mpc_ts, ts } => write!(
+            RegistryError::PeriodMismatch { table, mpc_ts, ts } => write!(
                 f,
-                "controllers.mpc.ts = {mpc_ts} s differs from the control period ts = {ts} s: \
+                "{table}.ts = {mpc_ts} s differs from the control period ts = {ts} s: \
                  set the control period once, in [sim]"
             ),
             // The baselines' errors already name the controller.
@@ -299,7 +301,11 @@ fn build_law<const F: usize, const S: usize>(
     };
     let mut ms = cfg.mpc;
     if ms.ts != MpcSettings::default().ts && (ms.ts - ts).abs() > 1e-12 {
-        return Err(RegistryError::PeriodMismatch { mpc_ts: ms.ts, ts });
+        return Err(RegistryError::PeriodMismatch {
+            table: "controllers.mpc",
+            mpc_ts: ms.ts,
+            ts,
+        });
     }
     ms.ts = ts;
     let mpc = AnyMpc::<F, S>::new(&ms, &building, isolator, btu).map_err(|source| {
@@ -355,7 +361,11 @@ fn build_nmpc<const F: usize, const S: usize>(
 ) -> Result<AnyController<F, S>, RegistryError> {
     let mut ns = cfg.nmpc;
     if ns.ts != NmpcSettings::default().ts && (ns.ts - ts).abs() > 1e-12 {
-        return Err(RegistryError::PeriodMismatch { mpc_ts: ns.ts, ts });
+        return Err(RegistryError::PeriodMismatch {
+            table: "controllers.nmpc",
+            mpc_ts: ns.ts,
+            ts,
+        });
     }
     ns.ts = ts;
     let plant = mre_model::IsolatedPlant {

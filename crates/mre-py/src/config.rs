@@ -135,7 +135,7 @@ pub fn base_config(py: Python<'_>, config: Option<&Bound<'_, PyAny>>) -> PyResul
             });
     }
     let path: PathBuf = obj.extract().map_err(|_| {
-        value_error("config must be None, a path to a TOML file, or a dict".to_string())
+        crate::args::type_error("config", "None, a path to a TOML file, or a dict", obj)
     })?;
     Config::read(&path).py_err(py)
 }
@@ -150,6 +150,44 @@ fn controller_table<'t>(controllers: &'t Table, name: &str) -> Option<&'t str> {
         .find(|k| k.as_str() == name || **k == alt)
         .or_else(|| controllers.keys().find(|k| k.as_str() == head))
         .map(String::as_str)
+}
+
+/// The sub-table `name` of a table, if it is one.
+fn table_of<'t>(root: &'t Table, name: &str) -> Option<&'t Table> {
+    match root.get(name) {
+        Some(Value::Table(t)) => Some(t),
+        _ => None,
+    }
+}
+
+/// A keyword setting of the wrong kind for the key it sets (a str for a number, …) is a
+/// `TypeError` naming the keyword (issue 21, class 13): `current` is the key's value in the
+/// configuration (its default), `val` the setting as TOML, `obj` as given.
+fn check_kind(
+    key: &str,
+    current: Option<&Value>,
+    val: &Value,
+    obj: &Bound<'_, PyAny>,
+) -> PyResult<()> {
+    let Some(current) = current else {
+        return Ok(());
+    };
+    let (fits, expected) = match current {
+        Value::Float(_) | Value::Integer(_) => (
+            matches!(val, Value::Float(_) | Value::Integer(_)),
+            "a number",
+        ),
+        Value::Boolean(_) => (matches!(val, Value::Boolean(_)), "True or False"),
+        Value::String(_) => (matches!(val, Value::String(_)), "a str"),
+        Value::Array(_) => (matches!(val, Value::Array(_)), "a sequence"),
+        Value::Table(_) => (matches!(val, Value::Table(_)), "a dict"),
+        Value::Datetime(_) => return Ok(()),
+    };
+    if fits {
+        Ok(())
+    } else {
+        Err(crate::args::type_error(key, expected, obj))
+    }
 }
 
 /// Applies keyword settings: `dt`, `ts`, `stop_stroke_m` to `[sim]`, any other key to the
@@ -176,6 +214,10 @@ pub fn apply_settings(
             continue;
         };
         if SIM_KEYS.contains(&key.as_str()) {
+            // Every `[sim]` keyword is a number, also those whose default is absent.
+            let number = Value::Float(0.0);
+            let current = table_of(&root, "sim").and_then(|t| t.get(&key));
+            check_kind(&key, current.or(Some(&number)), &val, &v)?;
             cfg.set(&format!("sim.{key}"), val).map_err(py_err)?;
             continue;
         }
@@ -187,6 +229,7 @@ pub fn apply_settings(
             };
             if let Some(Value::Table(t)) = ctl.get(tname) {
                 if t.contains_key(&key) {
+                    check_kind(&key, t.get(&key), &val, &v)?;
                     cfg.set(&format!("controllers.{tname}.{key}"), val.clone())
                         .map_err(py_err)?;
                     taken = true;

@@ -18,6 +18,11 @@ use crate::simulate::call_config;
 /// Reads `[x1..xN, v1..vN]` (m, m/s) from a float64 array or any sequence of numbers.
 fn read_state(obj: &Bound<'_, PyAny>) -> PyResult<State<f64, FLOORS>> {
     let mut z = [0.0; STATES];
+    let expected = format!("{STATES} numbers [x1, x2, x3, v1, v2, v3] (m, m/s)");
+    if obj.is_instance_of::<pyo3::types::PyString>() || obj.is_instance_of::<pyo3::types::PyBytes>()
+    {
+        return Err(crate::args::type_error("state", &expected, obj));
+    }
     if let Ok(a) = obj.extract::<PyReadonlyArray1<'_, f64>>() {
         let v = a.as_array();
         if v.len() != STATES {
@@ -27,11 +32,9 @@ fn read_state(obj: &Bound<'_, PyAny>) -> PyResult<State<f64, FLOORS>> {
             *o = *x;
         }
     } else {
-        let v: Vec<f64> = obj.extract().map_err(|_| {
-            value_error(format!(
-                "state must be {STATES} numbers [x1, x2, x3, v1, v2, v3] (m, m/s)"
-            ))
-        })?;
+        let v: Vec<f64> = obj
+            .extract()
+            .map_err(|_| crate::args::type_error("state", &expected, obj))?;
         if v.len() != STATES {
             return Err(state_len(v.len()));
         }

@@ -50,7 +50,7 @@ fn bounds(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Bounds> {
     let (text, origin) = {
         let path: PathBuf = obj
             .extract()
-            .map_err(|_| value_error("bounds must be None, a TOML path or a dict"))?;
+            .map_err(|_| crate::args::type_error("bounds", "None, a TOML path or a dict", obj))?;
         let text = std::fs::read_to_string(&path)
             .map_err(|source| FileError {
                 path: path.clone(),

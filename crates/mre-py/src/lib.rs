@@ -13,6 +13,7 @@
 //! - [`model`]: `Isolator` (vectorised), `Structure` (1–6 floors);
 //! - [`config`]: configuration from a TOML path or a dict, keyword settings;
 //! - [`simulate`]: closed-loop runs (`_simulate`, `_compare`), GIL released;
+//! - [`external`]: a Python object as the loop's controller (stops at its first exception);
 //! - [`controller`]: `Controller` stepped from Python, `Plant` (the RK4 plant);
 //! - [`identify`]: identification from a `tests.csv` file (bounded linear least squares by
 //!   default, the article's hybrid GA + Levenberg–Marquardt with `method="hga"`);
@@ -30,6 +31,7 @@ pub mod batch;
 pub mod config;
 pub mod controller;
 pub mod errors;
+pub mod external;
 pub mod identify;
 pub mod interrupt;
 pub mod model;

@@ -366,25 +366,27 @@ impl PyStructure {
     }
 
     /// Stiffness matrix (N/m), n × n, for `base` = "fixed" or "isolated" (storey 1 removed).
-    #[pyo3(signature = (base = "fixed"))]
+    #[pyo3(signature = (base = None))]
     fn stiffness_matrix<'py>(
         &self,
         py: Python<'py>,
-        base: &str,
+        base: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let bc = base_condition(base)?;
+        let base: String = crate::args::or("base", base, "fixed".to_string())?;
+        let bc = base_condition(&base)?;
         let rows = with_building!(&self.b, b => matrix_rows(&b.stiffness_matrix(bc)));
         rows_matrix(py, rows)
     }
 
     /// Damping matrix (N·s/m), n × n, for `base` = "fixed" or "isolated".
-    #[pyo3(signature = (base = "fixed"))]
+    #[pyo3(signature = (base = None))]
     fn damping_matrix<'py>(
         &self,
         py: Python<'py>,
-        base: &str,
+        base: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let bc = base_condition(base)?;
+        let base: String = crate::args::or("base", base, "fixed".to_string())?;
+        let bc = base_condition(&base)?;
         let rows = with_building!(&self.b, b => matrix_rows(&b.damping_matrix(bc)));
         rows_matrix(py, rows)
     }

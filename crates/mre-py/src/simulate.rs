@@ -18,6 +18,7 @@ use crate::args::{opt, type_error};
 use crate::arrays::{options_to_array, rows_to_array};
 use crate::config::{apply_settings, base_config};
 use crate::errors::{value_error, IntoPy};
+use crate::external::PyExternal;
 use crate::interrupt;
 use crate::record::PyRecord;
 
@@ -46,8 +47,10 @@ impl RecordArg {
         if let Ok(p) = obj.extract::<PathBuf>() {
             return Ok(Self::Spec(p.display().to_string()));
         }
-        Err(value_error(
-            "record must be None, \"elcentro\", \"elcentro-chopra\", a file path or an mre.Record",
+        Err(type_error(
+            "record",
+            "None, a bundled record's name (str), a file path or an mre.Record",
+            obj,
         ))
     }
 }
@@ -153,43 +156,6 @@ pub fn result_dict<'py>(
     Ok(d)
 }
 
-/// A Python object with `step(t, state, ground_accel) -> current` (and optionally `reset()`)
-/// as the loop's controller. It runs with the GIL held; the first exception it raises stops
-/// further calls (the remaining steps get 0 A) and is raised when the run returns.
-struct PyExternal<'py> {
-    py: Python<'py>,
-    obj: Bound<'py, PyAny>,
-    error: Option<PyErr>,
-}
-
-impl mre_sim::scenario::ExternalController for PyExternal<'_> {
-    fn current(&mut self, t: f64, x: &[f64], v: &[f64], ag: f64) -> f64 {
-        if self.error.is_some() {
-            return 0.0;
-        }
-        let state: Vec<f64> = x.iter().chain(v).copied().collect();
-        let r = self
-            .obj
-            .call_method1("step", (t, state.into_pyarray(self.py), ag))
-            .and_then(|c| c.extract::<f64>());
-        match r {
-            Ok(c) => c,
-            Err(e) => {
-                self.error = Some(e);
-                0.0
-            }
-        }
-    }
-
-    fn reset(&mut self) {
-        if self.obj.hasattr("reset").unwrap_or(false) {
-            if let Err(e) = self.obj.call_method0("reset") {
-                self.error = Some(e);
-            }
-        }
-    }
-}
-
 /// One run with a controller written in Python (see `simulate(controller=obj)`), through the
 /// same loop, safety clamp, counters and summary as the built-in controllers.
 #[pyfunction]
@@ -214,15 +180,12 @@ pub fn simulate_external<'py>(
     let rec = RecordArg::from_py(record)?;
     let cfg = call_config(py, config, scale, duration, settings, &[])?;
     let sc = scenario(cfg, rec).py_err(py)?;
-    let mut ext = PyExternal {
-        py,
-        obj: controller,
-        error: None,
-    };
-    let (summary, out) = sc.run_external(name, &mut ext).py_err(py)?;
-    if let Some(e) = ext.error {
+    let mut ext = PyExternal::new(py, controller);
+    let run = sc.run_external(name, &mut ext);
+    if let Some(e) = ext.into_error(name) {
         return Err(e);
     }
+    let (summary, out) = run.py_err(py)?;
     result_dict(py, name, &summary, &out)
 }
 
@@ -268,8 +231,12 @@ fn variants<'py>(
         }
         let config = apply_settings(base.clone(), settings.as_ref(), &[controller.as_str()])
             .map_err(|e| {
-                let msg = e.value(py).to_string();
-                value_error(format!("compare variant `{label}`: {msg}"))
+                let msg = format!("compare variant `{label}`: {}", e.value(py));
+                if e.is_instance_of::<pyo3::exceptions::PyTypeError>(py) {
+                    pyo3::exceptions::PyTypeError::new_err(msg)
+                } else {
+                    value_error(msg)
+                }
             })?;
         out.push(Variant {
             label,
@@ -377,20 +344,27 @@ pub fn compare_main<'py>(
 ) -> PyResult<Compared<'py>> {
     let rec = RecordArg::from_py(record)?;
     let cfg = call_config(py, config, scale, duration, None, &[])?;
-    let vs: Vec<Variant> = mre_sim::compare::default_variants(&cfg)
-        .py_err(py)?
-        .into_iter()
-        .map(|v| {
-            let mut config = cfg.clone();
-            (v.tweak)(&mut config);
-            Variant {
-                label: v.label,
-                controller: v.controller,
-                config,
-            }
-        })
-        .collect();
-    let runs = interrupt::run(py, move |cancel| run_variants(vs, &rec, &cancel))?.py_err(py)?;
+    // The variants too are made off the GIL: the highest safe constant current is a search
+    // over runs (seconds).
+    let runs = interrupt::run(py, move |cancel| {
+        let vs: Vec<Variant> = mre_sim::compare::default_variants(&cfg)?
+            .into_iter()
+            .map(|v| {
+                let mut config = cfg.clone();
+                (v.tweak)(&mut config);
+                Variant {
+                    label: v.label,
+                    controller: v.controller,
+                    config,
+                }
+            })
+            .collect();
+        if cancel.is_set() {
+            return Ok((Vec::new(), None));
+        }
+        run_variants(vs, &rec, &cancel)
+    })?
+    .py_err(py)?;
     Ok((PyList::new(py, runs.0)?, runs.1))
 }
 

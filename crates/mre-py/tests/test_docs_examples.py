@@ -39,6 +39,27 @@ def test_readme_snippet_runs(code, tmp_path, monkeypatch):
     exec(compile(code, "<README snippet>", "exec"), {"__name__": "__readme__"})
 
 
+@pytest.mark.slow
+def test_the_dask_snippet_runs_as_a_script(tmp_path):
+    """The README's Dask snippet, saved as a file and run as a script (`__name__ ==
+    "__main__"`, worker processes that import it again): issue 21, class 13."""
+    try:
+        import dask  # noqa: F401
+        import distributed  # noqa: F401
+    except ImportError:
+        pytest.skip("dask[distributed] is not installed (pip install 'dask[distributed]')")
+    pytest.importorskip("pandas")
+    snippets = [p.values[0] for p in _snippets() if "LocalCluster" in p.values[0]]
+    assert len(snippets) == 1, "one README snippet starts a Dask cluster"
+    assert 'if __name__ == "__main__":' in snippets[0]
+    script = tmp_path / "dask_sweep.py"
+    script.write_text(snippets[0] + '\nprint("dask snippet done")\n', encoding="utf-8")
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                       cwd=tmp_path, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "dask snippet done" in r.stdout
+
+
 def test_every_example_is_listed():
     scripts = sorted(p.name for p in (ROOT / "examples").glob("*.py"))
     assert scripts == sorted(EXAMPLE_ARGS)

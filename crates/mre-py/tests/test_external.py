@@ -1,5 +1,7 @@
 """Your own controller in the Rust loop: `simulate(controller=obj)`."""
 
+import sys
+
 import numpy as np
 import pytest
 
@@ -93,3 +95,34 @@ def test_a_diverged_run_warns_and_shows_in_repr():
         r = mre.simulate(mre.el_centro(), controller="on-off", duration=5.0,
                          config=NOMINAL_CLAMP)
     assert r.diverged_at_s is not None and "DIVERGED" in repr(r)
+
+
+def test_an_exception_stops_the_run_at_its_step_and_names_the_time():
+    # Issue 21, class 13: the run stops at the failing step (no further calls, no remaining
+    # steps at 0 A) and the exception is raised with the time and step named.
+    calls = []
+
+    class Broken:
+        def step(self, t, state, ground_accel):
+            calls.append(t)
+            if t > 0.4999:
+                raise RuntimeError("sensor unplugged")
+            return 0.0
+
+    with pytest.raises(RuntimeError, match="sensor unplugged") as info:
+        mre.simulate(mre.el_centro(), controller=Broken(), duration=30.0)
+    # ts = 5 ms: steps 0 … 100, the last one failing at t = 0.5 s.
+    assert len(calls) == 101 and abs(calls[-1] - 0.5) < 1e-9, (len(calls), calls[-1])
+    if sys.version_info >= (3, 11):
+        notes = getattr(info.value, "__notes__", [])
+        assert any("Broken" in n and "t = 0.5000 s" in n and "control step 100" in n
+                   for n in notes), notes
+
+
+def test_a_bad_return_value_is_a_type_error_at_its_step():
+    class Words:
+        def step(self, t, state, ground_accel):
+            return "two amps"
+
+    with pytest.raises(TypeError, match=r"step\(\) result must be a number"):
+        mre.simulate(controller=Words(), duration=1.0)

@@ -82,3 +82,47 @@ def test_train_inverse_stops_on_ctrl_c(campaign_dir):
 
 def test_simulate_stops_on_ctrl_c():
     _interrupted_within(lambda: mre.simulate(controller="mpc-nn", dt=2e-5, max_steps=10**7))
+
+
+def test_a_python_controller_stops_on_ctrl_c_at_once():
+    # Issue 21, class 13: the KeyboardInterrupt raised inside (or between) the controller's
+    # calls stops the run there, instead of after the rest of the record at 0 A.
+    calls = []
+
+    class Counting:
+        def step(self, t, state, ground_accel):
+            calls.append(t)
+            return 0.0
+
+    # 0.1 ms control period over the whole record: about 530,000 Python calls.
+    _interrupted_within(lambda: mre.simulate(controller=Counting(), dt=1e-4, ts=1e-4))
+    n = len(calls)
+    time.sleep(0.2)
+    assert len(calls) == n, "the controller was called after the KeyboardInterrupt"
+    assert calls[-1] < 50.0, calls[-1]
+
+
+def test_main_comparison_releases_the_gil():
+    # Issue 21, class 13: another Python thread keeps running while the main job computes
+    # (the highest safe constant current is searched off the GIL too; it held it ~2.2 s).
+    stamps = []
+    stop = threading.Event()
+
+    def tick():
+        while not stop.is_set():
+            stamps.append(time.monotonic())
+            time.sleep(0.005)
+
+    th = threading.Thread(target=tick)
+    th.start()
+    t0 = time.monotonic()
+    try:
+        cmp = mre.main_comparison(duration=10.0)
+    finally:
+        t1 = time.monotonic()
+        stop.set()
+        th.join()
+    assert len(cmp) > 5
+    inside = [t0] + [s for s in stamps if t0 <= s <= t1] + [t1]
+    gap = max(b - a for a, b in zip(inside, inside[1:]))
+    assert gap < 1.0, f"the other thread stood still {gap:.2f} s of a {t1 - t0:.2f} s call"

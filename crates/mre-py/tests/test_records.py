@@ -1,5 +1,7 @@
 """Records: the bundled El Centro, files, and the errors on bad ones."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -95,6 +97,12 @@ def test_load_record_takes_every_bundled_name():
     # Issue 21, class 13: the names its message lists are the names it takes.
     names = ["elcentro", "elcentro-270", "elcentro-chopra", "corralitos-000", "corralitos-090",
              "sylmar-090", "sylmar-360", "pacoima-164", "pacoima-254"]
-    for name in names:
+    # … and every name the refusal of an unknown one lists.
+    with pytest.raises(mre.MreError) as info:
+        mre.load_record("nosuch")
+    listed = [n for n in re.findall(r"[a-z]+(?:-[a-z0-9]+)*", str(info.value).split("bundled records:", 1)[-1])
+              if any(n.startswith(p) for p in ("elcentro", "corralitos", "sylmar", "pacoima"))]
+    assert set(names) <= set(listed), (listed, str(info.value))
+    for name in sorted(set(names) | set(listed)):
         r = mre.load_record(name)
         assert r.name == name and len(r) > 100, name

@@ -35,6 +35,8 @@ def test_save_and_load_round_trip(result, tmp_path):
     assert back.summary == result.summary
     # Every counter comes back under its name (issue 20: one schema).
     assert back.counters == result.counters and back.counters["control_steps"] > 0
+    # … all of them: the schema's names (issue 21, class 13: 12 of 16 were dropped once).
+    assert sorted(back.counters) == sorted(mre._mre._counter_names()), sorted(back.counters)
     assert back.controller == "passive" and back.diverged_at_s is None
 
 

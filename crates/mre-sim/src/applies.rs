@@ -19,6 +19,7 @@ pub fn sections_read_by(controller: &str) -> &'static [&'static str] {
         "clipped-optimal" => &["clipped_optimal"],
         "lqr-inverse" => &["lqr_inverse"],
         "sliding-mode" => &["sliding_mode"],
+        registry::NMPC => &["nmpc"],
         c if c.starts_with(registry::MPC_NN) => &["mpc", "nn", "inverse"],
         c if c.starts_with(registry::MPC_ANALYTIC) => &["mpc", "inverse"],
         _ => &[],

@@ -26,6 +26,11 @@ pub fn write_with(path: &Path, write: impl FnOnce(&Path) -> std::io::Result<()>)
     })
 }
 
+/// Writes `text` to `path` through its temporary name (see [`write_with`]).
+pub fn write_text(path: &Path, text: &str) -> Result<()> {
+    write_with(path, |tmp| std::fs::write(tmp, text.as_bytes()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -3,7 +3,6 @@
 //! floor feels (the spectrum code of the records, [`crate::intensity::spectrum`], with the
 //! floor motion as its input). What equipment engineers read off a run.
 
-use std::io::Write as _;
 use std::path::Path;
 
 use crate::error::{Error, Result};
@@ -112,10 +111,7 @@ pub fn write_csv(path: &Path, s: &FloorSpectra) -> Result<()> {
         }
         text.push('\n');
     }
-    let mut f = std::fs::File::create(path).map_err(|e| Error::write(path, e))?;
-    f.write_all(text.as_bytes())
-        .map_err(|e| Error::write(path, e))?;
-    Ok(())
+    crate::atomic::write_text(path, &text)
 }
 
 #[cfg(test)]

@@ -86,6 +86,7 @@ pub mod indices;
 pub mod intensity;
 pub mod limits;
 pub mod magnitudes;
+pub mod planar_refusals;
 pub mod planar_report;
 pub mod planar_sim;
 pub mod plausibility;

@@ -421,6 +421,7 @@ impl PlanarScenario {
 
     /// A scenario on a pair given as data.
     pub fn with_pair(config: Config, plan: Plan<f64>, ground: GroundPair) -> Result<Self> {
+        crate::planar_refusals::check(&config)?;
         let scale = match config.record.pga_g {
             None => config.record.scale,
             Some(_) if config.record.scale != 1.0 => {

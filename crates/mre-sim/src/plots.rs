@@ -381,9 +381,18 @@ pub fn save_figure(
     columns: usize,
 ) -> Result<(), PlotError> {
     let svg = render_figure(title, panels, columns, path)?;
-    std::fs::write(path, svg).map_err(|e| PlotError::Draw {
-        path: path.to_path_buf(),
-        message: e.to_string(),
+    // Under a temporary name, renamed once whole (issue 21, class 11).
+    // (The name of `atomic::temp_name`, not called: `atomic` depends on the error type,
+    // which depends on this module.)
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
+    let tmp = path.with_file_name(format!(".{}.tmp", name.unwrap_or_default()));
+    let written = std::fs::write(&tmp, svg).and_then(|()| std::fs::rename(&tmp, path));
+    written.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        PlotError::Draw {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        }
     })
 }
 

@@ -28,9 +28,107 @@ pub fn write_settings(dir: &Path, cfg: &Config, command: &str) -> Result<()> {
     crate::atomic::write_with(&p, |tmp| std::fs::write(tmp, text.as_bytes()))
 }
 
+/// The tables of the configuration that shape a run, in the order `summary.md` lists them,
+/// with what each means when left at its default.
+const SHAPING: [(&str, &str); 9] = [
+    ("plant", "the plant is the controllers' model (no override)"),
+    (
+        "sensors",
+        "ideal sensors (no noise, bias, quantisation or delay)",
+    ),
+    (
+        "coil",
+        "the DESIGN coil (no lag or slew limit beyond the default)",
+    ),
+    ("faults", "none"),
+    ("structure", "the DESIGN cabinet"),
+    ("isolator", "the article's parameters"),
+    ("limits", "the DESIGN limits and clamp"),
+    ("btu", "the DESIGN friction"),
+    ("sim", "the DESIGN time steps"),
+];
+
+/// The leaves of `value` that differ from `default`, as `path = value` (TOML syntax).
+fn differences(
+    path: &str,
+    value: &toml::Value,
+    default: Option<&toml::Value>,
+    out: &mut Vec<String>,
+) {
+    match (value, default) {
+        (toml::Value::Table(t), Some(toml::Value::Table(d))) => {
+            for (k, v) in t {
+                differences(&format!("{path}.{k}"), v, d.get(k), out);
+            }
+        }
+        (v, Some(d)) if v == d => {}
+        (v, _) => out.push(format!("`{path} = {v}`")),
+    }
+}
+
+/// A `## What shaped the runs` section for a batch's `summary.md` (issue 21, class 5): for
+/// each table of [`SHAPING`], what differs from the defaults (key = value) or, when nothing
+/// does, what the default means; then where the whole configuration is.
+pub fn shaped_by_markdown(cfg: &Config) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::from("\n## What shaped the runs\n\n");
+    let (Ok(now), Ok(default)) = (
+        toml::Value::try_from(cfg),
+        toml::Value::try_from(Config::default()),
+    ) else {
+        let _ = writeln!(s, "The configuration is in `{SETTINGS_FILE}`.");
+        return s;
+    };
+    for (table, meaning) in SHAPING {
+        let value = now.get(table);
+        let mut diff = Vec::new();
+        if let Some(v) = value {
+            differences(table, v, default.get(table), &mut diff);
+        }
+        let text = if diff.is_empty() {
+            meaning.to_string()
+        } else {
+            diff.join(", ")
+        };
+        let _ = writeln!(s, "- `[{table}]`: {text}");
+    }
+    let _ = writeln!(
+        s,
+        "\nEvery setting is in `{SETTINGS_FILE}` beside this file (re-run with `--config {SETTINGS_FILE}`)."
+    );
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_summary_section_names_what_differs_and_says_what_the_defaults_mean() {
+        let plain = shaped_by_markdown(&Config::default());
+        assert!(plain.contains("- `[sensors]`: ideal sensors"), "{plain}");
+        assert!(plain.contains("- `[faults]`: none"), "{plain}");
+        assert!(plain.contains(SETTINGS_FILE), "{plain}");
+        let mut cfg = Config::from_toml_named(
+            "[plant.structure]\nmasses = [40.0, 40.0, 40.0]\n[sensors]\nnoise_x_m = 1e-4\n\
+             [[faults]]\nkind = \"coil-open\"\nt_s = 5.0\n",
+            "t.toml",
+        )
+        .unwrap();
+        cfg.coil.tau_s = 0.03;
+        let md = shaped_by_markdown(&cfg);
+        assert!(
+            md.contains("`plant.structure.masses = [40.0, 40.0, 40.0]`"),
+            "{md}"
+        );
+        assert!(md.contains("`sensors.noise_x_m = 0.0001`"), "{md}");
+        assert!(md.contains("`coil.tau_s = 0.03`"), "{md}");
+        assert!(md.contains("coil-open"), "{md}");
+        assert!(
+            md.contains("- `[isolator]`: the article's parameters"),
+            "{md}"
+        );
+    }
 
     #[test]
     fn the_settings_read_back_as_the_same_configuration() {

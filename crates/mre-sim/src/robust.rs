@@ -640,18 +640,19 @@ pub fn summary_markdown(res: &RobustResult, spec: &RobustSpec, rc: &RobustConfig
     s
 }
 
-/// Writes `robust.csv` and `summary.md` into `dir`.
+/// Writes `robust.csv` and `summary.md` (which ends with what shaped the runs, from `cfg`)
+/// into `dir`.
 pub fn write_outputs(
     dir: &Path,
     res: &RobustResult,
     spec: &RobustSpec,
-    rc: &RobustConfig,
+    cfg: &Config,
 ) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
-    let p = dir.join("robust.csv");
-    std::fs::write(&p, csv_text(res)).map_err(|e| Error::write(&p, e))?;
-    let p = dir.join("summary.md");
-    std::fs::write(&p, summary_markdown(res, spec, rc)).map_err(|e| Error::write(&p, e))?;
+    // Whole files or none (issue 21, class 11).
+    crate::atomic::write_text(&dir.join("robust.csv"), &csv_text(res))?;
+    let md = summary_markdown(res, spec, &cfg.robust) + &crate::provenance::shaped_by_markdown(cfg);
+    crate::atomic::write_text(&dir.join("summary.md"), &md)?;
     Ok(())
 }
 

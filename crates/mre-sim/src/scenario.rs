@@ -284,6 +284,12 @@ pub trait ExternalController {
 
     /// Forgets the past; called once before the run.
     fn reset(&mut self) {}
+
+    /// Whether the run should stop after the last call (the controller failed: a Python
+    /// exception or Ctrl-C); the loop's output then ends at that step.
+    fn halted(&self) -> bool {
+        false
+    }
 }
 
 /// An [`ExternalController`] behind the [`Controller`](mre_control::Controller) interface,
@@ -324,6 +330,10 @@ impl<const N: usize> mre_control::Controller<f64, N> for External<'_> {
                 ..Diagnostics::default()
             },
         }
+    }
+
+    fn halted(&self) -> bool {
+        self.inner.halted()
     }
 
     fn reset(&mut self) {

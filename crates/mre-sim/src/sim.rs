@@ -318,6 +318,8 @@ pub fn run_isolated<const N: usize>(
 /// controller sees [`Imperfect::measure`] of the state, the plant gets
 /// [`Imperfect::current`] of the command (coil lag, slew limit, faults). With `None` the loop
 /// is the ideal one, bit for bit.
+/// A controller that reports [`halted`](Controller::halted) after a step (an external
+/// controller that failed) ends the run there: the trace stops before that step's row.
 pub fn run_isolated_with<const N: usize>(
     plant: &IsolatedPlant<f64, N>,
     controller: &mut dyn Controller<f64, N>,
@@ -355,6 +357,9 @@ pub fn run_isolated_with<const N: usize>(
                 None => controller.step(&m),
             };
             counters.add(&cmd, plant.isolator.safe_current(s.x[0]));
+            if controller.halted() {
+                break;
+            }
         }
         let current = match imperfect.as_deref_mut() {
             Some(imp) => imp.current(t, cmd.current, settings.dt),

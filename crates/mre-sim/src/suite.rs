@@ -597,13 +597,14 @@ pub fn summary_markdown(res: &SuiteResult, levels: &[f64]) -> String {
     s
 }
 
-/// Writes `suite.csv` and `summary.md` into `dir`.
-pub fn write_outputs(dir: &Path, res: &SuiteResult, levels: &[f64]) -> Result<()> {
+/// Writes `suite.csv` and `summary.md` (which ends with what shaped the runs, from `cfg`)
+/// into `dir`.
+pub fn write_outputs(dir: &Path, res: &SuiteResult, levels: &[f64], cfg: &Config) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
-    let p = dir.join("suite.csv");
-    std::fs::write(&p, csv_text(res)).map_err(|e| Error::write(&p, e))?;
-    let p = dir.join("summary.md");
-    std::fs::write(&p, summary_markdown(res, levels)).map_err(|e| Error::write(&p, e))?;
+    // Whole files or none (issue 21, class 11).
+    crate::atomic::write_text(&dir.join("suite.csv"), &csv_text(res))?;
+    let md = summary_markdown(res, levels) + &crate::provenance::shaped_by_markdown(cfg);
+    crate::atomic::write_text(&dir.join("summary.md"), &md)?;
     Ok(())
 }
 

@@ -17,6 +17,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence
 from ._mre import MreError, Record, _config_json, _index_columns, _run_jobs
 from .results import SimulationResult
 from .runs import _variants
+from ._types import bool_arg, int_arg, iterable_arg
 
 #: Identifier columns of the table, before the indices.
 ID_COLUMNS = ["record", "level_g", "configuration", "controller", "sample", "scale", "pga_g"]
@@ -43,7 +44,7 @@ def _listed(name: str, value: Any) -> list:
             f"{name} must be a list, got {type(value).__name__} {value!r}"
             + (f": write {name}=[{value!r}]" if isinstance(value, (str, Record)) else "")
         )
-    return list(value)
+    return iterable_arg(name, value, "a list")
 
 
 def _record_name(r: Any) -> str:
@@ -218,9 +219,16 @@ def sweep(
     dup = sorted({x for x in labels if labels.count(x) > 1})
     if dup:
         raise MreError(f"sweep: configuration label(s) given twice: {', '.join(dup)}")
-    if samples is not None and (isinstance(samples, bool) or not isinstance(samples, int)
-                                or samples < 1):
+    samples = int_arg("samples", samples)
+    if samples is not None and samples < 1:
         raise MreError(f"samples must be a positive integer, got {samples!r}")
+    progress = bool_arg("progress", progress)
+    keep_traces = bool_arg("keep_traces", keep_traces)
+    threads = int_arg("threads", threads)
+    batch_size = int_arg("batch_size", batch_size)
+    for name, count in (("threads", threads), ("batch_size", batch_size)):
+        if count is not None and count < 1:
+            raise MreError(f"{name} must be at least 1, got {count}")
     if settings is not None and not isinstance(settings, Mapping):
         raise TypeError(f"settings must be a dict, got {type(settings).__name__}")
 

@@ -8,6 +8,7 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
+from ._types import path_arg, type_error
 from ._mre import (
     Isolator,
     _campaign,
@@ -33,8 +34,8 @@ def campaign(
     line) or ``"article"`` (94 tests, 73,600 rows). Returns the counts and the paths."""
     import os
 
+    d = path_arg("directory", directory)
     n_tests, n_samples, n_rows = _campaign(directory, seed, isolator, noise, preset)
-    d = os.fspath(directory)
     return {
         "tests": n_tests, "samples": n_samples, "inverse_rows": n_rows,
         "tests_csv": os.path.join(d, "tests.csv"), "inverse_csv": os.path.join(d, "inverse.csv"),
@@ -125,6 +126,16 @@ class InverseTraining(dict):
             f.write(self._text)
 
 
+def _floats(name: str, value: Any) -> np.ndarray:
+    """An array-like of numbers as a contiguous float64 array (a str is a TypeError)."""
+    if isinstance(value, (str, bytes)):
+        raise type_error(name, "an array of numbers", value)
+    try:
+        return np.ascontiguousarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise type_error(name, "an array of numbers", value) from None
+
+
 def train_inverse(
     data: Union[None, str, "PathLike[str]"] = None,
     *,
@@ -158,8 +169,8 @@ def train_inverse(
 
     Runs in Rust with the GIL released.
     """
-    arr = None if inputs is None else np.ascontiguousarray(inputs, dtype=np.float64)
-    cur = None if current is None else np.asarray(current, dtype=np.float64).tolist()
+    arr = None if inputs is None else _floats("inputs", inputs)
+    cur = None if current is None else _floats("current", current).tolist()
     raw = _train_inverse(data, arr, cur, seed, max_epochs, max_fail, train_rows, threads,
                          time_limit_s, sample_period_s)
     return InverseTraining(raw)

@@ -11,6 +11,7 @@ import numpy as np
 
 from ._mre import MreError, MreFileError, _counter_names, _save_run
 from .plotting import _require_pandas, _require_pyplot, _FLOOR_COLOURS, _FLOOR_STYLES
+from ._types import path_arg
 
 
 class DivergedWarning(RuntimeWarning):
@@ -129,7 +130,7 @@ class SimulationResult:
         ``timeseries.csv`` (written by the same Rust code, so the files have the CLI's
         format); the folder is created if needed. :func:`load_result` reads it back."""
         _save_run(
-            directory,
+            path_arg("directory", directory),
             json.dumps(self.summary),
             self.time,
             self.ground_accel,
@@ -261,7 +262,7 @@ def load_result(directory: Union[str, "PathLike[str]"]) -> SimulationResult:
     import csv
     import os
 
-    d = os.fspath(directory)
+    d = path_arg("directory", directory)
     paths = {name: os.path.join(d, name) for name in ("summary.json", "timeseries.csv")}
     for p in paths.values():
         if not os.path.isfile(p):

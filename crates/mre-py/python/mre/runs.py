@@ -22,6 +22,7 @@ from ._mre import (
 )
 from .plotting import _require_pandas, _require_pyplot, _KEY_NAMES, _unit_of
 from .results import DivergedWarning, SimulationResult
+from ._types import iterable_arg
 
 
 RecordLike = Union[None, str, "PathLike[str]", Record]
@@ -80,7 +81,9 @@ def simulate(
             the same safety clamp (its current is limited to ``[0, I_safe(x1)]``, a
             non-finite one gives 0 A and counts as a fallback), counters, divergence stop and
             summary; it is named by its ``name`` attribute, else its class name. An exception
-            it raises stops the run and is raised here.
+            it raises (or Ctrl-C) stops the run at that step and is raised here, with a note
+            naming the time and control step; a result that is not a number is a
+            ``TypeError``.
         scale: factor on the record's accelerations (–); default the configuration's (1.0).
         duration: seconds to simulate; default the whole record.
         config: a TOML file path or a dict of the same layout
@@ -92,7 +95,9 @@ def simulate(
             goes to the controller's settings table (e.g. ``current_a=1.0`` A for ``passive``).
 
     The integration runs in Rust with the GIL released. Raises :class:`MreError` for bad input
-    (unknown controller or setting, bad numbers) and :class:`MreFileError` for unreadable files.
+    (unknown controller or setting, bad numbers), ``TypeError`` naming the argument or setting
+    for a value of the wrong type (``dt="fast"``), and :class:`MreFileError` for unreadable
+    files.
     """
     config = _with_objects(config, structure, isolator)
     if isinstance(controller, str):
@@ -231,7 +236,8 @@ def _variants(controllers: VariantsLike) -> Optional[List[Tuple[str, str, Option
             rest = {k: v for k, v in spec.items() if k != "controller"}
             out.append((label, spec["controller"], rest or None))
     else:
-        for name in controllers:
+        for name in iterable_arg("controllers", controllers,
+                                 "a list of names or a dict of labelled variants"):
             if not isinstance(name, str):
                 raise TypeError(f"compare: controller names must be str, got {name!r}")
             out.append((name, name, None))

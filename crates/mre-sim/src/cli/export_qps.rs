@@ -28,15 +28,31 @@ pub fn run(args: &ExportQpsArgs) -> anyhow::Result<()> {
     let cfg = args.scenario.config()?;
     let horizon = args.horizon.unwrap_or(cfg.controllers.mpc.horizon);
     let sc = Scenario::new(cfg)?;
-    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    // The parent folder is made (and removed again if the export fails), then the file is
+    // written under a temporary name and renamed once complete: a refused export (a horizon
+    // that is not supported, …) leaves neither an empty file nor a folder (issue 21, class 11).
+    let _dir = match args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        Some(dir) => Some(super::prepare_out_dir(dir)?),
+        None => None,
+    };
+    let mut result = None;
+    let written = crate::atomic::write_with(&args.out, |tmp| {
+        let mut w = BufWriter::new(std::fs::File::create(tmp)?);
+        let r = crate::export::export_qps(&sc, horizon, &mut w);
+        let failed = r.is_err();
+        result = Some(r);
+        if failed {
+            return Err(std::io::Error::other("export refused"));
+        }
+        std::io::Write::flush(&mut w)
+    });
+    if let Some(Err(e)) = result {
+        return Err(e.into());
     }
-    let file = std::fs::File::create(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let mut w = BufWriter::new(file);
-    let stats = crate::export::export_qps(&sc, horizon, &mut w)?;
-    std::io::Write::flush(&mut w)
-        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    written.with_context(|| format!("cannot write {}", args.out.display()))?;
+    let stats = result
+        .and_then(Result::ok)
+        .context("the QP export did not run")?;
     outln!(
         "wrote {} QPs (N = {horizon}) to {}; {} steps skipped; max |u0 clarabel − u0 fixed| = {:.3e} N",
         stats.lines,

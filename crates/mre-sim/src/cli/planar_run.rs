@@ -33,6 +33,11 @@ pub fn run(
     out: Option<PathBuf>,
 ) -> anyhow::Result<()> {
     let currents = match controller {
+        FIXED_BASE if current.is_some() => anyhow::bail!(
+            "--current sets the pad currents of `--planar --controller passive`; the fixed base \
+             has no pads, so --current would be ignored (drop --current, or use --controller \
+             passive)"
+        ),
         FIXED_BASE => None,
         mre_control::baselines::PASSIVE => Some(pad_currents(current)?),
         other => anyhow::bail!(

@@ -45,7 +45,7 @@ pub fn run(args: &RobustArgs) -> anyhow::Result<()> {
         .batch
         .run(|progress| robust::run_robust(&cfg, &spec, progress))?;
     let (res, wall) = (ran.result, ran.wall_s);
-    robust::write_outputs(&args.out, &res, &spec, &cfg.robust)?;
+    robust::write_outputs(&args.out, &res, &spec, &cfg)?;
     crate::provenance::write_settings(&args.out, &cfg, "robust")?;
     let mut files = vec![
         "robust.csv".to_string(),

@@ -55,7 +55,7 @@ pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
         .batch
         .run(|progress| suite::run_suite(&cfg, &spec, progress))?;
     let (res, wall) = (ran.result, ran.wall_s);
-    suite::write_outputs(&args.out, &res, &spec.levels_g)?;
+    suite::write_outputs(&args.out, &res, &spec.levels_g, &cfg)?;
     crate::provenance::write_settings(&args.out, &cfg, "suite")?;
     let mut files = vec!["suite.csv".to_string(), "summary.md".to_string()];
     if !args.no_plots {

@@ -401,7 +401,7 @@ pub fn render(page: &Page) -> String {
 
 /// Writes `page` to `path` (usually `<out>/report.html`): the function every job calls.
 pub fn write_report(path: &Path, page: &Page) -> Result<()> {
-    std::fs::write(path, render(page)).map_err(|e| Error::write(path, e))
+    crate::atomic::write_text(path, &render(page))
 }
 
 #[cfg(test)]
