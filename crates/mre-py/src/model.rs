@@ -365,7 +365,8 @@ impl PyStructure {
         rows_matrix(py, rows)
     }
 
-    /// Stiffness matrix (N/m), n × n, for `base` = "fixed" or "isolated" (storey 1 removed).
+    /// Stiffness matrix (N/m), n × n, for `base` = "fixed" (default) or "isolated" (storey 1
+    /// removed).
     #[pyo3(signature = (base = None))]
     fn stiffness_matrix<'py>(
         &self,
@@ -378,7 +379,7 @@ impl PyStructure {
         rows_matrix(py, rows)
     }
 
-    /// Damping matrix (N·s/m), n × n, for `base` = "fixed" or "isolated".
+    /// Damping matrix (N·s/m), n × n, for `base` = "fixed" (default) or "isolated".
     #[pyo3(signature = (base = None))]
     fn damping_matrix<'py>(
         &self,

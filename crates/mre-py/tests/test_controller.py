@@ -82,7 +82,8 @@ def test_non_finite_measurement_gives_the_safe_command():
 def test_bad_controller_input():
     with pytest.raises(ValueError, match="6 entries"):
         mre.Controller("passive").step([0.0] * 5, 0.0)
-    with pytest.raises(ValueError, match="6 numbers"):
+    # A str is the wrong type (issue 21, class 13): a TypeError naming `state`.
+    with pytest.raises(TypeError, match="state must be 6 numbers"):
         mre.Controller("passive").step("abc", 0.0)
     with pytest.raises(ValueError, match="plant, not a controller"):
         mre.Controller("fixed-base")
