@@ -389,6 +389,7 @@ impl PlanarScenario {
 
     /// A scenario on a pair given as data.
     pub fn with_pair(config: Config, plan: Plan<f64>, ground: GroundPair) -> Result<Self> {
+        crate::planar_refusals::check(&config)?;
         let scale = config
             .record
             .scale_factor(|target| Ok(ground.factor_for_pga(target)?))?;
