@@ -103,12 +103,8 @@ pub fn shaped_by_markdown(cfg: &Config) -> String {
 mod tests {
     use super::*;
 
-    #[test]
-    fn the_summary_section_names_what_differs_and_says_what_the_defaults_mean() {
-        let plain = shaped_by_markdown(&Config::default());
-        assert!(plain.contains("- `[sensors]`: ideal sensors"), "{plain}");
-        assert!(plain.contains("- `[faults]`: none"), "{plain}");
-        assert!(plain.contains(SETTINGS_FILE), "{plain}");
+    /// A configuration with every kind of shaping section set: plant, sensors, a fault, a coil lag.
+    fn shaping_config() -> Config {
         let mut cfg = Config::from_toml_named(
             "[plant.structure]\nmasses = [40.0, 40.0, 40.0]\n[sensors]\nnoise_x_m = 1e-4\n\
              [[faults]]\nkind = \"coil-open\"\nt_s = 5.0\n",
@@ -116,6 +112,16 @@ mod tests {
         )
         .unwrap();
         cfg.coil.tau_s = 0.03;
+        cfg
+    }
+
+    #[test]
+    fn the_summary_section_names_what_differs_and_says_what_the_defaults_mean() {
+        let plain = shaped_by_markdown(&Config::default());
+        assert!(plain.contains("- `[sensors]`: ideal sensors"), "{plain}");
+        assert!(plain.contains("- `[faults]`: none"), "{plain}");
+        assert!(plain.contains(SETTINGS_FILE), "{plain}");
+        let cfg = shaping_config();
         let md = shaped_by_markdown(&cfg);
         assert!(
             md.contains("`plant.structure.masses = [40.0, 40.0, 40.0]`"),
@@ -132,13 +138,7 @@ mod tests {
 
     #[test]
     fn the_settings_read_back_as_the_same_configuration() {
-        let mut cfg = Config::from_toml_named(
-            "[plant.structure]\nmasses = [40.0, 40.0, 40.0]\n[sensors]\nnoise_x_m = 1e-4\n\
-             [[faults]]\nkind = \"coil-open\"\nt_s = 5.0\n",
-            "t.toml",
-        )
-        .unwrap();
-        cfg.coil.tau_s = 0.03;
+        let cfg = shaping_config();
         let text = settings_toml(&cfg, "suite").unwrap();
         let back = Config::from_toml_named(&text, "settings.toml").unwrap();
         assert_eq!(back, cfg);

@@ -171,6 +171,7 @@ pub const SUPPORTED_HORIZONS: [usize; 5] = [5, 10, 20, 30, 50];
 
 /// What is wrong with an MPC's settings or setup.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum MpcError {
     /// A setting that must be strictly positive and finite is not.
     NotPositive {

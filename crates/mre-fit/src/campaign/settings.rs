@@ -142,6 +142,7 @@ impl CampaignSettings {
 
 /// Why a campaign cannot be generated.
 #[derive(Debug, thiserror::Error, PartialEq)]
+#[non_exhaustive]
 pub enum CampaignError {
     /// A setting is out of its range.
     #[error("campaign setting `{name}` = {value}: {why}")]

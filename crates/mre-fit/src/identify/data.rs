@@ -55,6 +55,7 @@ pub struct Prepared {
 
 /// Why data cannot be prepared.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum PrepareError {
     /// Velocity estimation failed for a test.
     #[error("test `{test}`: velocity estimation")]

@@ -87,6 +87,7 @@ impl GaSettings {
 
 /// Why the GA cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum GaError {
     /// A setting is out of range.
     #[error(transparent)]

@@ -36,6 +36,7 @@ pub enum BoundState {
 
 /// Why a box-constrained quadratic programme could not be solved.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum BoxQpError {
     /// The Hessian restricted to the free variables is not positive definite.
     #[error("the Hessian is not positive definite on the free variables")]
@@ -248,6 +249,7 @@ pub fn box_qp<const N: usize>(
 
 /// Why the linear fit failed.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum LinearError {
     /// A regressor column is zero or the columns are linearly dependent to rounding: the data
     /// do not determine that parameter (e.g. no test at a non-zero current).

@@ -54,6 +54,7 @@ impl Default for LmSettings {
 /// Why LM stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum LmStatus {
     /// The step became negligible.
     SmallStep,
@@ -84,6 +85,7 @@ pub struct LmResult<const N: usize> {
 
 /// Why LM cannot run.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum LmError {
     /// A parameter scale is not positive and finite.
     #[error("LM scale {index} = {value}: must be positive and finite")]

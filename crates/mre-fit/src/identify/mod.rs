@@ -133,6 +133,7 @@ impl Default for Bounds {
 
 /// What is wrong with a bounds table. Lines and columns are 1-based.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum BoundsError {
     /// Not TOML of `name = [lo, hi]` entries.
     #[error("line {line}, column {column}: {msg} (expected `name = [lo, hi]`)")]
@@ -178,6 +179,7 @@ pub enum BoundsError {
 
 /// A bounds file that cannot be read.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum BoundsFileError {
     /// The file cannot be read.
     #[error("cannot read {path}")]
@@ -428,6 +430,7 @@ pub struct Identification {
 
 /// Why identification failed.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum IdentifyError {
     /// Preparing the data failed.
     #[error(transparent)]

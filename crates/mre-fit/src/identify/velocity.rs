@@ -36,6 +36,7 @@ impl Default for VelocityOptions {
 
 /// Why a velocity cannot be estimated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum VelocityError {
     /// Too few samples for the polynomial.
     #[error("{samples} samples are too few to estimate velocity with a degree-{degree} fit")]

@@ -46,6 +46,7 @@ use mre_control::nn::NnError;
 /// Why training could not run. Messages name the file and line where the data came from a
 /// file; an underlying error is the `source`, not repeated in the message.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum TrainError {
     /// The data file cannot be read or parsed (file, line, column).
     #[error(transparent)]

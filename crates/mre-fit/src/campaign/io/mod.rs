@@ -15,6 +15,7 @@ pub mod write;
 /// Convention: the message names the file (and the line where there is one); an underlying
 /// error (I/O, JSON) is the [`source`](std::error::Error::source), not repeated in the message.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum DataError {
     /// The file could not be opened, read or written.
     #[error("{path}")]
