@@ -4,6 +4,16 @@
 use crate::report::Summary;
 use crate::sim::Trace;
 
+/// Step of the constant-current sweep that finds the best passive setting (A).
+pub const SWEEP_STEP_A: f64 = 0.25;
+
+/// The constant currents of the sweep, 0 to `i_max` in [`SWEEP_STEP_A`] steps (A).
+pub fn sweep_currents(i_max: f64) -> Vec<f64> {
+    (0..=((i_max / SWEEP_STEP_A + 1e-9).floor() as usize))
+        .map(|k| k as f64 * SWEEP_STEP_A)
+        .collect()
+}
+
 /// The evaluation indices of one run (SI units).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Indices {

@@ -419,3 +419,68 @@ pub fn fault_reports(faults: &[FaultConfig], trace: &Trace) -> Vec<FaultReport> 
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // The writer here, its one reader in `timeseries` (the dependency runs report -> timeseries).
+    #[test]
+    fn what_the_writer_writes_reads_back() {
+        let n = 2;
+        let steps = 7;
+        let v = |k: usize, s: f64| (k as f64 + 1.0) * s / 3.0;
+        let trace = crate::sim::Trace {
+            floors: n,
+            t: (0..steps).map(|k| k as f64 * 1e-3).collect(),
+            ag: (0..steps).map(|k| v(k, -9.81)).collect(),
+            x: (0..steps * n).map(|k| v(k, 1e-3)).collect(),
+            v: (0..steps * n).map(|k| v(k, -0.2)).collect(),
+            a: (0..steps * n).map(|k| v(k, 1e-300)).collect(),
+            current: (0..steps)
+                .map(|k| (k % 3 != 0).then(|| v(k, 6.0)))
+                .collect(),
+            f_desired: (0..steps)
+                .map(|k| (k % 2 == 0).then(|| v(k, -400.0)))
+                .collect(),
+            f_isolator: (0..steps).map(|k| Some(v(k, 123.456))).collect(),
+        };
+        let out = crate::sim::RunOutput {
+            trace: trace.clone(),
+            counters: Default::default(),
+            diverged_at_s: None,
+            wall_time_s: 0.0,
+        };
+        let dir = std::env::temp_dir().join(format!("mre-timeseries-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("timeseries.csv");
+        write_timeseries(&path, &out).unwrap();
+        let back = crate::timeseries::read_timeseries(&path, n).unwrap();
+        let other = crate::timeseries::read_timeseries(&path, 1)
+            .unwrap_err()
+            .to_string();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(
+            other.contains("line 1: header") && other.contains("1-floor layout"),
+            "{other}"
+        );
+        // Times are written with 6 decimals (multiples of dt); everything else exactly.
+        for (a, b) in trace.t.iter().zip(&back.t) {
+            assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+        }
+        let rest = |t: &crate::sim::Trace| {
+            (
+                t.floors,
+                t.ag.clone(),
+                t.x.clone(),
+                t.v.clone(),
+                t.a.clone(),
+            )
+        };
+        assert_eq!(rest(&back), rest(&trace));
+        assert_eq!(
+            (&back.current, &back.f_desired, &back.f_isolator),
+            (&trace.current, &trace.f_desired, &trace.f_isolator)
+        );
+    }
+}

@@ -21,8 +21,8 @@ use crate::indices::{
 use crate::report::Summary;
 use crate::scenario::Scenario;
 
-/// Step of the constant-current sweep that finds the best passive setting (A).
-pub const SWEEP_STEP_A: f64 = 0.25;
+// The sweep grid lives with the indices (shared by suite, robust, tune and the bound).
+pub use crate::indices::{sweep_currents, SWEEP_STEP_A};
 /// Default intensities: target peak ground accelerations (g).
 pub const DEFAULT_LEVELS_G: [f64; 3] = [0.1, 0.2, 0.3];
 
@@ -208,13 +208,6 @@ pub fn cases(base: &Config, records: &[String], levels: &[f64]) -> Result<Vec<Ca
         }
     }
     Ok(out)
-}
-
-/// The constant currents of the sweep, 0 to `i_max` in [`SWEEP_STEP_A`] steps (A).
-pub fn sweep_currents(i_max: f64) -> Vec<f64> {
-    (0..=((i_max / SWEEP_STEP_A + 1e-9).floor() as usize))
-        .map(|k| k as f64 * SWEEP_STEP_A)
-        .collect()
 }
 
 /// The best constant current of a sweep, given the indices of its runs in sweep order: the
@@ -664,15 +657,20 @@ pub fn summary_markdown(res: &SuiteResult, levels: &[f64]) -> String {
     s
 }
 
-/// Writes `suite.csv` and `summary.md` (which ends with what shaped the runs, from `cfg`)
-/// into `dir`.
-pub fn write_outputs(dir: &Path, res: &SuiteResult, levels: &[f64], cfg: &Config) -> Result<()> {
+/// Writes `suite.csv` and `summary.md` into `dir`. `summary.md` is the suite's tables, then
+/// `extra_md` (the caller's sections, e.g. the bound's gap-closed table; may be empty), then
+/// what shaped the runs (from `cfg`).
+pub fn write_outputs(
+    dir: &Path,
+    res: &SuiteResult,
+    levels: &[f64],
+    cfg: &Config,
+    extra_md: &str,
+) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
     // Whole files or none (issue 21, class 11).
     crate::atomic::write_text(&dir.join("suite.csv"), &csv_text(res))?;
-    let md = summary_markdown(res, levels)
-        + &crate::suite_bound::gap_markdown(res, levels)
-        + &crate::provenance::shaped_by_markdown(cfg);
+    let md = summary_markdown(res, levels) + extra_md + &crate::provenance::shaped_by_markdown(cfg);
     crate::atomic::write_text(&dir.join("summary.md"), &md)?;
     Ok(())
 }

@@ -278,7 +278,7 @@ pub fn constant_sweep<const N: usize>(
 ) -> Result<(ConstantBest, ConstantBest, Vec<ConstantBest>)> {
     let mut tr = Trajectory::default();
     let mut all = Vec::new();
-    for i in crate::suite::sweep_currents(plan.i_max()) {
+    for i in crate::indices::sweep_currents(plan.i_max()) {
         plan.simulate(&vec![i; plan.periods()], &mut tr);
         if tr.diverged_at_s.is_none() {
             let (j1, j2) = true_indices(&tr.accel, N);

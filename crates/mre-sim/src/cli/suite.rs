@@ -62,7 +62,8 @@ pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
     let mut res = res;
     let n_runs = res.rows.len();
     let bound_note = super::suite_bound::run(bound, &args.batch, &cfg, &spec, &mut res)?;
-    suite::write_outputs(&args.out, &res, &spec.levels_g, &cfg)?;
+    let gap_md = crate::suite_bound::gap_markdown(&res, &spec.levels_g);
+    suite::write_outputs(&args.out, &res, &spec.levels_g, &cfg, &gap_md)?;
     crate::provenance::write_settings(&args.out, &cfg, "suite")?;
     let mut files = vec!["suite.csv".to_string(), "summary.md".to_string()];
     if !args.no_plots {
