@@ -4,18 +4,10 @@
 //! the bundled text), or as a re-saved copy (other line ends or number formatting, but the
 //! same time step and samples once parsed).
 
-use sha2::{Digest, Sha256};
-
 use crate::catalogue::{Bundled, RecordSet, BUNDLED};
 use crate::record::GroundMotion;
 
-/// The sha256 of `bytes` as lower-case hex.
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
-}
+pub use crate::provenance::sha256_hex;
 
 fn held_out() -> impl Iterator<Item = &'static Bundled> {
     BUNDLED.iter().filter(|b| b.set == RecordSet::HeldOut)

@@ -8,6 +8,27 @@ use std::path::Path;
 use crate::config::Config;
 use crate::error::{Error, Result};
 
+/// The crate's version (`Cargo.toml`).
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The git commit this binary was built from (`build.rs`; `-dirty` with uncommitted changes),
+/// or a note when it was not built from a git checkout.
+pub fn git_commit() -> &'static str {
+    option_env!("MRE_GIT_COMMIT").unwrap_or("unknown (not built from a git checkout)")
+}
+
+/// The sha256 of `bytes`, as lower-case hex (record checksums, cache keys).
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::{Digest, Sha256};
+    use std::fmt::Write as _;
+    let d = Sha256::digest(bytes);
+    let mut s = String::with_capacity(64);
+    for b in d {
+        let _ = write!(s, "{b:02x}");
+    }
+    s
+}
+
 /// The name of the file written into a batch's output folder.
 pub const SETTINGS_FILE: &str = "settings.toml";
 

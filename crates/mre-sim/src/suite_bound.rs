@@ -64,8 +64,8 @@ fn cache_key(case: &Case, settings: &BoundSettings) -> Result<String> {
     let mut bytes = Vec::with_capacity(sc.record().accel.len() * 8 + 1024);
     bytes.extend_from_slice(b"mre-sim bound cache v1\n");
     for part in [
-        crate::html::VERSION,
-        crate::html::git_commit(),
+        crate::provenance::VERSION,
+        crate::provenance::git_commit(),
         &format!("{settings:?}"),
         &cfg,
     ] {
@@ -78,7 +78,7 @@ fn cache_key(case: &Case, settings: &BoundSettings) -> Result<String> {
     for a in &sc.record().accel {
         bytes.extend_from_slice(&a.to_le_bytes());
     }
-    Ok(crate::html::sha256_hex(&bytes))
+    Ok(crate::provenance::sha256_hex(&bytes))
 }
 
 fn to_json(b: &BoundRun) -> serde_json::Value {

@@ -3,29 +3,11 @@
 
 use std::fmt::Write as _;
 
-use sha2::{Digest, Sha256};
-
 use super::escape;
 use crate::config::Config;
 
-/// The crate's version (`Cargo.toml`).
-pub const VERSION: &str = env!("CARGO_PKG_VERSION");
-
-/// The git commit this binary was built from (`build.rs`; `-dirty` with uncommitted changes),
-/// or a note when it was not built from a git checkout.
-pub fn git_commit() -> &'static str {
-    option_env!("MRE_GIT_COMMIT").unwrap_or("unknown (not built from a git checkout)")
-}
-
-/// The sha256 of `bytes`, as lower-case hex.
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    let d = Sha256::digest(bytes);
-    let mut s = String::with_capacity(64);
-    for b in d {
-        let _ = write!(s, "{b:02x}");
-    }
-    s
-}
+// The build identity and the hash live with the batch provenance (no `plots` feature needed).
+pub use crate::provenance::{git_commit, sha256_hex, VERSION};
 
 /// Where one record came from.
 #[derive(Debug, Clone, PartialEq)]
