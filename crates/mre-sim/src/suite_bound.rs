@@ -64,8 +64,8 @@ fn cache_key(case: &Case, settings: &BoundSettings) -> Result<String> {
     let mut bytes = Vec::with_capacity(sc.record().accel.len() * 8 + 1024);
     bytes.extend_from_slice(b"mre-sim bound cache v1\n");
     for part in [
-        crate::html::VERSION,
-        crate::html::git_commit(),
+        env!("CARGO_PKG_VERSION"),
+        option_env!("MRE_GIT_COMMIT").unwrap_or("unknown (not built from a git checkout)"),
         &format!("{settings:?}"),
         &cfg,
     ] {
@@ -78,7 +78,13 @@ fn cache_key(case: &Case, settings: &BoundSettings) -> Result<String> {
     for a in &sc.record().accel {
         bytes.extend_from_slice(&a.to_le_bytes());
     }
-    Ok(crate::html::sha256_hex(&bytes))
+    // Written here, not taken from `crate::html`: that module needs the `plots` feature,
+    // which the Python module builds without.
+    use sha2::{Digest, Sha256};
+    Ok(Sha256::digest(&bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect())
 }
 
 fn to_json(b: &BoundRun) -> serde_json::Value {
