@@ -20,7 +20,8 @@
 //! - [`train`]: training the neural-network inverse model;
 //! - [`args`]: Python arguments to Rust values (a TypeError naming the argument);
 //! - [`interrupt`]: long calls that Ctrl-C stops;
-//! - [`batch`]: batches of runs for `mre.sweep`, and the run-folder writer.
+//! - [`batch`]: batches of runs for `mre.sweep`, and the run-folder writer;
+//! - [`bound`]: the physical limit, the clairvoyant current schedule (`_bound`), GIL released.
 #![forbid(unsafe_code)]
 
 use pyo3::prelude::*;
@@ -28,6 +29,7 @@ use pyo3::prelude::*;
 pub mod args;
 pub mod arrays;
 pub mod batch;
+pub mod bound;
 pub mod config;
 pub mod controller;
 pub mod errors;
@@ -74,5 +76,6 @@ fn _mre(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::index_columns, m)?)?;
     m.add_function(wrap_pyfunction!(batch::save_run, m)?)?;
     m.add_function(wrap_pyfunction!(timeseries::read_timeseries_raw, m)?)?;
+    m.add_function(wrap_pyfunction!(bound::bound_raw, m)?)?;
     Ok(())
 }

@@ -23,6 +23,7 @@ Table of contents (each a module of this package):
 
 - :mod:`mre.runs`: :func:`simulate`, :func:`compare`, :func:`main_comparison`, :class:`Comparison`;
 - :mod:`mre.results`: :class:`SimulationResult`, :func:`load_result`, :class:`DivergedWarning`;
+- :mod:`mre._bound`: :func:`bound` (the physical limit: the clairvoyant current schedule), :class:`Schedule`;
 - :mod:`mre._sweep`: :func:`sweep` (many runs in parallel) and :func:`index_definitions`;
 - :mod:`mre.fitting`: :func:`campaign`, :func:`identify`, :func:`train_inverse` and their defaults;
 - :mod:`mre.plotting`: the optional pandas / matplotlib imports and the figure labels;
@@ -50,6 +51,7 @@ from ._mre import (
     load_record,
 )
 from ._cli import main
+from ._bound import Schedule, bound
 from ._sweep import index_definitions, sweep
 from .fitting import (
     Identification,
@@ -93,7 +95,7 @@ __all__ = [
     "train_defaults",
     "train_inverse",
 ]
-__all__ += ["index_definitions", "main_comparison"]
+__all__ += ["index_definitions", "main_comparison", "bound", "Schedule"]
 
 
 def __dir__() -> List[str]:

@@ -179,6 +179,19 @@ def _simulate(
     config: _ConfigLike = None,
     settings: Optional[Dict[str, Any]] = None,
 ) -> Dict[str, Any]: ...
+def _bound(
+    record: Any = None,
+    objective: Optional[str] = None,
+    scale: Optional[float] = None,
+    duration: Optional[float] = None,
+    config: _ConfigLike = None,
+    settings: Optional[Dict[str, Any]] = None,
+    weights: Optional[Sequence[float]] = None,
+    rate_penalty: Optional[float] = None,
+    max_time_s: Optional[float] = None,
+    max_iter: Optional[int] = None,
+    starts: Optional[Sequence[str]] = None,
+) -> Dict[str, Any]: ...
 def _record(accel: List[float], dt: float, name: str, source: str) -> Record: ...
 def _controller(name: str, config: str) -> Controller: ...
 def _plant(config: str, base: str) -> Plant: ...

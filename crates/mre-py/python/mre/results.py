@@ -41,6 +41,8 @@ class SimulationResult:
         summary: the ``summary.json`` of the run as a dict (same keys and values as the CLI).
         counters: controller counters (control steps, clamped steps, solver failures, ...).
         diverged_at_s: time (s) the run was stopped for divergence, or None.
+        schedule: for :func:`mre.bound`, the clairvoyant current schedule
+            (:class:`mre.Schedule`: ``t``, ``commanded``, ``applied``, …); None otherwise.
     """
 
     controller: str
@@ -55,6 +57,7 @@ class SimulationResult:
     summary: Dict[str, Any]
     counters: Dict[str, int] = field(default_factory=dict)
     diverged_at_s: Optional[float] = None
+    schedule: Optional[Any] = None
 
     @property
     def n_steps(self) -> int:

@@ -1,0 +1,145 @@
+//! The physical limit from Python (issue 22 §7): `_bound`, the clairvoyant current schedule
+//! of `mre_sim::bound` (DESIGN §12) on one record, computed with the GIL released. It returns
+//! what `_simulate` returns for the schedule replayed by the closed loop, plus the schedule
+//! (commanded and applied, one current per control period) and what the starts reached; the
+//! Python layer (`mre.bound`) wraps it in a `SimulationResult` with `.schedule` set.
+
+use std::time::Duration;
+
+use mre_sim::bound::{self, BoundSettings, SolverSettings, Target, BEST_CONSTANT};
+use numpy::IntoPyArray;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+
+use crate::args::{opt, or, type_error};
+use crate::errors::{value_error, IntoPy};
+use crate::interrupt;
+use crate::simulate::{call_config, result_dict, scenario, RecordArg};
+
+/// The starts argument: `None` (the best constant only) or a list of names.
+fn starts_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(vec![BEST_CONSTANT.to_string()]);
+    };
+    let expected = "a list of start names (str): \"best-constant\" or controller names";
+    if obj.is_instance_of::<PyString>() {
+        return Err(type_error("starts", expected, obj));
+    }
+    obj.extract::<Vec<String>>()
+        .map_err(|_| type_error("starts", expected, obj))
+}
+
+/// The objective of a name and optional weights (`mix` only).
+fn target_of(objective: &str, weights: Option<Vec<f64>>) -> PyResult<Target> {
+    let target = match objective {
+        "j2" => Target::J2,
+        "j1" => Target::J1,
+        "mix" => {
+            let w = weights.clone().unwrap_or_else(|| vec![1.0, 1.0]);
+            if w.len() != 2 {
+                return Err(value_error(format!(
+                    "bound: weights must be two numbers (a, b) of J2 and J1, got {} value(s)",
+                    w.len()
+                )));
+            }
+            Target::Mix { a: w[0], b: w[1] }
+        }
+        o => {
+            return Err(value_error(format!(
+                "bound: objective `{o}` is unknown; expected \"j2\", \"j1\" or \"mix\""
+            )))
+        }
+    };
+    if weights.is_some() && !matches!(target, Target::Mix { .. }) {
+        return Err(value_error(
+            "bound: weights apply to objective=\"mix\" only",
+        ));
+    }
+    Ok(target)
+}
+
+/// The clairvoyant schedule of one record for `objective` (`j2`, `j1` or `mix`), replayed by
+/// the closed loop: the `_simulate` dict plus `schedule_t` (s, start of each period),
+/// `commanded` and `applied` (A, one per period), `ts` (s), `objective`, `best_j1` and
+/// `best_j2` (the constant currents best for each index: `current_a`, `j1`, `j2`), `starts`
+/// (JSON text: what each start reached), `best_start` and `bound_wall_time_s` (s).
+/// `max_time_s` and `max_iter` bound each start and stage of the solver.
+#[pyfunction]
+#[pyo3(name = "_bound", signature = (record = None, objective = None, scale = None, duration = None, config = None, settings = None, weights = None, rate_penalty = None, max_time_s = None, max_iter = None, starts = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn bound_raw<'py>(
+    py: Python<'py>,
+    record: Option<&Bound<'py, PyAny>>,
+    objective: Option<&Bound<'py, PyAny>>,
+    scale: Option<&Bound<'py, PyAny>>,
+    duration: Option<&Bound<'py, PyAny>>,
+    config: Option<&Bound<'py, PyAny>>,
+    settings: Option<&Bound<'py, PyDict>>,
+    weights: Option<&Bound<'py, PyAny>>,
+    rate_penalty: Option<&Bound<'py, PyAny>>,
+    max_time_s: Option<&Bound<'py, PyAny>>,
+    max_iter: Option<&Bound<'py, PyAny>>,
+    starts: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let objective: String = or("objective", objective, "j2".to_string())?;
+    let weights: Option<Vec<f64>> = opt("weights", weights)?;
+    let rate_penalty: f64 = or("rate_penalty", rate_penalty, 0.0)?;
+    let max_time_s: f64 = or("max_time_s", max_time_s, 5.0)?;
+    let max_iter: usize = or("max_iter", max_iter, 200)?;
+    let starts = starts_arg(starts)?;
+    let target = target_of(&objective, weights)?;
+    if !(max_time_s.is_finite() && max_time_s > 0.0) {
+        return Err(value_error(format!(
+            "bound: max_time_s must be a positive number of seconds, got {max_time_s}"
+        )));
+    }
+    let bs = BoundSettings {
+        target,
+        rate_penalty,
+        solver: SolverSettings {
+            max_iter,
+            max_time: Duration::from_secs_f64(max_time_s),
+            ..Default::default()
+        },
+        starts,
+        ..Default::default()
+    };
+    bs.validate().py_err(py)?;
+    // Keyword settings: `[sim]` keys, or settings of the controllers named as starts.
+    let ctl: Vec<&str> = bs
+        .starts
+        .iter()
+        .map(String::as_str)
+        .filter(|s| *s != BEST_CONSTANT)
+        .collect();
+    let rec = RecordArg::from_py(record)?;
+    let cfg = call_config(py, config, scale, duration, settings, &ctl)?;
+    let res = interrupt::run(py, move |cancel| -> mre_sim::Result<_> {
+        let sc = scenario(cfg, rec)?;
+        let stop = cancel.shared();
+        bound::bound(&sc, &bs, Some(&*stop), &mut |_, _| {})
+    })?
+    .py_err(py)?;
+    let label = res.summary.controller.clone();
+    let d = result_dict(py, &label, &res.summary, &res.run)?;
+    let t: Vec<f64> = (0..res.commanded.len())
+        .map(|j| j as f64 * res.ts)
+        .collect();
+    d.set_item("schedule_t", t.into_pyarray(py))?;
+    d.set_item("commanded", res.commanded.clone().into_pyarray(py))?;
+    d.set_item("applied", res.applied.clone().into_pyarray(py))?;
+    d.set_item("ts", res.ts)?;
+    d.set_item("objective", res.target.name())?;
+    for (key, b) in [("best_j1", &res.best_j1), ("best_j2", &res.best_j2)] {
+        let c = PyDict::new(py);
+        c.set_item("current_a", b.current_a)?;
+        c.set_item("j1", b.j1)?;
+        c.set_item("j2", b.j2)?;
+        d.set_item(key, c)?;
+    }
+    let json = serde_json::to_string(&res.starts).map_err(|e| value_error(e.to_string()))?;
+    d.set_item("starts_json", json)?;
+    d.set_item("best_start", res.starts[res.best_start].start.clone())?;
+    d.set_item("bound_wall_time_s", res.wall_time_s)?;
+    Ok(d)
+}
