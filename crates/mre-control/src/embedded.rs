@@ -59,10 +59,15 @@ pub fn mpc_nn_f32_in(slot: &mut MaybeUninit<MpcNnF32>) -> Result<&mut MpcNnF32, 
     // `new`, not `default_network_with` (whose unreachable branch is a panic).
     let nn = NnInverse::<f32>::new(&dw::PARAMS, dw::TRAINING_MIN, dw::TRAINING_MAX, iso)
         .map_err(SetupError::Nn)?;
-    // The host's `mpc-nn` defaults (registry): energy rule on, stroke guard as configured.
+    // The host's `mpc-nn` defaults (registry): energy rule on, stroke guard as configured,
+    // the current floor before hardening of the default MPC settings.
     let c = TwoStage::new("mpc-nn", mpc, nn, btu)
         .with_force_tolerance(crate::two_stage::DEFAULT_FORCE_TOLERANCE_N as f32)
-        .with_stroke_guard(crate::two_stage::DEFAULT_STROKE_GUARD_M as f32);
+        .with_stroke_guard(crate::two_stage::DEFAULT_STROKE_GUARD_M as f32)
+        .with_current_floor(
+            crate::mpc::MpcSettings::default().current_floor_stroke_m as f32,
+            crate::mpc::MpcSettings::default().current_floor_share as f32,
+        );
     // Behind the stroke fail-safe of the isolator's limits, as every host controller.
     Ok(slot.write(FailSafe::new(c, &iso)))
 }

@@ -336,7 +336,8 @@ fn build_law<const F: usize, const S: usize>(
         return Ok(AnyController::MpcAnalytic(
             TwoStage::new(MPC_ANALYTIC, mpc, inv, btu)
                 .with_force_tolerance(tol)
-                .with_stroke_guard(guard),
+                .with_stroke_guard(guard)
+                .with_current_floor(ms.current_floor_stroke_m, ms.current_floor_share),
         ));
     }
     let nn = match &cfg.nn.weights {
@@ -348,7 +349,8 @@ fn build_law<const F: usize, const S: usize>(
     Ok(AnyController::MpcNn(
         TwoStage::new(MPC_NN, mpc, nn, btu)
             .with_force_tolerance(tol)
-            .with_stroke_guard(guard),
+            .with_stroke_guard(guard)
+            .with_current_floor(ms.current_floor_stroke_m, ms.current_floor_share),
     ))
 }
 

@@ -58,6 +58,8 @@ pub struct TwoStage<P, I, T> {
     btu: Btu<T>,
     tol: T,
     stroke_guard: T,
+    floor_stroke: T,
+    floor_share: T,
 }
 
 impl<P, I, T: Real> TwoStage<P, I, T> {
@@ -76,7 +78,29 @@ impl<P, I, T: Real> TwoStage<P, I, T> {
             btu,
             tol: T::zero(),
             stroke_guard: c::<T>(f64::INFINITY),
+            floor_stroke: c::<T>(f64::INFINITY),
+            floor_share: T::zero(),
         }
+    }
+
+    /// The same controller with a current floor before hardening: once |x| exceeds `stroke`
+    /// (m), the current is never below `share·I_safe(x)` (`share` in 0..=1). The device's
+    /// cubic term α(I) is largest at 0 A and vanishes near 3.5 A (DESIGN §2), so a low current
+    /// at a large stroke makes a force far beyond what the primary law's linear model
+    /// planned (DESIGN §13, El Centro ×1.0 at 2.58 s); the floor keeps the device near the
+    /// current where its force is close to linear. It acts after the stroke guard and the
+    /// energy rule (it wins over both) and below the safety clamp (never above `I_safe`).
+    /// Infinite, negative or NaN `stroke`, or `share` ≤ 0 or NaN: off (the default).
+    #[inline]
+    pub fn with_current_floor(mut self, stroke: T, share: T) -> Self {
+        if stroke.is_finite() && stroke >= T::zero() && share > T::zero() {
+            self.floor_stroke = stroke;
+            self.floor_share = share.min(T::one());
+        } else {
+            self.floor_stroke = c::<T>(f64::INFINITY);
+            self.floor_share = T::zero();
+        }
+        self
     }
 
     /// The same controller with a stroke guard starting at `stroke` (m): while the stroke grows
@@ -148,11 +172,17 @@ where
                 diag.stroke_guard = true;
             }
         }
-        let current = if self.tol > T::zero() {
+        let mut current = if self.tol > T::zero() {
             iso.lowest_current_within(x, v, wanted_mre, self.tol, clamped)
         } else {
             clamped
         };
+        if x.abs() > self.floor_stroke {
+            let floor = self.floor_share * i_safe;
+            // Not a diagnostics flag of its own (the counters schema is shared); the current
+            // time series shows it.
+            current = current.max(floor);
+        }
         diag.inverse_out_of_range = out.out_of_range;
         diag.inverse_handed_off = out.handed_off;
         diag.inverse_not_finite = out.non_finite;
@@ -312,5 +342,42 @@ mod tests {
             assert!(!cmd.diag.stroke_guard);
             assert_eq!(cmd.current, free(x, v));
         }
+    }
+
+    #[test]
+    fn the_current_floor_holds_the_safe_current_beyond_its_stroke_only() {
+        let (iso, btu) = parts();
+        let x0 = 5e-3;
+        // An idle law: without the floor the energy rule drops the current to 0 A.
+        let mk = |share: f64| {
+            TwoStage::new("t", Constant(0.0), Fixed(0.0, iso), btu)
+                .with_force_tolerance(DEFAULT_FORCE_TOLERANCE_N)
+                .with_stroke_guard(DEFAULT_STROKE_GUARD_M)
+                .with_current_floor(x0, share)
+        };
+        for (x, v) in [
+            (6e-3, -0.1),
+            (-7e-3, 0.1),
+            (1.5 * DEFAULT_STROKE_GUARD_M, 0.2),
+        ] {
+            for share in [0.5, 1.0] {
+                let cmd = Controller::<f64, 1>::step(&mut mk(share), &at(x, v));
+                // At least share·I_safe(x), never above I_safe(x); over the stroke guard's cap.
+                let want = share * iso.safe_current(x);
+                assert!((cmd.current - want).abs() < 1e-12, "x={x} share={share}");
+            }
+        }
+        // Inside the stroke, or with the floor off (share 0, NaN stroke): the 0 A stands.
+        for c in [mk(1.0), mk(0.0), mk(1.0).with_current_floor(f64::NAN, 1.0)] {
+            let mut c = c;
+            let at_x = if c.floor_share > 0.0 { 4e-3 } else { 6e-3 };
+            assert_eq!(
+                Controller::<f64, 1>::step(&mut c, &at(at_x, 0.1)).current,
+                0.0
+            );
+        }
+        // A share above 1 is taken as 1 (the floor never passes the safety clamp).
+        let cmd = Controller::<f64, 1>::step(&mut mk(3.0), &at(6e-3, 0.0));
+        assert!((cmd.current - iso.safe_current(6e-3)).abs() < 1e-12);
     }
 }

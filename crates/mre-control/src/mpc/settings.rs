@@ -134,6 +134,19 @@ pub struct MpcSettings {
     /// this QP family (`clarabel_backend::tuned_settings`: about 2× faster, objective gaps
     /// near 1e-4 relative late in the El Centro record).
     pub clarabel_tuned: bool,
+    /// Current floor before hardening, for the two-stage controllers `mpc-nn` and
+    /// `mpc-analytic` (A/A, 0..=1): once |x| exceeds `current_floor_stroke_m`, the current is
+    /// never below this share of `I_safe(x)` (`TwoStage::with_current_floor`; it wins over the
+    /// stroke guard and the energy rule, never over the safety clamp). The device hardens with
+    /// the cube of the stroke, the more the lower the current (DESIGN §2, §13), which this
+    /// MPC's linear model cannot see. Default 1 (beyond the stroke, the safe current itself):
+    /// chosen on the tuning records only (`mre-sim suite --set tuning`, shares 0.6–1 × strokes
+    /// 3–8 mm, lowest sum of the J1 and J2 median ratios over 0.1–0.3 g: 6.093 against 6.126
+    /// without it; README "Tuning"). 0 turns it off. Not used by the MPC's QP itself.
+    pub current_floor_share: f64,
+    /// Stroke (m) beyond which `current_floor_share` applies; finite and ≥ 0. Default 5 mm
+    /// (chosen with the share; the edge of the identification envelope, DESIGN §2).
+    pub current_floor_stroke_m: f64,
 }
 
 impl Default for MpcSettings {
@@ -162,6 +175,8 @@ impl Default for MpcSettings {
             clarabel_max_iter: 200,
             clarabel_tol: 1e-8,
             clarabel_tuned: false,
+            current_floor_share: 1.0,
+            current_floor_stroke_m: 5e-3,
         }
     }
 }
@@ -181,6 +196,13 @@ pub enum MpcError {
     },
     /// A setting that must be non-negative and finite is not.
     Negative {
+        /// The setting's name and unit.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A share that must lie in 0..=1 is above 1.
+    AboveOne {
         /// The setting's name and unit.
         what: &'static str,
         /// The offending value.
@@ -214,6 +236,9 @@ impl fmt::Display for MpcError {
             }
             MpcError::Negative { what, value } => {
                 write!(f, "mpc setting {what} must be finite and >= 0, got {value}")
+            }
+            MpcError::AboveOne { what, value } => {
+                write!(f, "mpc setting {what} must lie in 0..=1, got {value}")
             }
             MpcError::Horizon { got, expected } => {
                 write!(f, "mpc horizon {got} not supported: expected {expected}")
@@ -293,6 +318,14 @@ impl MpcSettings {
             });
         }
         positive("clarabel_tol (-)", self.clarabel_tol)?;
+        non_negative("current_floor_share (-)", self.current_floor_share)?;
+        if self.current_floor_share > 1.0 {
+            return Err(MpcError::AboveOne {
+                what: "current_floor_share (share of I_safe)",
+                value: self.current_floor_share,
+            });
+        }
+        non_negative("current_floor_stroke_m (m)", self.current_floor_stroke_m)?;
         // The force enters the cost through R, S and the accelerations (D_a ≠ 0); with all
         // three zero the Hessian is singular.
         if self.force_weight == 0.0 && self.rate_weight == 0.0 && self.accel_weight == 0.0 {
@@ -344,6 +377,26 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(bad.validate(), Err(MpcError::NotPositiveDefinite));
+        let bad = MpcSettings {
+            current_floor_share: 1.5,
+            ..Default::default()
+        };
+        match bad.validate() {
+            Err(MpcError::AboveOne { what, value }) => {
+                assert!(what.contains("current_floor_share") && value == 1.5)
+            }
+            other => panic!("{other:?}"),
+        }
+        let bad = MpcSettings {
+            current_floor_stroke_m: -1e-3,
+            ..Default::default()
+        };
+        match bad.validate() {
+            Err(MpcError::Negative { what, .. }) => {
+                assert!(what.contains("current_floor_stroke_m"))
+            }
+            other => panic!("{other:?}"),
+        }
         let odd = MpcSettings {
             horizon: 7,
             ..Default::default()
