@@ -135,11 +135,13 @@ nn-weights-wide:
 
 # ---- Firmware (README "Firmware") -------------------------------------------------------
 # firmware/qemu-m4f is its own workspace (target thumbv7em-none-eabihf, QEMU runner, LTO,
-# panic = abort). `make firmware`: builds the demo and the controller-only firmware, builds
-# both again with the panic handler as an undefined symbol (links only if no panic is
-# reachable), runs them on QEMU mps2-an386, requires the demo's summary and hash to be the
-# committed ones (expected-summary.txt), runs the host twin (same no_std code: the same
-# summary and hash; with std: within the stated tolerance) and checks the budgets.
+# panic = abort). `make firmware`: builds the demo and the controller-only firmware of both
+# controllers (mpc-nn: demo, controller-only; nmpc: nmpc-demo, nmpc-only), builds them again
+# with the panic handler as an undefined symbol (links only if no panic is reachable), runs
+# them on QEMU mps2-an386, requires each demo's summary and hash to be the committed ones
+# (expected-summary.txt, expected-summary-nmpc.txt), runs the host twins (same no_std code:
+# the same summary and hash; mpc-nn with std and nmpc in f64: within the stated tolerances)
+# and checks the budgets (and reports nmpc's issue targets, met or missed).
 FW := firmware/qemu-m4f
 FW_BIN := $(FW)/target/thumbv7em-none-eabihf/release
 FW_OUT := target/firmware
@@ -149,7 +151,8 @@ QEMU := qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -icount sh
 .PHONY: firmware firmware-build firmware-run firmware-host firmware-bless ffi-header ffi-header-check ffi-c
 
 firmware: firmware-build firmware-run firmware-host
-	python3 firmware/check_budgets.py firmware/budgets.toml $(FW_BIN)/demo $(FW_OUT)/demo.out $(FW_BIN)/controller-only $(FW_OUT)/controller.out
+	python3 firmware/check_budgets.py firmware/budgets.toml demo $(FW_BIN)/demo $(FW_OUT)/demo.out controller $(FW_BIN)/controller-only $(FW_OUT)/controller.out \
+	  nmpc_demo $(FW_BIN)/nmpc-demo $(FW_OUT)/nmpc-demo.out nmpc_controller $(FW_BIN)/nmpc-only $(FW_OUT)/nmpc-controller.out
 
 firmware-build:
 	cd $(FW) && $(CARGO) build --release --bins --features no-panic
@@ -163,6 +166,11 @@ firmware-run: firmware-build
 	head -n $$(wc -l < $(FW)/expected-summary.txt) $(FW_OUT)/demo.out | diff -u $(FW)/expected-summary.txt - \
 	  || { echo "!!! the MCU's summary/hash differs from $(FW)/expected-summary.txt (make firmware-bless after a deliberate change)"; exit 1; }
 	@echo "== MCU summary and hash identical to $(FW)/expected-summary.txt"
+	$(QEMU) $(FW_BIN)/nmpc-demo | tee $(FW_OUT)/nmpc-demo.out
+	$(QEMU) $(FW_BIN)/nmpc-only | tee $(FW_OUT)/nmpc-controller.out
+	head -n $$(wc -l < $(FW)/expected-summary-nmpc.txt) $(FW_OUT)/nmpc-demo.out | diff -u $(FW)/expected-summary-nmpc.txt - \
+	  || { echo "!!! the MCU's nmpc summary/hash differs from $(FW)/expected-summary-nmpc.txt (make firmware-bless after a deliberate change)"; exit 1; }
+	@echo "== MCU nmpc summary and hash identical to $(FW)/expected-summary-nmpc.txt"
 
 firmware-host:
 	cd $(FW) && $(CARGO) test --release --target $(HOST_TRIPLE) -- --nocapture
@@ -173,6 +181,9 @@ firmware-bless: firmware-build
 	$(QEMU) $(FW_BIN)/demo > $(FW_OUT)/demo.out
 	head -n 7 $(FW_OUT)/demo.out > $(FW)/expected-summary.txt
 	cat $(FW)/expected-summary.txt
+	$(QEMU) $(FW_BIN)/nmpc-demo > $(FW_OUT)/nmpc-demo.out
+	head -n 7 $(FW_OUT)/nmpc-demo.out > $(FW)/expected-summary-nmpc.txt
+	cat $(FW)/expected-summary-nmpc.txt
 
 # The C API: header generation and its check, the C example on QEMU and the host C test.
 FFI := crates/mre-ffi
@@ -200,6 +211,13 @@ ffi-c:
 	grep -qx "$$(grep '^hash=' $(FW)/expected-summary.txt)" $(FFI_OUT)/qemu_demo.out \
 	  || { echo "!!! the C example's hash differs from the Rust firmware's ($(FW)/expected-summary.txt)"; exit 1; }
 	@echo "== C example on QEMU: same hash as the Rust firmware"
+	arm-none-eabi-gcc $(ARM_CFLAGS) -DMRE_DEMO_NMPC -I$(FFI)/include -I$(FFI_OUT) $(FFI)/examples/c/qemu_demo.c $(FFI)/examples/c/startup.c \
+	  -T $(FFI)/examples/c/mps2-an386.ld -Wl,--gc-sections -Wl,--no-warn-rwx-segments --specs=rdimon.specs \
+	  target/$(THUMB)/release/libmre_ffi.a -lm -o $(FFI_OUT)/qemu_demo_nmpc.elf
+	qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -semihosting-config enable=on,target=native -kernel $(FFI_OUT)/qemu_demo_nmpc.elf | tee $(FFI_OUT)/qemu_demo_nmpc.out
+	grep -qx "$$(grep '^hash=' $(FW)/expected-summary-nmpc.txt)" $(FFI_OUT)/qemu_demo_nmpc.out \
+	  || { echo "!!! the C nmpc example's hash differs from the Rust nmpc firmware's ($(FW)/expected-summary-nmpc.txt)"; exit 1; }
+	@echo "== C nmpc example on QEMU: same hash as the Rust nmpc firmware"
 	cc -std=c11 -O2 -Wall -Wextra -Werror -I$(FFI)/include $(FFI)/tests/c/test_host.c target/debug/libmre_ffi.a -lpthread -ldl -lm -o $(FFI_OUT)/test_host
 	$(FFI_OUT)/test_host
 

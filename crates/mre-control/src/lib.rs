@@ -26,6 +26,7 @@
 pub mod baselines;
 pub mod controller;
 pub mod embedded;
+pub mod embedded_nmpc;
 pub mod fail_safe;
 pub mod inverse;
 pub mod mpc;

@@ -9,7 +9,7 @@
 #![allow(clippy::empty_loop, clippy::needless_range_loop)]
 
 use mre_control::{Controller, Measurement};
-use mre_model::{Actuation, IsolatedPlant, Isolator, Plant, ShearBuilding, State};
+use mre_model::{c, Actuation, IsolatedPlant, Isolator, Plant, Real, ShearBuilding, State};
 
 mod record {
     include!(concat!(env!("OUT_DIR"), "/record.rs"));
@@ -42,17 +42,49 @@ pub fn controller_in(slot: &mut core::mem::MaybeUninit<Ctrl>) -> Option<&mut Ctr
     mre_control::embedded::mpc_nn_f32_in(slot).ok()
 }
 
+/// The firmware's second controller: `nmpc` (current-input nonlinear MPC, f32, N = 20, its
+/// documented defaults), behind the stroke fail-safe (`mre_control::embedded_nmpc`).
+pub type NmpcCtrl = mre_control::embedded_nmpc::NmpcF32;
+
+/// Builds the `nmpc` controller into `slot` (a static on the MCU) and returns it, or `None`.
+#[inline(always)]
+pub fn nmpc_in(slot: &mut core::mem::MaybeUninit<NmpcCtrl>) -> Option<&mut NmpcCtrl> {
+    mre_control::embedded_nmpc::nmpc_in(slot).ok()
+}
+
+/// Builds the `nmpc` controller in float type `T` by value (the host and its `f64` reference).
+pub fn nmpc_by_value<T: Real>() -> Option<mre_control::embedded_nmpc::NmpcEmbedded<T>> {
+    let mut slot = core::mem::MaybeUninit::uninit();
+    mre_control::embedded_nmpc::nmpc_in::<T>(&mut slot)
+        .map(|c| c.clone())
+        .ok()
+}
+
 /// Ground acceleration (m/s²) at half-millisecond `j` (t = j · 0.5 ms), linear between the
 /// record's samples, 0 after the last one.
 #[inline]
 pub fn ground_at_half_ms(record: &[f32], j: usize) -> f32 {
+    ground_at_half_ms_in::<f32>(record, j)
+}
+
+/// [`ground_at_half_ms`] in float type `T` (the samples converted exactly, the interpolation
+/// done in `T`; for `f32` the same operations).
+#[inline]
+pub fn ground_at_half_ms_in<T: Real>(record: &[f32], j: usize) -> T {
     let per = 2 * STEPS_PER_SAMPLE;
     let (i, r) = (j / per, j % per);
+    let at = |v: f32| c::<T>(f64::from(v));
     match (record.get(i), record.get(i + 1)) {
-        (Some(&a), Some(&b)) => a + (r as f32 / per as f32) * (b - a),
-        (Some(&a), None) if r == 0 => a,
-        _ => 0.0,
+        (Some(&a), Some(&b)) => at(a) + (c::<T>(r as f64) / c::<T>(per as f64)) * (at(b) - at(a)),
+        (Some(&a), None) if r == 0 => at(a),
+        _ => T::zero(),
     }
+}
+
+/// A value of float type `T` as `f64` (exact for `f32` and `f64`).
+#[inline(always)]
+fn to_f64<T: Real>(x: T) -> f64 {
+    x.to_subset().unwrap_or(f64::NAN)
 }
 
 /// 64-bit FNV-1a over bytes.
@@ -112,53 +144,68 @@ pub trait Probe {
 pub struct NoProbe;
 impl Probe for NoProbe {}
 
-/// Runs the whole record (53.71 s) plus `tail_s` seconds at rest, in closed loop.
+/// Runs the whole record (53.71 s) in closed loop under the demo's controller.
 pub fn run(ctrl: &mut Ctrl, record: &[f32], probe: &mut impl Probe) -> Summary {
-    let iso = Isolator::<f32>::default();
-    let plant = match IsolatedPlant::new(ShearBuilding::<f32, FLOORS>::cabinet(), iso) {
+    run_with::<f32, _>(ctrl, record, probe)
+}
+
+/// Runs the whole record (53.71 s) in closed loop in float type `T`: the cabinet plant (RK4 at
+/// 1 ms, default isolator) and any controller every 5 ms. For `T = f32` this is the firmware's
+/// loop; `T = f64` is its host reference. The summary's figures are rounded to `f32`; the hash
+/// is over the commanded currents rounded to `f32`.
+pub fn run_with<T: Real, C: Controller<T, FLOORS>>(
+    ctrl: &mut C,
+    record: &[f32],
+    probe: &mut impl Probe,
+) -> Summary {
+    let iso = Isolator::<T>::default();
+    let plant = match IsolatedPlant::new(ShearBuilding::<T, FLOORS>::cabinet(), iso) {
         Ok(p) => p,
         Err(_) => return Summary::default(),
     };
+    let dt = c::<T>(f64::from(DT));
     let n = (record.len().saturating_sub(1)) * STEPS_PER_SAMPLE;
-    let mut s = State::<f32, FLOORS>::rest();
+    let mut s = State::<T, FLOORS>::rest();
     let mut sum = Summary::default();
     let mut sq = [0.0f64; FLOORS];
     let mut sq_i = 0.0f64;
     let mut hash = Fnv1a::default();
-    let mut current = 0.0f32;
-    Controller::<f32, FLOORS>::reset(ctrl);
+    let mut current = T::zero();
+    ctrl.reset();
     for k in 0..=n {
-        let t = k as f32 * DT;
-        let ag = ground_at_half_ms(record, 2 * k);
+        let t = c::<T>(k as f64) * dt;
+        let ag = ground_at_half_ms_in::<T>(record, 2 * k);
         if k % STEPS_PER_PERIOD == 0 {
             probe.before();
             let cmd = ctrl.step(&Measurement { t, state: s, ag });
             probe.after(sum.steps);
             current = cmd.current;
-            hash.write(&current.to_bits().to_le_bytes());
+            let cur = to_f64(current);
+            hash.write(&(cur as f32).to_bits().to_le_bytes());
             sum.steps += 1;
             sum.failures += u32::from(!cmd.diag.status.is_ok());
             if cmd.diag.iterations > sum.max_iterations.0 {
                 sum.max_iterations = (cmd.diag.iterations, sum.steps - 1);
             }
             sum.nn_out_of_range += u32::from(cmd.diag.inverse_out_of_range);
-            sum.peak_current = sum.peak_current.max(current);
-            sq_i += f64::from(current) * f64::from(current);
+            sum.peak_current = sum.peak_current.max(cur as f32);
+            sq_i += cur * cur;
         }
         let act = Actuation::Current(current);
         let a = plant.absolute_accel(&s, ag, act);
         for i in 0..FLOORS {
-            sum.peak_accel[i] = sum.peak_accel[i].max(a[i].abs());
-            sq[i] += f64::from(a[i]) * f64::from(a[i]);
+            let ai = to_f64(a[i]);
+            sum.peak_accel[i] = sum.peak_accel[i].max(ai.abs() as f32);
+            sq[i] += ai * ai;
         }
-        sum.peak_stroke = sum.peak_stroke.max(s.x[0].abs());
+        sum.peak_stroke = sum.peak_stroke.max(to_f64(s.x[0]).abs() as f32);
         if k < n {
             let g = [
                 ag,
-                ground_at_half_ms(record, 2 * k + 1),
-                ground_at_half_ms(record, 2 * k + 2),
+                ground_at_half_ms_in::<T>(record, 2 * k + 1),
+                ground_at_half_ms_in::<T>(record, 2 * k + 2),
             ];
-            s = plant.rk4_step(&s, DT, g, act);
+            s = plant.rk4_step(&s, dt, g, act);
         }
     }
     for i in 0..FLOORS {
@@ -177,9 +224,18 @@ fn libm_sqrt(x: f64) -> f64 {
 /// Writes the summary as `key=value` lines (fixed-point decimals from integers, so the text is
 /// identical on every target).
 pub fn print_summary(o: &mut impl core::fmt::Write, s: &Summary) -> core::fmt::Result {
+    print_summary_as(o, "mpc-nn-fixed-f32", s)
+}
+
+/// [`print_summary`] under another controller label (`nmpc-f32`, `nmpc-f64`).
+pub fn print_summary_as(
+    o: &mut impl core::fmt::Write,
+    label: &str,
+    s: &Summary,
+) -> core::fmt::Result {
     writeln!(
         o,
-        "record=elcentro-elc180 controller=mpc-nn-fixed-f32 steps={}",
+        "record=elcentro-elc180 controller={label} steps={}",
         s.steps
     )?;
     for i in 0..FLOORS {

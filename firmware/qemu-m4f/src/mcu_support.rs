@@ -8,7 +8,14 @@
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m::peripheral::SYST;
 
-use crate::Probe;
+use core::fmt::Write as _;
+use core::mem::MaybeUninit;
+
+use cortex_m_semihosting::{debug, hio};
+use mre_control::{Controller, Measurement};
+use mre_model::State;
+
+use crate::{Probe, FLOORS};
 
 extern "C" {
     static mut __sheap: u32;
@@ -154,4 +161,135 @@ pub fn stack_peak() -> usize {
 /// Bytes of RAM the statics take (`.data`, `.bss`, `.uninit`).
 pub fn static_ram() -> usize {
     stack_bottom() as usize - core::ptr::addr_of_mut!(__sdata) as usize
+}
+
+/// Stops QEMU with a failure exit.
+pub fn fail() -> ! {
+    debug::exit(debug::EXIT_FAILURE);
+    loop {}
+}
+
+/// The closed-loop demo's `main` for any controller: paints the stack, builds the controller
+/// into `slot` with `init` (its own frame: the construction's stack is measured apart), runs
+/// El Centro under it (`crate::run_with`), and prints the summary under `label`, then the
+/// instructions (construction, mean and worst step), the stack peaks and the static RAM.
+pub fn demo_main<C: Controller<f32, FLOORS>>(
+    slot: &'static mut MaybeUninit<C>,
+    init: fn(&'static mut MaybeUninit<C>) -> Option<&'static mut C>,
+    label: &str,
+) -> ! {
+    paint_stack();
+    let mut out = hio::hstdout().ok();
+    let mut ticks = Ticks::start();
+    let per_tick = calibrate(&mut ticks);
+    let t0 = ticks.now();
+    let ctrl = init(slot);
+    let t_init = ticks.elapsed_since(t0);
+    let init_stack = stack_peak();
+    let Some(ctrl) = ctrl else {
+        if let Some(o) = out.as_mut() {
+            let _ = writeln!(o, "error: controller setup failed");
+        }
+        fail()
+    };
+    let mut probe = TickProbe::new(ticks);
+    let s = crate::run_with::<f32, C>(ctrl, &crate::ELCENTRO, &mut probe);
+    if let Some(o) = out.as_mut() {
+        let _ = crate::print_summary_as(o, label, &s);
+        let _ = writeln!(o, "instructions_per_tick={per_tick}");
+        let _ = writeln!(
+            o,
+            "init_instructions={}",
+            u64::from(t_init) * u64::from(per_tick)
+        );
+        let _ = writeln!(
+            o,
+            "step_instructions_mean={}",
+            probe.total * u64::from(per_tick) / u64::from(s.steps.max(1))
+        );
+        let _ = writeln!(
+            o,
+            "step_instructions_max={} at_step={}",
+            u64::from(probe.max) * u64::from(per_tick),
+            probe.max_at
+        );
+        let _ = writeln!(o, "stack_peak_init_bytes={init_stack}");
+        let _ = writeln!(o, "stack_peak_bytes={}", stack_peak());
+        let _ = writeln!(o, "static_ram_bytes={}", static_ram());
+    }
+    debug::exit(debug::EXIT_SUCCESS);
+    loop {}
+}
+
+/// Control periods the controller-only binaries step through.
+pub const CONTROLLER_ONLY_STEPS: u32 = 2_000;
+
+/// The controller-only `main` for any controller: no record, no plant. Builds the controller
+/// into `slot` with `init`, steps it on a synthetic measurement (a 2.5 Hz sway of the cabinet
+/// at 4 mm, ground at 0.2 g) for [`CONTROLLER_ONLY_STEPS`] periods and prints what the budgets
+/// check: instructions of construction and of each step, the stack peak of each, the static
+/// RAM and the controller's size.
+pub fn controller_only_main<C: Controller<f32, FLOORS>>(
+    slot: &'static mut MaybeUninit<C>,
+    init: fn(&'static mut MaybeUninit<C>) -> Option<&'static mut C>,
+) -> ! {
+    const STEPS: u32 = CONTROLLER_ONLY_STEPS;
+    paint_stack();
+    let mut ticks = Ticks::start();
+    let per = u64::from(calibrate(&mut ticks));
+    let t0 = ticks.now();
+    let Some(ctrl) = init(slot) else { fail() };
+    let init = u64::from(ticks.elapsed_since(t0)) * per;
+    let init_stack = stack_peak();
+    // Paint again: the peak below is that of the steps alone.
+    paint_stack();
+    let (mut total, mut worst, mut sum_i) = (0u64, 0u32, 0.0f32);
+    let (w, amp) = (2.0 * core::f32::consts::PI * 2.5, 4e-3f32);
+    // A sway: x_i = amp·(1 + 0.4 i)·sin(w t), v by its derivative, ground at 0.2 g.
+    let (mut s, mut c) = (0.0f32, 1.0f32);
+    let (ds, dc) = (w * 5e-3, 1.0 - 0.5 * (w * 5e-3) * (w * 5e-3));
+    for k in 0..STEPS {
+        let mut st = State::<f32, FLOORS>::rest();
+        for i in 0..FLOORS {
+            let g = 1.0 + 0.4 * i as f32;
+            st.x[i] = amp * g * s;
+            st.v[i] = amp * g * w * c;
+        }
+        let m = Measurement {
+            t: k as f32 * 5e-3,
+            state: st,
+            ag: -2.0 * s,
+        };
+        let t1 = ticks.now();
+        let cmd = ctrl.step(&m);
+        let dt = ticks.elapsed_since(t1);
+        total += u64::from(dt);
+        worst = worst.max(dt);
+        sum_i += cmd.current;
+        // Rotate (s, c) by w·Ts (second-order, renormalised).
+        let (ns, nc) = (s * dc + c * ds, c * dc - s * ds);
+        let r = 1.5 - 0.5 * (ns * ns + nc * nc);
+        s = ns * r;
+        c = nc * r;
+    }
+    if let Ok(mut o) = hio::hstdout() {
+        let _ = writeln!(
+            o,
+            "controller_only steps={STEPS} mean_current_ma={}",
+            (sum_i / STEPS as f32 * 1e3) as i32
+        );
+        let _ = writeln!(o, "ctrl_size_bytes={}", core::mem::size_of::<C>());
+        let _ = writeln!(o, "init_instructions={init}");
+        let _ = writeln!(o, "stack_peak_init_bytes={init_stack}");
+        let _ = writeln!(
+            o,
+            "step_instructions_mean={}",
+            total * per / u64::from(STEPS)
+        );
+        let _ = writeln!(o, "step_instructions_max={}", u64::from(worst) * per);
+        let _ = writeln!(o, "stack_peak_step_bytes={}", stack_peak());
+        let _ = writeln!(o, "static_ram_bytes={}", static_ram());
+    }
+    debug::exit(debug::EXIT_SUCCESS);
+    loop {}
 }
