@@ -2,7 +2,9 @@
 //!
 //! The controller (`mpc-nn` in `f32`: fixed-size MPC with its setup in flash, the shipped
 //! network, the safety clamp; [`mre_control::embedded`]) behind four functions and plain C
-//! structs. The caller owns the storage ([`MreController`], [`MRE_CONTROLLER_SIZE`] bytes
+//! structs; the second controller, `nmpc` (the current-input nonlinear MPC at its defaults,
+//! [`mre_control::embedded_nmpc`]), behind `mre_nmpc_init`/`mre_nmpc_step`/`mre_nmpc_reset`
+//! with its own storage ([`MreNmpcController`]) and the same measurement, command and status. The caller owns the storage ([`MreController`], [`MRE_CONTROLLER_SIZE`] bytes
 //! aligned to [`MRE_CONTROLLER_ALIGN`], e.g. a static); nothing is allocated, nothing
 //! panics, every function returns an [`MreStatus`].
 //!
@@ -28,6 +30,12 @@ use core::mem::{align_of, size_of, MaybeUninit};
 use mre_control::embedded::{mpc_nn_f32_in, MpcNnF32};
 use mre_control::{Controller, Fallback, Measurement};
 use mre_model::{Actuation, IsolatedPlant, Isolator, Plant, ShearBuilding, State, CABINET_FLOORS};
+
+mod nmpc;
+pub use nmpc::{
+    mre_nmpc_controller_size, mre_nmpc_init, mre_nmpc_reset, mre_nmpc_step, MreNmpcController,
+    MRE_NMPC_CONTROLLER_SIZE,
+};
 
 /// Bytes of storage a controller needs (covers 32- and 64-bit targets; checked at compile
 /// time).
@@ -111,21 +119,92 @@ pub struct MreCommand {
 }
 
 fn inner<'a>(storage: *mut MreController) -> Result<&'a mut MpcNnF32, MreStatus> {
+    // SAFETY: `Inner` is `repr(C)` with the magic first, and fits the storage (checked above).
+    unsafe { initialised::<MreController, MpcNnF32>(storage) }
+}
+
+/// Checks caller storage of type `S` holding a `repr(C)` `{ magic: u32, ctrl: C }` and returns
+/// the controller in it: null, misaligned and not initialised are refused.
+///
+/// # Safety
+/// `S` is at least as large as `{ u32, C }` in `repr(C)` (each storage type asserts it at
+/// compile time) and, when non-null and aligned, points to storage owned by the caller.
+pub(crate) unsafe fn initialised<'a, S, C>(storage: *mut S) -> Result<&'a mut C, MreStatus> {
+    #[repr(C)]
+    struct Layout<C> {
+        magic: u32,
+        ctrl: C,
+    }
     if storage.is_null() {
         return Err(MreStatus::MreNullPointer);
     }
     if !(storage as usize).is_multiple_of(MRE_CONTROLLER_ALIGN) {
         return Err(MreStatus::MreMisaligned);
     }
-    let p = storage.cast::<Inner>();
-    // SAFETY: non-null, aligned, MRE_CONTROLLER_SIZE ≥ size_of::<Inner>() bytes owned by the
-    // caller; the magic is read first (a u32 is valid for any bytes) and the controller is
-    // only referenced once `mre_init` has written both.
+    let p = storage.cast::<Layout<C>>();
+    // SAFETY: non-null, aligned, large enough (contract); the magic is read first (a u32 is
+    // valid for any bytes) and the controller is only referenced once its init has written
+    // both.
     unsafe {
         if core::ptr::addr_of!((*p).magic).read() != MAGIC {
             return Err(MreStatus::MreNotInitialised);
         }
         Ok(&mut *core::ptr::addr_of_mut!((*p).ctrl))
+    }
+}
+
+/// One control step of any firmware controller: reads `m`, steps `ctrl`, writes `out` and
+/// returns the step's status (the body of `mre_step` and `mre_nmpc_step`). `out` is written
+/// with the safe command (0 A) before anything else can fail.
+///
+/// # Safety
+/// `m` and `out` are null or valid; `ctrl` yields the controller or the status to return.
+pub(crate) unsafe fn step_into<'a, C: Controller<f32, MRE_FLOORS> + 'a>(
+    ctrl: impl FnOnce() -> Result<&'a mut C, MreStatus>,
+    m: *const MreMeasurement,
+    out: *mut MreCommand,
+) -> MreStatus {
+    if out.is_null() {
+        return MreStatus::MreNullPointer;
+    }
+    // SAFETY: `out` is non-null and valid for writes (contract).
+    let out = unsafe { &mut *out };
+    *out = MreCommand {
+        force_desired_n: f32::NAN,
+        ..MreCommand::default()
+    };
+    if m.is_null() {
+        return MreStatus::MreNullPointer;
+    }
+    // SAFETY: non-null, valid for reads (contract).
+    let m = unsafe { *m };
+    let ctrl = match ctrl() {
+        Ok(c) => c,
+        Err(s) => return s,
+    };
+    let mut state = State::<f32, MRE_FLOORS>::rest();
+    for i in 0..MRE_FLOORS {
+        state.x[i] = m.x[i];
+        state.v[i] = m.v[i];
+    }
+    let cmd = ctrl.step(&Measurement {
+        t: m.t,
+        state,
+        ag: m.ag,
+    });
+    *out = MreCommand {
+        current_a: cmd.current,
+        force_desired_n: cmd.force_desired.unwrap_or(f32::NAN),
+        iterations: cmd.diag.iterations,
+        inverse_out_of_range: u8::from(cmd.diag.inverse_out_of_range),
+        clamped: u8::from(cmd.diag.clamped),
+    };
+    if cmd.diag.input_not_finite {
+        MreStatus::MreInputNotFinite
+    } else if cmd.diag.fallback != Fallback::None || !cmd.diag.status.is_ok() {
+        MreStatus::MreFallback
+    } else {
+        MreStatus::MreOk
     }
 }
 
@@ -170,48 +249,8 @@ pub unsafe extern "C" fn mre_step(
     m: *const MreMeasurement,
     out: *mut MreCommand,
 ) -> MreStatus {
-    if out.is_null() {
-        return MreStatus::MreNullPointer;
-    }
-    // SAFETY: `out` is non-null and valid for writes (contract).
-    let out = unsafe { &mut *out };
-    *out = MreCommand {
-        force_desired_n: f32::NAN,
-        ..MreCommand::default()
-    };
-    if m.is_null() {
-        return MreStatus::MreNullPointer;
-    }
-    // SAFETY: non-null, valid for reads (contract).
-    let m = unsafe { *m };
-    let ctrl = match inner(storage) {
-        Ok(c) => c,
-        Err(s) => return s,
-    };
-    let mut state = State::<f32, MRE_FLOORS>::rest();
-    for i in 0..MRE_FLOORS {
-        state.x[i] = m.x[i];
-        state.v[i] = m.v[i];
-    }
-    let cmd = ctrl.step(&Measurement {
-        t: m.t,
-        state,
-        ag: m.ag,
-    });
-    *out = MreCommand {
-        current_a: cmd.current,
-        force_desired_n: cmd.force_desired.unwrap_or(f32::NAN),
-        iterations: cmd.diag.iterations,
-        inverse_out_of_range: u8::from(cmd.diag.inverse_out_of_range),
-        clamped: u8::from(cmd.diag.clamped),
-    };
-    if cmd.diag.input_not_finite {
-        MreStatus::MreInputNotFinite
-    } else if cmd.diag.fallback != Fallback::None || !cmd.diag.status.is_ok() {
-        MreStatus::MreFallback
-    } else {
-        MreStatus::MreOk
-    }
+    // SAFETY: as documented.
+    unsafe { step_into(|| inner(storage), m, out) }
 }
 
 /// Forgets the controller's history (plan, warm start, last force, counters), as at start.

@@ -102,6 +102,10 @@ fn committed_header_is_current() {
         "mre_plant_init",
         "mre_plant_step",
         "mre_plant_measure",
+        "mre_nmpc_init",
+        "mre_nmpc_step",
+        "mre_nmpc_reset",
+        "mre_nmpc_controller_size",
     ] {
         assert!(
             h.contains(&format!("{name}(")),
@@ -115,4 +119,7 @@ fn committed_header_is_current() {
         "#define MRE_CONTROLLER_ALIGN {MRE_CONTROLLER_ALIGN}"
     )));
     assert!(h.contains(&format!("#define MRE_PLANT_SIZE {MRE_PLANT_SIZE}")));
+    assert!(h.contains(&format!(
+        "#define MRE_NMPC_CONTROLLER_SIZE {MRE_NMPC_CONTROLLER_SIZE}"
+    )));
 }

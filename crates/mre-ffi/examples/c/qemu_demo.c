@@ -2,6 +2,9 @@
  * controller (mre_init/mre_step from the Rust staticlib) against the test plant, El Centro
  * from flash, every 5 ms; prints the FNV-1a hash of the current sequence, which must equal
  * the Rust firmware's (firmware/qemu-m4f/expected-summary.txt).
+ * Built with -DMRE_DEMO_NMPC it runs the second controller, nmpc (mre_nmpc_init /
+ * mre_nmpc_step), and its hash must equal the Rust nmpc firmware's
+ * (firmware/qemu-m4f/expected-summary-nmpc.txt).
  * Build: make ffi-c (arm-none-eabi-gcc -mfloat-abi=hard -mfpu=fpv4-sp-d16 -ffp-contract=off). */
 #include <stdint.h>
 #include <stdio.h>
@@ -11,7 +14,19 @@
 #include "elcentro.h" /* generated: ELCENTRO[], ELCENTRO_LEN (m/s², dt = 0.01 s) */
 #include "mre.h"
 
+#ifdef MRE_DEMO_NMPC
+static MreNmpcController ctl; /* the controller's storage, in .bss */
+#define DEMO_NAME "c_demo_nmpc"
+#define CTL_SIZE_OK (mre_nmpc_controller_size() == MRE_NMPC_CONTROLLER_SIZE)
+#define CTL_INIT mre_nmpc_init
+#define CTL_STEP mre_nmpc_step
+#else
 static MreController ctl; /* the controller's storage, in .bss */
+#define DEMO_NAME "c_demo"
+#define CTL_SIZE_OK (mre_controller_size() == MRE_CONTROLLER_SIZE)
+#define CTL_INIT mre_init
+#define CTL_STEP mre_step
+#endif
 static MrePlant plant;
 
 /* If a panic were reachable (the no-panic build shows it is not), Rust calls this: a
@@ -34,11 +49,11 @@ static float ground(uint32_t j) {
 }
 
 int main(void) {
-    if (mre_controller_size() != MRE_CONTROLLER_SIZE || mre_controller_align() != MRE_CONTROLLER_ALIGN) {
+    if (!CTL_SIZE_OK || mre_controller_align() != MRE_CONTROLLER_ALIGN) {
         printf("error: mre.h does not match the library\n");
         return 1;
     }
-    if (mre_init(&ctl) != MRE_OK || mre_plant_init(&plant) != MRE_OK) {
+    if (CTL_INIT(&ctl) != MRE_OK || mre_plant_init(&plant) != MRE_OK) {
         printf("error: init failed\n");
         return 1;
     }
@@ -52,7 +67,7 @@ int main(void) {
             MreMeasurement m;
             MreCommand c;
             mre_plant_measure(&plant, t, ag, &m);
-            MreStatus s = mre_step(&ctl, &m, &c);
+            MreStatus s = CTL_STEP(&ctl, &m, &c);
             if (s != MRE_OK && s != MRE_FALLBACK) {
                 printf("error: mre_step status %d at step %lu\n", (int)s, (unsigned long)steps);
                 return 1;
@@ -73,7 +88,7 @@ int main(void) {
             mre_plant_step(&plant, 1e-3f, current, g);
         }
     }
-    printf("c_demo steps=%lu fallbacks=%lu peak_current_ma=%ld\n", (unsigned long)steps,
+    printf(DEMO_NAME " steps=%lu fallbacks=%lu peak_current_ma=%ld\n", (unsigned long)steps,
            (unsigned long)fallbacks, (long)(peak_current * 1000.0f + 0.5f));
     printf("hash=%08lx%08lx\n", (unsigned long)(hash >> 32), (unsigned long)(hash & 0xffffffffu));
     return 0;

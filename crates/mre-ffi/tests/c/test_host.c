@@ -1,4 +1,4 @@
-/* Host C test of the C API: sizes, status codes, null and misaligned storage, a bad input,
+/* Host C test of the C API (mpc-nn and nmpc): sizes, status codes, null and misaligned storage, a bad input,
  * a short closed loop against the test plant, and reset reproducing it. Built and run by
  * `make ffi-c` against the host staticlib. Exits non-zero on the first failed check. */
 #include <math.h>
@@ -18,11 +18,12 @@ static int failures = 0;
     } while (0)
 
 static MreController ctl;
+static MreNmpcController nctl;
 static MrePlant plant;
 
 /* 400 periods (2 s) of a 2 Hz ground motion at 2 m/s^2 through plant and controller; fills
  * currents[] and returns the number of fallbacks. */
-static int loop_currents(float *currents, int periods) {
+static int loop_currents_with(int nmpc, float *currents, int periods) {
     int fallbacks = 0;
     CHECK(mre_plant_init(&plant) == MRE_OK);
     float current = 0.0f;
@@ -33,11 +34,12 @@ static int loop_currents(float *currents, int periods) {
             MreMeasurement m;
             MreCommand c;
             CHECK(mre_plant_measure(&plant, t, ag, &m) == MRE_OK);
-            MreStatus s = mre_step(&ctl, &m, &c);
+            MreStatus s = nmpc ? mre_nmpc_step(&nctl, &m, &c) : mre_step(&ctl, &m, &c);
             CHECK(s == MRE_OK || s == MRE_FALLBACK);
             fallbacks += (s == MRE_FALLBACK);
             CHECK(c.current_a >= 0.0f && c.current_a <= 6.0f);
-            CHECK(isfinite(c.force_desired_n));
+            /* mpc-nn asks for a force; nmpc for a current only (NaN force, no inverse). */
+            CHECK(nmpc ? (isnan(c.force_desired_n) && c.inverse_out_of_range == 0) : isfinite(c.force_desired_n));
             current = c.current_a;
             currents[k / 5] = current;
         }
@@ -46,6 +48,45 @@ static int loop_currents(float *currents, int periods) {
         CHECK(mre_plant_step(&plant, 1e-3f, current, g) == MRE_OK);
     }
     return fallbacks;
+}
+
+static int loop_currents(float *currents, int periods) { return loop_currents_with(0, currents, periods); }
+
+/* nmpc through the C API: sizes, refusals, a bad input, and a closed loop that reset reproduces. */
+static void test_nmpc(void) {
+    CHECK(mre_nmpc_controller_size() == MRE_NMPC_CONTROLLER_SIZE);
+    CHECK(sizeof(MreNmpcController) == MRE_NMPC_CONTROLLER_SIZE);
+    CHECK(_Alignof(MreNmpcController) == MRE_CONTROLLER_ALIGN);
+    MreMeasurement m = {0.0f, {1e-3f, 2e-3f, 3e-3f}, {0.01f, 0.02f, 0.03f}, 0.5f};
+    MreCommand c;
+    CHECK(mre_nmpc_step(&nctl, &m, &c) == MRE_NOT_INITIALISED);
+    CHECK(c.current_a == 0.0f);
+    CHECK(mre_nmpc_step(NULL, &m, &c) == MRE_NULL_POINTER);
+    CHECK(mre_nmpc_step(&nctl, NULL, &c) == MRE_NULL_POINTER);
+    CHECK(mre_nmpc_step(&nctl, &m, NULL) == MRE_NULL_POINTER);
+    CHECK(mre_nmpc_init(NULL) == MRE_NULL_POINTER);
+    CHECK(mre_nmpc_reset(&nctl) == MRE_NOT_INITIALISED);
+    static MreNmpcController two[2];
+    CHECK(mre_nmpc_init((MreNmpcController *)((char *)&two[0] + 4)) == MRE_MISALIGNED);
+    CHECK(mre_nmpc_init(&nctl) == MRE_OK);
+    CHECK(mre_nmpc_step(&nctl, &m, &c) == MRE_OK);
+    CHECK(c.current_a >= 0.0f && c.current_a <= 6.0f);
+    MreMeasurement bad = m;
+    bad.x[0] = INFINITY;
+    CHECK(mre_nmpc_step(&nctl, &bad, &c) == MRE_INPUT_NOT_FINITE);
+    CHECK(c.current_a == 0.0f);
+    static float first[400], second[400];
+    CHECK(mre_nmpc_reset(&nctl) == MRE_OK);
+    int fb1 = loop_currents_with(1, first, 400);
+    CHECK(mre_nmpc_reset(&nctl) == MRE_OK);
+    int fb2 = loop_currents_with(1, second, 400);
+    CHECK(fb1 == fb2);
+    CHECK(fb1 == 0);
+    CHECK(memcmp(first, second, sizeof first) == 0);
+    float peak = 0.0f;
+    for (int i = 0; i < 400; i++) peak = first[i] > peak ? first[i] : peak;
+    CHECK(peak > 0.5f); /* the controller does act */
+    printf("host C test (nmpc): peak current %.3f A, %d fallbacks\n", peak, fb1);
 }
 
 int main(void) {
@@ -89,6 +130,7 @@ int main(void) {
     float peak = 0.0f;
     for (int i = 0; i < 400; i++) peak = first[i] > peak ? first[i] : peak;
     CHECK(peak > 0.5f); /* the controller does act */
+    test_nmpc();
     printf("host C test: peak current %.3f A, %d fallbacks, %d failed checks\n", peak, fb1, failures);
     return failures != 0;
 }
