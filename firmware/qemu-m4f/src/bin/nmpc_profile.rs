@@ -18,7 +18,7 @@ mod mcu {
     use mre_control::nmpc::{linearise, LinearPart, Linearisation, NmpcSettings, NMPC_HORIZON};
     use mre_control::Controller;
     use mre_fw_qemu::mcu_support::{calibrate, Ticks};
-    use mre_fw_qemu::{ground_at_half_ms, nmpc_by_value, ELCENTRO, FLOORS};
+    use mre_fw_qemu::{ground_at_half_ms, nmpc_in, NmpcCtrl, ELCENTRO, FLOORS};
     use mre_model::{Actuation, IsolatedPlant, Isolator, Plant, ShearBuilding, State};
 
     /// Mean and worst of one part (ticks).
@@ -35,6 +35,7 @@ mod mcu {
         }
     }
 
+    static mut CTRL: core::mem::MaybeUninit<NmpcCtrl> = core::mem::MaybeUninit::uninit();
     static mut LIN: Option<Linearisation<f32, FLOORS, NMPC_HORIZON>> = None;
 
     #[entry]
@@ -42,9 +43,10 @@ mod mcu {
         let mut out = hio::hstdout().ok();
         let mut ticks = Ticks::start();
         let per = u64::from(calibrate(&mut ticks));
-        let Some(mut ctrl) = nmpc_by_value::<f32>() else {
-            loop {}
-        };
+        // SAFETY: the only reference to CTRL, taken once (a static: the controller's 13 KB
+        // stay off the stack, as in the demo).
+        let slot = unsafe { &mut *core::ptr::addr_of_mut!(CTRL) };
+        let Some(ctrl) = nmpc_in(slot) else { loop {} };
         let Ok(plant) = IsolatedPlant::new(
             ShearBuilding::<f32, FLOORS>::cabinet(),
             Isolator::<f32>::default(),
