@@ -54,10 +54,10 @@ bound-suite:
 	$(CARGO) run --release -p mre-sim -- suite --set held-out --bound \
 		--bound-max-time $(BOUND_TIME) --threads $(BOUND_THREADS) --out $(BOUND_OUT)
 
-# The reports in a real browser (issue 23, DESIGN §15): a 20 s compare and a 2-record suite,
-# each report.html loaded from its file in headless chromium (DevTools over a pipe): no console
-# error, no fetch, every figure drawn with a non-zero size, the tables equal to table.csv /
-# suite.csv; first the checker must reject planted defects in a copy (--self-test).
+# The reports in a real browser (issue 23, DESIGN §15): a 20 s compare, a 2-record suite and a
+# 10 s bound (two starts, 30 iterations each), each report.html loaded from its file in
+# headless chromium (DevTools over a pipe): no console error, no fetch, every figure drawn with
+# a non-zero size, the tables equal to table.csv / suite.csv / bound.csv, starts.csv; first the checker must reject planted defects in a copy (--self-test).
 # Screenshots go to $(BROWSER_OUT)/screenshots.
 BROWSER_OUT ?= target/browser-check
 
@@ -66,8 +66,11 @@ browser-check:
 	./target/release/mre-sim compare --duration 20 --quiet --out $(BROWSER_OUT)/compare > /dev/null
 	./target/release/mre-sim suite --records elcentro,sylmar-090 --levels 0.2 \
 	  --controllers mpc-nn,lyapunov --quiet --out $(BROWSER_OUT)/suite > /dev/null
+	./target/release/mre-sim bound --duration 10 --starts best-constant,lyapunov --max-iter 30 \
+	  --quiet --out $(BROWSER_OUT)/bound > /dev/null
 	python3 tests/browser/check_reports.py --self-test \
 	  $(BROWSER_OUT)/compare/report.html $(BROWSER_OUT)/suite/report.html \
+	  $(BROWSER_OUT)/bound/report.html \
 	  --screenshots $(BROWSER_OUT)/screenshots
 
 # The Python module: build `mre` into a virtual environment and run its pytest suite

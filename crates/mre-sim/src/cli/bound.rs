@@ -1,6 +1,6 @@
 //! `mre-sim bound`: the clairvoyant current schedule of one record (DESIGN §12); writes
-//! `summary.json` and `timeseries.csv` as `run` does, plus `schedule.csv`, `convergence.csv`
-//! and `bound.json`, and prints its true J1/J2 against the per-index best constant current.
+//! `summary.json` and `timeseries.csv` as `run` does, plus `schedule.csv`, `convergence.csv`,
+//! `bound.json` and `report.html` (with `bound.csv`, `starts.csv`, `floor_spectra.csv`), and prints its true J1/J2 against the per-index best constant current.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -136,9 +136,11 @@ pub fn run(args: &BoundArgs) -> anyhow::Result<()> {
     })?;
     bar.finish_and_clear();
     write_outputs(&dir, &res)?;
+    crate::html::bound::bound_report(&dir, &sc, &settings, &res)?;
     out!("{}", report_text(&res));
     outln!(
-        "wrote {}/summary.json, timeseries.csv, schedule.csv, convergence.csv, bound.json",
+        "wrote {}/summary.json, timeseries.csv, schedule.csv, convergence.csv, bound.json, \
+         bound.csv, starts.csv, floor_spectra.csv and report.html",
         dir.display()
     );
     Ok(())

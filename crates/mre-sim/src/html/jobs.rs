@@ -1,4 +1,5 @@
-//! The pages of the jobs: `run`, `compare`, `suite`, `robust`, `tune`. Each reads back the
+//! The pages of the jobs: `run`, `compare`, `suite`, `robust`, `tune` (`bound`'s is in
+//! [`super::bound`]). Each reads back the
 //! tables its job wrote (so the page's numbers are the CSV's), inlines the figures the job
 //! wrote and adds the in-memory ones ([`super::figures`]).
 
@@ -70,7 +71,7 @@ fn folded_csv(dir: &Path, file: &str, rows: usize, open: bool) -> Result<Block> 
 }
 
 /// Writes the page as `<dir>/report.html`; returns its path.
-fn write_page(dir: &Path, page: &Page) -> Result<PathBuf> {
+pub(super) fn write_page(dir: &Path, page: &Page) -> Result<PathBuf> {
     let path = dir.join(FILE_NAME);
     write_report(&path, page)?;
     Ok(path)
@@ -78,7 +79,7 @@ fn write_page(dir: &Path, page: &Page) -> Result<PathBuf> {
 
 /// The warnings of a set of runs: each scenario warning once, then every divergence and every
 /// run that left the isolator's envelope.
-fn run_warnings(entries: &[&Entry]) -> Vec<String> {
+pub(super) fn run_warnings(entries: &[&Entry]) -> Vec<String> {
     let mut w: Vec<String> = Vec::new();
     for e in entries {
         for s in &e.summary.warnings {
@@ -120,7 +121,7 @@ pub fn write_floor_spectra(dir: &Path, entries: &[Entry]) -> Result<Vec<(String,
 }
 
 /// A table of each run's peak floor pseudo-acceleration and its period.
-fn spectra_peaks_table(runs: &[(String, FloorSpectra)]) -> Result<Table> {
+pub(super) fn spectra_peaks_table(runs: &[(String, FloorSpectra)]) -> Result<Table> {
     let Some((_, first)) = runs.first() else {
         return Err(Error::Input("floor spectra: no run".into()));
     };

@@ -7,8 +7,8 @@
 //! no network fetch: the file works from a disk, a mail attachment or a CI artefact.
 //!
 //! A job builds a [`Page`] of [`Section`]s of [`Block`]s and calls [`write_report`]; the
-//! builders for `run`, `compare`, `suite`, `robust` and `tune` are in [`jobs`], the in-memory
-//! figures in [`figures`]. A future subcommand does the same:
+//! builders for `run`, `compare`, `suite`, `robust` and `tune` are in [`jobs`], `bound`'s in
+//! [`bound`], the in-memory figures in [`figures`]. A future subcommand does the same:
 //!
 //! ```no_run
 //! use mre_sim::html::{write_report, Block, Page, Provenance, Section, Table};
@@ -22,6 +22,7 @@
 //! # Ok(()) }
 //! ```
 
+pub mod bound;
 pub mod figures;
 pub mod jobs;
 mod markdown;
