@@ -151,7 +151,7 @@ pub fn run_jobs<'py>(py: Python<'py>, jobs: &Bound<'py, PyAny>) -> PyResult<Boun
     Ok(rows)
 }
 
-fn column(
+pub(crate) fn column(
     name: &str,
     a: &PyReadonlyArrayDyn<'_, f64>,
     n: usize,

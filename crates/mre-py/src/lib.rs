@@ -34,6 +34,7 @@ pub mod config;
 pub mod controller;
 pub mod errors;
 pub mod external;
+pub mod floor_spectra;
 pub mod identify;
 pub mod interrupt;
 pub mod model;
@@ -77,5 +78,6 @@ fn _mre(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::save_run, m)?)?;
     m.add_function(wrap_pyfunction!(timeseries::read_timeseries_raw, m)?)?;
     m.add_function(wrap_pyfunction!(bound::bound_raw, m)?)?;
+    m.add_function(wrap_pyfunction!(floor_spectra::floor_spectra_raw, m)?)?;
     Ok(())
 }

@@ -199,6 +199,15 @@ impl PyRecord {
         self.gm.len()
     }
 
+    /// The notebook view: a table (name, source, dt, duration, PGA) and the acceleration as
+    /// a small inline SVG (drawn by `mre._views.record_html`).
+    fn _repr_html_(slf: &Bound<'_, Self>) -> PyResult<String> {
+        let py = slf.py();
+        py.import("mre._views")?
+            .call_method1("record_html", (slf,))?
+            .extract()
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Record(name={:?}, dt={} s, n={}, duration={:.2} s, pga={:.4} g)",

@@ -12,12 +12,16 @@ import concurrent.futures as cf
 import json
 import math
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence
+from typing import TYPE_CHECKING, Any, Dict, List, Mapping, Optional, Sequence
 
 from ._mre import MreError, Record, _config_json, _index_columns, _run_jobs
 from .results import SimulationResult
 from .runs import _variants
 from ._types import bool_arg, int_arg, iterable_arg
+from ._views import sweep_frame_class
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Identifier columns of the table, before the indices.
 ID_COLUMNS = ["record", "level_g", "configuration", "controller", "sample", "scale", "pga_g"]
@@ -157,7 +161,7 @@ def sweep(
     keep_traces: bool = False,
     threads: Optional[int] = None,
     batch_size: Optional[int] = None,
-):
+) -> "pd.DataFrame":
     """Runs every record × level × configuration (× sample) and returns a tidy
     ``pandas.DataFrame``, one row per run, in that nested order.
 
@@ -192,7 +196,9 @@ def sweep(
     ``sample``, ``scale`` (the factor applied to the record), ``pga_g`` (g, as run), then the
     indices J1 … J12 of ``mre-sim suite`` (:func:`mre.index_definitions`; ``J12_diverged`` 1
     for a diverged run) and ``diverged_at_s`` (s, NaN if it did not). Ctrl-C stops the call
-    (``KeyboardInterrupt``); queued runs are cancelled.
+    (``KeyboardInterrupt``); queued runs are cancelled. In a notebook the table shows as a
+    per-configuration summary (runs, median and worst J1/J2, diverged runs) with a figure;
+    it is an ordinary DataFrame otherwise.
     """
     import pandas as pd  # needed for the result
 
@@ -273,7 +279,7 @@ def sweep(
             raw.pop("summary_json", None)
             raw["controller"] = label
             results.append(SimulationResult(summary=summary, **raw))
-    df = pd.DataFrame(table)
+    df = sweep_frame_class()(table)
     df["sample"] = df["sample"].astype("int64")
     if keep_traces:
         df["result"] = results

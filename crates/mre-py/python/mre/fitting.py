@@ -58,6 +58,13 @@ class Identification(dict):
         """An :class:`Isolator` with the identified parameters (limits by keyword)."""
         return Isolator(**self.params, **limits)
 
+    def __repr__(self) -> str:
+        """The parameters with their standard errors and the fit's headline numbers (the
+        whole report is ``self["report"]``)."""
+        from ._views import identification_repr
+
+        return identification_repr(self, self.PARAM_NAMES)
+
 
 def identify(
     data: Union[str, "PathLike[str]"],

@@ -5,13 +5,16 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from os import PathLike
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import TYPE_CHECKING, Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from ._mre import MreError, MreFileError, _counter_names, _read_timeseries, _save_run
 from .plotting import _require_pandas, _require_pyplot, _FLOOR_COLOURS, _FLOOR_STYLES
 from ._types import path_arg
+
+if TYPE_CHECKING:
+    from ._spectra import FloorSpectra
 
 
 class DivergedWarning(RuntimeWarning):
@@ -219,6 +222,18 @@ class SimulationResult:
         fig.suptitle(title, color="red" if self.diverged_at_s is not None else "black")
         fig.tight_layout()
         return fig, axes
+
+    def floor_spectra(self, periods: Optional[Sequence[float]] = None,
+                      zeta: Optional[float] = None) -> "FloorSpectra":
+        """The floor response spectra of the run: the pseudo-acceleration spectrum (m/s²) of
+        each floor's absolute acceleration and of the ground, what a light piece of
+        equipment of period T on that floor feels. Computed by the Rust code that writes
+        ``floor_spectra.csv`` for ``mre-sim run`` / ``compare`` (the same numbers): default
+        60 periods log-spaced from 0.02 to 5 s, ``zeta`` 0.05. A diverged run is cut at its
+        first non-finite sample."""
+        from ._spectra import floor_spectra
+
+        return floor_spectra(self, periods, zeta)
 
     def _repr_html_(self) -> str:
         """A compact table of the peaks for notebooks (plain HTML, escaped)."""

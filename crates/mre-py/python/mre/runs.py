@@ -206,6 +206,19 @@ class Comparison(dict):
         fig.tight_layout()
         return fig, axes
 
+    def __repr__(self) -> str:
+        """A few lines: the record, then J1 and J2 (m/s²) of each run (the summaries are
+        the dict's values)."""
+        from ._views import comparison_repr
+
+        return comparison_repr(self)
+
+    def _repr_html_(self) -> str:
+        """The notebook view: a compact table and J1/J2 bars per configuration."""
+        from ._views import comparison_html
+
+        return comparison_html(self)
+
 
 VariantsLike = Union[None, Sequence[str], Mapping[str, Mapping[str, Any]]]
 
