@@ -23,6 +23,8 @@ Table of contents (each a module of this package):
 
 - :mod:`mre.runs`: :func:`simulate`, :func:`compare`, :func:`main_comparison`, :class:`Comparison`;
 - :mod:`mre.results`: :class:`SimulationResult`, :func:`load_result`, :class:`DivergedWarning`;
+- :mod:`mre._spectra`: :class:`FloorSpectra` (``SimulationResult.floor_spectra()``);
+- :mod:`mre._views`: the notebook views (``_repr_html_``, compact reprs);
 - :mod:`mre._bound`: :func:`bound` (the physical limit: the clairvoyant current schedule), :class:`Schedule`;
 - :mod:`mre._sweep`: :func:`sweep` (many runs in parallel) and :func:`index_definitions`;
 - :mod:`mre.fitting`: :func:`campaign`, :func:`identify`, :func:`train_inverse` and their defaults;
@@ -63,6 +65,7 @@ from .fitting import (
     train_inverse,
 )
 from .results import DivergedWarning, SimulationResult, load_result
+from ._spectra import FloorSpectra
 from .runs import Comparison, compare, main_comparison, simulate
 
 __all__ = [
@@ -96,6 +99,7 @@ __all__ = [
     "train_inverse",
 ]
 __all__ += ["index_definitions", "main_comparison", "bound", "Schedule"]
+__all__ += ["FloorSpectra"]
 
 
 def __dir__() -> List[str]:

@@ -5,15 +5,12 @@ code behind ``floor_spectra.csv`` (``mre_sim::floor_spectrum``)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, List, Optional, Sequence
+from typing import Any, List, Optional, Sequence
 
 import numpy as np
 
 from ._mre import _floor_spectra
 from .plotting import _require_pandas
-
-if TYPE_CHECKING:
-    from .results import SimulationResult
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,9 +70,10 @@ class FloorSpectra:
                               "equipment period T (s, log)", "PSA (m/s²)", log_x=True))
 
 
-def floor_spectra(result: "SimulationResult", periods: Optional[Sequence[float]] = None,
+def floor_spectra(result: Any, periods: Optional[Sequence[float]] = None,
                   zeta: Optional[float] = None) -> FloorSpectra:
-    """The floor response spectra of ``result`` (see :meth:`SimulationResult.floor_spectra`)."""
+    """The floor response spectra of ``result`` (a :class:`mre.SimulationResult`; see its
+    ``floor_spectra``)."""
     raw = _floor_spectra(result.time, result.ground_accel, result.acceleration,
                          None if periods is None else list(periods), zeta)
     return FloorSpectra(periods_s=raw["periods_s"], zeta=float(raw["zeta"]),
