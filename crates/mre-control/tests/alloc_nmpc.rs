@@ -11,9 +11,24 @@ use mre_model::{Actuation, Plant, State};
 
 #[test]
 fn nmpc_step_allocates_nothing() {
+    // The defaults, and every option of the objective and the prediction on (the peak
+    // surrogate, the substep accelerations, a second Gauss–Newton iteration, the coil lag).
+    let all_on = NmpcSettings {
+        weight_peak: 20.0,
+        accel_every_substep: true,
+        sqp_iterations: 2,
+        coil_tau_s: 0.02,
+        ..NmpcSettings::default()
+    };
+    for s in [NmpcSettings::default(), all_on] {
+        steps_allocate_nothing(&s);
+    }
+}
+
+fn steps_allocate_nothing(settings: &NmpcSettings) {
     let rec = elcentro();
     let p = plant();
-    let mut ctl = Nmpc::<f64, 3, 20>::new(&NmpcSettings::default(), p).unwrap();
+    let mut ctl = Nmpc::<f64, 3, 20>::new(settings, p).unwrap();
     // The closed loop first, to collect the measurements it meets.
     let mut ms = Vec::with_capacity(400);
     let mut s = State::<f64, 3>::rest();

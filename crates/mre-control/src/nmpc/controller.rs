@@ -22,7 +22,8 @@
 use mre_model::{c, IsolatedPlant, Real, State};
 use nalgebra::SMatrix;
 
-use super::model::{linearise, LinearPart, Linearisation};
+use super::cost::AccelCost;
+use super::model::{linearise_with, CoilLag, LinearPart, Linearisation};
 use super::settings::NmpcSettings;
 use crate::controller::{Command, Controller, Diagnostics, Fallback, Measurement, SolveStatus};
 use crate::mpc::{
@@ -35,8 +36,6 @@ pub const NMPC: &str = "nmpc";
 /// The weights and scales of the objective in the controller's float type.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Weights<T> {
-    /// `weight_accel / accel_ref²`.
-    acc: T,
     /// `weight_rate / rate_ref²`.
     rate: T,
     /// `weight_current / current_ref²`.
@@ -45,6 +44,12 @@ struct Weights<T> {
     stroke: T,
     stroke_soft: T,
     du_max: T,
+    /// `weight_peak` (the surrogate is already normalised by `accel_ref`).
+    peak: T,
+    /// The least-squares acceleration weight per point: `weight_accel` (the residuals are
+    /// normalised by `accel_ref` in [`AccelCost`]), divided by the substeps when every substep
+    /// is costed.
+    acc_point: T,
 }
 
 /// The current-input nonlinear MPC (DESIGN §13) for `F` floors over a horizon of `N` periods.
@@ -67,6 +72,16 @@ pub struct Nmpc<T, const F: usize, const N: usize> {
     failures_in_a_row: usize,
     lin: Linearisation<T, F, N>,
     sol: QpSolution<T, N>,
+    /// Exponent of the peak surrogate.
+    peak_power: i32,
+    accel_ref: T,
+    accel_every_substep: bool,
+    sqp_iterations: u32,
+    sqp_step: T,
+    /// `1 − exp(−dt/τ)` of the modelled coil lag per prediction substep (0: no lag).
+    coil_beta: T,
+    /// The coil current the controller estimates (A), from its own commands through the lag.
+    coil_i: T,
 }
 
 /// A QP of one RTI step, for the converged reference and for tests: the Hessian, the step data
@@ -97,12 +112,22 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         }
         let sq = |x: f64| x * x;
         let w = Weights {
-            acc: c(s.weight_accel / sq(s.accel_ref)),
             rate: c(s.weight_rate / sq(s.rate_ref_a)),
             cur: c(s.weight_current / sq(s.current_ref_a)),
             stroke: c(s.weight_stroke / sq(s.stroke_ref_m)),
             stroke_soft: c(s.stroke_soft_m),
             du_max: c(s.du_max_a),
+            peak: c(s.weight_peak),
+            acc_point: c(if s.accel_every_substep {
+                s.weight_accel / s.substeps as f64
+            } else {
+                s.weight_accel
+            }),
+        };
+        let coil_beta = if s.coil_tau_s > 0.0 {
+            1.0 - (-(s.ts / s.substeps as f64) / s.coil_tau_s).exp()
+        } else {
+            0.0
         };
         let opts = FixedOptions {
             max_iter: if s.max_iter == 0 {
@@ -128,6 +153,13 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             failures_in_a_row: 0,
             lin: Linearisation::default(),
             sol: QpSolution::default(),
+            peak_power: s.peak_power as i32,
+            accel_ref: c(s.accel_ref),
+            accel_every_substep: s.accel_every_substep,
+            sqp_iterations: s.sqp_iterations,
+            sqp_step: c(s.sqp_step_a),
+            coil_beta: c(coil_beta),
+            coil_i: T::zero(),
         })
     }
 
@@ -166,16 +198,33 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         b
     }
 
-    /// Predicts from state `z` along `base` (held ground acceleration `ag`) into `lin`.
+    /// The modelled coil lag, if any, from the estimated coil current.
+    fn coil_lag(&self) -> Option<CoilLag<T>> {
+        (self.coil_beta > T::zero()).then_some(CoilLag {
+            beta: self.coil_beta,
+            i0: self.coil_i,
+        })
+    }
+
+    /// The coil current the controller estimates (A): its commands through the modelled lag
+    /// (the command itself without a lag).
+    pub fn coil_estimate(&self) -> T {
+        self.coil_i
+    }
+
+    /// Predicts from state `z` along `base` (held ground acceleration `ag`) into `lin`, and
+    /// returns the acceleration terms of the objective over every costed point.
     fn predict_into(
         &self,
         z: &State<T, F>,
         ag: T,
         base: &[T; N],
         lin: &mut Linearisation<T, F, N>,
-    ) {
+    ) -> AccelCost<T, N> {
         let g = self.preview_ag(ag);
-        linearise(
+        let mut cost = AccelCost::new(self.accel_ref, self.peak_power, self.w.peak > T::zero());
+        let mut sink = |j: usize, _s: usize, a: &[T; F], d: &[[T; N]; F]| cost.add(j, a, d);
+        linearise_with(
             &self.plant,
             &self.lin_part,
             z,
@@ -184,29 +233,36 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             self.substeps,
             |_, _| [g; 3],
             true,
+            self.coil_lag(),
+            if self.accel_every_substep {
+                Some(&mut sink)
+            } else {
+                None
+            },
             lin,
         );
+        for j in 0..N {
+            cost.add(j, &lin.accel[j], &lin.d_accel[j]);
+        }
+        cost
     }
 
-    /// The Gauss–Newton QP in the correction of `base`, from a linearisation along it, with
-    /// `u_prev` (A) the current applied in the previous period.
-    pub fn build_qp(&self, lin: &Linearisation<T, F, N>, base: &[T; N], u_prev: T) -> RtiQp<T, N> {
+    /// The Gauss–Newton QP in the correction of `base`, from a linearisation along it and the
+    /// acceleration terms `cost` accumulated with it, with `u_prev` (A) the current applied in
+    /// the previous period.
+    pub fn build_qp(
+        &self,
+        lin: &Linearisation<T, F, N>,
+        cost: &AccelCost<T, N>,
+        base: &[T; N],
+        u_prev: T,
+    ) -> RtiQp<T, N> {
         let w = &self.w;
         let mut h = SMatrix::<T, N, N>::zeros();
         let mut step = QpStep::new(self.i_max, w.du_max);
-        // Floor accelerations: r = a (target 0), row ∂a/∂u.
+        // Floor accelerations (least squares and the peak surrogate), rows ∂a/∂u.
+        cost.add_to(w.acc_point, w.peak, &mut h, &mut step.g);
         for j in 0..N {
-            for f in 0..F {
-                let row = &lin.d_accel[j][f];
-                let r = lin.accel[j][f];
-                for k in 0..=j {
-                    step.g[k] += w.acc * row[k] * r;
-                    let wk = w.acc * row[k];
-                    for l in 0..=k {
-                        h[(k, l)] += wk * row[l];
-                    }
-                }
-            }
             // Stroke beyond the soft bound (Gauss–Newton on the active side at the base).
             let x = lin.x1_end[j];
             let excess = x.abs() - w.stroke_soft;
@@ -287,20 +343,20 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         z: &State<T, F>,
         ag: T,
         base: &[T; N],
+        warm: WarmStart,
         out: &mut [T; N],
     ) -> (SolveStatus, u32) {
         let mut lin = core::mem::take(&mut self.lin);
-        self.predict_into(z, ag, base, &mut lin);
+        let cost = self.predict_into(z, ag, base, &mut lin);
         self.lin = lin;
         if !self.lin.is_finite() {
             return (SolveStatus::NumericalError, 0);
         }
-        let qp = self.build_qp(&self.lin, base, self.u_prev);
+        let qp = self.build_qp(&self.lin, &cost, base, self.u_prev);
         if self.qp.set_hessian(&qp.h).is_err() {
             return (SolveStatus::NumericalError, 0);
         }
-        self.qp
-            .solve_data(&qp.step, WarmStart::Shifted, &mut self.sol);
+        self.qp.solve_data(&qp.step, warm, &mut self.sol);
         if self.sol.status != SolveStatus::Solved {
             return (self.sol.status, self.sol.iterations);
         }
@@ -322,7 +378,29 @@ impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N>
         }
         let base = self.shifted_plan();
         let mut plan = base;
-        let (status, iterations) = self.iterate(&m.state, m.ag, &base, &mut plan);
+        let (mut status, mut iterations) =
+            self.iterate(&m.state, m.ag, &base, WarmStart::Shifted, &mut plan);
+        // Further Gauss–Newton iterations while the correction is large (`sqp_iterations`).
+        let mut last = base;
+        for _ in 1..self.sqp_iterations {
+            if status != SolveStatus::Solved {
+                break;
+            }
+            let moved = (0..N).fold(T::zero(), |a, j| a.max((plan[j] - last[j]).abs()));
+            if moved <= self.sqp_step {
+                break;
+            }
+            last = plan;
+            let mut next = plan;
+            let (st, it) = self.iterate(&m.state, m.ag, &last, WarmStart::Same, &mut next);
+            iterations += it;
+            if st != SolveStatus::Solved {
+                // Keep the first iteration's plan (solved); the failed refinement is dropped.
+                break;
+            }
+            status = st;
+            plan = next;
+        }
         let x1 = m.state.x[0];
         let mut diag = Diagnostics {
             status,
@@ -350,6 +428,13 @@ impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N>
         let current = self.plant.isolator.clamp_current(x1, wanted);
         diag.clamped = current < wanted - c::<T>(1e-9);
         self.u_prev = current;
+        if self.coil_beta > T::zero() {
+            for _ in 0..self.substeps {
+                self.coil_i += (current - self.coil_i) * self.coil_beta;
+            }
+        } else {
+            self.coil_i = current;
+        }
         Command {
             current,
             force_desired: None,
@@ -362,6 +447,7 @@ impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N>
         self.have_plan = false;
         self.u_prev = T::zero();
         self.failures_in_a_row = 0;
+        self.coil_i = T::zero();
         self.qp.forget();
     }
 }
@@ -385,8 +471,8 @@ pub fn converged_plan<const F: usize, const N: usize>(
     let mut plan = *base;
     let mut lin = Linearisation::<f64, F, N>::default();
     for it in 1..=max_iter {
-        ctl.predict_into(z, ag, &plan, &mut lin);
-        let qp = ctl.build_qp(&lin, &plan, u_prev);
+        let cost = ctl.predict_into(z, ag, &plan, &mut lin);
+        let qp = ctl.build_qp(&lin, &cost, &plan, u_prev);
         let d = solve(&qp)?;
         let mut step = 0.0_f64;
         for j in 0..N {

@@ -7,7 +7,10 @@
 //!
 //! Table of contents:
 //! - [`settings`]: [`NmpcSettings`] (serde, documented defaults), validation;
-//! - [`model`]: the prediction and its forward sensitivities through the RK4 stages;
+//! - [`model`]: the prediction and its forward sensitivities through the RK4 stages (with the
+//!   coil lag as a state where it is modelled);
+//! - [`cost`]: the floor-acceleration terms of the objective (least squares and the smooth
+//!   peak surrogate), accumulated over the costed points;
 //! - [`controller`]: the [`Nmpc`] law (RTI, fallbacks) and the host reference that iterates the
 //!   same NLP to convergence ([`controller::converged_plan`], `std`).
 
@@ -15,9 +18,11 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod controller;
+pub mod cost;
 pub mod model;
 pub mod settings;
 
 pub use controller::{Nmpc, RtiQp, NMPC};
-pub use model::{linearise, LinearPart, Linearisation};
+pub use cost::AccelCost;
+pub use model::{linearise, linearise_with, CoilLag, LinearPart, Linearisation};
 pub use settings::{NmpcSettings, MAX_SUBSTEPS, NMPC_HORIZON};

@@ -155,6 +155,56 @@ pub fn linearise<T: Real, const F: usize, const N: usize>(
     with_derivatives: bool,
     out: &mut Linearisation<T, F, N>,
 ) {
+    linearise_with(
+        plant,
+        lin,
+        z0,
+        u,
+        ts,
+        substeps,
+        ag,
+        with_derivatives,
+        None,
+        None,
+        out,
+    );
+}
+
+/// The coil's first-order lag in the prediction (`[coil] tau_s`, DESIGN §2): over each RK4
+/// substep the coil current is held at `i ← i + (u_j − i)·beta` (updated at the substep's
+/// start, as the simulation's coil does), with `beta = 1 − exp(−dt/τ)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoilLag<T> {
+    /// `1 − exp(−dt/τ)` for the prediction's substep `dt` (dimensionless, in (0, 1]).
+    pub beta: T,
+    /// The coil current at the start of the horizon (A).
+    pub i0: T,
+}
+
+/// Where the floor accelerations inside a period go: called at the end of every substep but
+/// the last of each period with (period `j`, substep `s`, the absolute floor accelerations
+/// (m/s²), their derivatives `∂a_f/∂u_k` (m/s² per A, zero for `k > j`)).
+pub type SubstepSink<'a, T, const F: usize, const N: usize> =
+    &'a mut dyn FnMut(usize, usize, &[T; F], &[[T; N]; F]);
+
+/// [`linearise`] with the coil lag as a state (`coil`: the current each substep sees is the
+/// lagged command, and its derivatives follow the lag) and the floor accelerations inside
+/// each period handed to `sink` (with their derivatives when `with_derivatives`). With
+/// `coil = None` and `sink = None` this is [`linearise`]. Allocation-free.
+#[allow(clippy::too_many_arguments)]
+pub fn linearise_with<T: Real, const F: usize, const N: usize>(
+    plant: &IsolatedPlant<T, F>,
+    lin: &LinearPart<T, F>,
+    z0: &State<T, F>,
+    u: &[T; N],
+    ts: T,
+    substeps: usize,
+    ag: impl Fn(usize, usize) -> [T; 3],
+    with_derivatives: bool,
+    coil: Option<CoilLag<T>>,
+    mut sink: Option<SubstepSink<'_, T, F, N>>,
+    out: &mut Linearisation<T, F, N>,
+) {
     let substeps = substeps.max(1);
     let dt = ts / c::<T>(substeps as f64);
     let half = dt * c::<T>(0.5);
@@ -163,13 +213,35 @@ pub fn linearise<T: Real, const F: usize, const N: usize>(
     let zero = SVector::<T, F>::zeros();
     // Sensitivity columns of the current state, one per decision (k ≤ j live).
     let mut sens: [Col<T, F>; N] = [(zero, zero); N];
+    // The coil current and its derivatives `∂i/∂u_k` (without a lag: `u_j` and `δ_jk`).
+    let mut coil_i = coil.map_or(T::zero(), |c| c.i0);
+    let mut d_coil = [T::zero(); N];
     let mut z = *z0;
     let mut last_ag = T::zero();
+    let mut i = T::zero();
     for j in 0..N {
-        let i = u[j];
-        let act = Actuation::Current(i);
         out.x1_start[j] = z.x[0];
         for s in 0..substeps {
+            match coil {
+                Some(c) => {
+                    coil_i += (u[j] - coil_i) * c.beta;
+                    if with_derivatives {
+                        for (k, d) in d_coil.iter_mut().enumerate().take(j + 1) {
+                            let own = if k == j { c.beta } else { T::zero() };
+                            *d = *d * (T::one() - c.beta) + own;
+                        }
+                    }
+                    i = coil_i;
+                }
+                None => {
+                    i = u[j];
+                    if s == 0 && with_derivatives {
+                        d_coil = [T::zero(); N];
+                        d_coil[j] = T::one();
+                    }
+                }
+            }
+            let act = Actuation::Current(i);
             let g = ag(j, s);
             last_ag = g[2];
             let k1 = plant.derivative(&z, g[0], act);
@@ -194,7 +266,7 @@ pub fn linearise<T: Real, const F: usize, const N: usize>(
                 let f3 = slopes(plant, &z3, i);
                 let f4 = slopes(plant, &z4, i);
                 for (k, col) in sens.iter_mut().enumerate().take(j + 1) {
-                    let di = if k == j { T::one() } else { T::zero() };
+                    let di = d_coil[k];
                     let d1 = d_rhs(lin, &f1, col, di);
                     let d2 = d_rhs(lin, &f2, &(col.0 + d1.0 * half, col.1 + d1.1 * half), di);
                     let d3 = d_rhs(lin, &f3, &(col.0 + d2.0 * half, col.1 + d2.1 * half), di);
@@ -207,7 +279,28 @@ pub fn linearise<T: Real, const F: usize, const N: usize>(
                 x: z.x + (k1.x + k2.x * two + k3.x * two + k4.x) * sixth,
                 v: z.v + (k1.v + k2.v * two + k3.v * two + k4.v) * sixth,
             };
+            if s + 1 < substeps {
+                if let Some(sink) = sink.as_mut() {
+                    let a = plant.absolute_accel(&z, last_ag, act);
+                    let mut aa = [T::zero(); F];
+                    let mut da = [[T::zero(); N]; F];
+                    for f in 0..F {
+                        aa[f] = a[f];
+                    }
+                    if with_derivatives {
+                        let fe = slopes(plant, &z, i);
+                        for (k, col) in sens.iter().enumerate().take(j + 1) {
+                            let (_, dacc) = d_rhs(lin, &fe, col, d_coil[k]);
+                            for f in 0..F {
+                                da[f][k] = dacc[f];
+                            }
+                        }
+                    }
+                    sink(j, s, &aa, &da);
+                }
+            }
         }
+        let act = Actuation::Current(i);
         out.states[j] = z;
         out.x1_end[j] = z.x[0];
         let a = plant.absolute_accel(&z, last_ag, act);
@@ -226,8 +319,7 @@ pub fn linearise<T: Real, const F: usize, const N: usize>(
                 }
                 let col = &sens[k];
                 out.d_x1_end[j][k] = col.0[0];
-                let di = if k == j { T::one() } else { T::zero() };
-                let (_, dacc) = d_rhs(lin, &fe, col, di);
+                let (_, dacc) = d_rhs(lin, &fe, col, d_coil[k]);
                 for f in 0..F {
                     out.d_accel[j][f][k] = dacc[f];
                 }

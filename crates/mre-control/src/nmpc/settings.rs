@@ -49,6 +49,30 @@ pub struct NmpcSettings {
     pub preview: Preview,
     /// Cap on the QP's active-set changes; 0: the solver's default `3·(2N − 1)`.
     pub max_iter: u32,
+    /// Weight of the smooth peak (L∞) surrogate: `weight_peak · ‖a/accel_ref‖_p²` over every
+    /// costed floor acceleration of the horizon (see [`crate::nmpc::cost`]). 0: off.
+    /// Default 0 (measured, README "nmpc").
+    pub weight_peak: f64,
+    /// The exponent `p` of the peak surrogate (even, 2 to 64): the larger, the closer to the
+    /// peak. Default 8.
+    pub peak_power: u32,
+    /// Cost the floor accelerations at every RK4 substep, not only at the end of each period
+    /// (the least-squares part then weighs each period by the mean over its substeps).
+    /// Default false.
+    pub accel_every_substep: bool,
+    /// Most Gauss–Newton iterations per control period (1 = one real-time iteration). A
+    /// further iteration runs only when the last correction moved some current by more than
+    /// `sqp_step_a`. Default 1.
+    pub sqp_iterations: u32,
+    /// Correction (A) above which a further iteration runs (with `sqp_iterations > 1`).
+    /// Default 0.5 A.
+    pub sqp_step_a: f64,
+    /// The coil's time constant L/R (s) the prediction models as a state (the current each
+    /// substep sees lags the command, DESIGN §2); 0: no lag. Default 0.
+    pub coil_tau_s: f64,
+    /// When `coil_tau_s` is 0, take the run's `[coil] tau_s` (the simulation sets it).
+    /// Default true.
+    pub coil_lag_from_run: bool,
 }
 
 impl Default for NmpcSettings {
@@ -68,6 +92,13 @@ impl Default for NmpcSettings {
             du_max_a: 6.0,
             preview: Preview::Hold,
             max_iter: 0,
+            weight_peak: 0.0,
+            peak_power: 8,
+            accel_every_substep: false,
+            sqp_iterations: 1,
+            sqp_step_a: 0.5,
+            coil_tau_s: 0.0,
+            coil_lag_from_run: true,
         }
     }
 }
@@ -75,7 +106,8 @@ impl Default for NmpcSettings {
 impl NmpcSettings {
     /// Checks every field: periods, references and `du_max_a` finite and > 0, weights finite
     /// and ≥ 0 with `weight_current > 0` (it keeps the Hessian positive definite), the stroke
-    /// bound finite and ≥ 0, `1 ≤ substeps ≤ MAX_SUBSTEPS`.
+    /// bound, `weight_peak`, `sqp_step_a` and `coil_tau_s` finite and ≥ 0,
+    /// `1 ≤ substeps ≤ MAX_SUBSTEPS`, `peak_power` even in 2–64, `sqp_iterations` in 1–10.
     pub fn validate(&self) -> Result<(), MpcError> {
         for (what, value) in [
             ("nmpc ts (s)", self.ts),
@@ -95,6 +127,9 @@ impl NmpcSettings {
             ("nmpc weight_rate", self.weight_rate),
             ("nmpc weight_stroke", self.weight_stroke),
             ("nmpc stroke_soft_m (m)", self.stroke_soft_m),
+            ("nmpc weight_peak", self.weight_peak),
+            ("nmpc sqp_step_a (A)", self.sqp_step_a),
+            ("nmpc coil_tau_s (s)", self.coil_tau_s),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(MpcError::Negative { what, value });
@@ -104,6 +139,18 @@ impl NmpcSettings {
             return Err(MpcError::NotPositive {
                 what: "nmpc substeps (1 to 50)",
                 value: self.substeps as f64,
+            });
+        }
+        if self.peak_power < 2 || self.peak_power > 64 || !self.peak_power.is_multiple_of(2) {
+            return Err(MpcError::NotPositive {
+                what: "nmpc peak_power (even, 2 to 64)",
+                value: self.peak_power as f64,
+            });
+        }
+        if self.sqp_iterations == 0 || self.sqp_iterations > 10 {
+            return Err(MpcError::NotPositive {
+                what: "nmpc sqp_iterations (1 to 10)",
+                value: self.sqp_iterations as f64,
             });
         }
         Ok(())

@@ -1,0 +1,157 @@
+//! The floor-acceleration part of the nonlinear MPC's Gauss–Newton objective, accumulated
+//! point by point over the horizon (period ends and, optionally, the substeps inside each
+//! period): a least-squares term and a smooth peak (L∞) surrogate.
+//!
+//! The peak surrogate is the squared p-norm of the normalised accelerations,
+//! `w_peak · M²` with `M = (Σ_points Σ_floors |a/a_ref|^p)^{1/p}`, which tends to the squared
+//! peak `max |a/a_ref|²` as `p` grows. Its Gauss–Newton model is the iteratively reweighted
+//! least-squares one (IRLS for an `ℓ_p` norm, e.g. Burrus, "Iterative reweighted least squares",
+//! OpenStax CNX 2012): the weights `ω = |a/a_ref|^{p−2} · M^{2−p}` give the gradient of `M²`
+//! at the linearisation; the Hessian is the norm's own curvature in the accelerations,
+//! `(p−1)·diag(ω) − (p−2)·γγᵀ/M²` (`γ` the gradient), positive semi-definite because `M²` is
+//! convex, carried through the linearised accelerations (Gauss–Newton in the currents). The fixed-size backend takes only box and rate rows, so an epigraph variable
+//! `s ≥ |a_j|` (N·F general rows) is not available to the RTI; this is the smooth alternative.
+//!
+//! The sums are accumulated normalised by the running largest `|a/a_ref|`, so that `|a|^{p}`
+//! neither overflows in `f32` nor loses the small points (the log-sum-exp device).
+
+use mre_model::{c, Real};
+use nalgebra::{SMatrix, SVector};
+
+/// Accumulated acceleration terms: Hessian and gradient (in the plan's correction) of the
+/// least-squares part and of the p-norm part, over every costed point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AccelCost<T, const N: usize> {
+    /// `Σ ∇a ∇aᵀ / a_ref²` (lower triangle only).
+    h2: SMatrix<T, N, N>,
+    /// `Σ a ∇a / a_ref²`.
+    g2: [T; N],
+    /// `Σ (|y|/m)^{p−2} ∇y ∇yᵀ`, `y = a/a_ref` (lower triangle only).
+    hp: SMatrix<T, N, N>,
+    /// `Σ (|y|/m)^{p−2} y ∇y`.
+    gp: [T; N],
+    /// `Σ (|y|/m)^p`.
+    sp: T,
+    /// The largest `|y|` so far, `m`.
+    m: T,
+    /// `1 / a_ref` (s²/m).
+    inv_ref: T,
+    /// The exponent `p` (even, ≥ 2).
+    p: i32,
+    /// Whether the peak part is accumulated at all.
+    peak: bool,
+    /// Number of points accumulated.
+    points: usize,
+}
+
+impl<T: Real, const N: usize> AccelCost<T, N> {
+    /// An empty accumulator for the reference acceleration `accel_ref` (m/s²) and the peak
+    /// exponent `p` (`peak`: whether to accumulate the peak part).
+    pub fn new(accel_ref: T, p: i32, peak: bool) -> Self {
+        Self {
+            h2: SMatrix::zeros(),
+            g2: [T::zero(); N],
+            hp: SMatrix::zeros(),
+            gp: [T::zero(); N],
+            sp: T::zero(),
+            m: T::zero(),
+            inv_ref: T::one() / accel_ref,
+            p: p.max(2),
+            peak,
+            points: 0,
+        }
+    }
+
+    /// Adds one point: the accelerations `a` (m/s²) of `F` floors at a point of period `j`,
+    /// with their derivatives `d[f][k] = ∂a_f/∂u_k` (zero for `k > j`).
+    pub fn add<const F: usize>(&mut self, j: usize, a: &[T; F], d: &[[T; N]; F]) {
+        let upto = (j + 1).min(N);
+        for f in 0..F {
+            let y = a[f] * self.inv_ref;
+            let row = &d[f];
+            for k in 0..upto {
+                let rk = row[k] * self.inv_ref;
+                self.g2[k] += rk * y;
+                for l in 0..=k {
+                    self.h2[(k, l)] += rk * row[l] * self.inv_ref;
+                }
+            }
+            self.points += 1;
+            if !self.peak {
+                continue;
+            }
+            let ay = y.abs();
+            if ay > self.m {
+                if self.m > T::zero() {
+                    let r = self.m / ay;
+                    let rp2 = r.powi(self.p - 2);
+                    self.hp *= rp2;
+                    for g in self.gp.iter_mut() {
+                        *g *= rp2;
+                    }
+                    self.sp *= rp2 * r * r;
+                }
+                self.m = ay;
+            }
+            if self.m <= T::zero() {
+                continue;
+            }
+            let r = ay / self.m;
+            let w = r.powi(self.p - 2);
+            self.sp += w * r * r;
+            for k in 0..upto {
+                let rk = row[k] * self.inv_ref * w;
+                self.gp[k] += rk * y;
+                for l in 0..=k {
+                    self.hp[(k, l)] += rk * row[l] * self.inv_ref;
+                }
+            }
+        }
+    }
+
+    /// Number of floor-points accumulated.
+    pub fn points(&self) -> usize {
+        self.points
+    }
+
+    /// The p-norm `M` of the normalised accelerations (dimensionless; 0 without the peak part).
+    pub fn peak_norm(&self) -> T {
+        if !self.peak || self.sp <= T::zero() {
+            return T::zero();
+        }
+        self.m * self.sp.powf(T::one() / c::<T>(self.p as f64))
+    }
+
+    /// Adds `w_l2 ·` the least-squares part and `w_peak ·` the peak part to the lower
+    /// triangle of `h` and to `g`.
+    pub fn add_to(&self, w_l2: T, w_peak: T, h: &mut SMatrix<T, N, N>, g: &mut SVector<T, N>) {
+        for k in 0..N {
+            g[k] += w_l2 * self.g2[k];
+            for l in 0..=k {
+                h[(k, l)] += w_l2 * self.h2[(k, l)];
+            }
+        }
+        if !self.peak || self.sp <= T::zero() || w_peak <= T::zero() {
+            return;
+        }
+        // σ = S^{−(p−2)/p}: the common factor of the IRLS weights.
+        let sigma = self.sp.powf(-c::<T>((self.p - 2) as f64 / self.p as f64));
+        // The Hessian of ½M² in the normalised accelerations is (p−1)·diag(ω) − (p−2)·γγᵀ/M²
+        // with γ its gradient (positive semi-definite: M² is convex); through the linearised
+        // accelerations it is exact for a linear prediction. (p−1)·σ·H_p − (p−2)·σ²·g_p g_pᵀ/M².
+        let pm1 = c::<T>((self.p - 1) as f64);
+        let m2 = self.peak_norm() * self.peak_norm();
+        let rank1 = if m2 > T::zero() {
+            c::<T>((self.p - 2) as f64) * sigma * sigma / m2
+        } else {
+            T::zero()
+        };
+        for k in 0..N {
+            g[k] += w_peak * sigma * self.gp[k];
+            for l in 0..=k {
+                h[(k, l)] +=
+                    w_peak * (pm1 * sigma * self.hp[(k, l)] - rank1 * self.gp[k] * self.gp[l]);
+            }
+        }
+    }
+}
