@@ -222,8 +222,9 @@ fn rti_first_move_is_close_to_the_converged_nlp() {
     // Frozen states along the strong motion (El Centro ×1.0, 1–3.5 s, every 25th period); at
     // each, the RTI's first move (one QP from the shifted plan) against the first move of the
     // NLP iterated from the same state and plan. Full Gauss–Newton steps do not converge at
-    // every state (measured: 5 of 19 reach the 60-iteration cap); the comparison is made where
-    // they do. Stated tolerance (measured 2026-12-17: median 0.0002 A, worst 1.81 A over all 19):
+    // every state (measured: 7 of 19 reach the 60-iteration cap); the comparison is made where
+    // they do. Stated tolerance (measured 2026-12-17 with weight_peak 2: 12 of 19 converge, median
+    // 0.0001 A, worst 0.0076 A; before the peak term 14, 0.0002 A, 1.81 A):
     // median below 0.01 A and every converged state below 2.5 A.
     let rec = elcentro();
     let p = plant();

@@ -103,7 +103,7 @@ pub fn default_grid(controller: &str) -> Option<Vec<(String, Vec<toml::Value>)>>
                 "controllers.nmpc.weight_stroke".into(),
                 f(&[1.0, 10.0, 100.0]),
             ),
-            ("controllers.nmpc.stroke_soft_m".into(), f(&[0.005, 0.008])),
+            ("controllers.nmpc.weight_peak".into(), f(&[0.0, 2.0, 10.0])),
         ]),
         "lqr-inverse" => Some(vec![(
             "controllers.lqr_inverse.weights.w_deflection".into(),

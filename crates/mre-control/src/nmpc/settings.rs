@@ -51,7 +51,8 @@ pub struct NmpcSettings {
     pub max_iter: u32,
     /// Weight of the smooth peak (L∞) surrogate: `weight_peak · ‖a/accel_ref‖_p²` over every
     /// costed floor acceleration of the horizon (see [`crate::nmpc::cost`]). 0: off.
-    /// Default 0 (measured, README "nmpc").
+    /// Default 2 (chosen by `mre-sim tune nmpc --objective j1j2` on the tuning records among
+    /// 0, 2, 5, 10, 20, 80; README "nmpc").
     pub weight_peak: f64,
     /// The exponent `p` of the peak surrogate (even, 2 to 64): the larger, the closer to the
     /// peak. Default 8.
@@ -92,7 +93,7 @@ impl Default for NmpcSettings {
             du_max_a: 6.0,
             preview: Preview::Hold,
             max_iter: 0,
-            weight_peak: 0.0,
+            weight_peak: 2.0,
             peak_power: 8,
             accel_every_substep: false,
             sqp_iterations: 1,
