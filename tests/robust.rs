@@ -302,8 +302,8 @@ fn seeded_monte_carlo_is_reproducible_and_thread_count_independent() {
     let one = mc(1, 5);
     let two = mc(2, 5);
     assert_eq!(one, two);
-    // 4 runs × (best constant + 2 controllers), plus the header.
-    assert_eq!(one.lines().count(), 1 + 4 * 3);
+    // 4 runs × (the J1- and J2-best constants + 2 controllers), plus the header.
+    assert_eq!(one.lines().count(), 1 + 4 * 4);
     assert_ne!(one, mc(2, 6));
 }
 
@@ -336,6 +336,97 @@ fn robust_command_writes_its_files() {
     }
     let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
     assert!(md.contains("| mpc-analytic | 3 |"), "{md}");
-    assert!(md.contains("| best-constant | 3 |"), "{md}");
+    assert!(md.contains("| best-constant-j1 | 3 |"), "{md}");
+    assert!(md.contains("| best-constant-j2 | 3 |"), "{md}");
     assert!(run_cli(&["robust", "--n", "0", "--out", d, "--quiet"]).is_err());
+}
+
+/// Each index is judged against the constant current best FOR IT (DESIGN §9): on a case where
+/// the nominal plant's J1-best and J2-best constants differ (found here by a sweep of our own),
+/// every perturbed row's J1 ratio divides by best-constant-j1's J1 and its J2 ratio by
+/// best-constant-j2's J2 on the same perturbed plant; J2 against the J1-chosen constant is a
+/// different number, kept in its own column.
+#[test]
+fn robust_judges_each_index_against_the_constant_best_for_it() {
+    use mre_sim::robust::{BEST_CONSTANT_J1, BEST_CONSTANT_J2};
+    let cfg = short(3.0);
+    let (record, level) = ("elcentro", 0.2);
+    // The nominal plant's per-index best constants, from the sweep the suite uses.
+    let case = &mre_sim::suite::cases(&cfg, &[record.to_string()], &[level]).unwrap()[0];
+    let mut j1 = (f64::INFINITY, f64::NAN);
+    let mut j2 = (f64::INFINITY, f64::NAN);
+    for i in mre_sim::suite::sweep_currents(cfg.limits.i_max) {
+        let (s, _) = case
+            .scenario
+            .with_passive_current(i)
+            .run("passive")
+            .unwrap();
+        if s.diverged_at_s.is_some() {
+            continue;
+        }
+        // J1, J2: the largest floor's peak and RMS absolute acceleration.
+        let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let (p, r) = (max(&s.peak_abs_accel_mps2), max(&s.rms_abs_accel_mps2));
+        if p < j1.0 {
+            j1 = (p, i);
+        }
+        if r < j2.0 {
+            j2 = (r, i);
+        }
+    }
+    assert_ne!(
+        j1.1, j2.1,
+        "the case must have different J1- and J2-best currents"
+    );
+    let spec = RobustSpec {
+        n: 3,
+        seed: 7,
+        controllers: vec!["lqr-inverse".into()],
+        records: vec![record.into()],
+        levels_g: vec![level],
+    };
+    let res = run_robust(&cfg, &spec, &|_| {}).unwrap();
+    assert_eq!(res.nominal[0].best_current_a, [j1.1, j2.1]);
+    let mut differs = 0;
+    for run in 0..spec.n {
+        let of = |name: &str| {
+            res.rows
+                .iter()
+                .find(|r| r.run == run && r.configuration == name)
+                .unwrap()
+        };
+        let (b1, b2, c) = (
+            of(BEST_CONSTANT_J1),
+            of(BEST_CONSTANT_J2),
+            of("lqr-inverse"),
+        );
+        assert_eq!(c.vs_best[0], c.j.peak_accel / b1.j.peak_accel);
+        assert_eq!(c.vs_best[1], c.j.rms_accel / b2.j.rms_accel);
+        assert_eq!(c.j2_vs_j1_best, c.j.rms_accel / b1.j.rms_accel);
+        assert_eq!(b2.vs_best[1], 1.0);
+        assert_eq!(b1.vs_best[0], 1.0);
+        if c.vs_best[1] != c.j2_vs_j1_best {
+            differs += 1;
+        }
+    }
+    assert!(
+        differs > 0,
+        "J2 against the J1-best constant would give other ratios"
+    );
+    let csv = csv_text(&res);
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    for h in [
+        "J1_vs_best_constant_for_J1",
+        "J2_vs_best_constant_for_J2",
+        "J2_vs_J1_best_constant",
+        "best_constant_for_J1_a",
+        "best_constant_for_J2_a",
+    ] {
+        assert!(header.contains(&h), "{h}");
+    }
+    let md = mre_sim::robust::summary_markdown(&res, &spec, &cfg.robust);
+    assert!(
+        md.contains(&format!("{:.2} A for J1, {:.2} A for J2", j1.1, j2.1)),
+        "{md}"
+    );
 }

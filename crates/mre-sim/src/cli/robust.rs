@@ -58,7 +58,7 @@ pub fn run(args: &RobustArgs) -> anyhow::Result<()> {
     crate::html::jobs::robust_report(&args.out, &cfg, &res, &spec.records, &files)?;
     files.push(crate::html::FILE_NAME.into());
     outln!(
-        "{} perturbed runs ({} cases × {} runs × ({} controllers + best constant)) in {wall:.1} s \
+        "{} perturbed runs ({} cases × {} runs × ({} controllers + the J1- and J2-best constants)) in {wall:.1} s \
          on {} threads; wrote {} to {}",
         res.rows.len(),
         res.nominal.len(),

@@ -7,9 +7,11 @@
 //! isolator parameters and BTU coefficient. Sensor noise is a fraction of each channel's RMS
 //! in the controller's nominal run; the delay is a whole number of control periods.
 //!
-//! Every controller is compared with the best constant current **of the nominal plant** (the
-//! sweep of [`crate::suite`] on the nominal plant), run on the same perturbed plant: a passive
-//! setting chosen without knowing the perturbation.
+//! Every controller is compared with the best constant currents **of the nominal plant** (the
+//! sweep of [`crate::suite`] on the nominal plant), run on the same perturbed plant: passive
+//! settings chosen without knowing the perturbation. Each index is judged against the constant
+//! best FOR THAT INDEX (DESIGN §9): J1 against the J1-best current ([`BEST_CONSTANT_J1`]), J2
+//! against the J2-best current ([`BEST_CONSTANT_J2`]); both are run on every perturbed plant.
 //!
 //! The module's parts: [`sample`](fn@sample) draws a run's perturbation and builds its
 //! scenario (`sample.rs`), [`run_robust`] runs the nominal and perturbed runs (`run.rs`),
@@ -60,8 +62,12 @@ impl Default for RobustSpec {
     }
 }
 
-/// Label of the passive runs at the nominal plant's best constant current.
-pub const BEST_CONSTANT: &str = "best-constant";
+/// Label of the passive runs at the nominal plant's J1-best constant current (the reference
+/// of J1).
+pub const BEST_CONSTANT_J1: &str = crate::suite::BEST_J1_LABEL;
+/// Label of the passive runs at the nominal plant's J2-best constant current (the reference
+/// of J2).
+pub const BEST_CONSTANT_J2: &str = crate::suite::BEST_J2_LABEL;
 
 /// One perturbed run.
 #[derive(Debug, Clone, PartialEq)]
@@ -72,7 +78,7 @@ pub struct RobustRow {
     pub level_g: f64,
     /// Run index (the perturbation).
     pub run: usize,
-    /// Controller, or [`BEST_CONSTANT`].
+    /// Controller, [`BEST_CONSTANT_J1`] or [`BEST_CONSTANT_J2`].
     pub configuration: String,
     /// The perturbation.
     pub sample: Sample,
@@ -82,9 +88,13 @@ pub struct RobustRow {
     pub diverged_at_s: Option<f64>,
     /// The suite's indices.
     pub j: Indices,
-    /// J1 and J2 over the best constant current of the nominal plant on the same perturbed
-    /// plant.
+    /// J1 over the J1 of the nominal plant's J1-best constant current, and J2 over the J2 of
+    /// its J2-best constant current, both run on the same perturbed plant (the per-index
+    /// reference).
     pub vs_best: [f64; 2],
+    /// J2 over the J2 of the nominal plant's J1-best constant current on the same perturbed
+    /// plant (the reference before the per-index one, kept for comparison).
+    pub j2_vs_j1_best: f64,
     /// J2 over this configuration's nominal run.
     pub j2_vs_nominal: f64,
 }
@@ -96,9 +106,10 @@ pub struct Nominal {
     pub record: String,
     /// Target PGA (g).
     pub level_g: f64,
-    /// The best constant current of the nominal plant (A).
-    pub best_current_a: f64,
-    /// Indices of each configuration's nominal run ([`BEST_CONSTANT`] first).
+    /// The best constant currents of the nominal plant (A): for J1, for J2.
+    pub best_current_a: [f64; 2],
+    /// Indices of each configuration's nominal run ([`BEST_CONSTANT_J1`], then
+    /// [`BEST_CONSTANT_J2`], then the controllers).
     pub runs: Vec<(String, Indices)>,
 }
 

@@ -42,9 +42,12 @@ pub fn csv_text(res: &RobustResult) -> String {
     );
     h.extend(
         [
-            "J1_vs_best_constant",
-            "J2_vs_best_constant",
+            "J1_vs_best_constant_for_J1",
+            "J2_vs_best_constant_for_J2",
+            "J2_vs_J1_best_constant",
             "J2_vs_nominal",
+            "best_constant_for_J1_a",
+            "best_constant_for_J2_a",
         ]
         .map(String::from),
     );
@@ -70,9 +73,15 @@ pub fn csv_text(res: &RobustResult) -> String {
         cells.extend(
             r.vs_best
                 .iter()
-                .chain(std::iter::once(&r.j2_vs_nominal))
+                .chain([&r.j2_vs_j1_best, &r.j2_vs_nominal])
                 .map(|v| csv_num(*v)),
         );
+        let currents = res
+            .nominal
+            .iter()
+            .find(|c| c.record == r.record && c.level_g == r.level_g)
+            .map_or([f64::NAN; 2], |c| c.best_current_a);
+        cells.extend(currents.map(csv_num));
         let _ = writeln!(s, "{}", cells.join(","));
     }
     s
@@ -102,13 +111,16 @@ pub struct Stats {
     pub j1: [f64; 5],
     /// J2: [nominal, median, p5, p95, worst].
     pub j2: [f64; 5],
-    /// J1 / best constant (same plant): [median, p95, worst].
+    /// J1 / the J1-best constant's J1 (same plant): [median, p95, worst].
     pub j1_vs_best: [f64; 3],
-    /// J2 / best constant (same plant): [median, p95, worst].
+    /// J2 / the J2-best constant's J2 (same plant): [median, p95, worst].
     pub j2_vs_best: [f64; 3],
+    /// Median of J2 / the J1-best constant's J2 (same plant): the reference before the
+    /// per-index one.
+    pub j2_vs_j1_best_median: f64,
     /// J2 over the runs that did not diverge: [median, p95].
     pub j2_stable: [f64; 2],
-    /// Fraction of the runs whose J2 beats the best constant current's on the same plant.
+    /// Fraction of the runs whose J2 beats the J2-best constant current's on the same plant.
     pub j2_beats_best: f64,
 }
 
@@ -151,6 +163,7 @@ pub fn stats(res: &RobustResult, case: &Nominal) -> Vec<(String, Stats)> {
                     j2: five(col(&|r| r.j.rms_accel), nom.rms_accel),
                     j1_vs_best: three(col(&|r| r.vs_best[0])),
                     j2_vs_best: three(col(&|r| r.vs_best[1])),
+                    j2_vs_j1_best_median: percentile(&col(&|r| r.j2_vs_j1_best), 50.0),
                     j2_beats_best: ratio(beats as f64, rows.len() as f64),
                     j2_stable: {
                         let v: Vec<f64> = rows
@@ -167,7 +180,7 @@ pub fn stats(res: &RobustResult, case: &Nominal) -> Vec<(String, Stats)> {
 }
 
 /// `summary.md`: per case, each configuration's distribution against its nominal run and the
-/// nominal plant's best constant current.
+/// nominal plant's best constant currents (each index against the one best for it).
 pub fn summary_markdown(res: &RobustResult, spec: &RobustSpec, rc: &RobustConfig) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Robustness: Monte Carlo over plant–model mismatch\n");
@@ -177,9 +190,13 @@ pub fn summary_markdown(res: &RobustResult, spec: &RobustSpec, rc: &RobustConfig
          stiffness ±{:.0} %, storey damping ±{:.0} %, every isolator parameter ±{:.0} %, BTU μ \
          ±{:.0} %; sensor noise {:.1} % of each channel's RMS in the controller's nominal run; \
          delay 0–{} control periods. The controllers keep the nominal model. \
-         **best-constant** is the passive current that is best (lowest J1) on the nominal plant, \
-         run on the same perturbed plant (a setting chosen without knowing the perturbation). \
-         J1 = peak, J2 = RMS absolute floor acceleration, max over floors (m/s²). Percentiles \
+         **best-constant-j1** and **best-constant-j2** are the passive currents that are best \
+         for J1 (lowest J1) and for J2 (lowest J2) on the nominal plant, each run on the same \
+         perturbed plant (settings chosen without knowing the perturbation). Each index is \
+         judged against the constant best for it: the J1/best columns divide by \
+         best-constant-j1's J1 on the same plant, the J2/best columns and \"J2 beats best\" by \
+         best-constant-j2's J2; \"J2/J1-best median\" is J2 over best-constant-j1's J2 (the \
+         reference before). J1 = peak, J2 = RMS absolute floor acceleration, max over floors (m/s²). Percentiles \
          and worst are over every run, diverged ones included (a run stops at the 50 mm stroke \
          stop or a non-finite state); the last two columns leave the diverged runs out.\n",
         spec.n,
@@ -196,21 +213,21 @@ pub fn summary_markdown(res: &RobustResult, spec: &RobustSpec, rc: &RobustConfig
     for case in &res.nominal {
         let _ = writeln!(
             s,
-            "\n## {} at PGA {} g (nominal best constant current {:.2} A)\n",
-            case.record, case.level_g, case.best_current_a
+            "\n## {} at PGA {} g (nominal best constant currents: {:.2} A for J1, {:.2} A for J2)\n",
+            case.record, case.level_g, case.best_current_a[0], case.best_current_a[1]
         );
         let _ = writeln!(
             s,
-            "| configuration | runs | diverged | J2 nominal | J2 median | J2 p5 | J2 p95 | J2 worst | J2 median/nominal | J1 nominal | J1 median | J1 p5 | J1 p95 | J1 worst | J2/best median | J2/best p95 | J2/best worst | J1/best median | J1/best p95 | J2 beats best | J2 median, stable runs | J2 p95, stable runs |"
+            "| configuration | runs | diverged | J2 nominal | J2 median | J2 p5 | J2 p95 | J2 worst | J2 median/nominal | J1 nominal | J1 median | J1 p5 | J1 p95 | J1 worst | J2/best median | J2/best p95 | J2/best worst | J1/best median | J1/best p95 | J2/J1-best median | J2 beats best | J2 median, stable runs | J2 p95, stable runs |"
         );
         let _ = writeln!(
             s,
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
         );
         for (name, st) in stats(res, case) {
             let _ = writeln!(
                 s,
-                "| {name} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} % | {} | {} |",
+                "| {name} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} % | {} | {} |",
                 st.runs,
                 st.diverged,
                 md_num(st.j2[0], 3),
@@ -229,6 +246,7 @@ pub fn summary_markdown(res: &RobustResult, spec: &RobustSpec, rc: &RobustConfig
                 md_num(st.j2_vs_best[2], 3),
                 md_num(st.j1_vs_best[0], 3),
                 md_num(st.j1_vs_best[1], 3),
+                md_num(st.j2_vs_j1_best_median, 3),
                 st.j2_beats_best * 100.0,
                 md_num(st.j2_stable[0], 3),
                 md_num(st.j2_stable[1], 3)

@@ -6,10 +6,10 @@ use mre_control::registry::{self, FIXED_BASE};
 use rayon::prelude::*;
 
 use super::sample::{perturbed, sample, Sample};
-use super::{Nominal, RobustResult, RobustRow, RobustSpec, BEST_CONSTANT};
+use super::{Nominal, RobustResult, RobustRow, RobustSpec, BEST_CONSTANT_J1, BEST_CONSTANT_J2};
 use crate::config::Config;
 use crate::error::{Error, Result};
-use crate::indices::{ratio, rms, Indices};
+use crate::indices::{best_per_index, ratio, rms, Indices};
 use crate::suite;
 
 /// Runs the Monte Carlo on the base configuration (its `[robust]` ranges); `progress` is
@@ -47,7 +47,10 @@ pub fn run_robust(
     let floors = base.floors()?;
     let sweep = suite::sweep_currents(base.limits.i_max);
     let n_nominal = sweep.len() + spec.controllers.len();
-    let configs: Vec<String> = std::iter::once(BEST_CONSTANT.to_string())
+    // The references first: the constant currents best for J1 and for J2 on the nominal plant.
+    let configs: Vec<String> = [BEST_CONSTANT_J1, BEST_CONSTANT_J2]
+        .into_iter()
+        .map(String::from)
         .chain(spec.controllers.iter().cloned())
         .collect();
     let n_perturbed = spec
@@ -109,9 +112,14 @@ pub fn run_robust(
             runs.push(*r.as_ref().map_err(|e| case_error(&cases[c], e))?);
         }
         let swept: Vec<Indices> = runs[..sweep.len()].iter().map(|r| r.0).collect();
-        let best = suite::best_constant(&swept);
-        let mut named = vec![(BEST_CONSTANT.to_string(), runs[best].0)];
-        let mut sig = vec![runs[best].1];
+        let per_index = best_per_index(&swept);
+        let best = [per_index[0], per_index[1]];
+        let mut named = Vec::with_capacity(configs.len());
+        let mut sig = Vec::with_capacity(configs.len());
+        for (k, &b) in best.iter().enumerate() {
+            named.push((configs[k].clone(), runs[b].0));
+            sig.push(runs[b].1);
+        }
         for (k, name) in spec.controllers.iter().enumerate() {
             named.push((name.clone(), runs[sweep.len() + k].0));
             sig.push(runs[sweep.len() + k].1);
@@ -119,11 +127,11 @@ pub fn run_robust(
         nominal.push(Nominal {
             record: cases[c].record.clone(),
             level_g: cases[c].level_g,
-            best_current_a: sweep[best],
+            best_current_a: best.map(|b| sweep[b]),
             runs: named,
         });
         signal_rms.push(sig);
-        best_current.push(sweep[best]);
+        best_current.push(best.map(|b| sweep[b]));
     }
 
     // Phase 2: the perturbed runs.
@@ -137,18 +145,24 @@ pub fn run_robust(
         .map(|&(c, r, k)| {
             let smp = sample(rc, spec.seed, r as u64, floors);
             let sig = signal_rms[c][k];
-            let noise = if k == 0 {
+            // The two references (k < N_REFERENCES) are passive: no sensors, no noise.
+            let reference = k < N_REFERENCES;
+            let noise = if reference {
                 [0.0; 3]
             } else {
                 sig.map(|x| rc.noise_fraction * x)
             };
-            let sc = if k == 0 {
-                cases[c].scenario.with_passive_current(best_current[c])
+            let sc = if reference {
+                cases[c].scenario.with_passive_current(best_current[c][k])
             } else {
                 cases[c].scenario.clone()
             };
             let sc = perturbed(&sc, &smp, noise);
-            let name = if k == 0 { PASSIVE } else { configs[k].as_str() };
+            let name = if reference {
+                PASSIVE
+            } else {
+                configs[k].as_str()
+            };
             let out = sc.run(name);
             tick();
             // The noise the run had, as robust.csv reports it.
@@ -164,10 +178,11 @@ pub fn run_robust(
         .chunks(configs.len())
         .zip(work.iter().step_by(configs.len()))
     {
-        let best = match &chunk[0] {
-            Ok(x) => x.3,
-            Err(e) => return Err(case_error(&cases[c], e)),
-        };
+        // The J1-best and the J2-best constant currents on this perturbed plant.
+        let mut refs = [Indices::default(); N_REFERENCES];
+        for (k, res) in chunk[..N_REFERENCES].iter().enumerate() {
+            refs[k] = res.as_ref().map_err(|e| case_error(&cases[c], e))?.3;
+        }
         for (k, res) in chunk.iter().enumerate() {
             let (smp, noise, diverged_at_s, j) =
                 res.as_ref().map_err(|e| case_error(&cases[c], e))?.clone();
@@ -181,9 +196,10 @@ pub fn run_robust(
                 diverged_at_s,
                 j,
                 vs_best: [
-                    ratio(j.peak_accel, best.peak_accel),
-                    ratio(j.rms_accel, best.rms_accel),
+                    ratio(j.peak_accel, refs[0].peak_accel),
+                    ratio(j.rms_accel, refs[1].rms_accel),
                 ],
+                j2_vs_j1_best: ratio(j.rms_accel, refs[0].rms_accel),
                 j2_vs_nominal: ratio(j.rms_accel, nominal[c].runs[k].1.rms_accel),
             });
         }
@@ -194,6 +210,10 @@ pub fn run_robust(
         floors,
     })
 }
+
+/// How many reference configurations lead `configs`: the J1-best and the J2-best constant
+/// currents.
+const N_REFERENCES: usize = 2;
 
 /// A perturbed run: its sample, noise, divergence time and indices.
 type RunResult = (Sample, [f64; 3], Option<f64>, Indices);
