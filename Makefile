@@ -2,7 +2,7 @@
 CARGO ?= cargo
 THUMB := thumbv7em-none-eabihf
 
-.PHONY: test fmt clippy layout unit thumb main py-test py-sdist bench-peers browser-check bound-suite
+.PHONY: test fmt clippy layout unit thumb main py-test py-sdist bench-peers browser-check bound-suite bound-figure
 
 test: fmt clippy layout unit thumb py-test
 
@@ -53,6 +53,17 @@ BOUND_THREADS ?= 2
 bound-suite:
 	$(CARGO) run --release -p mre-sim -- suite --set held-out --bound \
 		--bound-max-time $(BOUND_TIME) --threads $(BOUND_THREADS) --out $(BOUND_OUT)
+
+# The figure of the physical limit (issue 22): El Centro x1.0, the J2-best constant current,
+# sliding-mode and the clairvoyant J2 and J1 schedules, currents and top-floor accelerations,
+# into docs/figures/bound_elcentro.svg. FIGURE_TIME is the wall time per start and stage (s):
+# the bounds stop on it, so the figure's ratios depend on the machine's speed and load.
+FIGURE_TIME ?= 20
+
+bound-figure:
+	$(CARGO) run --release -p mre-sim -- bound-figure --record elcentro --scale 1.0 \
+		--controller sliding-mode --objectives j2,j1 --starts best-constant,sliding-mode \
+		--max-time $(FIGURE_TIME) --out docs/figures/bound_elcentro.svg
 
 # The reports in a real browser (issue 23, DESIGN §15): a 20 s compare and a 2-record suite,
 # each report.html loaded from its file in headless chromium (DevTools over a pipe): no console

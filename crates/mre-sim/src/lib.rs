@@ -32,7 +32,8 @@
 //! - [`floor_spectrum`]: floor response spectra (what equipment on a floor feels);
 //! - [`html`] (feature `plots`): the self-contained `report.html` of every job;
 //! - [`export`]: the MPC QPs of a closed-loop run as JSON lines (for peer solvers);
-//! - [`plots`], [`heatmap`], [`compare_plots`], [`suite_plots`], [`robust_plots`] (feature `plots`): SVG
+//! - [`plots`], [`heatmap`], [`compare_plots`], [`suite_plots`], [`robust_plots`],
+//!   [`bound_figure`] (feature `plots`): SVG
 //!   figures (plotters);
 //! - `cli` (feature `cli`): the `mre-sim` command line; not public API.
 //!
@@ -76,6 +77,8 @@
 pub(crate) mod applies;
 pub(crate) mod atomic;
 pub mod bound;
+#[cfg(feature = "plots")]
+pub mod bound_figure;
 pub mod catalogue;
 #[cfg(feature = "cli")]
 #[doc(hidden)]

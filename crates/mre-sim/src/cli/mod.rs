@@ -26,6 +26,7 @@ macro_rules! outln {
 
 pub mod batch;
 pub mod bound;
+pub mod bound_figure;
 pub mod campaign;
 pub mod compare;
 pub mod export_qps;
@@ -66,6 +67,8 @@ pub enum Command {
     Tune(tune::TuneArgs),
     /// The physical limit: the clairvoyant current schedule of a record (adjoint + PANOC).
     Bound(bound::BoundArgs),
+    /// The figure of the physical limit: best constant, a controller and clairvoyant schedules.
+    BoundFigure(bound_figure::BoundFigureArgs),
     /// Synthesise the bench-test campaign (tests.csv, inverse.csv, campaign.json).
     Campaign(campaign::CampaignArgs),
     /// Identify the isolator's eight parameters from bench tests (bounded linear least squares, or the article's GA + LM).
@@ -89,6 +92,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Robust(a) => robust::run(&a),
         Command::Tune(a) => tune::run(&a),
         Command::Bound(a) => bound::run(&a),
+        Command::BoundFigure(a) => bound_figure::run(&a),
         Command::Campaign(a) => campaign::run(&a),
         Command::Identify(a) => identify::run(&a),
         Command::Train(a) => train::run(&a),

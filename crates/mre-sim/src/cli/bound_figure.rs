@@ -1,0 +1,183 @@
+//! `mre-sim bound-figure`: one record's J2-best constant current, a causal controller and the
+//! clairvoyant schedules, currents and floor accelerations in one SVG (issue 22's figure;
+//! `make bound-figure` writes `docs/figures/bound_elcentro.svg`).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::Context as _;
+
+use crate::bound::{self, BoundSettings, SolverSettings, Target};
+use crate::bound_figure::{check_window, write_figure, FigureRun};
+use crate::cli::run::ScenarioArgs;
+use crate::scenario::Scenario;
+
+/// `mre-sim bound-figure`.
+#[derive(Debug, clap::Args)]
+pub struct BoundFigureArgs {
+    /// Scenario options (record, --pga / --scale, duration, steps, configuration).
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// The causal controller drawn beside the best constant and the bounds.
+    #[arg(long, default_value = "sliding-mode")]
+    pub controller: String,
+    /// The clairvoyant schedules drawn, comma-separated: `j2`, `j1` (each one bound).
+    #[arg(long, value_delimiter = ',', default_value = "j2,j1")]
+    pub objectives: Vec<String>,
+    /// Starting schedules of each bound, comma-separated (as `bound --starts`).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "best-constant,sliding-mode"
+    )]
+    pub starts: Vec<String>,
+    /// Most solver iterations per start and stage.
+    #[arg(long, default_value_t = 2000)]
+    pub max_iter: usize,
+    /// Most wall time per start and stage (s).
+    #[arg(long, default_value_t = 20.0)]
+    pub max_time: f64,
+    /// The window of the lower panels, `t0,t1` (s).
+    #[arg(long, value_delimiter = ',', default_values_t = [1.5, 6.0])]
+    pub window: Vec<f64>,
+    /// The floor drawn (1 = lowest); default the top floor.
+    #[arg(long)]
+    pub floor: Option<usize>,
+    /// The SVG written.
+    #[arg(long, default_value = "out/bound-figure/bound_figure.svg")]
+    pub out: PathBuf,
+}
+
+/// The bound settings of one objective of the figure.
+fn settings_of(args: &BoundFigureArgs, objective: &str) -> anyhow::Result<BoundSettings> {
+    let target = match objective {
+        "j2" => Target::J2,
+        "j1" => Target::J1,
+        o => anyhow::bail!("--objectives: `{o}` is not one of j2, j1"),
+    };
+    if !(args.max_time.is_finite() && args.max_time > 0.0) {
+        anyhow::bail!(
+            "--max-time {}: must be a positive number of seconds",
+            args.max_time
+        );
+    }
+    let s = BoundSettings {
+        target,
+        solver: SolverSettings {
+            max_iter: args.max_iter,
+            max_time: Duration::from_secs_f64(args.max_time),
+            ..Default::default()
+        },
+        starts: args.starts.clone(),
+        ..Default::default()
+    };
+    s.validate()?;
+    Ok(s)
+}
+
+/// Runs `mre-sim bound-figure`.
+pub fn run(args: &BoundFigureArgs) -> anyhow::Result<()> {
+    // Every argument is checked before the first (long) bound.
+    if args.objectives.is_empty() {
+        anyhow::bail!("--objectives: needs at least one of j2, j1");
+    }
+    let settings: Vec<BoundSettings> = args
+        .objectives
+        .iter()
+        .map(|o| settings_of(args, o))
+        .collect::<anyhow::Result<_>>()?;
+    let window = match args.window[..] {
+        [t0, t1] => (t0, t1),
+        _ => anyhow::bail!(
+            "--window: expected two times `t0,t1` (s), got {} value(s)",
+            args.window.len()
+        ),
+    };
+    check_window(window)?;
+    if args.out.extension().and_then(|e| e.to_str()) != Some("svg") {
+        anyhow::bail!(
+            "--out {}: the figure is an SVG file (*.svg)",
+            args.out.display()
+        );
+    }
+    let sc = Scenario::new(args.scenario.config()?)?;
+    super::print_warnings(sc.warnings());
+    let floors = sc.floors();
+    let floor = args.floor.unwrap_or(floors);
+    if !(1..=floors).contains(&floor) {
+        anyhow::bail!("--floor {floor}: the structure has floors 1..={floors}");
+    }
+    let (ctl_s, ctl) = sc.run(&args.controller)?;
+
+    let mut bounds = Vec::with_capacity(settings.len());
+    for s in &settings {
+        let res = bound::bound(&sc, s, None, &mut |_, _| {})?;
+        bounds.push(res);
+    }
+    // The references come from the bounds' own sweep (the same for every objective).
+    let (b1, b2) = (bounds[0].best_j1, bounds[0].best_j2);
+    let (_, passive) = sc.with_passive_current(b2.current_a).run("passive")?;
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    let ratios = |s: &crate::report::Summary| {
+        (
+            max(&s.peak_abs_accel_mps2) / b1.j1,
+            max(&s.rms_abs_accel_mps2) / b2.j2,
+        )
+    };
+    let (c1, c2) = ratios(&ctl_s);
+    let f = floor - 1;
+    let mut runs = vec![
+        FigureRun::of_trace(
+            format!("best constant for J2, {:.2} A", b2.current_a),
+            &passive.trace,
+            f,
+        )?,
+        FigureRun::of_trace(
+            format!("{} (J2 {c2:.3}×, J1 {c1:.3}×)", args.controller),
+            &ctl.trace,
+            f,
+        )?,
+    ];
+    let mut report = String::new();
+    let _ = writeln!(
+        report,
+        "{} ({} periods): J2-best constant {:.2} A (J2 {:.4} m/s2), J1-best {:.2} A (J1 {:.4} m/s2)",
+        bounds[0].summary.record,
+        bounds[0].commanded.len(),
+        b2.current_a,
+        b2.j2,
+        b1.current_a,
+        b1.j1
+    );
+    let _ = writeln!(report, "  {:16} J2 {c2:.3}x  J1 {c1:.3}x", args.controller);
+    for res in &bounds {
+        let (r1, r2) = (res.j1() / b1.j1, res.j2() / b2.j2);
+        let name = format!("clairvoyant-{}", res.target.name());
+        let kept = &res.starts[res.best_start];
+        let _ = writeln!(
+            report,
+            "  {name:16} J2 {r2:.3}x  J1 {r1:.3}x  (kept start {}, stop {:?}, pg {:.1e} A, {:.1} s)",
+            kept.start, kept.stop, kept.pg_norm, res.wall_time_s
+        );
+        runs.push(FigureRun::of_trace(
+            format!("{name} (J2 {r2:.3}×, J1 {r1:.3}×)"),
+            &res.run.trace,
+            f,
+        )?);
+    }
+    let title = format!(
+        "{}: the physical limit (bound budget {} start(s) × {} s per stage, ≤ {} iterations)",
+        bounds[0].summary.record,
+        args.starts.len(),
+        args.max_time,
+        args.max_iter
+    );
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    write_figure(&args.out, &title, &format!("floor {floor}"), &runs, window)?;
+    out!("{report}");
+    outln!("wrote {}", args.out.display());
+    Ok(())
+}
