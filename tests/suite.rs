@@ -1,8 +1,10 @@
 //! The evaluation suite: independent of the thread count byte for byte, the best constant
 //! current is the sweep's minimum, and the CLI writes its files.
 
+use std::sync::OnceLock;
+
 use mre_sim::config::Config;
-use mre_sim::suite::{csv_text, run_suite, Role, SuiteSpec};
+use mre_sim::suite::{csv_text, run_suite, Role, Row, SuiteResult, SuiteSpec};
 use mre_tests::{run_cli, tmp};
 
 fn small() -> (Config, SuiteSpec) {
@@ -14,6 +16,33 @@ fn small() -> (Config, SuiteSpec) {
         levels_g: vec![0.2, 0.3],
     };
     (cfg, spec)
+}
+
+/// The small suite, run once for every test that reads its rows.
+fn small_result() -> &'static SuiteResult {
+    static RESULT: OnceLock<SuiteResult> = OnceLock::new();
+    RESULT.get_or_init(|| {
+        let (cfg, spec) = small();
+        run_suite(&cfg, &spec, &|_| {}).unwrap()
+    })
+}
+
+/// The rows of the small suite, case by case: (record, level (g), its rows).
+fn small_cases() -> Vec<(String, f64, Vec<&'static Row>)> {
+    let (_, spec) = small();
+    let res = small_result();
+    let mut out = Vec::new();
+    for rec in &spec.records {
+        for &level in &spec.levels_g {
+            let case = res
+                .rows
+                .iter()
+                .filter(|r| &r.record == rec && r.level_g == level)
+                .collect();
+            out.push((rec.clone(), level, case));
+        }
+    }
+    out
 }
 
 fn with_threads(n: usize) -> String {
@@ -37,37 +66,28 @@ fn one_and_two_threads_give_identical_suite_csv() {
 
 #[test]
 fn best_constant_is_the_sweep_minimum_and_the_reference_of_ratios() {
-    let (cfg, spec) = small();
-    let res = run_suite(&cfg, &spec, &|_| {}).unwrap();
-    for rec in &spec.records {
-        for &level in &spec.levels_g {
-            let case: Vec<_> = res
-                .rows
-                .iter()
-                .filter(|r| &r.record == rec && r.level_g == level)
-                .collect();
-            let best: Vec<_> = case
-                .iter()
-                .filter(|r| r.role == Role::BestConstant)
-                .collect();
-            assert_eq!(best.len(), 1, "{rec} {level}");
-            let b = best[0];
-            for r in case
-                .iter()
-                .filter(|r| r.role == Role::Sweep && !r.j.diverged)
-            {
-                assert!(
-                    b.j.peak_accel <= r.j.peak_accel,
-                    "{rec} {level}: {}",
-                    r.configuration
-                );
-            }
-            assert!((b.vs_passive[0] - 1.0).abs() < 1e-12);
-            let fixed = case.iter().find(|r| r.role == Role::FixedBase).unwrap();
-            assert!((fixed.vs_fixed[1] - 1.0).abs() < 1e-12);
-            // The record was scaled to the level.
-            assert!(case.iter().all(|r| r.scale > 0.0));
+    for (rec, level, case) in small_cases() {
+        let best: Vec<_> = case
+            .iter()
+            .filter(|r| r.role == Role::BestConstant)
+            .collect();
+        assert_eq!(best.len(), 1, "{rec} {level}");
+        let b = best[0];
+        for r in case
+            .iter()
+            .filter(|r| r.role == Role::Sweep && !r.j.diverged)
+        {
+            assert!(
+                b.j.peak_accel <= r.j.peak_accel,
+                "{rec} {level}: {}",
+                r.configuration
+            );
         }
+        assert!((b.vs_passive[0] - 1.0).abs() < 1e-12);
+        let fixed = case.iter().find(|r| r.role == Role::FixedBase).unwrap();
+        assert!((fixed.vs_fixed[1] - 1.0).abs() < 1e-12);
+        // The record was scaled to the level.
+        assert!(case.iter().all(|r| r.scale > 0.0));
     }
 }
 
@@ -121,46 +141,38 @@ fn cli_suite_writes_its_files_and_refuses_bad_levels() {
 /// columns keep the old reference.
 #[test]
 fn each_index_is_judged_against_the_constant_best_for_it() {
-    let (cfg, spec) = small();
-    let res = run_suite(&cfg, &spec, &|_| {}).unwrap();
+    let res = small_result();
     let mut differing = 0;
-    for rec in &spec.records {
-        for &level in &spec.levels_g {
-            let case: Vec<_> = res
-                .rows
-                .iter()
-                .filter(|r| &r.record == rec && r.level_g == level)
-                .collect();
-            let sweep: Vec<_> = case
-                .iter()
-                .filter(|r| matches!(r.role, Role::Sweep | Role::BestConstant) && !r.j.diverged)
-                .collect();
-            // The per-index minima and the currents that reach them (first = lower current).
-            let argmin = |f: &dyn Fn(&mre_sim::indices::Indices) -> f64| {
-                let mut best = (f64::INFINITY, f64::NAN);
-                for r in &sweep {
-                    if f(&r.j) < best.0 {
-                        best = (f(&r.j), r.current_a.unwrap());
-                    }
+    for (rec, level, case) in small_cases() {
+        let sweep: Vec<_> = case
+            .iter()
+            .filter(|r| matches!(r.role, Role::Sweep | Role::BestConstant) && !r.j.diverged)
+            .collect();
+        // The per-index minima and the currents that reach them (first = lower current).
+        let argmin = |f: &dyn Fn(&mre_sim::indices::Indices) -> f64| {
+            let mut best = (f64::INFINITY, f64::NAN);
+            for r in &sweep {
+                if f(&r.j) < best.0 {
+                    best = (f(&r.j), r.current_a.unwrap());
                 }
-                best
-            };
-            let (j1_min, j1_at) = argmin(&|j| j.peak_accel);
-            let (j2_min, j2_at) = argmin(&|j| j.rms_accel);
-            let (j6_min, _) = argmin(&|j| j.peak_base_shear);
-            let j1_best_row = case.iter().find(|r| r.role == Role::BestConstant).unwrap();
-            assert_eq!(j1_best_row.current_a, Some(j1_at));
-            if j1_at != j2_at {
-                differing += 1;
             }
-            for r in &case {
-                assert_eq!(r.best_current_a, [j1_at, j2_at], "{rec} {level}");
-                assert!((r.vs_best[0] - r.j.peak_accel / j1_min).abs() < 1e-12);
-                assert!((r.vs_best[1] - r.j.rms_accel / j2_min).abs() < 1e-12);
-                assert!((r.vs_best[5] - r.j.peak_base_shear / j6_min).abs() < 1e-12);
-                // The J1-chosen reference, as before.
-                assert!((r.vs_passive[1] - r.j.rms_accel / j1_best_row.j.rms_accel).abs() < 1e-12);
-            }
+            best
+        };
+        let (j1_min, j1_at) = argmin(&|j| j.peak_accel);
+        let (j2_min, j2_at) = argmin(&|j| j.rms_accel);
+        let (j6_min, _) = argmin(&|j| j.peak_base_shear);
+        let j1_best_row = case.iter().find(|r| r.role == Role::BestConstant).unwrap();
+        assert_eq!(j1_best_row.current_a, Some(j1_at));
+        if j1_at != j2_at {
+            differing += 1;
+        }
+        for r in &case {
+            assert_eq!(r.best_current_a, [j1_at, j2_at], "{rec} {level}");
+            assert!((r.vs_best[0] - r.j.peak_accel / j1_min).abs() < 1e-12);
+            assert!((r.vs_best[1] - r.j.rms_accel / j2_min).abs() < 1e-12);
+            assert!((r.vs_best[5] - r.j.peak_base_shear / j6_min).abs() < 1e-12);
+            // The J1-chosen reference, as before.
+            assert!((r.vs_passive[1] - r.j.rms_accel / j1_best_row.j.rms_accel).abs() < 1e-12);
         }
     }
     assert!(
@@ -168,7 +180,7 @@ fn each_index_is_judged_against_the_constant_best_for_it() {
         "the small suite must have a case where the J1- and J2-best constants differ"
     );
     // suite.csv carries both references under names that cannot be confused.
-    let csv = csv_text(&res);
+    let csv = csv_text(res);
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     for h in [
         "J2_vs_best_constant_for_J2",

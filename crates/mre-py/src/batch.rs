@@ -15,6 +15,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::args::{arg, opt, or};
+use crate::bound::{settings_from_args, start_controllers, BoundArgs};
 use crate::errors::{value_error, Failure, IntoPy};
 use crate::interrupt;
 use crate::simulate::{call_config, result_dict, scenario, RecordArg};
@@ -39,6 +40,8 @@ pub fn index_columns() -> Vec<(String, &'static str, &'static str)> {
 struct Job {
     label: String,
     controller: String,
+    /// A bound job: the clairvoyant schedule of these settings instead of a controller.
+    bound: Option<mre_sim::bound::BoundSettings>,
     keep_trace: bool,
     config: mre_sim::config::Config,
     record: RecordArg,
@@ -47,11 +50,31 @@ struct Job {
 fn job(py: Python<'_>, k: usize, d: &Bound<'_, PyDict>) -> PyResult<Job> {
     let get = |key: &str| d.get_item(key);
     let what = |key: &str| format!("jobs[{k}][{key:?}]");
-    let controller: String = arg(
-        &what("controller"),
-        &get("controller")?
-            .ok_or_else(|| value_error(format!("jobs[{k}] has no \"controller\"")))?,
-    )?;
+    let bound = match get("bound")? {
+        Some(b) if !b.is_none() => Some(bound_job(py, k, &b)?),
+        _ => None,
+    };
+    let controller: String = match (&bound, get("controller")?) {
+        (Some(_), Some(c)) if !c.is_none() => {
+            return Err(value_error(format!(
+                "jobs[{k}] has both \"bound\" and \"controller\" ({}): a job is a bound or a \
+                 controller's run",
+                c.repr()?
+            )))
+        }
+        (Some(bs), _) => format!("clairvoyant-{}", bs.target.name()),
+        (None, Some(c)) => arg(&what("controller"), &c)?,
+        (None, None) => {
+            return Err(value_error(format!(
+                "jobs[{k}] has no \"controller\" (nor \"bound\")"
+            )))
+        }
+    };
+    // Keyword settings go to the controller, or to a bound's starting controllers.
+    let takers: Vec<&str> = match &bound {
+        Some(bs) => start_controllers(bs),
+        None => vec![controller.as_str()],
+    };
     let record = RecordArg::from_py(get("record")?.as_ref())?;
     let settings =
         match get("settings")? {
@@ -69,7 +92,7 @@ fn job(py: Python<'_>, k: usize, d: &Bound<'_, PyDict>) -> PyResult<Job> {
         scale.as_ref(),
         duration.as_ref(),
         settings.as_ref(),
-        &[controller.as_str()],
+        &takers,
     )?;
     if let Some(level) = opt::<f64>(&what("level_g"), get("level_g")?.as_ref())? {
         cfg.record.pga_g = Some(level);
@@ -79,10 +102,57 @@ fn job(py: Python<'_>, k: usize, d: &Bound<'_, PyDict>) -> PyResult<Job> {
     Ok(Job {
         label,
         controller,
+        bound,
         keep_trace,
         config: cfg,
         record,
     })
+}
+
+/// The settings of a job's `"bound"` dict: the keyword arguments of `mre.bound` (`objective`,
+/// `weights`, `rate_penalty`, `max_time_s`, `max_iter`, `starts`); another key is refused.
+fn bound_job(
+    py: Python<'_>,
+    k: usize,
+    b: &Bound<'_, PyAny>,
+) -> PyResult<mre_sim::bound::BoundSettings> {
+    let prefix = format!("jobs[{k}][\"bound\"]");
+    let d = b
+        .cast::<PyDict>()
+        .map_err(|_| crate::args::type_error(&prefix, "a dict of bound settings", b))?;
+    const KEYS: [&str; 6] = [
+        "objective",
+        "weights",
+        "rate_penalty",
+        "max_time_s",
+        "max_iter",
+        "starts",
+    ];
+    for key in d.keys() {
+        let key: String = arg(&format!("{prefix} key"), &key)?;
+        if !KEYS.contains(&key.as_str()) {
+            return Err(value_error(format!(
+                "{prefix}: unknown setting `{key}`; known: {}",
+                KEYS.join(", ")
+            )));
+        }
+    }
+    let get = |key: &str| d.get_item(key);
+    let (objective, weights, rate_penalty) =
+        (get("objective")?, get("weights")?, get("rate_penalty")?);
+    let (max_time_s, max_iter, starts) = (get("max_time_s")?, get("max_iter")?, get("starts")?);
+    settings_from_args(
+        py,
+        &BoundArgs {
+            objective: objective.as_ref(),
+            weights: weights.as_ref(),
+            rate_penalty: rate_penalty.as_ref(),
+            max_time_s: max_time_s.as_ref(),
+            max_iter: max_iter.as_ref(),
+            starts: starts.as_ref(),
+        },
+        &prefix,
+    )
 }
 
 struct Done {
@@ -93,7 +163,8 @@ struct Done {
 }
 
 /// Runs a batch of jobs, in order. Each job is a dict: `controller` (a name of
-/// `controllers()`), and optionally `record`, `level_g` (a target PGA, g) or `scale`,
+/// `controllers()`) or `bound` (a dict of `mre.bound`'s settings: the clairvoyant schedule,
+/// run as `clairvoyant-<objective>`), and optionally `record`, `level_g` (a target PGA, g) or `scale`,
 /// `duration` (s), `config`, `settings` (as for `simulate`), `label` (for errors) and
 /// `keep_trace`. Returns one dict per job: `indices` (J1 … J12 in the units of
 /// `_index_columns()`), `scale`, `summary_json`, and the time histories as `_simulate` gives
@@ -119,9 +190,12 @@ pub fn run_jobs<'py>(py: Python<'py>, jobs: &Bound<'py, PyAny>) -> PyResult<Boun
             }
             let what = format!("run `{}`", j.label);
             let sc = scenario(j.config, j.record).map_err(|e| Failure::context(&what, &e))?;
-            let (summary, run) = sc
-                .run(&j.controller)
-                .map_err(|e| Failure::context(&what, &e))?;
+            let ran = match &j.bound {
+                Some(bs) => mre_sim::bound::bound(&sc, bs, Some(&*cancel.shared()), &mut |_, _| {})
+                    .map(|b| (b.summary, b.run)),
+                None => sc.run(&j.controller),
+            };
+            let (summary, run) = ran.map_err(|e| Failure::context(&what, &e))?;
             let indices = Indices::of(&summary, &run.trace).values();
             out.push(Done {
                 summary,

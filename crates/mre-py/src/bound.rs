@@ -14,19 +14,19 @@ use pyo3::types::{PyDict, PyString};
 use crate::args::{opt, or, type_error};
 use crate::errors::{value_error, IntoPy};
 use crate::interrupt;
-use crate::simulate::{call_config, result_dict, scenario, RecordArg};
+use crate::simulate::{result_dict, scenario_from_args};
 
 /// The starts argument: `None` (the best constant only) or a list of names.
-fn starts_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
+fn starts_arg(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Vec<String>> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(vec![BEST_CONSTANT.to_string()]);
     };
     let expected = "a list of start names (str): \"best-constant\" or controller names";
     if obj.is_instance_of::<PyString>() {
-        return Err(type_error("starts", expected, obj));
+        return Err(type_error(name, expected, obj));
     }
     obj.extract::<Vec<String>>()
-        .map_err(|_| type_error("starts", expected, obj))
+        .map_err(|_| type_error(name, expected, obj))
 }
 
 /// The objective of a name and optional weights (`mix` only).
@@ -58,6 +58,74 @@ fn target_of(objective: &str, weights: Option<Vec<f64>>) -> PyResult<Target> {
     Ok(target)
 }
 
+/// The optional bound arguments of `_bound` (and of a `"bound"` job of `_run_jobs`).
+pub struct BoundArgs<'a, 'py> {
+    /// `"j2"` (default), `"j1"` or `"mix"`.
+    pub objective: Option<&'a Bound<'py, PyAny>>,
+    /// `(a, b)` of the mix.
+    pub weights: Option<&'a Bound<'py, PyAny>>,
+    /// Weight of the current-variation penalty (default 0).
+    pub rate_penalty: Option<&'a Bound<'py, PyAny>>,
+    /// Wall time per start and stage (s, default 5).
+    pub max_time_s: Option<&'a Bound<'py, PyAny>>,
+    /// Iterations per start and stage (default 200).
+    pub max_iter: Option<&'a Bound<'py, PyAny>>,
+    /// Start names (default the best constant only).
+    pub starts: Option<&'a Bound<'py, PyAny>>,
+}
+
+/// The bound settings of the arguments, checked; errors name the argument, prefixed with
+/// `prefix` (e.g. `jobs[3]["bound"]`, empty for `_bound`'s own arguments).
+pub fn settings_from_args(
+    py: Python<'_>,
+    a: &BoundArgs<'_, '_>,
+    prefix: &str,
+) -> PyResult<BoundSettings> {
+    let name = |k: &str| {
+        if prefix.is_empty() {
+            k.to_string()
+        } else {
+            format!("{prefix}[{k:?}]")
+        }
+    };
+    let objective: String = or(&name("objective"), a.objective, "j2".to_string())?;
+    let weights: Option<Vec<f64>> = opt(&name("weights"), a.weights)?;
+    let rate_penalty: f64 = or(&name("rate_penalty"), a.rate_penalty, 0.0)?;
+    let max_time_s: f64 = or(&name("max_time_s"), a.max_time_s, 5.0)?;
+    let max_iter: usize = or(&name("max_iter"), a.max_iter, 200)?;
+    let starts = starts_arg(a.starts, &name("starts"))?;
+    let target = target_of(&objective, weights)?;
+    if !(max_time_s.is_finite() && max_time_s > 0.0) {
+        return Err(value_error(format!(
+            "bound: {} must be a positive number of seconds, got {max_time_s}",
+            name("max_time_s")
+        )));
+    }
+    let bs = BoundSettings {
+        target,
+        rate_penalty,
+        solver: SolverSettings {
+            max_iter,
+            max_time: Duration::from_secs_f64(max_time_s),
+            ..Default::default()
+        },
+        starts,
+        ..Default::default()
+    };
+    bs.validate().py_err(py)?;
+    Ok(bs)
+}
+
+/// The controllers whose keyword settings a bound takes: its starts other than the best
+/// constant.
+pub fn start_controllers(bs: &BoundSettings) -> Vec<&str> {
+    bs.starts
+        .iter()
+        .map(String::as_str)
+        .filter(|s| *s != BEST_CONSTANT)
+        .collect()
+}
+
 /// The clairvoyant schedule of one record for `objective` (`j2`, `j1` or `mix`), replayed by
 /// the closed loop: the `_simulate` dict plus `schedule_t` (s, start of each period),
 /// `commanded` and `applied` (A, one per period), `ts` (s), `objective`, `best_j1` and
@@ -81,41 +149,23 @@ pub fn bound_raw<'py>(
     max_iter: Option<&Bound<'py, PyAny>>,
     starts: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let objective: String = or("objective", objective, "j2".to_string())?;
-    let weights: Option<Vec<f64>> = opt("weights", weights)?;
-    let rate_penalty: f64 = or("rate_penalty", rate_penalty, 0.0)?;
-    let max_time_s: f64 = or("max_time_s", max_time_s, 5.0)?;
-    let max_iter: usize = or("max_iter", max_iter, 200)?;
-    let starts = starts_arg(starts)?;
-    let target = target_of(&objective, weights)?;
-    if !(max_time_s.is_finite() && max_time_s > 0.0) {
-        return Err(value_error(format!(
-            "bound: max_time_s must be a positive number of seconds, got {max_time_s}"
-        )));
-    }
-    let bs = BoundSettings {
-        target,
-        rate_penalty,
-        solver: SolverSettings {
+    let bs = settings_from_args(
+        py,
+        &BoundArgs {
+            objective,
+            weights,
+            rate_penalty,
+            max_time_s,
             max_iter,
-            max_time: Duration::from_secs_f64(max_time_s),
-            ..Default::default()
+            starts,
         },
-        starts,
-        ..Default::default()
-    };
-    bs.validate().py_err(py)?;
+        "",
+    )?;
     // Keyword settings: `[sim]` keys, or settings of the controllers named as starts.
-    let ctl: Vec<&str> = bs
-        .starts
-        .iter()
-        .map(String::as_str)
-        .filter(|s| *s != BEST_CONSTANT)
-        .collect();
-    let rec = RecordArg::from_py(record)?;
-    let cfg = call_config(py, config, scale, duration, settings, &ctl)?;
+    let ctl = start_controllers(&bs);
+    let inputs = scenario_from_args(py, record, scale, duration, config, settings, &ctl)?;
     let res = interrupt::run(py, move |cancel| -> mre_sim::Result<_> {
-        let sc = scenario(cfg, rec)?;
+        let sc = inputs.build()?;
         let stop = cancel.shared();
         bound::bound(&sc, &bs, Some(&*stop), &mut |_, _| {})
     })?

@@ -70,6 +70,39 @@ pub fn scenario(mut cfg: Config, rec: RecordArg) -> mre_sim::Result<Scenario> {
     }
 }
 
+/// What a run call's arguments make: its configuration and its record, checked; the scenario
+/// itself is built off the GIL ([`ScenarioInputs::build`]).
+pub struct ScenarioInputs {
+    /// `config`, then `scale` and `duration`, then the keyword settings.
+    pub config: Config,
+    /// The `record` argument.
+    pub record: RecordArg,
+}
+
+impl ScenarioInputs {
+    /// The scenario: every check of `Scenario::new` (the record is read here).
+    pub fn build(self) -> mre_sim::Result<Scenario> {
+        scenario(self.config, self.record)
+    }
+}
+
+/// The arguments every run call shares (`record`, `scale`, `duration`, `config`, keyword
+/// `settings` for `controllers`): the record argument is read first, then the configuration
+/// ([`call_config`]); errors name the argument.
+pub fn scenario_from_args<'py>(
+    py: Python<'py>,
+    record: Option<&Bound<'py, PyAny>>,
+    scale: Option<&Bound<'py, PyAny>>,
+    duration: Option<&Bound<'py, PyAny>>,
+    config: Option<&Bound<'py, PyAny>>,
+    settings: Option<&Bound<'py, PyDict>>,
+    controllers: &[&str],
+) -> PyResult<ScenarioInputs> {
+    let record = RecordArg::from_py(record)?;
+    let config = call_config(py, config, scale, duration, settings, controllers)?;
+    Ok(ScenarioInputs { config, record })
+}
+
 /// The configuration of a call: `config`, then `scale` and `duration`, then the settings.
 pub fn call_config<'py>(
     py: Python<'py>,
@@ -120,12 +153,10 @@ pub fn simulate_raw<'py>(
     config: Option<&Bound<'py, PyAny>>,
     settings: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let rec = RecordArg::from_py(record)?;
-    let cfg = call_config(py, config, scale, duration, settings, &[controller])?;
+    let inputs = scenario_from_args(py, record, scale, duration, config, settings, &[controller])?;
     let name = controller.to_string();
     let (summary, out) = interrupt::run(py, move |_| -> mre_sim::Result<_> {
-        let sc = scenario(cfg, rec)?;
-        sc.run(&name)
+        inputs.build()?.run(&name)
     })?
     .py_err(py)?;
     result_dict(py, controller, &summary, &out)
@@ -177,9 +208,9 @@ pub fn simulate_external<'py>(
              -> current method",
         ));
     }
-    let rec = RecordArg::from_py(record)?;
-    let cfg = call_config(py, config, scale, duration, settings, &[])?;
-    let sc = scenario(cfg, rec).py_err(py)?;
+    let sc = scenario_from_args(py, record, scale, duration, config, settings, &[])?
+        .build()
+        .py_err(py)?;
     let mut ext = PyExternal::new(py, controller);
     let run = sc.run_external(name, &mut ext);
     if let Some(e) = ext.into_error(name) {
@@ -278,8 +309,10 @@ pub fn compare_raw<'py>(
         .collect::<PyResult<_>>()
         .unwrap_or_default();
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-    let rec = RecordArg::from_py(record)?;
-    let cfg = call_config(py, config, scale, duration, settings, &refs)?;
+    let ScenarioInputs {
+        config: cfg,
+        record: rec,
+    } = scenario_from_args(py, record, scale, duration, config, settings, &refs)?;
     let vs = self::variants(py, &list, &cfg)?;
     if vs.is_empty() {
         return Err(value_error("compare needs at least one controller"));

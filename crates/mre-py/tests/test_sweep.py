@@ -120,3 +120,45 @@ def test_local_dask_cluster_gives_the_same_table(serial):
     pd.testing.assert_frame_equal(df, serial)
     pd.testing.assert_frame_equal(df2, serial)
     assert df.to_csv(index=False).encode() == serial.to_csv(index=False).encode()
+
+
+# A constant current and the clairvoyant J2 schedule (stopped by its iteration budget, so
+# the same on any machine) on a short record.
+BOUND = dict(records=["elcentro"], levels=[0.3], duration=1.0,
+             variants={"passive-3A": {"controller": "passive", "current_a": 3.0},
+                       "limit-j2": {"bound": {"objective": "j2", "max_iter": 5,
+                                              "max_time_s": 300.0}}})
+
+
+@pytest.fixture(scope="module")
+def bound_serial():
+    return mre.sweep(**BOUND, threads=1)
+
+
+def test_a_bound_job_is_the_bound_of_its_record_and_level(bound_serial):
+    df = bound_serial
+    assert list(df["configuration"]) == ["passive-3A", "limit-j2"]
+    assert list(df["controller"]) == ["passive", "clairvoyant-j2"]
+    j1, j2 = mre.index_columns()[:2]
+    b = mre.bound("elcentro", objective="j2", duration=1.0, max_iter=5, max_time_s=300.0,
+                  scale=float(df["scale"].iloc[1]))
+    row = df.iloc[1]
+    assert row[j2] == max(b.summary["rms_abs_accel_mps2"])
+    assert row[j1] == max(b.summary["peak_abs_accel_mps2"])
+    # The schedule is no worse than the constant current it started from.
+    assert row[j2] <= b.schedule.best_constant["j2"]["j2"]
+    assert row["J12_diverged"] == 0
+
+
+def test_bound_jobs_give_the_same_table_on_threads(bound_serial):
+    pd.testing.assert_frame_equal(mre.sweep(**BOUND, threads=2), bound_serial)
+
+
+@pytest.mark.slow
+def test_bound_jobs_give_the_same_table_on_dask(bound_serial):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None, silence_logs=40) as cluster:
+        with distributed.Client(cluster) as client:
+            df = mre.sweep(**BOUND, client=client, batch_size=1)
+    pd.testing.assert_frame_equal(df, bound_serial)

@@ -6,15 +6,14 @@ replayed by the closed loop and returned as a :class:`SimulationResult` with its
 from __future__ import annotations
 
 import json
-import warnings
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 
 from ._mre import Isolator, MreError, Structure, _bound
-from .results import DivergedWarning, SimulationResult
-from .runs import ConfigLike, RecordLike, _with_objects
+from .results import SimulationResult
+from .runs import ConfigLike, RecordLike, _warn_if_diverged, _with_objects
 
 #: The objectives :func:`bound` minimises.
 OBJECTIVES = ("j2", "j1", "mix")
@@ -132,11 +131,5 @@ def bound(
         wall_time_s=float(raw.pop("bound_wall_time_s")),
     )
     result = SimulationResult(summary=summary, schedule=schedule, **raw)
-    if result.diverged_at_s is not None:
-        warnings.warn(
-            f"{result.controller} on {summary['record']} diverged at "
-            f"{result.diverged_at_s:.3f} s: its figures stop there",
-            DivergedWarning,
-            stacklevel=2,
-        )
+    _warn_if_diverged(result, summary)
     return result

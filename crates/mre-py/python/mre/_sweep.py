@@ -53,6 +53,33 @@ def _record_name(r: Any) -> str:
     return os.fspath(r) if not isinstance(r, str) else r
 
 
+def _bound_variants(variants: Mapping[str, Any]):
+    """Splits ``variants`` into the bound variants (``{"label": {"bound": {...}}}``: the
+    clairvoyant schedule, with :func:`mre.bound`'s settings) and the others, in order:
+    ``[(position, label, bound settings, own settings or None)]`` and the rest."""
+    bounds, rest = [], {}
+    for pos, (label, spec) in enumerate(variants.items()):
+        if isinstance(spec, Mapping) and "bound" in spec:
+            if not isinstance(label, str):
+                raise TypeError(f"sweep: variant labels must be str, got {label!r}")
+            if "controller" in spec:
+                raise MreError(
+                    f"sweep: variant {label!r} has both \"bound\" and \"controller\": a variant "
+                    "is a bound or a controller's run"
+                )
+            b = spec["bound"]
+            if not isinstance(b, Mapping):
+                raise TypeError(
+                    f"sweep: variant {label!r}: \"bound\" must be a dict of mre.bound settings "
+                    f"(objective, weights, rate_penalty, max_time_s, max_iter, starts), got {b!r}"
+                )
+            own = {k: v for k, v in spec.items() if k != "bound"}
+            bounds.append((pos, label, dict(b), own or None))
+        else:
+            rest[label] = spec
+    return bounds, rest
+
+
 def _jobs(records, levels, variants, samples, duration, config, settings, keep_traces):
     base_cfg = config
     if samples is not None:
@@ -60,7 +87,7 @@ def _jobs(records, levels, variants, samples, duration, config, settings, keep_t
     jobs, ids = [], []
     for r in records:
         for lvl in levels:
-            for label, controller, own in variants:
+            for label, controller, own, bound in variants:
                 for k in (range(samples) if samples is not None else [None]):
                     cfg = base_cfg
                     if k is not None:
@@ -68,14 +95,18 @@ def _jobs(records, levels, variants, samples, duration, config, settings, keep_t
                         cfg.setdefault("sensors", {})["seed"] = k
                     merged = dict(settings or {})
                     merged.update(own or {})
-                    jobs.append({
+                    job = {
                         "record": r, "level_g": lvl, "controller": controller,
                         "settings": merged or None, "config": cfg, "duration": duration,
                         "label": f"{label} on {_record_name(r)}"
                                  + (f" at {lvl} g" if lvl is not None else "")
                                  + (f", sample {k}" if k is not None else ""),
                         "keep_trace": keep_traces,
-                    })
+                    }
+                    if bound is not None:
+                        # A bound job: the clairvoyant schedule; Rust names its controller.
+                        job["bound"], job["controller"] = bound, None
+                    jobs.append(job)
                     ids.append((_record_name(r), lvl, label, controller, k))
     return jobs, ids
 
@@ -170,7 +201,14 @@ def sweep(
             ``variants`` are given), each run with ``settings``.
         variants: labelled configurations, as for :func:`mre.compare`:
             ``{"passive-3A": {"controller": "passive", "current_a": 3.0}}``; run after the
-            ``controllers``.
+            ``controllers``. A variant ``{"bound": {...}}`` is the clairvoyant schedule of
+            each record and level (:func:`mre.bound`, the physical limit), with
+            :func:`mre.bound`'s settings in the dict (``objective``, ``weights``,
+            ``rate_penalty``, ``max_time_s``, ``max_iter``, ``starts``), e.g.
+            ``{"limit-j2": {"bound": {"objective": "j2", "max_iter": 50}}}``; its
+            ``controller`` column reads ``clairvoyant-<objective>``. A bound stopped by
+            ``max_time_s`` depends on the machine's speed; one stopped by ``max_iter`` does
+            not.
         settings: keyword settings for every run (``dt``, ``ts``, ``stop_stroke_m``, or a
             controller setting every listed controller takes); a variant's own settings go
             on top (give controller-specific settings there).
@@ -210,11 +248,15 @@ def sweep(
     if controllers is None and variants is None:
         controllers = ["fixed-base", "passive"]
     if controllers is not None:
-        vs += _variants(_listed("controllers", controllers)) or []
+        vs += [(*v, None) for v in _variants(_listed("controllers", controllers)) or []]
     if variants is not None:
         if not isinstance(variants, Mapping):
             raise TypeError(f"variants must be a dict of labelled variants, got {variants!r}")
-        vs += _variants(variants) or []
+        bounds, rest = _bound_variants(variants)
+        named = [(*v, None) for v in _variants(rest) or []]
+        for pos, label, bound, own in bounds:  # back in the order given
+            named.insert(pos, (label, None, own, bound))
+        vs += named
     labels = [v[0] for v in vs]
     dup = sorted({x for x in labels if labels.count(x) > 1})
     if dup:
@@ -260,7 +302,8 @@ def sweep(
         table["record"].append(rec)
         table["level_g"].append(float("nan") if lvl is None else float(lvl))
         table["configuration"].append(label)
-        table["controller"].append(controller)
+        # A bound's controller (clairvoyant-<objective>) is named by its run.
+        table["controller"].append(controller if controller is not None else summary["controller"])
         table["sample"].append(-1 if k is None else k)
         table["scale"].append(float(r["scale"]))
         table["pga_g"].append(float(summary["pga_g"]))

@@ -116,14 +116,20 @@ def simulate(
             RuntimeWarning,
             stacklevel=2,
         )
+    _warn_if_diverged(result, summary)
+    return result
+
+
+def _warn_if_diverged(result: SimulationResult, summary: Mapping[str, Any]) -> None:
+    """Warns (:class:`DivergedWarning`, attributed to the caller of the public function that
+    called this) when ``result`` diverged: its figures stop at the divergence."""
     if result.diverged_at_s is not None:
         warnings.warn(
             f"{result.controller} on {summary['record']} diverged at "
             f"{result.diverged_at_s:.3f} s: its figures stop there",
             DivergedWarning,
-            stacklevel=2,
+            stacklevel=3,
         )
-    return result
 
 
 class Comparison(dict):
