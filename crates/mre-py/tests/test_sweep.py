@@ -139,7 +139,7 @@ def test_a_bound_job_is_the_bound_of_its_record_and_level(bound_serial):
     df = bound_serial
     assert list(df["configuration"]) == ["passive-3A", "limit-j2"]
     assert list(df["controller"]) == ["passive", "clairvoyant-j2"]
-    j1, j2 = mre.index_columns()[:2]
+    j1, j2 = [c for c in df.columns if c.startswith("J")][:2]
     b = mre.bound("elcentro", objective="j2", duration=1.0, max_iter=5, max_time_s=300.0,
                   scale=float(df["scale"].iloc[1]))
     row = df.iloc[1]
