@@ -181,3 +181,42 @@ pub fn run(args: &BoundFigureArgs) -> anyhow::Result<()> {
     outln!("wrote {}", args.out.display());
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser as _;
+
+    #[test]
+    fn the_command_draws_every_run_it_names() {
+        let dir = std::env::temp_dir().join(format!("mre-bound-figure-cli-{}", std::process::id()));
+        let out = dir.join("f.svg");
+        let cli = crate::cli::Cli::try_parse_from([
+            "mre-sim",
+            "bound-figure",
+            "--duration",
+            "1.0",
+            "--objectives",
+            "j2",
+            "--starts",
+            "best-constant",
+            "--max-iter",
+            "3",
+            "--window",
+            "0.2,0.8",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .unwrap();
+        crate::cli::dispatch(cli).unwrap();
+        let svg = std::fs::read_to_string(&out).unwrap();
+        for s in [
+            "best constant for J2",
+            "sliding-mode (J2",
+            "clairvoyant-j2 (J2",
+            "floor 3 acceleration, 0.2–0.8 s",
+        ] {
+            assert!(svg.contains(s), "{s}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
