@@ -1,6 +1,8 @@
 """`mre.sweep` (issue 16 §4): one tidy row per run, the indices of the Rust suite, the same
 table serially, on threads and on a Dask cluster."""
 
+import contextlib
+
 import numpy as np
 import pytest
 
@@ -107,16 +109,23 @@ def test_a_bad_run_names_itself():
         mre.sweep(records=["elcentro"], levels=[-0.1], controllers=["passive"], duration=0.5)
 
 
-@pytest.mark.slow
-def test_local_dask_cluster_gives_the_same_table(serial):
+@contextlib.contextmanager
+def _local_dask():
+    """A two-process local Dask cluster and its client."""
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None, silence_logs=40) as cluster:
         with distributed.Client(cluster) as client:
-            df = mre.sweep(**SMALL, client=client)
-            df2 = mre.sweep(**SMALL, client=client, batch_size=3)
-            # The runs went to the workers: the scheduler saw the batch tasks.
-            assert "run_batch" in cluster.scheduler.task_prefixes
+            yield cluster, client
+
+
+@pytest.mark.slow
+def test_local_dask_cluster_gives_the_same_table(serial):
+    with _local_dask() as (cluster, client):
+        df = mre.sweep(**SMALL, client=client)
+        df2 = mre.sweep(**SMALL, client=client, batch_size=3)
+        # The runs went to the workers: the scheduler saw the batch tasks.
+        assert "run_batch" in cluster.scheduler.task_prefixes
     pd.testing.assert_frame_equal(df, serial)
     pd.testing.assert_frame_equal(df2, serial)
     assert df.to_csv(index=False).encode() == serial.to_csv(index=False).encode()
@@ -156,9 +165,6 @@ def test_bound_jobs_give_the_same_table_on_threads(bound_serial):
 
 @pytest.mark.slow
 def test_bound_jobs_give_the_same_table_on_dask(bound_serial):
-    distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None, silence_logs=40) as cluster:
-        with distributed.Client(cluster) as client:
-            df = mre.sweep(**BOUND, client=client, batch_size=1)
+    with _local_dask() as (_, client):
+        df = mre.sweep(**BOUND, client=client, batch_size=1)
     pd.testing.assert_frame_equal(df, bound_serial)
