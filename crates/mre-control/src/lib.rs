@@ -10,6 +10,7 @@
 //! - [`controller`]: the measurement, the command and the [`Controller`] trait;
 //! - [`inverse`]: inverse models (force → current) behind [`InverseModel`], the analytic one here;
 //! - [`nmpc`]: the current-input nonlinear MPC (real-time iteration on the device's own model);
+//! - [`planar`]: controllers of the planar plant's two pads (one current each, DESIGN §14);
 //! - [`nn`]: the neural-network inverse model: fixed-size MLP inference, weights, [`NnInverse`];
 //! - [`two_stage`]: a [`PrimaryLaw`] (desired force) joined to an inverse model and the safety clamp;
 //! - [`baselines`]: the literature's controllers (passive, on-off, Lyapunov, clipped-optimal, LQR + inverse, sliding mode);
@@ -31,6 +32,7 @@ pub mod inverse;
 pub mod mpc;
 pub mod nmpc;
 pub mod nn;
+pub mod planar;
 #[cfg(feature = "std")]
 pub mod registry;
 pub mod two_stage;
