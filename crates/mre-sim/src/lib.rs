@@ -14,8 +14,9 @@
 //!   RK4 stability check of the plant step against the highest natural frequency;
 //! - [`intensity`]: PGA, PGV, Arias intensity, scaling to a PGA, response spectra;
 //! - [`sim`]: the closed loop (RK4 plant, sampled controller, held command);
-//! - [`record_pair`], [`planar_sim`], [`planar_report`]: the cabinet in plan on two pads
-//!   under both ground components (DESIGN §14): record pairs, the loop, its summary;
+//! - [`record_pair`], [`planar_sim`], [`planar_controllers`], [`planar_report`]: the cabinet in plan on two pads
+//!   under both ground components (DESIGN §14): record pairs, the loop, its pad laws, its summary;
+//!   [`planar_compare`], [`planar_suite`]: `compare --planar` and `suite --planar`;
 //! - [`simulation`]: the typed entry point: [`Simulation`], its builder, [`Controller`] with
 //!   typed settings, [`RunResult`];
 //! - [`scenario`]: a configuration with its record, run by controller name, 1–6 floors;
@@ -99,9 +100,12 @@ pub mod indices;
 pub mod intensity;
 pub mod limits;
 pub(crate) mod magnitudes;
+pub mod planar_compare;
+pub mod planar_controllers;
 pub mod planar_refusals;
 pub mod planar_report;
 pub mod planar_sim;
+pub mod planar_suite;
 pub mod plausibility;
 #[cfg(feature = "plots")]
 pub mod plots;

@@ -11,7 +11,8 @@ use serde::Serialize;
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::indices::Indices;
-use crate::planar_sim::{run_planar, ConstantCurrents, PlanarRunOutput};
+use crate::planar_controllers::PlanarLaw;
+use crate::planar_sim::{run_planar, PlanarRunOutput};
 use crate::record_pair::GroundPair;
 use crate::report::{peak, rms, RunInfo, Summary};
 use crate::sim::{Counters, RunOutput, Trace};
@@ -63,9 +64,10 @@ pub struct PadStats {
 /// What identifies a planar run: the first keys of its `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlanarRunHeader {
-    /// `passive` or `fixed-base`.
+    /// `fixed-base`, `passive`, a controller's name (one instance per pad) or `NAME tied`
+    /// (one instance, both pads at its current).
     pub controller: String,
-    /// Requested pad currents (A); `None` on a fixed base.
+    /// Requested constant pad currents (A) of `passive`; `None` otherwise.
     pub currents_a: Option<[f64; PADS]>,
     /// Record pair name.
     pub record: String,
@@ -151,11 +153,13 @@ pub struct PlanarRunInfo {
     pub coil_resistance_ohm: f64,
     /// The plan.
     pub plan: Plan<f64>,
+    /// Whether the cabinet stands on its pads (false: fixed base).
+    pub isolated: bool,
 }
 
 fn direction_indices(info: &PlanarRunInfo, out: &PlanarRunOutput, d: usize) -> DirectionIndices {
     let h = &info.header;
-    let isolated = h.currents_a.is_some();
+    let isolated = info.isolated;
     let one = direction_output(out, d);
     let ri = RunInfo {
         controller: h.controller.clone(),
@@ -225,7 +229,7 @@ impl PlanarSummary {
         let theta_dd = (0..n)
             .map(|i| peak(tr.floor(&tr.a, i).map(|a| a[2])))
             .fold(0.0, f64::max);
-        let pads = if info.header.currents_a.is_some() {
+        let pads = if info.isolated {
             (0..PADS).map(|p| pad_stats(info, out, p)).collect()
         } else {
             Vec::new()
@@ -410,10 +414,11 @@ impl PlanarScenario {
         })
     }
 
-    fn info(&self, controller: &str, currents: Option<[f64; PADS]>) -> Result<PlanarRunInfo> {
+    fn info(&self, law: &PlanarLaw) -> Result<PlanarRunInfo> {
+        let (controller, currents) = (law.label(), law.currents());
         Ok(PlanarRunInfo {
             header: PlanarRunHeader {
-                controller: controller.into(),
+                controller,
                 currents_a: currents,
                 record: self.ground.name.clone(),
                 components: [self.ground.x.name.clone(), self.ground.y.name.clone()],
@@ -427,13 +432,19 @@ impl PlanarScenario {
             masses: self.config.structure.masses.clone(),
             coil_resistance_ohm: self.config.coil.resistance_ohm,
             plan: self.plan,
+            isolated: law.isolated(),
         })
     }
 
     /// Runs the fixed base (`currents = None`) or the pads at constant currents (A).
     pub fn run(&self, currents: Option<[f64; PADS]>) -> Result<(PlanarSummary, PlanarRunOutput)> {
+        self.run_law(&currents.map_or(PlanarLaw::FixedBase, PlanarLaw::Passive))
+    }
+
+    /// Runs the cabinet under a pad law (fixed base, constant currents or a controller).
+    pub fn run_law(&self, law: &PlanarLaw) -> Result<(PlanarSummary, PlanarRunOutput)> {
         let i_max = self.config.limits.i_max;
-        if let Some(c) = currents {
+        if let Some(c) = law.currents() {
             if let Some(k) = c
                 .iter()
                 .position(|i| !(i.is_finite() && (0.0..=i_max).contains(i)))
@@ -448,28 +459,26 @@ impl PlanarScenario {
                 ));
             }
         }
+        if let PlanarLaw::PerPad(name) | PlanarLaw::Tied(name) = law {
+            crate::plausibility::check_nn_period(&self.config, name)?;
+        }
         let out = match self.config.floors()? {
-            1 => self.run_n::<1>(currents),
-            2 => self.run_n::<2>(currents),
-            3 => self.run_n::<3>(currents),
-            4 => self.run_n::<4>(currents),
-            5 => self.run_n::<5>(currents),
-            6 => self.run_n::<6>(currents),
+            1 => self.run_n::<1, 2>(law),
+            2 => self.run_n::<2, 4>(law),
+            3 => self.run_n::<3, 6>(law),
+            4 => self.run_n::<4, 8>(law),
+            5 => self.run_n::<5, 10>(law),
+            6 => self.run_n::<6, 12>(law),
             n => Err(Error::config(
                 "structure.masses",
                 format!("has {n} entries; a structure has 1 to 6 floors"),
             )),
         }?;
-        let label = if currents.is_some() {
-            mre_control::baselines::PASSIVE
-        } else {
-            FIXED_BASE
-        };
-        let summary = PlanarSummary::new(&self.info(label, currents)?, &out);
+        let summary = PlanarSummary::new(&self.info(law)?, &out);
         Ok((summary, out))
     }
 
-    fn run_n<const N: usize>(&self, currents: Option<[f64; PADS]>) -> Result<PlanarRunOutput> {
+    fn run_n<const N: usize, const S: usize>(&self, law: &PlanarLaw) -> Result<PlanarRunOutput> {
         let shear = self.config.building::<N>()?;
         let building = PlanarBuilding::new(shear, self.plan).map_err(|source| Error::Model {
             section: "plan",
@@ -479,17 +488,16 @@ impl PlanarScenario {
             section: "isolator",
             source,
         };
-        let plant = match currents {
-            Some(_) => {
-                let btu = self.config.btu(shear.total_mass())?;
-                PlanarPlant::isolated(building, &self.config.isolator()?, &btu).map_err(model)?
-            }
-            None => PlanarPlant::fixed_base(building).map_err(model)?,
+        let plant = if law.isolated() {
+            let btu = self.config.btu(shear.total_mass())?;
+            PlanarPlant::isolated(building, &self.config.isolator()?, &btu).map_err(model)?
+        } else {
+            PlanarPlant::fixed_base(building).map_err(model)?
         };
-        let mut ctl = ConstantCurrents(currents.unwrap_or([0.0; PADS]));
+        let mut ctl = crate::planar_controllers::build::<N, S>(law, &self.config, &plant)?;
         run_planar(
             &plant,
-            &mut ctl,
+            ctl.as_mut(),
             &self.ground,
             self.duration,
             &self.config.sim,
@@ -500,10 +508,10 @@ impl PlanarScenario {
     /// Runs and writes `summary.json` and `timeseries.csv` into `dir`.
     pub fn run_to_dir(
         &self,
-        currents: Option<[f64; PADS]>,
+        law: &PlanarLaw,
         dir: &Path,
     ) -> Result<(PlanarSummary, PlanarRunOutput)> {
-        let (summary, out) = self.run(currents)?;
+        let (summary, out) = self.run_law(law)?;
         std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
         let path = dir.join("summary.json");
         summary

@@ -12,41 +12,7 @@ use crate::error::SimError;
 use crate::record_pair::GroundPair;
 use crate::sim::plant_steps;
 
-/// What a planar controller sees at a control instant.
-#[derive(Debug, Clone, Copy)]
-pub struct PlanarMeasurement<const N: usize> {
-    /// Time (s).
-    pub t: f64,
-    /// The state (relative to the ground).
-    pub state: PlanarState<f64, N>,
-    /// Ground acceleration `(a_gx, a_gy)` (m/s²).
-    pub ag: [f64; 2],
-}
-
-/// A controller of the two pads: one current request per pad (A). The loop passes each
-/// request through that pad's safety clamp.
-pub trait PlanarController<const N: usize> {
-    /// Name for reports.
-    fn name(&self) -> &str;
-    /// Forget any internal state before a run.
-    fn reset(&mut self) {}
-    /// The currents (A) to hold until the next control instant.
-    fn step(&mut self, m: &PlanarMeasurement<N>) -> [f64; PADS];
-}
-
-/// Constant currents, one per pad (A): the passive baseline of the planar model.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ConstantCurrents(pub [f64; PADS]);
-
-impl<const N: usize> PlanarController<N> for ConstantCurrents {
-    fn name(&self) -> &str {
-        mre_control::baselines::PASSIVE
-    }
-
-    fn step(&mut self, _m: &PlanarMeasurement<N>) -> [f64; PADS] {
-        self.0
-    }
-}
+pub use mre_control::planar::{ConstantCurrents, PlanarController, PlanarMeasurement};
 
 /// The time histories of a planar run, one row per plant step.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -114,7 +80,7 @@ fn triplet(g: &GroundPair, t: f64, dt: f64) -> [[f64; 2]; 3] {
 /// base the controller is not called and the currents are zero.
 pub fn run_planar<const N: usize>(
     plant: &PlanarPlant<f64, N>,
-    controller: &mut dyn PlanarController<N>,
+    controller: &mut dyn PlanarController<f64, N>,
     ground: &GroundPair,
     duration: f64,
     settings: &SimSettings,

@@ -12,12 +12,14 @@
 //!
 //! ## A pad's view (how a 1-D law serves one pad)
 //! Pad `k` at plan point `p_k` deflects by `u_k`. Its elastic force acts along `u_k` and is
-//! the §2 device law at `|u_k|` (the pad's potential is the §2 potential of `|u|`), and
-//! `d|u_k|/dt = u̇_k·n_k` with `n_k = u_k/|u_k|`. So the pad's force along `n_k` is, BTU
-//! and the damper's cross-component aside, the 1-D device force at `x = |u_k|`,
-//! `v = u̇_k·n_k`: the view gives the 1-D law every floor's motion at `p_k` projected on `n_k`
-//! and the ground acceleration projected on `n_k`. The clamp the 1-D law applies at `|x|`
-//! is then the pad's own clamp on `|u_k|`.
+//! the §2 device law at `|u_k|` (the pad's potential is the §2 potential of `|u|`). With
+//! `n_k = ±u_k/|u_k|` (the sense kept from step to step, see [`pad_view`]),
+//! `d(u_k·n_k)/dt = u̇_k·n_k`. So the pad's force along `n_k` is, BTU and the damper's
+//! cross-component aside, the 1-D device force at `x = u_k·n_k = ±|u_k|`, `v = u̇_k·n_k`:
+//! the view gives the 1-D law every floor's motion at `p_k` projected on `n_k` and the
+//! ground acceleration projected on `n_k`. The clamp the 1-D law applies at `|x|` is then
+//! the pad's own clamp on `|u_k|`. Under motion along one axis the view is the 1-D motion
+//! itself, so a law's memory (previous plan, previous deflection) stays consistent.
 //!
 //! ## Scaling (half the device per pad)
 //! Each pad is half the §2 device: every MRE parameter is halved, so the half pad at

@@ -10,38 +10,48 @@ use nalgebra::Vector2;
 use super::{PlanarController, PlanarMeasurement};
 use crate::controller::{Controller, Measurement};
 
-/// The unit direction (–) a pad's 1-D view is taken along: its deflection `u`, or (at zero
-/// deflection) its deflection rate `du`, or the ground acceleration `ag`, or else x.
-fn direction<T: Real>(u: &Vector2<T>, du: &Vector2<T>, ag: &Vector2<T>) -> Vector2<T> {
-    for w in [u, du, ag] {
-        let n = w.norm();
-        if n > T::zero() && n.is_finite() {
-            return w / n;
-        }
-    }
+/// The +x axis: the reference direction before a pad has deflected.
+fn x_axis<T: Real>() -> Vector2<T> {
     Vector2::new(T::one(), T::zero())
 }
 
-/// The 1-D measurement of plan point `p` (m): every floor's displacement and velocity at
-/// `p` and the ground acceleration, projected on the direction of floor 1's deflection at
-/// `p` (so floor 1's view is `x = |u| ≥ 0`, `v = u̇·u/|u| = d|u|/dt`).
+/// The 1-D measurement of plan point `p` (m) and the direction `n` (unit, –) it was taken
+/// along: every floor's displacement and velocity at `p` and the ground acceleration,
+/// projected on the line of floor 1's deflection `u` at `p`, the sense chosen in the
+/// half-plane of `reference` (the previous step's `n`; the +x axis at first). Floor 1's view
+/// is then `x = u·n = ±|u|` and `v = u̇·n = d(u·n)/dt` (`ṅ ⊥ n ∥ u`), and the sense does not
+/// flip as `u` passes through zero, so a law with a memory (a previous plan, a previous
+/// deflection) sees a continuous signal. At zero deflection `n = reference`.
 pub fn pad_view<T: Real, const N: usize>(
     p: [T; 2],
     m: &PlanarMeasurement<T, N>,
-) -> Measurement<T, N> {
+    reference: &Vector2<T>,
+) -> (Measurement<T, N>, Vector2<T>) {
     let s = &m.state;
     let ag = Vector2::new(m.ag[0], m.ag[1]);
-    let n = direction(&at_point(p, &s.q[0]), &at_point(p, &s.v[0]), &ag);
+    let u = at_point(p, &s.q[0]);
+    let r = u.norm();
+    let n = if r > T::zero() && r.is_finite() {
+        let n = u / r;
+        if n.dot(reference) < T::zero() {
+            -n
+        } else {
+            n
+        }
+    } else {
+        *reference
+    };
     let mut state = State::<T, N>::default();
     for i in 0..N {
         state.x[i] = at_point(p, &s.q[i]).dot(&n);
         state.v[i] = at_point(p, &s.v[i]).dot(&n);
     }
-    Measurement {
+    let view = Measurement {
         t: m.t,
         state,
         ag: ag.dot(&n),
-    }
+    };
+    (view, n)
 }
 
 /// One unidirectional law per pad, each on its own pad's view, each with its own state.
@@ -49,13 +59,18 @@ pub fn pad_view<T: Real, const N: usize>(
 pub struct PerPad<C, T> {
     laws: [C; PADS],
     positions: [[T; 2]; PADS],
+    directions: [Vector2<T>; PADS],
 }
 
 impl<C, T: Real> PerPad<C, T> {
     /// Two instances of a law (built alike, e.g. twice from the registry) for the pads at
     /// `positions` (m), pad 1 first.
     pub fn new(laws: [C; PADS], positions: [[T; 2]; PADS]) -> Self {
-        Self { laws, positions }
+        Self {
+            laws,
+            positions,
+            directions: [x_axis(); PADS],
+        }
     }
 }
 
@@ -66,6 +81,7 @@ impl<C: Controller<T, N>, T: Real, const N: usize> PlanarController<T, N> for Pe
 
     fn reset(&mut self) {
         self.laws.iter_mut().for_each(Controller::reset);
+        self.directions = [x_axis(); PADS];
     }
 
     fn step(&mut self, m: &PlanarMeasurement<T, N>) -> [T; PADS] {
@@ -74,7 +90,9 @@ impl<C: Controller<T, N>, T: Real, const N: usize> PlanarController<T, N> for Pe
         }
         let mut out = [T::zero(); PADS];
         for (k, law) in self.laws.iter_mut().enumerate() {
-            out[k] = law.step(&pad_view(self.positions[k], m)).current;
+            let (view, n) = pad_view(self.positions[k], m, &self.directions[k]);
+            self.directions[k] = n;
+            out[k] = law.step(&view).current;
         }
         out
     }
@@ -88,6 +106,7 @@ pub struct Tied<C, T> {
     law: C,
     positions: [[T; 2]; PADS],
     point: [T; 2],
+    direction: Vector2<T>,
     pad: Isolator<T>,
 }
 
@@ -101,6 +120,7 @@ impl<C, T: Real> Tied<C, T> {
             law,
             positions,
             point: [(a[0] + b[0]) * half, (a[1] + b[1]) * half],
+            direction: x_axis(),
             pad,
         }
     }
@@ -113,13 +133,16 @@ impl<C: Controller<T, N>, T: Real, const N: usize> PlanarController<T, N> for Ti
 
     fn reset(&mut self) {
         self.law.reset();
+        self.direction = x_axis();
     }
 
     fn step(&mut self, m: &PlanarMeasurement<T, N>) -> [T; PADS] {
         if !m.is_finite() {
             return [T::zero(); PADS];
         }
-        let i = self.law.step(&pad_view(self.point, m)).current;
+        let (view, n) = pad_view(self.point, m, &self.direction);
+        self.direction = n;
+        let i = self.law.step(&view).current;
         core::array::from_fn(|k| {
             let u = at_point(self.positions[k], &m.state.q[0]).norm();
             self.pad.clamp_current(u, i)

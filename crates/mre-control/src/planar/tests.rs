@@ -1,6 +1,6 @@
 use mre_model::planar::{PlanarBuilding, PlanarPlant, PlanarState, PADS};
 use mre_model::{Btu, Isolator, ShearBuilding};
-use nalgebra::Vector3;
+use nalgebra::{Vector2, Vector3};
 
 use super::*;
 use crate::baselines::{lyapunov, sliding_mode, LyapunovSettings, SlidingModeSettings};
@@ -36,10 +36,18 @@ fn states(count: usize) -> Vec<PlanarMeasurement<f64, 3>> {
 fn the_view_of_a_pad_is_its_stroke_and_stroke_rate() {
     let h = 1e-7;
     for m in states(50) {
-        for p in PADS_AT {
-            let view = pad_view(p, &m);
+        for (p, reference) in PADS_AT
+            .iter()
+            .zip([Vector2::new(1.0, 0.0), Vector2::new(0.6, -0.8)])
+        {
+            let (view, n) = pad_view(*p, &m, &reference);
+            let p = *p;
             let u = mre_model::planar::geometry::at_point(p, &m.state.q[0]);
-            assert!((view.state.x[0] - u.norm()).abs() <= 1e-15, "x = |u|");
+            assert!(
+                (view.state.x[0].abs() - u.norm()).abs() <= 1e-15,
+                "x = ±|u|"
+            );
+            assert!(n.dot(&reference) >= 0.0 && (n.norm() - 1.0).abs() < 1e-15);
             // d|u|/dt by a central difference along the state's own velocity.
             let mut ahead = m.state;
             let mut back = m.state;
@@ -47,7 +55,8 @@ fn the_view_of_a_pad_is_its_stroke_and_stroke_rate() {
             back.q[0] -= m.state.v[0] * h;
             let rate = (mre_model::planar::geometry::at_point(p, &ahead.q[0]).norm()
                 - mre_model::planar::geometry::at_point(p, &back.q[0]).norm())
-                / (2.0 * h);
+                / (2.0 * h)
+                * view.state.x[0].signum();
             assert!(
                 (view.state.v[0] - rate).abs() <= 1e-6,
                 "v = d|u|/dt: {} vs {rate}",
@@ -61,25 +70,36 @@ fn the_view_of_a_pad_is_its_stroke_and_stroke_rate() {
 }
 
 #[test]
-fn on_translation_along_x_each_pad_sees_the_unidirectional_state_up_to_its_sign() {
+fn on_translation_along_x_each_pad_sees_the_unidirectional_state_and_keeps_its_sense() {
     let m = measurement(
         [[0.01, 0.0, 0.0], [0.012, 0.0, 0.0], [0.013, 0.0, 0.0]],
         [[-0.2, 0.0, 0.0], [-0.1, 0.0, 0.0], [0.3, 0.0, 0.0]],
         [1.5, 0.0],
     );
+    let x = Vector2::new(1.0, 0.0);
     for p in PADS_AT {
-        let v = pad_view(p, &m);
+        let (v, n) = pad_view(p, &m, &x);
+        assert_eq!(n, x);
         assert_eq!(v.state.x.as_slice(), &[0.01, 0.012, 0.013]);
         assert_eq!(v.state.v.as_slice(), &[-0.2, -0.1, 0.3]);
         assert_eq!(v.ag, 1.5);
     }
-    // Mirrored motion: the view is the same (the deflection direction flips with it).
+    // The deflection through zero: the sense stays +x, the view is the signed 1-D state.
     let neg = measurement(
         [[-0.01, 0.0, 0.0], [-0.012, 0.0, 0.0], [-0.013, 0.0, 0.0]],
         [[0.2, 0.0, 0.0], [0.1, 0.0, 0.0], [-0.3, 0.0, 0.0]],
         [-1.5, 0.0],
     );
-    assert_eq!(pad_view(PADS_AT[0], &neg), pad_view(PADS_AT[0], &m));
+    let (v, n) = pad_view(PADS_AT[0], &neg, &x);
+    assert_eq!(n, x);
+    assert_eq!(v.state.x.as_slice(), &[-0.01, -0.012, -0.013]);
+    assert_eq!(v.ag, -1.5);
+    // At rest the reference is kept.
+    let rest = measurement([[0.0; 3]; 3], [[0.0; 3]; 3], [0.0, 2.0]);
+    assert_eq!(
+        pad_view(PADS_AT[1], &rest, &Vector2::new(0.0, -1.0)).1,
+        Vector2::new(0.0, -1.0)
+    );
 }
 
 fn plant() -> PlanarPlant<f64, 3> {

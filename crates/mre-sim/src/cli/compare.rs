@@ -31,6 +31,10 @@ pub struct CompareArgs {
     /// Write no figures.
     #[arg(long)]
     pub no_plots: bool,
+    /// The cabinet in plan on two pads under a record pair (DESIGN §14): the pad laws per pad
+    /// and tied against the fixed base and the best constant pair; writes `table.md`.
+    #[arg(long, conflicts_with_all = ["only", "plot"])]
+    pub planar: bool,
 }
 
 /// The variants of the comparison, in table order ([`compare::default_variants`]).
@@ -41,6 +45,9 @@ pub fn variants(cfg: &crate::config::Config) -> anyhow::Result<Vec<Variant>> {
 /// Runs `mre-sim compare`.
 pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     let cfg = args.scenario.config()?;
+    if args.planar {
+        return super::planar_compare::compare(&cfg, &args.out);
+    }
     let mut vs = variants(&cfg)?;
     if !args.only.is_empty() {
         let known: Vec<String> = vs.iter().map(|v| v.label.clone()).collect();

@@ -31,6 +31,7 @@ pub mod compare;
 pub mod export_qps;
 pub mod gen_weights;
 pub mod identify;
+pub mod planar_compare;
 pub mod planar_run;
 pub mod record;
 pub mod robust;

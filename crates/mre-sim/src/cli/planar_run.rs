@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use mre_model::planar::{Plan, PADS};
 
 use crate::config::Config;
+use crate::planar_controllers::PlanarLaw;
 use crate::planar_report::{PlanarScenario, FIXED_BASE};
 
 /// The pad currents from `--current`: none (0 A on both pads), one value (both pads) or one
@@ -24,31 +25,39 @@ fn pad_currents(values: Option<&[f64]>) -> anyhow::Result<[f64; PADS]> {
 }
 
 /// Runs `mre-sim run --planar` on the configuration `cfg` (command-line overrides applied)
-/// with `controller` (`passive` or `fixed-base`), the `--current` values and the output folder
-/// (default `out/planar-<controller>`).
+/// with `controller` (`fixed-base`, `passive` or a registry controller, per pad or with
+/// `tie_pads` one for both), the `--current` values and the output folder (default
+/// `out/planar-<controller>`).
 pub fn run(
     cfg: Config,
     controller: &str,
+    tie_pads: bool,
     current: Option<&[f64]>,
     out: Option<PathBuf>,
 ) -> anyhow::Result<()> {
-    let currents = match controller {
+    let law = match controller {
+        FIXED_BASE | mre_control::baselines::PASSIVE if tie_pads => anyhow::bail!(
+            "--tie-pads ties the pads of a controller that computes its current;              `{controller}` has none to tie (for equal constant currents use `--current 2`)"
+        ),
         FIXED_BASE if current.is_some() => anyhow::bail!(
             "--current sets the pad currents of `--planar --controller passive`; the fixed base \
              has no pads, so --current would be ignored (drop --current, or use --controller \
              passive)"
         ),
-        FIXED_BASE => None,
-        mre_control::baselines::PASSIVE => Some(pad_currents(current)?),
-        other => anyhow::bail!(
-            "--planar runs `--controller passive` (constant pad currents) or `fixed-base`; \
-             controller `{other}` has no planar version yet"
+        FIXED_BASE => PlanarLaw::FixedBase,
+        mre_control::baselines::PASSIVE => PlanarLaw::Passive(pad_currents(current)?),
+        other if current.is_some() => anyhow::bail!(
+            "--current sets the pad currents of `--planar --controller passive`; controller \
+             `{other}` computes its own currents, so --current would be ignored (drop \
+             --current, or use --controller passive)"
         ),
+        other => PlanarLaw::controller(other, tie_pads)?,
     };
     let scenario = PlanarScenario::new(cfg, Plan::default())?;
-    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(format!("planar-{controller}")));
+    let name = law.label().replace(' ', "-");
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(format!("planar-{name}")));
     let _out_dir = super::prepare_out_dir(&dir)?;
-    let (summary, _) = scenario.run_to_dir(currents, &dir)?;
+    let (summary, _) = scenario.run_to_dir(&law, &dir)?;
     out!("{}", summary.table());
     outln!("wrote {}/summary.json and timeseries.csv", dir.display());
     Ok(())

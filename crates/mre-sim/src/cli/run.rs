@@ -90,6 +90,10 @@ pub struct RunArgs {
     /// DESIGN §14); a single record is the x component with the ground at rest along y.
     #[arg(long)]
     pub planar: bool,
+    /// With `--planar` and a controller: one instance of the law for both pads, at the pads'
+    /// midpoint (default: one instance per pad, each on its own pad).
+    #[arg(long)]
+    pub tie_pads: bool,
     /// Output folder for summary.json and timeseries.csv (default `out/<controller>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -99,7 +103,11 @@ pub struct RunArgs {
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     if args.planar {
         let (current, out) = (args.current.as_deref(), args.out.clone());
-        return super::planar_run::run(args.scenario.config()?, &args.controller, current, out);
+        let cfg = args.scenario.config()?;
+        return super::planar_run::run(cfg, &args.controller, args.tie_pads, current, out);
+    }
+    if args.tie_pads {
+        anyhow::bail!("--tie-pads ties the two pads of the planar model: it needs --planar");
     }
     let mut cfg = args.scenario.config()?;
     if let Some(v) = &args.current {

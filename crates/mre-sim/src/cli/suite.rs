@@ -24,6 +24,11 @@ pub struct SuiteArgs {
     /// Write no figures.
     #[arg(long)]
     pub no_plots: bool,
+    /// The cabinet in plan on two pads over the record pairs (DESIGN §14; `--records` then
+    /// names pairs): the pad laws per pad and tied against the best constant pair; writes
+    /// `table.md` with the held-out summary.
+    #[arg(long, conflicts_with = "set")]
+    pub planar: bool,
     /// Clairvoyant bounds and gap closed (`suite --bound`).
     #[command(flatten)]
     pub bound: super::suite_bound::SuiteBoundArgs,
@@ -53,6 +58,10 @@ impl SuiteArgs {
 pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
     let cfg = args.batch.scenario.config()?;
     let spec = args.spec();
+    if args.planar {
+        let (r, c) = (&args.batch.records, &args.controllers);
+        return super::planar_compare::suite(&cfg, r, &spec.levels_g, c, &args.out);
+    }
     let bound = super::suite_bound::spec_of(&args.bound, &args.out)?;
     let _out_dir = super::prepare_out_dir(&args.out)?;
     let ran = args
