@@ -32,8 +32,11 @@ pub const DEFAULT_CONTROLLERS: [&str; 7] = [
     "sliding-mode",
 ];
 
-/// The planar indices of a table, in column order: name, unit, value of a summary.
-pub const INDICES: [(&str, &str, fn(&PlanarSummary) -> f64); 7] = [
+/// One column of a planar table: name, unit, and its value in a summary.
+pub type Index = (&'static str, &'static str, fn(&PlanarSummary) -> f64);
+
+/// The planar indices of a table, in column order.
+pub const INDICES: [Index; 7] = [
     ("J1 corner", "m/s²", |s| s.peak_corner_accel_mps2),
     ("peak θ", "mrad", |s| s.peak_theta_rad * 1e3),
     ("peak θ̈", "rad/s²", |s| s.peak_theta_ddot_radps2),
