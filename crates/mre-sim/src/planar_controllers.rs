@@ -9,7 +9,7 @@ use mre_model::planar::{PlanarPlant, PADS};
 
 use crate::config::Config;
 use crate::error::{Error, Result};
-use crate::planar_report::FIXED_BASE;
+use mre_control::registry::FIXED_BASE;
 
 /// Suffix of a tied-pads controller's label (`lyapunov tied`).
 pub const TIED_SUFFIX: &str = " tied";
