@@ -125,7 +125,7 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             }),
         };
         let coil_beta = if s.coil_tau_s > 0.0 {
-            1.0 - (-(s.ts / s.substeps as f64) / s.coil_tau_s).exp()
+            1.0 - nalgebra::ComplexField::exp(-(s.ts / s.substeps as f64) / s.coil_tau_s)
         } else {
             0.0
         };
