@@ -213,3 +213,57 @@ fn bound_schedule_replayed_by_run_gives_the_same_indices() {
         }
     }
 }
+
+#[test]
+fn coarse_to_fine_levels_start_where_the_last_ended() {
+    // 2 s of El Centro ×2 (401 periods): blocks of 8 periods, then 2, then the fine problem.
+    let sc = scenario(2.0, 2.0, 0.005);
+    let plan = bound::plan_of::<3>(&sc).unwrap();
+    let k = plan.periods();
+    let obj = j2_objective();
+    let settings = SolverSettings {
+        max_iter: 15,
+        max_time: Duration::from_secs(60),
+        ..Default::default()
+    };
+    let mut u = vec![3.0; k];
+    let mut last = f64::INFINITY;
+    for block in [8, 2, 1] {
+        let mut first = None;
+        let sol = plan.minimise_blocked(&obj, &u, block, &settings, None, &mut |r| {
+            first.get_or_insert(r.objective);
+        });
+        if last.is_finite() {
+            // The prolongation is exact: the refined problem's first evaluation is the
+            // coarse answer, with the same objective bit for bit.
+            assert_eq!(first, Some(last), "block {block}");
+        }
+        assert_eq!(sol.u.len(), k);
+        // One current per block, and no worse than where the level began.
+        for c in sol.u.chunks(block) {
+            assert!(c.iter().all(|&x| x == c[0]), "block {block} not held");
+        }
+        assert!(sol.objective <= first.unwrap(), "block {block} went up");
+        assert_eq!(plan.objective_value(&obj, &sol.u), Some(sol.objective));
+        last = sol.objective;
+        u = sol.u;
+    }
+    // The start's objective at block 8 is the constant's, the finest answer below it.
+    assert!(last < plan.objective_value(&obj, &vec![3.0; k]).unwrap());
+}
+
+#[test]
+fn prolongation_of_a_restricted_blockwise_schedule_is_exact() {
+    use mre_sim::bound::coarse::{blocks, prolong, restrict, restrict_gradient};
+    let v = [0.1, 2.7, 3.3, 5.9];
+    let mut u = vec![0.0; 11];
+    prolong(&v, 3, &mut u);
+    assert_eq!(u, [0.1, 0.1, 0.1, 2.7, 2.7, 2.7, 3.3, 3.3, 3.3, 5.9, 5.9]);
+    assert_eq!(restrict(&u, 3), v);
+    assert_eq!(blocks(11, 3), 4);
+    let mut g = [0.0; 4];
+    restrict_gradient(&[1.0; 11], 3, &mut g);
+    assert_eq!(g, [3.0, 3.0, 3.0, 2.0]);
+    // Not constant on a block: the mean.
+    assert_eq!(restrict(&[1.0, 3.0, 5.0], 2), [2.0, 5.0]);
+}

@@ -11,7 +11,7 @@
 //! `∂J/∂u_j = ∂J/∂I_j`; where the clamp sets it, `∂J/∂u_j = 0` and `∂J/∂I_j·dI_safe/dx`
 //! joins `λ` on `x_r1`.
 
-use mre_model::{Plant, State};
+use mre_model::State;
 
 use super::forward::{Plan, Trajectory};
 
@@ -51,8 +51,10 @@ impl<const N: usize> Plan<N> {
         let c = p.sigma0 + (p.sigma1 + p.sigma2 * i) * i;
         let al = p.alpha0 + (p.alpha1 + p.alpha2 * i) * i;
         let btu = &self.plant.btu;
-        let th = (v / btu.v_eps()).tanh();
-        let dbtu = btu.mu() * btu.weight() * (1.0 - th * th) / btu.v_eps();
+        // d tanh(z)/dz = sech²(z) = 4e/(1 + e)², e = exp(−2|z|): one exp, and accurate where
+        // tanh saturates (1 − tanh² would cancel).
+        let e = (-2.0 * (v / btu.v_eps()).abs()).exp();
+        let dbtu = btu.mu() * btu.weight() * (4.0 * e / ((1.0 + e) * (1.0 + e))) / btu.v_eps();
         out.0[0] += phi0 * (k + 3.0 * al * x * x);
         out.1[0] += phi0 * (c + dbtu);
         phi0 * (p.k1 * x
@@ -75,64 +77,49 @@ impl<const N: usize> Plan<N> {
         );
         assert_eq!(grad_a.len(), tr.accel.len());
         assert_eq!(grad_u.len(), self.periods());
+        assert_eq!(tr.stages.len(), n);
         let h = self.dt;
-        let zero = [0.0; N];
         let mut lam: Adj<N> = ([0.0; N], [0.0; N]);
         let mut g_i = 0.0;
+        let scale = |a: &Adj<N>, c: f64| -> Adj<N> { (a.0.map(|z| z * c), a.1.map(|z| z * c)) };
+        let add = |a: &Adj<N>, b: &Adj<N>, c: f64| -> Adj<N> {
+            let mut r = *a;
+            for i in 0..N {
+                r.0[i] += c * b.0[i];
+                r.1[i] += c * b.1[i];
+            }
+            r
+        };
         for k in (0..=n).rev() {
             let j = k / self.ratio;
             let cur = tr.applied[j];
             let s = &tr.states[k];
-            if k < n {
-                // Back through the RK4 step k -> k+1.
-                let act = mre_model::Actuation::Current(cur);
-                let (ag0, ag1, _ag2) = (self.ag_row[k], self.ag_mid[k], self.ag_end[k]);
-                let pl = &self.plant;
-                let k1 = pl.derivative(s, ag0, act);
-                let y2 = State {
-                    x: s.x + k1.x * (0.5 * h),
-                    v: s.v + k1.v * (0.5 * h),
-                };
-                let k2 = pl.derivative(&y2, ag1, act);
-                let y3 = State {
-                    x: s.x + k2.x * (0.5 * h),
-                    v: s.v + k2.v * (0.5 * h),
-                };
-                let k3 = pl.derivative(&y3, ag1, act);
-                let y4 = State {
-                    x: s.x + k3.x * h,
-                    v: s.v + k3.v * h,
-                };
-                let scale =
-                    |a: &Adj<N>, c: f64| -> Adj<N> { (a.0.map(|z| z * c), a.1.map(|z| z * c)) };
-                let add = |a: &Adj<N>, b: &Adj<N>, c: f64| -> Adj<N> {
-                    let mut r = *a;
-                    for i in 0..N {
-                        r.0[i] += c * b.0[i];
-                        r.1[i] += c * b.1[i];
-                    }
-                    r
-                };
-                let mut out = lam;
-                let kap4 = scale(&lam, h / 6.0);
-                let mut mu4: Adj<N> = ([0.0; N], [0.0; N]);
-                g_i += self.vjp(&y4, cur, &kap4.0, &kap4.1, &mut mu4);
-                let kap3 = add(&scale(&lam, h / 3.0), &mu4, h);
-                let mut mu3: Adj<N> = ([0.0; N], [0.0; N]);
-                g_i += self.vjp(&y3, cur, &kap3.0, &kap3.1, &mut mu3);
-                let kap2 = add(&scale(&lam, h / 3.0), &mu3, 0.5 * h);
-                let mut mu2: Adj<N> = ([0.0; N], [0.0; N]);
-                g_i += self.vjp(&y2, cur, &kap2.0, &kap2.1, &mut mu2);
-                let kap1 = add(&scale(&lam, h / 6.0), &mu2, 0.5 * h);
-                g_i += self.vjp(s, cur, &kap1.0, &kap1.1, &mut out);
-                out = add(&out, &mu4, 1.0);
-                out = add(&out, &mu3, 1.0);
-                lam = add(&out, &mu2, 1.0);
-            }
-            // This row's accelerations.
+            // This row's accelerations: `a_k = f_v(s_k) + a_g`, the same Jacobian as the
+            // step's first stage, so its weight joins that stage's.
             let mut wv = [0.0; N];
             wv.copy_from_slice(&grad_a[k * N..(k + 1) * N]);
-            g_i += self.vjp(s, cur, &zero, &wv, &mut lam);
+            if k < n {
+                // Back through the RK4 step k -> k+1 (stage states stored by the forward).
+                let [y2, y3, y4] = &tr.stages[k];
+                let kap4 = scale(&lam, h / 6.0);
+                let mut mu4: Adj<N> = ([0.0; N], [0.0; N]);
+                g_i += self.vjp(y4, cur, &kap4.0, &kap4.1, &mut mu4);
+                let kap3 = add(&scale(&lam, h / 3.0), &mu4, h);
+                let mut mu3: Adj<N> = ([0.0; N], [0.0; N]);
+                g_i += self.vjp(y3, cur, &kap3.0, &kap3.1, &mut mu3);
+                let kap2 = add(&scale(&lam, h / 3.0), &mu3, 0.5 * h);
+                let mut mu2: Adj<N> = ([0.0; N], [0.0; N]);
+                g_i += self.vjp(y2, cur, &kap2.0, &kap2.1, &mut mu2);
+                let mut kap1 = add(&scale(&lam, h / 6.0), &mu2, 0.5 * h);
+                for (a, w) in kap1.1.iter_mut().zip(&wv) {
+                    *a += w;
+                }
+                let mut out = add(&add(&add(&lam, &mu4, 1.0), &mu3, 1.0), &mu2, 1.0);
+                g_i += self.vjp(s, cur, &kap1.0, &kap1.1, &mut out);
+                lam = out;
+            } else {
+                g_i += self.vjp(s, cur, &[0.0; N], &wv, &mut lam);
+            }
             if k % self.ratio == 0 {
                 // Period j starts here: through the clamp.
                 match tr.clamp_slope[j] {

@@ -44,6 +44,9 @@ pub struct Plan<const N: usize> {
 pub struct Trajectory<const N: usize> {
     /// State at every row (`n + 1`, fewer if the run diverged).
     pub states: Vec<State<f64, N>>,
+    /// The inner RK4 stage states `[y2, y3, y4]` of every step (`n`), kept for the adjoint
+    /// sweep so that it does not evaluate the dynamics again.
+    pub stages: Vec<[State<f64, N>; 3]>,
     /// Absolute floor accelerations (m/s²), row-major, `N` per row.
     pub accel: Vec<f64>,
     /// Applied current of every period (A), after the clamp.
@@ -143,12 +146,16 @@ impl<const N: usize> Plan<N> {
         assert_eq!(u.len(), self.periods(), "one current per control period");
         let n = self.steps;
         tr.states.clear();
+        tr.stages.clear();
         tr.accel.clear();
         tr.applied.clear();
         tr.clamp_slope.clear();
         tr.diverged_at_s = None;
         tr.states.reserve(n + 1);
+        tr.stages.reserve(n);
         tr.accel.reserve((n + 1) * N);
+        let (h, half, sixth) = (self.dt, self.dt * 0.5, self.dt / 6.0);
+        let pl = &self.plant;
         let mut s = State::<f64, N>::rest();
         let mut current = 0.0;
         for k in 0..=n {
@@ -175,12 +182,33 @@ impl<const N: usize> Plan<N> {
             let act = Actuation::Current(current);
             let ag = self.ag_row[k];
             tr.states.push(s);
-            tr.accel
-                .extend(self.plant.absolute_accel(&s, ag, act).iter());
+            // `Plant::absolute_accel` is `derivative(s, a_g(t_k)).v + a_g` and the step's
+            // first stage is the same derivative: computed once, the same numbers.
+            let k1 = pl.derivative(&s, ag, act);
+            tr.accel.extend(k1.v.add_scalar(ag).iter());
             if k < n {
-                s = self
-                    .plant
-                    .rk4_step(&s, self.dt, [ag, self.ag_mid[k], self.ag_end[k]], act);
+                // `Plant::rk4_step`, operation for operation (so the trajectory is the one
+                // of `run`, bit for bit), keeping the stage states.
+                let y2 = State {
+                    x: s.x + k1.x * half,
+                    v: s.v + k1.v * half,
+                };
+                let k2 = pl.derivative(&y2, self.ag_mid[k], act);
+                let y3 = State {
+                    x: s.x + k2.x * half,
+                    v: s.v + k2.v * half,
+                };
+                let k3 = pl.derivative(&y3, self.ag_mid[k], act);
+                let y4 = State {
+                    x: s.x + k3.x * h,
+                    v: s.v + k3.v * h,
+                };
+                let k4 = pl.derivative(&y4, self.ag_end[k], act);
+                tr.stages.push([y2, y3, y4]);
+                s = State {
+                    x: s.x + (k1.x + k2.x * 2.0 + k3.x * 2.0 + k4.x) * sixth,
+                    v: s.v + (k1.v + k2.v * 2.0 + k3.v * 2.0 + k4.v) * sixth,
+                };
             }
         }
     }

@@ -12,6 +12,7 @@
 //!   the best schedule replayed into a [`Summary`].
 
 pub mod adjoint;
+pub mod coarse;
 pub mod forward;
 pub mod objective;
 pub mod optimise;
@@ -52,6 +53,10 @@ pub struct BoundSettings {
     /// Sharpness of the smoothed max over floors, `β·MS_ref` with `MS_ref` the best
     /// constant's largest mean square (so the smoothing adds at most `ln N / that` of it).
     pub j2_sharpness: f64,
+    /// Coarse-to-fine levels of the first stage ([`coarse`]): periods per block, each
+    /// dividing the one before, the last 1 (`[1]`: the fine problem only). The stage's time
+    /// limit is shared equally among the levels.
+    pub coarse_blocks: Vec<usize>,
 }
 
 impl Default for BoundSettings {
@@ -68,6 +73,7 @@ impl Default for BoundSettings {
             ],
             j1_scales: vec![0.03, 0.01, 0.004],
             j2_sharpness: 200.0,
+            coarse_blocks: vec![16, 4, 1],
         }
     }
 }
@@ -113,6 +119,19 @@ impl BoundSettings {
             return Err(Error::config(
                 "bound.j2_sharpness",
                 "must be a positive number",
+            ));
+        }
+        let cb = &self.coarse_blocks;
+        if cb.last() != Some(&1)
+            || cb.contains(&0)
+            || cb.windows(2).any(|w| w[1] >= w[0] || w[0] % w[1] != 0)
+        {
+            return Err(Error::config(
+                "bound.coarse_blocks",
+                format!(
+                    "must be decreasing periods per block, each dividing the one before, \
+                     ending in 1 (e.g. 16,4,1), got {cb:?}"
+                ),
             ));
         }
         if self.solver.max_iter == 0 || self.solver.max_time.is_zero() {
@@ -407,12 +426,31 @@ fn bound_sized<const N: usize>(
                 .collect()
         };
         let f_start = score(&start, &mut tr).map_or(f64::INFINITY, |s| s.0);
-        let mut u = start;
+        let mut u = start.clone();
         let mut history = Vec::new();
         let (mut iters, mut sims, mut pg, mut why) = (0, 0, f64::INFINITY, StopReason::Iterations);
-        for obj in &objs {
+        // The first stage on its coarse-to-fine levels, the later ones on the fine problem.
+        let levels = settings.coarse_blocks.len().max(1);
+        let level_solver = SolverSettings {
+            max_time: settings.solver.max_time / levels as u32,
+            ..settings.solver
+        };
+        let runs = objs.iter().enumerate().flat_map(|(i, obj)| {
+            let blocks: &[usize] = if i == 0 {
+                &settings.coarse_blocks
+            } else {
+                &[1]
+            };
+            blocks.iter().map(move |&b| (i, obj, b))
+        });
+        for (stage, obj, block) in runs {
             let offset = iters;
-            let sol = plan.minimise(obj, &u, &settings.solver, stop, &mut |rec| {
+            let solver = if stage == 0 {
+                level_solver
+            } else {
+                settings.solver
+            };
+            let sol = plan.minimise_blocked(obj, &u, block, &solver, stop, &mut |rec| {
                 let rec = IterRecord {
                     iteration: rec.iteration + offset,
                     ..*rec
@@ -432,7 +470,15 @@ fn bound_sized<const N: usize>(
                 break;
             }
         }
-        let (f, j1, j2) = score(&u, &mut tr).unwrap_or((f64::INFINITY, f64::NAN, f64::NAN));
+        let (mut f, mut j1, mut j2) =
+            score(&u, &mut tr).unwrap_or((f64::INFINITY, f64::NAN, f64::NAN));
+        if f > f_start {
+            // The coarse levels hold block means of the start (a controller's schedule is
+            // not blockwise constant), and a short budget may end above where it began:
+            // the start itself is then the best schedule this start evaluated.
+            (f, j1, j2) = score(&start, &mut tr).unwrap_or((f64::INFINITY, f64::NAN, f64::NAN));
+            u = start;
+        }
         // A start never reports worse than where it began (the solver keeps its best point,
         // but a smoothed objective can disagree with the true index).
         reports.push(StartReport {

@@ -17,6 +17,7 @@ use optimization_engine::panoc::{PANOCCache, PANOCOptimizer};
 use optimization_engine::{Problem, SolverError};
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use super::coarse;
 use super::forward::{Plan, Trajectory};
 use super::objective::Objective;
 
@@ -42,7 +43,7 @@ impl Default for SolverSettings {
             max_iter: 2000,
             max_time: Duration::from_secs(30),
             pg_tol: 1e-8,
-            lbfgs_memory: 10,
+            lbfgs_memory: 30,
         }
     }
 }
@@ -99,7 +100,12 @@ pub struct Solution {
 struct Work<const N: usize> {
     tr: Trajectory<N>,
     grad_a: Vec<f64>,
+    /// The block currents last evaluated…
     at: Vec<f64>,
+    /// …their fine schedule (one current per period)…
+    fine: Vec<f64>,
+    /// …and the gradient with respect to it.
+    g_fine: Vec<f64>,
     value: f64,
     diverged: bool,
     sims: usize,
@@ -146,28 +152,30 @@ impl<const N: usize> Plan<N> {
         Some((f, gu))
     }
 
-    fn eval(&self, obj: &Objective, u: &[f64], w: &mut Work<N>) {
-        if w.at.as_slice() == u {
+    fn eval(&self, obj: &Objective, v: &[f64], block: usize, w: &mut Work<N>) {
+        if w.at.as_slice() == v {
             return;
         }
-        self.simulate(u, &mut w.tr);
+        coarse::prolong(v, block, &mut w.fine);
+        self.simulate(&w.fine, &mut w.tr);
         w.sims += 1;
         w.at.clear();
-        w.at.extend_from_slice(u);
+        w.at.extend_from_slice(v);
         w.diverged = w.tr.diverged_at_s.is_some();
         if w.diverged {
             w.value = DIVERGED_COST;
             return;
         }
         w.grad_a.resize(w.tr.accel.len(), 0.0);
-        let mut scratch = vec![0.0; u.len()];
-        w.value = obj.accel_part(&w.tr.accel, N, &mut w.grad_a) + obj.rate_part(u, &mut scratch);
+        // `rate_part` adds its gradient: into `g_fine`, overwritten by the adjoint later.
+        w.value =
+            obj.accel_part(&w.tr.accel, N, &mut w.grad_a) + obj.rate_part(&w.fine, &mut w.g_fine);
         let hi = self.i_max();
-        let feasible = u.iter().all(|&x| (0.0..=hi).contains(&x));
+        let feasible = v.iter().all(|&x| (0.0..=hi).contains(&x));
         if feasible && w.value < w.best_f {
             w.best_f = w.value;
             w.best_u.clear();
-            w.best_u.extend_from_slice(u);
+            w.best_u.extend_from_slice(&w.fine);
         }
     }
 
@@ -180,17 +188,42 @@ impl<const N: usize> Plan<N> {
         stop: Option<&AtomicBool>,
         on_iter: &mut dyn FnMut(&IterRecord),
     ) -> Solution {
+        self.minimise_blocked(obj, start, 1, settings, stop, on_iter)
+    }
+
+    /// Minimises `obj` over schedules holding one current over each block of `block`
+    /// periods ([`coarse`]), from the fine schedule `start` (restricted to the blocks and
+    /// clipped into the box). The answer [`Solution::u`] is the fine schedule; its
+    /// projected-gradient norm is the block problem's.
+    pub fn minimise_blocked(
+        &self,
+        obj: &Objective,
+        start: &[f64],
+        block: usize,
+        settings: &SolverSettings,
+        stop: Option<&AtomicBool>,
+        on_iter: &mut dyn FnMut(&IterRecord),
+    ) -> Solution {
         let hi = self.i_max();
-        let k = self.periods();
-        let mut u: Vec<f64> = start.iter().map(|x| x.clamp(0.0, hi)).collect();
+        let fine_k = self.periods();
+        let block = block.max(1);
+        let mut u: Vec<f64> = coarse::restrict(start, block)
+            .into_iter()
+            .map(|x| x.clamp(0.0, hi))
+            .collect();
+        let k = u.len();
+        let mut best_start = vec![0.0; fine_k];
+        coarse::prolong(&u, block, &mut best_start);
         let work = RefCell::new(Work::<N> {
             tr: Trajectory::default(),
             grad_a: Vec::new(),
             at: Vec::new(),
+            fine: vec![0.0; fine_k],
+            g_fine: vec![0.0; fine_k],
             value: f64::INFINITY,
             diverged: false,
             sims: 0,
-            best_u: u.clone(),
+            best_u: best_start,
             best_f: f64::INFINITY,
             history: Vec::new(),
             stop: None,
@@ -206,20 +239,21 @@ impl<const N: usize> Plan<N> {
                 w.stop = Some(StopReason::Interrupted);
                 return Err(SolverError::Cost("interrupted"));
             }
-            self.eval(obj, x, &mut w);
+            self.eval(obj, x, block, &mut w);
             *c = w.value;
             Ok(())
         };
         let grad = |x: &[f64], g: &mut [f64]| -> Result<(), SolverError> {
             let mut w = work.borrow_mut();
-            self.eval(obj, x, &mut w);
+            self.eval(obj, x, block, &mut w);
             if w.diverged {
                 g.iter_mut().for_each(|v| *v = 0.0);
                 return Ok(());
             }
             let w = &mut *w;
-            self.gradient(&w.tr, &w.grad_a, g);
-            obj.rate_part(x, g);
+            self.gradient(&w.tr, &w.grad_a, &mut w.g_fine);
+            obj.rate_part(&w.fine, &mut w.g_fine);
+            coarse::restrict_gradient(&w.g_fine, block, g);
             let rec = IterRecord {
                 iteration: w.history.len(),
                 objective: w.value,
@@ -270,7 +304,12 @@ impl<const N: usize> Plan<N> {
         let history = w.history;
         let best_u = w.best_u;
         let (objective, pg_norm) = match self.objective_and_gradient(obj, &best_u) {
-            Some((f, g)) => (f, projected_gradient_norm(&best_u, &g, hi)),
+            Some((f, g)) => {
+                let mut gv = vec![0.0; k];
+                coarse::restrict_gradient(&g, block, &mut gv);
+                let v = coarse::restrict(&best_u, block);
+                (f, projected_gradient_norm(&v, &gv, hi))
+            }
             None => (f64::INFINITY, f64::INFINITY),
         };
         Solution {

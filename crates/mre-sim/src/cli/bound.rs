@@ -46,6 +46,13 @@ pub struct BoundArgs {
     /// Stop when the projected-gradient norm falls to this (A).
     #[arg(long, default_value_t = 1e-8)]
     pub pg_tol: f64,
+    /// Coarse-to-fine levels of the first stage: control periods per block, comma-separated,
+    /// each dividing the one before, ending in 1 (`1`: the fine problem only).
+    #[arg(long, value_delimiter = ',')]
+    pub coarse_blocks: Option<Vec<usize>>,
+    /// L-BFGS memory of the solver (pairs).
+    #[arg(long)]
+    pub lbfgs_memory: Option<usize>,
     /// Output folder (default `out/bound-<objective>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -83,6 +90,10 @@ pub fn settings_of(args: &BoundArgs) -> anyhow::Result<BoundSettings> {
     if !(args.pg_tol.is_finite() && args.pg_tol > 0.0) {
         anyhow::bail!("--pg-tol {}: must be a positive number (A)", args.pg_tol);
     }
+    if args.lbfgs_memory == Some(0) {
+        anyhow::bail!("--lbfgs-memory 0: needs at least one pair");
+    }
+    let defaults = BoundSettings::default();
     let s = BoundSettings {
         target,
         rate_penalty: args.rate_penalty,
@@ -90,10 +101,15 @@ pub fn settings_of(args: &BoundArgs) -> anyhow::Result<BoundSettings> {
             max_iter: args.max_iter,
             max_time: Duration::from_secs_f64(args.max_time),
             pg_tol: args.pg_tol,
+            lbfgs_memory: args.lbfgs_memory.unwrap_or(defaults.solver.lbfgs_memory),
             ..Default::default()
         },
         starts: args.starts.clone(),
-        ..Default::default()
+        coarse_blocks: args
+            .coarse_blocks
+            .clone()
+            .unwrap_or_else(|| defaults.coarse_blocks.clone()),
+        ..defaults
     };
     s.validate()?;
     Ok(s)
