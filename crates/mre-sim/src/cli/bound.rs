@@ -102,7 +102,6 @@ pub fn settings_of(args: &BoundArgs) -> anyhow::Result<BoundSettings> {
             max_time: Duration::from_secs_f64(args.max_time),
             pg_tol: args.pg_tol,
             lbfgs_memory: args.lbfgs_memory.unwrap_or(defaults.solver.lbfgs_memory),
-            ..Default::default()
         },
         starts: args.starts.clone(),
         coarse_blocks: args
