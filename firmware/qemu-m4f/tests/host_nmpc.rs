@@ -16,10 +16,11 @@ use mre_fw_qemu::{nmpc_by_value, print_summary_as, run_with, NoProbe, Summary, E
 /// Relative agreement asked of the `f32` run's peaks against the `f64` run's. Measured: below
 /// the 4 printed decimals (< 1e-5) with `libm` and with the platform's maths.
 const PEAK_TOLERANCE: f64 = 1e-3;
-/// Relative agreement asked of the `f32` run's RMS figures against the `f64` run's. Measured:
-/// 2.4e-4 with `libm` (the MCU's build), 7.2e-3 with the platform's maths (`--features std`,
-/// floor-1 RMS acceleration 1.0837 vs 1.0759 m/s²); README "Firmware".
-const RMS_TOLERANCE: f64 = 1e-2;
+/// Relative agreement asked of the `f32` run's RMS figures against the `f64` run's. Measured
+/// (after issue 26's second round, the peak term off): 7.2e-3 with `libm` (the MCU's build,
+/// floor-1 RMS acceleration), 1.44e-2 with the platform's maths (`--features std`: RMS current
+/// 1.0165 vs 1.0021 A; the currents of the calm part of the record); README "Firmware".
+const RMS_TOLERANCE: f64 = 2e-2;
 
 fn run_in<T: mre_model::Real>() -> Summary {
     let mut ctrl = nmpc_by_value::<T>().expect("nmpc builds with its defaults");

@@ -209,6 +209,13 @@ pub enum MpcError {
         /// The offending value.
         value: f64,
     },
+    /// A count outside its allowed range (the range is in `what`).
+    OutOfRange {
+        /// The setting's name and its range, e.g. `"nmpc substeps (1 to 50)"`.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+    },
     /// The horizon does not match the const-generic one, or is not among the supported ones.
     Horizon {
         /// Horizon asked for (steps).
@@ -240,6 +247,9 @@ impl fmt::Display for MpcError {
             }
             MpcError::AboveOne { what, value } => {
                 write!(f, "mpc setting {what} must lie in 0..=1, got {value}")
+            }
+            MpcError::OutOfRange { what, value } => {
+                write!(f, "mpc setting {what} is out of range, got {value}")
             }
             MpcError::Horizon { got, expected } => {
                 write!(f, "mpc horizon {got} not supported: expected {expected}")

@@ -213,8 +213,9 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
     }
 
     /// Predicts from state `z` along `base` (held ground acceleration `ag`) into `lin`, and
-    /// returns the acceleration terms of the objective over every costed point.
-    fn predict_into(
+    /// returns the acceleration terms of the objective over every costed point (public so
+    /// that the firmware's profile can time it apart from the QP).
+    pub fn predict_into(
         &self,
         z: &State<T, F>,
         ag: T,

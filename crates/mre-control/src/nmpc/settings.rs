@@ -51,8 +51,9 @@ pub struct NmpcSettings {
     pub max_iter: u32,
     /// Weight of the smooth peak (L∞) surrogate: `weight_peak · ‖a/accel_ref‖_p²` over every
     /// costed floor acceleration of the horizon (see [`crate::nmpc::cost`]). 0: off.
-    /// Default 2 (chosen by `mre-sim tune nmpc --objective j1j2` on the tuning records among
-    /// 0, 2, 5, 10, 20, 80; README "nmpc").
+    /// Default 0 (off): `tune nmpc --objective j1j2` on the tuning records scored 2 best by
+    /// 0.0076, but it raised J1 there (1.092 → 1.123), the index it is for, and it makes the
+    /// f32 closed loop leave the f64 one by up to 10 % on peaks (README "nmpc").
     pub weight_peak: f64,
     /// The exponent `p` of the peak surrogate (even, 2 to 64): the larger, the closer to the
     /// peak. Default 8.
@@ -93,7 +94,7 @@ impl Default for NmpcSettings {
             du_max_a: 6.0,
             preview: Preview::Hold,
             max_iter: 0,
-            weight_peak: 2.0,
+            weight_peak: 0.0,
             peak_power: 8,
             accel_every_substep: false,
             sqp_iterations: 1,
@@ -137,19 +138,19 @@ impl NmpcSettings {
             }
         }
         if self.substeps == 0 || self.substeps > MAX_SUBSTEPS {
-            return Err(MpcError::NotPositive {
+            return Err(MpcError::OutOfRange {
                 what: "nmpc substeps (1 to 50)",
                 value: self.substeps as f64,
             });
         }
         if self.peak_power < 2 || self.peak_power > 64 || !self.peak_power.is_multiple_of(2) {
-            return Err(MpcError::NotPositive {
+            return Err(MpcError::OutOfRange {
                 what: "nmpc peak_power (even, 2 to 64)",
                 value: self.peak_power as f64,
             });
         }
         if self.sqp_iterations == 0 || self.sqp_iterations > 10 {
-            return Err(MpcError::NotPositive {
+            return Err(MpcError::OutOfRange {
                 what: "nmpc sqp_iterations (1 to 10)",
                 value: self.sqp_iterations as f64,
             });

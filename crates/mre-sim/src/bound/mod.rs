@@ -21,7 +21,9 @@ pub mod replay;
 use std::time::Instant;
 
 use mre_model::{IsolatedPlant, Isolator};
+use rayon::prelude::*;
 use std::sync::atomic::AtomicBool;
+use std::sync::Mutex;
 
 use crate::error::{Error, Result};
 use crate::report::{RunInfo, Summary};
@@ -229,8 +231,13 @@ impl BoundResult {
     }
 }
 
+/// What one start gives: its report, the schedule it reached and its solver history.
+type StartOutcome = (StartReport, Vec<f64>, Vec<IterRecord>);
+
 /// Progress of a bound: the start's name and its latest iteration.
-pub type Progress<'a> = &'a mut dyn FnMut(&str, &IterRecord);
+/// The starts run in parallel, so the callback is called from several threads (one at a
+/// time: it sits behind a lock).
+pub type Progress<'a> = &'a mut (dyn FnMut(&str, &IterRecord) + Send);
 
 /// Computes the bound of `sc` (1–6 floors).
 pub fn bound(
@@ -382,7 +389,6 @@ fn bound_sized<const N: usize>(
     let (b1, b2, sweep) = constant_sweep(&plan)?;
     let objs = stages(settings, &b1, &b2);
     let k = plan.periods();
-    let mut tr = Trajectory::default();
     let score = |u: &[f64], tr: &mut Trajectory<N>| -> Option<(f64, f64, f64)> {
         plan.simulate(u, tr);
         if tr.diverged_at_s.is_some() {
@@ -397,9 +403,12 @@ fn bound_sized<const N: usize>(
             j2,
         ))
     };
-    let mut reports = Vec::new();
-    let mut best: Option<(usize, Vec<f64>, Vec<IterRecord>, f64)> = None;
-    for name in &settings.starts {
+    let progress = Mutex::new(progress);
+    // One start: its schedule, its report, its history and its true objective. The starts
+    // are independent (each its own trajectory buffers), so they run in parallel and, with
+    // an iteration limit, give the same numbers as one after the other.
+    let one_start = |name: &String| -> Result<StartOutcome> {
+        let mut tr = Trajectory::default();
         let t0 = Instant::now();
         let start: Vec<f64> = if name == BEST_CONSTANT {
             let c = sweep
@@ -455,7 +464,9 @@ fn bound_sized<const N: usize>(
                     iteration: rec.iteration + offset,
                     ..*rec
                 };
-                progress(name, &rec);
+                if let Ok(mut p) = progress.lock() {
+                    p(name, &rec);
+                }
             });
             history.extend(sol.history.iter().map(|r| IterRecord {
                 iteration: r.iteration + offset,
@@ -481,7 +492,7 @@ fn bound_sized<const N: usize>(
         }
         // A start never reports worse than where it began (the solver keeps its best point,
         // but a smoothed objective can disagree with the true index).
-        reports.push(StartReport {
+        let report = StartReport {
             start: name.clone(),
             objective_start: f_start,
             objective: f,
@@ -492,14 +503,22 @@ fn bound_sized<const N: usize>(
             pg_norm: pg,
             stop: why,
             wall_time_s: t0.elapsed().as_secs_f64(),
-        });
+        };
+        Ok((report, u, history))
+    };
+    let outcomes: Vec<Result<StartOutcome>> = settings.starts.par_iter().map(one_start).collect();
+    let mut reports = Vec::new();
+    let mut best: Option<(usize, Vec<f64>, Vec<IterRecord>, f64)> = None;
+    for outcome in outcomes {
+        let (report, u, history) = outcome?;
+        let f = report.objective;
+        reports.push(report);
+        // The first start with the lowest objective, in the order the starts were given.
         if best.as_ref().is_none_or(|b| f < b.3) {
             best = Some((reports.len() - 1, u, history, f));
         }
-        if why == StopReason::Interrupted {
-            break;
-        }
     }
+    let mut tr = Trajectory::default();
     let Some((best_start, commanded, history, _)) = best else {
         return Err(Error::config("bound.starts", "no start was run"));
     };

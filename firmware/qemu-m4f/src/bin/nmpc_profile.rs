@@ -1,7 +1,7 @@
 //! Where the instructions of an `nmpc` step go, on the MCU (`cargo run --release --bin
 //! nmpc-profile`): over the El Centro closed loop, before each step the two parts of the
 //! real-time iteration are timed apart on the controller's own data, through nmpc's public
-//! functions: the prediction with its sensitivities (`nmpc::linearise` along the shifted
+//! functions: the prediction with its sensitivities (`Nmpc::predict_into` along the shifted
 //! plan) and the Gauss–Newton QP's assembly (`Nmpc::build_qp`); then the whole step. The
 //! step repeats both, so "solve and the rest" is the step minus the two (the QP's
 //! factorisation of the new Hessian, the active-set solve, the clamp, the fail-safe).
@@ -15,7 +15,7 @@ mod mcu {
 
     use cortex_m_rt::entry;
     use cortex_m_semihosting::{debug, hio};
-    use mre_control::nmpc::{linearise, LinearPart, Linearisation, NmpcSettings, NMPC_HORIZON};
+    use mre_control::nmpc::{Linearisation, NMPC_HORIZON};
     use mre_control::Controller;
     use mre_fw_qemu::mcu_support::{calibrate, Ticks};
     use mre_fw_qemu::{ground_at_half_ms, nmpc_in, NmpcCtrl, ELCENTRO, FLOORS};
@@ -53,8 +53,6 @@ mod mcu {
         ) else {
             loop {}
         };
-        let settings = NmpcSettings::default();
-        let lin_part = LinearPart::of(ctrl.inner().plant());
         // SAFETY: the only reference to LIN (a static: 6 KB off the stack).
         let lin = unsafe { &mut *core::ptr::addr_of_mut!(LIN) }.insert(Linearisation::default());
         let mut s = State::<f32, FLOORS>::rest();
@@ -78,20 +76,11 @@ mod mcu {
                 let nmpc = ctrl.inner();
                 let base = nmpc.shifted_plan();
                 let t0 = ticks.now();
-                linearise(
-                    nmpc.plant(),
-                    &lin_part,
-                    &s,
-                    &base,
-                    settings.ts as f32,
-                    settings.substeps,
-                    |_, _| [ag; 3],
-                    true,
-                    lin,
-                );
+                // The controller's own prediction (its costed points and peak term too).
+                let cost = nmpc.predict_into(&s, ag, &base, lin);
                 let d_lin = ticks.elapsed_since(t0);
                 let t1 = ticks.now();
-                let qp = nmpc.build_qp(lin, &base, current);
+                let qp = nmpc.build_qp(lin, &cost, &base, current);
                 let d_qp = ticks.elapsed_since(t1);
                 core::hint::black_box(&qp);
                 let t2 = ticks.now();
