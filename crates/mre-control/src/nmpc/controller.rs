@@ -99,6 +99,77 @@ pub struct RtiQp<T, const N: usize> {
     pub cap: [T; N],
 }
 
+/// What the prediction reads of the controller, borrowed field by field (so that the
+/// linearisation it fills may be the controller's own field, written in place).
+struct Predictor<'a, T, const F: usize> {
+    plant: &'a IsolatedPlant<T, F>,
+    lin_part: &'a LinearPart<T, F>,
+    ts: T,
+    substeps: usize,
+    /// The ground acceleration the prediction holds (m/s²).
+    g: T,
+    coil: Option<CoilLag<T>>,
+    accel_ref: T,
+    peak_power: i32,
+    peak: bool,
+    accel_every_substep: bool,
+}
+
+/// A [`Predictor`] of the controller `$s` (an `Nmpc`) for the measured ground acceleration
+/// `$ag`: direct field reads, so a disjoint `&mut` field may be borrowed beside it.
+macro_rules! predictor {
+    ($s:expr, $ag:expr) => {
+        Predictor {
+            plant: &$s.plant,
+            lin_part: &$s.lin_part,
+            ts: $s.ts,
+            substeps: $s.substeps,
+            g: $s.preview_ag($ag),
+            coil: $s.coil_lag(),
+            accel_ref: $s.accel_ref,
+            peak_power: $s.peak_power,
+            peak: $s.w.peak > T::zero(),
+            accel_every_substep: $s.accel_every_substep,
+        }
+    };
+}
+
+impl<T: Real, const F: usize> Predictor<'_, T, F> {
+    /// Predicts from state `z` along `base` into `lin`, and returns the acceleration terms of
+    /// the objective over every costed point.
+    fn predict<const N: usize>(
+        &self,
+        z: &State<T, F>,
+        base: &[T; N],
+        lin: &mut Linearisation<T, F, N>,
+    ) -> AccelCost<T, N> {
+        let g = self.g;
+        let mut cost = AccelCost::new(self.accel_ref, self.peak_power, self.peak);
+        let mut sink = |j: usize, _s: usize, a: &[T; F], d: &[[T; N]; F]| cost.add(j, a, d);
+        linearise_with(
+            self.plant,
+            self.lin_part,
+            z,
+            base,
+            self.ts,
+            self.substeps,
+            |_, _| [g; 3],
+            true,
+            self.coil,
+            if self.accel_every_substep {
+                Some(&mut sink)
+            } else {
+                None
+            },
+            lin,
+        );
+        for j in 0..N {
+            cost.add(j, &lin.accel[j], &lin.d_accel[j]);
+        }
+        cost
+    }
+}
+
 impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
     /// Builds the controller for the plant model `plant` (the isolator's force law, its limits
     /// and safety clamp, the BTU and the building). Errors name the bad setting.
@@ -222,30 +293,7 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         base: &[T; N],
         lin: &mut Linearisation<T, F, N>,
     ) -> AccelCost<T, N> {
-        let g = self.preview_ag(ag);
-        let mut cost = AccelCost::new(self.accel_ref, self.peak_power, self.w.peak > T::zero());
-        let mut sink = |j: usize, _s: usize, a: &[T; F], d: &[[T; N]; F]| cost.add(j, a, d);
-        linearise_with(
-            &self.plant,
-            &self.lin_part,
-            z,
-            base,
-            self.ts,
-            self.substeps,
-            |_, _| [g; 3],
-            true,
-            self.coil_lag(),
-            if self.accel_every_substep {
-                Some(&mut sink)
-            } else {
-                None
-            },
-            lin,
-        );
-        for j in 0..N {
-            cost.add(j, &lin.accel[j], &lin.d_accel[j]);
-        }
-        cost
+        predictor!(self, ag).predict(z, base, lin)
     }
 
     /// The Gauss–Newton QP in the correction of `base`, from a linearisation along it and the
@@ -347,9 +395,9 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         warm: WarmStart,
         out: &mut [T; N],
     ) -> (SolveStatus, u32) {
-        let mut lin = core::mem::take(&mut self.lin);
-        let cost = self.predict_into(z, ag, base, &mut lin);
-        self.lin = lin;
+        // The prediction fills the controller's own linearisation in place (borrowed field
+        // by field): no 7 KB copy of it on the step's stack.
+        let cost = predictor!(self, ag).predict(z, base, &mut self.lin);
         if !self.lin.is_finite() {
             return (SolveStatus::NumericalError, 0);
         }
