@@ -274,3 +274,5 @@ fn fixed(o: &mut impl core::fmt::Write, v: f32, d: u32) -> core::fmt::Result {
 
 #[cfg(target_os = "none")]
 pub mod mcu_support;
+
+mod bins;

@@ -9,7 +9,7 @@
 //! building's own `relative_accel` at setup, so the derivatives follow whatever structure the
 //! plant has; the values come from `Plant::derivative` itself.
 
-use mre_model::{c, Actuation, IsolatedPlant, Plant, Real, State};
+use mre_model::{c, IsolatedPlant, Plant, Real, State};
 use nalgebra::{SMatrix, SVector};
 
 /// The constant (linear) part of the floor accelerations, read off the building.
@@ -57,20 +57,50 @@ struct ForceSlopes<T> {
     fi: T,
 }
 
+/// `tanh(ẋ_r1 / v_ε)` of the BTU at velocity `v` (m/s): the one transcendental of the right-hand
+/// side, evaluated once per point and shared by the force and its slope.
+#[inline]
+fn btu_tanh<T: Real, const F: usize>(p: &IsolatedPlant<T, F>, v: T) -> T {
+    (v / p.btu.v_eps()).tanh()
+}
+
+/// The force slopes at state `s` and current `i`, with `t` = [`btu_tanh`] at `s.v[0]` (the
+/// BTU's slope `μ·W·(1 − t²)/v_ε` as `Btu::slope` computes it).
 fn slopes<T: Real, const F: usize>(
     p: &IsolatedPlant<T, F>,
     s: &State<T, F>,
     i: T,
+    t: T,
 ) -> ForceSlopes<T> {
     let q = p.isolator.params();
     let (x, v) = (s.x[0], s.v[0]);
     let two = c::<T>(2.0);
+    let b = &p.btu;
     ForceSlopes {
         fx: p.isolator.tangent_stiffness(x, i),
-        fv: q.damping(i) + p.btu.slope(v),
+        fv: q.damping(i) + b.mu() * b.weight() * (T::one() - t * t) / b.v_eps(),
         fi: q.k1 * x
             + (q.sigma1 + two * q.sigma2 * i) * v
             + (q.alpha1 + two * q.alpha2 * i) * x * x * x,
+    }
+}
+
+/// `Plant::derivative` of the isolated plant at state `s`, ground acceleration `ag` and current
+/// `i`, with `t` = [`btu_tanh`] at `s.v[0]`: the same operations in the same order (the BTU's
+/// force `μ·W·t` as `Btu::force` computes it), so the values are bit for bit the plant's.
+#[inline]
+fn rhs<T: Real, const F: usize>(
+    p: &IsolatedPlant<T, F>,
+    s: &State<T, F>,
+    ag: T,
+    i: T,
+    t: T,
+) -> State<T, F> {
+    let b = &p.btu;
+    let f = p.isolator.force(s.x[0], s.v[0], i) + b.mu() * b.weight() * t;
+    State {
+        x: s.v,
+        v: p.building.relative_accel(&s.x, &s.v, ag, f, p.base()),
     }
 }
 
@@ -87,6 +117,48 @@ fn d_rhs<T: Real, const F: usize>(
 ) -> Col<T, F> {
     let df = fs.fx * dz.0[0] + fs.fv * dz.1[0] + fs.fi * di;
     (dz.1, lin.ax * dz.0 + lin.av * dz.1 + lin.bf * df)
+}
+
+/// A substep's `dt`, `dt/2` and `dt/6` (s).
+#[derive(Debug, Clone, Copy)]
+struct StepSizes<T> {
+    dt: T,
+    half: T,
+    sixth: T,
+}
+
+/// One RK4 substep of a sensitivity column: the tangent of the RK4 step at stage slopes `fs`
+/// (the stages' force slopes), with `di = ∂I/∂p` held over the substep.
+#[inline]
+fn rk4_tangent<T: Real, const F: usize>(
+    lin: &LinearPart<T, F>,
+    fs: &[ForceSlopes<T>; 4],
+    h: &StepSizes<T>,
+    col: &mut Col<T, F>,
+    di: T,
+) {
+    let StepSizes { dt, half, sixth } = *h;
+    let two = c::<T>(2.0);
+    let d1 = d_rhs(lin, &fs[0], col, di);
+    let d2 = d_rhs(lin, &fs[1], &(col.0 + d1.0 * half, col.1 + d1.1 * half), di);
+    let d3 = d_rhs(lin, &fs[2], &(col.0 + d2.0 * half, col.1 + d2.1 * half), di);
+    let d4 = d_rhs(lin, &fs[3], &(col.0 + d3.0 * dt, col.1 + d3.1 * dt), di);
+    col.0 += (d1.0 + d2.0 * two + d3.0 * two + d4.0) * sixth;
+    col.1 += (d1.1 + d2.1 * two + d3.1 * two + d4.1) * sixth;
+}
+
+/// Whether period `j` propagates its `j` earlier sensitivity columns through the period's
+/// transition matrix `Φ_j` (`2F` basis columns carried through the substeps, then `j`
+/// products by the `2F × 2F` matrix) rather than each column through every substep. Without
+/// a coil lag an earlier current does not enter period `j` (`∂I/∂u_k = 0` for `k < j`), so
+/// those columns all evolve by the same linear map: the cheaper way by a count of
+/// multiply-adds (a column's RK4 tangent substep ≈ `8F² + 20F`, a product by `Φ_j` `4F²`).
+fn transition_pays(j: usize, floors: usize, substeps: usize) -> bool {
+    let per_substep = 8 * floors * floors + 20 * floors;
+    let product = 4 * floors * floors;
+    let direct = j * substeps * per_substep;
+    let via_phi = 2 * floors * substeps * per_substep + j * product;
+    via_phi < direct
 }
 
 /// The prediction along a plan and its first derivatives (all on the stack).
@@ -191,6 +263,11 @@ pub type SubstepSink<'a, T, const F: usize, const N: usize> =
 /// lagged command, and its derivatives follow the lag) and the floor accelerations inside
 /// each period handed to `sink` (with their derivatives when `with_derivatives`). With
 /// `coil = None` and `sink = None` this is [`linearise`]. Allocation-free.
+///
+/// Cost (DESIGN §13's RTI on the MCU): the BTU's `tanh` is evaluated once per RK4 point and
+/// shared by the force, its slope and the next substep's first stage; without a coil lag and
+/// without a `sink`, the earlier sensitivity columns of a late period go through the period's
+/// transition matrix ([`transition_pays`]). Equal to [`linearise_columnwise`] to rounding.
 #[allow(clippy::too_many_arguments)]
 pub fn linearise_with<T: Real, const F: usize, const N: usize>(
     plant: &IsolatedPlant<T, F>,
@@ -202,7 +279,73 @@ pub fn linearise_with<T: Real, const F: usize, const N: usize>(
     ag: impl Fn(usize, usize) -> [T; 3],
     with_derivatives: bool,
     coil: Option<CoilLag<T>>,
+    sink: Option<SubstepSink<'_, T, F, N>>,
+    out: &mut Linearisation<T, F, N>,
+) {
+    forward(
+        plant,
+        lin,
+        z0,
+        u,
+        ts,
+        substeps,
+        ag,
+        with_derivatives,
+        coil,
+        sink,
+        true,
+        out,
+    );
+}
+
+/// [`linearise_with`] with every sensitivity column carried through every RK4 substep (no
+/// transition matrices): the plain forward sensitivities, the reference the faster path is
+/// tested against. Allocation-free.
+#[allow(clippy::too_many_arguments)]
+pub fn linearise_columnwise<T: Real, const F: usize, const N: usize>(
+    plant: &IsolatedPlant<T, F>,
+    lin: &LinearPart<T, F>,
+    z0: &State<T, F>,
+    u: &[T; N],
+    ts: T,
+    substeps: usize,
+    ag: impl Fn(usize, usize) -> [T; 3],
+    with_derivatives: bool,
+    coil: Option<CoilLag<T>>,
+    sink: Option<SubstepSink<'_, T, F, N>>,
+    out: &mut Linearisation<T, F, N>,
+) {
+    forward(
+        plant,
+        lin,
+        z0,
+        u,
+        ts,
+        substeps,
+        ag,
+        with_derivatives,
+        coil,
+        sink,
+        false,
+        out,
+    );
+}
+
+/// The forward pass of [`linearise_with`]; `transition`: whether late periods may use their
+/// transition matrix for the earlier columns.
+#[allow(clippy::too_many_arguments)]
+fn forward<T: Real, const F: usize, const N: usize>(
+    plant: &IsolatedPlant<T, F>,
+    lin: &LinearPart<T, F>,
+    z0: &State<T, F>,
+    u: &[T; N],
+    ts: T,
+    substeps: usize,
+    ag: impl Fn(usize, usize) -> [T; 3],
+    with_derivatives: bool,
+    coil: Option<CoilLag<T>>,
     mut sink: Option<SubstepSink<'_, T, F, N>>,
+    transition: bool,
     out: &mut Linearisation<T, F, N>,
 ) {
     let substeps = substeps.max(1);
@@ -210,17 +353,36 @@ pub fn linearise_with<T: Real, const F: usize, const N: usize>(
     let half = dt * c::<T>(0.5);
     let sixth = dt / c::<T>(6.0);
     let two = c::<T>(2.0);
+    let sizes = StepSizes { dt, half, sixth };
     let zero = SVector::<T, F>::zeros();
     // Sensitivity columns of the current state, one per decision (k ≤ j live).
     let mut sens: [Col<T, F>; N] = [(zero, zero); N];
+    // The columns of a period's transition matrix (unit in x_c, unit in ẋ_c at its start).
+    let mut phi_x: [Col<T, F>; F] = [(zero, zero); F];
+    let mut phi_v: [Col<T, F>; F] = [(zero, zero); F];
     // The coil current and its derivatives `∂i/∂u_k` (without a lag: `u_j` and `δ_jk`).
     let mut coil_i = coil.map_or(T::zero(), |c| c.i0);
     let mut d_coil = [T::zero(); N];
     let mut z = *z0;
+    // The BTU's tanh at `z`, carried from the end of one substep to the start of the next.
+    let mut t_z = btu_tanh(plant, z.v[0]);
     let mut last_ag = T::zero();
     let mut i = T::zero();
     for j in 0..N {
         out.x1_start[j] = z.x[0];
+        let via_phi = with_derivatives
+            && transition
+            && coil.is_none()
+            && sink.is_none()
+            && transition_pays(j, F, substeps);
+        if via_phi {
+            for c in 0..F {
+                phi_x[c] = (zero, zero);
+                phi_x[c].0[c] = T::one();
+                phi_v[c] = (zero, zero);
+                phi_v[c].1[c] = T::one();
+            }
+        }
         for s in 0..substeps {
             match coil {
                 Some(c) => {
@@ -241,54 +403,61 @@ pub fn linearise_with<T: Real, const F: usize, const N: usize>(
                     }
                 }
             }
-            let act = Actuation::Current(i);
             let g = ag(j, s);
             last_ag = g[2];
-            let k1 = plant.derivative(&z, g[0], act);
+            let t1 = t_z;
+            let k1 = rhs(plant, &z, g[0], i, t1);
             let z2 = State {
                 x: z.x + k1.x * half,
                 v: z.v + k1.v * half,
             };
-            let k2 = plant.derivative(&z2, g[1], act);
+            let t2 = btu_tanh(plant, z2.v[0]);
+            let k2 = rhs(plant, &z2, g[1], i, t2);
             let z3 = State {
                 x: z.x + k2.x * half,
                 v: z.v + k2.v * half,
             };
-            let k3 = plant.derivative(&z3, g[1], act);
+            let t3 = btu_tanh(plant, z3.v[0]);
+            let k3 = rhs(plant, &z3, g[1], i, t3);
             let z4 = State {
                 x: z.x + k3.x * dt,
                 v: z.v + k3.v * dt,
             };
-            let k4 = plant.derivative(&z4, g[2], act);
+            let t4 = btu_tanh(plant, z4.v[0]);
+            let k4 = rhs(plant, &z4, g[2], i, t4);
             if with_derivatives {
-                let f1 = slopes(plant, &z, i);
-                let f2 = slopes(plant, &z2, i);
-                let f3 = slopes(plant, &z3, i);
-                let f4 = slopes(plant, &z4, i);
-                for (k, col) in sens.iter_mut().enumerate().take(j + 1) {
-                    let di = d_coil[k];
-                    let d1 = d_rhs(lin, &f1, col, di);
-                    let d2 = d_rhs(lin, &f2, &(col.0 + d1.0 * half, col.1 + d1.1 * half), di);
-                    let d3 = d_rhs(lin, &f3, &(col.0 + d2.0 * half, col.1 + d2.1 * half), di);
-                    let d4 = d_rhs(lin, &f4, &(col.0 + d3.0 * dt, col.1 + d3.1 * dt), di);
-                    col.0 += (d1.0 + d2.0 * two + d3.0 * two + d4.0) * sixth;
-                    col.1 += (d1.1 + d2.1 * two + d3.1 * two + d4.1) * sixth;
+                let fs = [
+                    slopes(plant, &z, i, t1),
+                    slopes(plant, &z2, i, t2),
+                    slopes(plant, &z3, i, t3),
+                    slopes(plant, &z4, i, t4),
+                ];
+                if via_phi {
+                    for col in phi_x.iter_mut().chain(phi_v.iter_mut()) {
+                        rk4_tangent(lin, &fs, &sizes, col, T::zero());
+                    }
+                    rk4_tangent(lin, &fs, &sizes, &mut sens[j], d_coil[j]);
+                } else {
+                    for (k, col) in sens.iter_mut().enumerate().take(j + 1) {
+                        rk4_tangent(lin, &fs, &sizes, col, d_coil[k]);
+                    }
                 }
             }
             z = State {
                 x: z.x + (k1.x + k2.x * two + k3.x * two + k4.x) * sixth,
                 v: z.v + (k1.v + k2.v * two + k3.v * two + k4.v) * sixth,
             };
+            t_z = btu_tanh(plant, z.v[0]);
             if s + 1 < substeps {
                 if let Some(sink) = sink.as_mut() {
-                    let a = plant.absolute_accel(&z, last_ag, act);
+                    let a = rhs(plant, &z, last_ag, i, t_z).v.add_scalar(last_ag);
                     let mut aa = [T::zero(); F];
                     let mut da = [[T::zero(); N]; F];
                     for f in 0..F {
                         aa[f] = a[f];
                     }
                     if with_derivatives {
-                        let fe = slopes(plant, &z, i);
+                        let fe = slopes(plant, &z, i, t_z);
                         for (k, col) in sens.iter().enumerate().take(j + 1) {
                             let (_, dacc) = d_rhs(lin, &fe, col, d_coil[k]);
                             for f in 0..F {
@@ -300,15 +469,26 @@ pub fn linearise_with<T: Real, const F: usize, const N: usize>(
                 }
             }
         }
-        let act = Actuation::Current(i);
+        if via_phi {
+            // The earlier columns through the period's transition: Φ_j·col.
+            for col in sens.iter_mut().take(j) {
+                let old = *col;
+                let mut new = (zero, zero);
+                for c in 0..F {
+                    new.0 += phi_x[c].0 * old.0[c] + phi_v[c].0 * old.1[c];
+                    new.1 += phi_x[c].1 * old.0[c] + phi_v[c].1 * old.1[c];
+                }
+                *col = new;
+            }
+        }
         out.states[j] = z;
         out.x1_end[j] = z.x[0];
-        let a = plant.absolute_accel(&z, last_ag, act);
+        let a = rhs(plant, &z, last_ag, i, t_z).v.add_scalar(last_ag);
         for f in 0..F {
             out.accel[j][f] = a[f];
         }
         if with_derivatives {
-            let fe = slopes(plant, &z, i);
+            let fe = slopes(plant, &z, i, t_z);
             for k in 0..N {
                 if k > j {
                     out.d_x1_end[j][k] = T::zero();

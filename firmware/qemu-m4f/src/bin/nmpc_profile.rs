@@ -4,7 +4,9 @@
 //! functions: the prediction with its sensitivities (`Nmpc::predict_into` along the shifted
 //! plan) and the Gauss–Newton QP's assembly (`Nmpc::build_qp`); then the whole step. The
 //! step repeats both, so "solve and the rest" is the step minus the two (the QP's
-//! factorisation of the new Hessian, the active-set solve, the clamp, the fail-safe).
+//! factorisation of the new Hessian, the active-set solve, the clamp, the fail-safe); the
+//! factorisation (`FixedQp::set_hessian` on the same Hessian, a solver of its own) is timed
+//! apart as well.
 #![cfg_attr(target_os = "none", no_std)]
 #![cfg_attr(target_os = "none", no_main)]
 #![allow(clippy::empty_loop)] // halting loops after the semihosting exit
@@ -15,6 +17,7 @@ mod mcu {
 
     use cortex_m_rt::entry;
     use cortex_m_semihosting::{debug, hio};
+    use mre_control::mpc::{FixedOptions, FixedQp};
     use mre_control::nmpc::{Linearisation, NMPC_HORIZON};
     use mre_control::Controller;
     use mre_fw_qemu::mcu_support::{calibrate, Ticks};
@@ -56,12 +59,23 @@ mod mcu {
         // SAFETY: the only reference to LIN (a static: 6 KB off the stack).
         let lin = unsafe { &mut *core::ptr::addr_of_mut!(LIN) }.insert(Linearisation::default());
         let mut s = State::<f32, FLOORS>::rest();
-        let (mut p_lin, mut p_qp, mut p_step, mut p_rest) = (
+        let (mut p_lin, mut p_qp, mut p_step, mut p_rest, mut p_fact) = (
+            Part::default(),
             Part::default(),
             Part::default(),
             Part::default(),
             Part::default(),
         );
+        // A solver of the same size, to time the new Hessian's factorisation apart.
+        let Ok(mut fq) = FixedQp::<f32, NMPC_HORIZON>::new(
+            &nalgebra::SMatrix::identity(),
+            FixedOptions {
+                max_iter: 100,
+                tol: 1e-9,
+            },
+        ) else {
+            loop {}
+        };
         let mut steps = 0u64;
         let mut current = 0.0f32;
         let n = (ELCENTRO.len() - 1) * 10;
@@ -83,6 +97,10 @@ mod mcu {
                 let qp = nmpc.build_qp(lin, &cost, &base, current);
                 let d_qp = ticks.elapsed_since(t1);
                 core::hint::black_box(&qp);
+                let t3 = ticks.now();
+                let fact = fq.set_hessian(&qp.h);
+                let d_fact = ticks.elapsed_since(t3);
+                core::hint::black_box(&fact);
                 let t2 = ticks.now();
                 let cmd = ctrl.step(&m);
                 let d_step = ticks.elapsed_since(t2);
@@ -91,6 +109,7 @@ mod mcu {
                 p_qp.add(d_qp);
                 p_step.add(d_step);
                 p_rest.add(d_step.saturating_sub(d_lin + d_qp));
+                p_fact.add(d_fact);
                 steps += 1;
             }
             if k < n {
@@ -107,6 +126,7 @@ mod mcu {
                 ("sensitivities (linearise)", &p_lin),
                 ("qp assembly (build_qp)", &p_qp),
                 ("qp solve and the rest", &p_rest),
+                ("  of which the factorisation (set_hessian)", &p_fact),
                 ("whole step", &p_step),
             ] {
                 let _ = writeln!(
