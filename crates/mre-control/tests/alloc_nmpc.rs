@@ -20,7 +20,12 @@ fn nmpc_step_allocates_nothing() {
         coil_tau_s: 0.02,
         ..NmpcSettings::default()
     };
-    for s in [NmpcSettings::default(), all_on] {
+    // The one-step sensitivities (an option of the prediction's cost, issue 26).
+    let one_step = NmpcSettings {
+        sensitivities_one_step: true,
+        ..NmpcSettings::default()
+    };
+    for s in [NmpcSettings::default(), all_on, one_step] {
         steps_allocate_nothing(&s);
     }
 }

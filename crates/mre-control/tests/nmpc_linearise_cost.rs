@@ -2,14 +2,19 @@
 //! BTU's tanh and carries the earlier sensitivity columns of late periods through the period's
 //! transition matrix gives the same prediction as the plain column-by-column forward
 //! sensitivities ([`linearise_columnwise`]): the values bit for bit (the forward pass is the
-//! same arithmetic), the derivatives to rounding, at a state of the strong motion.
+//! same arithmetic), the derivatives to rounding, at a state of the strong motion. The
+//! option of one RK4 step of the variational equation per period keeps the values and
+//! approximates the derivatives (measured bound below).
 
 #![allow(clippy::needless_range_loop)]
 
 mod mpc_support;
 
 use mpc_support::*;
-use mre_control::nmpc::{linearise_columnwise, linearise_with, LinearPart, Linearisation};
+use mre_control::nmpc::{
+    linearise_columnwise, linearise_one_step_sensitivities, linearise_with, LinearPart,
+    Linearisation,
+};
 use mre_model::State;
 
 const N: usize = 20;
@@ -26,7 +31,10 @@ fn moving_state() -> State<f64, 3> {
     s
 }
 
-fn both(substeps: usize) -> (Linearisation<f64, 3, N>, Linearisation<f64, 3, N>) {
+type Lin = Linearisation<f64, 3, N>;
+
+/// The fast path, the column-wise reference and the one-step sensitivities at `substeps`.
+fn three(substeps: usize) -> (Lin, Lin, Lin) {
     let p = plant();
     let lin_part = LinearPart::of(&p);
     let z = moving_state();
@@ -38,45 +46,54 @@ fn both(substeps: usize) -> (Linearisation<f64, 3, N>, Linearisation<f64, 3, N>)
     let ts = 5e-3;
     let mut fast = Linearisation::default();
     let mut plain = Linearisation::default();
+    let mut one = Linearisation::default();
     linearise_with(
         &p, &lin_part, &z, &u, ts, substeps, ag, true, None, None, &mut fast,
     );
     linearise_columnwise(
         &p, &lin_part, &z, &u, ts, substeps, ag, true, None, None, &mut plain,
     );
-    (fast, plain)
+    linearise_one_step_sensitivities(
+        &p, &lin_part, &z, &u, ts, substeps, ag, true, None, None, &mut one,
+    );
+    (fast, plain, one)
+}
+
+/// Largest difference of the derivatives of `a` and `b`, relative to the largest derivative of
+/// `b` of the same kind (accelerations, strokes).
+fn derivative_gap(a: &Lin, b: &Lin) -> f64 {
+    let big_a = b
+        .d_accel
+        .iter()
+        .flatten()
+        .flatten()
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    let big_x = b
+        .d_x1_end
+        .iter()
+        .flatten()
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    assert!(big_a > 0.0 && big_x > 0.0);
+    let mut worst = 0.0_f64;
+    for j in 0..N {
+        for k in 0..N {
+            worst = worst.max((a.d_x1_end[j][k] - b.d_x1_end[j][k]).abs() / big_x);
+            for f in 0..3 {
+                worst = worst.max((a.d_accel[j][f][k] - b.d_accel[j][f][k]).abs() / big_a);
+            }
+        }
+    }
+    worst
 }
 
 #[test]
 fn transition_path_equals_columnwise_sensitivities_to_rounding() {
     for substeps in [1, 5, 10] {
-        let (fast, plain) = both(substeps);
+        let (fast, plain, _) = three(substeps);
         assert_eq!(fast.states, plain.states, "substeps {substeps}");
         assert_eq!(fast.accel, plain.accel, "substeps {substeps}");
         assert_eq!(fast.x1_end, plain.x1_end, "substeps {substeps}");
-        // Largest derivative of each kind, for a relative measure.
-        let big_a = plain
-            .d_accel
-            .iter()
-            .flatten()
-            .flatten()
-            .fold(0.0_f64, |m, v| m.max(v.abs()));
-        let big_x = plain
-            .d_x1_end
-            .iter()
-            .flatten()
-            .fold(0.0_f64, |m, v| m.max(v.abs()));
-        assert!(big_a > 0.0 && big_x > 0.0);
-        let mut worst = 0.0_f64;
-        for j in 0..N {
-            for k in 0..N {
-                worst = worst.max((fast.d_x1_end[j][k] - plain.d_x1_end[j][k]).abs() / big_x);
-                for f in 0..3 {
-                    worst =
-                        worst.max((fast.d_accel[j][f][k] - plain.d_accel[j][f][k]).abs() / big_a);
-                }
-            }
-        }
+        let worst = derivative_gap(&fast, &plain);
         assert!(
             worst <= 1e-12,
             "substeps {substeps}: derivatives differ by {worst:e} of the largest"
@@ -85,6 +102,24 @@ fn transition_path_equals_columnwise_sensitivities_to_rounding() {
         // derivatives are not bit-identical there.
         if substeps == 5 {
             assert!(fast.d_accel != plain.d_accel, "transition path not taken");
+        }
+    }
+}
+
+#[test]
+fn one_step_sensitivities_keep_the_values_and_approximate_the_derivatives() {
+    for substeps in [1, 5, 10] {
+        let (_, plain, one) = three(substeps);
+        assert_eq!(one.states, plain.states, "substeps {substeps}");
+        assert_eq!(one.accel, plain.accel, "substeps {substeps}");
+        let gap = derivative_gap(&one, &plain);
+        if substeps == 1 {
+            // One substep: the same RK4 tangent.
+            assert!(gap <= 1e-12, "substeps 1: {gap:e}");
+        } else {
+            // An approximation: close, but not the exact derivative of the fine prediction.
+            eprintln!("one-step sensitivities, substeps {substeps}: gap {gap:e}");
+            assert!(gap > 1e-9 && gap <= 0.5, "substeps {substeps}: {gap:e}");
         }
     }
 }

@@ -101,19 +101,21 @@ impl<T: Real, const N: usize> FixedQp<T, N> {
 impl<T: Real, const N: usize> FixedQp<T, N> {
     /// Replaces the Hessian (a QP whose Hessian changes every step, such as the nonlinear
     /// MPC's Gauss–Newton one), keeping the previous active set for the warm start. Costs one
-    /// `N × N` Cholesky factorisation and inverse, on the stack. On a Hessian that is not
-    /// symmetric positive definite the solver is left as it was and
+    /// in-place Cholesky factorisation and inverse (`super::spd`, about `N³/2` multiply-adds,
+    /// one `N × N` array on the stack; only the lower triangle of `h` is read). On a Hessian
+    /// that is not symmetric positive definite the solver is left as it was and
     /// [`MpcError::NotPositiveDefinite`] returned.
     pub fn set_hessian(&mut self, h: &SMatrix<T, N, N>) -> Result<(), MpcError> {
-        if !h.iter().all(|v| v.is_finite()) {
+        let mut w = [[T::zero(); N]; N];
+        if !super::spd::spd_inverse_lower(h, &mut w) {
             return Err(MpcError::NotPositiveDefinite);
         }
-        let chol = nalgebra::Cholesky::new(*h).ok_or(MpcError::NotPositiveDefinite)?;
-        let m = chol.inverse();
-        if !m.iter().all(|v| v.is_finite()) {
-            return Err(MpcError::NotPositiveDefinite);
+        for i in 0..N {
+            for j in 0..=i {
+                self.minv[(i, j)] = w[i][j];
+                self.minv[(j, i)] = w[i][j];
+            }
         }
-        self.minv = m;
         Ok(())
     }
 }

@@ -25,6 +25,7 @@ pub mod kkt;
 pub mod prediction;
 pub mod qp;
 pub mod settings;
+mod spd;
 
 pub mod default_setup;
 

@@ -23,7 +23,9 @@ use mre_model::{c, IsolatedPlant, Real, State};
 use nalgebra::SMatrix;
 
 use super::cost::AccelCost;
-use super::model::{linearise_with, CoilLag, LinearPart, Linearisation};
+use super::model::{
+    linearise_one_step_sensitivities, linearise_with, CoilLag, LinearPart, Linearisation,
+};
 use super::settings::NmpcSettings;
 use crate::controller::{Command, Controller, Diagnostics, Fallback, Measurement, SolveStatus};
 use crate::mpc::{
@@ -82,6 +84,8 @@ pub struct Nmpc<T, const F: usize, const N: usize> {
     coil_beta: T,
     /// The coil current the controller estimates (A), from its own commands through the lag.
     coil_i: T,
+    /// Sensitivities from one RK4 step per period (`sensitivities_one_step`).
+    sensitivities_one_step: bool,
 }
 
 /// A QP of one RTI step, for the converged reference and for tests: the Hessian, the step data
@@ -113,6 +117,7 @@ struct Predictor<'a, T, const F: usize> {
     peak_power: i32,
     peak: bool,
     accel_every_substep: bool,
+    sensitivities_one_step: bool,
 }
 
 /// A [`Predictor`] of the controller `$s` (an `Nmpc`) for the measured ground acceleration
@@ -130,6 +135,7 @@ macro_rules! predictor {
             peak_power: $s.peak_power,
             peak: $s.w.peak > T::zero(),
             accel_every_substep: $s.accel_every_substep,
+            sensitivities_one_step: $s.sensitivities_one_step,
         }
     };
 }
@@ -146,7 +152,12 @@ impl<T: Real, const F: usize> Predictor<'_, T, F> {
         let g = self.g;
         let mut cost = AccelCost::new(self.accel_ref, self.peak_power, self.peak);
         let mut sink = |j: usize, _s: usize, a: &[T; F], d: &[[T; N]; F]| cost.add(j, a, d);
-        linearise_with(
+        let linearise = if self.sensitivities_one_step {
+            linearise_one_step_sensitivities
+        } else {
+            linearise_with
+        };
+        linearise(
             self.plant,
             self.lin_part,
             z,
@@ -231,6 +242,7 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             sqp_step: c(s.sqp_step_a),
             coil_beta: c(coil_beta),
             coil_i: T::zero(),
+            sensitivities_one_step: s.sensitivities_one_step,
         })
     }
 

@@ -25,6 +25,7 @@ pub mod settings;
 pub use controller::{Nmpc, RtiQp, NMPC};
 pub use cost::AccelCost;
 pub use model::{
-    linearise, linearise_columnwise, linearise_with, CoilLag, LinearPart, Linearisation,
+    linearise, linearise_columnwise, linearise_one_step_sensitivities, linearise_with, CoilLag,
+    LinearPart, Linearisation,
 };
 pub use settings::{NmpcSettings, MAX_SUBSTEPS, NMPC_HORIZON};

@@ -293,7 +293,44 @@ pub fn linearise_with<T: Real, const F: usize, const N: usize>(
         with_derivatives,
         coil,
         sink,
-        true,
+        Sensitivities::Transition,
+        out,
+    );
+}
+
+/// [`linearise_with`] with the sensitivities from one RK4 step per period (setting
+/// `sensitivities_one_step`): the variational equation `Ṡ = J(z(t))·S + b(t)` integrated by
+/// one RK4 step of `ts` with the Jacobians at the period's start, its middle (a point of the
+/// fine prediction at `t0 + ts/2`) and its end, instead of the exact derivative of the
+/// `substeps` fine steps. The predicted values are unchanged (the plant's RK4); the
+/// derivatives approximate the fine ones to the RK4 error of one period. With a coil lag or a
+/// `sink` (or one substep) this is [`linearise_with`]. Allocation-free.
+#[allow(clippy::too_many_arguments)]
+pub fn linearise_one_step_sensitivities<T: Real, const F: usize, const N: usize>(
+    plant: &IsolatedPlant<T, F>,
+    lin: &LinearPart<T, F>,
+    z0: &State<T, F>,
+    u: &[T; N],
+    ts: T,
+    substeps: usize,
+    ag: impl Fn(usize, usize) -> [T; 3],
+    with_derivatives: bool,
+    coil: Option<CoilLag<T>>,
+    sink: Option<SubstepSink<'_, T, F, N>>,
+    out: &mut Linearisation<T, F, N>,
+) {
+    forward(
+        plant,
+        lin,
+        z0,
+        u,
+        ts,
+        substeps,
+        ag,
+        with_derivatives,
+        coil,
+        sink,
+        Sensitivities::OneStep,
         out,
     );
 }
@@ -326,13 +363,25 @@ pub fn linearise_columnwise<T: Real, const F: usize, const N: usize>(
         with_derivatives,
         coil,
         sink,
-        false,
+        Sensitivities::Columnwise,
         out,
     );
 }
 
-/// The forward pass of [`linearise_with`]; `transition`: whether late periods may use their
-/// transition matrix for the earlier columns.
+/// How [`forward`] propagates the sensitivity columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Sensitivities {
+    /// Every column through every substep.
+    Columnwise,
+    /// As `Columnwise`, the earlier columns of late periods through the period's transition
+    /// matrix where it pays ([`transition_pays`]); equal to rounding.
+    Transition,
+    /// One RK4 step of the variational equation per period
+    /// ([`linearise_one_step_sensitivities`]).
+    OneStep,
+}
+
+/// The forward pass of [`linearise_with`], the sensitivities propagated as `mode` says.
 #[allow(clippy::too_many_arguments)]
 fn forward<T: Real, const F: usize, const N: usize>(
     plant: &IsolatedPlant<T, F>,
@@ -345,9 +394,11 @@ fn forward<T: Real, const F: usize, const N: usize>(
     with_derivatives: bool,
     coil: Option<CoilLag<T>>,
     mut sink: Option<SubstepSink<'_, T, F, N>>,
-    transition: bool,
+    mode: Sensitivities,
     out: &mut Linearisation<T, F, N>,
 ) {
+    let plain = coil.is_none() && sink.is_none();
+    let one_step = with_derivatives && plain && mode == Sensitivities::OneStep && substeps > 1;
     let substeps = substeps.max(1);
     let dt = ts / c::<T>(substeps as f64);
     let half = dt * c::<T>(0.5);
@@ -368,12 +419,18 @@ fn forward<T: Real, const F: usize, const N: usize>(
     let mut t_z = btu_tanh(plant, z.v[0]);
     let mut last_ag = T::zero();
     let mut i = T::zero();
+    // The force slopes at a period's start and middle (one-step sensitivities).
+    let (mut f_start, mut f_mid) = (ForceSlopes::default(), ForceSlopes::default());
+    let period = StepSizes {
+        dt: ts,
+        half: ts * c::<T>(0.5),
+        sixth: ts / c::<T>(6.0),
+    };
     for j in 0..N {
         out.x1_start[j] = z.x[0];
         let via_phi = with_derivatives
-            && transition
-            && coil.is_none()
-            && sink.is_none()
+            && plain
+            && mode == Sensitivities::Transition
             && transition_pays(j, F, substeps);
         if via_phi {
             for c in 0..F {
@@ -425,7 +482,20 @@ fn forward<T: Real, const F: usize, const N: usize>(
             };
             let t4 = btu_tanh(plant, z4.v[0]);
             let k4 = rhs(plant, &z4, g[2], i, t4);
-            if with_derivatives {
+            if one_step {
+                if s == 0 {
+                    f_start = slopes(plant, &z, i, t1);
+                }
+                // The point at t0 + ts/2: a substep's start (even count) or the midpoint
+                // stage of the middle substep (odd count).
+                if s == substeps / 2 {
+                    f_mid = if substeps % 2 == 0 {
+                        slopes(plant, &z, i, t1)
+                    } else {
+                        slopes(plant, &z2, i, t2)
+                    };
+                }
+            } else if with_derivatives {
                 let fs = [
                     slopes(plant, &z, i, t1),
                     slopes(plant, &z2, i, t2),
@@ -479,6 +549,12 @@ fn forward<T: Real, const F: usize, const N: usize>(
                     new.1 += phi_x[c].1 * old.0[c] + phi_v[c].1 * old.1[c];
                 }
                 *col = new;
+            }
+        }
+        if one_step {
+            let fs = [f_start, f_mid, f_mid, slopes(plant, &z, i, t_z)];
+            for (k, col) in sens.iter_mut().enumerate().take(j + 1) {
+                rk4_tangent(lin, &fs, &period, col, d_coil[k]);
             }
         }
         out.states[j] = z;

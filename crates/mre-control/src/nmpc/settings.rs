@@ -75,6 +75,12 @@ pub struct NmpcSettings {
     /// When `coil_tau_s` is 0, take the run's `[coil] tau_s` (the simulation sets it).
     /// Default true.
     pub coil_lag_from_run: bool,
+    /// Sensitivities from one RK4 step per control period (the variational equation along the
+    /// predicted trajectory's start, middle and end) instead of one per prediction substep: a
+    /// cheaper, approximate Jacobian (the predicted values stay the plant's RK4). Applies
+    /// without a coil lag and without `accel_every_substep` (with either, the sensitivities
+    /// stay per substep). Default false (README "nmpc", step cost).
+    pub sensitivities_one_step: bool,
 }
 
 impl Default for NmpcSettings {
@@ -101,6 +107,7 @@ impl Default for NmpcSettings {
             sqp_step_a: 0.5,
             coil_tau_s: 0.0,
             coil_lag_from_run: true,
+            sensitivities_one_step: false,
         }
     }
 }
