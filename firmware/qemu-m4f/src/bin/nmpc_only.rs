@@ -10,8 +10,4 @@
 #![cfg_attr(target_os = "none", no_std)]
 #![cfg_attr(target_os = "none", no_main)]
 
-mre_fw_qemu::controller_only_bin!(
-    mre_fw_qemu::NmpcCtrl,
-    mre_fw_qemu::nmpc_in,
-    "nmpc-only"
-);
+mre_fw_qemu::controller_only_bin!(mre_fw_qemu::NmpcCtrl, mre_fw_qemu::nmpc_in, "nmpc-only");
