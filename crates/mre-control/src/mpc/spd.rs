@@ -26,7 +26,7 @@ pub(crate) fn spd_inverse_lower<T: Real, const N: usize>(
         for k in 0..j {
             d -= w[j][k] * w[j][k];
         }
-        if !(d > T::zero()) || !d.is_finite() {
+        if !d.is_finite() || d <= T::zero() {
             return false;
         }
         let d = d.sqrt();

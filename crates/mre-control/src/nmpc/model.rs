@@ -489,7 +489,7 @@ fn forward<T: Real, const F: usize, const N: usize>(
                 // The point at t0 + ts/2: a substep's start (even count) or the midpoint
                 // stage of the middle substep (odd count).
                 if s == substeps / 2 {
-                    f_mid = if substeps % 2 == 0 {
+                    f_mid = if substeps.is_multiple_of(2) {
                         slopes(plant, &z, i, t1)
                     } else {
                         slopes(plant, &z2, i, t2)
