@@ -19,7 +19,9 @@ const PEAK_TOLERANCE: f64 = 1e-3;
 /// Relative agreement asked of the `f32` run's RMS figures against the `f64` run's. Measured
 /// (after issue 26's second round, the peak term off): 7.2e-3 with `libm` (the MCU's build,
 /// floor-1 RMS acceleration), 1.44e-2 with the platform's maths (`--features std`: RMS current
-/// 1.0165 vs 1.0021 A; the currents of the calm part of the record); README "Firmware".
+/// 1.0165 vs 1.0021 A; the currents of the calm part of the record); after the third round
+/// (cheaper linearisation and factorisation): 7.77e-3 with `libm`, 7.17e-3 with the
+/// platform's maths; README "Firmware".
 const RMS_TOLERANCE: f64 = 2e-2;
 
 fn run_in<T: mre_model::Real>() -> Summary {
