@@ -57,7 +57,7 @@ pub struct PadStats {
     pub current_tv_a_per_s: f64,
     /// Coil energy ∫R·I² dt (J).
     pub coil_energy_j: f64,
-    /// Control steps where the pad's clamp lowered its current.
+    /// Control steps where a clamp lowered the pad's current (the loop's, or a law's own).
     pub clamped_steps: u64,
 }
 

@@ -62,7 +62,8 @@ impl PlanarTrace {
 pub struct PlanarRunOutput {
     /// Time histories.
     pub trace: PlanarTrace,
-    /// Control steps where a pad's clamp lowered its current, per pad.
+    /// Control steps where a clamp lowered a pad's current, per pad: the loop's clamp or one
+    /// inside the controller ([`PlanarController::clamped`]).
     pub clamped_steps: [u64; PADS],
     /// Control steps.
     pub control_steps: u64,
@@ -117,8 +118,9 @@ pub fn run_planar<const N: usize>(
             let safe = want.map(|i| if i.is_finite() { i } else { 0.0 });
             cmd = plant.clamp_currents(&s, safe);
             control_steps += 1;
+            let inner = controller.clamped();
             for p in 0..PADS {
-                clamped[p] += u64::from(cmd[p] < want[p]);
+                clamped[p] += u64::from(inner[p] || cmd[p] < want[p]);
             }
         }
         let rel = plant.relative_accel(&s, ag, cmd);

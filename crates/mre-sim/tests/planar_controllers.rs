@@ -157,3 +157,41 @@ fn cli_runs_a_per_pad_and_a_tied_controller_and_refuses_what_it_would_ignore() {
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("needs --planar"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn clamped_steps_count_the_clamping_inside_per_pad_and_tied_laws() {
+    // Issue 24: the tied law clamps each pad inside itself, so the loop's own clamp never
+    // lowers its currents and its counters read 0. El Centro pair at 0.4 g, eccentric cabinet.
+    let mut cfg = Config::default();
+    cfg.record.name = "elcentro-pair".into();
+    cfg.record.pga_g = Some(0.4);
+    cfg.record.duration = Some(8.0);
+    let sc = PlanarScenario::new(cfg, Plan::default()).unwrap();
+    let device = Isolator::<f64>::default();
+    for tied in [false, true] {
+        let law = PlanarLaw::controller("sliding-mode", tied).unwrap();
+        let (s, out) = sc.run_law(&law).unwrap();
+        let tr = &out.trace;
+        for p in 0..2 {
+            let counted = s.pads[p].clamped_steps;
+            // Rows at the pad's ceiling below the other pad's current: only the pad's own
+            // clamp makes a tied pair differ, so these rows were clamped (a lower bound).
+            let below_other = (0..tr.len())
+                .filter(|&k| tr.control[k])
+                .filter(|&k| {
+                    let (i, j) = (tr.current[k][p], tr.current[k][1 - p]);
+                    i < j && i >= device.safe_current(tr.stroke[k][p]) - 1e-12
+                })
+                .count() as u64;
+            assert!(counted > 0, "tied={tied} pad {p}: no clamped step counted");
+            assert!(counted <= out.control_steps, "tied={tied} pad {p}");
+            if tied {
+                assert!(below_other > 0, "pad {p}: the pads never differ");
+                assert!(
+                    counted >= below_other,
+                    "pad {p}: {counted} counted < {below_other} rows below the other pad"
+                );
+            }
+        }
+    }
+}

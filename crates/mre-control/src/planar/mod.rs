@@ -65,6 +65,13 @@ pub trait PlanarController<T: Real, const N: usize> {
     fn reset(&mut self) {}
     /// The currents (A) to hold until the next control instant, pad 1 first.
     fn step(&mut self, m: &PlanarMeasurement<T, N>) -> [T; PADS];
+    /// Per pad, whether a safety clamp inside the controller lowered the current the last
+    /// [`step`](Self::step) returned (a 1-D law's own clamp, or [`Tied`]'s per-pad clamp).
+    /// The loop counts a pad as clamped when this says so or when its own clamp lowers the
+    /// returned current; a controller that clamps nothing itself keeps the default.
+    fn clamped(&self) -> [bool; PADS] {
+        [false; PADS]
+    }
 }
 
 /// Constant currents, one per pad (A): the passive baseline of the planar model.

@@ -60,6 +60,7 @@ pub struct PerPad<C, T> {
     laws: [C; PADS],
     positions: [[T; 2]; PADS],
     directions: [Vector2<T>; PADS],
+    clamped: [bool; PADS],
 }
 
 impl<C, T: Real> PerPad<C, T> {
@@ -70,6 +71,7 @@ impl<C, T: Real> PerPad<C, T> {
             laws,
             positions,
             directions: [x_axis(); PADS],
+            clamped: [false; PADS],
         }
     }
 }
@@ -82,9 +84,11 @@ impl<C: Controller<T, N>, T: Real, const N: usize> PlanarController<T, N> for Pe
     fn reset(&mut self) {
         self.laws.iter_mut().for_each(Controller::reset);
         self.directions = [x_axis(); PADS];
+        self.clamped = [false; PADS];
     }
 
     fn step(&mut self, m: &PlanarMeasurement<T, N>) -> [T; PADS] {
+        self.clamped = [false; PADS];
         if !m.is_finite() {
             return [T::zero(); PADS];
         }
@@ -92,15 +96,27 @@ impl<C: Controller<T, N>, T: Real, const N: usize> PlanarController<T, N> for Pe
         for (k, law) in self.laws.iter_mut().enumerate() {
             let (view, n) = pad_view(self.positions[k], m, &self.directions[k]);
             self.directions[k] = n;
-            out[k] = law.step(&view).current;
+            let c = law.step(&view);
+            // The view's |x| is the pad's own stroke: the law's clamp is the pad's clamp.
+            self.clamped[k] = c.diag.clamped;
+            out[k] = c.current;
         }
         out
+    }
+
+    fn clamped(&self) -> [bool; PADS] {
+        self.clamped
     }
 }
 
 /// One unidirectional law for both pads: evaluated on the view at the pads' midpoint, its
 /// current on both pads, each through its own pad's safety clamp (the midpoint's stroke is
 /// not a pad's, so the law's own clamp does not hold the pads).
+///
+/// [`clamped`](PlanarController::clamped) reports, per pad, that the pad got less than the
+/// law wanted: its own clamp lowered the law's current, or the law's clamp at the midpoint
+/// did (then on both pads: the law's unclamped wish is not known, and the midpoint's ceiling
+/// `I_safe(|u_mid|)` is at least the lower pad's, `|u_mid| ≤ max |u_k|`).
 #[derive(Debug, Clone)]
 pub struct Tied<C, T> {
     law: C,
@@ -108,6 +124,7 @@ pub struct Tied<C, T> {
     point: [T; 2],
     direction: Vector2<T>,
     pad: Isolator<T>,
+    clamped: [bool; PADS],
 }
 
 impl<C, T: Real> Tied<C, T> {
@@ -122,6 +139,7 @@ impl<C, T: Real> Tied<C, T> {
             point: [(a[0] + b[0]) * half, (a[1] + b[1]) * half],
             direction: x_axis(),
             pad,
+            clamped: [false; PADS],
         }
     }
 }
@@ -134,18 +152,28 @@ impl<C: Controller<T, N>, T: Real, const N: usize> PlanarController<T, N> for Ti
     fn reset(&mut self) {
         self.law.reset();
         self.direction = x_axis();
+        self.clamped = [false; PADS];
     }
 
     fn step(&mut self, m: &PlanarMeasurement<T, N>) -> [T; PADS] {
+        self.clamped = [false; PADS];
         if !m.is_finite() {
             return [T::zero(); PADS];
         }
         let (view, n) = pad_view(self.point, m, &self.direction);
         self.direction = n;
-        let i = self.law.step(&view).current;
-        core::array::from_fn(|k| {
+        let c = self.law.step(&view);
+        let i = c.current;
+        let mut out = [T::zero(); PADS];
+        for (k, o) in out.iter_mut().enumerate() {
             let u = at_point(self.positions[k], &m.state.q[0]).norm();
-            self.pad.clamp_current(u, i)
-        })
+            *o = self.pad.clamp_current(u, i);
+            self.clamped[k] = c.diag.clamped || *o < i;
+        }
+        out
+    }
+
+    fn clamped(&self) -> [bool; PADS] {
+        self.clamped
     }
 }
