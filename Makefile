@@ -2,7 +2,7 @@
 CARGO ?= cargo
 THUMB := thumbv7em-none-eabihf
 
-.PHONY: test fmt clippy layout unit thumb main py-test py-sdist bench-peers browser-check bound-suite bound-figure
+.PHONY: test fmt clippy layout unit thumb main py-test py-sdist bench-peers browser-check bound-suite bound-figure planar-figure
 
 test: fmt clippy layout unit thumb py-test
 
@@ -64,6 +64,13 @@ bound-figure:
 	$(CARGO) run --release -p mre-sim -- bound-figure --record elcentro --scale 1.0 \
 		--controller sliding-mode --objectives j2,j1 --starts best-constant,sliding-mode \
 		--max-time $(FIGURE_TIME) --out docs/figures/bound_elcentro.svg
+
+# The planar figure (issue 24): elcentro-pair at 0.2 g, θ(t) of the top floor and the corner
+# accelerations, the best constant pad pair by J1 corner vs a pad law (PLANAR_CONTROLLER).
+PLANAR_CONTROLLER ?= sliding-mode
+planar-figure:
+	$(CARGO) run --release -p mre-sim -- planar-figure --record elcentro-pair --pga 0.2 \
+		--controller $(PLANAR_CONTROLLER) --out docs/figures/planar_theta.svg
 
 # The reports in a real browser (issue 23, DESIGN §15): a 20 s compare, a 2-record suite and a
 # 10 s bound (two starts, 30 iterations each), each report.html loaded from its file in

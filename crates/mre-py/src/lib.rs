@@ -13,6 +13,7 @@
 //! - [`model`]: `Isolator` (vectorised), `Structure` (1–6 floors);
 //! - [`config`]: configuration from a TOML path or a dict, keyword settings;
 //! - [`simulate`]: closed-loop runs (`_simulate`, `_compare`), GIL released;
+//! - [`planar`]: planar runs (`_simulate_planar`, two pads under a record pair), GIL released;
 //! - [`external`]: a Python object as the loop's controller (stops at its first exception);
 //! - [`controller`]: `Controller` stepped from Python, `Plant` (the RK4 plant);
 //! - [`identify`]: identification from a `tests.csv` file (bounded linear least squares by
@@ -38,6 +39,7 @@ pub mod floor_spectra;
 pub mod identify;
 pub mod interrupt;
 pub mod model;
+pub mod planar;
 pub mod record;
 pub mod simulate;
 pub mod timeseries;
@@ -63,6 +65,7 @@ fn _mre(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(controller::plant_from_parts, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate_raw, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate_external, m)?)?;
+    m.add_function(wrap_pyfunction!(planar::simulate_planar_raw, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::compare_raw, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::compare_main, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::controllers, m)?)?;

@@ -14,7 +14,7 @@
 //!   RK4 stability check of the plant step against the highest natural frequency;
 //! - [`intensity`]: PGA, PGV, Arias intensity, scaling to a PGA, response spectra;
 //! - [`sim`]: the closed loop (RK4 plant, sampled controller, held command);
-//! - [`record_pair`], [`planar_sim`], [`planar_controllers`], [`planar_report`]: the cabinet in plan on two pads
+//! - [`record_pair`], [`planar_sim`], [`planar_controllers`], [`planar_report`], [`planar_job`]: the cabinet in plan on two pads
 //!   under both ground components (DESIGN §14): record pairs, the loop, its pad laws, its summary;
 //!   [`planar_compare`], [`planar_suite`]: `compare --planar` and `suite --planar`;
 //! - [`simulation`]: the typed entry point: [`Simulation`], its builder, [`Controller`] with
@@ -34,7 +34,7 @@
 //! - [`html`] (feature `plots`): the self-contained `report.html` of every job;
 //! - [`export`]: the MPC QPs of a closed-loop run as JSON lines (for peer solvers);
 //! - [`plots`], [`heatmap`], [`compare_plots`], [`suite_plots`], [`robust_plots`],
-//!   [`bound_figure`] (feature `plots`): SVG
+//!   [`bound_figure`], [`planar_figure`] (feature `plots`): SVG
 //!   figures (plotters);
 //! - `cli` (feature `cli`): the `mre-sim` command line; not public API.
 //!
@@ -105,6 +105,9 @@ pub mod limits;
 pub(crate) mod magnitudes;
 pub mod planar_compare;
 pub mod planar_controllers;
+#[cfg(feature = "plots")]
+pub mod planar_figure;
+pub mod planar_job;
 pub mod planar_refusals;
 pub mod planar_report;
 pub mod planar_sim;

@@ -368,26 +368,31 @@ pub struct PlanarScenario {
 /// Name of the fixed-base "controller".
 pub const FIXED_BASE: &str = "fixed-base";
 
+/// The pair called `name`: a bundled pair (`elcentro-pair`, …), or any single record (bundled
+/// name or path) as the x component with the ground at rest along y; unscaled.
+pub fn load_pair(name: &str) -> Result<GroundPair> {
+    Ok(match crate::record_pair::find(name) {
+        Some(_) => GroundPair::bundled(name)?,
+        None => {
+            let x = crate::record::resolve(name)?;
+            let y = crate::record::GroundMotion::new(
+                format!("{name} (y at rest)"),
+                x.dt,
+                vec![0.0; x.len()],
+                "no motion along y",
+            )?;
+            GroundPair::new(name, x, y)?
+        }
+    })
+}
+
 impl PlanarScenario {
     /// Loads the pair named by `config.record.name`: a bundled pair (`elcentro-pair`, …), or
     /// any single record (bundled name or path) as the x component with the ground at rest
     /// along y. Scaling (`record.scale` or `record.pga_g`, by the larger component) and
     /// `record.duration` apply.
     pub fn new(config: Config, plan: Plan<f64>) -> Result<Self> {
-        let name = config.record.name.clone();
-        let ground = match crate::record_pair::find(&name) {
-            Some(_) => GroundPair::bundled(&name)?,
-            None => {
-                let x = crate::record::resolve(&name)?;
-                let y = crate::record::GroundMotion::new(
-                    format!("{name} (y at rest)"),
-                    x.dt,
-                    vec![0.0; x.len()],
-                    "no motion along y",
-                )?;
-                GroundPair::new(name, x, y)?
-            }
-        };
+        let ground = load_pair(&config.record.name)?;
         Self::with_pair(config, plan, ground)
     }
 

@@ -22,6 +22,7 @@ is the Rust one and names what is wrong and where.
 Table of contents (each a module of this package):
 
 - :mod:`mre.runs`: :func:`simulate`, :func:`compare`, :func:`main_comparison`, :class:`Comparison`;
+- :mod:`mre._planar`: :func:`simulate_planar` (the cabinet in plan on two pads), :class:`PlanarResult`;
 - :mod:`mre.results`: :class:`SimulationResult`, :func:`load_result`, :class:`DivergedWarning`;
 - :mod:`mre._spectra`: :class:`FloorSpectra` (``SimulationResult.floor_spectra()``);
 - :mod:`mre._views`: the notebook views (``_repr_html_``, compact reprs);
@@ -67,6 +68,7 @@ from .fitting import (
 from .results import DivergedWarning, SimulationResult, load_result
 from ._spectra import FloorSpectra
 from .runs import Comparison, compare, main_comparison, simulate
+from ._planar import PlanarResult, simulate_planar
 
 __all__ = [
     "Comparison",
@@ -100,6 +102,7 @@ __all__ = [
 ]
 __all__ += ["index_definitions", "main_comparison", "bound", "Schedule"]
 __all__ += ["FloorSpectra"]
+__all__ += ["PlanarResult", "simulate_planar"]
 
 
 def __dir__() -> List[str]:

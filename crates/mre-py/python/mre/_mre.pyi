@@ -196,6 +196,19 @@ def _bound(
 def _record(accel: List[float], dt: float, name: str, source: str) -> Record: ...
 def _controller(name: str, config: str) -> Controller: ...
 def _plant(config: str, base: str) -> Plant: ...
+def _simulate_planar(
+    controller: str,
+    record: Any = None,
+    scale: Optional[float] = None,
+    pga_g: Optional[float] = None,
+    duration: Optional[float] = None,
+    config: _ConfigLike = None,
+    settings: Optional[Dict[str, Any]] = None,
+    tie_pads: Optional[bool] = None,
+    currents: Any = None,
+    swap: Optional[bool] = None,
+    eccentricity: Optional[Sequence[float]] = None,
+) -> Dict[str, Any]: ...
 def _simulate_external(
     controller: Any,
     name: str,

@@ -33,6 +33,7 @@ pub mod export_qps;
 pub mod gen_weights;
 pub mod identify;
 pub mod planar_compare;
+pub mod planar_figure;
 pub mod planar_run;
 pub mod record;
 pub mod robust;
@@ -70,6 +71,8 @@ pub enum Command {
     Bound(bound::BoundArgs),
     /// The figure of the physical limit: best constant, a controller and clairvoyant schedules.
     BoundFigure(bound_figure::BoundFigureArgs),
+    /// The planar figure: yaw θ(t) and corner accelerations, best constant pad pair vs a pad law.
+    PlanarFigure(planar_figure::PlanarFigureArgs),
     /// Synthesise the bench-test campaign (tests.csv, inverse.csv, campaign.json).
     Campaign(campaign::CampaignArgs),
     /// Identify the isolator's eight parameters from bench tests (bounded linear least squares, or the article's GA + LM).
@@ -94,6 +97,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Tune(a) => tune::run(&a),
         Command::Bound(a) => bound::run(&a),
         Command::BoundFigure(a) => bound_figure::run(&a),
+        Command::PlanarFigure(a) => planar_figure::run(&a),
         Command::Campaign(a) => campaign::run(&a),
         Command::Identify(a) => identify::run(&a),
         Command::Train(a) => train::run(&a),

@@ -94,6 +94,9 @@ pub struct RunArgs {
     /// midpoint (default: one instance per pad, each on its own pad).
     #[arg(long)]
     pub tie_pads: bool,
+    /// With `--planar`: exchange the pair's components (the second along x).
+    #[arg(long)]
+    pub swap: bool,
     /// Output folder for summary.json and timeseries.csv (default `out/<controller>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -104,10 +107,14 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     if args.planar {
         let (current, out) = (args.current.as_deref(), args.out.clone());
         let cfg = args.scenario.config()?;
-        return super::planar_run::run(cfg, &args.controller, args.tie_pads, current, out);
+        let (tie, swap) = (args.tie_pads, args.swap);
+        return super::planar_run::run(cfg, &args.controller, tie, current, swap, out);
     }
     if args.tie_pads {
         anyhow::bail!("--tie-pads ties the two pads of the planar model: it needs --planar");
+    }
+    if args.swap {
+        anyhow::bail!("--swap exchanges the components of a record pair: it needs --planar");
     }
     let mut cfg = args.scenario.config()?;
     if let Some(v) = &args.current {
