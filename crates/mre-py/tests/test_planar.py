@@ -71,7 +71,9 @@ def test_without_eccentricity_one_component_is_the_unidirectional_run(controller
                                one.summary["peak_abs_accel_mps2"], rtol=1e-7)
     np.testing.assert_allclose(p.summary["x"]["peak_stroke_m"],
                                one.summary["peak_isolator_stroke_m"], rtol=1e-7)
-    np.testing.assert_allclose(p.accel_x, one.acceleration, rtol=1e-6, atol=1e-9)
+    # Row by row: the MPCs' QP stops at its tolerance, so rounding differences of the state
+    # become current differences of ~1e-6 A and accelerations ~1e-8 m/s² apart.
+    np.testing.assert_allclose(p.accel_x, one.acceleration, rtol=1e-6, atol=1e-7)
     for pad in (0, 1):
         assert np.max(np.abs(p.current[:, pad] - one.current)) < 1e-5
 
