@@ -110,12 +110,8 @@ pub fn write_figure(
         .collect();
     let mut currents = Vec::new();
     for (r, l) in zoomed.iter().zip(&pad_labels) {
-        for p in 0..2 {
-            currents.push(Series {
-                label: &l[p],
-                x: &r.t,
-                y: &r.current_a[p],
-            });
+        for (label, y) in l.iter().zip(&r.current_a) {
+            currents.push(Series { label, x: &r.t, y });
         }
     }
     let floors: Vec<f64> = (1..=top).map(|i| i as f64).collect();
