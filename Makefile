@@ -2,7 +2,7 @@
 CARGO ?= cargo
 THUMB := thumbv7em-none-eabihf
 
-.PHONY: test fmt clippy layout unit thumb main py-test py-sdist bench-peers browser-check bound-suite bound-figure
+.PHONY: test fmt clippy layout unit thumb main py-test py-sdist bench-peers browser-check bound-suite bound-figure peak-figure
 
 test: fmt clippy layout unit thumb py-test
 
@@ -64,6 +64,21 @@ bound-figure:
 	$(CARGO) run --release -p mre-sim -- bound-figure --record elcentro --scale 1.0 \
 		--controller sliding-mode --objectives j2,j1 --starts best-constant,sliding-mode \
 		--max-time $(FIGURE_TIME) --out docs/figures/bound_elcentro.svg
+
+# The peak window of issue 26: El Centro x1.0, mpc-nn before the current floor (stroke guard
+# only) and after it, nmpc and the clairvoyant J1 schedule; stroke, isolator force, current and
+# floor-1 acceleration into docs/figures/peak_window_elcentro.svg, the samples drawn into
+# $(PEAK_CSV). The J1 bound is computed here with PEAK_BOUND_TIME s per start and stage (its
+# answer then depends on the machine's speed and load), or read from PEAK_SCHEDULE, a
+# schedule.csv of `mre-sim bound --objective j1 --record elcentro --scale 1.0`.
+PEAK_BOUND_TIME ?= 20
+PEAK_SCHEDULE ?=
+PEAK_CSV ?= out/peak-figure/peak_window_elcentro.csv
+
+peak-figure:
+	$(CARGO) run --release -p mre-sim -- peak-figure --record elcentro --scale 1.0 \
+		$(if $(PEAK_SCHEDULE),--bound-schedule $(PEAK_SCHEDULE),--bound-max-time $(PEAK_BOUND_TIME)) \
+		--out docs/figures/peak_window_elcentro.svg --csv $(PEAK_CSV)
 
 # The reports in a real browser (issue 23, DESIGN §15): a 20 s compare, a 2-record suite and a
 # 10 s bound (two starts, 30 iterations each), each report.html loaded from its file in

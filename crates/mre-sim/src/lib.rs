@@ -28,13 +28,14 @@
 //! - [`imperfect`]: plant ≠ model, sensors, coil lag and slew, faults (all off by default);
 //! - [`robust`]: the Monte Carlo over mismatch, noise and delay, `robust.csv`, `summary.md`;
 //! - [`bound`]: the physical limit, the clairvoyant current schedule (forward, adjoint, PANOC);
+//!   [`schedule_replay`]: a bound's `schedule.csv` read back and replayed;
 //! - [`tune`]: a grid over a controller's settings on the tuning records, the choice as TOML;
 //! - [`spectrum`]: amplitude spectra and acceleration transmissibility (FFT);
 //! - [`floor_spectrum`]: floor response spectra (what equipment on a floor feels);
 //! - [`html`] (feature `plots`): the self-contained `report.html` of every job;
 //! - [`export`]: the MPC QPs of a closed-loop run as JSON lines (for peer solvers);
 //! - [`plots`], [`heatmap`], [`compare_plots`], [`suite_plots`], [`robust_plots`],
-//!   [`bound_figure`] (feature `plots`): SVG
+//!   [`bound_figure`], [`peak_figure`] (feature `plots`): SVG
 //!   figures (plotters);
 //! - `cli` (feature `cli`): the `mre-sim` command line; not public API.
 //!
@@ -103,6 +104,8 @@ pub mod indices;
 pub mod intensity;
 pub mod limits;
 pub(crate) mod magnitudes;
+#[cfg(feature = "plots")]
+pub mod peak_figure;
 pub mod planar_compare;
 pub mod planar_controllers;
 pub mod planar_refusals;
@@ -120,6 +123,7 @@ pub mod robust;
 #[cfg(feature = "plots")]
 pub mod robust_plots;
 pub mod scenario;
+pub mod schedule_replay;
 pub mod sim;
 pub mod simulation;
 pub mod spectrum;

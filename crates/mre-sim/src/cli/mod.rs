@@ -32,6 +32,7 @@ pub mod compare;
 pub mod export_qps;
 pub mod gen_weights;
 pub mod identify;
+pub mod peak_figure;
 pub mod planar_compare;
 pub mod planar_run;
 pub mod record;
@@ -70,6 +71,9 @@ pub enum Command {
     Bound(bound::BoundArgs),
     /// The figure of the physical limit: best constant, a controller and clairvoyant schedules.
     BoundFigure(bound_figure::BoundFigureArgs),
+    /// A record's peak window (stroke, force, current, floor-1 acceleration): mpc-nn before
+    /// and after the current floor, nmpc and the clairvoyant J1 schedule.
+    PeakFigure(peak_figure::PeakFigureArgs),
     /// Synthesise the bench-test campaign (tests.csv, inverse.csv, campaign.json).
     Campaign(campaign::CampaignArgs),
     /// Identify the isolator's eight parameters from bench tests (bounded linear least squares, or the article's GA + LM).
@@ -94,6 +98,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Tune(a) => tune::run(&a),
         Command::Bound(a) => bound::run(&a),
         Command::BoundFigure(a) => bound_figure::run(&a),
+        Command::PeakFigure(a) => peak_figure::run(&a),
         Command::Campaign(a) => campaign::run(&a),
         Command::Identify(a) => identify::run(&a),
         Command::Train(a) => train::run(&a),
