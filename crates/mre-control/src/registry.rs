@@ -86,6 +86,9 @@ pub struct ControllersConfig {
     pub inverse: InverseConfig,
     /// `nmpc`: the current-input nonlinear MPC (its `ts` is the run's control period).
     pub nmpc: NmpcSettings,
+    /// The planar MPC's own settings (`planar-mpc-analytic`, `planar-mpc-nn`; the rest are
+    /// `[controllers.mpc]`'s).
+    pub planar_mpc: crate::planar::PlanarMpcSettings,
 }
 
 /// Settings of the secondary stage shared by `mpc-nn` and `mpc-analytic`.

@@ -7,6 +7,8 @@
 //! - [`ConstantCurrents`]: the passive baseline, one constant current per pad;
 //! - [`PerPad`]: any unidirectional [`Controller`](crate::Controller) run once per pad on that
 //!   pad's view of the motion ([`pad_view`]), each pad with its own instance and state;
+//! - [`PlanarMpc`] + [`PlanarTwoStage`]: the MPC on the planar model (two pad forces, θ in
+//!   the model), each pad's force through its own inverse ([`mpc`], [`mpc_two_stage`]);
 //! - [`Tied`]: the same law once, on the view at the pads' midpoint, both pads at its current
 //!   (what one current for the whole device buys, to compare with [`PerPad`]).
 //!
@@ -30,8 +32,15 @@
 //! network inverse (trained on the whole device) serves each pad unchanged. With both pads
 //! seeing the same motion (no torsion) the two halves add up to the 1-D law's force.
 
+pub mod mpc;
+pub mod mpc_model;
+#[cfg(feature = "std")]
+pub mod mpc_registry;
+pub mod mpc_two_stage;
 mod per_pad;
 
+pub use mpc::{PlanarMpc, PlanarMpcSettings};
+pub use mpc_two_stage::PlanarTwoStage;
 pub use per_pad::{pad_view, PerPad, Tied};
 
 use mre_model::planar::{PlanarState, PADS};
@@ -83,3 +92,5 @@ impl<T: Real, const N: usize> PlanarController<T, N> for ConstantCurrents<T> {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_mpc;

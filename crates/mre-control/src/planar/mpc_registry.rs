@@ -1,0 +1,139 @@
+//! The planar MPC by name (`planar-mpc-analytic`, `planar-mpc-nn`), from the controller
+//! settings: `[controllers.mpc]` (horizon, weights, bounds: the 1-D MPC's, halved per pad),
+//! `[controllers.planar_mpc]` (θ weights, nominal current), `[controllers.inverse]` and
+//! `[controllers.nn]` (each pad's secondary stage, as `mpc-analytic` and `mpc-nn` have them).
+
+use mre_model::planar::{PlanarPlant, PADS};
+use mre_model::{Btu, Isolator};
+
+use super::mpc::PlanarMpc;
+use super::mpc_two_stage::{Handoff, PlanarTwoStage};
+use super::PlanarController;
+use crate::fail_safe::FailSafe;
+use crate::inverse::{AnalyticInverse, InverseModel};
+use crate::mpc::{MpcError, MpcSettings};
+use crate::nn::NnInverse;
+use crate::registry::{ControllersConfig, RegistryError};
+use crate::two_stage::TwoStage;
+
+/// The planar MPC with the analytic inverse per pad.
+pub const PLANAR_MPC_ANALYTIC: &str = "planar-mpc-analytic";
+/// The planar MPC with the shipped network inverse per pad.
+pub const PLANAR_MPC_NN: &str = "planar-mpc-nn";
+/// Both names.
+pub const PLANAR_MPC_NAMES: [&str; 2] = [PLANAR_MPC_ANALYTIC, PLANAR_MPC_NN];
+/// The one horizon the planar MPC is built for (steps): the 1-D default, 100 ms at 5 ms.
+pub const PLANAR_HORIZON: usize = 20;
+
+/// Whether `name` is a planar MPC.
+pub fn is_planar_mpc(name: &str) -> bool {
+    PLANAR_MPC_NAMES.contains(&name)
+}
+
+/// Builds the planar MPC `name` for `plant` (isolated, `F` floors, `S = 6F`), the whole
+/// device `device` and rolling supports `btu` (each pad's secondary stage is the whole
+/// device's, see [`super::mpc_two_stage`]), control period `ts` (s).
+pub fn build<const F: usize, const S: usize>(
+    name: &str,
+    cfg: &ControllersConfig,
+    device: Isolator<f64>,
+    btu: Btu<f64>,
+    plant: &PlanarPlant<f64, F>,
+    ts: f64,
+) -> Result<Box<dyn PlanarController<f64, F>>, RegistryError> {
+    let name: &'static str = match name {
+        PLANAR_MPC_ANALYTIC => PLANAR_MPC_ANALYTIC,
+        PLANAR_MPC_NN => PLANAR_MPC_NN,
+        _ => return Err(RegistryError::Unknown { name: name.into() }),
+    };
+    let mut ms: MpcSettings = cfg.mpc;
+    if ms.ts != MpcSettings::default().ts && (ms.ts - ts).abs() > 1e-12 {
+        return Err(RegistryError::PeriodMismatch {
+            table: "controllers.mpc",
+            mpc_ts: ms.ts,
+            ts,
+        });
+    }
+    ms.ts = ts;
+    let mpc_err = |source| RegistryError::Mpc { name, source };
+    if ms.horizon != PLANAR_HORIZON {
+        return Err(mpc_err(MpcError::Horizon {
+            got: ms.horizon,
+            expected: "20 for the planar MPC",
+        }));
+    }
+    let tol = cfg.inverse.force_tolerance_n;
+    if !(tol.is_finite() && tol >= 0.0) {
+        return Err(RegistryError::Setting {
+            key: "controllers.inverse.force_tolerance_n",
+            value: tol,
+            why: "must be a finite force (N) ≥ 0",
+        });
+    }
+    let guard = cfg.inverse.stroke_guard_m;
+    if !(guard.is_finite() && guard >= 0.0) {
+        return Err(RegistryError::Setting {
+            key: "controllers.inverse.stroke_guard_m",
+            value: guard,
+            why: "must be a finite stroke (m) ≥ 0 (0: off)",
+        });
+    }
+    let pads: [_; PADS] = core::array::from_fn(|k| {
+        (
+            plant.pads[k].isolator,
+            plant.pads[k].btu,
+            plant.pads[k].position,
+        )
+    });
+    let mpc = PlanarMpc::<f64, F, S, PLANAR_HORIZON, { 2 * PLANAR_HORIZON }>::new(
+        &ms,
+        &cfg.planar_mpc,
+        plant.building,
+        pads,
+    )
+    .map_err(mpc_err)?;
+    let positions = core::array::from_fn(|k| plant.pads[k].position);
+    let stage = |inv| {
+        FailSafe::new(
+            TwoStage::new(name, Handoff::default(), inv, btu)
+                .with_force_tolerance(tol)
+                .with_stroke_guard(guard)
+                .with_current_floor(ms.current_floor_stroke_m, ms.current_floor_share),
+            &device,
+        )
+    };
+    fn boxed<I: InverseModel<f64> + 'static, const F: usize, const S: usize>(
+        name: &'static str,
+        mpc: PlanarMpc<f64, F, S, PLANAR_HORIZON, { 2 * PLANAR_HORIZON }>,
+        stages: [super::mpc_two_stage::PadStage<I, f64>; PADS],
+        positions: [[f64; 2]; PADS],
+    ) -> Box<dyn PlanarController<f64, F>> {
+        Box::new(PlanarTwoStage::new(name, mpc, stages, positions))
+    }
+    if name == PLANAR_MPC_ANALYTIC {
+        let inv = AnalyticInverse::new(device);
+        return Ok(boxed(name, mpc, [stage(inv), stage(inv)], positions));
+    }
+    let nn = match &cfg.nn.weights {
+        None => NnInverse::<f64>::default_network_with(device),
+        Some(p) => {
+            NnInverse::<f64>::load(p, device).map_err(|source| RegistryError::Weights { source })?
+        }
+    };
+    let nn = nn.with_guard(cfg.nn.guard);
+    let stage_nn = |inv: NnInverse<f64>| {
+        FailSafe::new(
+            TwoStage::new(name, Handoff::default(), inv, btu)
+                .with_force_tolerance(tol)
+                .with_stroke_guard(guard)
+                .with_current_floor(ms.current_floor_stroke_m, ms.current_floor_share),
+            &device,
+        )
+    };
+    Ok(boxed(
+        name,
+        mpc,
+        [stage_nn(nn.clone()), stage_nn(nn)],
+        positions,
+    ))
+}
