@@ -20,9 +20,12 @@ use crate::planar_report::{PlanarScenario, PlanarSummary};
 /// Step of the full two-pad grid of constant currents (A).
 pub const GRID_STEP_A: f64 = 1.0;
 
-/// The pad laws compared by default: the literature baselines and the two-stage MPCs, each
-/// per pad; the tied twin of each is added by [`default_laws`].
-pub const DEFAULT_CONTROLLERS: [&str; 7] = [
+/// The pad laws compared by default: the MPC on the planar model, the literature baselines
+/// and the two-stage MPCs, each per pad; the tied twin of each 1-D law is added by
+/// [`default_laws`].
+pub const DEFAULT_CONTROLLERS: [&str; 9] = [
+    "planar-mpc-nn",
+    "planar-mpc-analytic",
     "mpc-nn",
     "mpc-analytic",
     "on-off",
@@ -46,11 +49,15 @@ pub const INDICES: [Index; 7] = [
     ("J2 y", "m/s²", |s| s.y.rms_abs_accel_mps2),
 ];
 
-/// Every controller of `names` per pad and tied, in that order.
+/// Every controller of `names` per pad and tied, in that order (a planar MPC once: it
+/// has no tied twin).
 pub fn default_laws(names: &[String]) -> Result<Vec<PlanarLaw>> {
     let mut v = Vec::new();
     for n in names {
         v.push(PlanarLaw::controller(n, false)?);
+        if mre_control::planar::mpc_registry::is_planar_mpc(n) {
+            continue; // one QP for both pads: nothing to tie
+        }
         v.push(PlanarLaw::controller(n, true)?);
     }
     Ok(v)

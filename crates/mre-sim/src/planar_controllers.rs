@@ -1,8 +1,10 @@
 //! The controllers of a planar run by name (DESIGN §14): the fixed base, constant pad
 //! currents, and any unidirectional controller of the registry serving the pads, one instance
 //! per pad or one for both pads tied (`mre_control::planar` explains the pad's view and the
-//! half-device scaling).
+//! half-device scaling), and the MPC on the planar model (`planar-mpc-analytic`,
+//! `planar-mpc-nn`: both pads' forces from one QP, `mre_control::planar::mpc`).
 
+use mre_control::planar::mpc_registry::{self, is_planar_mpc};
 use mre_control::planar::{ConstantCurrents, PerPad, PlanarController, Tied};
 use mre_control::registry;
 use mre_model::planar::{PlanarPlant, PADS};
@@ -25,6 +27,8 @@ pub enum PlanarLaw {
     PerPad(String),
     /// A registry controller, one instance on the pads' midpoint, both pads at its current.
     Tied(String),
+    /// The MPC on the planar model, one QP for both pads (`planar-mpc-*`).
+    Mpc(String),
 }
 
 impl PlanarLaw {
@@ -36,6 +40,18 @@ impl PlanarLaw {
                 "--controller",
                 format!("`{name}` is not a pad law (use PlanarLaw::FixedBase or ::Passive)"),
             ));
+        }
+        if is_planar_mpc(name) {
+            if tied {
+                return Err(Error::config(
+                    "--tie-pads",
+                    format!(
+                        "`{name}` plans both pads' forces in one QP on the planar model; there \
+                         is no single current to tie (drop --tie-pads)"
+                    ),
+                ));
+            }
+            return Ok(Self::Mpc(name.into()));
         }
         if !registry::is_known(name) {
             return Err(registry::RegistryError::Unknown { name: name.into() }.into());
@@ -53,7 +69,7 @@ impl PlanarLaw {
         match self {
             Self::FixedBase => FIXED_BASE.into(),
             Self::Passive(_) => mre_control::baselines::PASSIVE.into(),
-            Self::PerPad(n) => n.clone(),
+            Self::PerPad(n) | Self::Mpc(n) => n.clone(),
             Self::Tied(n) => format!("{n}{TIED_SUFFIX}"),
         }
     }
@@ -74,7 +90,9 @@ impl PlanarLaw {
 
 /// Builds the planar controller of `law` for `plant` from the configuration's controller
 /// settings (every 1-D law is built for the whole cabinet on the whole device, DESIGN §14).
-pub fn build<const N: usize, const S: usize>(
+///
+/// `S = 2N` (the 1-D laws' state) and `S6 = 6N` (the planar MPC's).
+pub fn build<const N: usize, const S: usize, const S6: usize>(
     law: &PlanarLaw,
     cfg: &Config,
     plant: &PlanarPlant<f64, N>,
@@ -97,5 +115,17 @@ pub fn build<const N: usize, const S: usize>(
         PlanarLaw::Passive(c) => Box::new(ConstantCurrents(*c)),
         PlanarLaw::PerPad(name) => Box::new(PerPad::new([one(name)?, one(name)?], positions)),
         PlanarLaw::Tied(name) => Box::new(Tied::new(one(name)?, positions, plant.pads[0].isolator)),
+        PlanarLaw::Mpc(name) => {
+            let building = cfg.building::<N>()?;
+            let btu = cfg.btu(building.total_mass())?;
+            mpc_registry::build::<N, S6>(
+                name,
+                &cfg.controllers,
+                cfg.isolator()?,
+                btu,
+                plant,
+                cfg.sim.ts,
+            )?
+        }
     })
 }

@@ -459,16 +459,17 @@ impl PlanarScenario {
                 ));
             }
         }
-        if let PlanarLaw::PerPad(name) | PlanarLaw::Tied(name) = law {
-            crate::plausibility::check_nn_period(&self.config, name)?;
+        if let PlanarLaw::PerPad(name) | PlanarLaw::Tied(name) | PlanarLaw::Mpc(name) = law {
+            // `planar-mpc-nn` runs the network of `mpc-nn` on each pad.
+            crate::plausibility::check_nn_period(&self.config, name.trim_start_matches("planar-"))?;
         }
         let out = match self.config.floors()? {
-            1 => self.run_n::<1, 2>(law),
-            2 => self.run_n::<2, 4>(law),
-            3 => self.run_n::<3, 6>(law),
-            4 => self.run_n::<4, 8>(law),
-            5 => self.run_n::<5, 10>(law),
-            6 => self.run_n::<6, 12>(law),
+            1 => self.run_n::<1, 2, 6>(law),
+            2 => self.run_n::<2, 4, 12>(law),
+            3 => self.run_n::<3, 6, 18>(law),
+            4 => self.run_n::<4, 8, 24>(law),
+            5 => self.run_n::<5, 10, 30>(law),
+            6 => self.run_n::<6, 12, 36>(law),
             n => Err(Error::config(
                 "structure.masses",
                 format!("has {n} entries; a structure has 1 to 6 floors"),
@@ -478,7 +479,10 @@ impl PlanarScenario {
         Ok((summary, out))
     }
 
-    fn run_n<const N: usize, const S: usize>(&self, law: &PlanarLaw) -> Result<PlanarRunOutput> {
+    fn run_n<const N: usize, const S: usize, const S6: usize>(
+        &self,
+        law: &PlanarLaw,
+    ) -> Result<PlanarRunOutput> {
         let shear = self.config.building::<N>()?;
         let building = PlanarBuilding::new(shear, self.plan).map_err(|source| Error::Model {
             section: "plan",
@@ -494,7 +498,7 @@ impl PlanarScenario {
         } else {
             PlanarPlant::fixed_base(building).map_err(model)?
         };
-        let mut ctl = crate::planar_controllers::build::<N, S>(law, &self.config, &plant)?;
+        let mut ctl = crate::planar_controllers::build::<N, S, S6>(law, &self.config, &plant)?;
         run_planar(
             &plant,
             ctl.as_mut(),

@@ -29,6 +29,9 @@
 //! (one `M × M` Cholesky factorisation) only when a direction changed.
 //! `horizon` band mode is not offered (refused at construction).
 
+// Per-pad and per-floor arrays read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use mre_model::planar::{PlanarBuilding, PADS};
 use mre_model::{c, Isolator, Real};
 use nalgebra::{SMatrix, SVector, Vector2};
@@ -75,8 +78,8 @@ impl PlanarMpcSettings {
     /// Checks: finite non-negative weights, a positive finite reference, a finite current.
     pub fn validate(&self) -> Result<(), MpcError> {
         for (what, v) in [
-            ("planar theta_weight (-)", self.theta_weight),
-            ("planar yaw_accel_weight (-)", self.yaw_accel_weight),
+            ("planar theta_weight (-, >= 0)", self.theta_weight),
+            ("planar yaw_accel_weight (-, >= 0)", self.yaw_accel_weight),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(MpcError::OutOfRange { what, value: v });
@@ -195,7 +198,7 @@ impl<T: Real, const F: usize, const S: usize, const H: usize, const M: usize>
         let r = c::<T>(2.0 * settings.force_weight / (settings.u_max * settings.u_max));
         let s = c::<T>(2.0 * settings.rate_weight / (settings.du_max * settings.du_max));
         let mut opts = FixedOptions::<T>::from_settings(settings);
-        opts.tol = opts.tol * c(0.5);
+        opts.tol *= c(0.5);
         if opts.max_iter == 0 {
             opts.max_iter = crate::mpc::iteration_cap(M);
         }

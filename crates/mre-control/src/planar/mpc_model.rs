@@ -16,6 +16,9 @@
 //! diagonal of the plan). With `e = 0` and motion along x only the y and θ outputs vanish and
 //! the rest are the 1-D outputs.
 
+// Per-pad and per-floor arrays read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use mre_model::planar::geometry::{generalised, point_map};
 use mre_model::planar::{PlanarBuilding, PADS};
 use mre_model::{c, Real};

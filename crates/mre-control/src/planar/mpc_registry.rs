@@ -130,10 +130,5 @@ pub fn build<const F: usize, const S: usize>(
             &device,
         )
     };
-    Ok(boxed(
-        name,
-        mpc,
-        [stage_nn(nn.clone()), stage_nn(nn)],
-        positions,
-    ))
+    Ok(boxed(name, mpc, [stage_nn(nn), stage_nn(nn)], positions))
 }

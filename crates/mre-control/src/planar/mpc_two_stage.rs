@@ -9,6 +9,9 @@
 //! asked for twice its pad's force, on the pad's view; the force it reports produced is
 //! halved back for the MPC's rate bound.
 
+// Per-pad and per-floor arrays read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use mre_model::planar::PADS;
 use mre_model::{c, Real};
 use nalgebra::Vector2;

@@ -1,6 +1,9 @@
 //! Tests of the planar MPC: its reduction to the 1-D MPC, its prediction against the planar
 //! plant's RK4, each pad's clamp in a closed loop.
 
+// Per-pad and per-floor arrays read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use mre_model::planar::geometry::generalised;
 use mre_model::planar::{Plan, PlanarBuilding, PlanarPlant, PlanarState, PADS};
 use mre_model::{Btu, Isolator, IsolatorParams, ShearBuilding};
