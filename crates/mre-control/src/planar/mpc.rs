@@ -48,7 +48,9 @@ use crate::mpc::{BandMode, MpcError, MpcSettings, Preview};
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlanarMpcSettings {
-    /// Weight of each floor's rotation θ (–, on `theta_ref²`). Default 1.
+    /// Weight of each floor's rotation θ (–, on `theta_ref²`). Default 10: chosen on the
+    /// tuning pairs (Corralitos, Sylmar; 0.1–0.3 g) among 0, 1, 10, 100 (README "The MPC on
+    /// the planar model": the lowest mean J1 corner ratio, peak θ within 1 % of the lowest).
     pub theta_weight: f64,
     /// Reference rotation (rad). Default 1e-3 rad: 0.5 mm at a corner of the 1.0 m × 0.6 m
     /// plan, a tenth of the 5 mm deflection reference.
@@ -61,15 +63,23 @@ pub struct PlanarMpcSettings {
     /// nominal spring (each pad's whole force along its line is the input, as in the 1-D
     /// MPC). Default −1 (none).
     pub nominal_current: f64,
+    /// How far a pad's line may turn (degrees) before the QP's Hessian is formed and
+    /// factorised again for the new lines; until then the plan's forces act along the lines
+    /// of the last factorisation (within this angle of the pads' present lines; the
+    /// secondary stage always works on the present view). 0: every change. Default 2°
+    /// (cos 2° = 0.9994): under both components the lines turn a little every step, and a
+    /// factorisation every step made the planar run 4.3 times the 1-D run's CPU time.
+    pub line_tolerance_deg: f64,
 }
 
 impl Default for PlanarMpcSettings {
     fn default() -> Self {
         Self {
-            theta_weight: 1.0,
+            theta_weight: 10.0,
             theta_ref: 1e-3,
             yaw_accel_weight: 1.0,
             nominal_current: -1.0,
+            line_tolerance_deg: 2.0,
         }
     }
 }
@@ -97,6 +107,13 @@ impl PlanarMpcSettings {
                 value: self.nominal_current,
             });
         }
+        let t = self.line_tolerance_deg;
+        if !(t.is_finite() && (0.0..90.0).contains(&t)) {
+            return Err(MpcError::OutOfRange {
+                what: "planar line_tolerance_deg (0 <= t < 90)",
+                value: t,
+            });
+        }
         Ok(())
     }
 }
@@ -122,6 +139,8 @@ pub struct PlanarMpc<T, const F: usize, const S: usize, const H: usize, const M:
     preview: Preview,
     relax_rate: bool,
     directions: [Vector2<T>; PADS],
+    /// `cos(line_tolerance_deg)`.
+    cos_tol: T,
     have_hessian: bool,
     last_applied: [Option<T>; PADS],
     plan: [T; M],
@@ -219,6 +238,7 @@ impl<T: Real, const F: usize, const S: usize, const H: usize, const M: usize>
             preview: settings.preview,
             relax_rate: settings.relax_rate_to_band,
             directions: [Vector2::new(T::one(), T::zero()); PADS],
+            cos_tol: c::<T>(planar.line_tolerance_deg * core::f64::consts::PI / 180.0).cos(),
             have_hessian: false,
             last_applied: [None; PADS],
             plan: [T::zero(); M],
@@ -333,11 +353,11 @@ impl<T: Real, const F: usize, const S: usize, const H: usize, const M: usize>
         lines: &[PadLine<T>; PADS],
         i_safe: [T; PADS],
     ) -> [T; PADS] {
-        if lines
+        let turned = lines
             .iter()
-            .map(|l| l.n)
-            .ne(self.directions.iter().copied())
-        {
+            .zip(self.directions.iter())
+            .any(|(l, d)| l.n != *d && l.n.dot(d) < self.cos_tol);
+        if turned || !self.have_hessian {
             for k in 0..PADS {
                 self.directions[k] = lines[k].n;
             }
