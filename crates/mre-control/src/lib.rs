@@ -11,6 +11,7 @@
 //! - [`inverse`]: inverse models (force → current) behind [`InverseModel`], the analytic one here;
 //! - [`nmpc`]: the current-input nonlinear MPC (real-time iteration on the device's own model);
 //! - [`planar`]: controllers of the planar plant's two pads (one current each, DESIGN §14);
+//! - [`planar_registry`]: the planar MPC by name (`planar-mpc-nn`, `planar-mpc-analytic`, `std`);
 //! - [`nn`]: the neural-network inverse model: fixed-size MLP inference, weights, [`NnInverse`];
 //! - [`two_stage`]: a [`PrimaryLaw`] (desired force) joined to an inverse model and the safety clamp;
 //! - [`baselines`]: the literature's controllers (passive, on-off, Lyapunov, clipped-optimal, LQR + inverse, sliding mode);
@@ -34,6 +35,8 @@ pub mod mpc;
 pub mod nmpc;
 pub mod nn;
 pub mod planar;
+#[cfg(feature = "std")]
+pub mod planar_registry;
 #[cfg(feature = "std")]
 pub mod registry;
 pub mod two_stage;

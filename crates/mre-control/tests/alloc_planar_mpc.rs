@@ -5,8 +5,8 @@
 mod alloc_support;
 
 use alloc_support::count;
-use mre_control::planar::mpc_registry::{self, PLANAR_MPC_NAMES};
 use mre_control::planar::PlanarMeasurement;
+use mre_control::planar_registry::{self as mpc_registry, PLANAR_MPC_NAMES};
 use mre_control::registry::ControllersConfig;
 use mre_model::planar::{PlanarBuilding, PlanarPlant, PlanarState};
 use mre_model::{Btu, Isolator};

@@ -55,7 +55,7 @@ pub fn default_laws(names: &[String]) -> Result<Vec<PlanarLaw>> {
     let mut v = Vec::new();
     for n in names {
         v.push(PlanarLaw::controller(n, false)?);
-        if mre_control::planar::mpc_registry::is_planar_mpc(n) {
+        if mre_control::planar_registry::is_planar_mpc(n) {
             continue; // one QP for both pads: nothing to tie
         }
         v.push(PlanarLaw::controller(n, true)?);

@@ -4,8 +4,8 @@
 //! half-device scaling), and the MPC on the planar model (`planar-mpc-analytic`,
 //! `planar-mpc-nn`: both pads' forces from one QP, `mre_control::planar::mpc`).
 
-use mre_control::planar::mpc_registry::{self, is_planar_mpc};
 use mre_control::planar::{ConstantCurrents, PerPad, PlanarController, Tied};
+use mre_control::planar_registry::{self as mpc_registry, is_planar_mpc};
 use mre_control::registry;
 use mre_model::planar::{PlanarPlant, PADS};
 

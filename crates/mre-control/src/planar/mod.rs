@@ -34,8 +34,6 @@
 
 pub mod mpc;
 pub mod mpc_model;
-#[cfg(feature = "std")]
-pub mod mpc_registry;
 pub mod mpc_two_stage;
 mod per_pad;
 

@@ -6,13 +6,13 @@
 use mre_model::planar::{PlanarPlant, PADS};
 use mre_model::{Btu, Isolator};
 
-use super::mpc::PlanarMpc;
-use super::mpc_two_stage::{Handoff, PlanarTwoStage};
-use super::PlanarController;
 use crate::fail_safe::FailSafe;
 use crate::inverse::{AnalyticInverse, InverseModel};
 use crate::mpc::{MpcError, MpcSettings};
 use crate::nn::NnInverse;
+use crate::planar::mpc::PlanarMpc;
+use crate::planar::mpc_two_stage::{Handoff, PadStage, PlanarTwoStage};
+use crate::planar::PlanarController;
 use crate::registry::{ControllersConfig, RegistryError};
 use crate::two_stage::TwoStage;
 
@@ -32,7 +32,7 @@ pub fn is_planar_mpc(name: &str) -> bool {
 
 /// Builds the planar MPC `name` for `plant` (isolated, `F` floors, `S = 6F`), the whole
 /// device `device` and rolling supports `btu` (each pad's secondary stage is the whole
-/// device's, see [`super::mpc_two_stage`]), control period `ts` (s).
+/// device's, see [`crate::planar::mpc_two_stage`]), control period `ts` (s).
 pub fn build<const F: usize, const S: usize>(
     name: &str,
     cfg: &ControllersConfig,
@@ -105,7 +105,7 @@ pub fn build<const F: usize, const S: usize>(
     fn boxed<I: InverseModel<f64> + 'static, const F: usize, const S: usize>(
         name: &'static str,
         mpc: PlanarMpc<f64, F, S, PLANAR_HORIZON, { 2 * PLANAR_HORIZON }>,
-        stages: [super::mpc_two_stage::PadStage<I, f64>; PADS],
+        stages: [PadStage<I, f64>; PADS],
         positions: [[f64; 2]; PADS],
     ) -> Box<dyn PlanarController<f64, F>> {
         Box::new(PlanarTwoStage::new(name, mpc, stages, positions))
