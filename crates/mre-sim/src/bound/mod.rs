@@ -395,8 +395,7 @@ fn bound_sized<const N: usize>(
             return None;
         }
         let (j1, j2) = true_indices(&tr.accel, N);
-        let mut g = vec![0.0; u.len()];
-        let pen = objs[0].rate_part(u, &mut g);
+        let pen = objs[0].rate_value(u);
         Some((
             true_objective(settings.target, j1, j2, &b1, &b2, pen),
             j1,

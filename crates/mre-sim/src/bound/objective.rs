@@ -131,6 +131,19 @@ impl Objective {
         value
     }
 
+    /// The penalty on the schedule's variation alone (objective units), as
+    /// [`Objective::rate_part`] gives it, without a gradient (nothing allocated).
+    pub fn rate_value(&self, u: &[f64]) -> f64 {
+        if self.rate_penalty == 0.0 || u.len() < 2 {
+            return 0.0;
+        }
+        let c = self.rate_penalty / (u.len() - 1) as f64;
+        u.windows(2).fold(0.0, |v, w| {
+            let d = w[1] - w[0];
+            v + c * d * d
+        })
+    }
+
     /// The penalty on the schedule's variation, its gradient added into `grad_u`.
     pub fn rate_part(&self, u: &[f64], grad_u: &mut [f64]) -> f64 {
         if self.rate_penalty == 0.0 || u.len() < 2 {
@@ -145,5 +158,52 @@ impl Objective {
             grad_u[j] -= 2.0 * c * d;
         }
         v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Objective;
+
+    fn with_penalty(rate_penalty: f64) -> Objective {
+        Objective {
+            w_j2: 1.0,
+            w_j1: 0.0,
+            j2_beta: 1.0,
+            j1_scale: 1.0,
+            rate_penalty,
+        }
+    }
+
+    /// The value-only penalty is the gradient version's value, bit for bit, and both agree
+    /// with the penalty written out by hand.
+    #[test]
+    fn rate_value_equals_rate_part() {
+        // A schedule with every kind of step (up, down, none), deterministic.
+        let u: Vec<f64> = (0..257)
+            .map(|j| 3.0 + 2.5 * ((j as f64) * 0.37).sin() * ((j % 7) as f64 / 6.0))
+            .collect();
+        for rho in [0.0, 1e-3, 0.2, 7.5] {
+            let obj = with_penalty(rho);
+            let mut g = vec![0.0; u.len()];
+            let with_grad = obj.rate_part(&u, &mut g);
+            assert_eq!(
+                obj.rate_value(&u).to_bits(),
+                with_grad.to_bits(),
+                "rho {rho}"
+            );
+            let by_hand = rho / (u.len() - 1) as f64
+                * u.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>();
+            assert!(
+                (with_grad - by_hand).abs() <= 1e-12 * by_hand.max(1.0),
+                "rho {rho}"
+            );
+            if rho > 0.0 {
+                assert!(with_grad > 0.0);
+            }
+        }
+        // One period or none: no variation.
+        assert_eq!(with_penalty(1.0).rate_value(&[2.0]), 0.0);
+        assert_eq!(with_penalty(1.0).rate_value(&[]), 0.0);
     }
 }
