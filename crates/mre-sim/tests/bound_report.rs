@@ -119,6 +119,31 @@ fn bound_report_holds_the_bounds_numbers_and_figures() {
         );
     }
     assert!(html.contains("every start"));
+    // The convergence figure draws every start, and each start's history is kept.
+    assert_eq!(res.histories.len(), res.starts.len());
+    assert!(res.histories.iter().all(|h| !h.is_empty()));
+    let at = html.find("data-figure=\"convergence\"").unwrap();
+    let fig = &html[at..at + html[at..].find("</figure>").unwrap()];
+    for r in &res.starts {
+        assert!(
+            fig.contains(&r.start),
+            "convergence figure without start {}",
+            r.start
+        );
+    }
+    assert!(
+        fig.matches("<polyline").count() + fig.matches("<path").count() >= 2 * res.starts.len()
+    );
+    // The settings section records every solver setting.
+    for key in [
+        "coarse_blocks = [16, 4, 1]",
+        "lbfgs_memory = 30",
+        "max_iter = 25",
+        "rate_penalty = 0",
+        "pg_tol_a = ",
+    ] {
+        assert!(html.contains(key), "settings without {key}");
+    }
     assert!(!html.contains("<script") && !html.contains("src=\"http"));
 
     // floor_spectra.csv is the spectrum of the replayed schedule's run.

@@ -146,6 +146,30 @@ impl BoundSettings {
     }
 }
 
+impl BoundSettings {
+    /// Every setting as JSON (`bound.json`'s `settings`): objective (and mix weights), rate
+    /// penalty, starts, the solver's limits per start and stage (`max_iter`, `max_time_s`,
+    /// `pg_tol_a`), `coarse_blocks`, `lbfgs_memory`, `j1_scales`, `j2_sharpness`.
+    pub fn to_json(&self) -> serde_json::Value {
+        let mut v = serde_json::json!({
+            "objective": self.target.name(),
+            "rate_penalty": self.rate_penalty,
+            "starts": self.starts,
+            "max_iter": self.solver.max_iter,
+            "max_time_s": self.solver.max_time.as_secs_f64(),
+            "pg_tol_a": self.solver.pg_tol,
+            "coarse_blocks": self.coarse_blocks,
+            "lbfgs_memory": self.solver.lbfgs_memory,
+            "j1_scales": self.j1_scales,
+            "j2_sharpness": self.j2_sharpness,
+        });
+        if let Target::Mix { a, b } = self.target {
+            v["weights"] = serde_json::json!([a, b]);
+        }
+        v
+    }
+}
+
 /// A constant current and the index it gives.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ConstantBest {
@@ -205,13 +229,23 @@ pub struct BoundResult {
     pub starts: Vec<StartReport>,
     /// Index of the start kept.
     pub best_start: usize,
-    /// Convergence of the start kept (iterations numbered over its stages).
-    pub history: Vec<IterRecord>,
+    /// Convergence of every start, in the order of `starts` (iterations numbered over each
+    /// start's stages); the kept one is [`BoundResult::history`].
+    pub histories: Vec<Vec<IterRecord>>,
+    /// The settings the bound ran with.
+    pub settings: BoundSettings,
     /// Wall time of the whole bound (s).
     pub wall_time_s: f64,
 }
 
 impl BoundResult {
+    /// Convergence of the start kept.
+    pub fn history(&self) -> &[IterRecord] {
+        self.histories
+            .get(self.best_start)
+            .map_or(&[][..], Vec::as_slice)
+    }
+
     /// True J1 of the schedule (m/s²).
     pub fn j1(&self) -> f64 {
         self.summary
@@ -507,18 +541,20 @@ fn bound_sized<const N: usize>(
     };
     let outcomes: Vec<Result<StartOutcome>> = settings.starts.par_iter().map(one_start).collect();
     let mut reports = Vec::new();
-    let mut best: Option<(usize, Vec<f64>, Vec<IterRecord>, f64)> = None;
+    let mut histories = Vec::new();
+    let mut best: Option<(usize, Vec<f64>, f64)> = None;
     for outcome in outcomes {
         let (report, u, history) = outcome?;
         let f = report.objective;
         reports.push(report);
+        histories.push(history);
         // The first start with the lowest objective, in the order the starts were given.
-        if best.as_ref().is_none_or(|b| f < b.3) {
-            best = Some((reports.len() - 1, u, history, f));
+        if best.as_ref().is_none_or(|b| f < b.2) {
+            best = Some((reports.len() - 1, u, f));
         }
     }
     let mut tr = Trajectory::default();
-    let Some((best_start, commanded, history, _)) = best else {
+    let Some((best_start, commanded, _)) = best else {
         return Err(Error::config("bound.starts", "no start was run"));
     };
     plan.simulate(&commanded, &mut tr);
@@ -558,7 +594,8 @@ fn bound_sized<const N: usize>(
         best_j2: b2,
         starts: reports,
         best_start,
-        history,
+        histories,
+        settings: settings.clone(),
         wall_time_s: started.elapsed().as_secs_f64(),
     })
 }

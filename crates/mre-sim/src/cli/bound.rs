@@ -4,13 +4,13 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
 use anyhow::Context as _;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use crate::bound::{self, BoundResult, BoundSettings, SolverSettings, Target};
+use crate::bound::{self, BoundResult, BoundSettings, Target};
+use crate::cli::bound_solver::{BoundSolverArgs, ForBound};
 use crate::cli::run::ScenarioArgs;
 use crate::scenario::{write_run, Scenario};
 
@@ -29,30 +29,9 @@ pub struct BoundArgs {
     /// Weight of the mean squared period-to-period current change (objective units per A²).
     #[arg(long, default_value_t = 0.0)]
     pub rate_penalty: f64,
-    /// Starting schedules, comma-separated: `best-constant` and controller names (their
-    /// applied schedules).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "best-constant,sliding-mode,lqr-inverse,mpc-nn"
-    )]
-    pub starts: Vec<String>,
-    /// Most solver iterations per start and stage.
-    #[arg(long, default_value_t = 2000)]
-    pub max_iter: usize,
-    /// Most wall time per start and stage (s).
-    #[arg(long, default_value_t = 20.0)]
-    pub max_time: f64,
-    /// Stop when the projected-gradient norm falls to this (A).
-    #[arg(long, default_value_t = 1e-8)]
-    pub pg_tol: f64,
-    /// Coarse-to-fine levels of the first stage: control periods per block, comma-separated,
-    /// each dividing the one before, ending in 1 (`1`: the fine problem only).
-    #[arg(long, value_delimiter = ',')]
-    pub coarse_blocks: Option<Vec<usize>>,
-    /// L-BFGS memory of the solver (pairs).
-    #[arg(long)]
-    pub lbfgs_memory: Option<usize>,
+    /// The solver: starts, limits per start and stage, coarse-to-fine levels, L-BFGS memory.
+    #[command(flatten)]
+    pub solver: BoundSolverArgs<ForBound>,
     /// Output folder (default `out/bound-<objective>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -81,37 +60,11 @@ pub fn settings_of(args: &BoundArgs) -> anyhow::Result<BoundSettings> {
     if args.weights.is_some() && !matches!(target, Target::Mix { .. }) {
         anyhow::bail!("--weights applies to --objective mix only");
     }
-    if !(args.max_time.is_finite() && args.max_time > 0.0) {
-        anyhow::bail!(
-            "--max-time {}: must be a positive number of seconds",
-            args.max_time
-        );
-    }
-    if !(args.pg_tol.is_finite() && args.pg_tol > 0.0) {
-        anyhow::bail!("--pg-tol {}: must be a positive number (A)", args.pg_tol);
-    }
-    if args.lbfgs_memory == Some(0) {
-        anyhow::bail!("--lbfgs-memory 0: needs at least one pair");
-    }
-    let defaults = BoundSettings::default();
-    let s = BoundSettings {
+    args.solver.apply(BoundSettings {
         target,
         rate_penalty: args.rate_penalty,
-        solver: SolverSettings {
-            max_iter: args.max_iter,
-            max_time: Duration::from_secs_f64(args.max_time),
-            pg_tol: args.pg_tol,
-            lbfgs_memory: args.lbfgs_memory.unwrap_or(defaults.solver.lbfgs_memory),
-        },
-        starts: args.starts.clone(),
-        coarse_blocks: args
-            .coarse_blocks
-            .clone()
-            .unwrap_or_else(|| defaults.coarse_blocks.clone()),
-        ..defaults
-    };
-    s.validate()?;
-    Ok(s)
+        ..BoundSettings::default()
+    })
 }
 
 /// Runs `mre-sim bound`.
@@ -210,7 +163,8 @@ pub fn report_text(res: &BoundResult) -> String {
     s
 }
 
-/// Writes the run files, `schedule.csv`, `convergence.csv` and `bound.json` into `dir`.
+/// Writes the run files, `schedule.csv`, `convergence.csv` (every start's) and `bound.json`
+/// (with every setting) into `dir`.
 pub fn write_outputs(dir: &Path, res: &BoundResult) -> anyhow::Result<()> {
     write_run(dir, &res.summary, &res.run)?;
     let mut sched = String::from("t_s,commanded_a,applied_a\n");
@@ -219,9 +173,16 @@ pub fn write_outputs(dir: &Path, res: &BoundResult) -> anyhow::Result<()> {
     }
     let p = dir.join("schedule.csv");
     std::fs::write(&p, sched).with_context(|| format!("writing {}", p.display()))?;
-    let mut conv = String::from("iteration,objective,projected_gradient_norm\n");
-    for r in &res.history {
-        let _ = writeln!(conv, "{},{},{}", r.iteration, r.objective, r.pg_norm);
+    // Every start's convergence, one after the other (iterations numbered per start).
+    let mut conv = String::from("start,iteration,objective,projected_gradient_norm\n");
+    for (r, h) in res.starts.iter().zip(&res.histories) {
+        for e in h {
+            let _ = writeln!(
+                conv,
+                "{},{},{},{}",
+                r.start, e.iteration, e.objective, e.pg_norm
+            );
+        }
     }
     let p = dir.join("convergence.csv");
     std::fs::write(&p, conv).with_context(|| format!("writing {}", p.display()))?;
@@ -236,6 +197,7 @@ pub fn write_outputs(dir: &Path, res: &BoundResult) -> anyhow::Result<()> {
         "starts": res.starts,
         "kept_start": res.starts[res.best_start].start,
         "wall_time_s": res.wall_time_s,
+        "settings": res.settings.to_json(),
     });
     let p = dir.join("bound.json");
     std::fs::write(&p, serde_json::to_string_pretty(&json)?)

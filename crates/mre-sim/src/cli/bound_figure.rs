@@ -4,12 +4,12 @@
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::time::Duration;
 
 use anyhow::Context as _;
 
-use crate::bound::{self, BoundSettings, SolverSettings, Target};
+use crate::bound::{self, BoundSettings, Target};
 use crate::bound_figure::{check_window, write_figure, FigureRun};
+use crate::cli::bound_solver::{BoundSolverArgs, ForFigure};
 use crate::cli::run::ScenarioArgs;
 use crate::scenario::Scenario;
 
@@ -25,19 +25,9 @@ pub struct BoundFigureArgs {
     /// The clairvoyant schedules drawn, comma-separated: `j2`, `j1` (each one bound).
     #[arg(long, value_delimiter = ',', default_value = "j2,j1")]
     pub objectives: Vec<String>,
-    /// Starting schedules of each bound, comma-separated (as `bound --starts`).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "best-constant,sliding-mode"
-    )]
-    pub starts: Vec<String>,
-    /// Most solver iterations per start and stage.
-    #[arg(long, default_value_t = 2000)]
-    pub max_iter: usize,
-    /// Most wall time per start and stage (s).
-    #[arg(long, default_value_t = 20.0)]
-    pub max_time: f64,
+    /// The solver of each bound (as `bound`'s, with two starts by default).
+    #[command(flatten)]
+    pub solver: BoundSolverArgs<ForFigure>,
     /// The window of the lower panels, `t0,t1` (s).
     #[arg(long, value_delimiter = ',', default_values_t = [1.5, 6.0])]
     pub window: Vec<f64>,
@@ -50,30 +40,19 @@ pub struct BoundFigureArgs {
 }
 
 /// The bound settings of one objective of the figure.
-fn settings_of(args: &BoundFigureArgs, objective: &str) -> anyhow::Result<BoundSettings> {
+pub(crate) fn settings_of(
+    args: &BoundFigureArgs,
+    objective: &str,
+) -> anyhow::Result<BoundSettings> {
     let target = match objective {
         "j2" => Target::J2,
         "j1" => Target::J1,
         o => anyhow::bail!("--objectives: `{o}` is not one of j2, j1"),
     };
-    if !(args.max_time.is_finite() && args.max_time > 0.0) {
-        anyhow::bail!(
-            "--max-time {}: must be a positive number of seconds",
-            args.max_time
-        );
-    }
-    let s = BoundSettings {
+    args.solver.apply(BoundSettings {
         target,
-        solver: SolverSettings {
-            max_iter: args.max_iter,
-            max_time: Duration::from_secs_f64(args.max_time),
-            ..Default::default()
-        },
-        starts: args.starts.clone(),
-        ..Default::default()
-    };
-    s.validate()?;
-    Ok(s)
+        ..BoundSettings::default()
+    })
 }
 
 /// Runs `mre-sim bound-figure`.
@@ -169,9 +148,9 @@ pub fn run(args: &BoundFigureArgs) -> anyhow::Result<()> {
     let title = format!(
         "{}: the physical limit (bound budget {} start(s) × {} s per stage, ≤ {} iterations)",
         bounds[0].summary.record,
-        args.starts.len(),
-        args.max_time,
-        args.max_iter
+        args.solver.starts.len(),
+        args.solver.max_time,
+        args.solver.max_iter
     );
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;

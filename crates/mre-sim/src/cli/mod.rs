@@ -27,6 +27,7 @@ macro_rules! outln {
 pub mod batch;
 pub mod bound;
 pub mod bound_figure;
+pub mod bound_solver;
 pub mod campaign;
 pub mod compare;
 pub mod export_qps;

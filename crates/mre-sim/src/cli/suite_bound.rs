@@ -2,10 +2,10 @@
 //! the bound cache ([`crate::suite_bound`]).
 
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
-use crate::bound::{BoundSettings, SolverSettings};
+use crate::bound::BoundSettings;
 use crate::cli::batch::BatchArgs;
+use crate::cli::bound_solver::{BoundSolverArgs, ForSuite};
 use crate::config::Config;
 use crate::suite::{SuiteResult, SuiteSpec};
 use crate::suite_bound::{self, BoundSuiteSpec};
@@ -21,22 +21,11 @@ pub struct SuiteBoundArgs {
     /// reads them instead of recomputing.
     #[arg(long, requires = "bound")]
     pub bound_cache: Option<PathBuf>,
-    /// Starting schedules of every bound, comma-separated (`best-constant` and controller
-    /// names).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "best-constant,sliding-mode",
-        requires = "bound"
-    )]
-    pub bound_starts: Vec<String>,
-    /// Most wall time per start and stage of each bound (s): the budget that keeps the whole
-    /// suite bounded (J1 and mix have 3 stages).
-    #[arg(long, default_value_t = 5.0, requires = "bound")]
-    pub bound_max_time: f64,
-    /// Most solver iterations per start and stage of each bound.
-    #[arg(long, default_value_t = 2000, requires = "bound")]
-    pub bound_max_iter: usize,
+    /// The solver of every bound (`--bound-starts`, `--bound-max-time`, …: as `bound`'s
+    /// flags, with two starts and 5 s per start and stage by default: the budget that keeps
+    /// the whole suite bounded; J1 and mix have 3 stages).
+    #[command(flatten)]
+    pub solver: BoundSolverArgs<ForSuite>,
 }
 
 /// The bound settings of the flags (checked before any run), or `None` without `--bound`.
@@ -44,22 +33,7 @@ pub fn spec_of(args: &SuiteBoundArgs, out: &Path) -> anyhow::Result<Option<Bound
     if !args.bound {
         return Ok(None);
     }
-    if !(args.bound_max_time.is_finite() && args.bound_max_time > 0.0) {
-        anyhow::bail!(
-            "--bound-max-time {}: must be a positive number of seconds",
-            args.bound_max_time
-        );
-    }
-    let settings = BoundSettings {
-        solver: SolverSettings {
-            max_iter: args.bound_max_iter,
-            max_time: Duration::from_secs_f64(args.bound_max_time),
-            ..Default::default()
-        },
-        starts: args.bound_starts.clone(),
-        ..Default::default()
-    };
-    settings.validate()?;
+    let settings = args.solver.apply(BoundSettings::default())?;
     Ok(Some(BoundSuiteSpec {
         settings,
         cache_dir: args

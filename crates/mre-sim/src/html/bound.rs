@@ -119,6 +119,11 @@ fn settings_text(settings: &BoundSettings) -> String {
         settings.solver.max_time.as_secs_f64()
     );
     let _ = writeln!(s, "pg_tol_a = {:e}", settings.solver.pg_tol);
+    let _ = writeln!(
+        s,
+        "coarse_blocks = {:?}  # periods per block, levels of the first stage",
+        settings.coarse_blocks
+    );
     let _ = writeln!(s, "lbfgs_memory = {}", settings.solver.lbfgs_memory);
     if settings.target.uses_j1() {
         let _ = writeln!(
@@ -131,15 +136,35 @@ fn settings_text(settings: &BoundSettings) -> String {
     s
 }
 
-/// The convergence of the start kept: smoothed objective and projected-gradient norm against
-/// the gradient evaluation (the norm on a log axis). `None` without history.
+/// The convergence of every start: smoothed objective and projected-gradient norm against
+/// the gradient evaluation (the norm on a log axis), one line a start. `None` without
+/// history.
 pub fn convergence_figure(res: &BoundResult) -> Result<Option<Figure>> {
-    let h = &res.history;
-    let x: Vec<f64> = h.iter().map(|r| r.iteration as f64).collect();
-    let obj: Vec<f64> = h.iter().map(|r| r.objective).collect();
-    let pg: Vec<f64> = h.iter().map(|r| r.pg_norm).collect();
+    struct Line {
+        label: String,
+        x: Vec<f64>,
+        obj: Vec<f64>,
+        pg: Vec<f64>,
+    }
+    let lines: Vec<Line> = res
+        .starts
+        .iter()
+        .zip(&res.histories)
+        .enumerate()
+        .filter(|(_, (_, h))| !h.is_empty())
+        .map(|(i, (r, h))| Line {
+            label: if i == res.best_start {
+                format!("{} (kept)", r.start)
+            } else {
+                r.start.clone()
+            },
+            x: h.iter().map(|e| e.iteration as f64).collect(),
+            obj: h.iter().map(|e| e.objective).collect(),
+            pg: h.iter().map(|e| e.pg_norm).collect(),
+        })
+        .collect();
     let drawable = |v: &[f64]| v.iter().any(|y| y.is_finite() && *y > 0.0);
-    if x.is_empty() || !drawable(&obj) || !drawable(&pg) {
+    if !lines.iter().any(|l| drawable(&l.obj)) || !lines.iter().any(|l| drawable(&l.pg)) {
         return Ok(None);
     }
     let kept = &res.starts[res.best_start].start;
@@ -147,41 +172,45 @@ pub fn convergence_figure(res: &BoundResult) -> Result<Option<Figure>> {
         Target::Mix { .. } => "(–)".to_string(),
         _ => "(m/s²)".to_string(),
     };
+    let series = |y: fn(&Line) -> &[f64]| -> Vec<Series<'_>> {
+        lines
+            .iter()
+            .map(|l| Series {
+                label: &l.label,
+                x: &l.x,
+                y: y(l),
+            })
+            .collect()
+    };
     let panels = vec![
         Panel {
-            title: format!("start {kept}: smoothed objective"),
+            title: "every start: smoothed objective".into(),
             x_label: "gradient evaluation".into(),
             y_label: format!("objective {unit}"),
-            series: vec![Series {
-                label: "objective",
-                x: &x,
-                y: &obj,
-            }],
+            series: series(|l| &l.obj),
             log_x: false,
             log_y: false,
         },
         Panel {
-            title: format!("start {kept}: projected-gradient norm ‖P(u − ∇J) − u‖∞"),
+            title: "every start: projected-gradient norm ‖P(u − ∇J) − u‖∞".into(),
             x_label: "gradient evaluation".into(),
             y_label: "projected gradient (A)".into(),
-            series: vec![Series {
-                label: "projected gradient",
-                x: &x,
-                y: &pg,
-            }],
+            series: series(|l| &l.pg),
             log_x: false,
             log_y: true,
         },
     ];
+    let evaluations: usize = res.histories.iter().map(Vec::len).sum();
     Ok(Some(Figure::from_panels(
         "convergence",
         &format!(
-            "Convergence of clairvoyant-{} (start kept: {kept}, {} gradient evaluations)",
+            "Convergence of clairvoyant-{}: {} start(s), {evaluations} gradient evaluations in \
+             all (start kept: {kept})",
             res.target.name(),
-            h.len()
+            lines.len(),
         ),
         "The objective as minimised (smoothed; J1 stages numbered on) and the projected-gradient \
-         norm at each gradient evaluation (convergence.csv).",
+         norm at each gradient evaluation of every start (convergence.csv, one `start` a block).",
         &panels,
         2,
     )?))
@@ -481,7 +510,8 @@ pub fn bound_report(
         vec![Block::List(vec![
             "summary.json, timeseries.csv: the schedule replayed by the closed loop".into(),
             "schedule.csv: commanded and applied current per period (A)".into(),
-            "convergence.csv: objective and projected-gradient norm per evaluation".into(),
+            "convergence.csv: objective and projected-gradient norm per evaluation, every start"
+                .into(),
             format!("{INDICES_CSV}, {STARTS_CSV}, bound.json: the tables above"),
             "floor_spectra.csv: the schedule's floor response spectra (5 % damping)".into(),
         ])],
