@@ -216,6 +216,29 @@ fn every_cli_case_of_the_catalogue() {
     );
 }
 
+/// Every key of `[controllers.nmpc]` has a catalogue case that sets it in a configuration
+/// file (a key added to `NmpcSettings` without one fails here).
+#[test]
+fn every_nmpc_key_has_a_catalogue_case() {
+    let text = std::fs::read_to_string(catalogue_path()).unwrap();
+    let cases = parse_cases(&text);
+    let settings = serde_json::to_value(mre_control::nmpc::NmpcSettings::default()).unwrap();
+    let keys: Vec<&String> = settings.as_object().unwrap().keys().collect();
+    assert!(keys.len() >= 20, "{keys:?}");
+    let missing: Vec<&&String> = keys
+        .iter()
+        .filter(|k| {
+            let set = format!("[controllers.nmpc]\n{k} =");
+            !cases.iter().any(|c| {
+                c.files
+                    .iter()
+                    .any(|(_, f)| String::from_utf8_lossy(f).contains(&set))
+            })
+        })
+        .collect();
+    assert!(missing.is_empty(), "nmpc keys without a case: {missing:?}");
+}
+
 #[test]
 fn the_case_parser_reads_escapes_and_columns() {
     let cases = parse_cases(
