@@ -59,7 +59,8 @@ fn run_with(settings: MpcSettings, seconds: f64, iso: Isolator<f64>) -> (Tally, 
         if band == BandMode::None || !settings.relax_rate_to_band {
             assert!(st.u.abs() <= u_max + tol, "step {}: |u| {}", st.k, st.u);
         }
-        if !(st.m.state.x[0].abs() <= 5e-3) {
+        // A NaN deflection counts as beyond the envelope.
+        if st.m.state.x[0].abs() > 5e-3 || st.m.state.x[0].is_nan() {
             t.first_outside.get_or_insert(st.k);
         }
         if !st.diag.status.is_ok() {
