@@ -122,6 +122,10 @@ fn bound_report_holds_the_bounds_numbers_and_figures() {
     // The convergence figure draws every start, and each start's history is kept.
     assert_eq!(res.histories.len(), res.starts.len());
     assert!(res.histories.iter().all(|h| !h.is_empty()));
+    // Evaluations are numbered on over a start's levels and stages, never backwards.
+    for h in &res.histories {
+        assert!(h.windows(2).all(|w| w[1].iteration > w[0].iteration));
+    }
     let at = html.find("data-figure=\"convergence\"").unwrap();
     let fig = &html[at..at + html[at..].find("</figure>").unwrap()];
     for r in &res.starts {

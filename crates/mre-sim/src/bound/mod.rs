@@ -486,7 +486,9 @@ fn bound_sized<const N: usize>(
             blocks.iter().map(move |&b| (i, obj, b))
         });
         for (stage, obj, block) in runs {
-            let offset = iters;
+            // The history numbers gradient evaluations (more than iterations): go on from
+            // the last one recorded, so a start's numbering rises over its levels and stages.
+            let offset = history.len();
             let solver = if stage == 0 {
                 level_solver
             } else {
