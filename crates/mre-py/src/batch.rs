@@ -110,7 +110,8 @@ fn job(py: Python<'_>, k: usize, d: &Bound<'_, PyDict>) -> PyResult<Job> {
 }
 
 /// The settings of a job's `"bound"` dict: the keyword arguments of `mre.bound` (`objective`,
-/// `weights`, `rate_penalty`, `max_time_s`, `max_iter`, `starts`); another key is refused.
+/// `weights`, `rate_penalty`, `max_time_s`, `max_iter`, `starts`, `coarse_blocks`,
+/// `lbfgs_memory`); another key is refused.
 fn bound_job(
     py: Python<'_>,
     k: usize,
@@ -120,13 +121,15 @@ fn bound_job(
     let d = b
         .cast::<PyDict>()
         .map_err(|_| crate::args::type_error(&prefix, "a dict of bound settings", b))?;
-    const KEYS: [&str; 6] = [
+    const KEYS: [&str; 8] = [
         "objective",
         "weights",
         "rate_penalty",
         "max_time_s",
         "max_iter",
         "starts",
+        "coarse_blocks",
+        "lbfgs_memory",
     ];
     for key in d.keys() {
         let key: String = arg(&format!("{prefix} key"), &key)?;
@@ -141,6 +144,7 @@ fn bound_job(
     let (objective, weights, rate_penalty) =
         (get("objective")?, get("weights")?, get("rate_penalty")?);
     let (max_time_s, max_iter, starts) = (get("max_time_s")?, get("max_iter")?, get("starts")?);
+    let (coarse_blocks, lbfgs_memory) = (get("coarse_blocks")?, get("lbfgs_memory")?);
     settings_from_args(
         py,
         &BoundArgs {
@@ -150,6 +154,8 @@ fn bound_job(
             max_time_s: max_time_s.as_ref(),
             max_iter: max_iter.as_ref(),
             starts: starts.as_ref(),
+            coarse_blocks: coarse_blocks.as_ref(),
+            lbfgs_memory: lbfgs_memory.as_ref(),
         },
         &prefix,
     )

@@ -11,7 +11,7 @@ use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::args::{opt, or, type_error};
+use crate::args::{arg, opt, or, type_error};
 use crate::errors::{value_error, IntoPy};
 use crate::interrupt;
 use crate::simulate::{result_dict, scenario_from_args};
@@ -27,6 +27,26 @@ fn starts_arg(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Vec<String
     }
     obj.extract::<Vec<String>>()
         .map_err(|_| type_error(name, expected, obj))
+}
+
+/// The coarse-to-fine levels argument: `None` (the default 16, 4, 1) or a sequence of
+/// integers (periods per block); each item's error names it (`coarse_blocks[1]`).
+fn coarse_blocks_arg(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<Vec<usize>>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    let expected = "a sequence of integers (control periods per block, e.g. [16, 4, 1])";
+    if obj.is_instance_of::<PyString>() || obj.is_instance_of::<pyo3::types::PyBytes>() {
+        return Err(type_error(name, expected, obj));
+    }
+    let items = obj
+        .try_iter()
+        .map_err(|_| type_error(name, expected, obj))?;
+    let mut out = Vec::new();
+    for (i, item) in items.enumerate() {
+        out.push(arg::<usize>(&format!("{name}[{i}]"), &item?)?);
+    }
+    Ok(Some(out))
 }
 
 /// The objective of a name and optional weights (`mix` only).
@@ -72,6 +92,10 @@ pub struct BoundArgs<'a, 'py> {
     pub max_iter: Option<&'a Bound<'py, PyAny>>,
     /// Start names (default the best constant only).
     pub starts: Option<&'a Bound<'py, PyAny>>,
+    /// Coarse-to-fine levels of the first stage (periods per block; default 16, 4, 1).
+    pub coarse_blocks: Option<&'a Bound<'py, PyAny>>,
+    /// L-BFGS memory of the solver (pairs; default 30).
+    pub lbfgs_memory: Option<&'a Bound<'py, PyAny>>,
 }
 
 /// The bound settings of the arguments, checked; errors name the argument, prefixed with
@@ -94,7 +118,16 @@ pub fn settings_from_args(
     let max_time_s: f64 = or(&name("max_time_s"), a.max_time_s, 5.0)?;
     let max_iter: usize = or(&name("max_iter"), a.max_iter, 200)?;
     let starts = starts_arg(a.starts, &name("starts"))?;
+    let coarse_blocks = coarse_blocks_arg(a.coarse_blocks, &name("coarse_blocks"))?;
+    let lbfgs_memory: Option<usize> = opt(&name("lbfgs_memory"), a.lbfgs_memory)?;
     let target = target_of(&objective, weights)?;
+    if lbfgs_memory == Some(0) {
+        return Err(value_error(format!(
+            "bound: {} must be at least 1 (pairs), got 0",
+            name("lbfgs_memory")
+        )));
+    }
+    let defaults = BoundSettings::default();
     if !(max_time_s.is_finite() && max_time_s > 0.0) {
         return Err(value_error(format!(
             "bound: {} must be a positive number of seconds, got {max_time_s}",
@@ -107,10 +140,12 @@ pub fn settings_from_args(
         solver: SolverSettings {
             max_iter,
             max_time: Duration::from_secs_f64(max_time_s),
-            ..Default::default()
+            lbfgs_memory: lbfgs_memory.unwrap_or(defaults.solver.lbfgs_memory),
+            ..defaults.solver
         },
         starts,
-        ..Default::default()
+        coarse_blocks: coarse_blocks.unwrap_or_else(|| defaults.coarse_blocks.clone()),
+        ..defaults
     };
     bs.validate().py_err(py)?;
     Ok(bs)
@@ -131,9 +166,12 @@ pub fn start_controllers(bs: &BoundSettings) -> Vec<&str> {
 /// `commanded` and `applied` (A, one per period), `ts` (s), `objective`, `best_j1` and
 /// `best_j2` (the constant currents best for each index: `current_a`, `j1`, `j2`), `starts`
 /// (JSON text: what each start reached), `best_start` and `bound_wall_time_s` (s).
-/// `max_time_s` and `max_iter` bound each start and stage of the solver.
+/// `max_time_s` and `max_iter` bound each start and stage of the solver; `coarse_blocks` and
+/// `lbfgs_memory` set its coarse-to-fine levels and L-BFGS memory. Also `settings_json` (JSON
+/// text: every setting the bound ran with) and `convergence` (one dict a start, in order:
+/// `start`, and `iteration`, `objective`, `pg_norm` arrays).
 #[pyfunction]
-#[pyo3(name = "_bound", signature = (record = None, objective = None, scale = None, duration = None, config = None, settings = None, weights = None, rate_penalty = None, max_time_s = None, max_iter = None, starts = None))]
+#[pyo3(name = "_bound", signature = (record = None, objective = None, scale = None, duration = None, config = None, settings = None, weights = None, rate_penalty = None, max_time_s = None, max_iter = None, starts = None, coarse_blocks = None, lbfgs_memory = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn bound_raw<'py>(
     py: Python<'py>,
@@ -148,6 +186,8 @@ pub fn bound_raw<'py>(
     max_time_s: Option<&Bound<'py, PyAny>>,
     max_iter: Option<&Bound<'py, PyAny>>,
     starts: Option<&Bound<'py, PyAny>>,
+    coarse_blocks: Option<&Bound<'py, PyAny>>,
+    lbfgs_memory: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let bs = settings_from_args(
         py,
@@ -158,6 +198,8 @@ pub fn bound_raw<'py>(
             max_time_s,
             max_iter,
             starts,
+            coarse_blocks,
+            lbfgs_memory,
         },
         "",
     )?;
@@ -191,5 +233,17 @@ pub fn bound_raw<'py>(
     d.set_item("starts_json", json)?;
     d.set_item("best_start", res.starts[res.best_start].start.clone())?;
     d.set_item("bound_wall_time_s", res.wall_time_s)?;
+    d.set_item("settings_json", res.settings.to_json().to_string())?;
+    let conv = pyo3::types::PyList::empty(py);
+    for (r, h) in res.starts.iter().zip(&res.histories) {
+        let c = PyDict::new(py);
+        c.set_item("start", r.start.clone())?;
+        let col = |f: fn(&bound::IterRecord) -> f64| -> Vec<f64> { h.iter().map(f).collect() };
+        c.set_item("iteration", col(|e| e.iteration as f64).into_pyarray(py))?;
+        c.set_item("objective", col(|e| e.objective).into_pyarray(py))?;
+        c.set_item("pg_norm", col(|e| e.pg_norm).into_pyarray(py))?;
+        conv.append(c)?;
+    }
+    d.set_item("convergence", conv)?;
     Ok(d)
 }

@@ -138,3 +138,80 @@ def test_a_bound_result_pickles_with_its_schedule(j2_bound):
     assert np.array_equal(back.schedule.applied, j2_bound.schedule.applied)
     assert back.schedule.best_constant == j2_bound.schedule.best_constant
     assert back.summary == j2_bound.summary
+
+
+# ---- the solver's settings reach it, every start's convergence, the notebook view (h30f)
+
+FEW = dict(max_iter=4, max_time_s=600.0, duration=1.0)
+
+
+def _evaluations(result):
+    return result.schedule.starts[0]["simulations"]
+
+
+def test_coarse_blocks_reach_the_solver_and_are_recorded():
+    fine = mre.bound("elcentro", coarse_blocks=[1], **FEW)
+    coarse = mre.bound("elcentro", coarse_blocks=(4, 1), **FEW)
+    default = mre.bound("elcentro", **FEW)
+    assert fine.schedule.settings["coarse_blocks"] == [1]
+    assert coarse.schedule.settings["coarse_blocks"] == [4, 1]
+    assert default.schedule.settings["coarse_blocks"] == [16, 4, 1]
+    # An iteration limit per level: each level adds its evaluations.
+    assert _evaluations(fine) < _evaluations(coarse) < _evaluations(default)
+    # Every setting is recorded, as in the CLI's bound.json.
+    s = fine.schedule.settings
+    assert s["max_iter"] == 4 and s["max_time_s"] == 600.0 and s["starts"] == ["best-constant"]
+    for key in ("rate_penalty", "pg_tol_a", "lbfgs_memory", "j1_scales", "j2_sharpness"):
+        assert key in s, key
+
+
+def test_lbfgs_memory_reaches_the_solver_and_is_recorded():
+    a = mre.bound("elcentro", coarse_blocks=[1], **FEW)
+    b = mre.bound("elcentro", coarse_blocks=[1], lbfgs_memory=1, **FEW)
+    assert a.schedule.settings["lbfgs_memory"] == 30
+    assert b.schedule.settings["lbfgs_memory"] == 1
+    # Other directions after the second iteration: another schedule.
+    assert not np.array_equal(a.schedule.commanded, b.schedule.commanded)
+
+
+def test_sweep_bound_jobs_take_the_solver_settings():
+    df = mre.sweep(records=["elcentro"], duration=1.0, variants={
+        "fine": {"bound": {"coarse_blocks": [1], "max_iter": 4, "max_time_s": 600.0}},
+        "mem1": {"bound": {"coarse_blocks": [1], "lbfgs_memory": 1, "max_iter": 4,
+                           "max_time_s": 600.0}},
+    })
+    assert list(df["configuration"]) == ["fine", "mem1"]
+    j2 = next(c for c in df.columns if str(c).startswith("J2_"))
+    got = dict(zip(df["configuration"], df[j2]))
+    for label, kw in (("fine", {}), ("mem1", {"lbfgs_memory": 1})):
+        alone = mre.bound("elcentro", coarse_blocks=[1], **kw, **FEW)
+        assert got[label] == _j2(alone), label
+    # The two settings give two schedules, so the table's J2 tells them apart.
+    assert got["fine"] != got["mem1"]
+
+
+def test_every_start_keeps_its_convergence():
+    r = mre.bound("elcentro", starts=["best-constant", "sliding-mode"], **FEW)
+    conv = r.schedule.convergence
+    assert [c["start"] for c in conv] == ["best-constant", "sliding-mode"]
+    for c, st in zip(conv, r.schedule.starts):
+        assert len(c["iteration"]) == len(c["objective"]) == len(c["pg_norm"]) > 0
+        assert np.all(np.diff(c["iteration"]) > 0)
+        # The history holds the gradient evaluations: never more than the evaluations.
+        assert len(c["iteration"]) <= st["simulations"]
+
+
+def test_the_schedule_has_a_notebook_view(j2_bound):
+    from test_notebook_views import parse
+
+    s = j2_bound.schedule
+    text = repr(s)
+    assert len(text.splitlines()) == 1 and len(text) < 300, text
+    assert "clairvoyant-j2" in text and repr(s.best_start) in text
+    page = parse(s._repr_html_())
+    # The starts' table, and two figures: the schedule and every start's convergence.
+    assert page.svgs == 2
+    assert f"{s.best_start} (kept)" in page.cells
+    kept = s.starts[0]
+    assert f"{s.ratio('j2', kept['j2']):.3g}" in page.cells
+    assert page.marks >= 2 + 2

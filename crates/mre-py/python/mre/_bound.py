@@ -38,6 +38,16 @@ class Schedule:
             ``wall_time_s``), in order.
         best_start: the name of the start kept.
         wall_time_s: wall time of the whole bound (s).
+        settings: every setting the bound ran with (``objective``, ``rate_penalty``,
+            ``starts``, ``max_iter``, ``max_time_s``, ``pg_tol_a``, ``coarse_blocks``,
+            ``lbfgs_memory``, ``j1_scales``, ``j2_sharpness``, and ``weights`` for a mix), as
+            the CLI's ``bound.json`` records them.
+        convergence: every start's solver history, in the order of ``starts``: dicts with
+            ``start`` and the arrays ``iteration`` (gradient evaluation, numbered over the
+            start's stages), ``objective`` (smoothed, as minimised) and ``pg_norm`` (A).
+
+    In a notebook it shows as a table of the starts, the schedule (commanded and applied) and
+    every start's convergence (``_repr_html_``).
     """
 
     t: np.ndarray
@@ -49,6 +59,47 @@ class Schedule:
     starts: List[Dict[str, Any]] = field(default_factory=list)
     best_start: str = ""
     wall_time_s: float = float("nan")
+    settings: Dict[str, Any] = field(default_factory=dict)
+    convergence: List[Dict[str, Any]] = field(default_factory=list)
+
+    def __repr__(self) -> str:
+        kept = next((r for r in self.starts if r.get("start") == self.best_start), None)
+        reached = ""
+        if kept is not None:
+            reached = (f", J1 {self.ratio('j1', kept['j1']):.3f}× / J2 "
+                       f"{self.ratio('j2', kept['j2']):.3f}× the best constants")
+        return (f"Schedule(clairvoyant-{self.objective}, {len(self.commanded)} periods of "
+                f"{self.ts:g} s, {len(self.starts)} start(s), kept {self.best_start!r}"
+                f"{reached}, {self.wall_time_s:.1f} s)")
+
+    def _repr_html_(self) -> str:
+        from ._views import _num, html_table, page, svg_lines
+
+        header = ["start", "objective: start", "reached", "J1 (m/s²)", "J1 × J1-best",
+                  "J2 (m/s²)", "J2 × J2-best", "evaluations", "stop", "pg (A)", "time (s)"]
+        rows = []
+        for r in self.starts:
+            name = str(r.get("start"))
+            rows.append([f"{name} (kept)" if name == self.best_start else name, _num(r.get("objective_start")), _num(r.get("objective")),
+                         _num(r.get("j1")), _num(self.ratio("j1", r["j1"]), 3),
+                         _num(r.get("j2")), _num(self.ratio("j2", r["j2"]), 3),
+                         str(r.get("simulations")), str(r.get("stop")), _num(r.get("pg_norm"), 2),
+                         _num(r.get("wall_time_s"), 3)])
+        refs = ", ".join(f"{k.upper()}-best {_num(v.get('current_a'), 3)} A "
+                         f"({k.upper()} {_num(v.get(k))} m/s²)"
+                         for k, v in sorted(self.best_constant.items()))
+        table = html_table(f"clairvoyant-{self.objective}: every start (kept: {self.best_start};"
+                           f" {refs})", header, rows)
+        sched = svg_lines(f"clairvoyant-{self.objective}: current schedule",
+                          [("commanded", self.t, self.commanded),
+                           ("applied", self.t, self.applied)], "t (s)", "current (A)")
+        parts = [table, sched]
+        conv = [(c["start"], c["iteration"], c["objective"]) for c in self.convergence
+                if len(c["iteration"]) > 0]
+        if conv:
+            parts.append(svg_lines("every start: smoothed objective", conv,
+                                   "gradient evaluation", "objective"))
+        return page(*parts)
 
     def ratio(self, index: str, value: float) -> float:
         """``value`` over the constant best for ``index`` (``"j1"`` or ``"j2"``)."""
@@ -69,6 +120,8 @@ def bound(
     max_time_s: float = 5.0,
     max_iter: int = 200,
     starts: Optional[Sequence[str]] = None,
+    coarse_blocks: Optional[Sequence[int]] = None,
+    lbfgs_memory: Optional[int] = None,
     structure: Optional[Structure] = None,
     isolator: Optional[Isolator] = None,
     **settings: Any,
@@ -90,6 +143,10 @@ def bound(
         max_iter: most solver iterations per start and stage.
         starts: starting schedules: ``"best-constant"`` (the default, alone) and/or
             controller names (their applied schedules).
+        coarse_blocks: the coarse-to-fine levels of the first stage: control periods per
+            block, each dividing the one before, ending in 1 (default ``[16, 4, 1]``;
+            ``[1]``: the fine problem only), as ``mre-sim bound --coarse-blocks``.
+        lbfgs_memory: the solver's L-BFGS memory (pairs, default 30).
         **settings: ``dt``, ``ts``, ``stop_stroke_m`` for the simulator, or settings of the
             controllers named in ``starts``.
 
@@ -117,6 +174,8 @@ def bound(
         max_time_s,
         max_iter,
         starts,
+        coarse_blocks,
+        lbfgs_memory,
     )
     summary = json.loads(raw.pop("summary_json"))
     schedule = Schedule(
@@ -129,6 +188,8 @@ def bound(
         starts=json.loads(raw.pop("starts_json")),
         best_start=str(raw.pop("best_start")),
         wall_time_s=float(raw.pop("bound_wall_time_s")),
+        settings=json.loads(raw.pop("settings_json")),
+        convergence=list(raw.pop("convergence")),
     )
     result = SimulationResult(summary=summary, schedule=schedule, **raw)
     _warn_if_diverged(result, summary)

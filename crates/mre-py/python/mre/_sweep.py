@@ -75,7 +75,8 @@ def _bound_variants(variants: Mapping[str, Any]):
             if not isinstance(b, Mapping):
                 raise TypeError(
                     f"sweep: variant {label!r}: \"bound\" must be a dict of mre.bound settings "
-                    f"(objective, weights, rate_penalty, max_time_s, max_iter, starts), got {b!r}"
+                    f"(objective, weights, rate_penalty, max_time_s, max_iter, starts, coarse_blocks, "
+                    f"lbfgs_memory), got {b!r}"
                 )
             own = {k: v for k, v in spec.items() if k != "bound"}
             bounds.append((pos, label, dict(b), own or None))
@@ -208,7 +209,8 @@ def sweep(
             ``controllers``. A variant ``{"bound": {...}}`` is the clairvoyant schedule of
             each record and level (:func:`mre.bound`, the physical limit), with
             :func:`mre.bound`'s settings in the dict (``objective``, ``weights``,
-            ``rate_penalty``, ``max_time_s``, ``max_iter``, ``starts``), e.g.
+            ``rate_penalty``, ``max_time_s``, ``max_iter``, ``starts``, ``coarse_blocks``,
+            ``lbfgs_memory``), e.g.
             ``{"limit-j2": {"bound": {"objective": "j2", "max_iter": 50}}}``; its
             ``controller`` column reads ``clairvoyant-<objective>``. A bound stopped by
             ``max_time_s`` depends on the machine's speed; one stopped by ``max_iter`` does
