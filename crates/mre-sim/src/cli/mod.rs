@@ -28,6 +28,8 @@ pub mod batch;
 pub mod bound;
 pub mod bound_figure;
 pub mod bound_solver;
+#[cfg(test)]
+mod bound_solver_tests;
 pub mod campaign;
 pub mod compare;
 pub mod export_qps;
