@@ -5,19 +5,23 @@ mod alloc_support;
 mod mpc_support;
 
 use mpc_support::*;
-use mre_control::nmpc::{Nmpc, NmpcSettings};
+use mre_control::nmpc::{Nmpc, NmpcPreview, NmpcSettings};
 use mre_control::{Controller, Measurement};
 use mre_model::{Actuation, Plant, State};
 
 #[test]
 fn nmpc_step_allocates_nothing() {
     // The defaults, and every option of the objective and the prediction on (the peak
-    // surrogate, the substep accelerations, a second Gauss–Newton iteration, the coil lag).
+    // surrogate, the substep accelerations, a second Gauss–Newton iteration, the coil lag,
+    // the decaying preview, the terminal cost and the hardening term).
     let all_on = NmpcSettings {
         weight_peak: 20.0,
         accel_every_substep: true,
         sqp_iterations: 2,
         coil_tau_s: 0.02,
+        preview: NmpcPreview::Decay,
+        weight_terminal: 1.0,
+        weight_hardening: 1.0,
         ..NmpcSettings::default()
     };
     for s in [NmpcSettings::default(), all_on] {

@@ -23,12 +23,13 @@ use mre_model::{c, IsolatedPlant, Real, State};
 use nalgebra::SMatrix;
 
 use super::cost::AccelCost;
+use super::hardening::add_hardening;
 use super::model::{linearise_with, CoilLag, LinearPart, Linearisation};
+use super::preview::PreviewModel;
 use super::settings::NmpcSettings;
+use super::terminal::TerminalCost;
 use crate::controller::{Command, Controller, Diagnostics, Fallback, Measurement, SolveStatus};
-use crate::mpc::{
-    iteration_cap, FixedOptions, FixedQp, MpcError, Preview, QpSolution, QpStep, WarmStart,
-};
+use crate::mpc::{iteration_cap, FixedOptions, FixedQp, MpcError, QpSolution, QpStep, WarmStart};
 
 /// Registry name of the nonlinear MPC.
 pub const NMPC: &str = "nmpc";
@@ -50,6 +51,10 @@ struct Weights<T> {
     /// normalised by `accel_ref` in [`AccelCost`]), divided by the substeps when every substep
     /// is costed.
     acc_point: T,
+    /// `weight_terminal` (P is already normalised by `accel_ref`).
+    terminal: T,
+    /// `weight_hardening / hardening_ref²`.
+    hardening: T,
 }
 
 /// The current-input nonlinear MPC (DESIGN §13) for `F` floors over a horizon of `N` periods.
@@ -61,7 +66,9 @@ pub struct Nmpc<T, const F: usize, const N: usize> {
     w: Weights<T>,
     ts: T,
     substeps: usize,
-    preview: Preview,
+    preview: PreviewModel<T>,
+    /// The terminal cost (`None` when `weight_terminal` is 0).
+    terminal: Option<TerminalCost<T, F>>,
     i_max: T,
     qp: FixedQp<T, N>,
     /// The current plan (A) and whether it is one.
@@ -123,6 +130,28 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             } else {
                 s.weight_accel
             }),
+            terminal: c(s.weight_terminal),
+            hardening: c(s.weight_hardening / sq(s.hardening_ref_n)),
+        };
+        let i_max = plant.isolator.limits().i_max;
+        if s.terminal_current_a > nalgebra::try_convert::<T, f64>(i_max).unwrap_or(f64::NAN) {
+            return Err(MpcError::OutOfRange {
+                what: "nmpc terminal_current_a (A, 0 to the isolator's i_max)",
+                value: s.terminal_current_a,
+            });
+        }
+        let lin_part = LinearPart::of(&plant);
+        let terminal = if s.weight_terminal > 0.0 {
+            Some(TerminalCost::lyapunov(
+                &plant,
+                &lin_part,
+                s.terminal_current_a,
+                s.ts,
+                s.substeps,
+                s.accel_ref,
+            )?)
+        } else {
+            None
         };
         let coil_beta = if s.coil_tau_s > 0.0 {
             1.0 - nalgebra::ComplexField::exp(-(s.ts / s.substeps as f64) / s.coil_tau_s)
@@ -139,13 +168,14 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         };
         let qp = FixedQp::new(&SMatrix::<T, N, N>::identity(), opts)?;
         Ok(Self {
-            lin_part: LinearPart::of(&plant),
-            i_max: plant.isolator.limits().i_max,
+            lin_part,
+            i_max,
+            terminal,
             plant,
             w,
             ts: c(s.ts),
             substeps: s.substeps,
-            preview: s.preview,
+            preview: PreviewModel::new(s.preview, s.preview_tau_s, s.ts, s.substeps),
             qp,
             plan: [T::zero(); N],
             have_plan: false,
@@ -178,12 +208,9 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         &self.lin
     }
 
-    /// The ground acceleration the prediction assumes from a measured one.
-    fn preview_ag(&self, ag: T) -> T {
-        match self.preview {
-            Preview::Hold => ag,
-            Preview::Zero => T::zero(),
-        }
+    /// The terminal cost's P, when `weight_terminal > 0`.
+    pub fn terminal_cost(&self) -> Option<&TerminalCost<T, F>> {
+        self.terminal.as_ref()
     }
 
     /// The plan the next step linearises about: the previous one shifted by a period.
@@ -222,7 +249,7 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         base: &[T; N],
         lin: &mut Linearisation<T, F, N>,
     ) -> AccelCost<T, N> {
-        let g = self.preview_ag(ag);
+        let preview = self.preview;
         let mut cost = AccelCost::new(self.accel_ref, self.peak_power, self.w.peak > T::zero());
         let mut sink = |j: usize, _s: usize, a: &[T; F], d: &[[T; N]; F]| cost.add(j, a, d);
         linearise_with(
@@ -232,7 +259,7 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             base,
             self.ts,
             self.substeps,
-            |_, _| [g; 3],
+            |j, s| preview.triple(ag, j, s),
             true,
             self.coil_lag(),
             if self.accel_every_substep {
@@ -263,6 +290,18 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         let mut step = QpStep::new(self.i_max, w.du_max);
         // Floor accelerations (least squares and the peak surrogate), rows ∂a/∂u.
         cost.add_to(w.acc_point, w.peak, &mut h, &mut step.g);
+        // The terminal cost at the horizon's end and the hardening term (options).
+        if let Some(t) = &self.terminal {
+            t.add_to(w.terminal, lin, &mut h, &mut step.g);
+        }
+        add_hardening(
+            self.plant.isolator.params(),
+            w.hardening,
+            lin,
+            base,
+            &mut h,
+            &mut step.g,
+        );
         for j in 0..N {
             // Stroke beyond the soft bound (Gauss–Newton on the active side at the base).
             let x = lin.x1_end[j];

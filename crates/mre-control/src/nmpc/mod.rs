@@ -11,6 +11,10 @@
 //!   coil lag as a state where it is modelled);
 //! - [`cost`]: the floor-acceleration terms of the objective (least squares and the smooth
 //!   peak surrogate), accumulated over the costed points;
+//! - [`preview`]: the ground acceleration the prediction assumes (hold, zero, decay);
+//! - [`terminal`]: the terminal cost (the acceleration term's value function past the
+//!   horizon for the plant linearised at a nominal current);
+//! - [`hardening`]: the stroke-aware term (the cubic hardening force along the horizon);
 //! - [`controller`]: the [`Nmpc`] law (RTI, fallbacks) and the host reference that iterates the
 //!   same NLP to convergence ([`controller::converged_plan`], `std`).
 
@@ -19,10 +23,15 @@
 
 pub mod controller;
 pub mod cost;
+pub mod hardening;
 pub mod model;
+pub mod preview;
 pub mod settings;
+pub mod terminal;
 
 pub use controller::{Nmpc, RtiQp, NMPC};
 pub use cost::AccelCost;
 pub use model::{linearise, linearise_with, CoilLag, LinearPart, Linearisation};
+pub use preview::NmpcPreview;
 pub use settings::{NmpcSettings, MAX_SUBSTEPS, NMPC_HORIZON};
+pub use terminal::TerminalCost;

@@ -108,6 +108,11 @@ pub struct Linearisation<T, const F: usize, const N: usize> {
     pub x1_end: [T; N],
     /// `∂x1_end[j] / ∂u_k` (m/A), zero for `k > j`.
     pub d_x1_end: [[T; N]; N],
+    /// `∂x_r(t_N) / ∂u_k` (m/A): the relative displacements at the horizon's end (for the
+    /// terminal cost).
+    pub d_x_end: [SVector<T, F>; N],
+    /// `∂ẋ_r(t_N) / ∂u_k` (m/s per A): the relative velocities at the horizon's end.
+    pub d_v_end: [SVector<T, F>; N],
 }
 
 impl<T: Real, const F: usize, const N: usize> Default for Linearisation<T, F, N> {
@@ -119,6 +124,8 @@ impl<T: Real, const F: usize, const N: usize> Default for Linearisation<T, F, N>
             x1_start: [T::zero(); N],
             x1_end: [T::zero(); N],
             d_x1_end: [[T::zero(); N]; N],
+            d_x_end: [SVector::zeros(); N],
+            d_v_end: [SVector::zeros(); N],
         }
     }
 }
@@ -135,6 +142,11 @@ impl<T: Real, const F: usize, const N: usize> Linearisation<T, F, N> {
                 .flatten()
                 .all(|v| v.is_finite())
             && self.d_x1_end.iter().flatten().all(|v| v.is_finite())
+            && self
+                .d_x_end
+                .iter()
+                .chain(&self.d_v_end)
+                .all(|v| v.iter().all(|e| e.is_finite()))
     }
 }
 
@@ -324,6 +336,12 @@ pub fn linearise_with<T: Real, const F: usize, const N: usize>(
                     out.d_accel[j][f][k] = dacc[f];
                 }
             }
+        }
+    }
+    if with_derivatives {
+        for (k, col) in sens.iter().enumerate() {
+            out.d_x_end[k] = col.0;
+            out.d_v_end[k] = col.1;
         }
     }
 }

@@ -4,7 +4,8 @@
 //! multiplied by the square root of its weight, so a unit weight means "this quantity at its
 //! reference scale costs 1 per horizon point".
 
-use crate::mpc::{MpcError, Preview};
+use super::preview::NmpcPreview;
+use crate::mpc::MpcError;
 
 /// Horizon of the registered `nmpc` (steps of Ts): 20 steps = 100 ms, the MPC's default
 /// horizon (DESIGN §5.1), about a third of the 0-A isolated mode (3.6 Hz).
@@ -45,8 +46,11 @@ pub struct NmpcSettings {
     pub weight_stroke: f64,
     /// Largest current change per control period (A). Default 6 A (no limit: the coil's range).
     pub du_max_a: f64,
-    /// Ground acceleration over the horizon: `hold` the last measured value (default) or `zero`.
-    pub preview: Preview,
+    /// Ground acceleration over the horizon: `hold` the last measured value (default), `zero`,
+    /// or `decay` (the last value decaying with `preview_tau_s`), see [`crate::nmpc::preview`].
+    pub preview: NmpcPreview,
+    /// Time constant (s) of the `decay` preview. Default 0.1 s.
+    pub preview_tau_s: f64,
     /// Cap on the QP's active-set changes; 0: the solver's default `3·(2N − 1)`.
     pub max_iter: u32,
     /// Weight of the smooth peak (L∞) surrogate: `weight_peak · ‖a/accel_ref‖_p²` over every
@@ -75,6 +79,17 @@ pub struct NmpcSettings {
     /// When `coil_tau_s` is 0, take the run's `[coil] tau_s` (the simulation sets it).
     /// Default true.
     pub coil_lag_from_run: bool,
+    /// Weight of the terminal cost: the acceleration term continued past the horizon for the
+    /// plant linearised at `terminal_current_a`, `½·w·z_Nᵀ P z_N` ([`crate::nmpc::terminal`]).
+    /// 0: off. Default 0.
+    pub weight_terminal: f64,
+    /// The nominal current (A, 0 to `i_max`) of the terminal cost's linearisation. Default 3 A.
+    pub terminal_current_a: f64,
+    /// Weight of the hardening term `½·w·(α(I)·x³ / hardening_ref_n)²` at every period end where
+    /// the cubic term hardens ([`crate::nmpc::hardening`]). 0: off. Default 0.
+    pub weight_hardening: f64,
+    /// Reference hardening force (N). Default 100 N.
+    pub hardening_ref_n: f64,
 }
 
 impl Default for NmpcSettings {
@@ -92,7 +107,8 @@ impl Default for NmpcSettings {
             stroke_ref_m: 1e-3,
             weight_stroke: 10.0,
             du_max_a: 6.0,
-            preview: Preview::Hold,
+            preview: NmpcPreview::Hold,
+            preview_tau_s: 0.1,
             max_iter: 0,
             weight_peak: 0.0,
             peak_power: 8,
@@ -101,6 +117,10 @@ impl Default for NmpcSettings {
             sqp_step_a: 0.5,
             coil_tau_s: 0.0,
             coil_lag_from_run: true,
+            weight_terminal: 0.0,
+            terminal_current_a: 3.0,
+            weight_hardening: 0.0,
+            hardening_ref_n: 100.0,
         }
     }
 }
@@ -108,7 +128,9 @@ impl Default for NmpcSettings {
 impl NmpcSettings {
     /// Checks every field: periods, references and `du_max_a` finite and > 0, weights finite
     /// and ≥ 0 with `weight_current > 0` (it keeps the Hessian positive definite), the stroke
-    /// bound, `weight_peak`, `sqp_step_a` and `coil_tau_s` finite and ≥ 0,
+    /// bound, `weight_peak`, `sqp_step_a`, `coil_tau_s`, `weight_terminal`,
+    /// `terminal_current_a` and `weight_hardening` finite and ≥ 0, `preview_tau_s` and
+    /// `hardening_ref_n` finite and > 0,
     /// `1 ≤ substeps ≤ MAX_SUBSTEPS`, `peak_power` even in 2–64, `sqp_iterations` in 1–10.
     pub fn validate(&self) -> Result<(), MpcError> {
         for (what, value) in [
@@ -119,6 +141,8 @@ impl NmpcSettings {
             ("nmpc stroke_ref_m (m)", self.stroke_ref_m),
             ("nmpc du_max_a (A)", self.du_max_a),
             ("nmpc weight_current", self.weight_current),
+            ("nmpc preview_tau_s (s)", self.preview_tau_s),
+            ("nmpc hardening_ref_n (N)", self.hardening_ref_n),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(MpcError::NotPositive { what, value });
@@ -132,6 +156,9 @@ impl NmpcSettings {
             ("nmpc weight_peak", self.weight_peak),
             ("nmpc sqp_step_a (A)", self.sqp_step_a),
             ("nmpc coil_tau_s (s)", self.coil_tau_s),
+            ("nmpc weight_terminal", self.weight_terminal),
+            ("nmpc terminal_current_a (A)", self.terminal_current_a),
+            ("nmpc weight_hardening", self.weight_hardening),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(MpcError::Negative { what, value });

@@ -1,0 +1,180 @@
+//! The terminal cost of the nonlinear MPC: the value function of the objective's acceleration
+//! term beyond the horizon, for the plant linearised at a nominal current.
+//!
+//! Past the horizon's end the plant is taken as linear — the isolator `F = k(I₀)·x_r1 +
+//! c(I₀)·ẋ_r1` at the nominal current `I₀` (no cubic term, no BTU), the ground at rest —
+//! and the one-period map `z ← A z` is the prediction's own RK4 (same substeps). The
+//! normalised absolute floor accelerations `y = C z / a_ref` at the end of every later period
+//! then cost `Σ_{m≥1} |C A^m z_N|² / a_ref² = z_Nᵀ P z_N`: P is the discrete Lyapunov sum
+//! (it solves `Aᵀ P A − P + AᵀCᵀCA/a_ref² = 0`). The term is `½·w·z_Nᵀ P z_N`, the same
+//! scale as the acceleration term's `½·w·|a/a_ref|²` per period, so `weight_terminal = 1`
+//! continues the objective to infinity at the nominal current.
+//!
+//! P is computed once in `new()` (in `f64`, then converted) by propagating the 2F unit states
+//! until the sum has converged. The state's sensitivities at the horizon's end come from
+//! [`super::model::Linearisation::d_x_end`] / `d_v_end`; the Gauss–Newton model
+//! `½ δᵀ(DᵀPD)δ + (DᵀPz)ᵀδ` is exact for a linear prediction.
+
+use mre_model::{c, IsolatedPlant, Real, State};
+use nalgebra::{SMatrix, SVector};
+
+use super::model::{LinearPart, Linearisation};
+use crate::mpc::MpcError;
+
+/// Most periods the Lyapunov sum runs (200 s at 5 ms).
+const MAX_PERIODS: usize = 40_000;
+
+/// Relative change of trace(P) over 100 periods below which the sum has converged.
+const SUM_TOL: f64 = 1e-10;
+
+/// `½ zᵀ P z` with `P = [[pxx, pxv], [pxvᵀ, pvv]]` over the relative state `z = (x_r, ẋ_r)`
+/// (P in 1/m² etc., normalised by `a_ref²`: the value is dimensionless).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TerminalCost<T, const F: usize> {
+    /// Displacement block (s⁴/m² · 1/s⁴ → 1/m²).
+    pub pxx: SMatrix<T, F, F>,
+    /// Cross block.
+    pub pxv: SMatrix<T, F, F>,
+    /// Velocity block.
+    pub pvv: SMatrix<T, F, F>,
+}
+
+/// `x` in `f64` (exact for `f32` and `f64`).
+fn to_f64<T: Real>(x: T) -> f64 {
+    nalgebra::try_convert::<T, f64>(x).unwrap_or(f64::NAN)
+}
+
+/// A linear state `(x, v)` in `f64`.
+type Lin<const F: usize> = (SVector<f64, F>, SVector<f64, F>);
+
+impl<T: Real, const F: usize> TerminalCost<T, F> {
+    /// P for `plant` linearised at `current_a` (A), with the prediction's period `ts` (s) and
+    /// `substeps`, and the acceleration scale `accel_ref` (m/s²). Errors when the linearised
+    /// plant does not decay within 200 s of simulated time (no finite value function).
+    pub fn lyapunov(
+        plant: &IsolatedPlant<T, F>,
+        lin: &LinearPart<T, F>,
+        current_a: f64,
+        ts: f64,
+        substeps: usize,
+        accel_ref: f64,
+    ) -> Result<Self, MpcError> {
+        let ax = lin.ax.map(to_f64);
+        let av = lin.av.map(to_f64);
+        let bf = lin.bf.map(to_f64);
+        let q = plant.isolator.params();
+        let k = to_f64(q.stiffness(c(current_a)));
+        let d = to_f64(q.damping(c(current_a)));
+        let inv_ref = 1.0 / accel_ref;
+        // Absolute floor accelerations with the ground at rest (normalised).
+        let out = |z: &Lin<F>| (ax * z.0 + av * z.1 + bf * (k * z.0[0] + d * z.1[0])) * inv_ref;
+        let rhs = |z: &Lin<F>| (z.1, ax * z.0 + av * z.1 + bf * (k * z.0[0] + d * z.1[0]));
+        let substeps = substeps.max(1);
+        let dt = ts / substeps as f64;
+        let step = |z: &Lin<F>| {
+            let mut z = *z;
+            for _ in 0..substeps {
+                let k1 = rhs(&z);
+                let k2 = rhs(&(z.0 + k1.0 * (0.5 * dt), z.1 + k1.1 * (0.5 * dt)));
+                let k3 = rhs(&(z.0 + k2.0 * (0.5 * dt), z.1 + k2.1 * (0.5 * dt)));
+                let k4 = rhs(&(z.0 + k3.0 * dt, z.1 + k3.1 * dt));
+                z.0 += (k1.0 + k2.0 * 2.0 + k3.0 * 2.0 + k4.0) * (dt / 6.0);
+                z.1 += (k1.1 + k2.1 * 2.0 + k3.1 * 2.0 + k4.1) * (dt / 6.0);
+            }
+            z
+        };
+        let zero = SVector::<f64, F>::zeros();
+        // Trajectories from the unit states e_x,i and e_v,i.
+        let mut tx: [Lin<F>; F] = [(zero, zero); F];
+        let mut tv: [Lin<F>; F] = [(zero, zero); F];
+        for i in 0..F {
+            tx[i].0[i] = 1.0;
+            tv[i].1[i] = 1.0;
+        }
+        let mut pxx = SMatrix::<f64, F, F>::zeros();
+        let mut pxv = SMatrix::<f64, F, F>::zeros();
+        let mut pvv = SMatrix::<f64, F, F>::zeros();
+        let mut last_trace = 0.0;
+        let mut converged = false;
+        for m in 1..=MAX_PERIODS {
+            let mut yx = [zero; F];
+            let mut yv = [zero; F];
+            for i in 0..F {
+                tx[i] = step(&tx[i]);
+                tv[i] = step(&tv[i]);
+                yx[i] = out(&tx[i]);
+                yv[i] = out(&tv[i]);
+            }
+            for i in 0..F {
+                for l in 0..F {
+                    pxx[(i, l)] += yx[i].dot(&yx[l]);
+                    pxv[(i, l)] += yx[i].dot(&yv[l]);
+                    pvv[(i, l)] += yv[i].dot(&yv[l]);
+                }
+            }
+            if m % 100 == 0 {
+                let trace = pxx.trace() + pvv.trace();
+                if !trace.is_finite() {
+                    break;
+                }
+                if (trace - last_trace).abs() <= SUM_TOL * trace {
+                    converged = true;
+                    break;
+                }
+                last_trace = trace;
+            }
+        }
+        if !converged {
+            return Err(MpcError::NotPositive {
+                what: "nmpc terminal cost: decay of the plant linearised at terminal_current_a",
+                value: 0.0,
+            });
+        }
+        Ok(Self {
+            pxx: pxx.map(c),
+            pxv: pxv.map(c),
+            pvv: pvv.map(c),
+        })
+    }
+
+    /// `P z` as its displacement and velocity parts.
+    fn apply(&self, x: &SVector<T, F>, v: &SVector<T, F>) -> (SVector<T, F>, SVector<T, F>) {
+        (
+            self.pxx * x + self.pxv * v,
+            self.pxv.transpose() * x + self.pvv * v,
+        )
+    }
+
+    /// The value `½ zᵀ P z` (dimensionless) of the relative state `z`.
+    pub fn value(&self, z: &State<T, F>) -> T {
+        let (px, pv) = self.apply(&z.x, &z.v);
+        (z.x.dot(&px) + z.v.dot(&pv)) * c::<T>(0.5)
+    }
+
+    /// Adds `w ·` the Gauss–Newton model of the terminal cost at the horizon's end of `lin`
+    /// (the state `states[N−1]` and its sensitivities) to the lower triangle of `h` and to `g`.
+    pub fn add_to<const N: usize>(
+        &self,
+        w: T,
+        lin: &Linearisation<T, F, N>,
+        h: &mut SMatrix<T, N, N>,
+        g: &mut SVector<T, N>,
+    ) {
+        if w <= T::zero() {
+            return;
+        }
+        let z = &lin.states[N - 1];
+        let (px, pv) = self.apply(&z.x, &z.v);
+        // P·D, column by column.
+        let mut pd = [(SVector::<T, F>::zeros(), SVector::<T, F>::zeros()); N];
+        for k in 0..N {
+            pd[k] = self.apply(&lin.d_x_end[k], &lin.d_v_end[k]);
+            g[k] += w * (lin.d_x_end[k].dot(&px) + lin.d_v_end[k].dot(&pv));
+        }
+        for k in 0..N {
+            for l in 0..=k {
+                h[(k, l)] += w * (lin.d_x_end[k].dot(&pd[l].0) + lin.d_v_end[k].dot(&pd[l].1));
+            }
+        }
+    }
+}
