@@ -13,7 +13,7 @@ use mre_model::{Actuation, Plant, State};
 fn nmpc_step_allocates_nothing() {
     // The defaults, and every option of the objective and the prediction on (the peak
     // surrogate, the substep accelerations, a second Gauss–Newton iteration, the coil lag,
-    // the decaying preview, the terminal cost and the hardening term).
+    // the decaying preview, the terminal cost, the hardening term, move blocking).
     let all_on = NmpcSettings {
         weight_peak: 20.0,
         accel_every_substep: true,
@@ -22,6 +22,7 @@ fn nmpc_step_allocates_nothing() {
         preview: NmpcPreview::Decay,
         weight_terminal: 1.0,
         weight_hardening: 1.0,
+        move_block: 2,
         ..NmpcSettings::default()
     };
     for s in [NmpcSettings::default(), all_on] {

@@ -1,6 +1,6 @@
 //! The nonlinear MPC's objective options of issue 26's third round: the decaying ground
 //! preview, the terminal cost (the Lyapunov value function of the linearised plant) and the
-//! hardening term. Values against independent computations, gradients and Gauss–Newton
+//! hardening term, move blocking. Values against independent computations, gradients and Gauss–Newton
 //! curvatures against central differences of the prediction, bounds and f32/f64 agreement in
 //! closed loop, bad settings.
 
@@ -295,10 +295,50 @@ fn hardening_gradient_and_curvature_match_differences() {
 }
 
 #[test]
+fn blocked_prediction_is_the_plants_rk4_over_the_longer_horizon() {
+    // move_block 2: each decision held for 2 periods, the prediction spans 40 periods (200 ms),
+    // the ground held; equal to the plant's own RK4 with the same currents.
+    let s = NmpcSettings {
+        move_block: 2,
+        ..NmpcSettings::default()
+    };
+    let p = plant();
+    let ctl = Nmpc::<f64, 3, N>::new(&s, p).unwrap();
+    let (z0, ag) = strong_motion_state();
+    let u: [f64; N] = core::array::from_fn(|j| (j as f64 * 1.37) % 6.0);
+    let mut lin = Linearisation::<f64, 3, N>::default();
+    ctl.predict_into(&z0, ag, &u, &mut lin);
+    let mut st = z0;
+    let mut worst = 0.0_f64;
+    for j in 0..N {
+        assert_eq!(lin.x1_start[j], st.x[0], "block {j} start");
+        for _ in 0..2 * SUBSTEPS {
+            st = p.rk4_step(&st, PLANT_DT, [ag; 3], Actuation::Current(u[j]));
+        }
+        worst = worst
+            .max((lin.states[j].x - st.x).norm() / st.x.norm().max(1e-6))
+            .max((lin.states[j].v - st.v).norm() / st.v.norm().max(1e-6));
+    }
+    assert!(worst <= 1e-9, "blocked prediction vs plant RK4: {worst:e}");
+}
+
+#[test]
 fn new_options_keep_the_bounds_in_closed_loop_without_fallbacks() {
+    for s in [
+        new_on(),
+        NmpcSettings {
+            move_block: 2,
+            ..new_on()
+        },
+    ] {
+        closed_loop_keeps_the_bounds(&s);
+    }
+}
+
+fn closed_loop_keeps_the_bounds(settings: &NmpcSettings) {
     let rec = elcentro();
     let p = plant();
-    let mut ctl = Nmpc::<f64, 3, N>::new(&new_on(), p).unwrap();
+    let mut ctl = Nmpc::<f64, 3, N>::new(settings, p).unwrap();
     let mut s = State::<f64, 3>::rest();
     let mut peak_stroke = 0.0_f64;
     for k in 0..700 {
@@ -421,6 +461,29 @@ fn bad_new_settings_are_errors_that_name_them() {
                 ..d()
             },
             "hardening_ref_n",
+        ),
+        (
+            NmpcSettings {
+                move_block: 0,
+                ..d()
+            },
+            "move_block",
+        ),
+        (
+            NmpcSettings {
+                move_block: 11,
+                substeps: 1,
+                ..d()
+            },
+            "move_block",
+        ),
+        (
+            NmpcSettings {
+                move_block: 3,
+                substeps: 20,
+                ..d()
+            },
+            "move_block",
         ),
     ] {
         let e = Nmpc::<f64, 3, N>::new(&s, plant()).unwrap_err();

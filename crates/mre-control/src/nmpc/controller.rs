@@ -64,8 +64,14 @@ pub struct Nmpc<T, const F: usize, const N: usize> {
     plant: IsolatedPlant<T, F>,
     lin_part: LinearPart<T, F>,
     w: Weights<T>,
+    /// The prediction's period: `move_block` control periods (s).
     ts: T,
+    /// RK4 substeps per control period (the coil estimate's).
     substeps: usize,
+    /// Control periods each decision current is held for in the prediction (`move_block`).
+    block: usize,
+    /// Control periods since the plan was last shifted by a block.
+    since_shift: usize,
     preview: PreviewModel<T>,
     /// The terminal cost (`None` when `weight_terminal` is 0).
     terminal: Option<TerminalCost<T, F>>,
@@ -126,7 +132,7 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             du_max: c(s.du_max_a),
             peak: c(s.weight_peak),
             acc_point: c(if s.accel_every_substep {
-                s.weight_accel / s.substeps as f64
+                s.weight_accel / (s.substeps * s.move_block) as f64
             } else {
                 s.weight_accel
             }),
@@ -146,8 +152,8 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
                 &plant,
                 &lin_part,
                 s.terminal_current_a,
-                s.ts,
-                s.substeps,
+                s.ts * s.move_block as f64,
+                s.substeps * s.move_block,
                 s.accel_ref,
             )?)
         } else {
@@ -173,9 +179,16 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             terminal,
             plant,
             w,
-            ts: c(s.ts),
+            ts: c(s.ts * s.move_block as f64),
             substeps: s.substeps,
-            preview: PreviewModel::new(s.preview, s.preview_tau_s, s.ts, s.substeps),
+            block: s.move_block,
+            since_shift: 0,
+            preview: PreviewModel::new(
+                s.preview,
+                s.preview_tau_s,
+                s.ts * s.move_block as f64,
+                s.substeps * s.move_block,
+            ),
             qp,
             plan: [T::zero(); N],
             have_plan: false,
@@ -213,16 +226,26 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         self.terminal.as_ref()
     }
 
-    /// The plan the next step linearises about: the previous one shifted by a period.
+    /// The plan the next step linearises about: the previous one shifted by a period (with
+    /// `move_block` B > 1: shifted by one block every B periods, the previous plan itself in
+    /// between, its first block then standing for the periods left of it).
     pub fn shifted_plan(&self) -> [T; N] {
         if !self.have_plan {
             return [self.u_prev; N];
+        }
+        if !self.shift_due() {
+            return self.plan;
         }
         let mut b = [T::zero(); N];
         for j in 0..N {
             b[j] = self.plan[(j + 1).min(N - 1)];
         }
         b
+    }
+
+    /// Whether the next step shifts the plan by a block (always with `move_block` 1).
+    fn shift_due(&self) -> bool {
+        self.since_shift + 1 >= self.block
     }
 
     /// The modelled coil lag, if any, from the estimated coil current.
@@ -258,7 +281,7 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             z,
             base,
             self.ts,
-            self.substeps,
+            self.substeps * self.block,
             |j, s| preview.triple(ag, j, s),
             true,
             self.coil_lag(),
@@ -417,9 +440,15 @@ impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N>
             return Command::safe();
         }
         let base = self.shifted_plan();
+        let warm = if self.shift_due() || !self.have_plan {
+            self.since_shift = 0;
+            WarmStart::Shifted
+        } else {
+            self.since_shift += 1;
+            WarmStart::Same
+        };
         let mut plan = base;
-        let (mut status, mut iterations) =
-            self.iterate(&m.state, m.ag, &base, WarmStart::Shifted, &mut plan);
+        let (mut status, mut iterations) = self.iterate(&m.state, m.ag, &base, warm, &mut plan);
         // Further Gauss–Newton iterations while the correction is large (`sqp_iterations`).
         let mut last = base;
         for _ in 1..self.sqp_iterations {
@@ -487,6 +516,7 @@ impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N>
         self.have_plan = false;
         self.u_prev = T::zero();
         self.failures_in_a_row = 0;
+        self.since_shift = 0;
         self.coil_i = T::zero();
         self.qp.forget();
     }

@@ -90,6 +90,10 @@ pub struct NmpcSettings {
     pub weight_hardening: f64,
     /// Reference hardening force (N). Default 100 N.
     pub hardening_ref_n: f64,
+    /// Move blocking: each of the horizon's decision currents is held for this many control
+    /// periods, so the prediction spans `move_block · NMPC_HORIZON` periods with the same
+    /// fixed-size storage (1 to 10, and `move_block · substeps ≤ 50`). Default 1.
+    pub move_block: usize,
 }
 
 impl Default for NmpcSettings {
@@ -121,6 +125,7 @@ impl Default for NmpcSettings {
             terminal_current_a: 3.0,
             weight_hardening: 0.0,
             hardening_ref_n: 100.0,
+            move_block: 1,
         }
     }
 }
@@ -131,7 +136,8 @@ impl NmpcSettings {
     /// bound, `weight_peak`, `sqp_step_a`, `coil_tau_s`, `weight_terminal`,
     /// `terminal_current_a` and `weight_hardening` finite and ≥ 0, `preview_tau_s` and
     /// `hardening_ref_n` finite and > 0,
-    /// `1 ≤ substeps ≤ MAX_SUBSTEPS`, `peak_power` even in 2–64, `sqp_iterations` in 1–10.
+    /// `1 ≤ substeps ≤ MAX_SUBSTEPS`, `move_block` in 1–10 with `move_block · substeps ≤
+    /// MAX_SUBSTEPS`, `peak_power` even in 2–64, `sqp_iterations` in 1–10.
     pub fn validate(&self) -> Result<(), MpcError> {
         for (what, value) in [
             ("nmpc ts (s)", self.ts),
@@ -168,6 +174,15 @@ impl NmpcSettings {
             return Err(MpcError::OutOfRange {
                 what: "nmpc substeps (1 to 50)",
                 value: self.substeps as f64,
+            });
+        }
+        if self.move_block == 0
+            || self.move_block > 10
+            || self.move_block * self.substeps > MAX_SUBSTEPS
+        {
+            return Err(MpcError::OutOfRange {
+                what: "nmpc move_block (1 to 10, move_block · substeps ≤ 50)",
+                value: self.move_block as f64,
             });
         }
         if self.peak_power < 2 || self.peak_power > 64 || !self.peak_power.is_multiple_of(2) {

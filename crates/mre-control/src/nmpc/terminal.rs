@@ -125,9 +125,9 @@ impl<T: Real, const F: usize> TerminalCost<T, F> {
             }
         }
         if !converged {
-            return Err(MpcError::NotPositive {
-                what: "nmpc terminal cost: decay of the plant linearised at terminal_current_a",
-                value: 0.0,
+            return Err(MpcError::OutOfRange {
+                what: "nmpc terminal_current_a (the plant linearised there must decay within 200 s)",
+                value: current_a,
             });
         }
         Ok(Self {
