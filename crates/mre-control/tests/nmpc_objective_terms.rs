@@ -18,6 +18,16 @@ use nalgebra::SVector;
 const N: usize = 20;
 const TS: f64 = PLANT_DT * SUBSTEPS as f64;
 
+/// The defaults with the terminal cost and the hardening term off (the base the terms'
+/// contributions are measured against).
+fn terms_off() -> NmpcSettings {
+    NmpcSettings {
+        weight_terminal: 0.0,
+        weight_hardening: 0.0,
+        ..NmpcSettings::default()
+    }
+}
+
 /// The new options on (with the defaults otherwise).
 fn new_on() -> NmpcSettings {
     NmpcSettings {
@@ -159,9 +169,9 @@ fn terminal_gradient_and_curvature_match_differences() {
     let w = 0.7;
     let on = NmpcSettings {
         weight_terminal: w,
-        ..NmpcSettings::default()
+        ..terms_off()
     };
-    let off = NmpcSettings::default();
+    let off = terms_off();
     let base: [f64; N] = core::array::from_fn(|j| 1.0 + 0.2 * j as f64);
     let (dh, dg) = term_contribution(&on, &off, &z, ag, &base);
     let ctl = Nmpc::<f64, 3, N>::new(&on, plant()).unwrap();
@@ -238,9 +248,9 @@ fn hardening_gradient_and_curvature_match_differences() {
     let on = NmpcSettings {
         weight_hardening: w,
         hardening_ref_n: f_ref,
-        ..NmpcSettings::default()
+        ..terms_off()
     };
-    let off = NmpcSettings::default();
+    let off = terms_off();
     // Low currents: the cubic term hardens on most of the horizon.
     let base: [f64; N] = core::array::from_fn(|j| 0.5 + 0.1 * j as f64);
     let (dh, dg) = term_contribution(&on, &off, &z, ag, &base);

@@ -81,12 +81,15 @@ pub struct NmpcSettings {
     pub coil_lag_from_run: bool,
     /// Weight of the terminal cost: the acceleration term continued past the horizon for the
     /// plant linearised at `terminal_current_a`, `½·w·z_Nᵀ P z_N` ([`crate::nmpc::terminal`]).
-    /// 0: off. Default 0.
+    /// 0: off. Default 0.2 (chosen by `mre-sim tune nmpc --objective j1j2` on the tuning
+    /// records, with `terminal_current_a` and `weight_hardening`, README "nmpc").
     pub weight_terminal: f64,
-    /// The nominal current (A, 0 to `i_max`) of the terminal cost's linearisation. Default 3 A.
+    /// The nominal current (A, 0 to `i_max`) of the terminal cost's linearisation. Default 0 A
+    /// (chosen with `weight_terminal`; 6 A scored within 0.2 %).
     pub terminal_current_a: f64,
     /// Weight of the hardening term `½·w·(α(I)·x³ / hardening_ref_n)²` at every period end where
-    /// the cubic term hardens ([`crate::nmpc::hardening`]). 0: off. Default 0.
+    /// the cubic term hardens ([`crate::nmpc::hardening`]). 0: off. Default 10 (chosen by
+    /// `mre-sim tune nmpc --objective j1j2` on the tuning records).
     pub weight_hardening: f64,
     /// Reference hardening force (N). Default 100 N.
     pub hardening_ref_n: f64,
@@ -121,9 +124,9 @@ impl Default for NmpcSettings {
             sqp_step_a: 0.5,
             coil_tau_s: 0.0,
             coil_lag_from_run: true,
-            weight_terminal: 0.0,
-            terminal_current_a: 3.0,
-            weight_hardening: 0.0,
+            weight_terminal: 0.2,
+            terminal_current_a: 0.0,
+            weight_hardening: 10.0,
             hardening_ref_n: 100.0,
             move_block: 1,
         }

@@ -126,7 +126,8 @@ impl<T: Real, const F: usize> TerminalCost<T, F> {
         }
         if !converged {
             return Err(MpcError::OutOfRange {
-                what: "nmpc terminal_current_a (the plant linearised there must decay within 200 s)",
+                what:
+                    "nmpc terminal_current_a (the plant linearised there must decay within 200 s)",
                 value: current_a,
             });
         }
