@@ -219,12 +219,15 @@ fn clarabel_converged(
 
 #[test]
 fn rti_first_move_is_close_to_the_converged_nlp() {
-    // Frozen states along the strong motion (El Centro ×1.0, 1–3.5 s, every 25th period); at
+    // Frozen states along the strong motion (El Centro ×1.0, 1–3.5 s, every 15th period); at
     // each, the RTI's first move (one QP from the shifted plan) against the first move of the
     // NLP iterated from the same state and plan. Full Gauss–Newton steps do not converge at
-    // every state (measured: 7 of 19 reach the 60-iteration cap); the comparison is made where
-    // they do. Stated tolerance (measured 2026-12-17 with weight_peak 2: 12 of 19 converge, median
-    // 0.0001 A, worst 0.0076 A; before the peak term 14, 0.0002 A, 1.81 A):
+    // every state (they reach the 60-iteration cap at about half); the comparison is made where
+    // they do. Stated tolerance (measured 2026-12-17 with weight_peak 2, every 25th period: 12
+    // of 19 converge, median 0.0001 A, worst 0.0076 A; before the peak term 14, 0.0002 A,
+    // 1.81 A; with the terminal cost and hardening term of the third round, every 25th period:
+    // 9 of 19, median 0.0005 A, worst 0.081 A, hence every 15th now: 20 of 33, median
+    // 0.0005 A, worst 0.45 A):
     // median below 0.01 A and every converged state below 2.5 A.
     let rec = elcentro();
     let p = plant();
@@ -239,7 +242,7 @@ fn rti_first_move_is_close_to_the_converged_nlp() {
             state: s,
             ag: ag_at(&rec, t),
         };
-        let reference = (k % 25 == 0 && t > 1.0).then(|| clarabel_converged(&ctl, &m, u_prev));
+        let reference = (k % 15 == 0 && t > 1.0).then(|| clarabel_converged(&ctl, &m, u_prev));
         let cmd = ctl.step(&m);
         if let Some((plan, it)) = reference {
             let ref_i = p.isolator.clamp_current(m.state.x[0], plan[0]);

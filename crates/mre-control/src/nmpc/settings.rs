@@ -35,7 +35,10 @@ pub struct NmpcSettings {
     pub weight_rate: f64,
     /// Reference current level (A). Default 6 A (the coil's maximum, DESIGN §2).
     pub current_ref_a: f64,
-    /// Weight of the current level (coil energy; drives the idle current to 0). Default 1e-3.
+    /// Weight of the current level (coil energy; drives the idle current to 0). Default 0.1:
+    /// with the terminal cost on, 1e-3 and 0.01 (j1j2 score 0.9210 on the tuning records) left
+    /// 1.6–5.7 A and 0.05–2.7 A in the quiet tail of Corralitos 000 / Sylmar 360 at 0.3 g; 0.1
+    /// scores 0.9333 and leaves 0.002 / 0.40 A (README "nmpc").
     pub weight_current: f64,
     /// Isolator stroke (m) beyond which the soft stroke bound costs. Default 5 mm (the edge of
     /// the identification envelope, DESIGN §2; chosen over 8 mm by `mre-sim tune nmpc`).
@@ -109,7 +112,7 @@ impl Default for NmpcSettings {
             rate_ref_a: 1.0,
             weight_rate: 2.0,
             current_ref_a: 6.0,
-            weight_current: 1e-3,
+            weight_current: 0.1,
             stroke_soft_m: 5e-3,
             stroke_ref_m: 1e-3,
             weight_stroke: 10.0,
