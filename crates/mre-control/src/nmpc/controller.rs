@@ -23,14 +23,15 @@ use mre_model::{c, IsolatedPlant, Real, State};
 use nalgebra::SMatrix;
 
 use super::cost::AccelCost;
+use super::hardening::add_hardening;
 use super::model::{
     linearise_one_step_sensitivities, linearise_with, CoilLag, LinearPart, Linearisation,
 };
+use super::preview::PreviewModel;
 use super::settings::NmpcSettings;
+use super::terminal::TerminalCost;
 use crate::controller::{Command, Controller, Diagnostics, Fallback, Measurement, SolveStatus};
-use crate::mpc::{
-    iteration_cap, FixedOptions, FixedQp, MpcError, Preview, QpSolution, QpStep, WarmStart,
-};
+use crate::mpc::{iteration_cap, FixedOptions, FixedQp, MpcError, QpSolution, QpStep, WarmStart};
 
 /// Registry name of the nonlinear MPC.
 pub const NMPC: &str = "nmpc";
@@ -52,6 +53,10 @@ struct Weights<T> {
     /// normalised by `accel_ref` in [`AccelCost`]), divided by the substeps when every substep
     /// is costed.
     acc_point: T,
+    /// `weight_terminal` (P is already normalised by `accel_ref`).
+    terminal: T,
+    /// `weight_hardening / hardening_ref²`.
+    hardening: T,
 }
 
 /// The current-input nonlinear MPC (DESIGN §13) for `F` floors over a horizon of `N` periods.
@@ -61,9 +66,17 @@ pub struct Nmpc<T, const F: usize, const N: usize> {
     plant: IsolatedPlant<T, F>,
     lin_part: LinearPart<T, F>,
     w: Weights<T>,
+    /// The prediction's period: `move_block` control periods (s).
     ts: T,
+    /// RK4 substeps per control period (the coil estimate's).
     substeps: usize,
-    preview: Preview,
+    /// Control periods each decision current is held for in the prediction (`move_block`).
+    block: usize,
+    /// Control periods since the plan was last shifted by a block.
+    since_shift: usize,
+    preview: PreviewModel<T>,
+    /// The terminal cost (`None` when `weight_terminal` is 0).
+    terminal: Option<TerminalCost<T, F>>,
     i_max: T,
     qp: FixedQp<T, N>,
     /// The current plan (A) and whether it is one.
@@ -110,8 +123,9 @@ struct Predictor<'a, T, const F: usize> {
     lin_part: &'a LinearPart<T, F>,
     ts: T,
     substeps: usize,
-    /// The ground acceleration the prediction holds (m/s²).
-    g: T,
+    /// The last measured ground acceleration (m/s²) and how the prediction continues it.
+    ag: T,
+    preview: PreviewModel<T>,
     coil: Option<CoilLag<T>>,
     accel_ref: T,
     peak_power: i32,
@@ -128,8 +142,9 @@ macro_rules! predictor {
             plant: &$s.plant,
             lin_part: &$s.lin_part,
             ts: $s.ts,
-            substeps: $s.substeps,
-            g: $s.preview_ag($ag),
+            substeps: $s.substeps * $s.block,
+            ag: $ag,
+            preview: $s.preview,
             coil: $s.coil_lag(),
             accel_ref: $s.accel_ref,
             peak_power: $s.peak_power,
@@ -149,7 +164,7 @@ impl<T: Real, const F: usize> Predictor<'_, T, F> {
         base: &[T; N],
         lin: &mut Linearisation<T, F, N>,
     ) -> AccelCost<T, N> {
-        let g = self.g;
+        let (ag, preview) = (self.ag, self.preview);
         let mut cost = AccelCost::new(self.accel_ref, self.peak_power, self.peak);
         let mut sink = |j: usize, _s: usize, a: &[T; F], d: &[[T; N]; F]| cost.add(j, a, d);
         let linearise = if self.sensitivities_one_step {
@@ -164,7 +179,7 @@ impl<T: Real, const F: usize> Predictor<'_, T, F> {
             base,
             self.ts,
             self.substeps,
-            |_, _| [g; 3],
+            |j, s| preview.triple(ag, j, s),
             true,
             self.coil,
             if self.accel_every_substep {
@@ -201,10 +216,32 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             du_max: c(s.du_max_a),
             peak: c(s.weight_peak),
             acc_point: c(if s.accel_every_substep {
-                s.weight_accel / s.substeps as f64
+                s.weight_accel / (s.substeps * s.move_block) as f64
             } else {
                 s.weight_accel
             }),
+            terminal: c(s.weight_terminal),
+            hardening: c(s.weight_hardening / sq(s.hardening_ref_n)),
+        };
+        let i_max = plant.isolator.limits().i_max;
+        if s.terminal_current_a > nalgebra::try_convert::<T, f64>(i_max).unwrap_or(f64::NAN) {
+            return Err(MpcError::OutOfRange {
+                what: "nmpc terminal_current_a (A, 0 to the isolator's i_max)",
+                value: s.terminal_current_a,
+            });
+        }
+        let lin_part = LinearPart::of(&plant);
+        let terminal = if s.weight_terminal > 0.0 {
+            Some(TerminalCost::lyapunov(
+                &plant,
+                &lin_part,
+                s.terminal_current_a,
+                s.ts * s.move_block as f64,
+                s.substeps * s.move_block,
+                s.accel_ref,
+            )?)
+        } else {
+            None
         };
         let coil_beta = if s.coil_tau_s > 0.0 {
             1.0 - nalgebra::ComplexField::exp(-(s.ts / s.substeps as f64) / s.coil_tau_s)
@@ -221,13 +258,21 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         };
         let qp = FixedQp::new(&SMatrix::<T, N, N>::identity(), opts)?;
         Ok(Self {
-            lin_part: LinearPart::of(&plant),
-            i_max: plant.isolator.limits().i_max,
+            lin_part,
+            i_max,
+            terminal,
             plant,
             w,
-            ts: c(s.ts),
+            ts: c(s.ts * s.move_block as f64),
             substeps: s.substeps,
-            preview: s.preview,
+            block: s.move_block,
+            since_shift: 0,
+            preview: PreviewModel::new(
+                s.preview,
+                s.preview_tau_s,
+                s.ts * s.move_block as f64,
+                s.substeps * s.move_block,
+            ),
             qp,
             plan: [T::zero(); N],
             have_plan: false,
@@ -261,24 +306,31 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         &self.lin
     }
 
-    /// The ground acceleration the prediction assumes from a measured one.
-    fn preview_ag(&self, ag: T) -> T {
-        match self.preview {
-            Preview::Hold => ag,
-            Preview::Zero => T::zero(),
-        }
+    /// The terminal cost's P, when `weight_terminal > 0`.
+    pub fn terminal_cost(&self) -> Option<&TerminalCost<T, F>> {
+        self.terminal.as_ref()
     }
 
-    /// The plan the next step linearises about: the previous one shifted by a period.
+    /// The plan the next step linearises about: the previous one shifted by a period (with
+    /// `move_block` B > 1: shifted by one block every B periods, the previous plan itself in
+    /// between, its first block then standing for the periods left of it).
     pub fn shifted_plan(&self) -> [T; N] {
         if !self.have_plan {
             return [self.u_prev; N];
+        }
+        if !self.shift_due() {
+            return self.plan;
         }
         let mut b = [T::zero(); N];
         for j in 0..N {
             b[j] = self.plan[(j + 1).min(N - 1)];
         }
         b
+    }
+
+    /// Whether the next step shifts the plan by a block (always with `move_block` 1).
+    fn shift_due(&self) -> bool {
+        self.since_shift + 1 >= self.block
     }
 
     /// The modelled coil lag, if any, from the estimated coil current.
@@ -323,6 +375,18 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         let mut step = QpStep::new(self.i_max, w.du_max);
         // Floor accelerations (least squares and the peak surrogate), rows ∂a/∂u.
         cost.add_to(w.acc_point, w.peak, &mut h, &mut step.g);
+        // The terminal cost at the horizon's end and the hardening term (options).
+        if let Some(t) = &self.terminal {
+            t.add_to(w.terminal, lin, &mut h, &mut step.g);
+        }
+        add_hardening(
+            self.plant.isolator.params(),
+            w.hardening,
+            lin,
+            base,
+            &mut h,
+            &mut step.g,
+        );
         for j in 0..N {
             // Stroke beyond the soft bound (Gauss–Newton on the active side at the base).
             let x = lin.x1_end[j];
@@ -438,9 +502,15 @@ impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N>
             return Command::safe();
         }
         let base = self.shifted_plan();
+        let warm = if self.shift_due() || !self.have_plan {
+            self.since_shift = 0;
+            WarmStart::Shifted
+        } else {
+            self.since_shift += 1;
+            WarmStart::Same
+        };
         let mut plan = base;
-        let (mut status, mut iterations) =
-            self.iterate(&m.state, m.ag, &base, WarmStart::Shifted, &mut plan);
+        let (mut status, mut iterations) = self.iterate(&m.state, m.ag, &base, warm, &mut plan);
         // Further Gauss–Newton iterations while the correction is large (`sqp_iterations`).
         let mut last = base;
         for _ in 1..self.sqp_iterations {
@@ -508,6 +578,7 @@ impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N>
         self.have_plan = false;
         self.u_prev = T::zero();
         self.failures_in_a_row = 0;
+        self.since_shift = 0;
         self.coil_i = T::zero();
         self.qp.forget();
     }

@@ -4,7 +4,8 @@
 //! multiplied by the square root of its weight, so a unit weight means "this quantity at its
 //! reference scale costs 1 per horizon point".
 
-use crate::mpc::{MpcError, Preview};
+use super::preview::NmpcPreview;
+use crate::mpc::MpcError;
 
 /// Horizon of the registered `nmpc` (steps of Ts): 20 steps = 100 ms, the MPC's default
 /// horizon (DESIGN §5.1), about a third of the 0-A isolated mode (3.6 Hz).
@@ -34,7 +35,10 @@ pub struct NmpcSettings {
     pub weight_rate: f64,
     /// Reference current level (A). Default 6 A (the coil's maximum, DESIGN §2).
     pub current_ref_a: f64,
-    /// Weight of the current level (coil energy; drives the idle current to 0). Default 1e-3.
+    /// Weight of the current level (coil energy; drives the idle current to 0). Default 0.1:
+    /// with the terminal cost on, 1e-3 and 0.01 (j1j2 score 0.9210 on the tuning records) left
+    /// 1.6–5.7 A and 0.05–2.7 A in the quiet tail of Corralitos 000 / Sylmar 360 at 0.3 g; 0.1
+    /// scores 0.9333 and leaves 0.002 / 0.40 A (README "nmpc").
     pub weight_current: f64,
     /// Isolator stroke (m) beyond which the soft stroke bound costs. Default 5 mm (the edge of
     /// the identification envelope, DESIGN §2; chosen over 8 mm by `mre-sim tune nmpc`).
@@ -45,8 +49,11 @@ pub struct NmpcSettings {
     pub weight_stroke: f64,
     /// Largest current change per control period (A). Default 6 A (no limit: the coil's range).
     pub du_max_a: f64,
-    /// Ground acceleration over the horizon: `hold` the last measured value (default) or `zero`.
-    pub preview: Preview,
+    /// Ground acceleration over the horizon: `hold` the last measured value (default), `zero`,
+    /// or `decay` (the last value decaying with `preview_tau_s`), see [`crate::nmpc::preview`].
+    pub preview: NmpcPreview,
+    /// Time constant (s) of the `decay` preview. Default 0.1 s.
+    pub preview_tau_s: f64,
     /// Cap on the QP's active-set changes; 0: the solver's default `3·(2N − 1)`.
     pub max_iter: u32,
     /// Weight of the smooth peak (L∞) surrogate: `weight_peak · ‖a/accel_ref‖_p²` over every
@@ -81,6 +88,24 @@ pub struct NmpcSettings {
     /// without a coil lag and without `accel_every_substep` (with either, the sensitivities
     /// stay per substep). Default false (README "nmpc", step cost).
     pub sensitivities_one_step: bool,
+    /// Weight of the terminal cost: the acceleration term continued past the horizon for the
+    /// plant linearised at `terminal_current_a`, `½·w·z_Nᵀ P z_N` ([`crate::nmpc::terminal`]).
+    /// 0: off. Default 0.2 (chosen by `mre-sim tune nmpc --objective j1j2` on the tuning
+    /// records, with `terminal_current_a` and `weight_hardening`, README "nmpc").
+    pub weight_terminal: f64,
+    /// The nominal current (A, 0 to `i_max`) of the terminal cost's linearisation. Default 0 A
+    /// (chosen with `weight_terminal`; 6 A scored within 0.2 %).
+    pub terminal_current_a: f64,
+    /// Weight of the hardening term `½·w·(α(I)·x³ / hardening_ref_n)²` at every period end where
+    /// the cubic term hardens ([`crate::nmpc::hardening`]). 0: off. Default 10 (chosen by
+    /// `mre-sim tune nmpc --objective j1j2` on the tuning records).
+    pub weight_hardening: f64,
+    /// Reference hardening force (N). Default 100 N.
+    pub hardening_ref_n: f64,
+    /// Move blocking: each of the horizon's decision currents is held for this many control
+    /// periods, so the prediction spans `move_block · NMPC_HORIZON` periods with the same
+    /// fixed-size storage (1 to 10, and `move_block · substeps ≤ 50`). Default 1.
+    pub move_block: usize,
 }
 
 impl Default for NmpcSettings {
@@ -93,12 +118,13 @@ impl Default for NmpcSettings {
             rate_ref_a: 1.0,
             weight_rate: 2.0,
             current_ref_a: 6.0,
-            weight_current: 1e-3,
+            weight_current: 0.1,
             stroke_soft_m: 5e-3,
             stroke_ref_m: 1e-3,
             weight_stroke: 10.0,
             du_max_a: 6.0,
-            preview: Preview::Hold,
+            preview: NmpcPreview::Hold,
+            preview_tau_s: 0.1,
             max_iter: 0,
             weight_peak: 0.0,
             peak_power: 8,
@@ -108,6 +134,11 @@ impl Default for NmpcSettings {
             coil_tau_s: 0.0,
             coil_lag_from_run: true,
             sensitivities_one_step: false,
+            weight_terminal: 0.2,
+            terminal_current_a: 0.0,
+            weight_hardening: 10.0,
+            hardening_ref_n: 100.0,
+            move_block: 1,
         }
     }
 }
@@ -115,8 +146,11 @@ impl Default for NmpcSettings {
 impl NmpcSettings {
     /// Checks every field: periods, references and `du_max_a` finite and > 0, weights finite
     /// and ≥ 0 with `weight_current > 0` (it keeps the Hessian positive definite), the stroke
-    /// bound, `weight_peak`, `sqp_step_a` and `coil_tau_s` finite and ≥ 0,
-    /// `1 ≤ substeps ≤ MAX_SUBSTEPS`, `peak_power` even in 2–64, `sqp_iterations` in 1–10.
+    /// bound, `weight_peak`, `sqp_step_a`, `coil_tau_s`, `weight_terminal`,
+    /// `terminal_current_a` and `weight_hardening` finite and ≥ 0, `preview_tau_s` and
+    /// `hardening_ref_n` finite and > 0,
+    /// `1 ≤ substeps ≤ MAX_SUBSTEPS`, `move_block` in 1–10 with `move_block · substeps ≤
+    /// MAX_SUBSTEPS`, `peak_power` even in 2–64, `sqp_iterations` in 1–10.
     pub fn validate(&self) -> Result<(), MpcError> {
         for (what, value) in [
             ("nmpc ts (s)", self.ts),
@@ -126,6 +160,8 @@ impl NmpcSettings {
             ("nmpc stroke_ref_m (m)", self.stroke_ref_m),
             ("nmpc du_max_a (A)", self.du_max_a),
             ("nmpc weight_current", self.weight_current),
+            ("nmpc preview_tau_s (s)", self.preview_tau_s),
+            ("nmpc hardening_ref_n (N)", self.hardening_ref_n),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(MpcError::NotPositive { what, value });
@@ -139,6 +175,9 @@ impl NmpcSettings {
             ("nmpc weight_peak", self.weight_peak),
             ("nmpc sqp_step_a (A)", self.sqp_step_a),
             ("nmpc coil_tau_s (s)", self.coil_tau_s),
+            ("nmpc weight_terminal", self.weight_terminal),
+            ("nmpc terminal_current_a (A)", self.terminal_current_a),
+            ("nmpc weight_hardening", self.weight_hardening),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(MpcError::Negative { what, value });
@@ -148,6 +187,15 @@ impl NmpcSettings {
             return Err(MpcError::OutOfRange {
                 what: "nmpc substeps (1 to 50)",
                 value: self.substeps as f64,
+            });
+        }
+        if self.move_block == 0
+            || self.move_block > 10
+            || self.move_block * self.substeps > MAX_SUBSTEPS
+        {
+            return Err(MpcError::OutOfRange {
+                what: "nmpc move_block (1 to 10, move_block · substeps ≤ 50)",
+                value: self.move_block as f64,
             });
         }
         if self.peak_power < 2 || self.peak_power > 64 || !self.peak_power.is_multiple_of(2) {
