@@ -11,9 +11,9 @@
 
 use std::path::Path;
 
-use crate::bound::{self, ConstantBest, Replay};
+use crate::bound::{self, ConstantBest};
 use crate::error::{Error, Result};
-use crate::report::{RunInfo, Summary};
+use crate::report::Summary;
 use crate::scenario::Scenario;
 use crate::sim::RunOutput;
 
@@ -174,7 +174,6 @@ fn replay_sized<const N: usize>(
     label: &str,
 ) -> Result<Replayed> {
     let plan = bound::plan_of::<N>(sc)?;
-    let cfg = sc.config();
     if commanded.len() != plan.periods() {
         return Err(Error::config(
             KEY,
@@ -186,29 +185,7 @@ fn replay_sized<const N: usize>(
         ));
     }
     let (best_j1, best_j2, _) = bound::constant_sweep(&plan)?;
-    let mut replay = Replay::new(commanded, plan.clamp);
-    let run = crate::sim::run_isolated(
-        &plan.plant,
-        &mut replay,
-        sc.record(),
-        sc.duration(),
-        &cfg.sim,
-    )?;
-    // The run's description as the bound writes it for its own replay.
-    let info = RunInfo {
-        controller: label.to_string(),
-        record: sc.record().name.clone(),
-        scale: sc.scale(),
-        duration_s: sc.duration(),
-        dt_s: cfg.sim.dt,
-        ts_s: cfg.sim.ts,
-        envelope_m: Some(plan.clamp.limits().envelope_m),
-        pga_g: sc.record().pga_g(),
-        masses: cfg.structure.masses.clone(),
-        coil_resistance_ohm: Some(cfg.coil.resistance_ohm),
-    };
-    let mut summary = Summary::new(&info, &run);
-    summary.warnings = sc.warnings().to_vec();
+    let (summary, run) = bound::replay_in_loop(sc, &plan, commanded, label)?;
     Ok(Replayed {
         summary,
         run,

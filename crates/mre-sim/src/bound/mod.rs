@@ -302,6 +302,41 @@ pub fn bound(
     }
 }
 
+/// Replays the schedule `commanded` (A, one current per control period) through `run`'s own
+/// loop on `plan`'s plant and clamp, and describes the run under the name `label`: the bound's
+/// replay of its answer and `peak-figure`'s replay of a saved `schedule.csv`.
+pub fn replay_in_loop<const N: usize>(
+    sc: &Scenario,
+    plan: &Plan<N>,
+    commanded: Vec<f64>,
+    label: &str,
+) -> Result<(Summary, RunOutput)> {
+    let cfg = sc.config();
+    let mut replay = Replay::new(commanded, plan.clamp);
+    let run = crate::sim::run_isolated(
+        &plan.plant,
+        &mut replay,
+        sc.record(),
+        sc.duration(),
+        &cfg.sim,
+    )?;
+    let info = RunInfo {
+        controller: label.to_string(),
+        record: sc.record().name.clone(),
+        scale: sc.scale(),
+        duration_s: sc.duration(),
+        dt_s: cfg.sim.dt,
+        ts_s: cfg.sim.ts,
+        envelope_m: Some(plan.clamp.limits().envelope_m),
+        pga_g: sc.record().pga_g(),
+        masses: cfg.structure.masses.clone(),
+        coil_resistance_ohm: Some(cfg.coil.resistance_ohm),
+    };
+    let mut summary = Summary::new(&info, &run);
+    summary.warnings = sc.warnings().to_vec();
+    Ok((summary, run))
+}
+
 /// The plant of a run of `sc` (the `[plant]` overrides applied) and the clamp's isolator.
 pub fn plan_of<const N: usize>(sc: &Scenario) -> Result<Plan<N>> {
     let cfg = sc.config();
@@ -563,28 +598,7 @@ fn bound_sized<const N: usize>(
     let applied = tr.applied.clone();
     let cfg = sc.config();
     let label = format!("clairvoyant-{}", settings.target.name());
-    let mut replay = Replay::new(commanded.clone(), plan.clamp);
-    let run = crate::sim::run_isolated(
-        &plan.plant,
-        &mut replay,
-        sc.record(),
-        sc.duration(),
-        &cfg.sim,
-    )?;
-    let info = RunInfo {
-        controller: label,
-        record: sc.record().name.clone(),
-        scale: sc.scale(),
-        duration_s: sc.duration(),
-        dt_s: cfg.sim.dt,
-        ts_s: cfg.sim.ts,
-        envelope_m: Some(plan.clamp.limits().envelope_m),
-        pga_g: sc.record().pga_g(),
-        masses: cfg.structure.masses.clone(),
-        coil_resistance_ohm: Some(cfg.coil.resistance_ohm),
-    };
-    let mut summary = Summary::new(&info, &run);
-    summary.warnings = sc.warnings().to_vec();
+    let (summary, run) = replay_in_loop(sc, &plan, commanded.clone(), &label)?;
     Ok(BoundResult {
         target: settings.target,
         commanded,
