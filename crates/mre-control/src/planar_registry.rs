@@ -8,12 +8,12 @@ use mre_model::{Btu, Isolator};
 
 use crate::fail_safe::FailSafe;
 use crate::inverse::{AnalyticInverse, InverseModel};
-use crate::mpc::{MpcError, MpcSettings};
+use crate::mpc::MpcError;
 use crate::nn::NnInverse;
 use crate::planar::mpc::PlanarMpc;
 use crate::planar::mpc_two_stage::{Handoff, PadStage, PlanarTwoStage};
 use crate::planar::PlanarController;
-use crate::registry::{ControllersConfig, RegistryError};
+use crate::registry::{mpc_settings_at, ControllersConfig, RegistryError};
 use crate::two_stage::TwoStage;
 
 /// The planar MPC with the analytic inverse per pad.
@@ -46,15 +46,7 @@ pub fn build<const F: usize, const S: usize>(
         PLANAR_MPC_NN => PLANAR_MPC_NN,
         _ => return Err(RegistryError::Unknown { name: name.into() }),
     };
-    let mut ms: MpcSettings = cfg.mpc;
-    if ms.ts != MpcSettings::default().ts && (ms.ts - ts).abs() > 1e-12 {
-        return Err(RegistryError::PeriodMismatch {
-            table: "controllers.mpc",
-            mpc_ts: ms.ts,
-            ts,
-        });
-    }
-    ms.ts = ts;
+    let ms = mpc_settings_at(cfg.mpc, ts)?;
     let mpc_err = |source| RegistryError::Mpc { name, source };
     if ms.horizon != PLANAR_HORIZON {
         return Err(mpc_err(MpcError::Horizon {
@@ -62,22 +54,7 @@ pub fn build<const F: usize, const S: usize>(
             expected: "20 for the planar MPC",
         }));
     }
-    let tol = cfg.inverse.force_tolerance_n;
-    if !(tol.is_finite() && tol >= 0.0) {
-        return Err(RegistryError::Setting {
-            key: "controllers.inverse.force_tolerance_n",
-            value: tol,
-            why: "must be a finite force (N) ≥ 0",
-        });
-    }
-    let guard = cfg.inverse.stroke_guard_m;
-    if !(guard.is_finite() && guard >= 0.0) {
-        return Err(RegistryError::Setting {
-            key: "controllers.inverse.stroke_guard_m",
-            value: guard,
-            why: "must be a finite stroke (m) ≥ 0 (0: off)",
-        });
-    }
+    let (tol, guard) = cfg.inverse.checked()?;
     let pads: [_; PADS] = core::array::from_fn(|k| {
         (
             plant.pads[k].isolator,

@@ -115,6 +115,43 @@ impl Default for InverseConfig {
     }
 }
 
+impl InverseConfig {
+    /// The force tolerance (N) and stroke guard (m), checked: both finite and ≥ 0.
+    pub fn checked(&self) -> Result<(f64, f64), RegistryError> {
+        let tol = self.force_tolerance_n;
+        if !(tol.is_finite() && tol >= 0.0) {
+            return Err(RegistryError::Setting {
+                key: "controllers.inverse.force_tolerance_n",
+                value: tol,
+                why: "must be a finite force (N) ≥ 0",
+            });
+        }
+        let guard = self.stroke_guard_m;
+        if !(guard.is_finite() && guard >= 0.0) {
+            return Err(RegistryError::Setting {
+                key: "controllers.inverse.stroke_guard_m",
+                value: guard,
+                why: "must be a finite stroke (m) ≥ 0 (0: off)",
+            });
+        }
+        Ok((tol, guard))
+    }
+}
+
+/// `[controllers.mpc]` at the loop's control period `ts` (s): an explicit `ts` there must
+/// equal it (the default is replaced by it).
+pub fn mpc_settings_at(mut ms: MpcSettings, ts: f64) -> Result<MpcSettings, RegistryError> {
+    if ms.ts != MpcSettings::default().ts && (ms.ts - ts).abs() > 1e-12 {
+        return Err(RegistryError::PeriodMismatch {
+            table: "controllers.mpc",
+            mpc_ts: ms.ts,
+            ts,
+        });
+    }
+    ms.ts = ts;
+    Ok(ms)
+}
+
 /// Settings of the neural-network inverse model.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -303,37 +340,14 @@ fn build_law<const F: usize, const S: usize>(
         FIXED_BASE => return Err(RegistryError::FixedBaseIsAPlant),
         _ => return Err(RegistryError::Unknown { name: name.into() }),
     };
-    let mut ms = cfg.mpc;
-    if ms.ts != MpcSettings::default().ts && (ms.ts - ts).abs() > 1e-12 {
-        return Err(RegistryError::PeriodMismatch {
-            table: "controllers.mpc",
-            mpc_ts: ms.ts,
-            ts,
-        });
-    }
-    ms.ts = ts;
+    let ms = mpc_settings_at(cfg.mpc, ts)?;
     let mpc = AnyMpc::<F, S>::new(&ms, &building, isolator, btu).map_err(|source| {
         RegistryError::Mpc {
             name: mpc_name,
             source,
         }
     })?;
-    let tol = cfg.inverse.force_tolerance_n;
-    if !(tol.is_finite() && tol >= 0.0) {
-        return Err(RegistryError::Setting {
-            key: "controllers.inverse.force_tolerance_n",
-            value: tol,
-            why: "must be a finite force (N) ≥ 0",
-        });
-    }
-    let guard = cfg.inverse.stroke_guard_m;
-    if !(guard.is_finite() && guard >= 0.0) {
-        return Err(RegistryError::Setting {
-            key: "controllers.inverse.stroke_guard_m",
-            value: guard,
-            why: "must be a finite stroke (m) ≥ 0 (0: off)",
-        });
-    }
+    let (tol, guard) = cfg.inverse.checked()?;
     if mpc_name == MPC_ANALYTIC {
         let inv = AnalyticInverse::new(isolator);
         return Ok(AnyController::MpcAnalytic(
