@@ -283,41 +283,47 @@ impl<T: Real, const F: usize, const S: usize, const H: usize, const M: usize>
         self.k_n * l.x + self.c_n * l.v
     }
 
-    /// The QP's Hessian for the present directions.
-    fn hessian(&self) -> SMatrix<T, M, M> {
+    /// The QP's Hessian for the present directions: block `(p, q)` of moves `(j, m)` is
+    /// `n_pᵀ h[j][m]_{pq} n_q`, the 2 × 2 sub-block of the basis block between pad `p`'s and
+    /// pad `q`'s basis forces (the other basis entries of `t_p`, `t_q` are zero). Formed from
+    /// those four entries only and on the lower triangle only (the solver reads no more),
+    /// then mirrored: the earlier full `t_pᵀ h t_q` of 4-vectors on both triangles added exact
+    /// zeros, so the lower triangle is the same bit for bit, at a twelfth of the multiply-adds.
+    pub(super) fn hessian(&self) -> SMatrix<T, M, M> {
         let two = c::<T>(2.0);
-        let t = self.basis_maps();
         let mut h = SMatrix::<T, M, M>::zeros();
-        for p in 0..PADS {
-            for q in 0..PADS {
-                for j in 0..H {
-                    for m in 0..H {
-                        h[(p * H + j, q * H + m)] =
-                            (t[p].transpose() * self.pred.h[j][m] * t[q])[0];
+        for q in 0..PADS {
+            let nq = self.directions[q];
+            for m in 0..H {
+                let col = q * H + m;
+                for p in q..PADS {
+                    let np = self.directions[p];
+                    let j0 = if p == q { m } else { 0 };
+                    for j in j0..H {
+                        let b = &self.pred.h[j][m];
+                        let v0 = np[0] * b[(2 * p, 2 * q)] + np[1] * b[(2 * p + 1, 2 * q)];
+                        let v1 = np[0] * b[(2 * p, 2 * q + 1)] + np[1] * b[(2 * p + 1, 2 * q + 1)];
+                        h[(p * H + j, col)] = v0 * nq[0] + v1 * nq[1];
                     }
                 }
             }
+        }
+        for p in 0..PADS {
             for j in 0..H {
                 let d = p * H + j;
                 let dtd = if j + 1 < H { two } else { T::one() };
                 h[(d, d)] += two * (self.r + self.s * dtd);
                 if j + 1 < H {
-                    h[(d, d + 1)] -= two * self.s;
                     h[(d + 1, d)] -= two * self.s;
                 }
             }
         }
+        for col in 0..M {
+            for row in (col + 1)..M {
+                h[(col, row)] = h[(row, col)];
+            }
+        }
         h
-    }
-
-    /// Each pad's basis combination `t_k` (pad 1: `(n_x, n_y, 0, 0)`, pad 2: `(0, 0, n_x, n_y)`).
-    fn basis_maps(&self) -> [SVector<T, BASIS>; PADS] {
-        core::array::from_fn(|k| {
-            let mut t = SVector::<T, BASIS>::zeros();
-            t[2 * k] = self.directions[k][0];
-            t[2 * k + 1] = self.directions[k][1];
-            t
-        })
     }
 
     /// Records the force pad `k` produced over the last period (N, along its line, total).
@@ -370,7 +376,9 @@ impl<T: Real, const F: usize, const S: usize, const H: usize, const M: usize>
             Preview::Hold => ag,
         };
         let wv = SVector::<T, 2>::new(w[0], w[1]);
-        let t = self.basis_maps();
+        // The linear term of the four basis inputs per move (the same for both pads).
+        let lin: [SVector<T, BASIS>; H] =
+            core::array::from_fn(|j| self.pred.fz[j] * z0 + self.pred.fw[j] * wv);
         let two = c::<T>(2.0);
         let mut prev = [T::zero(); PADS];
         for k in 0..PADS {
@@ -383,9 +391,9 @@ impl<T: Real, const F: usize, const S: usize, const H: usize, const M: usize>
                     .max(-self.u_max)
                     .min(self.u_max),
             };
+            let n = self.directions[k];
             for j in 0..H {
-                let lin = self.pred.fz[j] * z0 + self.pred.fw[j] * wv;
-                self.qp.g[k * H + j] = t[k].dot(&lin);
+                self.qp.g[k * H + j] = n[0] * lin[j][2 * k] + n[1] * lin[j][2 * k + 1];
                 if j > 0 {
                     self.qp.lo[k * H + j] = -self.u_max;
                     self.qp.hi[k * H + j] = self.u_max;

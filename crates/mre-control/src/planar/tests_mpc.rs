@@ -186,3 +186,70 @@ fn the_prediction_is_the_linear_planar_plants_rk4_trajectory() {
     // And the motion is planar indeed (θ and y moved).
     assert!(reference[2].abs() > 1e-5 && reference[1].abs() > 1e-4);
 }
+
+/// The Hessian formed from each basis block's 2 × 2 pad sub-block equals, bit for bit on the
+/// lower triangle (all the solver reads) and to rounding above it (mirrored), the one of the
+/// full basis maps `t_p = (n_p, 0)`, `(0, n_p)`: `t_pᵀ h[j][m] t_q` plus the per-pad force
+/// and rate terms (`2·w/u_max²`, `2·w/Δu_max²` on the half bounds), for turned lines.
+#[test]
+fn the_hessian_from_the_pad_sub_blocks_equals_the_full_basis_maps_bit_for_bit() {
+    let settings = MpcSettings::default();
+    let plant =
+        PlanarPlant::isolated(PlanarBuilding::cabinet(), &Isolator::default(), &btu()).unwrap();
+    let planar = PlanarMpcSettings {
+        line_tolerance_deg: 0.0,
+        ..Default::default()
+    };
+    let mut mpc = Pmpc::new(&settings, &planar, plant.building, pads_of(&plant)).unwrap();
+    let n = [
+        Vector2::new(0.6, 0.8),
+        Vector2::new(-1.0 / 2f64.sqrt(), 1.0 / 2f64.sqrt()),
+    ];
+    let lines: [PadLine<f64>; PADS] = core::array::from_fn(|k| PadLine {
+        x: 2e-3,
+        v: 0.01,
+        n: n[k],
+    });
+    let z = SVector::<f64, 18>::zeros();
+    mpc.forces(&z, [0.5, -0.3], &lines, [6.0; PADS]);
+    assert!(mpc.hessian_updates() >= 1);
+    let got = mpc.hessian();
+    let r = 2.0 * settings.force_weight / (settings.u_max * settings.u_max);
+    let s = 2.0 * settings.rate_weight / (settings.du_max * settings.du_max);
+    let t: [SVector<f64, 4>; PADS] = core::array::from_fn(|k| {
+        let mut t = SVector::<f64, 4>::zeros();
+        t[2 * k] = n[k][0];
+        t[2 * k + 1] = n[k][1];
+        t
+    });
+    let pred = mpc.prediction();
+    let mut nonzero_off_pad = 0;
+    for p in 0..PADS {
+        for q in 0..PADS {
+            for j in 0..20 {
+                for m in 0..20 {
+                    let mut want = (t[p].transpose() * pred.h[j][m] * t[q])[0];
+                    if p == q && j == m {
+                        want += 2.0 * (r + s * if j + 1 < 20 { 2.0 } else { 1.0 });
+                    }
+                    if p == q && (j + 1 == m || m + 1 == j) {
+                        want -= 2.0 * s;
+                    }
+                    let (row, col) = (p * 20 + j, q * 20 + m);
+                    let g = got[(row, col)];
+                    if row >= col {
+                        assert_eq!(g.to_bits(), want.to_bits(), "({p},{j}) ({q},{m})");
+                    } else {
+                        assert!((g - want).abs() <= 1e-12 * want.abs().max(1.0), "upper");
+                        assert_eq!(g.to_bits(), got[(col, row)].to_bits());
+                    }
+                    if p != q && g != 0.0 {
+                        nonzero_off_pad += 1;
+                    }
+                }
+            }
+        }
+    }
+    // The two pads are coupled through the cabinet (the check is not on a block diagonal).
+    assert!(nonzero_off_pad > 100);
+}
