@@ -1,7 +1,8 @@
 //! The planar MPC by name (`planar-mpc-analytic`, `planar-mpc-nn`), from the controller
 //! settings: `[controllers.mpc]` (horizon, weights, bounds: the 1-D MPC's, halved per pad),
 //! `[controllers.planar_mpc]` (θ weights, nominal current), `[controllers.inverse]` and
-//! `[controllers.nn]` (each pad's secondary stage, as `mpc-analytic` and `mpc-nn` have them).
+//! `[controllers.nn]` (each pad's secondary stage, as `mpc-analytic` and `mpc-nn` have them);
+//! and the nonlinear MPC on the planar model (`planar-nmpc`, `[controllers.planar_nmpc]`).
 
 use mre_model::planar::{PlanarPlant, PADS};
 use mre_model::{Btu, Isolator};
@@ -12,7 +13,7 @@ use crate::mpc::MpcError;
 use crate::nn::NnInverse;
 use crate::planar::mpc::PlanarMpc;
 use crate::planar::mpc_two_stage::{Handoff, PadStage, PlanarTwoStage};
-use crate::planar::PlanarController;
+use crate::planar::{PlanarController, PlanarNmpc};
 use crate::registry::{mpc_settings_at, ControllersConfig, RegistryError};
 use crate::two_stage::TwoStage;
 
@@ -25,9 +26,61 @@ pub const PLANAR_MPC_NAMES: [&str; 2] = [PLANAR_MPC_ANALYTIC, PLANAR_MPC_NN];
 /// The one horizon the planar MPC is built for (steps): the 1-D default, 100 ms at 5 ms.
 pub const PLANAR_HORIZON: usize = 20;
 
-/// Whether `name` is a planar MPC.
+/// The nonlinear MPC on the planar model.
+pub const PLANAR_NMPC: &str = crate::planar::PLANAR_NMPC;
+/// Horizon of the registered `planar-nmpc` (control periods).
+pub const PLANAR_NMPC_HORIZON: usize = 10;
+
+/// Whether `name` is a planar MPC (linear or nonlinear: one QP for both pads).
 pub fn is_planar_mpc(name: &str) -> bool {
-    PLANAR_MPC_NAMES.contains(&name)
+    PLANAR_MPC_NAMES.contains(&name) || name == PLANAR_NMPC
+}
+
+/// Builds `planar-nmpc` for `plant` (the prediction model is the run's planar plant, its pads
+/// with their clamps), control period `ts` (s).
+pub fn build_nmpc<const F: usize>(
+    cfg: &ControllersConfig,
+    plant: &PlanarPlant<f64, F>,
+    ts: f64,
+) -> Result<Box<dyn PlanarController<f64, F>>, RegistryError> {
+    build_nmpc_as(cfg, plant, ts, false)
+}
+
+/// Builds `planar-nmpc` with both pads tied to one current ([`PlanarNmpc::tied`]).
+pub fn build_nmpc_tied<const F: usize>(
+    cfg: &ControllersConfig,
+    plant: &PlanarPlant<f64, F>,
+    ts: f64,
+) -> Result<Box<dyn PlanarController<f64, F>>, RegistryError> {
+    build_nmpc_as(cfg, plant, ts, true)
+}
+
+fn build_nmpc_as<const F: usize>(
+    cfg: &ControllersConfig,
+    plant: &PlanarPlant<f64, F>,
+    ts: f64,
+    tied: bool,
+) -> Result<Box<dyn PlanarController<f64, F>>, RegistryError> {
+    let mut ns = cfg.planar_nmpc;
+    if ns.ts != crate::planar::PlanarNmpcSettings::default().ts && (ns.ts - ts).abs() > 1e-12 {
+        return Err(RegistryError::PeriodMismatch {
+            table: "controllers.planar_nmpc",
+            mpc_ts: ns.ts,
+            ts,
+        });
+    }
+    ns.ts = ts;
+    type Law<const F: usize> = PlanarNmpc<f64, F, PLANAR_NMPC_HORIZON, { 2 * PLANAR_NMPC_HORIZON }>;
+    let ctl = if tied {
+        Law::<F>::tied(&ns, *plant)
+    } else {
+        Law::<F>::new(&ns, *plant)
+    }
+    .map_err(|source| RegistryError::Mpc {
+        name: PLANAR_NMPC,
+        source,
+    })?;
+    Ok(Box::new(ctl))
 }
 
 /// Builds the planar MPC `name` for `plant` (isolated, `F` floors, `S = 6F`), the whole
@@ -42,6 +95,7 @@ pub fn build<const F: usize, const S: usize>(
     ts: f64,
 ) -> Result<Box<dyn PlanarController<f64, F>>, RegistryError> {
     let name: &'static str = match name {
+        PLANAR_NMPC => return build_nmpc(cfg, plant, ts),
         PLANAR_MPC_ANALYTIC => PLANAR_MPC_ANALYTIC,
         PLANAR_MPC_NN => PLANAR_MPC_NN,
         _ => return Err(RegistryError::Unknown { name: name.into() }),

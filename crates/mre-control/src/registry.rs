@@ -89,6 +89,8 @@ pub struct ControllersConfig {
     /// The planar MPC's own settings (`planar-mpc-analytic`, `planar-mpc-nn`; the rest are
     /// `[controllers.mpc]`'s).
     pub planar_mpc: crate::planar::PlanarMpcSettings,
+    /// `planar-nmpc`: the nonlinear MPC on the planar model (its `ts` is the run's period).
+    pub planar_nmpc: crate::planar::PlanarNmpcSettings,
 }
 
 /// Settings of the secondary stage shared by `mpc-nn` and `mpc-analytic`.

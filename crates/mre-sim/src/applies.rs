@@ -20,6 +20,7 @@ pub fn sections_read_by(controller: &str) -> &'static [&'static str] {
         "lqr-inverse" => &["lqr_inverse"],
         "sliding-mode" => &["sliding_mode"],
         registry::NMPC => &["nmpc"],
+        mre_control::planar_registry::PLANAR_NMPC => &["planar_nmpc"],
         mre_control::planar_registry::PLANAR_MPC_NN => &["mpc", "nn", "inverse", "planar_mpc"],
         mre_control::planar_registry::PLANAR_MPC_ANALYTIC => &["mpc", "inverse", "planar_mpc"],
         c if c.starts_with(registry::MPC_NN) => &["mpc", "nn", "inverse"],

@@ -23,7 +23,8 @@ pub const GRID_STEP_A: f64 = 1.0;
 /// The pad laws compared by default: the MPC on the planar model, the literature baselines
 /// and the two-stage MPCs, each per pad; the tied twin of each 1-D law is added by
 /// [`default_laws`].
-pub const DEFAULT_CONTROLLERS: [&str; 9] = [
+pub const DEFAULT_CONTROLLERS: [&str; 10] = [
+    "planar-nmpc",
     "planar-mpc-nn",
     "planar-mpc-analytic",
     "mpc-nn",
@@ -55,8 +56,10 @@ pub fn default_laws(names: &[String]) -> Result<Vec<PlanarLaw>> {
     let mut v = Vec::new();
     for n in names {
         v.push(PlanarLaw::controller(n, false)?);
-        if mre_control::planar_registry::is_planar_mpc(n) {
-            continue; // one QP for both pads: nothing to tie
+        if mre_control::planar_registry::is_planar_mpc(n)
+            && n != mre_control::planar_registry::PLANAR_NMPC
+        {
+            continue; // one QP for both pads' forces: nothing to tie
         }
         v.push(PlanarLaw::controller(n, true)?);
     }

@@ -2,7 +2,9 @@
 //! currents, and any unidirectional controller of the registry serving the pads, one instance
 //! per pad or one for both pads tied (`mre_control::planar` explains the pad's view and the
 //! half-device scaling), and the MPC on the planar model (`planar-mpc-analytic`,
-//! `planar-mpc-nn`: both pads' forces from one QP, `mre_control::planar::mpc`).
+//! `planar-mpc-nn`: both pads' forces from one QP, `mre_control::planar::mpc`) and the
+//! nonlinear MPC on it (`planar-nmpc`, both pads' currents from one QP, or one current for
+//! both with `--tie-pads`, `mre_control::planar::nmpc`).
 
 use mre_control::planar::{ConstantCurrents, PerPad, PlanarController, Tied};
 use mre_control::planar_registry::{self as mpc_registry, is_planar_mpc};
@@ -40,6 +42,10 @@ impl PlanarLaw {
                 "--controller",
                 format!("`{name}` is not a pad law (use PlanarLaw::FixedBase or ::Passive)"),
             ));
+        }
+        if name == mpc_registry::PLANAR_NMPC && tied {
+            // One current for both pads: the nonlinear MPC has its tied form.
+            return Ok(Self::Tied(name.into()));
         }
         if is_planar_mpc(name) {
             if tied {
@@ -114,6 +120,9 @@ pub fn build<const N: usize, const S: usize, const S6: usize>(
         PlanarLaw::FixedBase => Box::new(ConstantCurrents([0.0; PADS])),
         PlanarLaw::Passive(c) => Box::new(ConstantCurrents(*c)),
         PlanarLaw::PerPad(name) => Box::new(PerPad::new([one(name)?, one(name)?], positions)),
+        PlanarLaw::Tied(name) if name == mpc_registry::PLANAR_NMPC => {
+            mpc_registry::build_nmpc_tied(&cfg.controllers, plant, cfg.sim.ts)?
+        }
         PlanarLaw::Tied(name) => Box::new(Tied::new(one(name)?, positions, plant.pads[0].isolator)),
         PlanarLaw::Mpc(name) => {
             let building = cfg.building::<N>()?;

@@ -9,6 +9,8 @@
 //!   pad's view of the motion ([`pad_view`]), each pad with its own instance and state;
 //! - [`PlanarMpc`] + [`PlanarTwoStage`]: the MPC on the planar model (two pad forces, θ in
 //!   the model), each pad's force through its own inverse ([`mpc`], [`mpc_two_stage`]);
+//! - [`PlanarNmpc`]: the nonlinear MPC on the planar model, both pads' currents over the
+//!   horizon from the planar plant's own RK4 ([`nmpc`], [`nmpc_model`], [`nmpc_settings`]);
 //! - [`Tied`]: the same law once, on the view at the pads' midpoint, both pads at its current
 //!   (what one current for the whole device buys, to compare with [`PerPad`]).
 //!
@@ -35,10 +37,15 @@
 pub mod mpc;
 pub mod mpc_model;
 pub mod mpc_two_stage;
+pub mod nmpc;
+pub mod nmpc_model;
+pub mod nmpc_settings;
 mod per_pad;
 
 pub use mpc::{PlanarMpc, PlanarMpcSettings};
 pub use mpc_two_stage::PlanarTwoStage;
+pub use nmpc::{PlanarNmpc, PLANAR_NMPC};
+pub use nmpc_settings::PlanarNmpcSettings;
 pub use per_pad::{pad_view, PerPad, Tied};
 
 use mre_model::planar::{PlanarState, PADS};
