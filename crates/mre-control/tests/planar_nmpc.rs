@@ -402,3 +402,28 @@ fn tied_both_pads_get_one_current_each_through_its_clamp() {
     assert_eq!(ctl.fallbacks(), 0);
     println!("tied: {unequal} steps with the pads apart (a clamp)");
 }
+
+/// Generic in the float: the f32 law runs the same loop, finite and within its bounds.
+#[test]
+fn the_f32_law_runs() {
+    let b = PlanarBuilding::<f32, 3>::cabinet();
+    let btu = Btu::<f32>::for_mass(b.shear().total_mass()).unwrap();
+    let plant = PlanarPlant::isolated(b, &Isolator::default(), &btu).unwrap();
+    let mut ctl =
+        PlanarNmpc::<f32, 3, H, { 2 * H }>::new(&PlanarNmpcSettings::default(), plant).unwrap();
+    let mut s = PlanarState::<f32, 3>::rest();
+    let g = |t: f64| ground(t).map(|a| a as f32);
+    let mut hi = 0.0f32;
+    for step in 0..400 {
+        let t = step as f64 * 5e-3;
+        let i = ctl.step(&PlanarMeasurement {
+            t: t as f32,
+            state: s,
+            ag: g(t),
+        });
+        assert!(i.iter().all(|c| c.is_finite() && *c >= 0.0 && *c <= 6.0));
+        hi = hi.max(i[0]);
+        s = plant.rk4_step(&s, 5e-3, [g(t), g(t + 2.5e-3), g(t + 5e-3)], i);
+    }
+    assert!(hi > 0.1 && s.is_finite(), "{hi}");
+}

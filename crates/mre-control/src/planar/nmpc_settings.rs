@@ -54,7 +54,11 @@ pub struct PlanarNmpcSettings {
     /// Cap on the QP's active-set changes; 0: the solver's default `3·(2M − 1)`.
     pub max_iter: u32,
     /// Weight of the smooth peak surrogate over every costed acceleration residual
-    /// ([`crate::nmpc::cost`]). Default 0 (off, as in the 1-D nmpc).
+    /// ([`crate::nmpc::cost`]). Default 2: chosen on the tuning pairs (Corralitos, Sylmar;
+    /// 0.1–0.3 g) by the lowest mean of the J1 corner and peak θ ratios among 13 settings of
+    /// `weight_yaw` (0, 1, 5, 20), `weight_stroke` (0, 1, 10, 100), `weight_rate` (0.5, 2),
+    /// `weight_current` (0.01, 0.1), `preview` (hold, zero) and `weight_peak` (0, 2, 4)
+    /// (README "The nonlinear MPC on the planar model").
     pub weight_peak: f64,
     /// The surrogate's exponent `p` (even, 2 to 64). Default 8.
     pub peak_power: u32,
@@ -79,7 +83,7 @@ impl Default for PlanarNmpcSettings {
             preview: NmpcPreview::Hold,
             preview_tau_s: 0.1,
             max_iter: 0,
-            weight_peak: 0.0,
+            weight_peak: 2.0,
             peak_power: 8,
         }
     }
