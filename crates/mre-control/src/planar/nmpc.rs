@@ -116,8 +116,8 @@ impl<T: Real, const F: usize, const N: usize, const M: usize> PlanarNmpc<T, F, N
         }
         let sq = |x: f64| x * x;
         let w = Weights {
-            accel: c(s.weight_accel.sqrt()),
-            yaw: c(s.weight_yaw.sqrt()),
+            accel: c::<T>(s.weight_accel).sqrt(),
+            yaw: c::<T>(s.weight_yaw).sqrt(),
             rate: c(s.weight_rate / sq(s.rate_ref_a)),
             cur: c(s.weight_current / sq(s.current_ref_a)),
             stroke: c(s.weight_stroke / sq(s.stroke_ref_m)),
