@@ -13,7 +13,8 @@ use mre_model::{Actuation, Plant, State};
 fn nmpc_step_allocates_nothing() {
     // The defaults, and every option of the objective and the prediction on (the peak
     // surrogate, the substep accelerations, a second Gauss–Newton iteration, the coil lag,
-    // the decaying preview, the terminal cost, the hardening term, move blocking).
+    // the decaying preview, the terminal cost, the hardening term, move blocking, the force-rate
+    // term, the intensity-scheduled current weights).
     let all_on = NmpcSettings {
         weight_peak: 20.0,
         accel_every_substep: true,
@@ -23,6 +24,8 @@ fn nmpc_step_allocates_nothing() {
         weight_terminal: 1.0,
         weight_hardening: 1.0,
         move_block: 2,
+        weight_accel_rate: 1.0,
+        intensity_power: 2.0,
         ..NmpcSettings::default()
     };
     // The one-step sensitivities (an option of the prediction's cost, issue 26).

@@ -19,11 +19,13 @@
 //! after `N` failed steps in a row, or without a plan, 0 A (the passive-off isolator),
 //! `Fallback::Passive`.
 
-use mre_model::{c, IsolatedPlant, Real, State};
+use mre_model::{c, Actuation, IsolatedPlant, Plant, Real, State};
 use nalgebra::SMatrix;
 
 use super::cost::AccelCost;
 use super::hardening::add_hardening;
+use super::intensity::IntensitySchedule;
+use super::jerk::add_accel_rate;
 use super::model::{
     linearise_one_step_sensitivities, linearise_with, CoilLag, LinearPart, Linearisation,
 };
@@ -57,6 +59,9 @@ struct Weights<T> {
     terminal: T,
     /// `weight_hardening / hardening_ref²`.
     hardening: T,
+    /// The force-rate term's weight relative to the least-squares acceleration term's:
+    /// `(weight_accel_rate / acc_point)·(accel_ref / accel_rate_ref)²` (0: off).
+    accel_rate: T,
 }
 
 /// The current-input nonlinear MPC (DESIGN §13) for `F` floors over a horizon of `N` periods.
@@ -99,6 +104,8 @@ pub struct Nmpc<T, const F: usize, const N: usize> {
     coil_i: T,
     /// Sensitivities from one RK4 step per period (`sensitivities_one_step`).
     sensitivities_one_step: bool,
+    /// The intensity-scheduled current weights (`intensity_power`; off at 0).
+    intensity: IntensitySchedule<T>,
 }
 
 /// A QP of one RTI step, for the converged reference and for tests: the Hessian, the step data
@@ -132,6 +139,9 @@ struct Predictor<'a, T, const F: usize> {
     peak: bool,
     accel_every_substep: bool,
     sensitivities_one_step: bool,
+    /// The force-rate term's relative weight (0: off) and the current in effect at `z` (A).
+    accel_rate: T,
+    i_now: T,
 }
 
 /// A [`Predictor`] of the controller `$s` (an `Nmpc`) for the measured ground acceleration
@@ -151,6 +161,8 @@ macro_rules! predictor {
             peak: $s.w.peak > T::zero(),
             accel_every_substep: $s.accel_every_substep,
             sensitivities_one_step: $s.sensitivities_one_step,
+            accel_rate: $s.w.accel_rate,
+            i_now: $s.coil_i,
         }
     };
 }
@@ -192,6 +204,13 @@ impl<T: Real, const F: usize> Predictor<'_, T, F> {
         for j in 0..N {
             cost.add(j, &lin.accel[j], &lin.d_accel[j]);
         }
+        if self.accel_rate > T::zero() {
+            let a0 = self
+                .plant
+                .absolute_accel(z, self.ag, Actuation::Current(self.i_now));
+            let a_start: [T; F] = core::array::from_fn(|f| a0[f]);
+            add_accel_rate(self.accel_rate, &a_start, lin, &mut cost);
+        }
         cost
     }
 }
@@ -208,6 +227,11 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             });
         }
         let sq = |x: f64| x * x;
+        let acc_point = if s.accel_every_substep {
+            s.weight_accel / (s.substeps * s.move_block) as f64
+        } else {
+            s.weight_accel
+        };
         let w = Weights {
             rate: c(s.weight_rate / sq(s.rate_ref_a)),
             cur: c(s.weight_current / sq(s.current_ref_a)),
@@ -215,13 +239,14 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             stroke_soft: c(s.stroke_soft_m),
             du_max: c(s.du_max_a),
             peak: c(s.weight_peak),
-            acc_point: c(if s.accel_every_substep {
-                s.weight_accel / (s.substeps * s.move_block) as f64
-            } else {
-                s.weight_accel
-            }),
+            acc_point: c(acc_point),
             terminal: c(s.weight_terminal),
             hardening: c(s.weight_hardening / sq(s.hardening_ref_n)),
+            accel_rate: c(if s.weight_accel_rate > 0.0 {
+                s.weight_accel_rate / acc_point * sq(s.accel_ref / s.accel_rate_ref)
+            } else {
+                0.0
+            }),
         };
         let i_max = plant.isolator.limits().i_max;
         if s.terminal_current_a > nalgebra::try_convert::<T, f64>(i_max).unwrap_or(f64::NAN) {
@@ -288,6 +313,12 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             coil_beta: c(coil_beta),
             coil_i: T::zero(),
             sensitivities_one_step: s.sensitivities_one_step,
+            intensity: IntensitySchedule::new(
+                s.ts,
+                s.intensity_tau_s,
+                s.intensity_ref,
+                s.intensity_power,
+            ),
         })
     }
 
@@ -304,6 +335,12 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
     /// The prediction of the last step (along the shifted plan it linearised about).
     pub fn linearisation(&self) -> &Linearisation<T, F, N> {
         &self.lin
+    }
+
+    /// The running ground-intensity estimate (m/s²) and the factor it puts on the current
+    /// weights (1 with `intensity_power = 0`).
+    pub fn intensity(&self) -> (T, T) {
+        (self.intensity.estimate(), self.intensity.scale())
     }
 
     /// The terminal cost's P, when `weight_terminal > 0`.
@@ -403,18 +440,21 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
                 }
             }
         }
-        // Current level and changes (linear residuals).
+        // Current level and changes (linear residuals), their weights scheduled by the
+        // ground intensity (`intensity_power`; a factor 1 when off).
+        let sched = self.intensity.scale();
+        let (w_cur, w_rate) = (w.cur * sched, w.rate * sched);
         for j in 0..N {
-            h[(j, j)] += w.cur;
-            step.g[j] += w.cur * base[j];
+            h[(j, j)] += w_cur;
+            step.g[j] += w_cur * base[j];
             let before = if j == 0 { u_prev } else { base[j - 1] };
             let d = base[j] - before;
-            h[(j, j)] += w.rate;
-            step.g[j] += w.rate * d;
+            h[(j, j)] += w_rate;
+            step.g[j] += w_rate * d;
             if j > 0 {
-                h[(j - 1, j - 1)] += w.rate;
-                h[(j, j - 1)] -= w.rate;
-                step.g[j - 1] -= w.rate * d;
+                h[(j - 1, j - 1)] += w_rate;
+                h[(j, j - 1)] -= w_rate;
+                step.g[j - 1] -= w_rate * d;
             }
         }
         for k in 0..N {
@@ -501,6 +541,9 @@ impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N>
         if !m.is_finite() {
             return Command::safe();
         }
+        if self.intensity.is_on() {
+            self.intensity.update(m.ag);
+        }
         let base = self.shifted_plan();
         let warm = if self.shift_due() || !self.have_plan {
             self.since_shift = 0;
@@ -580,6 +623,7 @@ impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N>
         self.failures_in_a_row = 0;
         self.since_shift = 0;
         self.coil_i = T::zero();
+        self.intensity.reset();
         self.qp.forget();
     }
 }

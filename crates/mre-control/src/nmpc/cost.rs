@@ -109,6 +109,31 @@ impl<T: Real, const N: usize> AccelCost<T, N> {
         }
     }
 
+    /// Adds further least-squares residuals `r` (m/s², e.g. the acceleration changes of
+    /// [`crate::nmpc::jerk`]) of period `j`, with rows `d[f][k] = ∂r_f/∂u_k`, to the
+    /// least-squares part with the relative weight `scale`: after [`Self::add_to`]'s `w_l2`
+    /// they cost `½·w_l2·scale·Σ (r/a_ref)²`. Not counted in [`Self::points`]; no peak part.
+    pub fn add_residual<const F: usize>(
+        &mut self,
+        j: usize,
+        scale: T,
+        r: &[T; F],
+        d: &[[T; N]; F],
+    ) {
+        let upto = (j + 1).min(N);
+        let s2 = scale * self.inv_ref * self.inv_ref;
+        for f in 0..F {
+            let row = &d[f];
+            for k in 0..upto {
+                let rk = row[k] * s2;
+                self.g2[k] += rk * r[f];
+                for l in 0..=k {
+                    self.h2[(k, l)] += rk * row[l];
+                }
+            }
+        }
+    }
+
     /// Number of floor-points accumulated.
     pub fn points(&self) -> usize {
         self.points

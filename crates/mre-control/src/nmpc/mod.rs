@@ -15,6 +15,8 @@
 //! - [`terminal`]: the terminal cost (the acceleration term's value function past the
 //!   horizon for the plant linearised at a nominal current);
 //! - [`hardening`]: the stroke-aware term (the cubic hardening force along the horizon);
+//! - [`jerk`]: the force-rate term (floor-acceleration changes between period ends);
+//! - [`intensity`]: current weights scheduled by a running estimate of the ground intensity;
 //! - [`controller`]: the [`Nmpc`] law (RTI, fallbacks) and the host reference that iterates the
 //!   same NLP to convergence ([`controller::converged_plan`], `std`).
 
@@ -24,6 +26,8 @@
 pub mod controller;
 pub mod cost;
 pub mod hardening;
+pub mod intensity;
+pub mod jerk;
 pub mod model;
 pub mod preview;
 pub mod settings;

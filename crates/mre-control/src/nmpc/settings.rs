@@ -106,6 +106,22 @@ pub struct NmpcSettings {
     /// periods, so the prediction spans `move_block · NMPC_HORIZON` periods with the same
     /// fixed-size storage (1 to 10, and `move_block · substeps ≤ 50`). Default 1.
     pub move_block: usize,
+    /// Weight of the floor-acceleration changes between consecutive period ends (the force-rate
+    /// term, [`crate::nmpc::jerk`]): `½·w·Σ_j Σ_f ((a_{j,f} − a_{j−1,f}) / accel_rate_ref)²`,
+    /// `a_{−1}` at the measured state. 0: off. Needs `weight_accel > 0`. Default 0.
+    pub weight_accel_rate: f64,
+    /// Reference floor-acceleration change per control period (m/s²). Default 1 m/s².
+    pub accel_rate_ref: f64,
+    /// Exponent `p` of the intensity-scheduled current weights ([`crate::nmpc::intensity`]):
+    /// `weight_current` and `weight_rate` times `(intensity_ref / e)^p`, `e` the decaying
+    /// maximum of the measured `|a_g|` clamped to 0.1–10 × `intensity_ref`. −4 to 4; 0: off.
+    /// Default 0.
+    pub intensity_power: f64,
+    /// Reference ground intensity (m/s²) at which the scheduled weights are the set ones.
+    /// Default 1.96 m/s² (0.2 g, the middle of the suite's levels).
+    pub intensity_ref: f64,
+    /// Decay time constant (s) of the running intensity estimate. Default 2 s.
+    pub intensity_tau_s: f64,
 }
 
 impl Default for NmpcSettings {
@@ -139,6 +155,11 @@ impl Default for NmpcSettings {
             weight_hardening: 10.0,
             hardening_ref_n: 100.0,
             move_block: 1,
+            weight_accel_rate: 0.0,
+            accel_rate_ref: 1.0,
+            intensity_power: 0.0,
+            intensity_ref: 1.96,
+            intensity_tau_s: 2.0,
         }
     }
 }
@@ -147,8 +168,10 @@ impl NmpcSettings {
     /// Checks every field: periods, references and `du_max_a` finite and > 0, weights finite
     /// and ≥ 0 with `weight_current > 0` (it keeps the Hessian positive definite), the stroke
     /// bound, `weight_peak`, `sqp_step_a`, `coil_tau_s`, `weight_terminal`,
-    /// `terminal_current_a` and `weight_hardening` finite and ≥ 0, `preview_tau_s` and
-    /// `hardening_ref_n` finite and > 0,
+    /// `terminal_current_a`, `weight_hardening` and `weight_accel_rate` finite and ≥ 0 (the
+    /// last only with `weight_accel > 0`), `preview_tau_s`, `hardening_ref_n`,
+    /// `accel_rate_ref`, `intensity_ref` and `intensity_tau_s` finite and > 0,
+    /// `intensity_power` in −4 to 4,
     /// `1 ≤ substeps ≤ MAX_SUBSTEPS`, `move_block` in 1–10 with `move_block · substeps ≤
     /// MAX_SUBSTEPS`, `peak_power` even in 2–64, `sqp_iterations` in 1–10.
     pub fn validate(&self) -> Result<(), MpcError> {
@@ -162,6 +185,9 @@ impl NmpcSettings {
             ("nmpc weight_current", self.weight_current),
             ("nmpc preview_tau_s (s)", self.preview_tau_s),
             ("nmpc hardening_ref_n (N)", self.hardening_ref_n),
+            ("nmpc accel_rate_ref (m/s² per period)", self.accel_rate_ref),
+            ("nmpc intensity_ref (m/s²)", self.intensity_ref),
+            ("nmpc intensity_tau_s (s)", self.intensity_tau_s),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(MpcError::NotPositive { what, value });
@@ -178,6 +204,7 @@ impl NmpcSettings {
             ("nmpc weight_terminal", self.weight_terminal),
             ("nmpc terminal_current_a (A)", self.terminal_current_a),
             ("nmpc weight_hardening", self.weight_hardening),
+            ("nmpc weight_accel_rate", self.weight_accel_rate),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(MpcError::Negative { what, value });
@@ -202,6 +229,18 @@ impl NmpcSettings {
             return Err(MpcError::OutOfRange {
                 what: "nmpc peak_power (even, 2 to 64)",
                 value: self.peak_power as f64,
+            });
+        }
+        if self.weight_accel_rate > 0.0 && self.weight_accel <= 0.0 {
+            return Err(MpcError::OutOfRange {
+                what: "nmpc weight_accel_rate (needs weight_accel > 0)",
+                value: self.weight_accel_rate,
+            });
+        }
+        if !(self.intensity_power.is_finite() && (-4.0..=4.0).contains(&self.intensity_power)) {
+            return Err(MpcError::OutOfRange {
+                what: "nmpc intensity_power (-4 to 4)",
+                value: self.intensity_power,
             });
         }
         if self.sqp_iterations == 0 || self.sqp_iterations > 10 {

@@ -1,0 +1,337 @@
+//! The nonlinear MPC's objective options of issue 26's fourth round: the force-rate term (the
+//! floor-acceleration changes between period ends, `weight_accel_rate`) and the
+//! intensity-scheduled current weights (`intensity_power`). Value, gradient and Gauss–Newton
+//! curvature of the force-rate term against central differences of the prediction; the
+//! schedule against its own formula; bounds and f32/f64 agreement in closed loop; bad settings.
+
+#![allow(clippy::needless_range_loop)]
+
+mod mpc_support;
+
+use mpc_support::*;
+use mre_control::nmpc::intensity::IntensitySchedule;
+use mre_control::nmpc::{Linearisation, Nmpc, NmpcSettings};
+use mre_control::{Controller, Fallback, Measurement};
+use mre_model::{Actuation, IsolatedPlant, Plant, State};
+use nalgebra::{SMatrix, SVector};
+
+const N: usize = 20;
+const TS: f64 = PLANT_DT * SUBSTEPS as f64;
+
+/// A state of the strong motion: El Centro ×1.0 run for 2.5 s under a fixed sinusoidal current.
+fn strong_motion_state() -> (State<f64, 3>, f64) {
+    let rec = elcentro();
+    let p = plant();
+    let mut s = State::<f64, 3>::rest();
+    let mut t = 0.0_f64;
+    while t < 2.5 {
+        let i = 3.0 + 2.0 * (7.0 * t).sin();
+        let ag = [t, t + PLANT_DT / 2.0, t + PLANT_DT].map(|tt| ag_at(&rec, tt));
+        s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(i));
+        t += PLANT_DT;
+    }
+    (s, ag_at(&rec, t))
+}
+
+type QpParts = (
+    SMatrix<f64, N, N>,
+    SVector<f64, N>,
+    Linearisation<f64, 3, N>,
+);
+
+/// The QP's Hessian (full), linear term and prediction of a controller at `z` along `base`.
+fn qp_of(ctl: &Nmpc<f64, 3, N>, z: &State<f64, 3>, ag: f64, base: &[f64; N]) -> QpParts {
+    let mut lin = Linearisation::<f64, 3, N>::default();
+    let cost = ctl.predict_into(z, ag, base, &mut lin);
+    let qp = ctl.build_qp(&lin, &cost, base, base[0]);
+    (qp.h, qp.step.g, lin)
+}
+
+/// `½ Σ_j Σ_f ((a_{j,f} − a_{j−1,f}) / a_rate_ref)²` of a prediction, `a_{−1} = a_start`.
+fn accel_rate_value(lin: &Linearisation<f64, 3, N>, a_start: &[f64; 3], rate_ref: f64) -> f64 {
+    let mut v = 0.0;
+    for j in 0..N {
+        for f in 0..3 {
+            let before = if j == 0 {
+                a_start[f]
+            } else {
+                lin.accel[j - 1][f]
+            };
+            let r = (lin.accel[j][f] - before) / rate_ref;
+            v += 0.5 * r * r;
+        }
+    }
+    v
+}
+
+#[test]
+fn accel_rate_gradient_and_curvature_match_differences() {
+    let (z, ag) = strong_motion_state();
+    let (w, rate_ref) = (3.0, 0.5);
+    // weight_accel 2 and accel_ref 1.5: the term's scale must not depend on them.
+    let off = NmpcSettings {
+        weight_accel: 2.0,
+        accel_ref: 1.5,
+        ..NmpcSettings::default()
+    };
+    let on = NmpcSettings {
+        weight_accel_rate: w,
+        accel_rate_ref: rate_ref,
+        ..off
+    };
+    let base: [f64; N] = core::array::from_fn(|j| 1.0 + 0.2 * j as f64);
+    let a = Nmpc::<f64, 3, N>::new(&on, plant()).unwrap();
+    let b = Nmpc::<f64, 3, N>::new(&off, plant()).unwrap();
+    let (ha, ga, lin) = qp_of(&a, &z, ag, &base);
+    let (hb, gb, _) = qp_of(&b, &z, ag, &base);
+    let (dh, dg) = (ha - hb, ga - gb);
+    // A fresh controller's current in effect is 0 A (its coil estimate).
+    let a0 = plant().absolute_accel(&z, ag, Actuation::Current(0.0));
+    let a_start = [a0[0], a0[1], a0[2]];
+    assert!(accel_rate_value(&lin, &a_start, rate_ref) > 0.0);
+    let lin_of = |u: &[f64; N]| qp_of(&a, &z, ag, u).2;
+    let h = 1e-5;
+    // Residual rows by differences: r_{j,f} = (a_{j,f} − a_{j−1,f}) / rate_ref.
+    let mut rows = vec![[[0.0; N]; 3]; N];
+    for k in 0..N {
+        let (mut up, mut dn) = (base, base);
+        up[k] += h;
+        dn[k] -= h;
+        let (lu, ld) = (lin_of(&up), lin_of(&dn));
+        let fd = w
+            * (accel_rate_value(&lu, &a_start, rate_ref)
+                - accel_rate_value(&ld, &a_start, rate_ref))
+            / (2.0 * h);
+        assert!(
+            (fd - dg[k]).abs() <= 1e-5 * dg.amax().max(1e-9),
+            "gradient[{k}]: {} vs {fd}",
+            dg[k]
+        );
+        for j in 0..N {
+            for f in 0..3 {
+                let r = |l: &Linearisation<f64, 3, N>| {
+                    let before = if j == 0 {
+                        a_start[f]
+                    } else {
+                        l.accel[j - 1][f]
+                    };
+                    (l.accel[j][f] - before) / rate_ref
+                };
+                rows[j][f][k] = (r(&lu) - r(&ld)) / (2.0 * h);
+            }
+        }
+    }
+    let mut worst = 0.0_f64;
+    for k in 0..N {
+        for l in 0..N {
+            let mut gn = 0.0;
+            for j in 0..N {
+                for f in 0..3 {
+                    gn += rows[j][f][k] * rows[j][f][l];
+                }
+            }
+            worst = worst.max((w * gn - dh[(k, l)]).abs());
+        }
+    }
+    assert!(
+        worst <= 1e-5 * dh.amax(),
+        "curvature vs differences: {worst:e} (scale {:e})",
+        dh.amax()
+    );
+    assert!(dh.amax() > 0.0 && dg.amax() > 0.0, "the term is active");
+}
+
+#[test]
+fn intensity_estimate_is_the_decaying_maximum_and_scales_the_current_weights() {
+    let (ts, tau, aref, p) = (5e-3, 0.5, 2.0, 1.5);
+    let mut sch = IntensitySchedule::<f64>::new(ts, tau, aref, p);
+    assert!(sch.is_on());
+    let rec = elcentro();
+    let mut e = 0.0_f64;
+    for k in 0..2000 {
+        let ag = ag_at(&rec, k as f64 * ts);
+        sch.update(ag);
+        e = ag.abs().max(e * (-ts / tau).exp());
+        assert!((sch.estimate() - e).abs() <= 1e-12 * e.max(1.0), "step {k}");
+        let want = (aref / e.clamp(aref / 10.0, aref * 10.0)).powf(p);
+        assert!((sch.scale() - want).abs() <= 1e-12 * want, "step {k}");
+    }
+    sch.reset();
+    assert_eq!(sch.estimate(), 0.0);
+    assert_eq!(
+        IntensitySchedule::<f64>::new(ts, tau, aref, 0.0).scale(),
+        1.0
+    );
+
+    // In the QP: a fresh controller has seen no ground motion (estimate clamped to a_ref/10),
+    // so its current weights are 10^p times the set ones: the same Hessian and gradient as an
+    // unscheduled controller with those weights multiplied by 10^p.
+    let (z, ag) = strong_motion_state();
+    let base: [f64; N] = core::array::from_fn(|j| 2.0 + 0.1 * j as f64);
+    let sched = NmpcSettings {
+        intensity_power: p,
+        intensity_ref: aref,
+        ..NmpcSettings::default()
+    };
+    let f = 10f64.powf(p);
+    let d = NmpcSettings::default();
+    let plain = NmpcSettings {
+        weight_current: d.weight_current * f,
+        weight_rate: d.weight_rate * f,
+        ..d
+    };
+    let a = Nmpc::<f64, 3, N>::new(&sched, plant()).unwrap();
+    let b = Nmpc::<f64, 3, N>::new(&plain, plant()).unwrap();
+    assert!((a.intensity().1 - f).abs() <= 1e-12 * f);
+    let (ha, ga, _) = qp_of(&a, &z, ag, &base);
+    let (hb, gb, _) = qp_of(&b, &z, ag, &base);
+    assert!((ha - hb).amax() <= 1e-12 * hb.amax(), "Hessian");
+    assert!((ga - gb).amax() <= 1e-12 * gb.amax(), "gradient");
+}
+
+/// The force-rate term and the schedule on (with the defaults otherwise).
+fn new_on() -> NmpcSettings {
+    NmpcSettings {
+        weight_accel_rate: 0.3,
+        intensity_power: 1.0,
+        ..NmpcSettings::default()
+    }
+}
+
+#[test]
+fn new_options_keep_the_bounds_in_closed_loop_without_fallbacks() {
+    let rec = elcentro();
+    let p = plant();
+    let mut ctl = Nmpc::<f64, 3, N>::new(&new_on(), p).unwrap();
+    let mut s = State::<f64, 3>::rest();
+    for k in 0..700 {
+        let t = k as f64 * TS;
+        let m = Measurement {
+            t,
+            state: s,
+            ag: ag_at(&rec, t),
+        };
+        let cmd = ctl.step(&m);
+        assert_eq!(cmd.diag.fallback, Fallback::None, "t = {t}: fallback");
+        let cap = p.isolator.safe_current(s.x[0]);
+        assert!(
+            (0.0..=cap + 1e-12).contains(&cmd.current),
+            "t = {t}: {} > {cap}",
+            cmd.current
+        );
+        let lin = ctl.linearisation();
+        for (j, u) in ctl.plan().iter().enumerate() {
+            let cap_j = p.isolator.safe_current(lin.x1_start[j]);
+            assert!(
+                (-1e-12..=cap_j + 1e-9).contains(u),
+                "plan[{j}] = {u} > {cap_j}"
+            );
+        }
+        for q in 0..SUBSTEPS {
+            let t0 = t + q as f64 * PLANT_DT;
+            let ag = [t0, t0 + PLANT_DT / 2.0, t0 + PLANT_DT].map(|tt| ag_at(&rec, tt));
+            s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(cmd.current));
+        }
+    }
+}
+
+#[test]
+fn f32_follows_f64_with_the_new_options() {
+    let p32 = IsolatedPlant::<f32, 3>::new(
+        mre_model::ShearBuilding::cabinet(),
+        mre_model::Isolator::default(),
+    )
+    .unwrap();
+    let mut c64 = Nmpc::<f64, 3, N>::new(&new_on(), plant()).unwrap();
+    let mut c32 = Nmpc::<f32, 3, N>::new(&new_on(), p32).unwrap();
+    let rec: Vec<f64> = elcentro().iter().map(|a| a * 0.3).collect();
+    let p = plant();
+    let mut s = State::<f64, 3>::rest();
+    let mut worst = 0.0_f64;
+    for k in 0..500 {
+        let t = k as f64 * TS;
+        let m = Measurement {
+            t,
+            state: s,
+            ag: ag_at(&rec, t),
+        };
+        let m32 = Measurement {
+            t: t as f32,
+            state: State {
+                x: s.x.map(|v| v as f32),
+                v: s.v.map(|v| v as f32),
+            },
+            ag: m.ag as f32,
+        };
+        let i = c64.step(&m).current;
+        let i32 = c32.step(&m32).current as f64;
+        worst = worst.max((i - i32).abs());
+        for q in 0..SUBSTEPS {
+            let t0 = t + q as f64 * PLANT_DT;
+            let ag = [t0, t0 + PLANT_DT / 2.0, t0 + PLANT_DT].map(|tt| ag_at(&rec, tt));
+            s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(i));
+        }
+    }
+    println!("f32 vs f64 with the force-rate term and the schedule, El Centro 0.3x, 2.5 s: worst {worst:.3e} A");
+    assert!(worst < 0.05, "worst {worst}");
+}
+
+#[test]
+fn bad_new_settings_are_errors_that_name_them() {
+    let d = NmpcSettings::default;
+    for (s, key) in [
+        (
+            NmpcSettings {
+                weight_accel_rate: -1.0,
+                ..d()
+            },
+            "weight_accel_rate",
+        ),
+        (
+            NmpcSettings {
+                weight_accel_rate: 1.0,
+                weight_accel: 0.0,
+                ..d()
+            },
+            "weight_accel_rate (needs weight_accel > 0)",
+        ),
+        (
+            NmpcSettings {
+                accel_rate_ref: f64::NAN,
+                ..d()
+            },
+            "accel_rate_ref",
+        ),
+        (
+            NmpcSettings {
+                intensity_power: 4.5,
+                ..d()
+            },
+            "intensity_power",
+        ),
+        (
+            NmpcSettings {
+                intensity_power: f64::INFINITY,
+                ..d()
+            },
+            "intensity_power",
+        ),
+        (
+            NmpcSettings {
+                intensity_ref: 0.0,
+                ..d()
+            },
+            "intensity_ref",
+        ),
+        (
+            NmpcSettings {
+                intensity_tau_s: -2.0,
+                ..d()
+            },
+            "intensity_tau_s",
+        ),
+    ] {
+        let e = Nmpc::<f64, 3, N>::new(&s, plant()).unwrap_err();
+        assert!(e.to_string().contains(key), "{key}: {e}");
+    }
+}
