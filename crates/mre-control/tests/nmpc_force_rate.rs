@@ -1,8 +1,8 @@
 //! The nonlinear MPC's objective options of issue 26's fourth round: the force-rate term (the
 //! floor-acceleration changes between period ends, `weight_accel_rate`) and the
-//! intensity-scheduled current weights (`intensity_power`). Value, gradient and Gauss–Newton
+//! intensity-scheduled current-rate weight (`intensity_power`). Value, gradient and Gauss–Newton
 //! curvature of the force-rate term against central differences of the prediction; the
-//! schedule against its own formula; bounds and f32/f64 agreement in closed loop; bad settings.
+//! schedule of the current-rate weight against its own formula; bounds and f32/f64 agreement in closed loop; bad settings.
 
 #![allow(clippy::needless_range_loop)]
 
@@ -142,7 +142,7 @@ fn accel_rate_gradient_and_curvature_match_differences() {
 }
 
 #[test]
-fn intensity_estimate_is_the_decaying_maximum_and_scales_the_current_weights() {
+fn intensity_estimate_is_the_decaying_maximum_and_scales_the_rate_weight() {
     let (ts, tau, aref, p) = (5e-3, 0.5, 2.0, 1.5);
     let mut sch = IntensitySchedule::<f64>::new(ts, tau, aref, p);
     assert!(sch.is_on());
@@ -164,8 +164,8 @@ fn intensity_estimate_is_the_decaying_maximum_and_scales_the_current_weights() {
     );
 
     // In the QP: a fresh controller has seen no ground motion (estimate clamped to a_ref/10),
-    // so its current weights are 10^p times the set ones: the same Hessian and gradient as an
-    // unscheduled controller with those weights multiplied by 10^p.
+    // so its current-rate weight is 10^p times the set one: the same Hessian and gradient as an
+    // unscheduled controller with that weight multiplied by 10^p (the level weight unchanged).
     let (z, ag) = strong_motion_state();
     let base: [f64; N] = core::array::from_fn(|j| 2.0 + 0.1 * j as f64);
     let sched = NmpcSettings {
@@ -176,7 +176,6 @@ fn intensity_estimate_is_the_decaying_maximum_and_scales_the_current_weights() {
     let f = 10f64.powf(p);
     let d = NmpcSettings::default();
     let plain = NmpcSettings {
-        weight_current: d.weight_current * f,
         weight_rate: d.weight_rate * f,
         ..d
     };

@@ -104,7 +104,7 @@ pub struct Nmpc<T, const F: usize, const N: usize> {
     coil_i: T,
     /// Sensitivities from one RK4 step per period (`sensitivities_one_step`).
     sensitivities_one_step: bool,
-    /// The intensity-scheduled current weights (`intensity_power`; off at 0).
+    /// The intensity-scheduled current-rate weight (`intensity_power`; off at 0).
     intensity: IntensitySchedule<T>,
 }
 
@@ -337,8 +337,8 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         &self.lin
     }
 
-    /// The running ground-intensity estimate (m/s²) and the factor it puts on the current
-    /// weights (1 with `intensity_power = 0`).
+    /// The running ground-intensity estimate (m/s²) and the factor it puts on the current-rate
+    /// weight (1 with `intensity_power = 0`).
     pub fn intensity(&self) -> (T, T) {
         (self.intensity.estimate(), self.intensity.scale())
     }
@@ -440,10 +440,10 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
                 }
             }
         }
-        // Current level and changes (linear residuals), their weights scheduled by the
-        // ground intensity (`intensity_power`; a factor 1 when off).
-        let sched = self.intensity.scale();
-        let (w_cur, w_rate) = (w.cur * sched, w.rate * sched);
+        // Current level and changes (linear residuals); the rate weight scheduled by the
+        // ground intensity (`intensity_power`; a factor 1 when off). The level weight is not:
+        // it is what brings the idle current to 0 in the quiet tail.
+        let (w_cur, w_rate) = (w.cur, w.rate * self.intensity.scale());
         for j in 0..N {
             h[(j, j)] += w_cur;
             step.g[j] += w_cur * base[j];

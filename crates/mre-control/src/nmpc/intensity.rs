@@ -1,12 +1,14 @@
-//! Intensity-scheduled weights: the current-level and current-rate weights of the nonlinear
-//! MPC scaled by a causal running estimate of the ground intensity.
+//! Intensity-scheduled weights: the current-rate weight of the nonlinear MPC scaled by a
+//! causal running estimate of the ground intensity.
 //!
 //! The acceleration terms of the objective grow with the square of the ground intensity while
 //! the current terms do not, so one set of weights behaves differently at 0.1 g and 0.3 g.
 //! The estimate is the decaying maximum of the measured `|a_g|`,
 //! `e_k = max(|a_g,k|, e_{k−1}·e^{−Ts/τ})` (m/s², causal: only what was measured so far), and
-//! the current weights are multiplied by `(a_ref / clamp(e_k, a_ref/10, 10·a_ref))^p`. With
-//! `p = 2` every intensity sees the weights' balance of `a_ref`; `p = 0` is off.
+//! the current-rate weight is multiplied by `(a_ref / clamp(e_k, a_ref/10, 10·a_ref))^p`; `p = 0`
+//! is off. The current-level weight is left alone: scaling it too (measured, README "nmpc")
+//! raised the idle current of Sylmar 360 at 0.3 g from 0.40 to 1.56 A, the level weight being
+//! what brings the quiet tail to 0 A.
 
 use mre_model::{c, Real};
 
@@ -50,7 +52,7 @@ impl<T: Real> IntensitySchedule<T> {
         self.estimate
     }
 
-    /// The factor on the current weights, `(a_ref / clamp(e, a_ref/10, 10·a_ref))^p`.
+    /// The factor on the current-rate weight, `(a_ref / clamp(e, a_ref/10, 10·a_ref))^p`.
     pub fn scale(&self) -> T {
         if !self.is_on() {
             return T::one();

@@ -16,7 +16,7 @@
 //!   horizon for the plant linearised at a nominal current);
 //! - [`hardening`]: the stroke-aware term (the cubic hardening force along the horizon);
 //! - [`jerk`]: the force-rate term (floor-acceleration changes between period ends);
-//! - [`intensity`]: current weights scheduled by a running estimate of the ground intensity;
+//! - [`intensity`]: the current-rate weight scheduled by a running estimate of the ground intensity;
 //! - [`controller`]: the [`Nmpc`] law (RTI, fallbacks) and the host reference that iterates the
 //!   same NLP to convergence ([`controller::converged_plan`], `std`).
 

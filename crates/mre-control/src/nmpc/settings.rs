@@ -112,10 +112,9 @@ pub struct NmpcSettings {
     pub weight_accel_rate: f64,
     /// Reference floor-acceleration change per control period (m/s²). Default 1 m/s².
     pub accel_rate_ref: f64,
-    /// Exponent `p` of the intensity-scheduled current weights ([`crate::nmpc::intensity`]):
-    /// `weight_current` and `weight_rate` times `(intensity_ref / e)^p`, `e` the decaying
-    /// maximum of the measured `|a_g|` clamped to 0.1–10 × `intensity_ref`. −4 to 4; 0: off.
-    /// Default 0.
+    /// Exponent `p` of the intensity-scheduled current-rate weight ([`crate::nmpc::intensity`]):
+    /// `weight_rate` times `(intensity_ref / e)^p`, `e` the decaying maximum of the measured
+    /// `|a_g|` clamped to 0.1–10 × `intensity_ref`. −4 to 4; 0: off. Default 0.
     pub intensity_power: f64,
     /// Reference ground intensity (m/s²) at which the scheduled weights are the set ones.
     /// Default 1.96 m/s² (0.2 g, the middle of the suite's levels).
