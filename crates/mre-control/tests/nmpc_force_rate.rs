@@ -72,6 +72,7 @@ fn accel_rate_gradient_and_curvature_match_differences() {
     let off = NmpcSettings {
         weight_accel: 2.0,
         accel_ref: 1.5,
+        weight_accel_rate: 0.0,
         ..NmpcSettings::default()
     };
     let on = NmpcSettings {
@@ -177,6 +178,7 @@ fn intensity_estimate_is_the_decaying_maximum_and_scales_the_rate_weight() {
     let d = NmpcSettings::default();
     let plain = NmpcSettings {
         weight_rate: d.weight_rate * f,
+        intensity_power: 0.0,
         ..d
     };
     let a = Nmpc::<f64, 3, N>::new(&sched, plant()).unwrap();

@@ -108,13 +108,16 @@ pub struct NmpcSettings {
     pub move_block: usize,
     /// Weight of the floor-acceleration changes between consecutive period ends (the force-rate
     /// term, [`crate::nmpc::jerk`]): `½·w·Σ_j Σ_f ((a_{j,f} − a_{j−1,f}) / accel_rate_ref)²`,
-    /// `a_{−1}` at the measured state. 0: off. Needs `weight_accel > 0`. Default 0.
+    /// `a_{−1}` at the measured state. 0: off. Needs `weight_accel > 0`. Default 3 (chosen by
+    /// `mre-sim tune nmpc --objective j1j2` on the tuning records, the mean of the scores
+    /// without and with a 20 ms coil lag, README "nmpc").
     pub weight_accel_rate: f64,
     /// Reference floor-acceleration change per control period (m/s²). Default 1 m/s².
     pub accel_rate_ref: f64,
     /// Exponent `p` of the intensity-scheduled current-rate weight ([`crate::nmpc::intensity`]):
     /// `weight_rate` times `(intensity_ref / e)^p`, `e` the decaying maximum of the measured
-    /// `|a_g|` clamped to 0.1–10 × `intensity_ref`. −4 to 4; 0: off. Default 0.
+    /// `|a_g|` clamped to 0.1–10 × `intensity_ref`. −4 to 4; 0: off. Default −1 (a smaller rate
+    /// weight at low intensity; chosen with `weight_accel_rate`, README "nmpc").
     pub intensity_power: f64,
     /// Reference ground intensity (m/s²) at which the scheduled weights are the set ones.
     /// Default 1.96 m/s² (0.2 g, the middle of the suite's levels).
@@ -154,9 +157,9 @@ impl Default for NmpcSettings {
             weight_hardening: 10.0,
             hardening_ref_n: 100.0,
             move_block: 1,
-            weight_accel_rate: 0.0,
+            weight_accel_rate: 3.0,
             accel_rate_ref: 1.0,
-            intensity_power: 0.0,
+            intensity_power: -1.0,
             intensity_ref: 1.96,
             intensity_tau_s: 2.0,
         }
