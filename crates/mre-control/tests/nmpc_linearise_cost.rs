@@ -1,7 +1,7 @@
 //! The cheaper linearisation of `nmpc` (issue 26, MCU cost): the forward pass that shares the
 //! BTU's tanh and carries the earlier sensitivity columns of late periods through the period's
 //! transition matrix gives the same prediction as the plain column-by-column forward
-//! sensitivities ([`linearise_columnwise`]): the values bit for bit (the forward pass is the
+//! sensitivities (`forward` in `Sensitivities::Columnwise` mode): the values bit for bit (the forward pass is the
 //! same arithmetic), the derivatives to rounding, at a state of the strong motion. The
 //! option of one RK4 step of the variational equation per period keeps the values and
 //! approximates the derivatives (measured bound below).
@@ -11,10 +11,7 @@
 mod mpc_support;
 
 use mpc_support::*;
-use mre_control::nmpc::{
-    linearise_columnwise, linearise_one_step_sensitivities, linearise_with, LinearPart,
-    Linearisation,
-};
+use mre_control::nmpc::{forward, LinearPart, Linearisation, Sensitivities};
 use mre_model::State;
 
 const N: usize = 20;
@@ -47,14 +44,47 @@ fn three(substeps: usize) -> (Lin, Lin, Lin) {
     let mut fast = Linearisation::default();
     let mut plain = Linearisation::default();
     let mut one = Linearisation::default();
-    linearise_with(
-        &p, &lin_part, &z, &u, ts, substeps, ag, true, None, None, &mut fast,
+    forward(
+        &p,
+        &lin_part,
+        &z,
+        &u,
+        ts,
+        substeps,
+        ag,
+        true,
+        None,
+        None,
+        Sensitivities::Transition,
+        &mut fast,
     );
-    linearise_columnwise(
-        &p, &lin_part, &z, &u, ts, substeps, ag, true, None, None, &mut plain,
+    forward(
+        &p,
+        &lin_part,
+        &z,
+        &u,
+        ts,
+        substeps,
+        ag,
+        true,
+        None,
+        None,
+        Sensitivities::Columnwise,
+        &mut plain,
     );
-    linearise_one_step_sensitivities(
-        &p, &lin_part, &z, &u, ts, substeps, ag, true, None, None, &mut one,
+    forward(
+        &p,
+        &lin_part,
+        &z,
+        &u,
+        ts,
+        substeps,
+        ag,
+        true,
+        None,
+        None,
+        Sensitivities::OneStep,
+        &mut one,
     );
     (fast, plain, one)
 }

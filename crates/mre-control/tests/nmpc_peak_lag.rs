@@ -9,7 +9,7 @@
 mod mpc_support;
 
 use mpc_support::*;
-use mre_control::nmpc::{linearise_with, AccelCost, CoilLag, LinearPart, Linearisation};
+use mre_control::nmpc::{forward, AccelCost, CoilLag, LinearPart, Linearisation, Sensitivities};
 use mre_control::nmpc::{Nmpc, NmpcSettings};
 use mre_control::{Controller, Measurement};
 use mre_model::{Actuation, IsolatedPlant, Plant, State};
@@ -69,7 +69,7 @@ fn predict(
     let mut lin = Linearisation::<f64, 3, N>::default();
     let mut inner = Vec::new();
     let mut sink = |_j: usize, _s: usize, a: &[f64; 3], d: &[[f64; N]; 3]| inner.push((*a, *d));
-    linearise_with(
+    forward(
         &p,
         &lp,
         z,
@@ -83,6 +83,7 @@ fn predict(
         derivatives,
         Some(CoilLag { beta: beta(), i0 }),
         Some(&mut sink),
+        Sensitivities::Transition,
         &mut lin,
     );
     (lin, inner)

@@ -24,9 +24,7 @@ use nalgebra::SMatrix;
 
 use super::cost::AccelCost;
 use super::hardening::add_hardening;
-use super::model::{
-    linearise_one_step_sensitivities, linearise_with, CoilLag, LinearPart, Linearisation,
-};
+use super::model::{forward, CoilLag, LinearPart, Linearisation, Sensitivities};
 use super::preview::PreviewModel;
 use super::settings::NmpcSettings;
 use super::terminal::TerminalCost;
@@ -167,12 +165,12 @@ impl<T: Real, const F: usize> Predictor<'_, T, F> {
         let (ag, preview) = (self.ag, self.preview);
         let mut cost = AccelCost::new(self.accel_ref, self.peak_power, self.peak);
         let mut sink = |j: usize, _s: usize, a: &[T; F], d: &[[T; N]; F]| cost.add(j, a, d);
-        let linearise = if self.sensitivities_one_step {
-            linearise_one_step_sensitivities
+        let mode = if self.sensitivities_one_step {
+            Sensitivities::OneStep
         } else {
-            linearise_with
+            Sensitivities::Transition
         };
-        linearise(
+        forward(
             self.plant,
             self.lin_part,
             z,
@@ -187,6 +185,7 @@ impl<T: Real, const F: usize> Predictor<'_, T, F> {
             } else {
                 None
             },
+            mode,
             lin,
         );
         for j in 0..N {

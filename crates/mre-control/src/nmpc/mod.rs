@@ -31,10 +31,7 @@ pub mod terminal;
 
 pub use controller::{Nmpc, RtiQp, NMPC};
 pub use cost::AccelCost;
-pub use model::{
-    linearise, linearise_columnwise, linearise_one_step_sensitivities, linearise_with, CoilLag,
-    LinearPart, Linearisation,
-};
+pub use model::{forward, linearise, CoilLag, LinearPart, Linearisation, Sensitivities};
 pub use preview::NmpcPreview;
 pub use settings::{NmpcSettings, MAX_SUBSTEPS, NMPC_HORIZON};
 pub use terminal::TerminalCost;

@@ -239,7 +239,7 @@ pub fn linearise<T: Real, const F: usize, const N: usize>(
     with_derivatives: bool,
     out: &mut Linearisation<T, F, N>,
 ) {
-    linearise_with(
+    forward(
         plant,
         lin,
         z0,
@@ -250,6 +250,7 @@ pub fn linearise<T: Real, const F: usize, const N: usize>(
         with_derivatives,
         None,
         None,
+        Sensitivities::Transition,
         out,
     );
 }
@@ -271,131 +272,38 @@ pub struct CoilLag<T> {
 pub type SubstepSink<'a, T, const F: usize, const N: usize> =
     &'a mut dyn FnMut(usize, usize, &[T; F], &[[T; N]; F]);
 
-/// [`linearise`] with the coil lag as a state (`coil`: the current each substep sees is the
-/// lagged command, and its derivatives follow the lag) and the floor accelerations inside
-/// each period handed to `sink` (with their derivatives when `with_derivatives`). With
-/// `coil = None` and `sink = None` this is [`linearise`]. Allocation-free.
-///
-/// Cost (DESIGN §13's RTI on the MCU): the BTU's `tanh` is evaluated once per RK4 point and
-/// shared by the force, its slope and the next substep's first stage; without a coil lag and
-/// without a `sink`, the earlier sensitivity columns of a late period go through the period's
-/// transition matrix ([`transition_pays`]). Equal to [`linearise_columnwise`] to rounding.
-#[allow(clippy::too_many_arguments)]
-pub fn linearise_with<T: Real, const F: usize, const N: usize>(
-    plant: &IsolatedPlant<T, F>,
-    lin: &LinearPart<T, F>,
-    z0: &State<T, F>,
-    u: &[T; N],
-    ts: T,
-    substeps: usize,
-    ag: impl Fn(usize, usize) -> [T; 3],
-    with_derivatives: bool,
-    coil: Option<CoilLag<T>>,
-    sink: Option<SubstepSink<'_, T, F, N>>,
-    out: &mut Linearisation<T, F, N>,
-) {
-    forward(
-        plant,
-        lin,
-        z0,
-        u,
-        ts,
-        substeps,
-        ag,
-        with_derivatives,
-        coil,
-        sink,
-        Sensitivities::Transition,
-        out,
-    );
-}
-
-/// [`linearise_with`] with the sensitivities from one RK4 step per period (setting
-/// `sensitivities_one_step`): the variational equation `Ṡ = J(z(t))·S + b(t)` integrated by
-/// one RK4 step of `ts` with the Jacobians at the period's start, its middle (a point of the
-/// fine prediction at `t0 + ts/2`) and its end, instead of the exact derivative of the
-/// `substeps` fine steps. The predicted values are unchanged (the plant's RK4); the
-/// derivatives approximate the fine ones to the RK4 error of one period. With a coil lag or a
-/// `sink` (or one substep) this is [`linearise_with`]. Allocation-free.
-#[allow(clippy::too_many_arguments)]
-pub fn linearise_one_step_sensitivities<T: Real, const F: usize, const N: usize>(
-    plant: &IsolatedPlant<T, F>,
-    lin: &LinearPart<T, F>,
-    z0: &State<T, F>,
-    u: &[T; N],
-    ts: T,
-    substeps: usize,
-    ag: impl Fn(usize, usize) -> [T; 3],
-    with_derivatives: bool,
-    coil: Option<CoilLag<T>>,
-    sink: Option<SubstepSink<'_, T, F, N>>,
-    out: &mut Linearisation<T, F, N>,
-) {
-    forward(
-        plant,
-        lin,
-        z0,
-        u,
-        ts,
-        substeps,
-        ag,
-        with_derivatives,
-        coil,
-        sink,
-        Sensitivities::OneStep,
-        out,
-    );
-}
-
-/// [`linearise_with`] with every sensitivity column carried through every RK4 substep (no
-/// transition matrices): the plain forward sensitivities, the reference the faster path is
-/// tested against. Allocation-free.
-#[allow(clippy::too_many_arguments)]
-pub fn linearise_columnwise<T: Real, const F: usize, const N: usize>(
-    plant: &IsolatedPlant<T, F>,
-    lin: &LinearPart<T, F>,
-    z0: &State<T, F>,
-    u: &[T; N],
-    ts: T,
-    substeps: usize,
-    ag: impl Fn(usize, usize) -> [T; 3],
-    with_derivatives: bool,
-    coil: Option<CoilLag<T>>,
-    sink: Option<SubstepSink<'_, T, F, N>>,
-    out: &mut Linearisation<T, F, N>,
-) {
-    forward(
-        plant,
-        lin,
-        z0,
-        u,
-        ts,
-        substeps,
-        ag,
-        with_derivatives,
-        coil,
-        sink,
-        Sensitivities::Columnwise,
-        out,
-    );
-}
-
-/// How [`forward`] propagates the sensitivity columns.
+/// How [`forward`] propagates the sensitivity columns (the predicted values are the same,
+/// the plant's RK4, in every mode).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Sensitivities {
-    /// Every column through every substep.
+pub enum Sensitivities {
+    /// Every column through every substep: the plain forward sensitivities, the reference the
+    /// other modes are tested against.
     Columnwise,
     /// As `Columnwise`, the earlier columns of late periods through the period's transition
-    /// matrix where it pays ([`transition_pays`]); equal to rounding.
+    /// matrix where it pays ([`transition_pays`]); equal to rounding (the controller's
+    /// default). Without a coil lag and without a `sink` only; otherwise `Columnwise`.
     Transition,
-    /// One RK4 step of the variational equation per period
-    /// ([`linearise_one_step_sensitivities`]).
+    /// One RK4 step of the variational equation per period (setting
+    /// `sensitivities_one_step`): `Ṡ = J(z(t))·S + b(t)` integrated by one RK4 step of `ts`
+    /// with the Jacobians at the period's start, its middle (a point of the fine prediction at
+    /// `t0 + ts/2`) and its end, instead of the exact derivative of the `substeps` fine steps.
+    /// The derivatives approximate the fine ones to the RK4 error of one period. With a coil
+    /// lag or a `sink` (or one substep) this is `Columnwise`.
     OneStep,
 }
 
-/// The forward pass of [`linearise_with`], the sensitivities propagated as `mode` says.
+/// [`linearise`] with the coil lag as a state (`coil`: the current each substep sees is the
+/// lagged command, and its derivatives follow the lag), the floor accelerations inside each
+/// period handed to `sink` (with their derivatives when `with_derivatives`), and the
+/// sensitivities propagated as `mode` says ([`Sensitivities`]). With `coil = None`, `sink =
+/// None` and `Sensitivities::Transition` this is [`linearise`]. Allocation-free.
+///
+/// Cost (DESIGN §13's RTI on the MCU): the BTU's `tanh` is evaluated once per RK4 point and
+/// shared by the force, its slope and the next substep's first stage; without a coil lag and
+/// without a `sink`, `Transition` carries the earlier sensitivity columns of a late period
+/// through the period's transition matrix ([`transition_pays`]).
 #[allow(clippy::too_many_arguments)]
-fn forward<T: Real, const F: usize, const N: usize>(
+pub fn forward<T: Real, const F: usize, const N: usize>(
     plant: &IsolatedPlant<T, F>,
     lin: &LinearPart<T, F>,
     z0: &State<T, F>,

@@ -10,9 +10,13 @@
 //! scale as the acceleration term's `½·w·|a/a_ref|²` per period, so `weight_terminal = 1`
 //! continues the objective to infinity at the nominal current.
 //!
-//! P is computed once in `new()` (in `f64`, then converted) by propagating the 2F unit states
-//! until the sum has converged. The state's sensitivities at the horizon's end come from
-//! [`super::model::Linearisation::d_x_end`] / `d_v_end`; the Gauss–Newton model
+//! P is computed once in `new()` (in `f64`, then converted) by doubling (Smith's method,
+//! R. A. Smith, "Matrix equation XA + BX = C", SIAM J. Appl. Math. 16 (1968) 198–201): with
+//! `X_0 = Q₁ = AᵀCᵀCA/a_ref²` and `B_0 = A`, `X_{n+1} = X_n + B_nᵀ X_n B_n`, `B_{n+1} = B_n²`,
+//! so `X_n` sums the first `2ⁿ` terms; 16 doublings cover 65,536 periods (328 s at 5 ms)
+//! with a few dozen `2F × 2F` products instead of one propagation per period. The state's
+//! sensitivities at the horizon's end come from [`super::model::Linearisation::d_x_end`] /
+//! `d_v_end`; the Gauss–Newton model
 //! `½ δᵀ(DᵀPD)δ + (DᵀPz)ᵀδ` is exact for a linear prediction.
 
 use mre_model::{c, IsolatedPlant, Real, State};
@@ -21,11 +25,11 @@ use nalgebra::{SMatrix, SVector};
 use super::model::{LinearPart, Linearisation};
 use crate::mpc::MpcError;
 
-/// Most periods the Lyapunov sum runs (200 s at 5 ms).
-const MAX_PERIODS: usize = 40_000;
+/// Most doublings (2¹⁶ = 65,536 periods: 328 s at 5 ms).
+const MAX_DOUBLINGS: usize = 16;
 
-/// Relative change of trace(P) over 100 periods below which the sum has converged.
-const SUM_TOL: f64 = 1e-10;
+/// Relative size of a doubling's increment (trace) below which the sum has converged.
+const SUM_TOL: f64 = 1e-13;
 
 /// `½ zᵀ P z` with `P = [[pxx, pxv], [pxvᵀ, pvv]]` over the relative state `z = (x_r, ẋ_r)`
 /// (P in 1/m² etc., normalised by `a_ref²`: the value is dimensionless).
@@ -47,10 +51,59 @@ fn to_f64<T: Real>(x: T) -> f64 {
 /// A linear state `(x, v)` in `f64`.
 type Lin<const F: usize> = (SVector<f64, F>, SVector<f64, F>);
 
+/// A `2F × 2F` matrix over `(x, v)` as its four `F × F` blocks `[[xx, xv], [vx, vv]]`.
+#[derive(Debug, Clone, Copy)]
+struct Blocks<const F: usize> {
+    xx: SMatrix<f64, F, F>,
+    xv: SMatrix<f64, F, F>,
+    vx: SMatrix<f64, F, F>,
+    vv: SMatrix<f64, F, F>,
+}
+
+impl<const F: usize> Blocks<F> {
+    /// `self · o`.
+    fn mul(&self, o: &Self) -> Self {
+        Self {
+            xx: self.xx * o.xx + self.xv * o.vx,
+            xv: self.xx * o.xv + self.xv * o.vv,
+            vx: self.vx * o.xx + self.vv * o.vx,
+            vv: self.vx * o.xv + self.vv * o.vv,
+        }
+    }
+
+    /// `selfᵀ · o`.
+    fn tr_mul(&self, o: &Self) -> Self {
+        Self {
+            xx: self.xx.tr_mul(&o.xx) + self.vx.tr_mul(&o.vx),
+            xv: self.xx.tr_mul(&o.xv) + self.vx.tr_mul(&o.vv),
+            vx: self.xv.tr_mul(&o.xx) + self.vv.tr_mul(&o.vx),
+            vv: self.xv.tr_mul(&o.xv) + self.vv.tr_mul(&o.vv),
+        }
+    }
+
+    /// `selfᵀ · x · self` (a congruence: symmetric for symmetric `x`).
+    fn congruence(&self, x: &Self) -> Self {
+        self.tr_mul(&x.mul(self))
+    }
+
+    fn trace(&self) -> f64 {
+        self.xx.trace() + self.vv.trace()
+    }
+
+    fn add(&self, o: &Self) -> Self {
+        Self {
+            xx: self.xx + o.xx,
+            xv: self.xv + o.xv,
+            vx: self.vx + o.vx,
+            vv: self.vv + o.vv,
+        }
+    }
+}
+
 impl<T: Real, const F: usize> TerminalCost<T, F> {
     /// P for `plant` linearised at `current_a` (A), with the prediction's period `ts` (s) and
     /// `substeps`, and the acceleration scale `accel_ref` (m/s²). Errors when the linearised
-    /// plant does not decay within 200 s of simulated time (no finite value function).
+    /// plant does not decay within 2¹⁶ periods (no finite value function).
     pub fn lyapunov(
         plant: &IsolatedPlant<T, F>,
         lin: &LinearPart<T, F>,
@@ -65,9 +118,6 @@ impl<T: Real, const F: usize> TerminalCost<T, F> {
         let q = plant.isolator.params();
         let k = to_f64(q.stiffness(c(current_a)));
         let d = to_f64(q.damping(c(current_a)));
-        let inv_ref = 1.0 / accel_ref;
-        // Absolute floor accelerations with the ground at rest (normalised).
-        let out = |z: &Lin<F>| (ax * z.0 + av * z.1 + bf * (k * z.0[0] + d * z.1[0])) * inv_ref;
         let rhs = |z: &Lin<F>| (z.1, ax * z.0 + av * z.1 + bf * (k * z.0[0] + d * z.1[0]));
         let substeps = substeps.max(1);
         let dt = ts / substeps as f64;
@@ -83,58 +133,71 @@ impl<T: Real, const F: usize> TerminalCost<T, F> {
             }
             z
         };
-        let zero = SVector::<f64, F>::zeros();
-        // Trajectories from the unit states e_x,i and e_v,i.
-        let mut tx: [Lin<F>; F] = [(zero, zero); F];
-        let mut tv: [Lin<F>; F] = [(zero, zero); F];
+        // The one-period map A (the prediction's RK4), column by column from the unit states.
+        let zero = SMatrix::<f64, F, F>::zeros();
+        let mut a = Blocks {
+            xx: zero,
+            xv: zero,
+            vx: zero,
+            vv: zero,
+        };
         for i in 0..F {
-            tx[i].0[i] = 1.0;
-            tv[i].1[i] = 1.0;
+            let mut e = (SVector::<f64, F>::zeros(), SVector::<f64, F>::zeros());
+            e.0[i] = 1.0;
+            let zx = step(&e);
+            a.xx.set_column(i, &zx.0);
+            a.vx.set_column(i, &zx.1);
+            let mut e = (SVector::<f64, F>::zeros(), SVector::<f64, F>::zeros());
+            e.1[i] = 1.0;
+            let zv = step(&e);
+            a.xv.set_column(i, &zv.0);
+            a.vv.set_column(i, &zv.1);
         }
-        let mut pxx = SMatrix::<f64, F, F>::zeros();
-        let mut pxv = SMatrix::<f64, F, F>::zeros();
-        let mut pvv = SMatrix::<f64, F, F>::zeros();
-        let mut last_trace = 0.0;
+        // The normalised absolute floor accelerations with the ground at rest: y = Cx x + Cv v.
+        let inv_ref = 1.0 / accel_ref;
+        let mut cx = ax;
+        let mut cv = av;
+        for r in 0..F {
+            cx[(r, 0)] += bf[r] * k;
+            cv[(r, 0)] += bf[r] * d;
+        }
+        let (cx, cv) = (cx * inv_ref, cv * inv_ref);
+        let q0 = Blocks {
+            xx: cx.tr_mul(&cx),
+            xv: cx.tr_mul(&cv),
+            vx: cv.tr_mul(&cx),
+            vv: cv.tr_mul(&cv),
+        };
+        // Σ_{m≥1} (Aᵐ)ᵀ Q Aᵐ = Σ_{m≥0} (Aᵐ)ᵀ Q₁ Aᵐ with Q₁ = AᵀQA, by doubling.
+        let mut x = a.congruence(&q0);
+        let mut b = a;
         let mut converged = false;
-        for m in 1..=MAX_PERIODS {
-            let mut yx = [zero; F];
-            let mut yv = [zero; F];
-            for i in 0..F {
-                tx[i] = step(&tx[i]);
-                tv[i] = step(&tv[i]);
-                yx[i] = out(&tx[i]);
-                yv[i] = out(&tv[i]);
+        for _ in 0..MAX_DOUBLINGS {
+            let inc = b.congruence(&x);
+            x = x.add(&inc);
+            let trace = x.trace();
+            if !trace.is_finite() {
+                break;
             }
-            for i in 0..F {
-                for l in 0..F {
-                    pxx[(i, l)] += yx[i].dot(&yx[l]);
-                    pxv[(i, l)] += yx[i].dot(&yv[l]);
-                    pvv[(i, l)] += yv[i].dot(&yv[l]);
-                }
+            if inc.trace().abs() <= SUM_TOL * trace {
+                converged = true;
+                break;
             }
-            if m % 100 == 0 {
-                let trace = pxx.trace() + pvv.trace();
-                if !trace.is_finite() {
-                    break;
-                }
-                if (trace - last_trace).abs() <= SUM_TOL * trace {
-                    converged = true;
-                    break;
-                }
-                last_trace = trace;
-            }
+            b = b.mul(&b);
         }
         if !converged {
             return Err(MpcError::OutOfRange {
-                what:
-                    "nmpc terminal_current_a (the plant linearised there must decay within 200 s)",
+                what: "nmpc terminal_current_a (the plant linearised there must decay within \
+                       65,536 periods)",
                 value: current_a,
             });
         }
+        // Symmetric by construction up to rounding; take the symmetric part.
+        let pxv = (x.xv + x.vx.transpose()) * 0.5;
         Ok(Self {
-            pxx: pxx.map(c),
+            pxx: ((x.xx + x.xx.transpose()) * 0.5).map(c),
             pxv: pxv.map(c),
-            pvv: pvv.map(c),
+            pvv: ((x.vv + x.vv.transpose()) * 0.5).map(c),
         })
     }
 
