@@ -22,11 +22,11 @@ use nalgebra::{SMatrix, SVector};
 /// least-squares part and of the p-norm part, over every costed point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AccelCost<T, const N: usize> {
-    /// `Σ ∇a ∇aᵀ / a_ref²` (lower triangle only).
+    /// `Σ ∇a ∇aᵀ / a_ref²` (upper triangle only: entry `(l, k)`, `l ≤ k`).
     h2: SMatrix<T, N, N>,
     /// `Σ a ∇a / a_ref²`.
     g2: [T; N],
-    /// `Σ (|y|/m)^{p−2} ∇y ∇yᵀ`, `y = a/a_ref` (lower triangle only).
+    /// `Σ (|y|/m)^{p−2} ∇y ∇yᵀ`, `y = a/a_ref` (upper triangle only).
     hp: SMatrix<T, N, N>,
     /// `Σ (|y|/m)^{p−2} y ∇y`.
     gp: [T; N],
@@ -68,12 +68,18 @@ impl<T: Real, const N: usize> AccelCost<T, N> {
         let upto = (j + 1).min(N);
         for f in 0..F {
             let y = a[f] * self.inv_ref;
-            let row = &d[f];
+            // The normalised gradient ∇y = ∇a / a_ref, scaled once.
+            let mut row = [T::zero(); N];
             for k in 0..upto {
-                let rk = row[k] * self.inv_ref;
+                row[k] = d[f][k] * self.inv_ref;
+            }
+            for k in 0..upto {
+                let rk = row[k];
                 self.g2[k] += rk * y;
-                for l in 0..=k {
-                    self.h2[(k, l)] += rk * row[l] * self.inv_ref;
+                // Stored as the upper triangle (l ≤ k): column k is contiguous.
+                let col = &mut self.h2.as_mut_slice()[k * N..k * N + k + 1];
+                for (h, r) in col.iter_mut().zip(&row[..=k]) {
+                    *h += rk * *r;
                 }
             }
             self.points += 1;
@@ -100,10 +106,11 @@ impl<T: Real, const N: usize> AccelCost<T, N> {
             let w = r.powi(self.p - 2);
             self.sp += w * r * r;
             for k in 0..upto {
-                let rk = row[k] * self.inv_ref * w;
+                let rk = row[k] * w;
                 self.gp[k] += rk * y;
-                for l in 0..=k {
-                    self.hp[(k, l)] += rk * row[l] * self.inv_ref;
+                let col = &mut self.hp.as_mut_slice()[k * N..k * N + k + 1];
+                for (h, r) in col.iter_mut().zip(&row[..=k]) {
+                    *h += rk * *r;
                 }
             }
         }
@@ -128,7 +135,7 @@ impl<T: Real, const N: usize> AccelCost<T, N> {
         for k in 0..N {
             g[k] += w_l2 * self.g2[k];
             for l in 0..=k {
-                h[(k, l)] += w_l2 * self.h2[(k, l)];
+                h[(k, l)] += w_l2 * self.h2[(l, k)];
             }
         }
         if !self.peak || self.sp <= T::zero() || w_peak <= T::zero() {
@@ -150,7 +157,7 @@ impl<T: Real, const N: usize> AccelCost<T, N> {
             g[k] += w_peak * sigma * self.gp[k];
             for l in 0..=k {
                 h[(k, l)] +=
-                    w_peak * (pm1 * sigma * self.hp[(k, l)] - rank1 * self.gp[k] * self.gp[l]);
+                    w_peak * (pm1 * sigma * self.hp[(l, k)] - rank1 * self.gp[k] * self.gp[l]);
             }
         }
     }
