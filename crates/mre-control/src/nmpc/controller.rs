@@ -255,7 +255,9 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             },
             tol: c(1e-9),
         };
-        let qp = FixedQp::new(&SMatrix::<T, N, N>::identity(), opts)?;
+        // A placeholder until the first step sets the Gauss–Newton Hessian: the identity, its
+        // own inverse (no factorisation at construction, and no factor's copies on the stack).
+        let qp = FixedQp::from_inverse(SMatrix::<T, N, N>::identity(), opts)?;
         Ok(Self {
             lin_part,
             i_max,
