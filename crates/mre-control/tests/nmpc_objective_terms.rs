@@ -19,11 +19,14 @@ const N: usize = 20;
 const TS: f64 = PLANT_DT * SUBSTEPS as f64;
 
 /// The defaults with the terminal cost and the hardening term off (the base the terms'
-/// contributions are measured against).
+/// contributions are measured against), with the exact per-substep sensitivities (the
+/// gradients and curvatures are checked against central differences of the prediction; the
+/// default one-step sensitivities approximate them, test `nmpc_linearise_cost`).
 fn terms_off() -> NmpcSettings {
     NmpcSettings {
         weight_terminal: 0.0,
         weight_hardening: 0.0,
+        sensitivities_one_step: false,
         ..NmpcSettings::default()
     }
 }

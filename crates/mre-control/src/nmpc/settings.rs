@@ -86,7 +86,10 @@ pub struct NmpcSettings {
     /// predicted trajectory's start, middle and end) instead of one per prediction substep: a
     /// cheaper, approximate Jacobian (the predicted values stay the plant's RK4). Applies
     /// without a coil lag and without `accel_every_substep` (with either, the sensitivities
-    /// stay per substep). Default false (README "nmpc", step cost).
+    /// stay per substep). Default true: `mre-sim tune nmpc --objective j1j2` on the tuning
+    /// records scores it 0.9340 against 0.9333 with the exact per-substep sensitivities
+    /// (worst 1.1134 / 1.1135, 0 diverged), and it cuts the step by a third (README "nmpc",
+    /// step cost).
     pub sensitivities_one_step: bool,
     /// Weight of the terminal cost: the acceleration term continued past the horizon for the
     /// plant linearised at `terminal_current_a`, `½·w·z_Nᵀ P z_N` ([`crate::nmpc::terminal`]).
@@ -133,7 +136,7 @@ impl Default for NmpcSettings {
             sqp_step_a: 0.5,
             coil_tau_s: 0.0,
             coil_lag_from_run: true,
-            sensitivities_one_step: false,
+            sensitivities_one_step: true,
             weight_terminal: 0.2,
             terminal_current_a: 0.0,
             weight_hardening: 10.0,
