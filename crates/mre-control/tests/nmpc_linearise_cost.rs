@@ -153,3 +153,37 @@ fn one_step_sensitivities_keep_the_values_and_approximate_the_derivatives() {
         }
     }
 }
+
+/// The prediction of `three`'s case in `mode`.
+fn in_mode(substeps: usize, mode: Sensitivities) -> Lin {
+    let p = plant();
+    let lin_part = LinearPart::of(&p);
+    let z = moving_state();
+    let u: [f64; N] = core::array::from_fn(|j| (0.8 + j as f64 * 0.61) % 6.0);
+    let ag = |j: usize, s: usize| {
+        let a = 2.0 * ((j * substeps + s) as f64 * 0.05).sin();
+        [a, a + 0.1, a + 0.2]
+    };
+    let mut out = Linearisation::default();
+    forward(
+        &p, &lin_part, &z, &u, 5e-3, substeps, ag, true, None, None, mode, &mut out,
+    );
+    out
+}
+
+#[test]
+fn one_step_transition_path_equals_its_columnwise_form_to_rounding() {
+    for substeps in [5, 10] {
+        let fast = in_mode(substeps, Sensitivities::OneStep);
+        let plain = in_mode(substeps, Sensitivities::OneStepColumnwise);
+        assert_eq!(fast.states, plain.states, "substeps {substeps}");
+        assert_eq!(fast.accel, plain.accel, "substeps {substeps}");
+        let worst = derivative_gap(&fast, &plain);
+        assert!(
+            worst <= 1e-12,
+            "substeps {substeps}: derivatives differ by {worst:e} of the largest"
+        );
+        // Periods 9–19 take the transition path: not bit-identical there.
+        assert!(fast.d_accel != plain.d_accel, "transition path not taken");
+    }
+}

@@ -161,6 +161,25 @@ fn transition_pays(j: usize, floors: usize, substeps: usize) -> bool {
     via_phi < direct
 }
 
+/// `col ← Φ·col` for every column of `cols`, with `Φ` given by its columns: `phi_x[c]` the
+/// image of the unit displacement `x_c`, `phi_v[c]` that of the unit velocity `ẋ_c`.
+#[inline]
+fn apply_transition<T: Real, const F: usize>(
+    phi_x: &[Col<T, F>; F],
+    phi_v: &[Col<T, F>; F],
+    cols: &mut [Col<T, F>],
+) {
+    for col in cols {
+        let old = *col;
+        let mut new = (SVector::<T, F>::zeros(), SVector::<T, F>::zeros());
+        for c in 0..F {
+            new.0 += phi_x[c].0 * old.0[c] + phi_v[c].0 * old.1[c];
+            new.1 += phi_x[c].1 * old.0[c] + phi_v[c].1 * old.1[c];
+        }
+        *col = new;
+    }
+}
+
 /// The prediction along a plan and its first derivatives (all on the stack).
 ///
 /// Indexing: period `j` (0-based) holds current `u_j` from `t_0 + j·Ts` to `t_0 + (j+1)·Ts`;
@@ -287,9 +306,15 @@ pub enum Sensitivities {
     /// `sensitivities_one_step`): `Ṡ = J(z(t))·S + b(t)` integrated by one RK4 step of `ts`
     /// with the Jacobians at the period's start, its middle (a point of the fine prediction at
     /// `t0 + ts/2`) and its end, instead of the exact derivative of the `substeps` fine steps.
-    /// The derivatives approximate the fine ones to the RK4 error of one period. With a coil
-    /// lag or a `sink` (or one substep) this is `Columnwise`.
+    /// The derivatives approximate the fine ones to the RK4 error of one period. The earlier
+    /// columns of late periods go through the period's one-step transition matrix where it
+    /// pays ([`transition_pays`] with one substep: periods 9–19 for 3 floors), equal to
+    /// `OneStepColumnwise` to rounding. With a coil lag or a `sink` (or one substep) this is
+    /// `Columnwise`.
     OneStep,
+    /// `OneStep` with every column through the period's tangent step (the reference of its
+    /// transition path).
+    OneStepColumnwise,
 }
 
 /// [`linearise`] with the coil lag as a state (`coil`: the current each substep sees is the
@@ -318,7 +343,13 @@ pub fn forward<T: Real, const F: usize, const N: usize>(
     out: &mut Linearisation<T, F, N>,
 ) {
     let plain = coil.is_none() && sink.is_none();
-    let one_step = with_derivatives && plain && mode == Sensitivities::OneStep && substeps > 1;
+    let one_step = with_derivatives
+        && plain
+        && matches!(
+            mode,
+            Sensitivities::OneStep | Sensitivities::OneStepColumnwise
+        )
+        && substeps > 1;
     let substeps = substeps.max(1);
     let dt = ts / c::<T>(substeps as f64);
     let half = dt * c::<T>(0.5);
@@ -461,20 +492,28 @@ pub fn forward<T: Real, const F: usize, const N: usize>(
         }
         if via_phi {
             // The earlier columns through the period's transition: Φ_j·col.
-            for col in sens.iter_mut().take(j) {
-                let old = *col;
-                let mut new = (zero, zero);
-                for c in 0..F {
-                    new.0 += phi_x[c].0 * old.0[c] + phi_v[c].0 * old.1[c];
-                    new.1 += phi_x[c].1 * old.0[c] + phi_v[c].1 * old.1[c];
-                }
-                *col = new;
-            }
+            apply_transition(&phi_x, &phi_v, &mut sens[..j]);
         }
         if one_step {
             let fs = [f_start, f_mid, f_mid, slopes(plant, &z, i, t_z)];
-            for (k, col) in sens.iter_mut().enumerate().take(j + 1) {
-                rk4_tangent(lin, &fs, &period, col, d_coil[k]);
+            if mode == Sensitivities::OneStep && transition_pays(j, F, 1) {
+                // Φ_j from the 2F basis columns through the period's one tangent step, then
+                // the earlier columns by Φ_j (without a lag they get no current term).
+                for c in 0..F {
+                    phi_x[c] = (zero, zero);
+                    phi_x[c].0[c] = T::one();
+                    phi_v[c] = (zero, zero);
+                    phi_v[c].1[c] = T::one();
+                }
+                for col in phi_x.iter_mut().chain(phi_v.iter_mut()) {
+                    rk4_tangent(lin, &fs, &period, col, T::zero());
+                }
+                rk4_tangent(lin, &fs, &period, &mut sens[j], d_coil[j]);
+                apply_transition(&phi_x, &phi_v, &mut sens[..j]);
+            } else {
+                for (k, col) in sens.iter_mut().enumerate().take(j + 1) {
+                    rk4_tangent(lin, &fs, &period, col, d_coil[k]);
+                }
             }
         }
         out.states[j] = z;
