@@ -1,7 +1,7 @@
 //! The cheaper linearisation of `nmpc` (issue 26, MCU cost): the forward pass that shares the
 //! BTU's tanh and carries the earlier sensitivity columns of late periods through the period's
 //! transition matrix gives the same prediction as the plain column-by-column forward
-//! sensitivities ([`linearise_columnwise`]): the values bit for bit (the forward pass is the
+//! sensitivities (`forward` in `Sensitivities::Columnwise` mode): the values bit for bit (the forward pass is the
 //! same arithmetic), the derivatives to rounding, at a state of the strong motion. The
 //! option of one RK4 step of the variational equation per period keeps the values and
 //! approximates the derivatives (measured bound below).
@@ -11,10 +11,7 @@
 mod mpc_support;
 
 use mpc_support::*;
-use mre_control::nmpc::{
-    linearise_columnwise, linearise_one_step_sensitivities, linearise_with, LinearPart,
-    Linearisation,
-};
+use mre_control::nmpc::{forward, LinearPart, Linearisation, Sensitivities};
 use mre_model::State;
 
 const N: usize = 20;
@@ -47,14 +44,47 @@ fn three(substeps: usize) -> (Lin, Lin, Lin) {
     let mut fast = Linearisation::default();
     let mut plain = Linearisation::default();
     let mut one = Linearisation::default();
-    linearise_with(
-        &p, &lin_part, &z, &u, ts, substeps, ag, true, None, None, &mut fast,
+    forward(
+        &p,
+        &lin_part,
+        &z,
+        &u,
+        ts,
+        substeps,
+        ag,
+        true,
+        None,
+        None,
+        Sensitivities::Transition,
+        &mut fast,
     );
-    linearise_columnwise(
-        &p, &lin_part, &z, &u, ts, substeps, ag, true, None, None, &mut plain,
+    forward(
+        &p,
+        &lin_part,
+        &z,
+        &u,
+        ts,
+        substeps,
+        ag,
+        true,
+        None,
+        None,
+        Sensitivities::Columnwise,
+        &mut plain,
     );
-    linearise_one_step_sensitivities(
-        &p, &lin_part, &z, &u, ts, substeps, ag, true, None, None, &mut one,
+    forward(
+        &p,
+        &lin_part,
+        &z,
+        &u,
+        ts,
+        substeps,
+        ag,
+        true,
+        None,
+        None,
+        Sensitivities::OneStep,
+        &mut one,
     );
     (fast, plain, one)
 }
@@ -121,5 +151,39 @@ fn one_step_sensitivities_keep_the_values_and_approximate_the_derivatives() {
             eprintln!("one-step sensitivities, substeps {substeps}: gap {gap:e}");
             assert!(gap > 1e-9 && gap <= 0.5, "substeps {substeps}: {gap:e}");
         }
+    }
+}
+
+/// The prediction of `three`'s case in `mode`.
+fn in_mode(substeps: usize, mode: Sensitivities) -> Lin {
+    let p = plant();
+    let lin_part = LinearPart::of(&p);
+    let z = moving_state();
+    let u: [f64; N] = core::array::from_fn(|j| (0.8 + j as f64 * 0.61) % 6.0);
+    let ag = |j: usize, s: usize| {
+        let a = 2.0 * ((j * substeps + s) as f64 * 0.05).sin();
+        [a, a + 0.1, a + 0.2]
+    };
+    let mut out = Linearisation::default();
+    forward(
+        &p, &lin_part, &z, &u, 5e-3, substeps, ag, true, None, None, mode, &mut out,
+    );
+    out
+}
+
+#[test]
+fn one_step_transition_path_equals_its_columnwise_form_to_rounding() {
+    for substeps in [5, 10] {
+        let fast = in_mode(substeps, Sensitivities::OneStep);
+        let plain = in_mode(substeps, Sensitivities::OneStepColumnwise);
+        assert_eq!(fast.states, plain.states, "substeps {substeps}");
+        assert_eq!(fast.accel, plain.accel, "substeps {substeps}");
+        let worst = derivative_gap(&fast, &plain);
+        assert!(
+            worst <= 1e-12,
+            "substeps {substeps}: derivatives differ by {worst:e} of the largest"
+        );
+        // Periods 9–19 take the transition path: not bit-identical there.
+        assert!(fast.d_accel != plain.d_accel, "transition path not taken");
     }
 }

@@ -26,9 +26,7 @@ use super::cost::AccelCost;
 use super::hardening::add_hardening;
 use super::intensity::IntensitySchedule;
 use super::jerk::add_accel_rate;
-use super::model::{
-    linearise_one_step_sensitivities, linearise_with, CoilLag, LinearPart, Linearisation,
-};
+use super::model::{forward, CoilLag, LinearPart, Linearisation, Sensitivities};
 use super::preview::PreviewModel;
 use super::settings::NmpcSettings;
 use super::terminal::TerminalCost;
@@ -179,12 +177,12 @@ impl<T: Real, const F: usize> Predictor<'_, T, F> {
         let (ag, preview) = (self.ag, self.preview);
         let mut cost = AccelCost::new(self.accel_ref, self.peak_power, self.peak);
         let mut sink = |j: usize, _s: usize, a: &[T; F], d: &[[T; N]; F]| cost.add(j, a, d);
-        let linearise = if self.sensitivities_one_step {
-            linearise_one_step_sensitivities
+        let mode = if self.sensitivities_one_step {
+            Sensitivities::OneStep
         } else {
-            linearise_with
+            Sensitivities::Transition
         };
-        linearise(
+        forward(
             self.plant,
             self.lin_part,
             z,
@@ -199,6 +197,7 @@ impl<T: Real, const F: usize> Predictor<'_, T, F> {
             } else {
                 None
             },
+            mode,
             lin,
         );
         for j in 0..N {
@@ -281,7 +280,9 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             },
             tol: c(1e-9),
         };
-        let qp = FixedQp::new(&SMatrix::<T, N, N>::identity(), opts)?;
+        // A placeholder until the first step sets the Gauss–Newton Hessian: the identity, its
+        // own inverse (no factorisation at construction, and no factor's copies on the stack).
+        let qp = FixedQp::from_inverse(SMatrix::<T, N, N>::identity(), opts)?;
         Ok(Self {
             lin_part,
             i_max,
