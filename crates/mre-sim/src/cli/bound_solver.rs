@@ -1,11 +1,12 @@
 //! The bound's solver settings on the command line, one `clap` struct shared by `bound`,
-//! `bound-figure` and `suite --bound` (flattened into each): the starts, the iteration and
-//! time limits per start and stage, the projected-gradient tolerance, the coarse-to-fine
-//! levels and the L-BFGS memory.
+//! `bound-figure`, `suite --bound` and `peak-figure` (flattened into each): the starts, the
+//! iteration and time limits per start and stage, the projected-gradient tolerance, the
+//! coarse-to-fine levels and the L-BFGS memory.
 //!
 //! The commands differ only in their defaults (a suite runs 45 bounds, so each gets less
-//! time and fewer starts) and in the flag names of `suite`, which carry a `bound-` prefix
-//! there (`--bound-max-time`, …) and need `--bound`; [`Flags`] gives both per command.
+//! time and fewer starts) and in the flag names of `suite` and `peak-figure`, which carry a
+//! `bound-` prefix there (`--bound-max-time`, …; the suite's need `--bound`); [`Flags`] gives
+//! both per command.
 
 use std::marker::PhantomData;
 use std::time::Duration;
@@ -59,23 +60,36 @@ impl Flags for ForFigure {
     const MAX_TIME_S: &'static str = "20";
 }
 
+/// The `bound-` names of `suite` and `peak-figure`.
+const PREFIXED: [&str; 6] = [
+    "bound-starts",
+    "bound-max-iter",
+    "bound-max-time",
+    "bound-pg-tol",
+    "bound-coarse-blocks",
+    "bound-lbfgs-memory",
+];
+
 /// `mre-sim suite --bound`: `--bound-*` names, two starts, 5 s per start and stage.
 #[derive(Debug, Clone)]
 pub struct ForSuite;
 impl Flags for ForSuite {
-    const NAMES: [&'static str; 6] = [
-        "bound-starts",
-        "bound-max-iter",
-        "bound-max-time",
-        "bound-pg-tol",
-        "bound-coarse-blocks",
-        "bound-lbfgs-memory",
-    ];
+    const NAMES: [&'static str; 6] = PREFIXED;
     const STARTS: &'static str = "best-constant,sliding-mode";
     const MAX_TIME_S: &'static str = "5";
     fn requires() -> Resettable<Id> {
         Resettable::Value(Id::from("bound"))
     }
+}
+
+/// `mre-sim peak-figure`'s J1 bound: `--bound-*` names, two starts, 20 s per start and
+/// stage.
+#[derive(Debug, Clone)]
+pub struct ForPeak;
+impl Flags for ForPeak {
+    const NAMES: [&'static str; 6] = PREFIXED;
+    const STARTS: &'static str = "best-constant,sliding-mode";
+    const MAX_TIME_S: &'static str = "20";
 }
 
 /// The bound's solver flags (names and defaults per command, see [`Flags`]).

@@ -1,5 +1,6 @@
 //! Tests of the bound's shared solver flags ([`super::bound_solver`]): per-command defaults
-//! and names, every flag reaching `bound`, `bound-figure` and `suite --bound`, refusals naming
+//! and names, every flag reaching `bound`, `bound-figure`, `suite --bound` and `peak-figure`,
+//! refusals naming
 //! the command's flag, and the settings reaching the solver.
 
 use clap::Parser as _;
@@ -36,9 +37,16 @@ fn every_command_keeps_its_defaults() {
         .unwrap();
     assert_eq!(spec.settings.starts, [BEST_CONSTANT, "sliding-mode"]);
     assert_eq!(spec.settings.solver.max_time.as_secs_f64(), 5.0);
+    let Command::PeakFigure(p) = parse(&["peak-figure"]) else {
+        panic!("peak-figure")
+    };
+    let peak = crate::cli::peak_figure::bound_settings(&p).unwrap();
+    assert_eq!(peak.target, crate::bound::Target::J1);
+    assert_eq!(peak.starts, [BEST_CONSTANT, "sliding-mode"]);
+    assert_eq!(peak.solver.max_time.as_secs_f64(), 20.0);
     // Not given: the library's defaults.
     let d = crate::bound::BoundSettings::default();
-    for s in [&s, &spec.settings] {
+    for s in [&s, &spec.settings, &peak] {
         assert_eq!(s.coarse_blocks, d.coarse_blocks);
         assert_eq!(s.solver.lbfgs_memory, d.solver.lbfgs_memory);
         assert_eq!(s.solver.max_iter, d.solver.max_iter);
@@ -95,6 +103,22 @@ fn every_solver_flag_reaches_every_command() {
         .unwrap()
         .unwrap();
     check(&spec.settings);
+    a[0] = "peak-figure";
+    a.remove(1);
+    let Command::PeakFigure(p) = parse(&a) else {
+        panic!("peak-figure")
+    };
+    check(&crate::cli::peak_figure::bound_settings(&p).unwrap());
+    // A schedule file excludes every solver flag of `peak-figure`.
+    for pair in f.chunks(2) {
+        let mut a = vec!["mre-sim", "peak-figure", "--bound-schedule", "s.csv"];
+        a.extend(pair.iter().map(String::as_str));
+        let e = Cli::try_parse_from(&a).unwrap_err();
+        assert!(
+            e.to_string().contains("cannot be used with"),
+            "{pair:?}: {e}"
+        );
+    }
     // The suite's flags need `--bound`; the plain names are not the suite's.
     let mut a = vec!["mre-sim", "suite"];
     a.extend(f.iter().map(String::as_str));
@@ -120,6 +144,11 @@ fn refusals_name_the_flag_of_the_command() {
     };
     let e = crate::cli::bound::settings_of(&b).unwrap_err();
     assert!(e.to_string().contains("bound.coarse_blocks"), "{e}");
+    let Command::PeakFigure(p) = parse(&["peak-figure", "--bound-pg-tol", "0"]) else {
+        panic!("peak-figure")
+    };
+    let e = crate::cli::peak_figure::bound_settings(&p).unwrap_err();
+    assert!(e.to_string().contains("--bound-pg-tol 0"), "{e}");
 }
 
 /// `bound --coarse-blocks` reaches the solver: the recorded settings and the number of

@@ -7,11 +7,11 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
 use anyhow::Context as _;
 
-use crate::bound::{self, BoundSettings, ConstantBest, SolverSettings, Target};
+use crate::bound::{self, BoundSettings, ConstantBest, Target};
+use crate::cli::bound_solver::{BoundSolverArgs, ForPeak};
 use crate::cli::run::ScenarioArgs;
 use crate::peak_figure::{
     check_window, peak_time, window_around, write_csv, write_figure, WindowRun,
@@ -33,21 +33,12 @@ pub struct PeakFigureArgs {
     pub window: Option<Vec<f64>>,
     /// The clairvoyant J1 schedule from a file (`schedule.csv` of `mre-sim bound --objective
     /// j1` on the same scenario) instead of computing the bound here.
-    #[arg(long, conflicts_with_all = ["bound_starts", "bound_max_time", "bound_max_iter"])]
+    #[arg(long, conflicts_with_all = SOLVER_IDS)]
     pub bound_schedule: Option<PathBuf>,
-    /// Starting schedules of the J1 bound, comma-separated (as `bound --starts`).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "best-constant,sliding-mode"
-    )]
-    pub bound_starts: Vec<String>,
-    /// Most wall time per start and stage of the J1 bound (s; it has 3 stages).
-    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
-    pub bound_max_time: f64,
-    /// Most solver iterations per start and stage of the J1 bound.
-    #[arg(long, default_value_t = 2000)]
-    pub bound_max_iter: usize,
+    /// The solver of the J1 bound computed here (as `bound`'s, with a `bound-` prefix:
+    /// `--bound-starts`, `--bound-max-time`, …; two starts by default; it has 3 stages).
+    #[command(flatten)]
+    pub solver: BoundSolverArgs<ForPeak>,
     /// The SVG written.
     #[arg(long, default_value = "out/peak-figure/peak_window.svg")]
     pub out: PathBuf,
@@ -56,26 +47,38 @@ pub struct PeakFigureArgs {
     pub csv: Option<PathBuf>,
 }
 
+/// The clap ids of [`BoundSolverArgs`]'s flags (its field names), which a schedule file
+/// excludes.
+const SOLVER_IDS: [&str; 6] = [
+    "starts",
+    "max_iter",
+    "max_time",
+    "pg_tol",
+    "coarse_blocks",
+    "lbfgs_memory",
+];
+
 /// The J1 bound's settings, checked before any run.
-fn bound_settings(args: &PeakFigureArgs) -> anyhow::Result<BoundSettings> {
-    if !(args.bound_max_time.is_finite() && args.bound_max_time > 0.0) {
-        anyhow::bail!(
-            "--bound-max-time {}: must be a positive number of seconds",
-            args.bound_max_time
-        );
-    }
-    let s = BoundSettings {
+pub(crate) fn bound_settings(args: &PeakFigureArgs) -> anyhow::Result<BoundSettings> {
+    args.solver.apply(BoundSettings {
         target: Target::J1,
-        solver: SolverSettings {
-            max_iter: args.bound_max_iter,
-            max_time: Duration::from_secs_f64(args.bound_max_time),
-            ..Default::default()
-        },
-        starts: args.bound_starts.clone(),
-        ..Default::default()
-    };
-    s.validate()?;
-    Ok(s)
+        ..BoundSettings::default()
+    })
+}
+
+/// Every solver setting of `s`, as `peak-figure` prints it beside the bound's result.
+fn solver_text(s: &BoundSettings) -> String {
+    let blocks: Vec<String> = s.coarse_blocks.iter().map(usize::to_string).collect();
+    format!(
+        "starts {}, ≤ {} s and ≤ {} iterations per start and stage, pg-tol {:e} A, coarse \
+         blocks {}, L-BFGS memory {}",
+        s.starts.join(","),
+        s.solver.max_time.as_secs_f64(),
+        s.solver.max_iter,
+        s.solver.pg_tol,
+        blocks.join(","),
+        s.solver.lbfgs_memory
+    )
 }
 
 /// `path` must end in `.ext`.
@@ -193,11 +196,8 @@ pub fn run(args: &PeakFigureArgs) -> anyhow::Result<()> {
             let res = bound::bound(&sc, s, None, &mut |_, _| {})?;
             let kept = &res.starts[res.best_start];
             let budget = format!(
-                "J1 bound computed here: starts {}, ≤ {} s and ≤ {} iterations per start and \
-                 stage; kept start {}, stop {:?}, pg {:.1e} A, {:.1} s wall",
-                args.bound_starts.join(","),
-                args.bound_max_time,
-                args.bound_max_iter,
+                "J1 bound computed here: {}; kept start {}, stop {:?}, pg {:.1e} A, {:.1} s wall",
+                solver_text(s),
                 kept.start,
                 kept.stop,
                 kept.pg_norm,
@@ -301,6 +301,37 @@ mod tests {
 
     use crate::peak_figure::CSV_HEADER;
     use crate::timeseries::read_timeseries;
+
+    /// The line printed beside a bound computed here names every solver setting it ran with.
+    #[test]
+    fn the_printed_budget_names_every_solver_setting() {
+        let cli = crate::cli::Cli::try_parse_from([
+            "mre-sim",
+            "peak-figure",
+            "--bound-starts",
+            "lqr-inverse",
+            "--bound-max-time",
+            "1.5",
+            "--bound-max-iter",
+            "7",
+            "--bound-pg-tol",
+            "1e-5",
+            "--bound-coarse-blocks",
+            "8,2,1",
+            "--bound-lbfgs-memory",
+            "3",
+        ])
+        .unwrap();
+        let crate::cli::Command::PeakFigure(args) = cli.command else {
+            panic!("peak-figure")
+        };
+        let s = super::bound_settings(&args).unwrap();
+        assert_eq!(
+            super::solver_text(&s),
+            "starts lqr-inverse, ≤ 1.5 s and ≤ 7 iterations per start and stage, pg-tol 1e-5 A, \
+             coarse blocks 8,2,1, L-BFGS memory 3"
+        );
+    }
 
     fn mre_sim(args: &[&str]) {
         let cli =
