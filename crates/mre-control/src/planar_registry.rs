@@ -9,7 +9,6 @@ use mre_model::{Btu, Isolator};
 use crate::fail_safe::FailSafe;
 use crate::inverse::{AnalyticInverse, InverseModel};
 use crate::mpc::MpcError;
-use crate::nn::NnInverse;
 use crate::planar::mpc::PlanarMpc;
 use crate::planar::mpc_two_stage::{Handoff, PadStage, PlanarTwoStage};
 use crate::planar::PlanarController;
@@ -70,14 +69,13 @@ pub fn build<const F: usize, const S: usize>(
     )
     .map_err(mpc_err)?;
     let positions = core::array::from_fn(|k| plant.pads[k].position);
-    let stage = |inv| {
-        FailSafe::new(
-            TwoStage::new(name, Handoff::default(), inv, btu)
-                .with_force_tolerance(tol)
-                .with_stroke_guard(guard)
-                .with_current_floor(ms.current_floor_stroke_m, ms.current_floor_share),
-            &device,
-        )
+    let stages = Stages {
+        name,
+        btu,
+        tol,
+        guard,
+        floor: (ms.current_floor_stroke_m, ms.current_floor_share),
+        device,
     };
     fn boxed<I: InverseModel<f64> + 'static, const F: usize, const S: usize>(
         name: &'static str,
@@ -89,23 +87,35 @@ pub fn build<const F: usize, const S: usize>(
     }
     if name == PLANAR_MPC_ANALYTIC {
         let inv = AnalyticInverse::new(device);
-        return Ok(boxed(name, mpc, [stage(inv), stage(inv)], positions));
+        return Ok(boxed(name, mpc, stages.both(inv), positions));
     }
-    let nn = match &cfg.nn.weights {
-        None => NnInverse::<f64>::default_network_with(device),
-        Some(p) => {
-            NnInverse::<f64>::load(p, device).map_err(|source| RegistryError::Weights { source })?
-        }
-    };
-    let nn = nn.with_guard(cfg.nn.guard);
-    let stage_nn = |inv: NnInverse<f64>| {
-        FailSafe::new(
-            TwoStage::new(name, Handoff::default(), inv, btu)
-                .with_force_tolerance(tol)
-                .with_stroke_guard(guard)
-                .with_current_floor(ms.current_floor_stroke_m, ms.current_floor_share),
-            &device,
-        )
-    };
-    Ok(boxed(name, mpc, [stage_nn(nn), stage_nn(nn)], positions))
+    let nn = cfg.nn.inverse(device)?;
+    Ok(boxed(name, mpc, stages.both(nn), positions))
+}
+
+/// What each pad's secondary stage is built from: the controller's name, the rolling
+/// supports, the inverse's force tolerance (N) and stroke guard (m), the current floor
+/// (stroke m, share of I_safe) and the whole device.
+struct Stages {
+    name: &'static str,
+    btu: Btu<f64>,
+    tol: f64,
+    guard: f64,
+    floor: (f64, f64),
+    device: Isolator<f64>,
+}
+
+impl Stages {
+    /// Both pads' stages, each with its own copy of the inverse `inv`.
+    fn both<I: InverseModel<f64> + Copy>(&self, inv: I) -> [PadStage<I, f64>; PADS] {
+        core::array::from_fn(|_| {
+            FailSafe::new(
+                TwoStage::new(self.name, Handoff::default(), inv, self.btu)
+                    .with_force_tolerance(self.tol)
+                    .with_stroke_guard(self.guard)
+                    .with_current_floor(self.floor.0, self.floor.1),
+                &self.device,
+            )
+        })
+    }
 }

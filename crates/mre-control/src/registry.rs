@@ -164,6 +164,20 @@ pub struct NnConfig {
     pub guard: NnGuard,
 }
 
+impl NnConfig {
+    /// The network inverse of `device`: the weights file's network, or the one compiled in,
+    /// with this table's guard (shared by `mpc-nn` and `planar-mpc-nn`); a weights file that
+    /// cannot be read or does not fit gives [`RegistryError::Weights`].
+    pub fn inverse(&self, device: Isolator<f64>) -> Result<NnInverse<f64>, RegistryError> {
+        let nn = match &self.weights {
+            None => NnInverse::<f64>::default_network_with(device),
+            Some(p) => NnInverse::<f64>::load(p, device)
+                .map_err(|source| RegistryError::Weights { source })?,
+        };
+        Ok(nn.with_guard(self.guard))
+    }
+}
+
 impl ControllersConfig {
     /// The baselines' part of the table.
     pub fn baselines(&self) -> BaselineConfig<f64> {
@@ -357,12 +371,7 @@ fn build_law<const F: usize, const S: usize>(
                 .with_current_floor(ms.current_floor_stroke_m, ms.current_floor_share),
         ));
     }
-    let nn = match &cfg.nn.weights {
-        None => NnInverse::<f64>::default_network_with(isolator),
-        Some(p) => NnInverse::<f64>::load(p, isolator)
-            .map_err(|source| RegistryError::Weights { source })?,
-    };
-    let nn = nn.with_guard(cfg.nn.guard);
+    let nn = cfg.nn.inverse(isolator)?;
     Ok(AnyController::MpcNn(
         TwoStage::new(MPC_NN, mpc, nn, btu)
             .with_force_tolerance(tol)
