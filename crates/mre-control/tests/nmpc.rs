@@ -6,45 +6,29 @@
 #![allow(clippy::needless_range_loop)]
 
 mod mpc_support;
+mod nmpc_support;
 
 use mpc_support::*;
 use mre_control::mpc::{ClarabelQp, CondensedQp, QpSolution};
 use mre_control::nmpc::{self, linearise, LinearPart, Linearisation, Nmpc, NmpcSettings};
 use mre_control::{Controller, Measurement};
 use mre_model::{Actuation, IsolatedPlant, Plant, State};
+use nmpc_support::*;
 
 const N: usize = 20;
 /// Iteration cap of the converged reference.
 const MAX_SQP: usize = 60;
 
 /// Runs nmpc on the plant (current input, held over Ts) for `seconds` of El Centro scaled by
-/// `scale`; `each` sees (controller, measurement, current) after every control step.
+/// `scale`; `each` sees the controller and the step after every control period.
 fn run_loop(
     ctl: &mut Nmpc<f64, 3, N>,
     scale: f64,
     seconds: f64,
-    mut each: impl FnMut(&Nmpc<f64, 3, N>, &Measurement<f64, 3>, f64),
+    each: impl FnMut(&Nmpc<f64, 3, N>, &NmpcStep),
 ) -> State<f64, 3> {
     let rec: Vec<f64> = elcentro().iter().map(|a| a * scale).collect();
-    let plant = plant();
-    let mut s = State::<f64, 3>::rest();
-    let steps = (seconds / (PLANT_DT * SUBSTEPS as f64)).round() as usize;
-    for k in 0..steps {
-        let t = k as f64 * PLANT_DT * SUBSTEPS as f64;
-        let m = Measurement {
-            t,
-            state: s,
-            ag: ag_at(&rec, t),
-        };
-        let cmd = ctl.step(&m);
-        each(ctl, &m, cmd.current);
-        for i in 0..SUBSTEPS {
-            let t0 = t + i as f64 * PLANT_DT;
-            let ag = [t0, t0 + PLANT_DT / 2.0, t0 + PLANT_DT].map(|tt| ag_at(&rec, tt));
-            s = plant.rk4_step(&s, PLANT_DT, ag, Actuation::Current(cmd.current));
-        }
-    }
-    s
+    run_nmpc(ctl, &rec, seconds, None, each)
 }
 
 fn controller() -> Nmpc<f64, 3, N> {
@@ -55,7 +39,7 @@ fn controller() -> Nmpc<f64, 3, N> {
 fn frozen_state() -> (Nmpc<f64, 3, N>, Measurement<f64, 3>) {
     let mut ctl = controller();
     let mut last = None;
-    run_loop(&mut ctl, 1.0, 2.5, |_, m, _| last = Some(*m));
+    run_loop(&mut ctl, 1.0, 2.5, |_, st| last = Some(st.m));
     (ctl, last.unwrap())
 }
 
@@ -159,28 +143,14 @@ fn sensitivities_match_central_differences() {
 
 #[test]
 fn currents_stay_in_bounds_and_under_the_clamp_along_the_run() {
-    let p = plant();
     let mut ctl = controller();
     let mut steps = 0;
     let mut plans_checked = 0;
-    run_loop(&mut ctl, 1.0, 3.5, |c, m, i| {
+    run_loop(&mut ctl, 1.0, 3.5, |c, st| {
         steps += 1;
-        let cap = p.isolator.safe_current(m.state.x[0]);
-        assert!(
-            (0.0..=cap + 1e-12).contains(&i),
-            "t = {}: current {i} outside [0, {cap}]",
-            m.t
-        );
+        assert_command_within_cap(st);
         // The plan along the horizon: inside [0, I_safe(x̂_j)] at the predicted strokes.
-        let lin = c.linearisation();
-        for (j, u) in c.plan().iter().enumerate() {
-            let cap_j = p.isolator.safe_current(lin.x1_start[j]);
-            assert!(
-                (-1e-12..=cap_j + 1e-9).contains(u),
-                "t = {} plan[{j}] = {u} > {cap_j}",
-                m.t
-            );
-        }
+        assert_plan_within_caps(c);
         plans_checked += 1;
     });
     assert_eq!(steps, 700);
@@ -303,27 +273,7 @@ fn bad_settings_and_bad_input_give_errors_and_safe_commands() {
 #[test]
 fn f32_follows_f64_over_the_first_seconds() {
     // The same law in f32: the currents of one step from the same f64-run states agree.
-    let mut c64 = controller();
-    let p32 = IsolatedPlant::<f32, 3>::new(
-        mre_model::ShearBuilding::cabinet(),
-        mre_model::Isolator::default(),
-    )
-    .unwrap();
-    let mut c32 = Nmpc::<f32, 3, N>::new(&NmpcSettings::default(), p32).unwrap();
-    let mut worst = 0.0_f64;
-    run_loop(&mut c64, 0.3, 2.5, |c, m, i| {
-        let _ = c;
-        let m32 = Measurement {
-            t: m.t as f32,
-            state: State {
-                x: m.state.x.map(|v| v as f32),
-                v: m.state.v.map(|v| v as f32),
-            },
-            ag: m.ag as f32,
-        };
-        let i32 = c32.step(&m32).current as f64;
-        worst = worst.max((i32 - i).abs());
-    });
+    let worst = f32_worst_gap::<N>(&NmpcSettings::default(), 0.3, 2.5);
     println!("f32 vs f64 current, El Centro 0.3x, 2.5 s: worst {worst:.3e} A");
     assert!(worst < 0.05, "worst {worst}");
 }

@@ -7,16 +7,17 @@
 #![allow(clippy::needless_range_loop)]
 
 mod mpc_support;
+mod nmpc_support;
 
 use mpc_support::*;
 use mre_control::nmpc::preview::PreviewModel;
 use mre_control::nmpc::{Linearisation, Nmpc, NmpcPreview, NmpcSettings};
-use mre_control::{Controller, Fallback, Measurement};
+use mre_control::Fallback;
 use mre_model::{Actuation, Btu, IsolatedPlant, Plant, State};
 use nalgebra::SVector;
+use nmpc_support::*;
 
 const N: usize = 20;
-const TS: f64 = PLANT_DT * SUBSTEPS as f64;
 
 /// The defaults with the terminal cost and the hardening term off (the base the terms'
 /// contributions are measured against).
@@ -41,19 +42,11 @@ fn new_on() -> NmpcSettings {
     }
 }
 
-/// A state of the strong motion: El Centro ×1.0 run for 2.5 s under a fixed sinusoidal current.
+/// A state of the strong motion and the ground acceleration there (see
+/// [`nmpc_support::strong_motion_state`]).
 fn strong_motion_state() -> (State<f64, 3>, f64) {
-    let rec = elcentro();
-    let p = plant();
-    let mut s = State::<f64, 3>::rest();
-    let mut t = 0.0_f64;
-    while t < 2.5 {
-        let i = 3.0 + 2.0 * (7.0 * t).sin();
-        let ag = [t, t + PLANT_DT / 2.0, t + PLANT_DT].map(|tt| ag_at(&rec, tt));
-        s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(i));
-        t += PLANT_DT;
-    }
-    (s, ag_at(&rec, t))
+    let (s, _, ag) = nmpc_support::strong_motion_state();
+    (s, ag)
 }
 
 #[test]
@@ -346,82 +339,26 @@ fn new_options_keep_the_bounds_in_closed_loop_without_fallbacks() {
 }
 
 fn closed_loop_keeps_the_bounds(settings: &NmpcSettings) {
-    let rec = elcentro();
-    let p = plant();
-    let mut ctl = Nmpc::<f64, 3, N>::new(settings, p).unwrap();
-    let mut s = State::<f64, 3>::rest();
+    let mut ctl = Nmpc::<f64, 3, N>::new(settings, plant()).unwrap();
     let mut peak_stroke = 0.0_f64;
-    for k in 0..700 {
-        let t = k as f64 * TS;
-        let m = Measurement {
-            t,
-            state: s,
-            ag: ag_at(&rec, t),
-        };
-        let cmd = ctl.step(&m);
-        assert_eq!(cmd.diag.fallback, Fallback::None, "t = {t}: fallback");
-        let cap = p.isolator.safe_current(s.x[0]);
-        assert!(
-            (0.0..=cap + 1e-12).contains(&cmd.current),
-            "t = {t}: {} > {cap}",
-            cmd.current
+    run_nmpc(&mut ctl, &elcentro(), 3.5, None, |c, st| {
+        assert_eq!(
+            st.cmd.diag.fallback,
+            Fallback::None,
+            "t = {}: fallback",
+            st.m.t
         );
-        let lin = ctl.linearisation();
-        for (j, u) in ctl.plan().iter().enumerate() {
-            let cap_j = p.isolator.safe_current(lin.x1_start[j]);
-            assert!(
-                (-1e-12..=cap_j + 1e-9).contains(u),
-                "plan[{j}] = {u} > {cap_j}"
-            );
-        }
-        for q in 0..SUBSTEPS {
-            let t0 = t + q as f64 * PLANT_DT;
-            let ag = [t0, t0 + PLANT_DT / 2.0, t0 + PLANT_DT].map(|tt| ag_at(&rec, tt));
-            s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(cmd.current));
-        }
-        peak_stroke = peak_stroke.max(s.x[0].abs());
-    }
+        assert_command_within_cap(st);
+        assert_plan_within_caps(c);
+        peak_stroke = peak_stroke.max(st.state.x[0].abs());
+    });
     // El Centro ×1.0 over its strong part: the stroke stays inside the clamp's zero (16 mm).
     assert!(peak_stroke < 0.016, "peak stroke {peak_stroke}");
 }
 
 #[test]
 fn f32_follows_f64_with_the_new_options() {
-    let p32 = IsolatedPlant::<f32, 3>::new(
-        mre_model::ShearBuilding::cabinet(),
-        mre_model::Isolator::default(),
-    )
-    .unwrap();
-    let mut c64 = Nmpc::<f64, 3, N>::new(&new_on(), plant()).unwrap();
-    let mut c32 = Nmpc::<f32, 3, N>::new(&new_on(), p32).unwrap();
-    let rec: Vec<f64> = elcentro().iter().map(|a| a * 0.3).collect();
-    let p = plant();
-    let mut s = State::<f64, 3>::rest();
-    let mut worst = 0.0_f64;
-    for k in 0..500 {
-        let t = k as f64 * TS;
-        let m = Measurement {
-            t,
-            state: s,
-            ag: ag_at(&rec, t),
-        };
-        let m32 = Measurement {
-            t: t as f32,
-            state: State {
-                x: s.x.map(|v| v as f32),
-                v: s.v.map(|v| v as f32),
-            },
-            ag: m.ag as f32,
-        };
-        let i = c64.step(&m).current;
-        let i32 = c32.step(&m32).current as f64;
-        worst = worst.max((i - i32).abs());
-        for q in 0..SUBSTEPS {
-            let t0 = t + q as f64 * PLANT_DT;
-            let ag = [t0, t0 + PLANT_DT / 2.0, t0 + PLANT_DT].map(|tt| ag_at(&rec, tt));
-            s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(i));
-        }
-    }
+    let worst = f32_worst_gap::<N>(&new_on(), 0.3, 2.5);
     println!("f32 vs f64 with the new options, El Centro 0.3x, 2.5 s: worst {worst:.3e} A");
     assert!(worst < 0.05, "worst {worst}");
 }

@@ -7,16 +7,16 @@
 #![allow(clippy::needless_range_loop)]
 
 mod mpc_support;
+mod nmpc_support;
 
 use mpc_support::*;
 use mre_control::nmpc::{linearise_with, AccelCost, CoilLag, LinearPart, Linearisation};
 use mre_control::nmpc::{Nmpc, NmpcSettings};
-use mre_control::{Controller, Measurement};
-use mre_model::{Actuation, IsolatedPlant, Plant, State};
+use mre_model::{Actuation, Plant, State};
+use nmpc_support::*;
 use rand::Rng;
 
 const N: usize = 20;
-const TS: f64 = PLANT_DT * SUBSTEPS as f64;
 /// A 20 ms coil (the robustness target of issue 26).
 const TAU: f64 = 0.02;
 
@@ -35,21 +35,6 @@ fn all_on() -> NmpcSettings {
         coil_tau_s: TAU,
         ..NmpcSettings::default()
     }
-}
-
-/// A state of the strong motion: El Centro ×1.0 run for 2.5 s under a fixed sinusoidal current.
-fn strong_motion_state() -> (State<f64, 3>, f64, f64) {
-    let rec = elcentro();
-    let p = plant();
-    let mut s = State::<f64, 3>::rest();
-    let mut t = 0.0_f64;
-    while t < 2.5 {
-        let i = 3.0 + 2.0 * (7.0 * t).sin();
-        let ag = [t, t + PLANT_DT / 2.0, t + PLANT_DT].map(|tt| ag_at(&rec, tt));
-        s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(i));
-        t += PLANT_DT;
-    }
-    (s, t, ag_at(&rec, t))
 }
 
 /// The accelerations at a substep inside a period and their derivatives.
@@ -270,59 +255,19 @@ fn peak_surrogate_value_and_gradient_are_the_p_norms() {
     );
 }
 
-/// The closed loop on the plant through a coil lag, like the simulation's coil.
-fn run_lagged(
-    ctl: &mut Nmpc<f64, 3, N>,
-    seconds: f64,
-    mut each: impl FnMut(&Nmpc<f64, 3, N>, f64, f64),
-) {
-    let rec = elcentro();
-    let p = plant();
-    let mut s = State::<f64, 3>::rest();
-    let mut coil = 0.0;
-    let steps = (seconds / TS).round() as usize;
-    for k in 0..steps {
-        let t = k as f64 * TS;
-        let m = Measurement {
-            t,
-            state: s,
-            ag: ag_at(&rec, t),
-        };
-        let cmd = ctl.step(&m);
-        let cap = p.isolator.safe_current(s.x[0]);
-        assert!(
-            (0.0..=cap + 1e-12).contains(&cmd.current),
-            "t = {t}: {} > {cap}",
-            cmd.current
-        );
-        for i in 0..SUBSTEPS {
-            coil += (cmd.current - coil) * beta();
-            let t0 = t + i as f64 * PLANT_DT;
-            let ag = [t0, t0 + PLANT_DT / 2.0, t0 + PLANT_DT].map(|tt| ag_at(&rec, tt));
-            s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(coil));
-        }
-        each(ctl, cmd.current, coil);
-    }
-}
-
 #[test]
 fn all_options_keep_the_bounds_and_track_the_coil() {
     let p = plant();
     let mut ctl = Nmpc::<f64, 3, N>::new(&all_on(), p).unwrap();
     let mut worst_coil = 0.0_f64;
     let mut steps = 0;
-    run_lagged(&mut ctl, 3.0, |c, _i, coil| {
+    // The plant through a coil lag, like the simulation's coil.
+    run_nmpc(&mut ctl, &elcentro(), 3.0, Some(beta()), |c, st| {
         steps += 1;
+        assert_command_within_cap(st);
         // The controller's coil estimate is the coil (no mismatch): same lag, same commands.
-        worst_coil = worst_coil.max((c.coil_estimate() - coil).abs());
-        let lin = c.linearisation();
-        for (j, u) in c.plan().iter().enumerate() {
-            let cap_j = p.isolator.safe_current(lin.x1_start[j]);
-            assert!(
-                (-1e-12..=cap_j + 1e-9).contains(u),
-                "plan[{j}] = {u} > {cap_j}"
-            );
-        }
+        worst_coil = worst_coil.max((c.coil_estimate() - st.coil).abs());
+        assert_plan_within_caps(c);
     });
     assert_eq!(steps, 600);
     assert!(worst_coil < 1e-12, "coil estimate off by {worst_coil}");
@@ -330,41 +275,7 @@ fn all_options_keep_the_bounds_and_track_the_coil() {
 
 #[test]
 fn f32_follows_f64_with_every_option() {
-    let p32 = IsolatedPlant::<f32, 3>::new(
-        mre_model::ShearBuilding::cabinet(),
-        mre_model::Isolator::default(),
-    )
-    .unwrap();
-    let mut c64 = Nmpc::<f64, 3, N>::new(&all_on(), plant()).unwrap();
-    let mut c32 = Nmpc::<f32, 3, N>::new(&all_on(), p32).unwrap();
-    let rec: Vec<f64> = elcentro().iter().map(|a| a * 0.3).collect();
-    let p = plant();
-    let mut s = State::<f64, 3>::rest();
-    let mut worst = 0.0_f64;
-    for k in 0..500 {
-        let t = k as f64 * TS;
-        let m = Measurement {
-            t,
-            state: s,
-            ag: ag_at(&rec, t),
-        };
-        let m32 = Measurement {
-            t: t as f32,
-            state: State {
-                x: s.x.map(|v| v as f32),
-                v: s.v.map(|v| v as f32),
-            },
-            ag: m.ag as f32,
-        };
-        let i = c64.step(&m).current;
-        let i32 = c32.step(&m32).current as f64;
-        worst = worst.max((i - i32).abs());
-        for q in 0..SUBSTEPS {
-            let t0 = t + q as f64 * PLANT_DT;
-            let ag = [t0, t0 + PLANT_DT / 2.0, t0 + PLANT_DT].map(|tt| ag_at(&rec, tt));
-            s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(i));
-        }
-    }
+    let worst = f32_worst_gap::<N>(&all_on(), 0.3, 2.5);
     println!("f32 vs f64 with every option, El Centro 0.3x, 2.5 s: worst {worst:.3e} A");
     assert!(worst < 0.05, "worst {worst}");
 }

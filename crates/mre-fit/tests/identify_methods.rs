@@ -7,7 +7,9 @@
 //! force by no more than stated bounds.
 #![allow(clippy::needless_range_loop)]
 
-use mre_fit::campaign::{generate, BenchTest, Campaign, CampaignSettings};
+mod support;
+
+use mre_fit::campaign::{BenchTest, Campaign};
 use mre_fit::identify::{
     identify, Bounds, IdentifyMethod, IdentifySettings, Prepared, VelocityOptions,
 };
@@ -15,35 +17,13 @@ use mre_model::isolator::PARAM_NAMES;
 use mre_model::IsolatorParams;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use support::{campaign, perturbed, with};
 
 /// Factors applied to the article's parameters (each ±10–30 %).
 const PERTURB: [f64; 8] = [1.2, 0.85, 1.3, 0.8, 1.15, 0.75, 1.25, 0.9];
 
 fn truth() -> IsolatorParams<f64> {
-    let mut a = IsolatorParams::<f64>::default().to_array();
-    for k in 0..8 {
-        a[k] *= PERTURB[k];
-    }
-    IsolatorParams::from_array(a)
-}
-
-/// 40 tests, 31,200 rows: quick in a debug build.
-fn campaign(p: &IsolatorParams<f64>, noise: f64, seed: u64) -> Campaign {
-    let s = CampaignSettings {
-        noise,
-        tests: 40,
-        train_rows: 28_000,
-        validation_rows: 3_200,
-        ..Default::default()
-    };
-    generate(&s, p, seed).unwrap()
-}
-
-fn settings(method: IdentifyMethod) -> IdentifySettings {
-    IdentifySettings {
-        method,
-        ..Default::default()
-    }
+    perturbed(PERTURB)
 }
 
 fn max_rel_diff(a: &IsolatorParams<f64>, b: &IsolatorParams<f64>) -> f64 {
@@ -57,8 +37,8 @@ fn max_rel_diff(a: &IsolatorParams<f64>, b: &IsolatorParams<f64>) -> f64 {
 fn both_methods_agree_on_clean_data_and_recover_the_truth() {
     let p = truth();
     let c = campaign(&p, 0.0, 21);
-    let lin = identify(&c.tests, &settings(IdentifyMethod::Linear), 1).unwrap();
-    let hga = identify(&c.tests, &settings(IdentifyMethod::Hga), 1).unwrap();
+    let lin = identify(&c.tests, &with(IdentifyMethod::Linear), 1).unwrap();
+    let hga = identify(&c.tests, &with(IdentifyMethod::Hga), 1).unwrap();
     let agree = max_rel_diff(&lin.result.params, &hga.result.params);
     let lin_err = max_rel_diff(&lin.result.params, &p);
     let hga_err = max_rel_diff(&hga.result.params, &p);
@@ -76,8 +56,8 @@ fn both_methods_agree_on_clean_data_and_recover_the_truth() {
     // With 1 % force noise both still find the same least-squares optimum (the box does not
     // bind), and their standard errors agree.
     let c = campaign(&p, 0.01, 22);
-    let lin = identify(&c.tests, &settings(IdentifyMethod::Linear), 1).unwrap();
-    let hga = identify(&c.tests, &settings(IdentifyMethod::Hga), 1).unwrap();
+    let lin = identify(&c.tests, &with(IdentifyMethod::Linear), 1).unwrap();
+    let hga = identify(&c.tests, &with(IdentifyMethod::Hga), 1).unwrap();
     let agree = max_rel_diff(&lin.result.params, &hga.result.params);
     let se = max_rel_diff(&lin.result.std_error, &hga.result.std_error);
     eprintln!("1 % noise: linear vs hga {agree:.2e}, standard errors {se:.2e}");
@@ -291,7 +271,7 @@ fn model_mismatch_biases_stay_within_stated_bounds() {
     let p = truth();
     // Noise-free forces: every error below is bias from the mismatch, not scatter.
     let c = campaign(&p, 0.0, 24);
-    let s = settings(IdentifyMethod::Linear);
+    let s = with(IdentifyMethod::Linear);
     let x_noise = 1e-6; // 1 µm RMS: a good LVDT.
 
     // 1. Velocity estimated from noisy displacement only.

@@ -3,7 +3,9 @@
 //! the article's hybrid GA + LM); GA and LM each do their share; velocity estimation; errors.
 #![allow(clippy::needless_range_loop)]
 
-use mre_fit::campaign::{generate, read_params_file, BenchTest, Campaign, CampaignSettings};
+mod support;
+
+use mre_fit::campaign::{generate, read_params_file, BenchTest, CampaignSettings};
 use mre_fit::identify::velocity::{estimate_velocity, VelocityOptions};
 use mre_fit::identify::{
     identify, Bounds, IdentifiedParams, IdentifyMethod, IdentifySettings, Prepared,
@@ -12,38 +14,11 @@ use mre_model::isolator::PARAM_NAMES;
 use mre_model::IsolatorParams;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use support::{assert_recovered, campaign, perturbed, with};
 
 /// Factors applied to the article's parameters (each ±10–30 %).
 const PERTURB_A: [f64; 8] = [1.2, 0.85, 1.3, 0.8, 1.15, 0.75, 1.25, 0.9];
 const PERTURB_B: [f64; 8] = [0.8, 1.25, 0.7, 1.3, 0.9, 1.1, 0.8, 1.2];
-
-fn perturbed(f: [f64; 8]) -> IsolatorParams<f64> {
-    let mut a = IsolatorParams::<f64>::default().to_array();
-    for k in 0..8 {
-        a[k] *= f[k];
-    }
-    IsolatorParams::from_array(a)
-}
-
-/// A campaign of 40 tests (~800 samples each) to keep debug-build tests quick.
-fn campaign(p: &IsolatorParams<f64>, noise: f64, seed: u64) -> Campaign {
-    let s = CampaignSettings {
-        noise,
-        tests: 40,
-        train_rows: 28_000,
-        validation_rows: 3_200,
-        ..Default::default()
-    };
-    generate(&s, p, seed).unwrap()
-}
-
-/// Default settings with the given method.
-fn with(method: IdentifyMethod) -> IdentifySettings {
-    IdentifySettings {
-        method,
-        ..Default::default()
-    }
-}
 
 /// The article's hybrid GA + LM.
 fn hga() -> IdentifySettings {
@@ -114,17 +89,7 @@ fn recovers_with_one_percent_noise_within_three_percent_or_three_std_errors() {
             id.result.std_error.to_array(),
             truth.to_array(),
         );
-        for k in 0..8 {
-            let tol = (0.03 * want[k].abs()).max(3.0 * se[k]);
-            assert!(
-                (got[k] - want[k]).abs() <= tol,
-                "{}: got {:.5e}, truth {:.5e}, std error {:.3e}",
-                PARAM_NAMES[k],
-                got[k],
-                want[k],
-                se[k]
-            );
-        }
+        assert_recovered(got, se, want);
         // The force is predicted to the noise level: RMS error ≈ RMS of the added noise.
         let n: usize = c.specs.iter().map(|s| s.samples).sum();
         let noise_rms = (c
@@ -296,17 +261,7 @@ fn identifies_without_a_velocity_column() {
             id.result.std_error.to_array(),
             truth.to_array(),
         );
-        for k in 0..8 {
-            let tol = (0.03 * want[k].abs()).max(3.0 * se[k]);
-            assert!(
-                (got[k] - want[k]).abs() <= tol,
-                "{}: got {:.5e}, truth {:.5e}, se {:.2e}",
-                PARAM_NAMES[k],
-                got[k],
-                want[k],
-                se[k]
-            );
-        }
+        assert_recovered(got, se, want);
     }
 }
 

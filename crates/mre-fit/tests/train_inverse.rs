@@ -1,41 +1,14 @@
 //! The inverse-model pipeline on small data made from the isolator model in the test, and the
 //! CSV reader (the CLI end to end: `crates/mre-sim/tests/train_cli.rs`).
 
+mod support;
+
 use mre_control::nn::weights::DataInfo;
 use mre_control::nn::{NnInverse, NnWeights};
 use mre_fit::train::inverse::{force_error, train_inverse, InverseTrainOptions};
 use mre_fit::train::{InverseData, LmSettings, TrainSplit};
 use mre_model::Isolator;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-
-const TS: f64 = 5e-3;
-
-/// Harmonic tests at constant currents, sampled at Ts, forces from the isolator model with
-/// 1 % noise: rows (x, x_prev, v, F) → I, `tests` tests of `per_test` rows each.
-fn isolator_rows(tests: usize, per_test: usize, seed: u64) -> InverseData {
-    let iso = Isolator::<f64>::default();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut d = InverseData::default();
-    for _ in 0..tests {
-        let amp: f64 = rng.random_range(1e-3..4e-3);
-        let f_hz: f64 = rng.random_range(1.0..6.0);
-        let w = std::f64::consts::TAU * f_hz;
-        let current = rng.random_range(0.0..6.0f64).min(iso.safe_current(amp));
-        for k in 1..=per_test {
-            let t = k as f64 * TS;
-            let (x, xp, v) = (
-                amp * (w * t).sin(),
-                amp * (w * (t - TS)).sin(),
-                amp * w * (w * t).cos(),
-            );
-            let noise: f64 = rng.random_range(-1.0..1.0);
-            let f = iso.force(x, v, current) * (1.0 + 0.01 * noise);
-            d.push([x, xp, v, f], current);
-        }
-    }
-    d
-}
+use support::isolator_rows;
 
 fn small_opts(seed: u64, train_rows: usize) -> InverseTrainOptions {
     InverseTrainOptions {

@@ -3,38 +3,13 @@
 
 use clap::Parser;
 use mre_control::nn::{NnInverse, NnWeights};
-use mre_fit::train::InverseData;
 use mre_model::Isolator;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
-const TS: f64 = 5e-3;
+/// The training tests' helpers of `mre-fit` (`isolator_rows`).
+#[path = "../../mre-fit/tests/support/mod.rs"]
+mod support;
 
-/// Harmonic tests at constant currents, sampled at Ts, forces from the isolator model with
-/// 1 % noise: rows (x, x_prev, v, F) → I, `tests` tests of `per_test` rows each.
-fn isolator_rows(tests: usize, per_test: usize, seed: u64) -> InverseData {
-    let iso = Isolator::<f64>::default();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut d = InverseData::default();
-    for _ in 0..tests {
-        let amp: f64 = rng.random_range(1e-3..4e-3);
-        let f_hz: f64 = rng.random_range(1.0..6.0);
-        let w = std::f64::consts::TAU * f_hz;
-        let current = rng.random_range(0.0..6.0f64).min(iso.safe_current(amp));
-        for k in 1..=per_test {
-            let t = k as f64 * TS;
-            let (x, xp, v) = (
-                amp * (w * t).sin(),
-                amp * (w * (t - TS)).sin(),
-                amp * w * (w * t).cos(),
-            );
-            let noise: f64 = rng.random_range(-1.0..1.0);
-            let f = iso.force(x, v, current) * (1.0 + 0.01 * noise);
-            d.push([x, xp, v, f], current);
-        }
-    }
-    d
-}
+use support::{isolator_rows, TS};
 
 #[test]
 fn train_subcommand_writes_a_loadable_file() {

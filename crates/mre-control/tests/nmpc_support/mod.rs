@@ -1,0 +1,140 @@
+//! Helpers shared by the nonlinear MPC's tests (`nmpc*.rs`): the closed loop of `nmpc` on the
+//! cabinet (current held over each period, optionally through a first-order coil), the f32
+//! twin's worst current gap along it, the bound checks of a command and of a plan, and a state
+//! of the strong motion. Each test crate declares `mod mpc_support;` beside `mod
+//! nmpc_support;` (the record, plant and step sizes come from there).
+#![allow(dead_code)]
+
+use mre_control::nmpc::{Nmpc, NmpcSettings};
+use mre_control::{Command, Controller, Measurement};
+use mre_model::{Actuation, IsolatedPlant, Plant, State};
+
+use crate::mpc_support::{ag_at, elcentro, plant, PLANT_DT, SUBSTEPS};
+
+/// Control period (s).
+pub const TS: f64 = PLANT_DT * SUBSTEPS as f64;
+
+/// One control step of [`run_nmpc`].
+pub struct NmpcStep {
+    /// The measurement given to the controller (the state at the period's start).
+    pub m: Measurement<f64, 3>,
+    /// What the controller commanded.
+    pub cmd: Command<f64>,
+    /// The coil's current at the period's end (A; the command itself without a coil).
+    pub coil: f64,
+    /// The plant's state at the period's end.
+    pub state: State<f64, 3>,
+}
+
+/// Runs `ctl` on the cabinet for `seconds` of `rec` (m/s², sampled as
+/// [`crate::mpc_support::RECORD_DT`]); the commanded current reaches the isolator held over
+/// the period or, with `coil_beta = Some(β)`, through the coil `I ← I + (I_cmd − I)·β` once
+/// per plant step (the simulation's first-order lag, β = 1 − e^(−dt/τ)). `each` sees the
+/// controller and the step after the period's plant steps. Returns the final state.
+pub fn run_nmpc<const N: usize>(
+    ctl: &mut Nmpc<f64, 3, N>,
+    rec: &[f64],
+    seconds: f64,
+    coil_beta: Option<f64>,
+    mut each: impl FnMut(&Nmpc<f64, 3, N>, &NmpcStep),
+) -> State<f64, 3> {
+    let p = plant();
+    let mut s = State::<f64, 3>::rest();
+    let mut coil = 0.0;
+    let steps = (seconds / TS).round() as usize;
+    for k in 0..steps {
+        let t = k as f64 * TS;
+        let m = Measurement {
+            t,
+            state: s,
+            ag: ag_at(rec, t),
+        };
+        let cmd = ctl.step(&m);
+        for q in 0..SUBSTEPS {
+            match coil_beta {
+                Some(beta) => coil += (cmd.current - coil) * beta,
+                None => coil = cmd.current,
+            }
+            let t0 = t + q as f64 * PLANT_DT;
+            let ag = [t0, t0 + PLANT_DT / 2.0, t0 + PLANT_DT].map(|tt| ag_at(rec, tt));
+            s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(coil));
+        }
+        each(
+            ctl,
+            &NmpcStep {
+                m,
+                cmd,
+                coil,
+                state: s,
+            },
+        );
+    }
+    s
+}
+
+/// The worst |I_f64 − I_f32| (A) of one step of the f32 twin (same `settings`) from the f64
+/// closed loop's states over `seconds` of El Centro × `scale`.
+pub fn f32_worst_gap<const N: usize>(settings: &NmpcSettings, scale: f64, seconds: f64) -> f64 {
+    let p32 = IsolatedPlant::<f32, 3>::new(
+        mre_model::ShearBuilding::cabinet(),
+        mre_model::Isolator::default(),
+    )
+    .unwrap();
+    let mut c64 = Nmpc::<f64, 3, N>::new(settings, plant()).unwrap();
+    let mut c32 = Nmpc::<f32, 3, N>::new(settings, p32).unwrap();
+    let rec: Vec<f64> = elcentro().iter().map(|a| a * scale).collect();
+    let mut worst = 0.0_f64;
+    run_nmpc(&mut c64, &rec, seconds, None, |_, st| {
+        let m32 = Measurement {
+            t: st.m.t as f32,
+            state: State {
+                x: st.m.state.x.map(|v| v as f32),
+                v: st.m.state.v.map(|v| v as f32),
+            },
+            ag: st.m.ag as f32,
+        };
+        let i32 = c32.step(&m32).current as f64;
+        worst = worst.max((st.cmd.current - i32).abs());
+    });
+    worst
+}
+
+/// The commanded current of `st` lies in [0, I_safe(x1)] of the measured stroke.
+pub fn assert_command_within_cap(st: &NmpcStep) {
+    let cap = plant().isolator.safe_current(st.m.state.x[0]);
+    assert!(
+        (0.0..=cap + 1e-12).contains(&st.cmd.current),
+        "t = {}: {} > {cap}",
+        st.m.t,
+        st.cmd.current
+    );
+}
+
+/// Every current of `ctl`'s plan lies in [0, I_safe] of its period's predicted start stroke.
+pub fn assert_plan_within_caps<const N: usize>(ctl: &Nmpc<f64, 3, N>) {
+    let p = plant();
+    let lin = ctl.linearisation();
+    for (j, u) in ctl.plan().iter().enumerate() {
+        let cap_j = p.isolator.safe_current(lin.x1_start[j]);
+        assert!(
+            (-1e-12..=cap_j + 1e-9).contains(u),
+            "plan[{j}] = {u} > {cap_j}"
+        );
+    }
+}
+
+/// A state of the strong motion: El Centro ×1.0 run for 2.5 s under the fixed sinusoidal
+/// current 3 + 2 sin(7t) A; returns the state, its time (s) and the ground acceleration there.
+pub fn strong_motion_state() -> (State<f64, 3>, f64, f64) {
+    let rec = elcentro();
+    let p = plant();
+    let mut s = State::<f64, 3>::rest();
+    let mut t = 0.0_f64;
+    while t < 2.5 {
+        let i = 3.0 + 2.0 * (7.0 * t).sin();
+        let ag = [t, t + PLANT_DT / 2.0, t + PLANT_DT].map(|tt| ag_at(&rec, tt));
+        s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(i));
+        t += PLANT_DT;
+    }
+    (s, t, ag_at(&rec, t))
+}
