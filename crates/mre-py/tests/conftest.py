@@ -1,9 +1,13 @@
-"""Shared fixtures: the repository root, the `mre-sim` binary, headless matplotlib."""
+"""Shared fixtures: the repository root, the `mre-sim` binary and a `mre-sim run` of it,
+headless matplotlib."""
 
+import json
 import os
 import pathlib
 import shutil
+import subprocess
 
+import numpy as np
 import pytest
 
 # Plots must work without a display.
@@ -30,3 +34,20 @@ def mre_sim_bin() -> str:
     if found:
         return found
     pytest.skip("mre-sim binary not found: build it (cargo build -p mre-sim) or set MRE_SIM_BIN")
+
+
+@pytest.fixture
+def cli_run(mre_sim_bin, tmp_path):
+    """`mre-sim run ARGS --out <tmp_path>/out` as a function of ARGS (strings; the command
+    must succeed): returns the run's ``summary.json`` (a dict) and ``timeseries.csv`` (a
+    structured array named by its header)."""
+
+    def run(*args):
+        out = tmp_path / "out"
+        subprocess.run([mre_sim_bin, "run", *args, "--out", str(out)], check=True,
+                       capture_output=True, text=True)
+        summary = json.loads((out / "summary.json").read_text())
+        ts = np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True)
+        return summary, ts
+
+    return run

@@ -3,22 +3,10 @@
 reduces to the 1-D `simulate` without eccentricity under one component, and its result's
 labelled signals, DataFrame, views and plot hold together."""
 
-import json
-import subprocess
-
 import numpy as np
 import pytest
 
 import mre
-
-
-def _cli(mre_sim_bin, tmp_path, *args):
-    out = tmp_path / "out"
-    subprocess.run([mre_sim_bin, "run", "--planar", *args, "--out", str(out)], check=True,
-                   capture_output=True, text=True)
-    summary = json.loads((out / "summary.json").read_text())
-    ts = np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True)
-    return summary, ts
 
 
 @pytest.mark.parametrize(
@@ -39,8 +27,8 @@ def _cli(mre_sim_bin, tmp_path, *args):
          dict(record="elcentro-pair", controller="fixed-base", duration=3.0)),
     ],
 )
-def test_equals_the_cli(mre_sim_bin, tmp_path, cli_args, kwargs):
-    cli_summary, ts = _cli(mre_sim_bin, tmp_path, *cli_args)
+def test_equals_the_cli(cli_run, cli_args, kwargs):
+    cli_summary, ts = cli_run("--planar", *cli_args)
     r = mre.simulate_planar(**kwargs)
     py_summary = dict(r.summary)
     cli_summary.pop("wall_time_s")

@@ -1,8 +1,5 @@
 """simulate / compare: shapes, dtypes, equality with the CLI, errors."""
 
-import json
-import subprocess
-
 import numpy as np
 import pytest
 
@@ -73,15 +70,6 @@ def test_fixed_base_has_nan_isolator_signals():
     assert r.counters["control_steps"] == 0
 
 
-def _cli(mre_sim_bin, tmp_path, *args):
-    out = tmp_path / "out"
-    subprocess.run([mre_sim_bin, "run", *args, "--out", str(out)], check=True,
-                   capture_output=True, text=True)
-    summary = json.loads((out / "summary.json").read_text())
-    ts = np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True)
-    return summary, ts
-
-
 @pytest.mark.parametrize(
     "cli_args, kwargs",
     [
@@ -93,8 +81,8 @@ def _cli(mre_sim_bin, tmp_path, *args):
          dict(controller="passive", ts=0.01, duration=5.0)),
     ],
 )
-def test_equals_the_cli(mre_sim_bin, tmp_path, cli_args, kwargs):
-    cli_summary, ts = _cli(mre_sim_bin, tmp_path, *cli_args)
+def test_equals_the_cli(cli_run, cli_args, kwargs):
+    cli_summary, ts = cli_run(*cli_args)
     r = mre.simulate(**kwargs)
     py_summary = dict(r.summary)
     cli_summary.pop("wall_time_s")

@@ -11,16 +11,15 @@ another result (three motions per floor, two currents), so a flag would make
 from __future__ import annotations
 
 import json
-import warnings
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from ._mre import Isolator, MreError, Record, Structure, _simulate_planar
-from .plotting import _FLOOR_COLOURS, _FLOOR_STYLES, _require_pandas, _require_pyplot
-from .results import DivergedWarning
-from .runs import ConfigLike, _with_objects
+from ._history import _RunShape, _finish_plot, _floor_style, _plot_frame
+from .plotting import _require_pandas
+from .runs import ConfigLike, _warn_if_diverged, _with_objects
 
 #: Pads in plots: pad 1 (y = +0.35 m) and pad 2 (y = -0.35 m).
 _PAD_COLOURS = ("tab:red", "tab:blue")
@@ -30,7 +29,7 @@ PairLike = Union[None, str, Tuple[Record, Record]]
 
 
 @dataclass(frozen=True, eq=False)
-class PlanarResult:
+class PlanarResult(_RunShape):
     """One planar run. Time runs down axis 0: ``time`` is ``(n_steps,)``, per-floor signals
     ``(n_steps, n_floors)`` (column ``i`` is floor ``i + 1``), per-pad signals
     ``(n_steps, 2)`` (column 0 is pad 1 at y = +0.35 m, column 1 pad 2 at y = -0.35 m).
@@ -71,16 +70,6 @@ class PlanarResult:
     clamped_steps: List[int] = field(default_factory=list)
     control_steps: int = 0
     diverged_at_s: Optional[float] = None
-
-    @property
-    def n_steps(self) -> int:
-        """Number of rows (plant steps, including t = 0)."""
-        return int(self.time.shape[0])
-
-    @property
-    def n_floors(self) -> int:
-        """Number of floors."""
-        return int(self.displacement.shape[1])
 
     @property
     def x(self) -> np.ndarray:
@@ -162,26 +151,15 @@ class PlanarResult:
         by colour and style; a diverged run is marked. ``floors`` are 1-based (default all);
         ``tlim=(t0, t1)`` (s) shows only that window. Returns ``(fig, axes)``. Needs
         matplotlib; works headless (``MPLBACKEND=Agg``)."""
-        plt = _require_pyplot()
-        if tlim is not None:
-            t0, t1 = (float(v) for v in tlim)
-            if not (np.isfinite(t0) and np.isfinite(t1) and t0 < t1):
-                raise MreError(f"tlim {tlim!r}: expected (t0, t1) with t0 < t1, in seconds")
-        floors = list(floors) if floors is not None else list(range(1, self.n_floors + 1))
-        for f in floors:
-            if not 1 <= f <= self.n_floors:
-                raise MreError(f"floor {f} out of range 1..{self.n_floors}")
         isolated = bool(self.summary.get("pads"))
-        n = 5 if isolated else 3
-        fig, axes = plt.subplots(n, 1, sharex=True, figsize=(9, 1.9 * n + 0.6), squeeze=False)
-        axes = axes[:, 0]
+        fig, axes, floors, window = _plot_frame(self.n_floors, floors, tlim,
+                                                5 if isolated else 3)
         t = self.time
         axes[0].plot(t, self.ground_accel[:, 0], color="0.2", lw=0.8, label="ground x")
         axes[0].plot(t, self.ground_accel[:, 1], color="0.6", lw=0.8, ls="--", label="ground y")
         axes[0].set_ylabel("ground accel.\n(m/s²)")
         for f in floors:
-            style = dict(lw=0.9, color=_FLOOR_COLOURS[(f - 1) % len(_FLOOR_COLOURS)],
-                         ls=_FLOOR_STYLES[(f - 1) % len(_FLOOR_STYLES)], label=f"floor {f}")
+            style = _floor_style(f)
             axes[1].plot(t, self.corner_accel[:, f - 1], **style)
             axes[2].plot(t, 1e3 * self.displacement[:, f - 1, 2], **style)
         axes[1].set_ylabel("worst corner\naccel. (m/s²)")
@@ -195,18 +173,7 @@ class PlanarResult:
             axes[3].set_ylabel("pad current\n(A)")
             axes[4].set_ylabel("pad stroke |u|\n(mm)")
         title = f"{self.controller} — {self.summary.get('record', '')} (planar)"
-        if self.diverged_at_s is not None:
-            title += f" — DIVERGED at {self.diverged_at_s:.3f} s"
-            for ax in axes:
-                ax.axvline(self.diverged_at_s, color="red", lw=1.2, ls=":", label="diverged")
-        for ax in axes:
-            ax.grid(True, lw=0.3, alpha=0.5)
-            ax.legend(loc="upper right", fontsize="small", ncol=4)
-        axes[-1].set_xlabel("time (s)")
-        if tlim is not None:
-            axes[-1].set_xlim(t0, t1)
-        fig.suptitle(title, color="red" if self.diverged_at_s is not None else "black")
-        fig.tight_layout()
+        _finish_plot(fig, axes, title, self.diverged_at_s, window)
         return fig, axes
 
     def _rows(self) -> List[Tuple[str, str]]:
@@ -245,8 +212,7 @@ class PlanarResult:
 
     def __repr__(self) -> str:
         s = self.summary
-        diverged = (f", DIVERGED at {self.diverged_at_s:.3f} s"
-                    if self.diverged_at_s is not None else "")
+        diverged = self._diverged_suffix()
         return (f"PlanarResult(controller={self.controller!r}, record={s.get('record')!r}, "
                 f"pga_g={s.get('pga_g', 0.0):.4f}, n_steps={self.n_steps}, "
                 f"n_floors={self.n_floors}, "
@@ -309,11 +275,5 @@ def simulate_planar(
     summary = json.loads(raw.pop("summary_json"))
     raw["clamped_steps"] = list(raw["clamped_steps"])
     result = PlanarResult(controller=summary["controller"], summary=summary, **raw)
-    if result.diverged_at_s is not None:
-        warnings.warn(
-            f"{result.controller} on {summary['record']} diverged at "
-            f"{result.diverged_at_s:.3f} s: its figures stop there",
-            DivergedWarning,
-            stacklevel=2,
-        )
+    _warn_if_diverged(result, summary)
     return result

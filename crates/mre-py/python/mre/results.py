@@ -10,7 +10,8 @@ from typing import TYPE_CHECKING, Any, Dict, List, Optional, Sequence, Tuple, Un
 import numpy as np
 
 from ._mre import MreError, MreFileError, _counter_names, _read_timeseries, _save_run
-from .plotting import _require_pandas, _require_pyplot, _FLOOR_COLOURS, _FLOOR_STYLES
+from ._history import _RunShape, _finish_plot, _floor_style, _plot_frame
+from .plotting import _require_pandas
 from ._types import path_arg
 
 if TYPE_CHECKING:
@@ -23,7 +24,7 @@ class DivergedWarning(RuntimeWarning):
 
 
 @dataclass(frozen=True, eq=False)
-class SimulationResult:
+class SimulationResult(_RunShape):
     """One closed-loop run (python-control style: one object, documented orientation).
 
     Every time history has one row per plant step (``dt``, 1 ms by default): ``time`` has
@@ -61,16 +62,6 @@ class SimulationResult:
     counters: Dict[str, int] = field(default_factory=dict)
     diverged_at_s: Optional[float] = None
     schedule: Optional[Any] = None
-
-    @property
-    def n_steps(self) -> int:
-        """Number of rows (plant steps, including t = 0)."""
-        return int(self.time.shape[0])
-
-    @property
-    def n_floors(self) -> int:
-        """Number of floors."""
-        return int(self.displacement.shape[1])
 
     # ---- named signals (python-control style) -----------------------------------------
     # Orientation: time runs down axis 0 everywhere in this class, ``(n_steps, n_signals)``
@@ -176,25 +167,14 @@ class SimulationResult:
         (default all). ``tlim=(t0, t1)`` (s) shows only that window, e.g. around the
         strongest motion. Returns ``(fig, axes)``. Needs matplotlib; works headless
         (``MPLBACKEND=Agg``)."""
-        plt = _require_pyplot()
-        if tlim is not None:
-            t0, t1 = (float(v) for v in tlim)
-            if not (np.isfinite(t0) and np.isfinite(t1) and t0 < t1):
-                raise MreError(f"tlim {tlim!r}: expected (t0, t1) with t0 < t1, in seconds")
-        floors = list(floors) if floors is not None else list(range(1, self.n_floors + 1))
-        for f in floors:
-            if not 1 <= f <= self.n_floors:
-                raise MreError(f"floor {f} out of range 1..{self.n_floors}")
         isolated = bool(np.isfinite(self.current).any())
-        n = 5 if isolated else 3
-        fig, axes = plt.subplots(n, 1, sharex=True, figsize=(9, 1.9 * n + 0.6), squeeze=False)
-        axes = axes[:, 0]
+        fig, axes, floors, window = _plot_frame(self.n_floors, floors, tlim,
+                                                5 if isolated else 3)
         t = self.time
         axes[0].plot(t, self.ground_accel, color="0.3", lw=0.8, label="ground")
         axes[0].set_ylabel("ground accel.\n(m/s²)")
         for f in floors:
-            style = dict(lw=0.9, color=_FLOOR_COLOURS[(f - 1) % len(_FLOOR_COLOURS)],
-                         ls=_FLOOR_STYLES[(f - 1) % len(_FLOOR_STYLES)], label=f"floor {f}")
+            style = _floor_style(f)
             axes[1].plot(t, 1e3 * self.displacement[:, f - 1], **style)
             axes[2].plot(t, self.acceleration[:, f - 1], **style)
         axes[1].set_ylabel("displacement\nrel. ground (mm)")
@@ -209,18 +189,7 @@ class SimulationResult:
             axes[4].set_ylabel("isolator force\n(N)")
         title = (f"{self.controller} — {self.summary.get('record', '')} "
                  f"×{self.summary.get('scale', '')}")
-        if self.diverged_at_s is not None:
-            title += f" — DIVERGED at {self.diverged_at_s:.3f} s"
-            for ax in axes:
-                ax.axvline(self.diverged_at_s, color="red", lw=1.2, ls=":", label="diverged")
-        for ax in axes:
-            ax.grid(True, lw=0.3, alpha=0.5)
-            ax.legend(loc="upper right", fontsize="small", ncol=4)
-        axes[-1].set_xlabel("time (s)")
-        if tlim is not None:
-            axes[-1].set_xlim(t0, t1)
-        fig.suptitle(title, color="red" if self.diverged_at_s is not None else "black")
-        fig.tight_layout()
+        _finish_plot(fig, axes, title, self.diverged_at_s, window)
         return fig, axes
 
     def floor_spectra(self, periods: Optional[Sequence[float]] = None,
@@ -260,9 +229,7 @@ class SimulationResult:
                 f"{body}</table>")
 
     def __repr__(self) -> str:
-        diverged = (
-            f", DIVERGED at {self.diverged_at_s:.3f} s" if self.diverged_at_s is not None else ""
-        )
+        diverged = self._diverged_suffix()
         return (
             f"SimulationResult(controller={self.controller!r}, "
             f"record={self.summary.get('record')!r}, pga_g={self.summary.get('pga_g', 0.0):.4f}, "

@@ -120,9 +120,10 @@ def simulate(
     return result
 
 
-def _warn_if_diverged(result: SimulationResult, summary: Mapping[str, Any]) -> None:
+def _warn_if_diverged(result: Any, summary: Mapping[str, Any]) -> None:
     """Warns (:class:`DivergedWarning`, attributed to the caller of the public function that
-    called this) when ``result`` diverged: its figures stop at the divergence."""
+    called this) when ``result`` (a :class:`SimulationResult` or a planar result) diverged:
+    its figures stop at the divergence."""
     if result.diverged_at_s is not None:
         warnings.warn(
             f"{result.controller} on {summary['record']} diverged at "
