@@ -294,6 +294,23 @@ fn a_full_disk_on_stdout_is_an_error() {
     assert!(!stderr.contains("panicked"), "stderr: {stderr}");
 }
 
+/// A one-run `robust` study (lqr-inverse, Sylmar 090 at 0.1 g, no plots), its `--out` folder
+/// to follow: what the output-failure tests drive.
+const TINY_ROBUST: [&str; 12] = [
+    "robust",
+    "--n",
+    "1",
+    "--controllers",
+    "lqr-inverse",
+    "--records",
+    "sylmar-090",
+    "--levels",
+    "0.1",
+    "--quiet",
+    "--no-plots",
+    "--out",
+];
+
 /// Issue 21, class 8: `robust` to `/dev/full` is an error (exit 1), not a panic; so is any
 /// subcommand whose stderr is full (a warning or the error itself cannot be written: the exit
 /// status still says what happened, and nothing panics with exit 101).
@@ -307,22 +324,8 @@ fn full_stdout_and_full_stderr_never_panic() {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("full21");
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    let robust = [
-        "robust",
-        "--n",
-        "1",
-        "--controllers",
-        "lqr-inverse",
-        "--records",
-        "sylmar-090",
-        "--levels",
-        "0.1",
-        "--quiet",
-        "--no-plots",
-        "--out",
-    ];
     let out = Command::new(BIN)
-        .args(robust)
+        .args(TINY_ROBUST)
         .arg(d.join("r"))
         .stdout(open_full().unwrap())
         .output()
@@ -363,20 +366,7 @@ fn robust_on_a_closed_pipe_ends_quietly() {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("pipe21");
     let _ = std::fs::remove_dir_all(&d);
     let mut child = Command::new(BIN)
-        .args([
-            "robust",
-            "--n",
-            "1",
-            "--controllers",
-            "lqr-inverse",
-            "--records",
-            "sylmar-090",
-            "--levels",
-            "0.1",
-            "--quiet",
-            "--no-plots",
-            "--out",
-        ])
+        .args(TINY_ROBUST)
         .arg(&d)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
