@@ -73,6 +73,8 @@ fn accel_rate_gradient_and_curvature_match_differences() {
         weight_accel: 2.0,
         accel_ref: 1.5,
         weight_accel_rate: 0.0,
+        // Exact sensitivities: the differences below are of the prediction itself.
+        sensitivities_one_step: false,
         ..NmpcSettings::default()
     };
     let on = NmpcSettings {

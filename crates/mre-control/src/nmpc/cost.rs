@@ -134,8 +134,11 @@ impl<T: Real, const N: usize> AccelCost<T, N> {
             for k in 0..upto {
                 let rk = row[k] * s2;
                 self.g2[k] += rk * r[f];
-                for l in 0..=k {
-                    self.h2[(k, l)] += rk * row[l];
+                // The same upper-triangle storage as `add` (column k contiguous), which
+                // `add_to` reads.
+                let col = &mut self.h2.as_mut_slice()[k * N..k * N + k + 1];
+                for (h, x) in col.iter_mut().zip(&row[..=k]) {
+                    *h += rk * *x;
                 }
             }
         }
