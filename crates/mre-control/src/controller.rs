@@ -145,4 +145,13 @@ pub trait Controller<T: Real, const N: usize> {
     fn halted(&self) -> bool {
         false
     }
+
+    /// Host studies only (`mre-sim run|suite --preview-oracle`): hands the coming step the
+    /// TRUE ground acceleration ahead, `ahead(τ)` (m/s²) τ s after its measurement, which no
+    /// deployed controller has. Returns whether the controller uses it (only `nmpc` does;
+    /// the others ignore it). Allocation-free.
+    #[cfg(feature = "std")]
+    fn preview_ground(&mut self, _ahead: &dyn Fn(T) -> T) -> bool {
+        false
+    }
 }

@@ -64,6 +64,11 @@ impl<C: Controller<T, N>, T: Real, const N: usize> Controller<T, N> for FailSafe
     fn halted(&self) -> bool {
         self.inner.halted()
     }
+
+    #[cfg(feature = "std")]
+    fn preview_ground(&mut self, ahead: &dyn Fn(T) -> T) -> bool {
+        self.inner.preview_ground(ahead)
+    }
 }
 
 #[cfg(test)]

@@ -311,6 +311,13 @@ impl<const F: usize, const S: usize> Controller<f64, F> for AnyController<F, S> 
             AnyController::Nmpc(c) => Controller::<f64, F>::reset(c),
         }
     }
+
+    fn preview_ground(&mut self, ahead: &dyn Fn(f64) -> f64) -> bool {
+        match self {
+            AnyController::Nmpc(c) => Controller::<f64, F>::preview_ground(c, ahead),
+            _ => false,
+        }
+    }
 }
 
 /// Builds the controller called `name` (one of [`NAMES`]) for the structure `building` on the

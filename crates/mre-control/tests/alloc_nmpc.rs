@@ -33,12 +33,25 @@ fn nmpc_step_allocates_nothing() {
         sensitivities_one_step: true,
         ..NmpcSettings::default()
     };
-    for s in [NmpcSettings::default(), all_on, one_step] {
-        steps_allocate_nothing(&s);
+    // The causal forecasts of the ground motion (h32b).
+    let slope = NmpcSettings {
+        preview: NmpcPreview::Slope,
+        ..NmpcSettings::default()
+    };
+    let oscillator = NmpcSettings {
+        preview: NmpcPreview::Oscillator,
+        ..NmpcSettings::default()
+    };
+    for s in [NmpcSettings::default(), all_on, one_step, slope, oscillator] {
+        steps_allocate_nothing(&s, false);
     }
+    // The preview oracle (the true future ground acceleration filled before every step).
+    steps_allocate_nothing(&NmpcSettings::default(), true);
 }
 
-fn steps_allocate_nothing(settings: &NmpcSettings) {
+/// 400 steps of `settings`' nmpc allocate nothing; with `oracle`, each step is handed the
+/// record's future through `Controller::preview_ground` first (counted with the step).
+fn steps_allocate_nothing(settings: &NmpcSettings, oracle: bool) {
     let rec = elcentro();
     let p = plant();
     let mut ctl = Nmpc::<f64, 3, 20>::new(settings, p).unwrap();
@@ -53,6 +66,9 @@ fn steps_allocate_nothing(settings: &NmpcSettings) {
             ag: ag_at(&rec, t),
         };
         ms.push(m);
+        if oracle {
+            assert!(ctl.preview_ground(&|tau| ag_at(&rec, t + tau)));
+        }
         let i = ctl.step(&m).current;
         for j in 0..SUBSTEPS {
             let t0 = t + j as f64 * PLANT_DT;
@@ -62,7 +78,16 @@ fn steps_allocate_nothing(settings: &NmpcSettings) {
     }
     ctl.reset();
     alloc_support::assert_counter_works();
-    let (sum, n) = alloc_support::count(|| ms.iter().map(|m| ctl.step(m).current).sum::<f64>());
+    let (sum, n) = alloc_support::count(|| {
+        ms.iter()
+            .map(|m| {
+                if oracle {
+                    ctl.preview_ground(&|tau| ag_at(&rec, m.t + tau));
+                }
+                ctl.step(m).current
+            })
+            .sum::<f64>()
+    });
     assert!(sum.is_finite());
     assert_eq!(n, 0, "allocations in 400 nmpc steps");
 }

@@ -55,6 +55,22 @@ pub fn run<const N: usize>(
 ) -> Result<(Summary, RunOutput)> {
     let cfg = sc.config;
     let plant = plant::<N>(cfg)?;
+    let mut oracle;
+    let ctl: &mut dyn Controller<f64, N> = if cfg.preview_oracle {
+        match crate::preview_oracle::Oracle::wrap(ctl, sc.record) {
+            Ok(o) => {
+                oracle = o;
+                &mut oracle
+            }
+            // A controller the user named was checked by name before; nmpc must take it.
+            Err(ctl) if ctl.name() == mre_control::nmpc::NMPC => {
+                return Err(crate::preview_oracle::refusal(ctl.name()))
+            }
+            Err(ctl) => ctl,
+        }
+    } else {
+        ctl
+    };
     let out = if cfg.loop_is_ideal() {
         run_isolated(&plant, ctl, sc.record, sc.duration, &cfg.sim)?
     } else {

@@ -118,6 +118,7 @@ pub mod planar_suite;
 pub mod plausibility;
 #[cfg(feature = "plots")]
 pub mod plots;
+pub mod preview_oracle;
 pub mod provenance;
 pub mod record;
 pub mod record_pair;

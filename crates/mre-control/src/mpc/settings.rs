@@ -234,6 +234,8 @@ pub enum MpcError {
     /// A precomputed setup (prediction, inverse Hessian) was made for other settings: names
     /// what differs.
     SetupMismatch(&'static str),
+    /// A setting's value this controller does not support (what and why in the text).
+    Unsupported(&'static str),
 }
 
 impl fmt::Display for MpcError {
@@ -270,6 +272,7 @@ impl fmt::Display for MpcError {
                 "mpc precomputed setup does not match the settings: {what} differs \
                  (regenerate it, see mre_control::mpc::default_setup)"
             ),
+            MpcError::Unsupported(what) => write!(f, "mpc setting {what} is not supported"),
         }
     }
 }

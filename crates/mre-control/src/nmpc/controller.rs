@@ -27,7 +27,7 @@ use super::hardening::add_hardening;
 use super::intensity::IntensitySchedule;
 use super::jerk::add_accel_rate;
 use super::model::{forward, CoilLag, LinearPart, Linearisation, Sensitivities};
-use super::preview::PreviewModel;
+use super::preview::{known_triple, PreviewModel};
 use super::settings::NmpcSettings;
 use super::terminal::TerminalCost;
 use crate::controller::{Command, Controller, Diagnostics, Fallback, Measurement, SolveStatus};
@@ -104,6 +104,9 @@ pub struct Nmpc<T, const F: usize, const N: usize> {
     sensitivities_one_step: bool,
     /// The intensity-scheduled current-rate weight (`intensity_power`; off at 0).
     intensity: IntensitySchedule<T>,
+    /// The preview oracle's buffer (host studies only, [`super::oracle`]).
+    #[cfg(feature = "std")]
+    oracle: super::oracle::GroundOracle<T>,
 }
 
 /// A QP of one RTI step, for the converged reference and for tests: the Hessian, the step data
@@ -131,6 +134,8 @@ struct Predictor<'a, T, const F: usize> {
     /// The last measured ground acceleration (m/s²) and how the prediction continues it.
     ag: T,
     preview: PreviewModel<T>,
+    /// The true ground acceleration at every half substep (the preview oracle), if armed.
+    known: Option<&'a [T]>,
     coil: Option<CoilLag<T>>,
     accel_ref: T,
     peak_power: i32,
@@ -140,6 +145,21 @@ struct Predictor<'a, T, const F: usize> {
     /// The force-rate term's relative weight (0: off) and the current in effect at `z` (A).
     accel_rate: T,
     i_now: T,
+}
+
+/// The preview oracle's buffer of the controller `$s` when it is armed for the coming step
+/// (a field read; never on the MCU, which has no oracle).
+#[cfg(feature = "std")]
+macro_rules! known_ground {
+    ($s:expr) => {
+        $s.oracle.armed()
+    };
+}
+#[cfg(not(feature = "std"))]
+macro_rules! known_ground {
+    ($s:expr) => {
+        None
+    };
 }
 
 /// A [`Predictor`] of the controller `$s` (an `Nmpc`) for the measured ground acceleration
@@ -153,6 +173,7 @@ macro_rules! predictor {
             substeps: $s.substeps * $s.block,
             ag: $ag,
             preview: $s.preview,
+            known: known_ground!($s),
             coil: $s.coil_lag(),
             accel_ref: $s.accel_ref,
             peak_power: $s.peak_power,
@@ -174,7 +195,12 @@ impl<T: Real, const F: usize> Predictor<'_, T, F> {
         base: &[T; N],
         lin: &mut Linearisation<T, F, N>,
     ) -> AccelCost<T, N> {
-        let (ag, preview) = (self.ag, self.preview);
+        let (ag, preview, known, sub) = (self.ag, self.preview, self.known, self.substeps);
+        let ground = |j: usize, s: usize| {
+            known
+                .and_then(|k| known_triple(k, sub, j, s))
+                .unwrap_or_else(|| preview.triple(ag, j, s))
+        };
         let mut cost = AccelCost::new(self.accel_ref, self.peak_power, self.peak);
         let mut sink = |j: usize, _s: usize, a: &[T; F], d: &[[T; N]; F]| cost.add(j, a, d);
         let mode = if self.sensitivities_one_step {
@@ -189,7 +215,7 @@ impl<T: Real, const F: usize> Predictor<'_, T, F> {
             base,
             self.ts,
             self.substeps,
-            |j, s| preview.triple(ag, j, s),
+            ground,
             true,
             self.coil,
             if self.accel_every_substep {
@@ -293,11 +319,18 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             substeps: s.substeps,
             block: s.move_block,
             since_shift: 0,
-            preview: PreviewModel::new(
+            preview: PreviewModel::with_control_period(
                 s.preview,
                 s.preview_tau_s,
                 s.ts * s.move_block as f64,
                 s.substeps * s.move_block,
+                s.ts,
+            ),
+            #[cfg(feature = "std")]
+            oracle: super::oracle::GroundOracle::new(
+                N,
+                s.substeps * s.move_block,
+                s.ts * s.move_block as f64,
             ),
             qp,
             plan: [T::zero(); N],
@@ -377,6 +410,11 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             beta: self.coil_beta,
             i0: self.coil_i,
         })
+    }
+
+    /// The preview model (the forecast's history: measured slope, dominant frequency).
+    pub fn preview(&self) -> &PreviewModel<T> {
+        &self.preview
     }
 
     /// The coil current the controller estimates (A): its commands through the modelled lag
@@ -545,6 +583,7 @@ impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N>
         if self.intensity.is_on() {
             self.intensity.update(m.ag);
         }
+        self.preview.observe(m.ag);
         let base = self.shifted_plan();
         let warm = if self.shift_due() || !self.have_plan {
             self.since_shift = 0;
@@ -610,11 +649,21 @@ impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N>
         } else {
             self.coil_i = current;
         }
+        #[cfg(feature = "std")]
+        self.oracle.disarm();
         Command {
             current,
             force_desired: None,
             diag,
         }
+    }
+
+    /// The preview oracle (host studies only, [`super::oracle`]): the coming step predicts
+    /// with `ahead(τ)`, the true ground acceleration τ s after its measurement.
+    #[cfg(feature = "std")]
+    fn preview_ground(&mut self, ahead: &dyn Fn(T) -> T) -> bool {
+        self.oracle.fill(ahead);
+        true
     }
 
     fn reset(&mut self) {
@@ -625,6 +674,9 @@ impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N>
         self.since_shift = 0;
         self.coil_i = T::zero();
         self.intensity.reset();
+        self.preview.reset();
+        #[cfg(feature = "std")]
+        self.oracle.disarm();
         self.qp.forget();
     }
 }

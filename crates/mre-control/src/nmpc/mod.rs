@@ -11,7 +11,8 @@
 //!   coil lag as a state where it is modelled);
 //! - [`cost`]: the floor-acceleration terms of the objective (least squares and the smooth
 //!   peak surrogate), accumulated over the costed points;
-//! - [`preview`]: the ground acceleration the prediction assumes (hold, zero, decay);
+//! - [`preview`]: the ground acceleration the prediction assumes (hold, zero, decay, slope,
+//!   oscillator); `oracle` (host): the true one, for the preview-oracle study;
 //! - [`terminal`]: the terminal cost (the acceleration term's value function past the
 //!   horizon for the plant linearised at a nominal current);
 //! - [`hardening`]: the stroke-aware term (the cubic hardening force along the horizon);
@@ -29,6 +30,8 @@ pub mod hardening;
 pub mod intensity;
 pub mod jerk;
 pub mod model;
+#[cfg(feature = "std")]
+pub mod oracle;
 pub mod preview;
 pub mod settings;
 pub mod terminal;

@@ -120,6 +120,12 @@ impl PlanarNmpcSettings {
                 return Err(MpcError::Negative { what, value });
             }
         }
+        if matches!(self.preview, NmpcPreview::Slope | NmpcPreview::Oscillator) {
+            return Err(MpcError::Unsupported(
+                "planar_nmpc preview (hold, zero or decay; `slope` and `oscillator` are 1-D \
+                 nmpc forecasts)",
+            ));
+        }
         if self.substeps == 0 || self.substeps > PLANAR_NMPC_MAX_SUBSTEPS {
             return Err(MpcError::OutOfRange {
                 what: "planar_nmpc substeps (1 to 20)",

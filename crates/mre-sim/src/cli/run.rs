@@ -100,10 +100,20 @@ pub struct RunArgs {
     /// Output folder for summary.json and timeseries.csv (default `out/<controller>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Study only: hand nmpc the TRUE future ground acceleration over its horizon (no
+    /// deployable controller has it; see `preview_oracle`). Refused for other controllers.
+    #[arg(long)]
+    pub preview_oracle: bool,
 }
 
 /// Runs `mre-sim run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
+    if args.preview_oracle {
+        if args.planar {
+            anyhow::bail!("--preview-oracle is a study of the 1-D nmpc: drop --planar");
+        }
+        crate::preview_oracle::check_names([args.controller.as_str()])?;
+    }
     if args.planar {
         let (current, out) = (args.current.as_deref(), args.out.clone());
         let cfg = args.scenario.config()?;
@@ -117,6 +127,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         anyhow::bail!("--swap exchanges the components of a record pair: it needs --planar");
     }
     let mut cfg = args.scenario.config()?;
+    cfg.preview_oracle = args.preview_oracle;
     if let Some(v) = &args.current {
         let [i] = v[..] else {
             anyhow::bail!("--current takes one value (two, one per pad, only with --planar)")

@@ -32,6 +32,10 @@ pub struct SuiteArgs {
     /// Clairvoyant bounds and gap closed (`suite --bound`).
     #[command(flatten)]
     pub bound: super::suite_bound::SuiteBoundArgs,
+    /// Study only: hand nmpc the TRUE future ground acceleration over its horizon (needs
+    /// `--controllers nmpc`; the constant-current sweep and the fixed base are unchanged).
+    #[arg(long)]
+    pub preview_oracle: bool,
 }
 
 impl SuiteArgs {
@@ -56,8 +60,21 @@ impl SuiteArgs {
 
 /// Runs `mre-sim suite`.
 pub fn run(args: &SuiteArgs) -> anyhow::Result<()> {
-    let cfg = args.batch.scenario.config()?;
+    let mut cfg = args.batch.scenario.config()?;
     let spec = args.spec();
+    if args.preview_oracle {
+        if args.planar {
+            anyhow::bail!("--preview-oracle is a study of the 1-D nmpc: drop --planar");
+        }
+        if args.controllers.is_empty() {
+            anyhow::bail!(
+                "--preview-oracle hands nmpc the true future ground acceleration: it needs \
+                 --controllers nmpc (the default list holds controllers that take no preview)"
+            );
+        }
+        crate::preview_oracle::check_names(spec.controllers.iter().map(String::as_str))?;
+        cfg.preview_oracle = true;
+    }
     if args.planar {
         let (r, c) = (&args.batch.records, &args.controllers);
         return super::planar_compare::suite(&cfg, r, &spec.levels_g, c, &args.out);

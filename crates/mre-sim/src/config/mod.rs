@@ -190,6 +190,10 @@ pub struct Config {
     pub faults: Vec<FaultConfig>,
     /// Mismatch ranges of `mre-sim robust`.
     pub robust: RobustConfig,
+    /// The preview-oracle study (`run|suite --preview-oracle`, never a TOML key): nmpc is
+    /// handed the TRUE future ground acceleration before each step (`crate::oracle`).
+    #[serde(skip)]
+    pub preview_oracle: bool,
 }
 
 /// A parameters-file error as this crate's error, with the same message.
