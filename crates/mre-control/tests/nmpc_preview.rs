@@ -164,3 +164,18 @@ fn planar_nmpc_refuses_the_one_dimensional_forecasts() {
         assert!(e.contains("planar_nmpc preview"), "{e}");
     }
 }
+
+#[test]
+fn f32_forecasts_agree_with_f64() {
+    // The f32 twin of each forecast one step from the f64 loop's states (El Centro ×0.3, the
+    // first 2.5 s), within the 0.05 A the other nmpc options are held to.
+    for kind in [NmpcPreview::Slope, NmpcPreview::Oscillator] {
+        let s = NmpcSettings {
+            preview: kind,
+            preview_tau_s: 0.05,
+            ..NmpcSettings::default()
+        };
+        let worst = f32_worst_gap::<N>(&s, 0.3, 2.5);
+        assert!(worst <= 0.05, "{kind:?}: f32 vs f64 worst {worst} A");
+    }
+}
