@@ -27,6 +27,7 @@ use super::hardening::add_hardening;
 use super::intensity::IntensitySchedule;
 use super::jerk::add_accel_rate;
 use super::model::{forward, CoilLag, LinearPart, Linearisation, Sensitivities};
+use super::objective::ScaledWeights;
 use super::preview::PreviewModel;
 use super::settings::NmpcSettings;
 use super::terminal::TerminalCost;
@@ -36,19 +37,15 @@ use crate::mpc::{iteration_cap, FixedOptions, FixedQp, MpcError, QpSolution, QpS
 /// Registry name of the nonlinear MPC.
 pub const NMPC: &str = "nmpc";
 
-/// The weights and scales of the objective in the controller's float type.
+/// The weights and scales of the objective in the controller's float type: the terms shared
+/// with the planar law ([`ScaledWeights`], read through `Deref`: `w.rate`, `w.du_max`, …) and
+/// the 1-D law's own.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Weights<T> {
-    /// `weight_rate / rate_ref²`.
-    rate: T,
-    /// `weight_current / current_ref²`.
-    cur: T,
-    /// `weight_stroke / stroke_ref²`.
-    stroke: T,
-    stroke_soft: T,
-    du_max: T,
-    /// `weight_peak` (the surrogate is already normalised by `accel_ref`).
-    peak: T,
+    /// `weight_rate / rate_ref²`, `weight_current / current_ref²`, `weight_stroke /
+    /// stroke_ref²`, the soft stroke bound, `du_max`, `weight_peak` (the surrogate is already
+    /// normalised by `accel_ref`).
+    shared: ScaledWeights<T>,
     /// The least-squares acceleration weight per point: `weight_accel` (the residuals are
     /// normalised by `accel_ref` in [`AccelCost`]), divided by the substeps when every substep
     /// is costed.
@@ -60,6 +57,13 @@ struct Weights<T> {
     /// The force-rate term's weight relative to the least-squares acceleration term's:
     /// `(weight_accel_rate / acc_point)·(accel_ref / accel_rate_ref)²` (0: off).
     accel_rate: T,
+}
+
+impl<T> core::ops::Deref for Weights<T> {
+    type Target = ScaledWeights<T>;
+    fn deref(&self) -> &ScaledWeights<T> {
+        &self.shared
+    }
 }
 
 /// The current-input nonlinear MPC (DESIGN §13) for `F` floors over a horizon of `N` periods.
@@ -232,12 +236,7 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             s.weight_accel
         };
         let w = Weights {
-            rate: c(s.weight_rate / sq(s.rate_ref_a)),
-            cur: c(s.weight_current / sq(s.current_ref_a)),
-            stroke: c(s.weight_stroke / sq(s.stroke_ref_m)),
-            stroke_soft: c(s.stroke_soft_m),
-            du_max: c(s.du_max_a),
-            peak: c(s.weight_peak),
+            shared: s.objective().scaled(),
             acc_point: c(acc_point),
             terminal: c(s.weight_terminal),
             hardening: c(s.weight_hardening / sq(s.hardening_ref_n)),

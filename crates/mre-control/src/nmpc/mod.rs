@@ -7,6 +7,8 @@
 //!
 //! Table of contents:
 //! - [`settings`]: [`NmpcSettings`] (serde, documented defaults), validation;
+//! - [`objective`]: the objective keys shared with the planar nonlinear MPC (declared, checked
+//!   and scaled once);
 //! - [`model`]: the prediction and its forward sensitivities through the RK4 stages (with the
 //!   coil lag as a state where it is modelled);
 //! - [`cost`]: the floor-acceleration terms of the objective (least squares and the smooth
@@ -29,6 +31,7 @@ pub mod hardening;
 pub mod intensity;
 pub mod jerk;
 pub mod model;
+pub mod objective;
 pub mod preview;
 pub mod settings;
 pub mod terminal;
@@ -36,6 +39,7 @@ pub mod terminal;
 pub use controller::{Nmpc, RtiQp, NMPC};
 pub use cost::AccelCost;
 pub use model::{forward, linearise, CoilLag, LinearPart, Linearisation, Sensitivities};
+pub use objective::{ObjectiveSection, ObjectiveSettings, ScaledWeights};
 pub use preview::NmpcPreview;
 pub use settings::{NmpcSettings, MAX_SUBSTEPS, NMPC_HORIZON};
 pub use terminal::TerminalCost;

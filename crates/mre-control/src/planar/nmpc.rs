@@ -40,27 +40,31 @@ use super::{PlanarController, PlanarMeasurement};
 use crate::controller::SolveStatus;
 use crate::mpc::{iteration_cap, FixedOptions, FixedQp, MpcError, QpSolution, QpStep, WarmStart};
 use crate::nmpc::cost::AccelCost;
+use crate::nmpc::objective::ScaledWeights;
 use crate::nmpc::preview::PreviewModel;
 
 /// Registry name of the planar nonlinear MPC.
 pub const PLANAR_NMPC: &str = "planar-nmpc";
 
-/// The objective's weights in the controller's float type.
+/// The objective's weights in the controller's float type: the terms shared with the 1-D
+/// nmpc ([`ScaledWeights`], read through `Deref`: `w.rate`, `w.du_max`, …) and the planar
+/// law's own.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Weights<T> {
+    /// `weight_rate / rate_ref²`, `weight_current / current_ref²`, `weight_stroke /
+    /// stroke_ref²`, the soft stroke bound, `du_max`, `weight_peak`.
+    shared: ScaledWeights<T>,
     /// `√weight_accel`: the scale of the x and y acceleration residuals.
     accel: T,
     /// `√weight_yaw`: the scale of the corner yaw residuals.
     yaw: T,
-    /// `weight_rate / rate_ref²`.
-    rate: T,
-    /// `weight_current / current_ref²`.
-    cur: T,
-    /// `weight_stroke / stroke_ref²`.
-    stroke: T,
-    stroke_soft: T,
-    du_max: T,
-    peak: T,
+}
+
+impl<T> core::ops::Deref for Weights<T> {
+    type Target = ScaledWeights<T>;
+    fn deref(&self) -> &ScaledWeights<T> {
+        &self.shared
+    }
 }
 
 /// The nonlinear MPC on the planar model for `F` floors over `N` periods, `M = 2N` decision
@@ -114,16 +118,10 @@ impl<T: Real, const F: usize, const N: usize, const M: usize> PlanarNmpc<T, F, N
                 value: 0.0,
             });
         }
-        let sq = |x: f64| x * x;
         let w = Weights {
+            shared: s.objective().scaled(),
             accel: c::<T>(s.weight_accel).sqrt(),
             yaw: c::<T>(s.weight_yaw).sqrt(),
-            rate: c(s.weight_rate / sq(s.rate_ref_a)),
-            cur: c(s.weight_current / sq(s.current_ref_a)),
-            stroke: c(s.weight_stroke / sq(s.stroke_ref_m)),
-            stroke_soft: c(s.stroke_soft_m),
-            du_max: c(s.du_max_a),
-            peak: c(s.weight_peak),
         };
         let corner = plant.building.plan().corners()[0];
         let r_c = (corner[0] * corner[0] + corner[1] * corner[1]).sqrt();
