@@ -7,30 +7,22 @@
 #![allow(clippy::needless_range_loop)]
 
 mod mpc_support;
+mod nmpc_support;
 
 use mpc_support::*;
 use mre_control::nmpc::intensity::IntensitySchedule;
 use mre_control::nmpc::{Linearisation, Nmpc, NmpcSettings};
-use mre_control::{Controller, Fallback, Measurement};
-use mre_model::{Actuation, IsolatedPlant, Plant, State};
+use mre_model::{Actuation, Plant, State};
 use nalgebra::{SMatrix, SVector};
+use nmpc_support::*;
 
 const N: usize = 20;
-const TS: f64 = PLANT_DT * SUBSTEPS as f64;
 
-/// A state of the strong motion: El Centro ×1.0 run for 2.5 s under a fixed sinusoidal current.
+/// A state of the strong motion and the ground acceleration there (see
+/// [`nmpc_support::strong_motion_state`]).
 fn strong_motion_state() -> (State<f64, 3>, f64) {
-    let rec = elcentro();
-    let p = plant();
-    let mut s = State::<f64, 3>::rest();
-    let mut t = 0.0_f64;
-    while t < 2.5 {
-        let i = 3.0 + 2.0 * (7.0 * t).sin();
-        let ag = [t, t + PLANT_DT / 2.0, t + PLANT_DT].map(|tt| ag_at(&rec, tt));
-        s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(i));
-        t += PLANT_DT;
-    }
-    (s, ag_at(&rec, t))
+    let (s, _, ag) = nmpc_support::strong_motion_state();
+    (s, ag)
 }
 
 type QpParts = (
@@ -203,78 +195,12 @@ fn new_on() -> NmpcSettings {
 
 #[test]
 fn new_options_keep_the_bounds_in_closed_loop_without_fallbacks() {
-    let rec = elcentro();
-    let p = plant();
-    let mut ctl = Nmpc::<f64, 3, N>::new(&new_on(), p).unwrap();
-    let mut s = State::<f64, 3>::rest();
-    for k in 0..700 {
-        let t = k as f64 * TS;
-        let m = Measurement {
-            t,
-            state: s,
-            ag: ag_at(&rec, t),
-        };
-        let cmd = ctl.step(&m);
-        assert_eq!(cmd.diag.fallback, Fallback::None, "t = {t}: fallback");
-        let cap = p.isolator.safe_current(s.x[0]);
-        assert!(
-            (0.0..=cap + 1e-12).contains(&cmd.current),
-            "t = {t}: {} > {cap}",
-            cmd.current
-        );
-        let lin = ctl.linearisation();
-        for (j, u) in ctl.plan().iter().enumerate() {
-            let cap_j = p.isolator.safe_current(lin.x1_start[j]);
-            assert!(
-                (-1e-12..=cap_j + 1e-9).contains(u),
-                "plan[{j}] = {u} > {cap_j}"
-            );
-        }
-        for q in 0..SUBSTEPS {
-            let t0 = t + q as f64 * PLANT_DT;
-            let ag = [t0, t0 + PLANT_DT / 2.0, t0 + PLANT_DT].map(|tt| ag_at(&rec, tt));
-            s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(cmd.current));
-        }
-    }
+    assert_closed_loop_keeps_the_bounds::<N>(&new_on(), 3.5);
 }
 
 #[test]
 fn f32_follows_f64_with_the_new_options() {
-    let p32 = IsolatedPlant::<f32, 3>::new(
-        mre_model::ShearBuilding::cabinet(),
-        mre_model::Isolator::default(),
-    )
-    .unwrap();
-    let mut c64 = Nmpc::<f64, 3, N>::new(&new_on(), plant()).unwrap();
-    let mut c32 = Nmpc::<f32, 3, N>::new(&new_on(), p32).unwrap();
-    let rec: Vec<f64> = elcentro().iter().map(|a| a * 0.3).collect();
-    let p = plant();
-    let mut s = State::<f64, 3>::rest();
-    let mut worst = 0.0_f64;
-    for k in 0..500 {
-        let t = k as f64 * TS;
-        let m = Measurement {
-            t,
-            state: s,
-            ag: ag_at(&rec, t),
-        };
-        let m32 = Measurement {
-            t: t as f32,
-            state: State {
-                x: s.x.map(|v| v as f32),
-                v: s.v.map(|v| v as f32),
-            },
-            ag: m.ag as f32,
-        };
-        let i = c64.step(&m).current;
-        let i32 = c32.step(&m32).current as f64;
-        worst = worst.max((i - i32).abs());
-        for q in 0..SUBSTEPS {
-            let t0 = t + q as f64 * PLANT_DT;
-            let ag = [t0, t0 + PLANT_DT / 2.0, t0 + PLANT_DT].map(|tt| ag_at(&rec, tt));
-            s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(i));
-        }
-    }
+    let worst = f32_worst_gap::<N>(&new_on(), 0.3, 2.5);
     println!("f32 vs f64 with the force-rate term and the schedule, El Centro 0.3x, 2.5 s: worst {worst:.3e} A");
     assert!(worst < 0.05, "worst {worst}");
 }
@@ -282,7 +208,7 @@ fn f32_follows_f64_with_the_new_options() {
 #[test]
 fn bad_new_settings_are_errors_that_name_them() {
     let d = NmpcSettings::default;
-    for (s, key) in [
+    assert_each_refused_naming::<N>(&[
         (
             NmpcSettings {
                 weight_accel_rate: -1.0,
@@ -333,8 +259,5 @@ fn bad_new_settings_are_errors_that_name_them() {
             },
             "intensity_tau_s",
         ),
-    ] {
-        let e = Nmpc::<f64, 3, N>::new(&s, plant()).unwrap_err();
-        assert!(e.to_string().contains(key), "{key}: {e}");
-    }
+    ]);
 }

@@ -41,51 +41,27 @@ fn three(substeps: usize) -> (Lin, Lin, Lin) {
         [a, a + 0.1, a + 0.2]
     };
     let ts = 5e-3;
-    let mut fast = Linearisation::default();
-    let mut plain = Linearisation::default();
-    let mut one = Linearisation::default();
-    forward(
-        &p,
-        &lin_part,
-        &z,
-        &u,
-        ts,
-        substeps,
-        ag,
-        true,
-        None,
-        None,
-        Sensitivities::Transition,
-        &mut fast,
-    );
-    forward(
-        &p,
-        &lin_part,
-        &z,
-        &u,
-        ts,
-        substeps,
-        ag,
-        true,
-        None,
-        None,
-        Sensitivities::Columnwise,
-        &mut plain,
-    );
-    forward(
-        &p,
-        &lin_part,
-        &z,
-        &u,
-        ts,
-        substeps,
-        ag,
-        true,
-        None,
-        None,
-        Sensitivities::OneStep,
-        &mut one,
-    );
+    let run = |sensitivities| {
+        let mut lin = Linearisation::default();
+        forward(
+            &p,
+            &lin_part,
+            &z,
+            &u,
+            ts,
+            substeps,
+            ag,
+            true,
+            None,
+            None,
+            sensitivities,
+            &mut lin,
+        );
+        lin
+    };
+    let fast = run(Sensitivities::Transition);
+    let plain = run(Sensitivities::Columnwise);
+    let one = run(Sensitivities::OneStep);
     (fast, plain, one)
 }
 

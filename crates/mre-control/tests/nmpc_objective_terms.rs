@@ -12,7 +12,6 @@ mod nmpc_support;
 use mpc_support::*;
 use mre_control::nmpc::preview::PreviewModel;
 use mre_control::nmpc::{Linearisation, Nmpc, NmpcPreview, NmpcSettings};
-use mre_control::Fallback;
 use mre_model::{Actuation, Btu, IsolatedPlant, Plant, State};
 use nalgebra::SVector;
 use nmpc_support::*;
@@ -342,19 +341,7 @@ fn new_options_keep_the_bounds_in_closed_loop_without_fallbacks() {
 }
 
 fn closed_loop_keeps_the_bounds(settings: &NmpcSettings) {
-    let mut ctl = Nmpc::<f64, 3, N>::new(settings, plant()).unwrap();
-    let mut peak_stroke = 0.0_f64;
-    run_nmpc(&mut ctl, &elcentro(), 3.5, None, |c, st| {
-        assert_eq!(
-            st.cmd.diag.fallback,
-            Fallback::None,
-            "t = {}: fallback",
-            st.m.t
-        );
-        assert_command_within_cap(st);
-        assert_plan_within_caps(c);
-        peak_stroke = peak_stroke.max(st.state.x[0].abs());
-    });
+    let peak_stroke = assert_closed_loop_keeps_the_bounds::<N>(settings, 3.5);
     // El Centro ×1.0 over its strong part: the stroke stays inside the clamp's zero (16 mm).
     assert!(peak_stroke < 0.016, "peak stroke {peak_stroke}");
 }
@@ -369,7 +356,7 @@ fn f32_follows_f64_with_the_new_options() {
 #[test]
 fn bad_new_settings_are_errors_that_name_them() {
     let d = NmpcSettings::default;
-    for (s, key) in [
+    assert_each_refused_naming::<N>(&[
         (
             NmpcSettings {
                 preview_tau_s: 0.0,
@@ -435,8 +422,5 @@ fn bad_new_settings_are_errors_that_name_them() {
             },
             "move_block",
         ),
-    ] {
-        let e = Nmpc::<f64, 3, N>::new(&s, plant()).unwrap_err();
-        assert!(e.to_string().contains(key), "{key}: {e}");
-    }
+    ]);
 }

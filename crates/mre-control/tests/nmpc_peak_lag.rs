@@ -283,7 +283,7 @@ fn f32_follows_f64_with_every_option() {
 
 #[test]
 fn bad_new_settings_are_errors_that_name_them() {
-    for (s, key) in [
+    assert_each_refused_naming::<N>(&[
         (
             NmpcSettings {
                 weight_peak: -1.0,
@@ -326,8 +326,5 @@ fn bad_new_settings_are_errors_that_name_them() {
             },
             "coil_tau_s",
         ),
-    ] {
-        let e = Nmpc::<f64, 3, N>::new(&s, plant()).unwrap_err();
-        assert!(e.to_string().contains(key), "{key}: {e}");
-    }
+    ]);
 }

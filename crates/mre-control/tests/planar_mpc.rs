@@ -3,15 +3,13 @@
 // Per-pad arrays read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-use mre_control::planar::PlanarMeasurement;
+mod planar_support;
+
 use mre_control::planar_registry::{self as mpc_registry, PLANAR_MPC_NAMES};
 use mre_control::registry::ControllersConfig;
-use mre_model::planar::{PlanarBuilding, PlanarPlant, PlanarState, PADS};
-use mre_model::{Btu, Isolator, ShearBuilding};
-
-fn btu() -> Btu<f64> {
-    Btu::for_mass(ShearBuilding::<f64, 3>::cabinet().total_mass()).unwrap()
-}
+use mre_model::planar::{Plan, PADS};
+use mre_model::Isolator;
+use planar_support::{btu, closed_loop, plant_with, two_component};
 
 /// Each pad's current stays in [0, I_safe(|u_k|)] at every control instant of a 0.4 g
 /// two-component closed loop on the eccentric cabinet, for both inverses; the law works
@@ -19,30 +17,17 @@ fn btu() -> Btu<f64> {
 #[test]
 fn each_pads_clamp_holds_in_a_closed_loop() {
     let iso = Isolator::default();
-    let plant = PlanarPlant::isolated(PlanarBuilding::cabinet(), &iso, &btu()).unwrap();
+    let plant = plant_with(Plan::default());
     let cfg = ControllersConfig::default();
     for name in PLANAR_MPC_NAMES {
         let mut ctl = mpc_registry::build::<3, 18>(name, &cfg, iso, btu(), &plant, 5e-3).unwrap();
         assert_eq!(ctl.name(), name);
-        let mut s = PlanarState::<f64, 3>::rest();
-        let g = 9.81 * 0.4;
-        let ground = |t: f64| {
-            [
-                g * (2.0 * std::f64::consts::PI * 1.3 * t).sin() * (-0.3 * t).exp(),
-                0.8 * g * (2.0 * std::f64::consts::PI * 0.9 * t + 0.5).sin() * (-0.3 * t).exp(),
-            ]
-        };
+        let ground = |t: f64| two_component(0.4, 0.0, t);
         let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-        for step in 0..1200 {
-            let t = step as f64 * 5e-3;
-            let m = PlanarMeasurement {
-                t,
-                state: s,
-                ag: ground(t),
-            };
-            let i = ctl.step(&m);
+        let end = closed_loop(&mut *ctl, &plant, ground, 1200, 5, |_, t, s, i| {
+            assert!(s.is_finite());
             for k in 0..PADS {
-                let u = plant.pad_deflection(&s, k).norm();
+                let u = plant.pad_deflection(s, k).norm();
                 let safe = plant.pads[k].isolator.safe_current(u);
                 assert!(
                     i[k] >= 0.0 && i[k] <= safe + 1e-12,
@@ -52,17 +37,8 @@ fn each_pads_clamp_holds_in_a_closed_loop() {
                 lo = lo.min(i[k]);
                 hi = hi.max(i[k]);
             }
-            for sub in 0..5 {
-                let ts = t + sub as f64 * 1e-3;
-                s = plant.rk4_step(
-                    &s,
-                    1e-3,
-                    [ground(ts), ground(ts + 5e-4), ground(ts + 1e-3)],
-                    i,
-                );
-            }
-            assert!(s.is_finite());
-        }
+        });
+        assert!(end.is_finite());
         assert!(hi - lo > 0.5, "{name}: currents {lo}..{hi} A");
     }
 }

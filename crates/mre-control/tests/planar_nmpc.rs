@@ -6,37 +6,22 @@
 // Per-pad and per-floor arrays read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
+mod planar_support;
+
 use mre_control::planar::nmpc_model::{column, predict, PlanarLinearisation};
-use mre_control::planar::{PlanarController, PlanarMeasurement, PlanarNmpc, PlanarNmpcSettings};
+use mre_control::planar::{PlanarNmpc, PlanarNmpcSettings};
 use mre_control::planar_registry::{self as registry, PLANAR_NMPC};
 use mre_control::registry::{ControllersConfig, RegistryError};
 use mre_model::planar::{Plan, PlanarBuilding, PlanarPlant, PlanarState, PADS};
-use mre_model::{Btu, Isolator, ShearBuilding};
+use mre_model::{Btu, Isolator};
+use planar_support::{btu, closed_loop, plant_with, two_component};
 
 const H: usize = 10;
 type Pn = PlanarNmpc<f64, 3, H, { 2 * H }>;
 
-fn btu() -> Btu<f64> {
-    Btu::for_mass(ShearBuilding::<f64, 3>::cabinet().total_mass()).unwrap()
-}
-
-fn plant_with(plan: Plan<f64>) -> PlanarPlant<f64, 3> {
-    let b = PlanarBuilding::new(ShearBuilding::cabinet(), plan).unwrap();
-    PlanarPlant::isolated(b, &Isolator::default(), &btu()).unwrap()
-}
-
-/// A two-component ground motion (m/s²) with changing frequency content.
+/// A two-component ground motion (m/s²) with changing frequency content (0.4 g in x).
 fn ground(t: f64) -> [f64; 2] {
-    ground_at(0.4, t)
-}
-
-/// [`ground`] at a peak of `pga_g` (g) in x.
-fn ground_at(pga_g: f64, t: f64) -> [f64; 2] {
-    let g = 9.81 * pga_g;
-    [
-        g * (2.0 * std::f64::consts::PI * 1.3 * t).sin() * (-0.3 * t).exp(),
-        0.8 * g * (2.0 * std::f64::consts::PI * (0.9 + 0.1 * t) * t + 0.5).sin() * (-0.3 * t).exp(),
-    ]
+    two_component(0.4, 0.1, t)
 }
 
 /// A moving state of the eccentric cabinet: rest, then 1.5 s of the ground at 2 A / 4 A.
@@ -203,21 +188,13 @@ fn each_pads_clamp_and_bounds_hold_in_a_closed_loop() {
         registry::build::<3, 18>(PLANAR_NMPC, &cfg, Isolator::default(), btu(), &plant, 5e-3)
             .unwrap();
     assert_eq!(ctl.name(), PLANAR_NMPC);
-    let mut s = PlanarState::<f64, 3>::rest();
     let (mut lo, mut hi, mut apart) = (f64::INFINITY, 0.0f64, 0.0f64);
     let mut below_max = 0;
-    let ground = |t: f64| ground_at(0.8, t);
+    let ground = |t: f64| two_component(0.8, 0.1, t);
     let mut clamped = 0;
-    for step in 0..1200 {
-        let t = step as f64 * 5e-3;
-        let m = PlanarMeasurement {
-            t,
-            state: s,
-            ag: ground(t),
-        };
-        let i = ctl.step(&m);
+    closed_loop(&mut *ctl, &plant, ground, 1200, 5, |ctl, t, s, i| {
         for k in 0..PADS {
-            let u = plant.pad_deflection(&s, k).norm();
+            let u = plant.pad_deflection(s, k).norm();
             let iso = &plant.pads[k].isolator;
             let safe = iso.safe_current(u).min(iso.limits().i_max);
             assert!(
@@ -231,16 +208,7 @@ fn each_pads_clamp_and_bounds_hold_in_a_closed_loop() {
             clamped += usize::from(ctl.clamped()[k]);
         }
         apart = apart.max((i[0] - i[1]).abs());
-        for sub in 0..5 {
-            let ts = t + sub as f64 * 1e-3;
-            s = plant.rk4_step(
-                &s,
-                1e-3,
-                [ground(ts), ground(ts + 5e-4), ground(ts + 1e-3)],
-                i,
-            );
-        }
-    }
+    });
     assert!(hi - lo > 1.0, "the currents vary: {lo}..{hi} A");
     assert!(
         below_max > 50,
@@ -261,21 +229,7 @@ fn each_pads_clamp_and_bounds_hold_in_a_closed_loop() {
 fn the_qps_of_a_closed_loop_are_solved() {
     let plant = plant_with(Plan::default());
     let mut ctl = Pn::new(&PlanarNmpcSettings::default(), plant).unwrap();
-    let mut s = PlanarState::<f64, 3>::rest();
-    for step in 0..600 {
-        let t = step as f64 * 5e-3;
-        let i = ctl.step(&PlanarMeasurement {
-            t,
-            state: s,
-            ag: ground(t),
-        });
-        s = plant.rk4_step(
-            &s,
-            5e-3,
-            [ground(t), ground(t + 2.5e-3), ground(t + 5e-3)],
-            i,
-        );
-    }
+    closed_loop(&mut ctl, &plant, ground, 600, 1, |_, _, _, _| {});
     assert_eq!(ctl.fallbacks(), 0);
 }
 
@@ -286,23 +240,12 @@ fn the_qps_of_a_closed_loop_are_solved() {
 fn with_no_eccentricity_and_one_component_both_pads_get_the_same_current() {
     let plant = plant_with(Plan::with_eccentricity(0.0, 0.0));
     let mut ctl = Pn::new(&PlanarNmpcSettings::default(), plant).unwrap();
-    let mut s = PlanarState::<f64, 3>::rest();
     let gx = |t: f64| [ground(t)[0], 0.0];
     let (mut worst, mut hi) = (0.0f64, 0.0f64);
-    for step in 0..1000 {
-        let t = step as f64 * 5e-3;
-        let i = ctl.step(&PlanarMeasurement {
-            t,
-            state: s,
-            ag: gx(t),
-        });
+    closed_loop(&mut ctl, &plant, gx, 1000, 5, |_, _, _, i| {
         worst = worst.max((i[0] - i[1]).abs());
         hi = hi.max(i[0]);
-        for sub in 0..5 {
-            let ts = t + sub as f64 * 1e-3;
-            s = plant.rk4_step(&s, 1e-3, [gx(ts), gx(ts + 5e-4), gx(ts + 1e-3)], i);
-        }
-    }
+    });
     println!("symmetric: pads apart by {worst:e} A, peak {hi} A");
     assert!(hi > 0.5, "the currents move: peak {hi} A");
     assert!(worst <= 1e-9, "pads apart by {worst:e} A");
@@ -362,18 +305,11 @@ fn tied_both_pads_get_one_current_each_through_its_clamp() {
     let plant = plant_with(Plan::default());
     let mut ctl = Pn::tied(&PlanarNmpcSettings::default(), plant).unwrap();
     assert!(ctl.is_tied());
-    let mut s = PlanarState::<f64, 3>::rest();
     let (mut hi, mut unequal) = (0.0f64, 0usize);
-    for step in 0..1200 {
-        let t = step as f64 * 5e-3;
-        let i = ctl.step(&PlanarMeasurement {
-            t,
-            state: s,
-            ag: ground(t),
-        });
+    closed_loop(&mut ctl, &plant, ground, 1200, 5, |_, t, s, i| {
         let safe: [f64; PADS] = core::array::from_fn(|k| {
             let iso = &plant.pads[k].isolator;
-            iso.safe_current(plant.pad_deflection(&s, k).norm())
+            iso.safe_current(plant.pad_deflection(s, k).norm())
                 .min(iso.limits().i_max)
         });
         for k in 0..PADS {
@@ -388,16 +324,7 @@ fn tied_both_pads_get_one_current_each_through_its_clamp() {
             );
         }
         hi = hi.max(i[0]);
-        for sub in 0..5 {
-            let ts = t + sub as f64 * 1e-3;
-            s = plant.rk4_step(
-                &s,
-                1e-3,
-                [ground(ts), ground(ts + 5e-4), ground(ts + 1e-3)],
-                i,
-            );
-        }
-    }
+    });
     assert!(hi > 0.5, "the current moves: peak {hi} A");
     assert_eq!(ctl.fallbacks(), 0);
     println!("tied: {unequal} steps with the pads apart (a clamp)");
@@ -411,19 +338,11 @@ fn the_f32_law_runs() {
     let plant = PlanarPlant::isolated(b, &Isolator::default(), &btu).unwrap();
     let mut ctl =
         PlanarNmpc::<f32, 3, H, { 2 * H }>::new(&PlanarNmpcSettings::default(), plant).unwrap();
-    let mut s = PlanarState::<f32, 3>::rest();
     let g = |t: f64| ground(t).map(|a| a as f32);
     let mut hi = 0.0f32;
-    for step in 0..400 {
-        let t = step as f64 * 5e-3;
-        let i = ctl.step(&PlanarMeasurement {
-            t: t as f32,
-            state: s,
-            ag: g(t),
-        });
+    let s = closed_loop(&mut ctl, &plant, g, 400, 1, |_, _, _, i| {
         assert!(i.iter().all(|c| c.is_finite() && *c >= 0.0 && *c <= 6.0));
         hi = hi.max(i[0]);
-        s = plant.rk4_step(&s, 5e-3, [g(t), g(t + 2.5e-3), g(t + 5e-3)], i);
-    }
+    });
     assert!(hi > 0.1 && s.is_finite(), "{hi}");
 }

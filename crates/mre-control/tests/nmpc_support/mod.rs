@@ -1,7 +1,7 @@
 //! Helpers shared by the nonlinear MPC's tests (`nmpc*.rs`): the closed loop of `nmpc` on the
 //! cabinet (current held over each period, optionally through a first-order coil), the f32
-//! twin's worst current gap along it, the bound checks of a command and of a plan, and a state
-//! of the strong motion. Each test crate declares `mod mpc_support;` beside `mod
+//! twin's worst current gap along it, the bound checks of a command and of a plan, a state
+//! of the strong motion, and the check that bad settings are refused naming their key. Each test crate declares `mod mpc_support;` beside `mod
 //! nmpc_support;` (the record, plant and step sizes come from there).
 #![allow(dead_code)]
 
@@ -137,4 +137,35 @@ pub fn strong_motion_state() -> (State<f64, 3>, f64, f64) {
         t += PLANT_DT;
     }
     (s, t, ag_at(&rec, t))
+}
+
+/// Runs `nmpc` with `settings` for `seconds` of El Centro ×1.0 (no coil lag) and checks every
+/// step: no fallback, the command within the measured stroke's cap, every plan current within
+/// its period's cap. Returns the peak isolator stroke (m).
+pub fn assert_closed_loop_keeps_the_bounds<const N: usize>(
+    settings: &NmpcSettings,
+    seconds: f64,
+) -> f64 {
+    let mut ctl = Nmpc::<f64, 3, N>::new(settings, plant()).unwrap();
+    let mut peak_stroke = 0.0_f64;
+    run_nmpc(&mut ctl, &elcentro(), seconds, None, |c, st| {
+        assert_eq!(
+            st.cmd.diag.fallback,
+            mre_control::Fallback::None,
+            "t = {}: fallback",
+            st.m.t
+        );
+        assert_command_within_cap(st);
+        assert_plan_within_caps(c);
+        peak_stroke = peak_stroke.max(st.state.x[0].abs());
+    });
+    peak_stroke
+}
+
+/// `Nmpc::new` refuses each `(settings, key)` with an error naming `key`.
+pub fn assert_each_refused_naming<const N: usize>(cases: &[(NmpcSettings, &str)]) {
+    for (s, key) in cases {
+        let e = Nmpc::<f64, 3, N>::new(s, plant()).unwrap_err();
+        assert!(e.to_string().contains(key), "{key}: {e}");
+    }
 }
