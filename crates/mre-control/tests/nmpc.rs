@@ -273,7 +273,5 @@ fn bad_settings_and_bad_input_give_errors_and_safe_commands() {
 #[test]
 fn f32_follows_f64_over_the_first_seconds() {
     // The same law in f32: the currents of one step from the same f64-run states agree.
-    let worst = f32_worst_gap::<N>(&NmpcSettings::default(), 0.3, 2.5);
-    println!("f32 vs f64 current, El Centro 0.3x, 2.5 s: worst {worst:.3e} A");
-    assert!(worst < 0.05, "worst {worst}");
+    assert_f32_follows_f64::<N>(&NmpcSettings::default(), "current");
 }

@@ -200,9 +200,7 @@ fn new_options_keep_the_bounds_in_closed_loop_without_fallbacks() {
 
 #[test]
 fn f32_follows_f64_with_the_new_options() {
-    let worst = f32_worst_gap::<N>(&new_on(), 0.3, 2.5);
-    println!("f32 vs f64 with the force-rate term and the schedule, El Centro 0.3x, 2.5 s: worst {worst:.3e} A");
-    assert!(worst < 0.05, "worst {worst}");
+    assert_f32_follows_f64::<N>(&new_on(), "with the force-rate term and the schedule");
 }
 
 #[test]

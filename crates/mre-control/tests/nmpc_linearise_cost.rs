@@ -32,37 +32,11 @@ type Lin = Linearisation<f64, 3, N>;
 
 /// The fast path, the column-wise reference and the one-step sensitivities at `substeps`.
 fn three(substeps: usize) -> (Lin, Lin, Lin) {
-    let p = plant();
-    let lin_part = LinearPart::of(&p);
-    let z = moving_state();
-    let u: [f64; N] = core::array::from_fn(|j| (0.8 + j as f64 * 0.61) % 6.0);
-    let ag = |j: usize, s: usize| {
-        let a = 2.0 * ((j * substeps + s) as f64 * 0.05).sin();
-        [a, a + 0.1, a + 0.2]
-    };
-    let ts = 5e-3;
-    let run = |sensitivities| {
-        let mut lin = Linearisation::default();
-        forward(
-            &p,
-            &lin_part,
-            &z,
-            &u,
-            ts,
-            substeps,
-            ag,
-            true,
-            None,
-            None,
-            sensitivities,
-            &mut lin,
-        );
-        lin
-    };
-    let fast = run(Sensitivities::Transition);
-    let plain = run(Sensitivities::Columnwise);
-    let one = run(Sensitivities::OneStep);
-    (fast, plain, one)
+    (
+        in_mode(substeps, Sensitivities::Transition),
+        in_mode(substeps, Sensitivities::Columnwise),
+        in_mode(substeps, Sensitivities::OneStep),
+    )
 }
 
 /// Largest difference of the derivatives of `a` and `b`, relative to the largest derivative of
@@ -130,7 +104,8 @@ fn one_step_sensitivities_keep_the_values_and_approximate_the_derivatives() {
     }
 }
 
-/// The prediction of `three`'s case in `mode`.
+/// The prediction of the isolated cabinet in strong motion ([`moving_state`]) along a varied
+/// plan under a varied ground, at `substeps`, with the sensitivities in `mode`.
 fn in_mode(substeps: usize, mode: Sensitivities) -> Lin {
     let p = plant();
     let lin_part = LinearPart::of(&p);

@@ -348,9 +348,7 @@ fn closed_loop_keeps_the_bounds(settings: &NmpcSettings) {
 
 #[test]
 fn f32_follows_f64_with_the_new_options() {
-    let worst = f32_worst_gap::<N>(&new_on(), 0.3, 2.5);
-    println!("f32 vs f64 with the new options, El Centro 0.3x, 2.5 s: worst {worst:.3e} A");
-    assert!(worst < 0.05, "worst {worst}");
+    assert_f32_follows_f64::<N>(&new_on(), "with the new options");
 }
 
 #[test]

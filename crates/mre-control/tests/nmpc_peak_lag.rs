@@ -276,9 +276,7 @@ fn all_options_keep_the_bounds_and_track_the_coil() {
 
 #[test]
 fn f32_follows_f64_with_every_option() {
-    let worst = f32_worst_gap::<N>(&all_on(), 0.3, 2.5);
-    println!("f32 vs f64 with every option, El Centro 0.3x, 2.5 s: worst {worst:.3e} A");
-    assert!(worst < 0.05, "worst {worst}");
+    assert_f32_follows_f64::<N>(&all_on(), "with every option");
 }
 
 #[test]

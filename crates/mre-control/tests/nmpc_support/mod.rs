@@ -99,6 +99,14 @@ pub fn f32_worst_gap<const N: usize>(settings: &NmpcSettings, scale: f64, second
     worst
 }
 
+/// The f32 twin follows the f64 law with `settings` ([`f32_worst_gap`] over 2.5 s of El
+/// Centro ×0.3): the worst current gap (printed, naming `what`) is below 0.05 A.
+pub fn assert_f32_follows_f64<const N: usize>(settings: &NmpcSettings, what: &str) {
+    let worst = f32_worst_gap::<N>(settings, 0.3, 2.5);
+    println!("f32 vs f64 {what}, El Centro 0.3x, 2.5 s: worst {worst:.3e} A");
+    assert!(worst < 0.05, "worst {worst}");
+}
+
 /// The commanded current of `st` lies in [0, I_safe(x1)] of the measured stroke.
 pub fn assert_command_within_cap(st: &NmpcStep) {
     let cap = plant().isolator.safe_current(st.m.state.x[0]);
