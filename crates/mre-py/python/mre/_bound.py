@@ -151,8 +151,9 @@ def bound(
             controllers named in ``starts``.
 
     The bound starts from the best constant current, so its objective is never worse than
-    that constant's. It needs the ideal loop (no sensor noise, coil dynamics or faults). The
-    computation runs in Rust with the GIL released (threads can run several at once);
+    that constant's. It needs the ideal loop (no sensor noise, coil slew limit or faults);
+    with ``[coil] tau_s`` the schedule is the command and the coil follows it through its
+    lag. The computation runs in Rust with the GIL released (threads can run several at once);
     Ctrl-C stops it. Raises ``TypeError`` naming the argument for a value of the wrong type,
     :class:`MreError` for a bad value (an unknown objective is named).
     """

@@ -9,7 +9,9 @@
 //! period's current. Each row's acceleration adds `f_yᵀ(s_k)·∂J/∂a_k` and `f_Iᵀ·∂J/∂a_k`.
 //! At the start of period `j`, `I_j = min(u_j, I_safe(x_r1))`: where the command passes,
 //! `∂J/∂u_j = ∂J/∂I_j`; where the clamp sets it, `∂J/∂u_j = 0` and `∂J/∂I_j·dI_safe/dx`
-//! joins `λ` on `x_r1`.
+//! joins `λ` on `x_r1`. With a coil lag ([`super::coil`]) the current of each step is the
+//! coil's, and the step's `∂J/∂i_k` passes through the lag's adjoint (a backward filter)
+//! to the period's command before the clamp.
 
 use mre_model::State;
 
@@ -81,6 +83,13 @@ impl<const N: usize> Plan<N> {
         let h = self.dt;
         let mut lam: Adj<N> = ([0.0; N], [0.0; N]);
         let mut g_i = 0.0;
+        // With a coil lag: this step's direct `∂J/∂i_k` and the filtered `μ_{k+1}`.
+        let lag = self.coil_lag;
+        if lag.is_some() {
+            assert_eq!(tr.coil.len(), n + 1, "a lagged plan's trajectory");
+        }
+        let mut g_step = 0.0;
+        let mut mu = 0.0;
         let scale = |a: &Adj<N>, c: f64| -> Adj<N> { (a.0.map(|z| z * c), a.1.map(|z| z * c)) };
         let add = |a: &Adj<N>, b: &Adj<N>, c: f64| -> Adj<N> {
             let mut r = *a;
@@ -92,8 +101,15 @@ impl<const N: usize> Plan<N> {
         };
         for k in (0..=n).rev() {
             let j = k / self.ratio;
-            let cur = tr.applied[j];
+            let cur = if lag.is_some() {
+                tr.coil[k]
+            } else {
+                tr.applied[j]
+            };
             let s = &tr.states[k];
+            // Without a lag every step's `∂J/∂I` adds straight into the period's (the same
+            // additions as before the lag existed); with one, into the step's own.
+            let g_acc: &mut f64 = if lag.is_some() { &mut g_step } else { &mut g_i };
             // This row's accelerations: `a_k = f_v(s_k) + a_g`, the same Jacobian as the
             // step's first stage, so its weight joins that stage's.
             let mut wv = [0.0; N];
@@ -103,22 +119,28 @@ impl<const N: usize> Plan<N> {
                 let [y2, y3, y4] = &tr.stages[k];
                 let kap4 = scale(&lam, h / 6.0);
                 let mut mu4: Adj<N> = ([0.0; N], [0.0; N]);
-                g_i += self.vjp(y4, cur, &kap4.0, &kap4.1, &mut mu4);
+                *g_acc += self.vjp(y4, cur, &kap4.0, &kap4.1, &mut mu4);
                 let kap3 = add(&scale(&lam, h / 3.0), &mu4, h);
                 let mut mu3: Adj<N> = ([0.0; N], [0.0; N]);
-                g_i += self.vjp(y3, cur, &kap3.0, &kap3.1, &mut mu3);
+                *g_acc += self.vjp(y3, cur, &kap3.0, &kap3.1, &mut mu3);
                 let kap2 = add(&scale(&lam, h / 3.0), &mu3, 0.5 * h);
                 let mut mu2: Adj<N> = ([0.0; N], [0.0; N]);
-                g_i += self.vjp(y2, cur, &kap2.0, &kap2.1, &mut mu2);
+                *g_acc += self.vjp(y2, cur, &kap2.0, &kap2.1, &mut mu2);
                 let mut kap1 = add(&scale(&lam, h / 6.0), &mu2, 0.5 * h);
                 for (a, w) in kap1.1.iter_mut().zip(&wv) {
                     *a += w;
                 }
                 let mut out = add(&add(&add(&lam, &mu4, 1.0), &mu3, 1.0), &mu2, 1.0);
-                g_i += self.vjp(s, cur, &kap1.0, &kap1.1, &mut out);
+                *g_acc += self.vjp(s, cur, &kap1.0, &kap1.1, &mut out);
                 lam = out;
             } else {
-                g_i += self.vjp(s, cur, &[0.0; N], &wv, &mut lam);
+                *g_acc += self.vjp(s, cur, &[0.0; N], &wv, &mut lam);
+            }
+            if let Some(l) = &lag {
+                // Back through `i_k = (1 − g)·i_{k−1} + g·c_j`.
+                mu = g_step + (1.0 - l.gain) * mu;
+                g_i += l.gain * mu;
+                g_step = 0.0;
             }
             if k % self.ratio == 0 {
                 // Period j starts here: through the clamp.

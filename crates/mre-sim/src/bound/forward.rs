@@ -6,8 +6,13 @@
 //! integrated by the same RK4 step (the same code) as [`crate::sim::run_isolated`], with the
 //! ground acceleration at `t`, `t + dt/2`, `t + dt` from the same interpolation, so the
 //! trajectory here and the trajectory of `run` with a replay controller are the same numbers.
+//! With `[coil] tau_s` ([`Plan::coil_lag`]) the clamped schedule is the command and the coil
+//! current of every plant step follows it through the closed loop's own first-order lag
+//! ([`super::coil`]).
 
 use mre_model::{Actuation, IsolatedPlant, Isolator, Plant, State};
+
+use super::coil::CoilLag;
 
 use crate::config::SimSettings;
 use crate::error::SimError;
@@ -30,6 +35,10 @@ pub struct Plan<const N: usize> {
     pub steps: usize,
     /// Stroke (m) beyond which the run is declared diverged.
     pub stop_stroke_m: f64,
+    /// The coil's first-order lag (`[coil] tau_s`), `None` for the instantaneous coil: then
+    /// the schedule (after the clamp) is the coil current; with it, the command the coil
+    /// follows ([`super::coil`]).
+    pub coil_lag: Option<CoilLag>,
     /// Ground acceleration at each row `t_k = k·dt` (m/s²), `n + 1` values.
     pub(crate) ag_row: Vec<f64>,
     /// Ground acceleration at `t_k + dt/2` (m/s²), `n` values.
@@ -49,8 +58,11 @@ pub struct Trajectory<const N: usize> {
     pub stages: Vec<[State<f64, N>; 3]>,
     /// Absolute floor accelerations (m/s²), row-major, `N` per row.
     pub accel: Vec<f64>,
-    /// Applied current of every period (A), after the clamp.
+    /// Applied current of every period (A), after the clamp: with a coil lag, the command
+    /// the coil follows over the period.
     pub applied: Vec<f64>,
+    /// With a coil lag: the coil current over every plant step (A, `n + 1`); empty without.
+    pub coil: Vec<f64>,
     /// Per period: `Some(dI_safe/dx_r1)` (A/m) where the clamp set the current, `None` where
     /// the commanded current passed.
     pub clamp_slope: Vec<Option<f64>>,
@@ -104,10 +116,18 @@ impl<const N: usize> Plan<N> {
             ratio,
             steps: n,
             stop_stroke_m: settings.stop_stroke_m,
+            coil_lag: None,
             ag_row,
             ag_mid,
             ag_end,
         })
+    }
+
+    /// The same plan with the coil's first-order lag of time constant `tau_s` (s; 0: the
+    /// instantaneous coil).
+    pub fn with_coil_lag(mut self, tau_s: f64) -> Self {
+        self.coil_lag = CoilLag::new(tau_s, self.dt);
+        self
     }
 
     /// Number of control periods `K = ⌊n / r⌋ + 1` (one current each).
@@ -150,6 +170,7 @@ impl<const N: usize> Plan<N> {
         tr.accel.clear();
         tr.applied.clear();
         tr.clamp_slope.clear();
+        tr.coil.clear();
         tr.diverged_at_s = None;
         tr.states.reserve(n + 1);
         tr.stages.reserve(n);
@@ -158,6 +179,8 @@ impl<const N: usize> Plan<N> {
         let pl = &self.plant;
         let mut s = State::<f64, N>::rest();
         let mut current = 0.0;
+        let mut coil = 0.0;
+        let i_max = self.i_max();
         for k in 0..=n {
             if !s.is_finite() || s.x[0].abs() > self.stop_stroke_m {
                 tr.diverged_at_s = Some(k as f64 * self.dt);
@@ -179,7 +202,15 @@ impl<const N: usize> Plan<N> {
                     None
                 });
             }
-            let act = Actuation::Current(current);
+            let act = match &self.coil_lag {
+                // The closed loop's coil: one lag step per plant step, row `n` included.
+                Some(lag) => {
+                    coil = lag.step(coil, current, i_max);
+                    tr.coil.push(coil);
+                    Actuation::Current(coil)
+                }
+                None => Actuation::Current(current),
+            };
             let ag = self.ag_row[k];
             tr.states.push(s);
             // `Plant::absolute_accel` is `derivative(s, a_g(t_k)).v + a_g` and the step's

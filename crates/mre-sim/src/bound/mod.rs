@@ -5,6 +5,7 @@
 //!
 //! - [`forward`]: the discrete loop of `run` as a function of the schedule;
 //! - [`adjoint`]: its exact gradient, one reverse sweep of the RK4 loop;
+//! - [`coil`]: the coil's first-order lag (`[coil] tau_s`) between the schedule and the coil;
 //! - [`objective`]: smoothed J2, J1 (sharpened in stages), their mix, a rate penalty;
 //! - [`optimise`]: the box-constrained solver driver (PANOC, `optimization_engine`);
 //! - [`replay`]: the schedule as a controller, run by the ordinary closed loop;
@@ -13,6 +14,7 @@
 
 pub mod adjoint;
 pub mod coarse;
+pub mod coil;
 pub mod forward;
 pub mod objective;
 pub mod optimise;
@@ -236,6 +238,9 @@ pub struct BoundResult {
     pub settings: BoundSettings,
     /// Wall time of the whole bound (s).
     pub wall_time_s: f64,
+    /// Time constant of the coil lag the schedule went through (s; 0: none, the schedule
+    /// after the clamp is the coil current).
+    pub coil_tau_s: f64,
 }
 
 impl BoundResult {
@@ -281,13 +286,7 @@ pub fn bound(
     progress: Progress<'_>,
 ) -> Result<BoundResult> {
     settings.validate()?;
-    if !sc.config().loop_is_ideal() {
-        return Err(Error::config(
-            "sensors / coil / faults",
-            "the bound is an open-loop schedule on the ideal loop: turn off sensor \
-             imperfections, coil dynamics and faults (a [plant] mismatch is allowed)",
-        ));
-    }
+    check_loop(sc)?;
     match sc.floors() {
         1 => bound_sized::<1>(sc, settings, stop, progress),
         2 => bound_sized::<2>(sc, settings, stop, progress),
@@ -302,6 +301,23 @@ pub fn bound(
     }
 }
 
+/// Refuses a scenario whose loop the bound cannot follow open-loop: sensor imperfections,
+/// the coil's slew limit and faults. The coil's lag (`[coil] tau_s`) and a `[plant]`
+/// mismatch are allowed: the first is a linear filter of the command ([`coil`]), the second
+/// changes the plant, not the loop.
+pub fn check_loop(sc: &Scenario) -> Result<()> {
+    let cfg = sc.config();
+    if cfg.sensors.is_perfect() && cfg.coil.slew_a_per_s == 0.0 && cfg.faults.is_empty() {
+        return Ok(());
+    }
+    Err(Error::config(
+        "sensors / coil.slew_a_per_s / faults",
+        "the bound is an open-loop schedule on the ideal loop (the coil's lag aside): turn \
+         off sensor imperfections, the coil's slew limit and faults ([coil] tau_s and a \
+         [plant] mismatch are allowed)",
+    ))
+}
+
 /// Replays the schedule `commanded` (A, one current per control period) through `run`'s own
 /// loop on `plan`'s plant and clamp, and describes the run under the name `label`: the bound's
 /// replay of its answer and `peak-figure`'s replay of a saved `schedule.csv`.
@@ -313,13 +329,31 @@ pub fn replay_in_loop<const N: usize>(
 ) -> Result<(Summary, RunOutput)> {
     let cfg = sc.config();
     let mut replay = Replay::new(commanded, plan.clamp);
-    let run = crate::sim::run_isolated(
-        &plan.plant,
-        &mut replay,
-        sc.record(),
-        sc.duration(),
-        &cfg.sim,
-    )?;
+    let run = match plan.coil_lag {
+        None => crate::sim::run_isolated(
+            &plan.plant,
+            &mut replay,
+            sc.record(),
+            sc.duration(),
+            &cfg.sim,
+        )?,
+        // The closed loop's own coil (with `[coil] tau_s`, the only imperfection the bound
+        // allows), as `closed_loop::run` builds it.
+        Some(lag) => {
+            let mut coil_cfg = cfg.clone();
+            coil_cfg.coil.tau_s = lag.tau_s;
+            let mut imp =
+                crate::imperfect::Imperfect::<N>::new(&coil_cfg, plan.clamp.limits().i_max);
+            crate::sim::run_isolated_with(
+                &plan.plant,
+                &mut replay,
+                sc.record(),
+                sc.duration(),
+                &cfg.sim,
+                Some(&mut imp),
+            )?
+        }
+    };
     let info = RunInfo {
         controller: label.to_string(),
         record: sc.record().name.clone(),
@@ -357,13 +391,10 @@ pub fn plan_of<const N: usize>(sc: &Scenario) -> Result<Plan<N>> {
             btu: p.btu(b.total_mass())?,
         }
     };
-    Ok(Plan::new(
-        plant,
-        isolator,
-        sc.record(),
-        sc.duration(),
-        &cfg.sim,
-    )?)
+    Ok(
+        Plan::new(plant, isolator, sc.record(), sc.duration(), &cfg.sim)?
+            .with_coil_lag(cfg.coil.tau_s),
+    )
 }
 
 /// Constant-current sweep (0 to i_max in 0.25 A, as the suite's): the best for J1 and for J2
@@ -491,16 +522,25 @@ fn bound_sized<const N: usize>(
         } else {
             let (_, out) = sc.run(name)?;
             let r = plan.ratio;
-            (0..k)
-                .map(|j| {
-                    out.trace
-                        .current
-                        .get(j * r)
-                        .copied()
-                        .flatten()
-                        .unwrap_or(0.0)
-                })
-                .collect()
+            match &plan.coil_lag {
+                None => (0..k)
+                    .map(|j| {
+                        out.trace
+                            .current
+                            .get(j * r)
+                            .copied()
+                            .flatten()
+                            .unwrap_or(0.0)
+                    })
+                    .collect(),
+                // The trace holds the lagged coil current: the controller's commands are
+                // the lag inverted.
+                Some(lag) => {
+                    let coil: Vec<f64> =
+                        out.trace.current.iter().map(|c| c.unwrap_or(0.0)).collect();
+                    lag.commands_from_coil(&coil, r, k, plan.i_max())
+                }
+            }
         };
         let f_start = score(&start, &mut tr).map_or(f64::INFINITY, |s| s.0);
         let mut u = start.clone();
@@ -613,6 +653,7 @@ fn bound_sized<const N: usize>(
         histories,
         settings: settings.clone(),
         wall_time_s: started.elapsed().as_secs_f64(),
+        coil_tau_s: plan.coil_lag.map_or(0.0, |l| l.tau_s),
     })
 }
 

@@ -127,6 +127,13 @@ pub fn report_text(res: &BoundResult) -> String {
         res.ts,
         res.wall_time_s
     );
+    if res.coil_tau_s > 0.0 {
+        let _ = writeln!(
+            s,
+            "  through the coil's lag tau = {} s (the schedule is the command)",
+            res.coil_tau_s
+        );
+    }
     let _ = writeln!(
         s,
         "  J2 {:.4} m/s2 = {:.3} x the J2-best constant ({:.2} A: {:.4})",
@@ -197,6 +204,7 @@ pub fn write_outputs(dir: &Path, res: &BoundResult) -> anyhow::Result<()> {
         "starts": res.starts,
         "kept_start": res.starts[res.best_start].start,
         "wall_time_s": res.wall_time_s,
+        "coil_tau_s": res.coil_tau_s,
         "settings": res.settings.to_json(),
     });
     let p = dir.join("bound.json");
