@@ -25,7 +25,7 @@ use nalgebra::SMatrix;
 use super::cost::AccelCost;
 use super::hardening::add_hardening;
 use super::intensity::IntensitySchedule;
-use super::jerk::add_accel_rate;
+use super::jerk::{add_period_ends, RateFactor};
 use super::model::{forward, CoilLag, LinearPart, Linearisation, Sensitivities};
 use super::preview::PreviewModel;
 use super::settings::NmpcSettings;
@@ -200,15 +200,17 @@ impl<T: Real, const F: usize> Predictor<'_, T, F> {
             mode,
             lin,
         );
-        for j in 0..N {
-            cost.add(j, &lin.accel[j], &lin.d_accel[j]);
-        }
         if self.accel_rate > T::zero() {
+            // The period ends' least squares and the force-rate term in one pass (jerk.rs).
             let a0 = self
                 .plant
                 .absolute_accel(z, self.ag, Actuation::Current(self.i_now));
             let a_start: [T; F] = core::array::from_fn(|f| a0[f]);
-            add_accel_rate(self.accel_rate, &a_start, lin, &mut cost);
+            add_period_ends(&RateFactor::new(self.accel_rate), &a_start, lin, &mut cost);
+        } else {
+            for j in 0..N {
+                cost.add(j, &lin.accel[j], &lin.d_accel[j]);
+            }
         }
         cost
     }
@@ -409,10 +411,11 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         u_prev: T,
     ) -> RtiQp<T, N> {
         let w = &self.w;
+        // The Hessian's upper triangle (l, k), l ≤ k, by every term; mirrored at the end.
         let mut h = SMatrix::<T, N, N>::zeros();
         let mut step = QpStep::new(self.i_max, w.du_max);
         // Floor accelerations (least squares and the peak surrogate), rows ∂a/∂u.
-        cost.add_to(w.acc_point, w.peak, &mut h, &mut step.g);
+        cost.add_to_upper(w.acc_point, w.peak, &mut h, &mut step.g);
         // The terminal cost at the horizon's end and the hardening term (options).
         if let Some(t) = &self.terminal {
             t.add_to(w.terminal, lin, &mut h, &mut step.g);
@@ -435,8 +438,9 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
                 for k in 0..=j {
                     step.g[k] += w.stroke * sgn * row[k] * excess;
                     let wk = w.stroke * row[k];
-                    for l in 0..=k {
-                        h[(k, l)] += wk * row[l];
+                    let col = &mut h.as_mut_slice()[k * N..k * N + k + 1];
+                    for (e, r) in col.iter_mut().zip(&row[..=k]) {
+                        *e += wk * *r;
                     }
                 }
             }
@@ -454,13 +458,14 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             step.g[j] += w_rate * d;
             if j > 0 {
                 h[(j - 1, j - 1)] += w_rate;
-                h[(j, j - 1)] -= w_rate;
+                h[(j - 1, j)] -= w_rate;
                 step.g[j - 1] -= w_rate * d;
             }
         }
+        // Every term went into the upper triangle (contiguous columns); mirrored below.
         for k in 0..N {
             for l in 0..k {
-                h[(l, k)] = h[(k, l)];
+                h[(k, l)] = h[(l, k)];
             }
         }
         // Box along the horizon: 0 ≤ u_j ≤ min(i_max, I_safe(x̂_j)).

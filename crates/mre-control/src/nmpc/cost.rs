@@ -83,35 +83,60 @@ impl<T: Real, const N: usize> AccelCost<T, N> {
                 }
             }
             self.points += 1;
-            if !self.peak {
-                continue;
+            if self.peak {
+                self.peak_point(upto, y, &row);
             }
-            let ay = y.abs();
-            if ay > self.m {
-                if self.m > T::zero() {
-                    let r = self.m / ay;
-                    let rp2 = r.powi(self.p - 2);
-                    self.hp *= rp2;
-                    for g in self.gp.iter_mut() {
-                        *g *= rp2;
-                    }
-                    self.sp *= rp2 * r * r;
-                }
-                self.m = ay;
-            }
-            if self.m <= T::zero() {
-                continue;
-            }
-            let r = ay / self.m;
-            let w = r.powi(self.p - 2);
-            self.sp += w * r * r;
+        }
+    }
+
+    /// Adds the peak part only of one point (as [`Self::add`] does, without its least-squares
+    /// part; counted in [`Self::points`]): for the period ends whose least-squares part goes in
+    /// through [`Self::add_residual`] (see [`crate::nmpc::jerk::add_period_ends`]). Nothing
+    /// but the count without the peak part.
+    pub fn add_peak<const F: usize>(&mut self, j: usize, a: &[T; F], d: &[[T; N]; F]) {
+        self.points += F;
+        if !self.peak {
+            return;
+        }
+        let upto = (j + 1).min(N);
+        for f in 0..F {
+            let y = a[f] * self.inv_ref;
+            let mut row = [T::zero(); N];
             for k in 0..upto {
-                let rk = row[k] * w;
-                self.gp[k] += rk * y;
-                let col = &mut self.hp.as_mut_slice()[k * N..k * N + k + 1];
-                for (h, r) in col.iter_mut().zip(&row[..=k]) {
-                    *h += rk * *r;
+                row[k] = d[f][k] * self.inv_ref;
+            }
+            self.peak_point(upto, y, &row);
+        }
+    }
+
+    /// The peak part of one floor-point: normalised acceleration `y`, its gradient `row`
+    /// (entries `0..upto`).
+    fn peak_point(&mut self, upto: usize, y: T, row: &[T; N]) {
+        let ay = y.abs();
+        if ay > self.m {
+            if self.m > T::zero() {
+                let r = self.m / ay;
+                let rp2 = r.powi(self.p - 2);
+                self.hp *= rp2;
+                for g in self.gp.iter_mut() {
+                    *g *= rp2;
                 }
+                self.sp *= rp2 * r * r;
+            }
+            self.m = ay;
+        }
+        if self.m <= T::zero() {
+            return;
+        }
+        let r = ay / self.m;
+        let w = r.powi(self.p - 2);
+        self.sp += w * r * r;
+        for k in 0..upto {
+            let rk = row[k] * w;
+            self.gp[k] += rk * y;
+            let col = &mut self.hp.as_mut_slice()[k * N..k * N + k + 1];
+            for (h, r) in col.iter_mut().zip(&row[..=k]) {
+                *h += rk * *r;
             }
         }
     }
@@ -129,17 +154,23 @@ impl<T: Real, const N: usize> AccelCost<T, N> {
     ) {
         let upto = (j + 1).min(N);
         let s2 = scale * self.inv_ref * self.inv_ref;
-        for f in 0..F {
-            let row = &d[f];
-            for k in 0..upto {
-                let rk = row[k] * s2;
-                self.g2[k] += rk * r[f];
-                // The same upper-triangle storage as `add` (column k contiguous), which
-                // `add_to` reads.
-                let col = &mut self.h2.as_mut_slice()[k * N..k * N + k + 1];
-                for (h, x) in col.iter_mut().zip(&row[..=k]) {
-                    *h += rk * *x;
+        // Every floor's row at once per Hessian entry (one load and store of each entry for
+        // the F rank-one updates): per entry and per gradient element the floors are added in
+        // the same order as F separate passes would, so the sums are the same bit for bit.
+        for k in 0..upto {
+            let rk: [T; F] = core::array::from_fn(|f| d[f][k] * s2);
+            for f in 0..F {
+                self.g2[k] += rk[f] * r[f];
+            }
+            // The same upper-triangle storage as `add` (column k contiguous), which
+            // `add_to` reads.
+            let col = &mut self.h2.as_mut_slice()[k * N..k * N + k + 1];
+            for (l, h) in col.iter_mut().enumerate() {
+                let mut acc = *h;
+                for f in 0..F {
+                    acc += rk[f] * d[f][l];
                 }
+                *h = acc;
             }
         }
     }
@@ -157,6 +188,27 @@ impl<T: Real, const N: usize> AccelCost<T, N> {
         self.m * self.sp.powf(T::one() / c::<T>(self.p as f64))
     }
 
+    /// The peak part's factors of [`Self::add_to`]: `σ = S^{−(p−2)/p}` (the common factor of
+    /// the IRLS weights), `p − 1` and the rank-one coefficient `(p−2)·σ²/M²`; `None` when the
+    /// peak part is off or empty. The Hessian of ½M² in the normalised accelerations is
+    /// (p−1)·diag(ω) − (p−2)·γγᵀ/M² with γ its gradient (positive semi-definite: M² is convex);
+    /// through the linearised accelerations it is exact for a linear prediction:
+    /// (p−1)·σ·H_p − (p−2)·σ²·g_p g_pᵀ/M².
+    fn peak_factors(&self, w_peak: T) -> Option<(T, T, T)> {
+        if !self.peak || self.sp <= T::zero() || w_peak <= T::zero() {
+            return None;
+        }
+        let sigma = self.sp.powf(-c::<T>((self.p - 2) as f64 / self.p as f64));
+        let pm1 = c::<T>((self.p - 1) as f64);
+        let m2 = self.peak_norm() * self.peak_norm();
+        let rank1 = if m2 > T::zero() {
+            c::<T>((self.p - 2) as f64) * sigma * sigma / m2
+        } else {
+            T::zero()
+        };
+        Some((sigma, pm1, rank1))
+    }
+
     /// Adds `w_l2 ·` the least-squares part and `w_peak ·` the peak part to the lower
     /// triangle of `h` and to `g`.
     pub fn add_to(&self, w_l2: T, w_peak: T, h: &mut SMatrix<T, N, N>, g: &mut SVector<T, N>) {
@@ -166,26 +218,44 @@ impl<T: Real, const N: usize> AccelCost<T, N> {
                 h[(k, l)] += w_l2 * self.h2[(l, k)];
             }
         }
-        if !self.peak || self.sp <= T::zero() || w_peak <= T::zero() {
+        let Some((sigma, pm1, rank1)) = self.peak_factors(w_peak) else {
             return;
-        }
-        // σ = S^{−(p−2)/p}: the common factor of the IRLS weights.
-        let sigma = self.sp.powf(-c::<T>((self.p - 2) as f64 / self.p as f64));
-        // The Hessian of ½M² in the normalised accelerations is (p−1)·diag(ω) − (p−2)·γγᵀ/M²
-        // with γ its gradient (positive semi-definite: M² is convex); through the linearised
-        // accelerations it is exact for a linear prediction. (p−1)·σ·H_p − (p−2)·σ²·g_p g_pᵀ/M².
-        let pm1 = c::<T>((self.p - 1) as f64);
-        let m2 = self.peak_norm() * self.peak_norm();
-        let rank1 = if m2 > T::zero() {
-            c::<T>((self.p - 2) as f64) * sigma * sigma / m2
-        } else {
-            T::zero()
         };
         for k in 0..N {
             g[k] += w_peak * sigma * self.gp[k];
             for l in 0..=k {
                 h[(k, l)] +=
                     w_peak * (pm1 * sigma * self.hp[(l, k)] - rank1 * self.gp[k] * self.gp[l]);
+            }
+        }
+    }
+
+    /// [`Self::add_to`] into the upper triangle of `h` (entries `(l, k)`, `l ≤ k`: column `k`
+    /// contiguous, as the accumulator stores it: whole-column adds), the same values.
+    pub fn add_to_upper(
+        &self,
+        w_l2: T,
+        w_peak: T,
+        h: &mut SMatrix<T, N, N>,
+        g: &mut SVector<T, N>,
+    ) {
+        for k in 0..N {
+            g[k] += w_l2 * self.g2[k];
+            let src = &self.h2.as_slice()[k * N..k * N + k + 1];
+            let dst = &mut h.as_mut_slice()[k * N..k * N + k + 1];
+            for (d, s) in dst.iter_mut().zip(src) {
+                *d += w_l2 * *s;
+            }
+        }
+        let Some((sigma, pm1, rank1)) = self.peak_factors(w_peak) else {
+            return;
+        };
+        for k in 0..N {
+            g[k] += w_peak * sigma * self.gp[k];
+            let src = &self.hp.as_slice()[k * N..k * N + k + 1];
+            let dst = &mut h.as_mut_slice()[k * N..k * N + k + 1];
+            for ((d, s), gl) in dst.iter_mut().zip(src).zip(&self.gp[..=k]) {
+                *d += w_peak * (pm1 * sigma * *s - rank1 * self.gp[k] * *gl);
             }
         }
     }

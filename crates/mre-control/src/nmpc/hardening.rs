@@ -29,7 +29,7 @@ pub fn hardening_force<T: Real>(q: &IsolatorParams<T>, x: T, u: T) -> (T, T, T) 
 
 /// Adds `w_ref = weight / F_ref²` times the Gauss–Newton model of `½ Σ_j (F_h,j)²` over the
 /// periods where the hardening is active at the linearisation (`base` the plan it was taken
-/// along) to the lower triangle of `h` and to `g`.
+/// along) to the upper triangle of `h` and to `g`.
 pub fn add_hardening<T: Real, const F: usize, const N: usize>(
     q: &IsolatorParams<T>,
     w_ref: T,
@@ -55,8 +55,10 @@ pub fn add_hardening<T: Real, const F: usize, const N: usize>(
         for k in 0..=j {
             g[k] += w_ref * row[k] * fh;
             let wk = w_ref * row[k];
-            for l in 0..=k {
-                h[(k, l)] += wk * row[l];
+            // The upper triangle (l, k), l ≤ k: column k is contiguous.
+            let col = &mut h.as_mut_slice()[k * N..k * N + k + 1];
+            for (e, r) in col.iter_mut().zip(&row[..=k]) {
+                *e += wk * *r;
             }
         }
     }

@@ -222,22 +222,24 @@ impl<T: Real, const F: usize, const N: usize> Default for Linearisation<T, F, N>
 }
 
 impl<T: Real, const F: usize, const N: usize> Linearisation<T, F, N> {
-    /// Whether every value and derivative is finite.
+    /// Whether every value and derivative is finite. Branch-free over the ~1,500 values:
+    /// `x·0` is `±0` for finite `x` and NaN for an infinity or a NaN, so the sum of the
+    /// products is 0 exactly when every value is finite (it cannot overflow).
     pub fn is_finite(&self) -> bool {
-        self.states.iter().all(|s| s.is_finite())
-            && self.accel.iter().flatten().all(|v| v.is_finite())
-            && self
-                .d_accel
-                .iter()
-                .flatten()
-                .flatten()
-                .all(|v| v.is_finite())
-            && self.d_x1_end.iter().flatten().all(|v| v.is_finite())
-            && self
-                .d_x_end
-                .iter()
-                .chain(&self.d_v_end)
-                .all(|v| v.iter().all(|e| e.is_finite()))
+        fn zeros<T: Real>(acc: T, values: &[T]) -> T {
+            values.iter().fold(acc, |a, v| a + *v * T::zero())
+        }
+        let mut z = T::zero();
+        for s in &self.states {
+            z = zeros(zeros(z, s.x.as_slice()), s.v.as_slice());
+        }
+        z = zeros(z, self.accel.as_flattened());
+        z = zeros(z, self.d_accel.as_flattened().as_flattened());
+        z = zeros(z, self.d_x1_end.as_flattened());
+        for v in self.d_x_end.iter().chain(&self.d_v_end) {
+            z = zeros(z, v.as_slice());
+        }
+        z == T::zero()
     }
 }
 
@@ -545,6 +547,32 @@ pub fn forward<T: Real, const F: usize, const N: usize>(
         for (k, col) in sens.iter().enumerate() {
             out.d_x_end[k] = col.0;
             out.d_v_end[k] = col.1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn is_finite_finds_every_non_finite_field() {
+        let mut lin = Linearisation::<f64, 3, 4>::default();
+        lin.accel[1][2] = -3.0e300;
+        lin.d_accel[3][1][2] = 2.0e300;
+        assert!(lin.is_finite(), "large finite values are finite");
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut cases: [Linearisation<f64, 3, 4>; 7] = core::array::from_fn(|_| lin.clone());
+            cases[0].states[2].v[1] = bad;
+            cases[1].accel[3][0] = bad;
+            cases[2].d_accel[2][2][1] = bad;
+            cases[3].d_x1_end[0][0] = bad;
+            cases[4].d_x_end[3][2] = bad;
+            cases[5].d_v_end[1][0] = bad;
+            cases[6].states[0].x[0] = bad;
+            for (n, c) in cases.iter().enumerate() {
+                assert!(!c.is_finite(), "case {n} with {bad}");
+            }
         }
     }
 }

@@ -216,7 +216,7 @@ impl<T: Real, const F: usize> TerminalCost<T, F> {
     }
 
     /// Adds `w ·` the Gauss–Newton model of the terminal cost at the horizon's end of `lin`
-    /// (the state `states[N−1]` and its sensitivities) to the lower triangle of `h` and to `g`.
+    /// (the state `states[N−1]` and its sensitivities) to the upper triangle of `h` (entries `(l, k)`, `l ≤ k`) and to `g`.
     pub fn add_to<const N: usize>(
         &self,
         w: T,
@@ -235,9 +235,11 @@ impl<T: Real, const F: usize> TerminalCost<T, F> {
             pd[k] = self.apply(&lin.d_x_end[k], &lin.d_v_end[k]);
             g[k] += w * (lin.d_x_end[k].dot(&px) + lin.d_v_end[k].dot(&pv));
         }
+        // The upper triangle (l, k), l ≤ k (column k contiguous), as the other terms.
         for k in 0..N {
-            for l in 0..=k {
-                h[(k, l)] += w * (lin.d_x_end[k].dot(&pd[l].0) + lin.d_v_end[k].dot(&pd[l].1));
+            let col = &mut h.as_mut_slice()[k * N..k * N + k + 1];
+            for (e, p) in col.iter_mut().zip(&pd) {
+                *e += w * (lin.d_x_end[k].dot(&p.0) + lin.d_v_end[k].dot(&p.1));
             }
         }
     }
