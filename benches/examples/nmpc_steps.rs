@@ -5,11 +5,13 @@
 //! ```sh
 //! cargo build --release -p mre-benches --example nmpc_steps
 //! valgrind --tool=callgrind --dump-instr=no --toggle-collect='*Nmpc*as*Controller*step*' \
-//!   target/release/examples/nmpc_steps [f32]
+//!   target/release/examples/nmpc_steps [f32|f64] [20|15|10]
 //! callgrind_annotate --inclusive=yes callgrind.out.<pid>
 //! ```
 //!
-//! Prints the number of steps and the sum of the currents (a checksum of the run).
+//! The second argument is the decision horizon `N` (periods; the controller's default is
+//! 20), for the cost of a shorter horizon. Prints the number of steps and the sum of the
+//! currents (a checksum of the run).
 
 #[path = "../benches/common/mod.rs"]
 mod common;
@@ -18,31 +20,35 @@ use mre_control::nmpc::{Nmpc, NmpcSettings};
 use mre_control::{Controller, Measurement};
 use mre_model::{IsolatedPlant, Isolator, ShearBuilding};
 
+/// Runs `Nmpc<T, 3, N>` at the defaults over `ms`; the sum of the currents (A).
+fn run<T: mre_model::Real, const N: usize>(ms: &[Measurement<T, 3>]) -> f64 {
+    let plant = IsolatedPlant::new(ShearBuilding::<T, 3>::cabinet(), Isolator::<T>::default())
+        .expect("plant");
+    let mut ctl = Nmpc::<T, 3, N>::new(&NmpcSettings::default(), plant).expect("nmpc");
+    ms.iter()
+        .map(|m| mre_model::real::to_f64(Controller::<T, 3>::step(&mut ctl, m).current))
+        .sum()
+}
+
 fn main() {
     let ms = common::measurements(2.0, 4.0);
-    let f32_run = std::env::args().nth(1).as_deref() == Some("f32");
-    let mut sum = 0.0_f64;
-    if f32_run {
-        let ms32: Vec<Measurement<f32, 3>> = ms.iter().map(common::to_f32).collect();
-        let plant = IsolatedPlant::new(
-            ShearBuilding::<f32, 3>::cabinet(),
-            Isolator::<f32>::default(),
-        )
-        .expect("plant");
-        let mut ctl = Nmpc::<f32, 3, 20>::new(&NmpcSettings::default(), plant).expect("nmpc");
-        for m in &ms32 {
-            sum += f64::from(Controller::<f32, 3>::step(&mut ctl, m).current);
-        }
-    } else {
-        let plant =
-            IsolatedPlant::new(ShearBuilding::cabinet(), Isolator::default()).expect("plant");
-        let mut ctl = Nmpc::<f64, 3, 20>::new(&NmpcSettings::default(), plant).expect("nmpc");
-        for m in &ms {
-            sum += Controller::<f64, 3>::step(&mut ctl, m).current;
-        }
-    }
+    let args: Vec<String> = std::env::args().collect();
+    let f32_run = args.get(1).map(String::as_str) == Some("f32");
+    let n: usize = args
+        .get(2)
+        .map_or(20, |a| a.parse().expect("horizon 20, 15 or 10"));
+    let ms32: Vec<Measurement<f32, 3>> = ms.iter().map(common::to_f32).collect();
+    let sum = match (f32_run, n) {
+        (false, 20) => run::<f64, 20>(&ms),
+        (false, 15) => run::<f64, 15>(&ms),
+        (false, 10) => run::<f64, 10>(&ms),
+        (true, 20) => run::<f32, 20>(&ms32),
+        (true, 15) => run::<f32, 15>(&ms32),
+        (true, 10) => run::<f32, 10>(&ms32),
+        _ => panic!("horizon {n}: 20, 15 or 10"),
+    };
     println!(
-        "{} steps ({}), sum of currents {sum:.12} A",
+        "{} steps ({}, N = {n}), sum of currents {sum:.12} A",
         ms.len(),
         if f32_run { "f32" } else { "f64" }
     );

@@ -131,11 +131,14 @@ impl<T: Real, const N: usize> AccelCost<T, N> {
         let r = ay / self.m;
         let w = r.powi(self.p - 2);
         self.sp += w * r * r;
-        for k in 0..upto {
-            let rk = row[k] * w;
-            self.gp[k] += rk * y;
-            let col = &mut self.hp.as_mut_slice()[k * N..k * N + k + 1];
-            for (h, r) in col.iter_mut().zip(&row[..=k]) {
+        // Columns by `chunks_exact_mut` and zips (no index to check: this is not inlined
+        // where `upto ≤ N` is known, and the firmware links only without reachable panics).
+        let (hp, gp) = (&mut self.hp, &mut self.gp);
+        let columns = hp.as_mut_slice().chunks_exact_mut(N).zip(gp.iter_mut());
+        for (k, ((col, g), rk0)) in columns.zip(row.iter()).take(upto).enumerate() {
+            let rk = *rk0 * w;
+            *g += rk * y;
+            for (h, r) in col.iter_mut().zip(row.iter()).take(k + 1) {
                 *h += rk * *r;
             }
         }
