@@ -65,6 +65,24 @@ impl<T: Real, const N: usize> AccelCost<T, N> {
     /// Adds one point: the accelerations `a` (m/s²) of `F` floors at a point of period `j`,
     /// with their derivatives `d[f][k] = ∂a_f/∂u_k` (zero for `k > j`).
     pub fn add<const F: usize>(&mut self, j: usize, a: &[T; F], d: &[[T; N]; F]) {
+        self.add_point(j, a, d, true);
+    }
+
+    /// Adds the peak part only of one point (as [`Self::add`] does, without its least-squares
+    /// part; counted in [`Self::points`]): for the period ends whose least-squares part goes in
+    /// through [`Self::add_residual`] (see [`crate::nmpc::jerk::add_period_ends`]). Nothing
+    /// but the count without the peak part.
+    pub fn add_peak<const F: usize>(&mut self, j: usize, a: &[T; F], d: &[[T; N]; F]) {
+        if self.peak {
+            self.add_point(j, a, d, false);
+        } else {
+            self.points += F;
+        }
+    }
+
+    /// [`Self::add`] (`ls`) or [`Self::add_peak`] (`!ls`): one body, so that the peak part's
+    /// code is in the firmware once.
+    fn add_point<const F: usize>(&mut self, j: usize, a: &[T; F], d: &[[T; N]; F], ls: bool) {
         let upto = (j + 1).min(N);
         for f in 0..F {
             let y = a[f] * self.inv_ref;
@@ -73,73 +91,47 @@ impl<T: Real, const N: usize> AccelCost<T, N> {
             for k in 0..upto {
                 row[k] = d[f][k] * self.inv_ref;
             }
-            for k in 0..upto {
-                let rk = row[k];
-                self.g2[k] += rk * y;
-                // Stored as the upper triangle (l ≤ k): column k is contiguous.
-                let col = &mut self.h2.as_mut_slice()[k * N..k * N + k + 1];
-                for (h, r) in col.iter_mut().zip(&row[..=k]) {
-                    *h += rk * *r;
+            if ls {
+                for k in 0..upto {
+                    let rk = row[k];
+                    self.g2[k] += rk * y;
+                    // Stored as the upper triangle (l ≤ k): column k is contiguous.
+                    let col = &mut self.h2.as_mut_slice()[k * N..k * N + k + 1];
+                    for (h, r) in col.iter_mut().zip(&row[..=k]) {
+                        *h += rk * *r;
+                    }
                 }
             }
             self.points += 1;
-            if self.peak {
-                self.peak_point(upto, y, &row);
+            if !self.peak {
+                continue;
             }
-        }
-    }
-
-    /// Adds the peak part only of one point (as [`Self::add`] does, without its least-squares
-    /// part; counted in [`Self::points`]): for the period ends whose least-squares part goes in
-    /// through [`Self::add_residual`] (see [`crate::nmpc::jerk::add_period_ends`]). Nothing
-    /// but the count without the peak part.
-    pub fn add_peak<const F: usize>(&mut self, j: usize, a: &[T; F], d: &[[T; N]; F]) {
-        self.points += F;
-        if !self.peak {
-            return;
-        }
-        let upto = (j + 1).min(N);
-        for f in 0..F {
-            let y = a[f] * self.inv_ref;
-            let mut row = [T::zero(); N];
-            for k in 0..upto {
-                row[k] = d[f][k] * self.inv_ref;
-            }
-            self.peak_point(upto, y, &row);
-        }
-    }
-
-    /// The peak part of one floor-point: normalised acceleration `y`, its gradient `row`
-    /// (entries `0..upto`).
-    fn peak_point(&mut self, upto: usize, y: T, row: &[T; N]) {
-        let ay = y.abs();
-        if ay > self.m {
-            if self.m > T::zero() {
-                let r = self.m / ay;
-                let rp2 = r.powi(self.p - 2);
-                self.hp *= rp2;
-                for g in self.gp.iter_mut() {
-                    *g *= rp2;
+            let ay = y.abs();
+            if ay > self.m {
+                if self.m > T::zero() {
+                    let r = self.m / ay;
+                    let rp2 = r.powi(self.p - 2);
+                    self.hp *= rp2;
+                    for g in self.gp.iter_mut() {
+                        *g *= rp2;
+                    }
+                    self.sp *= rp2 * r * r;
                 }
-                self.sp *= rp2 * r * r;
+                self.m = ay;
             }
-            self.m = ay;
-        }
-        if self.m <= T::zero() {
-            return;
-        }
-        let r = ay / self.m;
-        let w = r.powi(self.p - 2);
-        self.sp += w * r * r;
-        // Columns by `chunks_exact_mut` and zips (no index to check: this is not inlined
-        // where `upto ≤ N` is known, and the firmware links only without reachable panics).
-        let (hp, gp) = (&mut self.hp, &mut self.gp);
-        let columns = hp.as_mut_slice().chunks_exact_mut(N).zip(gp.iter_mut());
-        for (k, ((col, g), rk0)) in columns.zip(row.iter()).take(upto).enumerate() {
-            let rk = *rk0 * w;
-            *g += rk * y;
-            for (h, r) in col.iter_mut().zip(row.iter()).take(k + 1) {
-                *h += rk * *r;
+            if self.m <= T::zero() {
+                continue;
+            }
+            let r = ay / self.m;
+            let w = r.powi(self.p - 2);
+            self.sp += w * r * r;
+            for k in 0..upto {
+                let rk = row[k] * w;
+                self.gp[k] += rk * y;
+                let col = &mut self.hp.as_mut_slice()[k * N..k * N + k + 1];
+                for (h, r) in col.iter_mut().zip(&row[..=k]) {
+                    *h += rk * *r;
+                }
             }
         }
     }

@@ -226,6 +226,8 @@ impl<T: Real, const F: usize, const N: usize> Linearisation<T, F, N> {
     /// `x·0` is `±0` for finite `x` and NaN for an infinity or a NaN, so the sum of the
     /// products is 0 exactly when every value is finite (it cannot overflow).
     pub fn is_finite(&self) -> bool {
+        // One out-of-line copy of the loop (flash), called for each field.
+        #[inline(never)]
         fn zeros<T: Real>(acc: T, values: &[T]) -> T {
             values.iter().fold(acc, |a, v| a + *v * T::zero())
         }
