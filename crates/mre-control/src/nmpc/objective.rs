@@ -285,6 +285,13 @@ impl ObjectiveSettings {
                 value: self.peak_power as f64,
             });
         }
+        if cfg!(not(feature = "forecasts")) && self.preview == crate::nmpc::NmpcPreview::Oscillator
+        {
+            return Err(MpcError::Unsupported(
+                "preview `oscillator` (this build of mre-control has no `forecasts` feature; \
+                 the firmware leaves it out for flash)",
+            ));
+        }
         Ok(())
     }
 

@@ -44,10 +44,13 @@ pub enum NmpcPreview {
 const OMEGA_START: f64 = 2.0 * core::f64::consts::PI * 2.0;
 /// Bounds of the estimated dominant frequency (Hz): a crossing interval outside
 /// `1/(2·f_max) … 1/(2·f_min)` is clipped into it.
+#[cfg_attr(not(feature = "forecasts"), allow(dead_code))]
 const F_MIN_HZ: f64 = 0.2;
+#[cfg_attr(not(feature = "forecasts"), allow(dead_code))]
 const F_MAX_HZ: f64 = 10.0;
 /// Weight of each new half-period in the running estimate (an exponential average over about
 /// four crossings).
+#[cfg_attr(not(feature = "forecasts"), allow(dead_code))]
 const CROSSING_GAIN: f64 = 0.25;
 
 /// Causal estimate of the dominant angular frequency of the ground acceleration from the
@@ -73,6 +76,7 @@ impl<T: Real> ZeroCrossing<T> {
     }
 
     /// Takes the measurement `ag` (m/s²) a control period `ts` (s) after the previous one.
+    #[cfg_attr(not(feature = "forecasts"), allow(dead_code))]
     fn observe(&mut self, ag: T, ts: T) {
         self.since += ts;
         let sign = if ag > T::zero() {
@@ -170,6 +174,7 @@ impl<T: Real> PreviewModel<T> {
             None => T::zero(),
         };
         self.last = Some(ag);
+        #[cfg(feature = "forecasts")]
         if self.kind == NmpcPreview::Oscillator {
             self.crossing.observe(ag, self.ts_control);
         }
@@ -212,6 +217,9 @@ impl<T: Real> PreviewModel<T> {
                     ag + k * (one - p1 * self.half_step),
                 ]
             }
+            #[cfg(not(feature = "forecasts"))]
+            NmpcPreview::Oscillator => [ag; 3], // refused by the settings check without the feature
+            #[cfg(feature = "forecasts")]
             NmpcPreview::Oscillator => {
                 let w = self.crossing.omega();
                 let b = (self.slope + ag / self.tau) / w;
