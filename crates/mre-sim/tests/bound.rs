@@ -4,101 +4,22 @@
 
 use std::time::Duration;
 
-use mre_sim::bound::{
-    self, BoundSettings, Objective, Plan, SolverSettings, StopReason, Target, Trajectory,
-};
+mod bound_support;
+
+use bound_support::{check_gradient, j2_objective, mix_rate_objective, scenario};
+use mre_sim::bound::{self, BoundSettings, SolverSettings, StopReason, Target, Trajectory};
 use mre_sim::config::Config;
 use mre_sim::scenario::Scenario;
-use rand::{Rng, SeedableRng};
-
-fn scenario(scale: f64, duration: f64, ts: f64) -> Scenario {
-    let mut cfg = Config::default();
-    cfg.record.scale = scale;
-    cfg.record.duration = Some(duration);
-    cfg.sim.ts = ts;
-    Scenario::new(cfg).unwrap()
-}
-
-fn j2_objective() -> Objective {
-    Objective {
-        w_j2: 1.0,
-        w_j1: 0.0,
-        j2_beta: 50.0,
-        j1_scale: 1.0,
-        rate_penalty: 0.0,
-    }
-}
-
-/// Central differences of `obj` at `u` along period `j`.
-fn central(plan: &Plan<3>, obj: &Objective, u: &[f64], j: usize, h: f64) -> f64 {
-    let mut up = u.to_vec();
-    up[j] += h;
-    let mut dn = u.to_vec();
-    dn[j] -= h;
-    (plan.objective_value(obj, &up).unwrap() - plan.objective_value(obj, &dn).unwrap()) / (2.0 * h)
-}
-
-fn check_gradient(obj: &Objective, scale: f64, seed: u64) {
-    // El Centro scaled up over its strong part: the stroke reaches the clamp at high current.
-    let sc = scenario(scale, 4.0, 0.005);
-    let plan = bound::plan_of::<3>(&sc).unwrap();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let k = plan.periods();
-    let u: Vec<f64> = (0..k).map(|_| rng.random_range(0.05..5.95)).collect();
-    let mut tr = Trajectory::default();
-    plan.simulate(&u, &mut tr);
-    let binding = tr.clamp_slope.iter().filter(|s| s.is_some()).count();
-    assert!(
-        binding > 10,
-        "the test needs clamp-binding periods, got {binding}"
-    );
-    let (_, g) = plan.objective_and_gradient(obj, &u).unwrap();
-    let gmax = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    // Periods before, among and after the clamp-binding ones, and the clamped ones themselves.
-    let first_bind = tr.clamp_slope.iter().position(|s| s.is_some()).unwrap();
-    let mut picks: Vec<usize> = (0..12).map(|_| rng.random_range(0..k)).collect();
-    picks.extend([
-        0,
-        first_bind,
-        first_bind.saturating_sub(1),
-        first_bind.saturating_sub(3),
-        k - 2,
-    ]);
-    let mut worst = 0.0f64;
-    for j in picks {
-        let fd = central(&plan, obj, &u, j, 1e-5);
-        let err = (fd - g[j]).abs() / gmax;
-        worst = worst.max(err);
-        assert!(
-            err < 1e-6,
-            "period {j}: adjoint {} vs central difference {fd} (rel {err:e})",
-            g[j]
-        );
-        if tr.clamp_slope[j].is_some() && obj.rate_penalty == 0.0 {
-            assert_eq!(
-                g[j], 0.0,
-                "a clamped period has no effect through its command"
-            );
-        }
-    }
-    eprintln!("worst relative error {worst:e}, {binding} clamp-binding periods of {k}");
-}
 
 #[test]
 fn adjoint_matches_central_differences_j2() {
-    check_gradient(&j2_objective(), 2.5, 1);
+    // El Centro scaled up over its strong part: the stroke reaches the clamp at high current.
+    check_gradient(&scenario(2.5, 4.0, 0.0), &j2_objective(), 1);
 }
 
 #[test]
 fn adjoint_matches_central_differences_j1_mix_and_rate() {
-    let obj = Objective {
-        w_j2: 0.4,
-        w_j1: 0.1,
-        j2_beta: 50.0,
-        j1_scale: 0.3,
-        rate_penalty: 0.2,
-    };
-    check_gradient(&obj, 3.0, 2);
+    check_gradient(&scenario(3.0, 4.0, 0.0), &mix_rate_objective(), 2);
 }
 
 #[test]
@@ -170,7 +91,7 @@ fn three_period_optimum_matches_a_grid_search() {
 #[test]
 fn bound_schedule_replayed_by_run_gives_the_same_indices() {
     // CI-sized bound: 2 s of El Centro ×2, J2 then mix, two starts.
-    let sc = scenario(2.0, 2.0, 0.005);
+    let sc = scenario(2.0, 2.0, 0.0);
     for target in [Target::J2, Target::Mix { a: 1.0, b: 1.0 }] {
         let settings = BoundSettings {
             target,
@@ -217,7 +138,7 @@ fn bound_schedule_replayed_by_run_gives_the_same_indices() {
 #[test]
 fn coarse_to_fine_levels_start_where_the_last_ended() {
     // 2 s of El Centro ×2 (401 periods): blocks of 8 periods, then 2, then the fine problem.
-    let sc = scenario(2.0, 2.0, 0.005);
+    let sc = scenario(2.0, 2.0, 0.0);
     let plan = bound::plan_of::<3>(&sc).unwrap();
     let k = plan.periods();
     let obj = j2_objective();

@@ -5,22 +5,17 @@
 
 use std::time::Duration;
 
-use mre_sim::bound::{self, BoundSettings, Objective, Plan, SolverSettings, Target, Trajectory};
+mod bound_support;
+
+use bound_support::{check_gradient, j2_objective, mix_rate_objective, rel, scenario};
+use mre_sim::bound::{self, BoundSettings, Objective, SolverSettings, Target, Trajectory};
 use mre_sim::config::Config;
 use mre_sim::scenario::{ExternalController, Scenario};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 
-fn scenario(scale: f64, duration: f64, tau_s: f64) -> Scenario {
-    let mut cfg = Config::default();
-    cfg.record.scale = scale;
-    cfg.record.duration = Some(duration);
-    cfg.coil.tau_s = tau_s;
-    Scenario::new(cfg).unwrap()
-}
-
+/// The random schedule of seed `seed`.
 fn random_schedule(k: usize, seed: u64) -> Vec<f64> {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    (0..k).map(|_| rng.random_range(0.05..5.95)).collect()
+    bound_support::random_schedule(k, &mut rand_chacha::ChaCha8Rng::seed_from_u64(seed))
 }
 
 /// Returns one current of a schedule per control instant: the closed loop clamps it and
@@ -39,10 +34,6 @@ impl ExternalController for Schedule {
     fn reset(&mut self) {
         self.next = 0;
     }
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs().max(1e-300)
 }
 
 #[test]
@@ -84,63 +75,15 @@ fn lagged_forward_equals_the_closed_loop_replaying_the_commands() {
     assert!(rel(j1, j1r) <= 1e-9 && rel(j2, j2r) <= 1e-9);
 }
 
-fn central(plan: &Plan<3>, obj: &Objective, u: &[f64], j: usize, h: f64) -> f64 {
-    let mut up = u.to_vec();
-    up[j] += h;
-    let mut dn = u.to_vec();
-    dn[j] -= h;
-    (plan.objective_value(obj, &up).unwrap() - plan.objective_value(obj, &dn).unwrap()) / (2.0 * h)
-}
-
-fn check_lagged_gradient(obj: &Objective, seed: u64) {
-    let sc = scenario(2.5, 4.0, 0.02);
-    let plan = bound::plan_of::<3>(&sc).unwrap();
-    let k = plan.periods();
-    let u = random_schedule(k, seed);
-    let mut tr = Trajectory::default();
-    plan.simulate(&u, &mut tr);
-    let first_bind = tr.clamp_slope.iter().position(|s| s.is_some()).unwrap();
-    let (_, g) = plan.objective_and_gradient(obj, &u).unwrap();
-    let gmax = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed + 100);
-    let mut picks: Vec<usize> = (0..12).map(|_| rng.random_range(0..k)).collect();
-    picks.extend([0, first_bind, first_bind.saturating_sub(1), k - 2, k - 1]);
-    let mut worst = 0.0f64;
-    for j in picks {
-        let fd = central(&plan, obj, &u, j, 1e-5);
-        let err = (fd - g[j]).abs() / gmax;
-        worst = worst.max(err);
-        assert!(
-            err < 1e-6,
-            "period {j}: adjoint {} vs central difference {fd} (rel {err:e})",
-            g[j]
-        );
-    }
-    eprintln!("worst relative error through the lag {worst:e}");
-}
-
 #[test]
 fn lagged_adjoint_matches_central_differences_j2() {
-    let obj = Objective {
-        w_j2: 1.0,
-        w_j1: 0.0,
-        j2_beta: 50.0,
-        j1_scale: 1.0,
-        rate_penalty: 0.0,
-    };
-    check_lagged_gradient(&obj, 3);
+    // El Centro ×2.5 over its strong part: the clamp binds on some periods.
+    check_gradient(&scenario(2.5, 4.0, 0.02), &j2_objective(), 3);
 }
 
 #[test]
 fn lagged_adjoint_matches_central_differences_mix_and_rate() {
-    let obj = Objective {
-        w_j2: 0.4,
-        w_j1: 0.1,
-        j2_beta: 50.0,
-        j1_scale: 0.3,
-        rate_penalty: 0.2,
-    };
-    check_lagged_gradient(&obj, 4);
+    check_gradient(&scenario(2.5, 4.0, 0.02), &mix_rate_objective(), 4);
 }
 
 #[test]
