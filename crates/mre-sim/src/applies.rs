@@ -44,6 +44,11 @@ pub fn sections_set(cfg: &ControllersConfig) -> Vec<String> {
 }
 
 /// Warnings of a run of `controller` on `cfg`: settings it does not read.
+/// What a run made with `--preview-oracle` records of it (the flag is not a TOML key, so the
+/// run's summary and a batch's `summary.md` / `settings.toml` say it here).
+pub const PREVIEW_ORACLE_NOTE: &str = "--preview-oracle: nmpc was handed the TRUE future ground \
+     acceleration over its horizon (a study; no deployable controller has it)";
+
 pub fn run_warnings(cfg: &Config, controller: &str) -> Vec<String> {
     let mut w = Vec::new();
     if controller == registry::FIXED_BASE {
@@ -65,6 +70,9 @@ pub fn run_warnings(cfg: &Config, controller: &str) -> Vec<String> {
             ));
         }
         return w;
+    }
+    if cfg.preview_oracle && controller == mre_control::nmpc::NMPC {
+        w.push(PREVIEW_ORACLE_NOTE.to_string());
     }
     let read = sections_read_by(controller);
     for s in sections_set(&cfg.controllers) {

@@ -36,9 +36,18 @@ pub const SETTINGS_FILE: &str = "settings.toml";
 pub fn settings_toml(cfg: &Config, command: &str) -> Result<String> {
     let body = toml::to_string(cfg)
         .map_err(|e| Error::config("settings", format!("cannot be written as TOML: {e}")))?;
+    let oracle = if cfg.preview_oracle {
+        format!(
+            "# {} -- not a key of this file: re-run with --config and --preview-oracle.\n",
+            crate::applies::PREVIEW_ORACLE_NOTE
+        )
+    } else {
+        String::new()
+    };
     Ok(format!(
         "# The configuration every run of this `mre-sim {command}` was made from (the record \
-         options apart: each case sets its own record and level). Re-run with --config.\n{body}"
+         options apart: each case sets its own record and level). Re-run with --config.\n\
+         {oracle}{body}"
     ))
 }
 
@@ -113,6 +122,13 @@ pub fn shaped_by_markdown(cfg: &Config) -> String {
         };
         let _ = writeln!(s, "- `[{table}]`: {text}");
     }
+    if cfg.preview_oracle {
+        let _ = writeln!(
+            s,
+            "- {} (not in `{SETTINGS_FILE}`: re-run with the flag)",
+            crate::applies::PREVIEW_ORACLE_NOTE
+        );
+    }
     let _ = writeln!(
         s,
         "\nEvery setting is in `{SETTINGS_FILE}` beside this file (re-run with `--config {SETTINGS_FILE}`)."
@@ -164,5 +180,36 @@ mod tests {
         let back = Config::from_toml_named(&text, "settings.toml").unwrap();
         assert_eq!(back, cfg);
         assert!(text.contains("noise_x_m = 0.0001"), "{text}");
+    }
+
+    #[test]
+    fn a_preview_oracle_batch_says_so_and_its_settings_still_read_back() {
+        let mut cfg = shaping_config();
+        assert!(!shaped_by_markdown(&cfg).contains("--preview-oracle"));
+        assert!(!settings_toml(&cfg, "suite")
+            .unwrap()
+            .contains("--preview-oracle"));
+        assert!(crate::applies::run_warnings(&cfg, mre_control::nmpc::NMPC).is_empty());
+        cfg.preview_oracle = true;
+        let md = shaped_by_markdown(&cfg);
+        assert!(
+            md.contains("--preview-oracle: nmpc was handed the TRUE future"),
+            "{md}"
+        );
+        let text = settings_toml(&cfg, "suite").unwrap();
+        assert!(
+            text.contains("# --preview-oracle: nmpc was handed"),
+            "{text}"
+        );
+        // The flag is not a key: the file reads back as the configuration without it.
+        let back = Config::from_toml_named(&text, "settings.toml").unwrap();
+        assert!(!back.preview_oracle);
+        cfg.preview_oracle = false;
+        assert_eq!(back, cfg);
+        cfg.preview_oracle = true;
+        let w = crate::applies::run_warnings(&cfg, mre_control::nmpc::NMPC);
+        assert_eq!(w, [crate::applies::PREVIEW_ORACLE_NOTE]);
+        // The suite's sweep and fixed base take no preview: nothing to record for them.
+        assert!(crate::applies::run_warnings(&cfg, "passive").is_empty());
     }
 }

@@ -20,8 +20,6 @@ pub struct GroundOracle<T> {
     values: Vec<T>,
     /// Half a prediction substep (s).
     half_dt: T,
-    /// Substeps per prediction period.
-    substeps: usize,
     /// Whether `values` are those of the coming step (cleared after it).
     armed: bool,
 }
@@ -34,7 +32,6 @@ impl<T: Real> GroundOracle<T> {
         Self {
             values: vec![T::zero(); 2 * n * substeps + 1],
             half_dt: c(0.5 * ts / substeps as f64),
-            substeps,
             armed: false,
         }
     }
@@ -57,10 +54,5 @@ impl<T: Real> GroundOracle<T> {
     /// Ends the step the buffer was filled for.
     pub fn disarm(&mut self) {
         self.armed = false;
-    }
-
-    /// Substeps per prediction period the buffer was laid out for.
-    pub fn substeps(&self) -> usize {
-        self.substeps
     }
 }
