@@ -30,11 +30,33 @@ fn quantise(v: f64, range: f64, bits: u32) -> f64 {
     ((v / q).round() * q).clamp(-range, range)
 }
 
+/// The per-plant-step gain of the coil's first-order lag, `g = 1 − e^{−dt/τ}`
+/// (dimensionless, in (0, 1] for `tau_s` > 0), from the time constant `tau_s` (s) and the
+/// plant step `dt` (s). The closed loop's coil ([`Imperfect::current`]) and the bound's
+/// (`crate::bound::coil::CoilLag`) both take it from here, so their gains are the same bits.
+pub fn lag_gain(tau_s: f64, dt: f64) -> f64 {
+    1.0 - (-dt / tau_s).exp()
+}
+
+/// One plant step of the coil's first-order lag: the current (A) after the step, from the
+/// current `coil` (A) before it, the command `cmd` (A) and the gain `gain` of [`lag_gain`]:
+/// `coil + (cmd − coil)·gain`, unclamped. The one expression the closed loop and the bound
+/// share, so that a bound's trajectory is the replayed run's, number for number.
+#[inline]
+pub fn lag_step(coil: f64, cmd: f64, gain: f64) -> f64 {
+    coil + (cmd - coil) * gain
+}
+
 /// The run-time state of the imperfections of one run.
 #[derive(Debug, Clone)]
 pub struct Imperfect<const N: usize> {
     sensors: SensorConfig,
     tau_s: f64,
+    /// The plant step (s) `gain` was computed for (NaN before the first lagged step).
+    gain_dt: f64,
+    /// [`lag_gain`] of `tau_s` at `gain_dt`: computed once per run, since the plant step
+    /// is fixed, and again only if a call passes another step.
+    gain: f64,
     slew_a_per_s: f64,
     faults: Vec<FaultConfig>,
     i_max: f64,
@@ -61,6 +83,8 @@ impl<const N: usize> Imperfect<N> {
         Self {
             sensors: s,
             tau_s: cfg.coil.tau_s,
+            gain_dt: f64::NAN,
+            gain: 0.0,
             slew_a_per_s: cfg.coil.slew_a_per_s,
             faults: cfg.faults.clone(),
             i_max,
@@ -179,7 +203,12 @@ impl<const N: usize> Imperfect<N> {
     pub fn current(&mut self, t: f64, cmd: f64, dt: f64) -> f64 {
         let cmd = if cmd.is_finite() { cmd } else { 0.0 };
         let mut i = if self.tau_s > 0.0 {
-            self.current + (cmd - self.current) * (1.0 - (-dt / self.tau_s).exp())
+            // NaN never equals itself: the first lagged step computes the gain.
+            if dt != self.gain_dt {
+                self.gain = lag_gain(self.tau_s, dt);
+                self.gain_dt = dt;
+            }
+            lag_step(self.current, cmd, self.gain)
         } else {
             cmd
         };
@@ -212,6 +241,33 @@ impl<const N: usize> Imperfect<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The closed loop's lag, with its gain cached per plant step, against the bound's
+    /// `CoilLag` and against the expression written out in full (the one both used before
+    /// they shared `lag_step`): the same bits at every step, also when the step changes.
+    #[test]
+    fn cached_lag_is_the_bounds_lag_bit_for_bit() {
+        let mut cfg = Config::default();
+        cfg.coil.tau_s = 0.013;
+        let mut imp = Imperfect::<3>::new(&cfg, 6.0);
+        let cmds = [4.0, 6.5, -1.0, 0.3, 5.999, 2.0];
+        let steps = [1e-3, 1e-3, 5e-4, 5e-4, 1e-3, 2.5e-4];
+        let (mut by_hand, mut coil) = (0.0_f64, 0.0_f64);
+        let mut t = 0.0;
+        for (k, (&cmd, &dt)) in cmds.iter().cycle().zip(steps.iter().cycle()).enumerate() {
+            if k == 60 {
+                break;
+            }
+            let i = imp.current(t, cmd, dt);
+            let full = by_hand + (cmd - by_hand) * (1.0 - (-dt / cfg.coil.tau_s).exp());
+            by_hand = full.clamp(0.0, 6.0);
+            let lag = crate::bound::coil::CoilLag::new(cfg.coil.tau_s, dt).unwrap();
+            coil = lag.step(coil, cmd, 6.0);
+            assert_eq!(i.to_bits(), by_hand.to_bits(), "step {k}");
+            assert_eq!(i.to_bits(), coil.to_bits(), "step {k}");
+            t += dt;
+        }
+    }
 
     #[test]
     fn lag_follows_first_order_and_slew_limits() {

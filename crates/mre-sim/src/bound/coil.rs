@@ -4,11 +4,13 @@
 //! `c_j = min(u_j, I_safe(x_r1))` (the safety clamp, as without a lag), and the coil current
 //! over every plant step `k` follows it,
 //! `i_k = i_{k−1} + (c_{j(k)} − i_{k−1})·g`, `g = 1 − e^{−dt/τ}`, `i_{−1} = 0`,
-//! then `[0, i_max]`: the same arithmetic, per plant step, as the closed loop's coil
-//! (`Imperfect::current` in `crate::imperfect`), so the bound's trajectory is the replayed
-//! run's, number for number. The lag is linear and does not depend on the state, so its
+//! then `[0, i_max]`: the closed loop's coil arithmetic per plant step (`lag_gain` and
+//! `lag_step` in `crate::imperfect`, which `Imperfect::current` uses), so the bound's
+//! trajectory is the replayed run's, number for number. The lag is linear and does not depend on the state, so its
 //! adjoint is the backward filter `μ_k = ∂J/∂i_k|direct + (1 − g)·μ_{k+1}`, and
 //! `∂J/∂c_j = g·Σ_{k ∈ period j} μ_k`.
+
+use crate::imperfect::{lag_gain, lag_step};
 
 /// The coil lag of a plan: time constant and per-step gain.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,18 +29,17 @@ impl CoilLag {
         if !(tau_s.is_finite() && tau_s > 0.0) {
             return None;
         }
-        // As the closed loop's coil computes it at every step (the same expression, so the
-        // same bits).
+        // The closed loop's coil takes its gain from the same function: the same bits.
         Some(Self {
             tau_s,
-            gain: 1.0 - (-dt / tau_s).exp(),
+            gain: lag_gain(tau_s, dt),
         })
     }
 
     /// The coil current (A) over the next plant step, from the current `coil` (A) over the
     /// step before and the command `cmd` (A), within `[0, i_max]`.
     pub fn step(&self, coil: f64, cmd: f64, i_max: f64) -> f64 {
-        let i = coil + (cmd - coil) * self.gain;
+        let i = lag_step(coil, cmd, self.gain);
         if i.is_finite() {
             i.clamp(0.0, i_max)
         } else {
