@@ -115,10 +115,16 @@ macro_rules! objective_settings {
             /// limit: the coil's range).
             pub du_max_a: f64,
             /// Ground acceleration over the horizon (on the planar model both components
-            /// alike): `hold` the last measured value (default), `zero`, or `decay` (the last
-            /// value decaying with `preview_tau_s`), see [`crate::nmpc::preview`].
+            /// alike): `hold` the last measured value (default), `zero`, `decay` (the last
+            /// value decaying with `preview_tau_s`), `slope` (the last value continued with
+            /// the measured slope, the slope decaying with `preview_tau_s`) or `oscillator`
+            /// (a damped oscillation at the causally estimated dominant frequency, decaying
+            /// with `preview_tau_s`; refused by a build of mre-control without the
+            /// `forecasts` feature), see [`crate::nmpc::preview`]. The planar nmpc refuses
+            /// `slope` and `oscillator`.
             pub preview: $crate::nmpc::NmpcPreview,
-            /// Time constant (s) of the `decay` preview. Default 0.1 s.
+            /// Time constant (s) of the `decay`, `slope` and `oscillator` previews (unused
+            /// by `hold` and `zero`). Default 0.1 s.
             pub preview_tau_s: f64,
             /// Cap on the QP's active-set changes; 0: the solver's default `3·(2n − 1)` for
             /// its `n` decision currents.
