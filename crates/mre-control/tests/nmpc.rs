@@ -67,25 +67,7 @@ fn prediction_is_the_plants_rk4_with_the_ground_known() {
         false,
         &mut lin,
     );
-    let mut s = m.state;
-    let mut worst = 0.0_f64;
-    for j in 0..N {
-        for i in 0..SUBSTEPS {
-            let tt = t0 + j as f64 * ts + i as f64 * PLANT_DT;
-            let ag = [tt, tt + PLANT_DT / 2.0, tt + PLANT_DT].map(|x| ag_at(&rec, x));
-            s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(u[j]));
-        }
-        let scale_x = s.x.norm().max(1e-6);
-        let scale_v = s.v.norm().max(1e-6);
-        worst = worst
-            .max((lin.states[j].x - s.x).norm() / scale_x)
-            .max((lin.states[j].v - s.v).norm() / scale_v);
-        let tt = t0 + (j + 1) as f64 * ts;
-        let a = p.absolute_accel(&s, ag_at(&rec, tt), Actuation::Current(u[j]));
-        for f in 0..3 {
-            worst = worst.max((lin.accel[j][f] - a[f]).abs() / a.norm().max(1e-6));
-        }
-    }
+    let worst = worst_vs_plant_rk4(&p, &rec, t0, &m.state, &u, &lin);
     assert!(
         worst <= 1e-9,
         "prediction vs plant RK4: worst relative error {worst:e}"

@@ -11,7 +11,6 @@ use mpc_support::*;
 use mre_control::nmpc::preview::PreviewModel;
 use mre_control::nmpc::{Linearisation, Nmpc, NmpcPreview, NmpcSettings};
 use mre_control::Controller;
-use mre_model::{Actuation, Plant};
 use nmpc_support::*;
 
 const N: usize = 20;
@@ -30,26 +29,7 @@ fn oracle_prediction_is_the_plants_rk4_under_the_true_ground() {
     let u: [f64; N] = core::array::from_fn(|j| (j as f64 * 0.37) % 6.0);
     let mut lin = Linearisation::<f64, 3, N>::default();
     ctl.predict_into(&m.state, m.ag, &u, &mut lin);
-    let mut s = m.state;
-    let mut worst = 0.0_f64;
-    for j in 0..N {
-        for i in 0..SUBSTEPS {
-            let tt = t0 + j as f64 * TS + i as f64 * PLANT_DT;
-            let ag = [tt, tt + PLANT_DT / 2.0, tt + PLANT_DT].map(|x| ag_at(&rec, x));
-            s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(u[j]));
-        }
-        worst = worst
-            .max((lin.states[j].x - s.x).norm() / s.x.norm().max(1e-6))
-            .max((lin.states[j].v - s.v).norm() / s.v.norm().max(1e-6));
-        let a = p.absolute_accel(
-            &s,
-            ag_at(&rec, t0 + (j + 1) as f64 * TS),
-            Actuation::Current(u[j]),
-        );
-        for f in 0..3 {
-            worst = worst.max((lin.accel[j][f] - a[f]).abs() / a.norm().max(1e-6));
-        }
-    }
+    let worst = worst_vs_plant_rk4(&p, &rec, t0, &m.state, &u, &lin);
     assert!(worst <= 1e-9, "oracle prediction vs plant RK4: {worst:e}");
     // The held preview, from the same state, is not that trajectory (the check can fail).
     let held = Nmpc::<f64, 3, N>::new(&NmpcSettings::default(), p).unwrap();

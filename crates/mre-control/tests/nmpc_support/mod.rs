@@ -1,11 +1,12 @@
 //! Helpers shared by the nonlinear MPC's tests (`nmpc*.rs`): the closed loop of `nmpc` on the
 //! cabinet (current held over each period, optionally through a first-order coil), the f32
 //! twin's worst current gap along it, the bound checks of a command and of a plan, a state
-//! of the strong motion, and the check that bad settings are refused naming their key. Each test crate declares `mod mpc_support;` beside `mod
+//! of the strong motion, a prediction's worst error against the plant's RK4 under the true
+//! ground, and the check that bad settings are refused naming their key. Each test crate declares `mod mpc_support;` beside `mod
 //! nmpc_support;` (the record, plant and step sizes come from there).
 #![allow(dead_code)]
 
-use mre_control::nmpc::{Nmpc, NmpcSettings};
+use mre_control::nmpc::{Linearisation, Nmpc, NmpcSettings};
 use mre_control::{Command, Controller, Measurement};
 use mre_model::{Actuation, IsolatedPlant, Plant, State};
 
@@ -176,4 +177,40 @@ pub fn assert_each_refused_naming<const N: usize>(cases: &[(NmpcSettings, &str)]
         let e = Nmpc::<f64, 3, N>::new(s, plant()).unwrap_err();
         assert!(e.to_string().contains(key), "{key}: {e}");
     }
+}
+
+/// The worst relative error of the prediction `lin` (states and floor accelerations, made
+/// from `state` at time `t0` (s) with the current `u[j]` (A) held over period `j`) against
+/// the plant's own RK4 from the same state under the ground motion `rec` itself (m/s², at
+/// every RK4 stage time): states relative to their norm, accelerations to the norm of the
+/// acceleration vector (each scale at least 1e-6).
+pub fn worst_vs_plant_rk4<const N: usize>(
+    p: &IsolatedPlant<f64, 3>,
+    rec: &[f64],
+    t0: f64,
+    state: &State<f64, 3>,
+    u: &[f64; N],
+    lin: &Linearisation<f64, 3, N>,
+) -> f64 {
+    let mut s = *state;
+    let mut worst = 0.0_f64;
+    for j in 0..N {
+        for i in 0..SUBSTEPS {
+            let tt = t0 + j as f64 * TS + i as f64 * PLANT_DT;
+            let ag = [tt, tt + PLANT_DT / 2.0, tt + PLANT_DT].map(|x| ag_at(rec, x));
+            s = p.rk4_step(&s, PLANT_DT, ag, Actuation::Current(u[j]));
+        }
+        worst = worst
+            .max((lin.states[j].x - s.x).norm() / s.x.norm().max(1e-6))
+            .max((lin.states[j].v - s.v).norm() / s.v.norm().max(1e-6));
+        let a = p.absolute_accel(
+            &s,
+            ag_at(rec, t0 + (j + 1) as f64 * TS),
+            Actuation::Current(u[j]),
+        );
+        for f in 0..3 {
+            worst = worst.max((lin.accel[j][f] - a[f]).abs() / a.norm().max(1e-6));
+        }
+    }
+    worst
 }
