@@ -138,26 +138,23 @@ fn toml_v(v: &[f64]) -> toml::Value {
 fn the_plant_differs_from_the_model_the_controller_keeps() {
     // A plant with +50 % payload under a nominal-model controller is not the same run as a
     // nominal 45 kg-per-floor structure (whose controller knows the payload).
-    let mut over = short(6.0);
-    over.set("plant.structure.masses", toml_v(&[45.0, 45.0, 45.0]))
-        .unwrap();
-    let mut known = short(6.0);
-    known
-        .set("structure.masses", toml_v(&[45.0, 45.0, 45.0]))
-        .unwrap();
-    let a = Scenario::new(over).unwrap().run("lqr-inverse").unwrap().1;
-    let b = Scenario::new(known).unwrap().run("lqr-inverse").unwrap().1;
+    // `controller` with the payload on the plant only, and with it known to both.
+    let both = |controller: &str| {
+        let mut over = short(6.0);
+        over.set("plant.structure.masses", toml_v(&[45.0, 45.0, 45.0]))
+            .unwrap();
+        let mut known = short(6.0);
+        known
+            .set("structure.masses", toml_v(&[45.0, 45.0, 45.0]))
+            .unwrap();
+        let a = Scenario::new(over).unwrap().run(controller).unwrap().1;
+        let b = Scenario::new(known).unwrap().run(controller).unwrap().1;
+        (a, b)
+    };
+    let (a, b) = both("lqr-inverse");
     assert_ne!(a.trace.current, b.trace.current);
     // The passive device does not depend on the model: same run either way.
-    let mut over = short(6.0);
-    over.set("plant.structure.masses", toml_v(&[45.0, 45.0, 45.0]))
-        .unwrap();
-    let mut known = short(6.0);
-    known
-        .set("structure.masses", toml_v(&[45.0, 45.0, 45.0]))
-        .unwrap();
-    let a = Scenario::new(over).unwrap().run("passive").unwrap().1;
-    let b = Scenario::new(known).unwrap().run("passive").unwrap().1;
+    let (a, b) = both("passive");
     assert_eq!(a.trace, b.trace);
 }
 

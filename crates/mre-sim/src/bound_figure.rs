@@ -87,12 +87,18 @@ fn series(runs: &[FigureRun], current: bool) -> Vec<Series<'_>> {
 
 /// Checks a window `[t0, t1]` (s): finite, `0 <= t0 < t1`.
 pub fn check_window(window: (f64, f64)) -> Result<()> {
+    check_window_of("bound-figure.window", window)
+}
+
+/// Checks a figure's window `[t0, t1]` (s): finite, `0 <= t0 < t1`; the error names `key`
+/// (`bound-figure.window`, `peak-figure.window`).
+pub fn check_window_of(key: &str, window: (f64, f64)) -> Result<()> {
     let (t0, t1) = window;
     if t0.is_finite() && t1.is_finite() && t0 >= 0.0 && t0 < t1 {
         Ok(())
     } else {
         Err(Error::config(
-            "bound-figure.window",
+            key,
             format!("`{t0},{t1}`: expected two times t0,t1 in s with 0 <= t0 < t1"),
         ))
     }

@@ -74,15 +74,7 @@ pub fn peak_time(trace: &Trace, floor: usize) -> Option<f64> {
 
 /// Checks a window `[t0, t1]` (s): finite, `0 <= t0 < t1`.
 pub fn check_window(window: (f64, f64)) -> Result<()> {
-    let (t0, t1) = window;
-    if t0.is_finite() && t1.is_finite() && t0 >= 0.0 && t0 < t1 {
-        Ok(())
-    } else {
-        Err(Error::config(
-            "peak-figure.window",
-            format!("`{t0},{t1}`: expected two times t0,t1 in s with 0 <= t0 < t1"),
-        ))
-    }
+    crate::bound_figure::check_window_of("peak-figure.window", window)
 }
 
 /// The default window: `±half` (s) around `t_peak`, inside `[0, duration]` (s).

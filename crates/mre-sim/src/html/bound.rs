@@ -19,7 +19,7 @@ use crate::plots::{Panel, Series};
 use crate::scenario::Scenario;
 
 use super::figures::{
-    display_label, envelope, floor_spectra_figure, strong_motion_window, ENVELOPE_BUCKET_S,
+    envelope, floor_spectra_figure, strong_motion_window, window_of, WindowOf, ENVELOPE_BUCKET_S,
 };
 use super::jobs::{run_warnings, spectra_peaks_table, write_page};
 use super::{Block, Figure, Page, Provenance, Section, Table};
@@ -305,15 +305,17 @@ pub fn schedule_figure(res: &BoundResult) -> Result<Option<Figure>> {
 /// The floor accelerations of the schedule against the best constant currents and the fixed
 /// base in the strong-motion window, one panel per floor (top first).
 fn floor_acceleration_figure(entries: &[&Entry], title: &str) -> Result<Option<Figure>> {
-    let Some(first) = entries.first() else {
+    let Some(WindowOf {
+        i0,
+        i1,
+        t0,
+        t1,
+        n,
+        labels,
+    }) = window_of(entries)
+    else {
         return Ok(None);
     };
-    let (i0, i1) = strong_motion_window(&first.output.trace);
-    if i1 <= i0 + 1 {
-        return Ok(None);
-    }
-    let n = first.output.trace.floors;
-    let labels: Vec<String> = entries.iter().map(|e| display_label(&e.label)).collect();
     let cols: Vec<(Vec<f64>, Vec<Vec<f64>>)> = entries
         .iter()
         .map(|e| {
@@ -345,7 +347,6 @@ fn floor_acceleration_figure(entries: &[&Entry], title: &str) -> Result<Option<F
             log_y: false,
         })
         .collect();
-    let (t0, t1) = (first.output.trace.t[i0], first.output.trace.t[i1 - 1]);
     Ok(Some(Figure::from_panels(
         "floor-acceleration",
         &format!("Floor accelerations, t = {t0:.1}–{t1:.1} s: {title}"),

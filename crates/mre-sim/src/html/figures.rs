@@ -37,6 +37,42 @@ pub fn display_label(label: &str) -> String {
     label.into()
 }
 
+/// What a strong-motion-window figure of several entries starts from.
+pub struct WindowOf {
+    /// First sample of the window (index into the trace).
+    pub i0: usize,
+    /// One past its last sample.
+    pub i1: usize,
+    /// Times (s) of the window's first and last samples in the first entry's trace.
+    pub t0: f64,
+    /// See `t0`.
+    pub t1: f64,
+    /// Floors of the structure.
+    pub n: usize,
+    /// The entries' display labels, in order.
+    pub labels: Vec<String>,
+}
+
+/// The strong-motion window of the first entry (the reference, usually the fixed base), the
+/// floor count and the labels of `entries`; `None` without entries or for a window of fewer
+/// than two samples (no figure then).
+pub fn window_of(entries: &[&Entry]) -> Option<WindowOf> {
+    let first = entries.first()?;
+    let (i0, i1) = strong_motion_window(&first.output.trace);
+    if i1 <= i0 + 1 {
+        return None;
+    }
+    let tr = &first.output.trace;
+    Some(WindowOf {
+        i0,
+        i1,
+        t0: tr.t[i0],
+        t1: tr.t[i1 - 1],
+        n: tr.floors,
+        labels: entries.iter().map(|e| display_label(&e.label)).collect(),
+    })
+}
+
 /// The sample range `[i0, i1)` of the strong-motion window: [`WINDOW_BEFORE_S`] before to
 /// [`WINDOW_AFTER_S`] after the largest |ground acceleration|, clipped to the run.
 pub fn strong_motion_window(tr: &Trace) -> (usize, usize) {
@@ -104,15 +140,17 @@ fn opt(v: &[Option<f64>]) -> Vec<f64> {
 /// base): top-floor and floor-1 acceleration, isolator stroke and current. `title` names the
 /// record (e.g. `elcentro ×1.00`).
 pub fn strong_motion_figure(entries: &[&Entry], title: &str) -> Result<Option<Figure>> {
-    let Some(first) = entries.first() else {
+    let Some(WindowOf {
+        i0,
+        i1,
+        t0,
+        t1,
+        n,
+        labels,
+    }) = window_of(entries)
+    else {
         return Ok(None);
     };
-    let (i0, i1) = strong_motion_window(&first.output.trace);
-    if i1 <= i0 + 1 {
-        return Ok(None);
-    }
-    let n = first.output.trace.floors;
-    let labels: Vec<String> = entries.iter().map(|e| display_label(&e.label)).collect();
     // Window of each entry's columns (all runs share the time grid; a diverged run is shorter).
     struct Cols {
         t: Vec<f64>,
@@ -186,7 +224,6 @@ pub fn strong_motion_figure(entries: &[&Entry], title: &str) -> Result<Option<Fi
             log_y: false,
         });
     }
-    let (t0, t1) = (first.output.trace.t[i0], first.output.trace.t[i1 - 1]);
     let fig = Figure::from_panels(
         "strong-motion",
         &format!("Strongest motion, t = {t0:.1}–{t1:.1} s: {title}"),
