@@ -84,6 +84,33 @@ impl CoilLag {
 mod tests {
     use super::*;
 
+    /// The closed loop's lag, with its gain cached per plant step, against the bound's
+    /// `CoilLag` and against the expression written out in full (the one both used before
+    /// they shared `lag_step`): the same bits at every step, also when the step changes.
+    #[test]
+    fn cached_lag_is_the_bounds_lag_bit_for_bit() {
+        let mut cfg = crate::config::Config::default();
+        cfg.coil.tau_s = 0.013;
+        let mut imp = crate::imperfect::Imperfect::<3>::new(&cfg, 6.0);
+        let cmds = [4.0, 6.5, -1.0, 0.3, 5.999, 2.0];
+        let steps = [1e-3, 1e-3, 5e-4, 5e-4, 1e-3, 2.5e-4];
+        let (mut by_hand, mut coil) = (0.0_f64, 0.0_f64);
+        let mut t = 0.0;
+        for (k, (&cmd, &dt)) in cmds.iter().cycle().zip(steps.iter().cycle()).enumerate() {
+            if k == 60 {
+                break;
+            }
+            let i = imp.current(t, cmd, dt);
+            let full = by_hand + (cmd - by_hand) * (1.0 - (-dt / cfg.coil.tau_s).exp());
+            by_hand = full.clamp(0.0, 6.0);
+            let lag = CoilLag::new(cfg.coil.tau_s, dt).unwrap();
+            coil = lag.step(coil, cmd, 6.0);
+            assert_eq!(i.to_bits(), by_hand.to_bits(), "step {k}");
+            assert_eq!(i.to_bits(), coil.to_bits(), "step {k}");
+            t += dt;
+        }
+    }
+
     #[test]
     fn one_time_constant_reaches_one_minus_one_over_e() {
         let lag = CoilLag::new(0.02, 1e-3).unwrap();
