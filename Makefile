@@ -92,14 +92,17 @@ peak-figure:
 # headless chromium (DevTools over a pipe): no console error, no fetch, every figure drawn with
 # a non-zero size, the tables equal to table.csv / suite.csv / bound.csv, starts.csv; first the checker must reject planted defects in a copy (--self-test).
 # Screenshots go to $(BROWSER_OUT)/screenshots.
+# It runs the debug binary of $(SIM_BUILD) (below): the reports are the same numbers in every
+# profile, the three runs take about 4 s in it, and after `make test` it is already built
+# (a release build of its own cost CI about 2 min).
 BROWSER_OUT ?= target/browser-check
 
 browser-check:
-	$(CARGO) build --release -p mre-sim
-	./target/release/mre-sim compare --duration 20 --quiet --out $(BROWSER_OUT)/compare > /dev/null
-	./target/release/mre-sim suite --records elcentro,sylmar-090 --levels 0.2 \
+	$(CARGO) $(SIM_BUILD)
+	$(SIM_BIN) compare --duration 20 --quiet --out $(BROWSER_OUT)/compare > /dev/null
+	$(SIM_BIN) suite --records elcentro,sylmar-090 --levels 0.2 \
 	  --controllers mpc-nn,lyapunov --quiet --out $(BROWSER_OUT)/suite > /dev/null
-	./target/release/mre-sim bound --duration 10 --starts best-constant,lyapunov --max-iter 30 \
+	$(SIM_BIN) bound --duration 10 --starts best-constant,lyapunov --max-iter 30 \
 	  --quiet --out $(BROWSER_OUT)/bound > /dev/null
 	python3 tests/browser/check_reports.py --self-test \
 	  $(BROWSER_OUT)/compare/report.html $(BROWSER_OUT)/suite/report.html \
@@ -112,18 +115,32 @@ browser-check:
 PY_VENV ?= target/py-venv
 PYTHON ?= python3
 
+# The debug `mre-sim` of py-test and browser-check, built by the same command as `make unit`'s
+# test binaries: `cargo test --workspace` unifies the features of every member and of the
+# dev-dependencies, so a `cargo build -p mre-sim` after it rebuilt mre-sim and most of its
+# dependencies under other features (2 min 15 s in CI). After `make unit` this is a no-op;
+# alone it builds the workspace's tests too.
+SIM_BUILD ?= test --workspace --no-run
+SIM_BIN := $(CURDIR)/target/debug/mre-sim
+
 py-test:
 	test -x $(PY_VENV)/bin/python || $(PYTHON) -m venv $(PY_VENV)
 	$(PY_VENV)/bin/python -m pip install --quiet --disable-pip-version-check numpy pytest matplotlib pandas mypy maturin tqdm "dask[distributed]"
 	$(PY_VENV)/bin/python -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps ./crates/mre-py
-	$(CARGO) build -p mre-sim
-	MRE_SIM_BIN=$(CURDIR)/target/debug/mre-sim MPLBACKEND=Agg $(PY_VENV)/bin/python -m pytest crates/mre-py/tests -q
+	$(CARGO) $(SIM_BUILD)
+	MRE_SIM_BIN=$(SIM_BIN) MPLBACKEND=Agg $(PY_VENV)/bin/python -m pytest crates/mre-py/tests -q
 
 # The source distribution (issue 16 §1): `maturin sdist`, then `pip install` of the .tar.gz in
-# a fresh virtual environment (a full release build from the sdist alone: several minutes on
-# two cores, hence not in py-test), then the main job and every bundled record from it, run
+# a fresh virtual environment (a release build from the sdist alone: several minutes on two
+# cores, hence not in py-test), then the main job and every bundled record from it, run
 # outside the repository so that nothing but the installed package is used.
+# The build from the sdist shares this repository's target dir (PY_SDIST_TARGET): the
+# crates.io dependencies, compiled from the same registry sources at the same locked versions,
+# profile and features by py-test's wheel build, are reused; the project's own crates have the
+# sdist's paths and so are compiled again, from the sdist's sources. Empty PY_SDIST_TARGET:
+# pip's own temporary target dir, everything compiled from scratch.
 PY_SDIST := target/py-sdist
+PY_SDIST_TARGET ?= $(CURDIR)/target
 
 py-sdist:
 	rm -rf $(PY_SDIST) && mkdir -p $(PY_SDIST)
@@ -133,7 +150,7 @@ py-sdist:
 	$(PYTHON) -m venv $(PY_SDIST)/venv
 	$(PY_SDIST)/venv/bin/python -m pip install --quiet --disable-pip-version-check numpy
 	@start=$$(date +%s); \
-	  $(PY_SDIST)/venv/bin/python -m pip install --quiet --disable-pip-version-check $(PY_SDIST)/mre-*.tar.gz \
+	  $(if $(PY_SDIST_TARGET),CARGO_TARGET_DIR=$(PY_SDIST_TARGET)) $(PY_SDIST)/venv/bin/python -m pip install --quiet --disable-pip-version-check $(PY_SDIST)/mre-*.tar.gz \
 	  && echo "== sdist built and installed in $$(( $$(date +%s) - start )) s"
 	cd /tmp && $(CURDIR)/$(PY_SDIST)/venv/bin/python $(CURDIR)/crates/mre-py/tests/sdist_smoke.py
 
