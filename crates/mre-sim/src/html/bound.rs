@@ -19,7 +19,7 @@ use crate::plots::{Panel, Series};
 use crate::scenario::Scenario;
 
 use super::figures::{
-    envelope, floor_spectra_figure, strong_motion_window, window_of, WindowOf, ENVELOPE_BUCKET_S,
+    envelope, floor_spectra_figure, strong_motion_window, window_of, ENVELOPE_BUCKET_S,
 };
 use super::jobs::{run_warnings, spectra_peaks_table, write_page};
 use super::{Block, Figure, Page, Provenance, Section, Table};
@@ -305,17 +305,11 @@ pub fn schedule_figure(res: &BoundResult) -> Result<Option<Figure>> {
 /// The floor accelerations of the schedule against the best constant currents and the fixed
 /// base in the strong-motion window, one panel per floor (top first).
 fn floor_acceleration_figure(entries: &[&Entry], title: &str) -> Result<Option<Figure>> {
-    let Some(WindowOf {
-        i0,
-        i1,
-        t0,
-        t1,
-        n,
-        labels,
-    }) = window_of(entries)
-    else {
+    let Some(w) = window_of(entries) else {
         return Ok(None);
     };
+    let (i0, i1, t0, t1, n) = (w.i0, w.i1, w.t0, w.t1, w.n);
+    let labels = w.labels;
     let cols: Vec<(Vec<f64>, Vec<Vec<f64>>)> = entries
         .iter()
         .map(|e| {

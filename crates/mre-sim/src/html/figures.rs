@@ -140,17 +140,11 @@ fn opt(v: &[Option<f64>]) -> Vec<f64> {
 /// base): top-floor and floor-1 acceleration, isolator stroke and current. `title` names the
 /// record (e.g. `elcentro ×1.00`).
 pub fn strong_motion_figure(entries: &[&Entry], title: &str) -> Result<Option<Figure>> {
-    let Some(WindowOf {
-        i0,
-        i1,
-        t0,
-        t1,
-        n,
-        labels,
-    }) = window_of(entries)
-    else {
+    let Some(w) = window_of(entries) else {
         return Ok(None);
     };
+    let (i0, i1, t0, t1, n) = (w.i0, w.i1, w.t0, w.t1, w.n);
+    let labels = w.labels;
     // Window of each entry's columns (all runs share the time grid; a diverged run is shorter).
     struct Cols {
         t: Vec<f64>,
