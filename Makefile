@@ -137,8 +137,10 @@ py-test:
 # The build from the sdist shares this repository's target dir (PY_SDIST_TARGET): the
 # crates.io dependencies, compiled from the same registry sources at the same locked versions,
 # profile and features by py-test's wheel build, are reused; the project's own crates have the
-# sdist's paths and so are compiled again, from the sdist's sources. Empty PY_SDIST_TARGET:
-# pip's own temporary target dir, everything compiled from scratch.
+# sdist's paths; they are compiled again from the sdist's sources because their fingerprints
+# are deleted first (maturin sets every file in the sdist to one fixed old mtime, so a
+# previous sdist build's artifacts would otherwise count as fresh after a source change).
+# Empty PY_SDIST_TARGET: pip's own temporary target dir, everything compiled from scratch.
 PY_SDIST := target/py-sdist
 PY_SDIST_TARGET ?= $(CURDIR)/target
 
@@ -149,6 +151,7 @@ py-sdist:
 	$(PY_VENV)/bin/maturin sdist --manifest-path crates/mre-py/Cargo.toml --out $(PY_SDIST)
 	$(PYTHON) -m venv $(PY_SDIST)/venv
 	$(PY_SDIST)/venv/bin/python -m pip install --quiet --disable-pip-version-check numpy
+	$(if $(PY_SDIST_TARGET),rm -rf $(PY_SDIST_TARGET)/release/.fingerprint/mre-*)
 	@start=$$(date +%s); \
 	  $(if $(PY_SDIST_TARGET),CARGO_TARGET_DIR=$(PY_SDIST_TARGET)) $(PY_SDIST)/venv/bin/python -m pip install --quiet --disable-pip-version-check $(PY_SDIST)/mre-*.tar.gz \
 	  && echo "== sdist built and installed in $$(( $$(date +%s) - start )) s"
