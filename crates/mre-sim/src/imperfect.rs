@@ -30,11 +30,33 @@ fn quantise(v: f64, range: f64, bits: u32) -> f64 {
     ((v / q).round() * q).clamp(-range, range)
 }
 
+/// The per-plant-step gain of the coil's first-order lag, `g = 1 − e^{−dt/τ}`
+/// (dimensionless, in (0, 1] for `tau_s` > 0), from the time constant `tau_s` (s) and the
+/// plant step `dt` (s). The closed loop's coil ([`Imperfect::current`]) and the bound's
+/// (`crate::bound::coil::CoilLag`) both take it from here, so their gains are the same bits.
+pub fn lag_gain(tau_s: f64, dt: f64) -> f64 {
+    1.0 - (-dt / tau_s).exp()
+}
+
+/// One plant step of the coil's first-order lag: the current (A) after the step, from the
+/// current `coil` (A) before it, the command `cmd` (A) and the gain `gain` of [`lag_gain`]:
+/// `coil + (cmd − coil)·gain`, unclamped. The one expression the closed loop and the bound
+/// share, so that a bound's trajectory is the replayed run's, number for number.
+#[inline]
+pub fn lag_step(coil: f64, cmd: f64, gain: f64) -> f64 {
+    coil + (cmd - coil) * gain
+}
+
 /// The run-time state of the imperfections of one run.
 #[derive(Debug, Clone)]
 pub struct Imperfect<const N: usize> {
     sensors: SensorConfig,
     tau_s: f64,
+    /// The plant step (s) `gain` was computed for (NaN before the first lagged step).
+    gain_dt: f64,
+    /// [`lag_gain`] of `tau_s` at `gain_dt`: computed once per run, since the plant step
+    /// is fixed, and again only if a call passes another step.
+    gain: f64,
     slew_a_per_s: f64,
     faults: Vec<FaultConfig>,
     i_max: f64,
@@ -61,6 +83,8 @@ impl<const N: usize> Imperfect<N> {
         Self {
             sensors: s,
             tau_s: cfg.coil.tau_s,
+            gain_dt: f64::NAN,
+            gain: 0.0,
             slew_a_per_s: cfg.coil.slew_a_per_s,
             faults: cfg.faults.clone(),
             i_max,
@@ -179,7 +203,12 @@ impl<const N: usize> Imperfect<N> {
     pub fn current(&mut self, t: f64, cmd: f64, dt: f64) -> f64 {
         let cmd = if cmd.is_finite() { cmd } else { 0.0 };
         let mut i = if self.tau_s > 0.0 {
-            self.current + (cmd - self.current) * (1.0 - (-dt / self.tau_s).exp())
+            // NaN never equals itself: the first lagged step computes the gain.
+            if dt != self.gain_dt {
+                self.gain = lag_gain(self.tau_s, dt);
+                self.gain_dt = dt;
+            }
+            lag_step(self.current, cmd, self.gain)
         } else {
             cmd
         };

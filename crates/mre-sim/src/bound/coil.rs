@@ -4,11 +4,13 @@
 //! `c_j = min(u_j, I_safe(x_r1))` (the safety clamp, as without a lag), and the coil current
 //! over every plant step `k` follows it,
 //! `i_k = i_{k−1} + (c_{j(k)} − i_{k−1})·g`, `g = 1 − e^{−dt/τ}`, `i_{−1} = 0`,
-//! then `[0, i_max]`: the same arithmetic, per plant step, as the closed loop's coil
-//! (`Imperfect::current` in `crate::imperfect`), so the bound's trajectory is the replayed
-//! run's, number for number. The lag is linear and does not depend on the state, so its
+//! then `[0, i_max]`: the closed loop's coil arithmetic per plant step (`lag_gain` and
+//! `lag_step` in `crate::imperfect`, which `Imperfect::current` uses), so the bound's
+//! trajectory is the replayed run's, number for number. The lag is linear and does not depend on the state, so its
 //! adjoint is the backward filter `μ_k = ∂J/∂i_k|direct + (1 − g)·μ_{k+1}`, and
 //! `∂J/∂c_j = g·Σ_{k ∈ period j} μ_k`.
+
+use crate::imperfect::{lag_gain, lag_step};
 
 /// The coil lag of a plan: time constant and per-step gain.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,18 +29,17 @@ impl CoilLag {
         if !(tau_s.is_finite() && tau_s > 0.0) {
             return None;
         }
-        // As the closed loop's coil computes it at every step (the same expression, so the
-        // same bits).
+        // The closed loop's coil takes its gain from the same function: the same bits.
         Some(Self {
             tau_s,
-            gain: 1.0 - (-dt / tau_s).exp(),
+            gain: lag_gain(tau_s, dt),
         })
     }
 
     /// The coil current (A) over the next plant step, from the current `coil` (A) over the
     /// step before and the command `cmd` (A), within `[0, i_max]`.
     pub fn step(&self, coil: f64, cmd: f64, i_max: f64) -> f64 {
-        let i = coil + (cmd - coil) * self.gain;
+        let i = lag_step(coil, cmd, self.gain);
         if i.is_finite() {
             i.clamp(0.0, i_max)
         } else {
@@ -82,6 +83,33 @@ impl CoilLag {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The closed loop's lag, with its gain cached per plant step, against the bound's
+    /// `CoilLag` and against the expression written out in full (the one both used before
+    /// they shared `lag_step`): the same bits at every step, also when the step changes.
+    #[test]
+    fn cached_lag_is_the_bounds_lag_bit_for_bit() {
+        let mut cfg = crate::config::Config::default();
+        cfg.coil.tau_s = 0.013;
+        let mut imp = crate::imperfect::Imperfect::<3>::new(&cfg, 6.0);
+        let cmds = [4.0, 6.5, -1.0, 0.3, 5.999, 2.0];
+        let steps = [1e-3, 1e-3, 5e-4, 5e-4, 1e-3, 2.5e-4];
+        let (mut by_hand, mut coil) = (0.0_f64, 0.0_f64);
+        let mut t = 0.0;
+        for (k, (&cmd, &dt)) in cmds.iter().cycle().zip(steps.iter().cycle()).enumerate() {
+            if k == 60 {
+                break;
+            }
+            let i = imp.current(t, cmd, dt);
+            let full = by_hand + (cmd - by_hand) * (1.0 - (-dt / cfg.coil.tau_s).exp());
+            by_hand = full.clamp(0.0, 6.0);
+            let lag = CoilLag::new(cfg.coil.tau_s, dt).unwrap();
+            coil = lag.step(coil, cmd, 6.0);
+            assert_eq!(i.to_bits(), by_hand.to_bits(), "step {k}");
+            assert_eq!(i.to_bits(), coil.to_bits(), "step {k}");
+            t += dt;
+        }
+    }
 
     #[test]
     fn one_time_constant_reaches_one_minus_one_over_e() {
