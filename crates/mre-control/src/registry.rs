@@ -18,7 +18,7 @@ use crate::controller::{Command, Controller, Measurement};
 use crate::fail_safe::FailSafe;
 use crate::inverse::AnalyticInverse;
 use crate::mpc::{AnyMpc, BandMode, MpcError, MpcSettings};
-use crate::nmpc::{Nmpc, NmpcSettings, NMPC_HORIZON};
+use crate::nmpc::{NmpcAtHorizon, NmpcSettings};
 use crate::nn::{LoadError, NnGuard, NnInverse};
 use crate::two_stage::{TwoStage, DEFAULT_FORCE_TOLERANCE_N, DEFAULT_STROKE_GUARD_M};
 
@@ -280,8 +280,8 @@ pub enum AnyController<const F: usize, const S: usize> {
     MpcNn(TwoStage<AnyMpc<F, S>, NnInverse<f64>, f64>),
     /// `mpc-analytic`.
     MpcAnalytic(TwoStage<AnyMpc<F, S>, AnalyticInverse<f64>, f64>),
-    /// `nmpc`.
-    Nmpc(Nmpc<f64, F, NMPC_HORIZON>),
+    /// `nmpc`, at the horizon its settings ask for.
+    Nmpc(NmpcAtHorizon<f64, F>),
 }
 
 impl<const F: usize, const S: usize> Controller<f64, F> for AnyController<F, S> {
@@ -411,7 +411,7 @@ fn build_nmpc<const F: usize, const S: usize>(
         isolator,
         btu,
     };
-    Nmpc::new(&ns, plant)
+    NmpcAtHorizon::new(&ns, plant)
         .map(AnyController::Nmpc)
         .map_err(|source| RegistryError::Mpc { name: NMPC, source })
 }

@@ -42,7 +42,20 @@ fn nmpc_step_allocates_nothing() {
         preview: NmpcPreview::Oscillator,
         ..NmpcSettings::default()
     };
-    for s in [NmpcSettings::default(), all_on, one_step, slope, oscillator] {
+    // Non-uniform move blocking (the plan mapped onto the new grid every step).
+    let blocked = NmpcSettings {
+        block_span: 40,
+        block_ones: 5,
+        ..NmpcSettings::default()
+    };
+    for s in [
+        NmpcSettings::default(),
+        all_on,
+        one_step,
+        slope,
+        oscillator,
+        blocked,
+    ] {
         steps_allocate_nothing(&s, false);
     }
     // The preview oracle (the true future ground acceleration filled before every step).

@@ -26,7 +26,7 @@ use super::cost::AccelCost;
 use super::hardening::add_hardening;
 use super::intensity::IntensitySchedule;
 use super::jerk::{add_period_ends, RateFactor};
-use super::model::{forward, CoilLag, LinearPart, Linearisation, Sensitivities};
+use super::model::{forward_blocks, CoilLag, LinearPart, Linearisation, Sensitivities};
 use super::objective::ScaledWeights;
 use super::preview::{known_triple, PreviewModel};
 use super::settings::NmpcSettings;
@@ -73,12 +73,32 @@ pub struct Nmpc<T, const F: usize, const N: usize> {
     plant: IsolatedPlant<T, F>,
     lin_part: LinearPart<T, F>,
     w: Weights<T>,
-    /// The prediction's period: `move_block` control periods (s).
+    /// The control period (s).
     ts: T,
-    /// RK4 substeps per control period (the coil estimate's).
+    /// RK4 substeps per control period (the prediction's `dt = ts / substeps`, the coil
+    /// estimate's).
     substeps: usize,
-    /// Control periods each decision current is held for in the prediction (`move_block`).
+    /// Control periods each decision current is held for in the prediction
+    /// ([`super::blocks::lengths`]).
+    blocks: [usize; N],
+    /// The same lengths as weights: the per-point terms of a decision of `B` periods weigh `B`.
+    block_w: [T; N],
+    /// The least-squares weight of each period end (its length, or 1 when every substep is
+    /// costed: the end is then one of the decision's substep points).
+    point_w: [T; N],
+    /// The first substep of each decision, counted from the horizon's start (the preview's
+    /// clock).
+    starts: [usize; N],
+    /// Whether every decision is one period long (today's uniform horizon, its own code path).
+    ones: bool,
+    /// Whether the grid is non-uniform (`block_span > 0`): the plan is mapped onto the new grid
+    /// every period ([`super::blocks::shift_onto`]).
+    sliding: bool,
+    /// The uniform `move_block` (1 with a non-uniform grid): the plan shifts every `block`
+    /// periods.
     block: usize,
+    /// The factor of the period ends' least squares with the force-rate term (built once).
+    rate: RateFactor<T, N>,
     /// Control periods since the plan was last shifted by a block.
     since_shift: usize,
     preview: PreviewModel<T>,
@@ -130,11 +150,19 @@ pub struct RtiQp<T, const N: usize> {
 
 /// What the prediction reads of the controller, borrowed field by field (so that the
 /// linearisation it fills may be the controller's own field, written in place).
-struct Predictor<'a, T, const F: usize> {
+struct Predictor<'a, T, const F: usize, const N: usize> {
     plant: &'a IsolatedPlant<T, F>,
     lin_part: &'a LinearPart<T, F>,
+    /// The control period (s) and the substeps per period.
     ts: T,
     substeps: usize,
+    /// Each decision's length (periods), its first substep, the period ends' least-squares
+    /// weights, and whether every length is 1.
+    blocks: &'a [usize; N],
+    starts: &'a [usize; N],
+    point_w: &'a [T; N],
+    ones: bool,
+    rate: &'a RateFactor<T, N>,
     /// The last measured ground acceleration (m/s²) and how the prediction continues it.
     ag: T,
     preview: PreviewModel<T>,
@@ -174,7 +202,12 @@ macro_rules! predictor {
             plant: &$s.plant,
             lin_part: &$s.lin_part,
             ts: $s.ts,
-            substeps: $s.substeps * $s.block,
+            substeps: $s.substeps,
+            blocks: &$s.blocks,
+            starts: &$s.starts,
+            point_w: &$s.point_w,
+            ones: $s.ones,
+            rate: &$s.rate,
             ag: $ag,
             preview: $s.preview,
             known: known_ground!($s),
@@ -190,20 +223,24 @@ macro_rules! predictor {
     };
 }
 
-impl<T: Real, const F: usize> Predictor<'_, T, F> {
+impl<T: Real, const F: usize, const N: usize> Predictor<'_, T, F, N> {
     /// Predicts from state `z` along `base` into `lin`, and returns the acceleration terms of
     /// the objective over every costed point.
-    fn predict<const N: usize>(
+    fn predict(
         &self,
         z: &State<T, F>,
         base: &[T; N],
         lin: &mut Linearisation<T, F, N>,
     ) -> AccelCost<T, N> {
         let (ag, preview, known, sub) = (self.ag, self.preview, self.known, self.substeps);
+        let starts = self.starts;
+        // The preview's clock counts substeps from the horizon's start (decision j's substep s
+        // is substep `starts[j] + s`).
         let ground = |j: usize, s: usize| {
+            let at = starts[j] + s;
             known
-                .and_then(|k| known_triple(k, sub, j, s))
-                .unwrap_or_else(|| preview.triple(ag, j, s))
+                .and_then(|k| known_triple(k, sub, 0, at))
+                .unwrap_or_else(|| preview.triple(ag, 0, at))
         };
         let mut cost = AccelCost::new(self.accel_ref, self.peak_power, self.peak);
         let mut sink = |j: usize, _s: usize, a: &[T; F], d: &[[T; N]; F]| cost.add(j, a, d);
@@ -212,13 +249,14 @@ impl<T: Real, const F: usize> Predictor<'_, T, F> {
         } else {
             Sensitivities::Transition
         };
-        forward(
+        forward_blocks(
             self.plant,
             self.lin_part,
             z,
             base,
             self.ts,
             self.substeps,
+            self.blocks,
             ground,
             true,
             self.coil,
@@ -236,10 +274,16 @@ impl<T: Real, const F: usize> Predictor<'_, T, F> {
                 .plant
                 .absolute_accel(z, self.ag, Actuation::Current(self.i_now));
             let a_start: [T; F] = core::array::from_fn(|f| a0[f]);
-            add_period_ends(&RateFactor::new(self.accel_rate), &a_start, lin, &mut cost);
-        } else {
+            add_period_ends(self.rate, &a_start, lin, &mut cost);
+        } else if self.ones {
             for j in 0..N {
                 cost.add(j, &lin.accel[j], &lin.d_accel[j]);
+            }
+        } else {
+            // A decision's end stands for its periods' ends (super::blocks): weight `point_w`.
+            for j in 0..N {
+                cost.add_peak(j, &lin.accel[j], &lin.d_accel[j]);
+                cost.add_residual(j, self.point_w[j], &lin.accel[j], &lin.d_accel[j]);
             }
         }
         cost
@@ -257,9 +301,30 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
                 expected: "at least 2",
             });
         }
+        if s.horizon != N {
+            return Err(MpcError::Horizon {
+                got: s.horizon,
+                expected: compiled_horizon::<N>(),
+            });
+        }
+        let blocks = super::blocks::lengths::<N>(s);
+        let ones = blocks.iter().all(|&b| b == 1);
+        let block_w: [T; N] = core::array::from_fn(|j| c(blocks[j] as f64));
+        let point_w = if s.accel_every_substep {
+            [T::one(); N]
+        } else {
+            block_w
+        };
+        let mut starts = [0usize; N];
+        for j in 1..N {
+            starts[j] = starts[j - 1] + blocks[j - 1] * s.substeps;
+        }
+        let span: usize = blocks.iter().sum();
         let sq = |x: f64| x * x;
+        // Every substep point of a period weighs 1/substeps of a period end (a decision of B
+        // periods has B·substeps of them).
         let acc_point = if s.accel_every_substep {
-            s.weight_accel / (s.substeps * s.move_block) as f64
+            s.weight_accel / s.substeps as f64
         } else {
             s.weight_accel
         };
@@ -287,8 +352,9 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
                 &plant,
                 &lin_part,
                 s.terminal_current_a,
-                s.ts * s.move_block as f64,
-                s.substeps * s.move_block,
+                // Its value function sums the per-period cost (the blocks weigh their periods).
+                s.ts,
+                s.substeps,
                 s.accel_ref,
             )?)
         } else {
@@ -310,29 +376,38 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         // A placeholder until the first step sets the Gauss–Newton Hessian: the identity, its
         // own inverse (no factorisation at construction, and no factor's copies on the stack).
         let qp = FixedQp::from_inverse(SMatrix::<T, N, N>::identity(), opts)?;
+        let rate = if ones {
+            RateFactor::new(w.accel_rate)
+        } else {
+            let q: [T; N] = core::array::from_fn(|j| T::one() / block_w[j]);
+            RateFactor::blocked(w.accel_rate, &point_w, &q)
+        };
         Ok(Self {
             lin_part,
             i_max,
             terminal,
             plant,
             w,
-            ts: c(s.ts * s.move_block as f64),
+            ts: c(s.ts),
             substeps: s.substeps,
+            blocks,
+            block_w,
+            point_w,
+            starts,
+            ones,
+            sliding: s.block_span > 0,
             block: s.move_block,
+            rate,
             since_shift: 0,
             preview: PreviewModel::with_control_period(
                 s.preview,
                 s.preview_tau_s,
-                s.ts * s.move_block as f64,
-                s.substeps * s.move_block,
+                s.ts,
+                s.substeps,
                 s.ts,
             ),
             #[cfg(feature = "std")]
-            oracle: super::oracle::GroundOracle::new(
-                N,
-                s.substeps * s.move_block,
-                s.ts * s.move_block as f64,
-            ),
+            oracle: super::oracle::GroundOracle::new(span, s.substeps, s.ts),
             qp,
             plan: [T::zero(); N],
             have_plan: false,
@@ -385,10 +460,14 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
 
     /// The plan the next step linearises about: the previous one shifted by a period (with
     /// `move_block` B > 1: shifted by one block every B periods, the previous plan itself in
-    /// between, its first block then standing for the periods left of it).
+    /// between, its first block then standing for the periods left of it; with a non-uniform
+    /// grid: mapped onto the grid starting a period later, [`super::blocks::shift_onto`]).
     pub fn shifted_plan(&self) -> [T; N] {
         if !self.have_plan {
             return [self.u_prev; N];
+        }
+        if self.sliding {
+            return super::blocks::shift_onto(&self.plan, &self.blocks);
         }
         if !self.shift_due() {
             return self.plan;
@@ -460,6 +539,7 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         add_hardening(
             self.plant.isolator.params(),
             w.hardening,
+            &self.block_w,
             lin,
             base,
             &mut h,
@@ -472,9 +552,11 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             if excess > T::zero() && w.stroke > T::zero() {
                 let sgn = if x > T::zero() { T::one() } else { -T::one() };
                 let row = &lin.d_x1_end[j];
+                // A decision's end stands for its periods' ends (super::blocks).
+                let ws = w.stroke * self.block_w[j];
                 for k in 0..=j {
-                    step.g[k] += w.stroke * sgn * row[k] * excess;
-                    let wk = w.stroke * row[k];
+                    step.g[k] += ws * sgn * row[k] * excess;
+                    let wk = ws * row[k];
                     let col = &mut h.as_mut_slice()[k * N..k * N + k + 1];
                     for (e, r) in col.iter_mut().zip(&row[..=k]) {
                         *e += wk * *r;
@@ -487,8 +569,10 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         // it is what brings the idle current to 0 in the quiet tail.
         let (w_cur, w_rate) = (w.cur, w.rate * self.intensity.scale());
         for j in 0..N {
-            h[(j, j)] += w_cur;
-            step.g[j] += w_cur * base[j];
+            // The level over the decision's periods; the rate once per change.
+            let wc = w_cur * self.block_w[j];
+            h[(j, j)] += wc;
+            step.g[j] += wc * base[j];
             let before = if j == 0 { u_prev } else { base[j - 1] };
             let d = base[j] - before;
             h[(j, j)] += w_rate;
@@ -508,11 +592,12 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         // Box along the horizon: 0 ≤ u_j ≤ min(i_max, I_safe(x̂_j)).
         let mut caps = [T::zero(); N];
         for j in 0..N {
-            let cap = self
-                .plant
-                .isolator
-                .safe_current(lin.x1_start[j])
-                .min(self.i_max);
+            let iso = &self.plant.isolator;
+            let mut cap = iso.safe_current(lin.x1_start[j]).min(self.i_max);
+            if self.blocks[j] > 1 {
+                // A longer decision: the smaller of the safe currents at its start and end.
+                cap = cap.min(iso.safe_current(lin.x1_end[j]));
+            }
             caps[j] = cap;
             step.lo[j] = -base[j];
             step.hi[j] = cap - base[j];
@@ -682,6 +767,17 @@ impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N>
         #[cfg(feature = "std")]
         self.oracle.disarm();
         self.qp.forget();
+    }
+}
+
+/// The text of [`MpcError::Horizon`] for a settings `horizon` other than the controller's
+/// compiled `N`.
+fn compiled_horizon<const N: usize>() -> &'static str {
+    match N {
+        10 => "10, the horizon this controller is compiled for (set nmpc horizon = 10)",
+        15 => "15, the horizon this controller is compiled for (set nmpc horizon = 15)",
+        20 => "20, the horizon this controller is compiled for (set nmpc horizon = 20)",
+        _ => "the horizon N this controller is compiled for (nmpc horizon = N)",
     }
 }
 

@@ -27,12 +27,14 @@ pub fn hardening_force<T: Real>(q: &IsolatorParams<T>, x: T, u: T) -> (T, T, T) 
     )
 }
 
-/// Adds `w_ref = weight / F_ref²` times the Gauss–Newton model of `½ Σ_j (F_h,j)²` over the
-/// periods where the hardening is active at the linearisation (`base` the plan it was taken
-/// along) to the upper triangle of `h` and to `g`.
+/// Adds `w_ref = weight / F_ref²` times the Gauss–Newton model of `½ Σ_j b_j·(F_h,j)²` over
+/// the decision ends where the hardening is active at the linearisation (`base` the plan it
+/// was taken along; `b_j` the decision's length in periods, [`super::blocks`]) to the upper
+/// triangle of `h` and to `g`.
 pub fn add_hardening<T: Real, const F: usize, const N: usize>(
     q: &IsolatorParams<T>,
     w_ref: T,
+    blocks: &[T; N],
     lin: &Linearisation<T, F, N>,
     base: &[T; N],
     h: &mut SMatrix<T, N, N>,
@@ -52,9 +54,10 @@ pub fn add_hardening<T: Real, const F: usize, const N: usize>(
             row[k] = dx * lin.d_x1_end[j][k];
         }
         row[j] += du;
+        let wj = w_ref * blocks[j];
         for k in 0..=j {
-            g[k] += w_ref * row[k] * fh;
-            let wk = w_ref * row[k];
+            g[k] += wj * row[k] * fh;
+            let wk = wj * row[k];
             // The upper triangle (l, k), l ≤ k: column k is contiguous.
             let col = &mut h.as_mut_slice()[k * N..k * N + k + 1];
             for (e, r) in col.iter_mut().zip(&row[..=k]) {

@@ -40,6 +40,9 @@ pub struct RateFactor<T, const N: usize> {
     pub sub: [T; N],
     /// The relative weight `s` (≥ 0).
     pub s: T,
+    /// `s·q_0`: the weight of the first difference (from the measured state), `q_0` its
+    /// decision's `1/B` ([`Self::blocked`]; `s` itself from [`Self::new`]).
+    pub s_first: T,
 }
 
 impl<T: Real, const N: usize> RateFactor<T, N> {
@@ -51,7 +54,12 @@ impl<T: Real, const N: usize> RateFactor<T, N> {
         let mut diag = [T::one(); N];
         let mut sub = [T::zero(); N];
         if N == 0 {
-            return Self { diag, sub, s };
+            return Self {
+                diag,
+                sub,
+                s,
+                s_first: s,
+            };
         }
         let two = c::<T>(2.0);
         diag[N - 1] = (T::one() + s).sqrt();
@@ -59,7 +67,43 @@ impl<T: Real, const N: usize> RateFactor<T, N> {
             sub[j] = -s / diag[j];
             diag[j - 1] = (T::one() + two * s - sub[j] * sub[j]).sqrt();
         }
-        Self { diag, sub, s }
+        Self {
+            diag,
+            sub,
+            s,
+            s_first: s,
+        }
+    }
+
+    /// The factor for move blocking ([`super::blocks`]): the period-end point `j` weighs `p_j`
+    /// in the least-squares term (its decision's length `B_j`, or 1 when every substep is
+    /// costed) and the difference ending at `j` weighs `q_j = 1/B_j` (the per-period rate
+    /// `Δa/B_j` over `B_j` periods costs `Δa²/B_j`): `M = diag(p) + s·LᵀQL`, tridiagonal with
+    /// `M_jj = p_j + s·q_j + s·q_{j+1}` (the last `p + s·q`) and `M_{j,j+1} = −s·q_{j+1}`,
+    /// factored as [`Self::new`] does (every pivot ≥ `min p_j > 0`). With `p = q = 1` this is
+    /// [`Self::new`] bit for bit.
+    pub fn blocked(s: T, p: &[T; N], q: &[T; N]) -> Self {
+        let mut diag = [T::one(); N];
+        let mut sub = [T::zero(); N];
+        if N == 0 {
+            return Self {
+                diag,
+                sub,
+                s,
+                s_first: s,
+            };
+        }
+        diag[N - 1] = (p[N - 1] + s * q[N - 1]).sqrt();
+        for j in (1..N).rev() {
+            sub[j] = -(s * q[j]) / diag[j];
+            diag[j - 1] = (p[j - 1] + (s * q[j - 1] + s * q[j]) - sub[j] * sub[j]).sqrt();
+        }
+        Self {
+            diag,
+            sub,
+            s,
+            s_first: s * q[0],
+        }
     }
 }
 
@@ -84,7 +128,7 @@ pub fn add_period_ends<T: Real, const F: usize, const N: usize>(
         let now = &lin.d_accel[j];
         if j == 0 {
             for f in 0..F {
-                r[f] = g * lin.accel[0][f] - factor.s * a_start[f] / g;
+                r[f] = g * lin.accel[0][f] - factor.s_first * a_start[f] / g;
                 d[f][0] = g * now[f][0];
             }
         } else {

@@ -18,6 +18,8 @@
 //! - [`terminal`]: the terminal cost (the acceleration term's value function past the
 //!   horizon for the plant linearised at a nominal current);
 //! - [`hardening`]: the stroke-aware term (the cubic hardening force along the horizon);
+//! - [`blocks`]: move blocking (each decision's length in control periods, the plan's shift);
+//! - [`horizons`]: one instance per compiled horizon ([`NmpcAtHorizon`], the registry's);
 //! - [`jerk`]: the force-rate term (floor-acceleration changes between period ends);
 //! - [`intensity`]: the current-rate weight scheduled by a running estimate of the ground intensity;
 //! - [`controller`]: the [`Nmpc`] law (RTI, fallbacks) and the host reference that iterates the
@@ -26,9 +28,11 @@
 // Dense linear algebra on fixed arrays reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
+pub mod blocks;
 pub mod controller;
 pub mod cost;
 pub mod hardening;
+pub mod horizons;
 pub mod intensity;
 pub mod jerk;
 pub mod model;
@@ -41,8 +45,9 @@ pub mod terminal;
 
 pub use controller::{Nmpc, RtiQp, NMPC};
 pub use cost::AccelCost;
+pub use horizons::NmpcAtHorizon;
 pub use model::{forward, linearise, CoilLag, LinearPart, Linearisation, Sensitivities};
 pub use objective::{ObjectiveSection, ObjectiveSettings, ScaledWeights};
 pub use preview::NmpcPreview;
-pub use settings::{NmpcSettings, MAX_SUBSTEPS, NMPC_HORIZON};
+pub use settings::{NmpcSettings, MAX_SUBSTEPS, NMPC_HORIZON, NMPC_HORIZONS};
 pub use terminal::TerminalCost;

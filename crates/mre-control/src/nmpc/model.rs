@@ -342,6 +342,45 @@ pub fn forward<T: Real, const F: usize, const N: usize>(
     ag: impl Fn(usize, usize) -> [T; 3],
     with_derivatives: bool,
     coil: Option<CoilLag<T>>,
+    sink: Option<SubstepSink<'_, T, F, N>>,
+    mode: Sensitivities,
+    out: &mut Linearisation<T, F, N>,
+) {
+    forward_blocks(
+        plant,
+        lin,
+        z0,
+        u,
+        ts,
+        substeps,
+        &[1; N],
+        ag,
+        with_derivatives,
+        coil,
+        sink,
+        mode,
+        out,
+    );
+}
+
+/// [`forward`] with move blocking: decision `j` holds `u_j` for `blocks[j]` periods of `ts`,
+/// i.e. `blocks[j] · substeps` RK4 substeps of the unchanged `dt = ts / substeps`
+/// ([`super::blocks`]). The index `j` of [`Linearisation`] and of `ag(j, s)` / `sink` is the
+/// decision's (`s` counts the substeps from the decision's start, `0 … blocks[j]·substeps`);
+/// `x1_start[j]` is the stroke at the decision's start. With every block 1 this is
+/// [`forward`] bit for bit (the same operations). Every block must be ≥ 1.
+#[allow(clippy::too_many_arguments)]
+pub fn forward_blocks<T: Real, const F: usize, const N: usize>(
+    plant: &IsolatedPlant<T, F>,
+    lin: &LinearPart<T, F>,
+    z0: &State<T, F>,
+    u: &[T; N],
+    ts: T,
+    substeps: usize,
+    blocks: &[usize; N],
+    ag: impl Fn(usize, usize) -> [T; 3],
+    with_derivatives: bool,
+    coil: Option<CoilLag<T>>,
     mut sink: Option<SubstepSink<'_, T, F, N>>,
     mode: Sensitivities,
     out: &mut Linearisation<T, F, N>,
@@ -376,17 +415,30 @@ pub fn forward<T: Real, const F: usize, const N: usize>(
     let mut i = T::zero();
     // The force slopes at a period's start and middle (one-step sensitivities).
     let (mut f_start, mut f_mid) = (ForceSlopes::default(), ForceSlopes::default());
-    let period = StepSizes {
+    let one_period = StepSizes {
         dt: ts,
         half: ts * c::<T>(0.5),
         sixth: ts / c::<T>(6.0),
     };
     for j in 0..N {
         out.x1_start[j] = z.x[0];
+        // This decision's substeps and (one-step sensitivities) its one RK4 step.
+        let block = blocks[j].max(1);
+        let steps = block * substeps;
+        let period = if block == 1 {
+            one_period
+        } else {
+            let p = ts * c::<T>(block as f64);
+            StepSizes {
+                dt: p,
+                half: p * c::<T>(0.5),
+                sixth: p / c::<T>(6.0),
+            }
+        };
         let via_phi = with_derivatives
             && plain
             && mode == Sensitivities::Transition
-            && transition_pays(j, F, substeps);
+            && transition_pays(j, F, steps);
         if via_phi {
             for c in 0..F {
                 phi_x[c] = (zero, zero);
@@ -395,7 +447,7 @@ pub fn forward<T: Real, const F: usize, const N: usize>(
                 phi_v[c].1[c] = T::one();
             }
         }
-        for s in 0..substeps {
+        for s in 0..steps {
             match coil {
                 Some(c) => {
                     coil_i += (u[j] - coil_i) * c.beta;
@@ -443,8 +495,8 @@ pub fn forward<T: Real, const F: usize, const N: usize>(
                 }
                 // The point at t0 + ts/2: a substep's start (even count) or the midpoint
                 // stage of the middle substep (odd count).
-                if s == substeps / 2 {
-                    f_mid = if substeps.is_multiple_of(2) {
+                if s == steps / 2 {
+                    f_mid = if steps.is_multiple_of(2) {
                         slopes(plant, &z, i, t1)
                     } else {
                         slopes(plant, &z2, i, t2)
@@ -473,7 +525,7 @@ pub fn forward<T: Real, const F: usize, const N: usize>(
                 v: z.v + (k1.v + k2.v * two + k3.v * two + k4.v) * sixth,
             };
             t_z = btu_tanh(plant, z.v[0]);
-            if s + 1 < substeps {
+            if s + 1 < steps {
                 if let Some(sink) = sink.as_mut() {
                     let a = rhs(plant, &z, last_ag, i, t_z).v.add_scalar(last_ag);
                     let mut aa = [T::zero(); F];

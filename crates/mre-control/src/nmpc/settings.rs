@@ -10,9 +10,13 @@
 use super::objective::{objective_settings, ObjectiveSection};
 use crate::mpc::MpcError;
 
-/// Horizon of the registered `nmpc` (steps of Ts): 20 steps = 100 ms, the MPC's default
-/// horizon (DESIGN §5.1), about a third of the 0-A isolated mode (3.6 Hz).
+/// Default horizon of the registered `nmpc` (decisions; with one control period each, steps of
+/// Ts): 20 steps = 100 ms, the MPC's default horizon (DESIGN §5.1), about a third of the 0-A
+/// isolated mode (3.6 Hz). The firmware compiles this one.
 pub const NMPC_HORIZON: usize = 20;
+
+/// The horizons (decisions) the registry compiles `nmpc` for (setting `horizon`).
+pub const NMPC_HORIZONS: [usize; 3] = [10, 15, 20];
 
 /// Most RK4 substeps per control period the prediction takes.
 pub const MAX_SUBSTEPS: usize = 50;
@@ -66,10 +70,22 @@ objective_settings! {
         pub weight_hardening: f64 = 10.0,
         /// Reference hardening force (N). Default 100 N.
         pub hardening_ref_n: f64 = 100.0,
+        /// The horizon: the number of decision currents (10, 15 or 20, the instances the
+        /// registry compiles; a controller built directly must be given its own `N`). Default 20.
+        pub horizon: usize = 20,
         /// Move blocking: each of the horizon's decision currents is held for this many control
-        /// periods, so the prediction spans `move_block · NMPC_HORIZON` periods with the same
+        /// periods, so the prediction spans `move_block · horizon` periods with the same
         /// fixed-size storage (1 to 10, and `move_block · substeps ≤ 50`). Default 1.
         pub move_block: usize = 1,
+        /// Non-uniform move blocking ([`crate::nmpc::blocks`]): the control periods the horizon
+        /// spans; the first `block_ones` decisions last one period, the others share the rest as
+        /// evenly as whole periods allow, the longer ones last. 0: off (the uniform
+        /// `move_block`). `horizon` to `10 · horizon`, with `move_block = 1` and the longest
+        /// decision's `length · substeps ≤ 50`. Default 0.
+        pub block_span: usize = 0,
+        /// Decisions of one control period at the start of a non-uniform horizon (0 to
+        /// `horizon`; with `block_span`). Default 0.
+        pub block_ones: usize = 0,
         /// Weight of the floor-acceleration changes between consecutive period ends (the force-rate
         /// term, [`crate::nmpc::jerk`]): `½·w·Σ_j Σ_f ((a_{j,f} − a_{j−1,f}) / accel_rate_ref)²`,
         /// `a_{−1}` at the measured state. 0: off. Needs `weight_accel > 0`. Default 3 (chosen by
@@ -100,7 +116,8 @@ impl NmpcSettings {
     /// and `intensity_tau_s` finite and > 0; `sqp_step_a`, `coil_tau_s`, `weight_terminal`,
     /// `terminal_current_a`, `weight_hardening` and `weight_accel_rate` finite and ≥ 0 (the
     /// last only with `weight_accel > 0`); `move_block` in 1–10 with `move_block · substeps ≤
-    /// MAX_SUBSTEPS`; `intensity_power` in −4 to 4; `sqp_iterations` in 1–10. Errors name the
+    /// MAX_SUBSTEPS`; `horizon` in 2–200 (the registry takes 10, 15, 20); `block_span` and
+    /// `block_ones` as [`crate::nmpc::blocks::check`] says; `intensity_power` in −4 to 4; `sqp_iterations` in 1–10. Errors name the
     /// key (`nmpc weight_rate`).
     ///
     /// [`ObjectiveSettings::check`]: crate::nmpc::objective::ObjectiveSettings::check
@@ -137,6 +154,13 @@ impl NmpcSettings {
                 value: self.move_block as f64,
             });
         }
+        if !(2..=200).contains(&self.horizon) {
+            return Err(MpcError::OutOfRange {
+                what: "nmpc horizon (decisions; the registry compiles 10, 15 and 20)",
+                value: self.horizon as f64,
+            });
+        }
+        super::blocks::check(self, self.horizon, MAX_SUBSTEPS)?;
         if self.weight_accel_rate > 0.0 && self.weight_accel <= 0.0 {
             return Err(MpcError::OutOfRange {
                 what: "nmpc weight_accel_rate (needs weight_accel > 0)",
