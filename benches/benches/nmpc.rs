@@ -1,7 +1,8 @@
 //! The nonlinear MPC's control step (one real-time iteration: RK4 prediction with forward
 //! sensitivities, Gauss–Newton QP, fixed-size solve), f64 and f32, N = 20, on the measurements
-//! of El Centro ×1.0 from 2 to 4 s (the strong motion). Prints the per-step median and p99,
-//! each step timed alone.
+//! of El Centro ×1.0 from 2 to 4 s (the strong motion); and f64 at N = 10 with non-uniform move
+//! blocking over 100 ms (`horizon = 10`, `block_span = 20`, `block_ones = 2`, the alternative
+//! README "nmpc" scores). Prints the per-step median and p99, each step timed alone.
 //!
 //! `cargo bench -p mre-benches --bench nmpc`.
 
@@ -44,6 +45,25 @@ fn benches(c: &mut Criterion) {
     g.bench_function("nmpc N=20 f32", |b| {
         b.iter(|| {
             let cmd = Controller::<f32, 3>::step(&mut c32, black_box(&ms32[i % ms32.len()]));
+            i += 1;
+            black_box(cmd.current)
+        })
+    });
+    let blocked = NmpcSettings {
+        horizon: 10,
+        block_span: 20,
+        block_ones: 2,
+        ..NmpcSettings::default()
+    };
+    let plant = IsolatedPlant::new(ShearBuilding::cabinet(), Isolator::default()).expect("plant");
+    let mut c10 = Nmpc::<f64, 3, 10>::new(&blocked, plant).expect("nmpc N=10");
+    common::per_step_times("nmpc: N=10 blocked f64", &ms, 4, |m| {
+        Controller::<f64, 3>::step(&mut c10, m).diag.status.is_ok()
+    });
+    let mut i = 0;
+    g.bench_function("nmpc N=10 blocked f64", |b| {
+        b.iter(|| {
+            let cmd = Controller::<f64, 3>::step(&mut c10, black_box(&ms[i % ms.len()]));
             i += 1;
             black_box(cmd.current)
         })

@@ -5,13 +5,14 @@
 //! ```sh
 //! cargo build --release -p mre-benches --example nmpc_steps
 //! valgrind --tool=callgrind --dump-instr=no --toggle-collect='*Nmpc*as*Controller*step*' \
-//!   target/release/examples/nmpc_steps [f32|f64] [20|15|10]
+//!   target/release/examples/nmpc_steps [f32|f64] [20|15|10] [block_span block_ones]
 //! callgrind_annotate --inclusive=yes callgrind.out.<pid>
 //! ```
 //!
-//! The second argument is the decision horizon `N` (periods; the controller's default is
-//! 20), for the cost of a shorter horizon. Prints the number of steps and the sum of the
-//! currents (a checksum of the run).
+//! The second argument is the decision horizon `N` (setting `horizon`; the controller's
+//! default is 20), for the cost of a shorter horizon; the optional third and fourth the
+//! non-uniform move blocking (`block_span`, `block_ones`; default 0 0, uniform). Prints the
+//! number of steps and the sum of the currents (a checksum of the run).
 
 #[path = "../benches/common/mod.rs"]
 mod common;
@@ -20,11 +21,21 @@ use mre_control::nmpc::{Nmpc, NmpcSettings};
 use mre_control::{Controller, Measurement};
 use mre_model::{IsolatedPlant, Isolator, ShearBuilding};
 
-/// Runs `Nmpc<T, 3, N>` at the defaults over `ms`; the sum of the currents (A).
-fn run<T: mre_model::Real, const N: usize>(ms: &[Measurement<T, 3>]) -> f64 {
+/// Runs `Nmpc<T, 3, N>` at the defaults (horizon `N`, the blocking `blocks` = (`block_span`,
+/// `block_ones`)) over `ms`; the sum of the currents (A).
+fn run<T: mre_model::Real, const N: usize>(
+    ms: &[Measurement<T, 3>],
+    blocks: (usize, usize),
+) -> f64 {
     let plant = IsolatedPlant::new(ShearBuilding::<T, 3>::cabinet(), Isolator::<T>::default())
         .expect("plant");
-    let mut ctl = Nmpc::<T, 3, N>::new(&NmpcSettings::default(), plant).expect("nmpc");
+    let s = NmpcSettings {
+        horizon: N,
+        block_span: blocks.0,
+        block_ones: blocks.1,
+        ..NmpcSettings::default()
+    };
+    let mut ctl = Nmpc::<T, 3, N>::new(&s, plant).expect("nmpc");
     ms.iter()
         .map(|m| mre_model::real::to_f64(Controller::<T, 3>::step(&mut ctl, m).current))
         .sum()
@@ -37,14 +48,20 @@ fn main() {
     let n: usize = args
         .get(2)
         .map_or(20, |a| a.parse().expect("horizon 20, 15 or 10"));
+    let arg = |i: usize| {
+        args.get(i).map_or(0, |a| {
+            a.parse().expect("block_span block_ones: whole numbers")
+        })
+    };
+    let b = (arg(3), arg(4));
     let ms32: Vec<Measurement<f32, 3>> = ms.iter().map(common::to_f32).collect();
     let sum = match (f32_run, n) {
-        (false, 20) => run::<f64, 20>(&ms),
-        (false, 15) => run::<f64, 15>(&ms),
-        (false, 10) => run::<f64, 10>(&ms),
-        (true, 20) => run::<f32, 20>(&ms32),
-        (true, 15) => run::<f32, 15>(&ms32),
-        (true, 10) => run::<f32, 10>(&ms32),
+        (false, 20) => run::<f64, 20>(&ms, b),
+        (false, 15) => run::<f64, 15>(&ms, b),
+        (false, 10) => run::<f64, 10>(&ms, b),
+        (true, 20) => run::<f32, 20>(&ms32, b),
+        (true, 15) => run::<f32, 15>(&ms32, b),
+        (true, 10) => run::<f32, 10>(&ms32, b),
         _ => panic!("horizon {n}: 20, 15 or 10"),
     };
     println!(

@@ -124,16 +124,53 @@ fn non_uniform_sensitivities_match_central_differences() {
 }
 
 /// `½·Σ_j B_j·Σ_f (a_{j,f} / a_ref)²`: the least-squares acceleration term of weight 1, each
-/// decision's end standing for its `B_j` period ends.
-fn accel_value(l: &Linearisation<f64, 3, N>, a_ref: f64) -> f64 {
+/// decision's end standing for its `B_j` period ends (`b[j]`).
+fn accel_value(l: &Linearisation<f64, 3, N>, a_ref: f64, b: &[usize; N]) -> f64 {
     let mut v = 0.0;
     for j in 0..N {
         for f in 0..3 {
             let y = l.accel[j][f] / a_ref;
-            v += 0.5 * LENGTHS[j] as f64 * y * y;
+            v += 0.5 * b[j] as f64 * y * y;
         }
     }
     v
+}
+
+/// The least-squares acceleration term of weight 1 of `s` (weight_accel 2 against 1, the
+/// force-rate term's own weight does not depend on weight_accel) against differences, each
+/// decision end weighing `b[j]`.
+fn check_accel_term(s: &NmpcSettings, a_ref: f64, b: &[usize; N], what: &str) {
+    let (z, ag) = strong_motion_state();
+    let base: [f64; N] = core::array::from_fn(|j| 1.0 + 0.3 * j as f64);
+    let at = |w: f64| {
+        let c = NmpcSettings {
+            weight_accel: w,
+            ..*s
+        };
+        Nmpc::<f64, 3, N>::new(&c, plant()).unwrap()
+    };
+    let (two, one) = (at(2.0), at(1.0));
+    let (h2, g2, _) = qp_of(&two, &z, ag, &base);
+    let (h1, g1, _) = qp_of(&one, &z, ag, &base);
+    check_term(
+        &one,
+        &z,
+        ag,
+        &base,
+        &(h2 - h1),
+        &(g2 - g1),
+        |l| accel_value(l, a_ref, b),
+        |l| {
+            let mut r = Vec::new();
+            for j in 0..N {
+                for f in 0..3 {
+                    r.push((b[j] as f64, l.accel[j][f] / a_ref));
+                }
+            }
+            r
+        },
+        what,
+    );
 }
 
 /// `½·Σ_j Σ_f B_j·((a_{j,f} − a_{j−1,f}) / (B_j·rate_ref))²`: the per-period rate over each
@@ -228,16 +265,13 @@ fn blocked_objective_gradient_and_curvature_match_differences() {
         intensity_power: 0.0,
         ..blocked()
     };
-    // weight_accel 2 against 1: the difference is the least-squares term of weight 1 (the
-    // force-rate term's own weight does not depend on weight_accel).
-    let two = Nmpc::<f64, 3, N>::new(
-        &NmpcSettings {
-            weight_accel: 2.0,
-            ..s
-        },
-        plant(),
-    )
-    .unwrap();
+    check_accel_term(&s, a_ref, &LENGTHS, "acceleration term");
+    // Each decision end once (`block_weigh_periods` off).
+    let once = NmpcSettings {
+        block_weigh_periods: false,
+        ..s
+    };
+    check_accel_term(&once, a_ref, &[1; N], "acceleration term, each end once");
     let one = Nmpc::<f64, 3, N>::new(
         &NmpcSettings {
             weight_accel: 1.0,
@@ -246,27 +280,7 @@ fn blocked_objective_gradient_and_curvature_match_differences() {
         plant(),
     )
     .unwrap();
-    let (h2, g2, _) = qp_of(&two, &z, ag, &base);
     let (h1, g1, _) = qp_of(&one, &z, ag, &base);
-    check_term(
-        &one,
-        &z,
-        ag,
-        &base,
-        &(h2 - h1),
-        &(g2 - g1),
-        |l| accel_value(l, a_ref),
-        |l| {
-            let mut r = Vec::new();
-            for j in 0..N {
-                for f in 0..3 {
-                    r.push((LENGTHS[j] as f64, l.accel[j][f] / a_ref));
-                }
-            }
-            r
-        },
-        "acceleration term",
-    );
     // The force-rate term: on against off.
     let off = Nmpc::<f64, 3, N>::new(
         &NmpcSettings {

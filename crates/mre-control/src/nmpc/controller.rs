@@ -89,7 +89,8 @@ pub struct Nmpc<T, const F: usize, const N: usize> {
     /// The first substep of each decision, counted from the horizon's start (the preview's
     /// clock).
     starts: [usize; N],
-    /// Whether every decision is one period long (today's uniform horizon, its own code path).
+    /// Whether every decision weighs as one period (all lengths 1, or `block_weigh_periods`
+    /// off): today's cost code path.
     ones: bool,
     /// Whether the grid is non-uniform (`block_span > 0`): the plan is mapped onto the new grid
     /// every period ([`super::blocks::shift_onto`]).
@@ -308,8 +309,17 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             });
         }
         let blocks = super::blocks::lengths::<N>(s);
-        let ones = blocks.iter().all(|&b| b == 1);
-        let block_w: [T; N] = core::array::from_fn(|j| c(blocks[j] as f64));
+        // Whether the per-point terms see every decision as one period: all ones, or
+        // `block_weigh_periods` off (each decision end costed once, the force-rate term per
+        // decision change).
+        let ones = blocks.iter().all(|&b| b == 1) || !s.block_weigh_periods;
+        let block_w: [T; N] = core::array::from_fn(|j| {
+            if s.block_weigh_periods {
+                c(blocks[j] as f64)
+            } else {
+                T::one()
+            }
+        });
         let point_w = if s.accel_every_substep {
             [T::one(); N]
         } else {

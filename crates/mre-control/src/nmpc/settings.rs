@@ -86,6 +86,11 @@ objective_settings! {
         /// Decisions of one control period at the start of a non-uniform horizon (0 to
         /// `horizon`; with `block_span`). Default 0.
         pub block_ones: usize = 0,
+        /// With move blocking, a decision of B periods weighs B in the per-point terms and the
+        /// force-rate term costs the per-period rate ([`crate::nmpc::blocks`]); false: each
+        /// decision end is costed once and the force-rate term per decision change, as with
+        /// one-period decisions. Default true.
+        pub block_weigh_periods: bool = true,
         /// Weight of the floor-acceleration changes between consecutive period ends (the force-rate
         /// term, [`crate::nmpc::jerk`]): `½·w·Σ_j Σ_f ((a_{j,f} − a_{j−1,f}) / accel_rate_ref)²`,
         /// `a_{−1}` at the measured state. 0: off. Needs `weight_accel > 0`. Default 3 (chosen by
