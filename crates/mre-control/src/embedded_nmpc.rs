@@ -37,6 +37,11 @@ pub fn nmpc_in<T: Real>(
         isolator: iso,
         btu,
     };
-    let c = Nmpc::new(&NmpcSettings::default(), plant).map_err(SetupError::Mpc)?;
+    // The documented defaults at the compiled horizon (the default one, `NMPC_HORIZON`).
+    let settings = NmpcSettings {
+        horizon: NMPC_HORIZON,
+        ..NmpcSettings::default()
+    };
+    let c = Nmpc::new(&settings, plant).map_err(SetupError::Mpc)?;
     Ok(slot.write(FailSafe::new(c, &iso)))
 }

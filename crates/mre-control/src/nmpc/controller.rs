@@ -329,7 +329,6 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
         for j in 1..N {
             starts[j] = starts[j - 1] + blocks[j - 1] * s.substeps;
         }
-        let span: usize = blocks.iter().sum();
         let sq = |x: f64| x * x;
         // Every substep point of a period weighs 1/substeps of a period end (a decision of B
         // periods has B·substeps of them).
@@ -417,7 +416,7 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
                 s.ts,
             ),
             #[cfg(feature = "std")]
-            oracle: super::oracle::GroundOracle::new(span, s.substeps, s.ts),
+            oracle: super::oracle::GroundOracle::new(blocks.iter().sum(), s.substeps, s.ts),
             qp,
             plan: [T::zero(); N],
             have_plan: false,
