@@ -20,16 +20,29 @@
 //! change (the current jumps once, at the decision's start). The peak surrogate counts each
 //! end once (it is a maximum, not a sum).
 
-use super::settings::NmpcSettings;
 use crate::mpc::MpcError;
+
+/// The blocking keys of the settings (`move_block`, `block_span`, `block_ones`) and the
+/// substeps per period (`NmpcSettings::schedule`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Schedule {
+    /// Uniform blocking: periods per decision.
+    pub move_block: usize,
+    /// Non-uniform blocking: the periods the horizon spans (0: off).
+    pub block_span: usize,
+    /// Non-uniform blocking: the leading decisions of one period.
+    pub block_ones: usize,
+    /// RK4 substeps per control period.
+    pub substeps: usize,
+}
 
 /// The most control periods the non-uniform horizon may span per decision on average
 /// (`block_span ≤ MAX_SPAN_PER_DECISION · horizon`), as `move_block ≤ 10` bounds the uniform one.
 pub const MAX_SPAN_PER_DECISION: usize = 10;
 
-/// The length (control periods) of each of the `N` decisions the settings describe. The
-/// settings must have passed [`check`].
-pub fn lengths<const N: usize>(s: &NmpcSettings) -> [usize; N] {
+/// The length (control periods) of each of the `N` decisions the schedule describes. The
+/// schedule must have passed [`check`].
+pub fn lengths<const N: usize>(s: &Schedule) -> [usize; N] {
     if s.block_span == 0 || N == 0 {
         return [s.move_block; N];
     }
@@ -52,7 +65,7 @@ pub fn lengths<const N: usize>(s: &NmpcSettings) -> [usize; N] {
 /// `block_span` 0 or `horizon` to `10·horizon`, `block_ones ≤ horizon` (and equal to the span
 /// when every decision is a one), `block_span > 0` only with `move_block = 1`, and every
 /// decision's `length · substeps ≤ max_substeps`.
-pub fn check(s: &NmpcSettings, horizon: usize, max_substeps: usize) -> Result<(), MpcError> {
+pub fn check(s: &Schedule, horizon: usize, max_substeps: usize) -> Result<(), MpcError> {
     if s.block_span == 0 {
         return Ok(());
     }
@@ -113,11 +126,12 @@ pub fn shift_onto<T: Copy, const N: usize>(old: &[T; N], len: &[usize; N]) -> [T
 mod tests {
     use super::*;
 
-    fn settings(span: usize, ones: usize) -> NmpcSettings {
-        NmpcSettings {
+    fn settings(span: usize, ones: usize) -> Schedule {
+        Schedule {
+            move_block: 1,
             block_span: span,
             block_ones: ones,
-            ..NmpcSettings::default()
+            substeps: 5,
         }
     }
 
@@ -156,7 +170,7 @@ mod tests {
                     r.is_ok(),
                     "100 periods over 10 decisions of 10 · 5 substeps fits"
                 );
-                assert!(check(&NmpcSettings { substeps: 6, ..s }, 10, 50)
+                assert!(check(&Schedule { substeps: 6, ..s }, 10, 50)
                     .unwrap_err()
                     .to_string()
                     .contains("block_span"));
@@ -165,7 +179,7 @@ mod tests {
             let e = r.unwrap_err().to_string();
             assert!(e.contains(key), "{e}");
         }
-        let both = NmpcSettings {
+        let both = Schedule {
             move_block: 2,
             ..settings(20, 4)
         };

@@ -308,7 +308,7 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
                 expected: compiled_horizon::<N>(),
             });
         }
-        let blocks = super::blocks::lengths::<N>(s);
+        let blocks = super::blocks::lengths::<N>(&s.schedule());
         // Whether the per-point terms see every decision as one period: all ones, or
         // `block_weigh_periods` off (each decision end costed once, the force-rate term per
         // decision change).

@@ -114,6 +114,16 @@ objective_settings! {
 }
 
 impl NmpcSettings {
+    /// The move-blocking keys ([`crate::nmpc::blocks`]).
+    pub fn schedule(&self) -> super::blocks::Schedule {
+        super::blocks::Schedule {
+            move_block: self.move_block,
+            block_span: self.block_span,
+            block_ones: self.block_ones,
+            substeps: self.substeps,
+        }
+    }
+
     /// Checks every field: the shared objective keys ([`ObjectiveSettings::check`]: periods,
     /// references, `du_max_a`, `weight_current` and `preview_tau_s` finite and > 0, the other
     /// weights and the stroke bound finite and ≥ 0, `1 ≤ substeps ≤ MAX_SUBSTEPS`,
@@ -165,7 +175,7 @@ impl NmpcSettings {
                 value: self.horizon as f64,
             });
         }
-        super::blocks::check(self, self.horizon, MAX_SUBSTEPS)?;
+        super::blocks::check(&self.schedule(), self.horizon, MAX_SUBSTEPS)?;
         if self.weight_accel_rate > 0.0 && self.weight_accel <= 0.0 {
             return Err(MpcError::OutOfRange {
                 what: "nmpc weight_accel_rate (needs weight_accel > 0)",
