@@ -251,6 +251,9 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
     /// and safety clamp, the BTU and the building). Errors name the bad setting.
     pub fn new(s: &NmpcSettings, plant: IsolatedPlant<T, F>) -> Result<Self, MpcError> {
         s.validate()?;
+        // The lag-aware weights where a coil lag is modelled (`nmpc/lag.rs`; `s` itself without).
+        let s = &s.effective();
+        s.validate()?;
         if N < 2 {
             return Err(MpcError::Horizon {
                 got: N,

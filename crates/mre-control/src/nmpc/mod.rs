@@ -19,6 +19,7 @@
 //!   horizon for the plant linearised at a nominal current);
 //! - [`hardening`]: the stroke-aware term (the cubic hardening force along the horizon);
 //! - [`jerk`]: the force-rate term (floor-acceleration changes between period ends);
+//! - [`lag`]: the lag-aware weights (settings that apply only where a coil lag is modelled);
 //! - [`intensity`]: the current-rate weight scheduled by a running estimate of the ground intensity;
 //! - [`controller`]: the [`Nmpc`] law (RTI, fallbacks) and the host reference that iterates the
 //!   same NLP to convergence ([`controller::converged_plan`], `std`).
@@ -31,6 +32,7 @@ pub mod cost;
 pub mod hardening;
 pub mod intensity;
 pub mod jerk;
+pub mod lag;
 pub mod model;
 pub mod objective;
 #[cfg(feature = "std")]
@@ -41,6 +43,7 @@ pub mod terminal;
 
 pub use controller::{Nmpc, RtiQp, NMPC};
 pub use cost::AccelCost;
+pub use lag::LagOverrides;
 pub use model::{forward, linearise, CoilLag, LinearPart, Linearisation, Sensitivities};
 pub use objective::{ObjectiveSection, ObjectiveSettings, ScaledWeights};
 pub use preview::NmpcPreview;

@@ -7,6 +7,7 @@
 //! preview, iteration cap, peak surrogate) are declared, documented and checked in
 //! [`super::objective`]; the keys below are the 1-D law's own.
 
+use super::lag::LagOverrides;
 use super::objective::{objective_settings, ObjectiveSection};
 use crate::mpc::MpcError;
 
@@ -89,6 +90,10 @@ objective_settings! {
         pub intensity_ref: f64 = 1.96,
         /// Decay time constant (s) of the running intensity estimate. Default 2 s.
         pub intensity_tau_s: f64 = 2.0,
+        /// Settings that replace the ones above only where a coil lag is modelled
+        /// (`[controllers.nmpc.lag]`, [`crate::nmpc::lag`]); without a lag they do nothing.
+        /// Default: `weight_accel_rate = 10`, the rest nmpc's own.
+        pub lag: LagOverrides = LagOverrides::default(),
     }
 }
 
@@ -106,6 +111,7 @@ impl NmpcSettings {
     /// [`ObjectiveSettings::check`]: crate::nmpc::objective::ObjectiveSettings::check
     pub fn validate(&self) -> Result<(), MpcError> {
         self.objective().check(&ObjectiveSection::NMPC)?;
+        self.lag.check()?;
         for (what, value) in [
             ("nmpc hardening_ref_n (N)", self.hardening_ref_n),
             ("nmpc accel_rate_ref (m/s² per period)", self.accel_rate_ref),

@@ -1,0 +1,150 @@
+//! Lag-aware weights of the nonlinear MPC: settings that replace nmpc's own only where a coil
+//! lag is modelled (`coil_tau_s > 0`, set directly or taken from the run's `[coil] tau_s` by
+//! `coil_lag_from_run`).
+//!
+//! Through a first-order coil the command and the current part: the current the device sees
+//! is the command filtered by `1 − e^{−t/τ}`, so a weight chosen for the ideal coil (where the
+//! command is the current) weighs the wrong thing there. The overrides are chosen on the
+//! tuning records under a 20 ms lag (README "nmpc", "Lag-aware weights") and leave every run
+//! without a modelled lag bit for bit as it was: [`LagOverrides::apply`] returns the settings
+//! unchanged when `coil_tau_s` is 0.
+//!
+//! In TOML: `[controllers.nmpc.lag]` with any of the keys below; a key left out keeps nmpc's
+//! own value under the lag too.
+
+use super::settings::NmpcSettings;
+use crate::mpc::MpcError;
+
+/// Weight of the force-rate term under a modelled lag (README "nmpc", lag-aware weights:
+/// `mre-sim tune nmpc --objective j1j2 --config lag.toml` on the tuning records, 20 ms).
+pub const LAG_WEIGHT_ACCEL_RATE: f64 = 10.0;
+
+/// The keys of `[controllers.nmpc]` that a modelled coil lag may override (`None`: nmpc's own
+/// value). Each has the meaning, unit and range of the key of the same name.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LagOverrides {
+    /// `weight_rate` under the lag (the command's changes). Default: nmpc's own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub weight_rate: Option<f64>,
+    /// `weight_accel_rate` under the lag (the force-rate term). Default 10
+    /// ([`LAG_WEIGHT_ACCEL_RATE`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub weight_accel_rate: Option<f64>,
+    /// `weight_terminal` under the lag. Default: nmpc's own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub weight_terminal: Option<f64>,
+    /// `terminal_current_a` (A) under the lag. Default: nmpc's own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub terminal_current_a: Option<f64>,
+    /// `weight_hardening` under the lag. Default: nmpc's own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub weight_hardening: Option<f64>,
+    /// `weight_current` under the lag. Default: nmpc's own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub weight_current: Option<f64>,
+    /// `weight_stroke` under the lag. Default: nmpc's own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub weight_stroke: Option<f64>,
+    /// `intensity_power` under the lag (−4 to 4). Default: nmpc's own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub intensity_power: Option<f64>,
+}
+
+impl Default for LagOverrides {
+    fn default() -> Self {
+        Self {
+            weight_rate: None,
+            weight_accel_rate: Some(LAG_WEIGHT_ACCEL_RATE),
+            weight_terminal: None,
+            terminal_current_a: None,
+            weight_hardening: None,
+            weight_current: None,
+            weight_stroke: None,
+            intensity_power: None,
+        }
+    }
+}
+
+impl LagOverrides {
+    /// No override at all: the lagged settings are nmpc's own.
+    pub const NONE: Self = Self {
+        weight_rate: None,
+        weight_accel_rate: None,
+        weight_terminal: None,
+        terminal_current_a: None,
+        weight_hardening: None,
+        weight_current: None,
+        weight_stroke: None,
+        intensity_power: None,
+    };
+
+    /// Checks the values that are set: every one finite and ≥ 0, `intensity_power` in −4 to 4.
+    /// Errors name the key (`nmpc lag.weight_rate`). The combination (e.g. `weight_accel_rate`
+    /// needing `weight_accel > 0`) is checked on the settings [`Self::apply`] gives.
+    pub fn check(&self) -> Result<(), MpcError> {
+        for (what, value) in [
+            ("nmpc lag.weight_rate", self.weight_rate),
+            ("nmpc lag.weight_accel_rate", self.weight_accel_rate),
+            ("nmpc lag.weight_terminal", self.weight_terminal),
+            ("nmpc lag.terminal_current_a (A)", self.terminal_current_a),
+            ("nmpc lag.weight_hardening", self.weight_hardening),
+            ("nmpc lag.weight_stroke", self.weight_stroke),
+        ] {
+            if let Some(value) = value {
+                if !(value.is_finite() && value >= 0.0) {
+                    return Err(MpcError::Negative { what, value });
+                }
+            }
+        }
+        if let Some(value) = self.weight_current {
+            // As `weight_current` itself: > 0 keeps the Hessian positive definite.
+            if !(value.is_finite() && value > 0.0) {
+                return Err(MpcError::NotPositive {
+                    what: "nmpc lag.weight_current",
+                    value,
+                });
+            }
+        }
+        if let Some(value) = self.intensity_power {
+            if !(value.is_finite() && (-4.0..=4.0).contains(&value)) {
+                return Err(MpcError::OutOfRange {
+                    what: "nmpc lag.intensity_power (-4 to 4)",
+                    value,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The settings nmpc runs with: `s` itself without a modelled lag (`coil_tau_s` 0), `s`
+    /// with the overrides that are set otherwise.
+    pub fn apply(&self, s: &NmpcSettings) -> NmpcSettings {
+        let mut out = *s;
+        if s.coil_tau_s <= 0.0 {
+            return out;
+        }
+        let set = |field: &mut f64, value: Option<f64>| {
+            if let Some(v) = value {
+                *field = v;
+            }
+        };
+        set(&mut out.weight_rate, self.weight_rate);
+        set(&mut out.weight_accel_rate, self.weight_accel_rate);
+        set(&mut out.weight_terminal, self.weight_terminal);
+        set(&mut out.terminal_current_a, self.terminal_current_a);
+        set(&mut out.weight_hardening, self.weight_hardening);
+        set(&mut out.weight_current, self.weight_current);
+        set(&mut out.weight_stroke, self.weight_stroke);
+        set(&mut out.intensity_power, self.intensity_power);
+        out
+    }
+}
+
+impl NmpcSettings {
+    /// The settings in effect: nmpc's own, with the lag's overrides ([`LagOverrides::apply`])
+    /// when a coil lag is modelled.
+    pub fn effective(&self) -> NmpcSettings {
+        self.lag.apply(self)
+    }
+}
