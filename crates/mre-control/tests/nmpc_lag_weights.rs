@@ -211,7 +211,7 @@ fn bad_lag_overrides_are_refused_naming_them() {
             "nmpc lag.intensity_power (-4 to 4)",
         ),
         // A combination only the lagged settings break: the force-rate term needs the
-        // acceleration term.
+        // acceleration term (the default override included).
         (
             NmpcSettings {
                 coil_tau_s: TAU,
@@ -223,7 +223,7 @@ fn bad_lag_overrides_are_refused_naming_them() {
                 },
                 ..NmpcSettings::default()
             },
-            "weight_accel_rate (needs weight_accel > 0)",
+            "nmpc lag.weight_accel_rate (needs weight_accel > 0",
         ),
         // A terminal current above i_max, only under the lag.
         (

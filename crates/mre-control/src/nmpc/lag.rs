@@ -79,10 +79,12 @@ impl LagOverrides {
         intensity_power: None,
     };
 
-    /// Checks the values that are set: every one finite and ≥ 0, `intensity_power` in −4 to 4.
-    /// Errors name the key (`nmpc lag.weight_rate`). The combination (e.g. `weight_accel_rate`
-    /// needing `weight_accel > 0`) is checked on the settings [`Self::apply`] gives.
-    pub fn check(&self) -> Result<(), MpcError> {
+    /// Checks the values that are set: every one finite and ≥ 0 (`weight_current` > 0),
+    /// `intensity_power` in −4 to 4; and, where `s` models a lag, that a force-rate override
+    /// has the acceleration term it needs (`weight_accel > 0`). Errors name the key (`nmpc
+    /// lag.weight_rate`). The other combinations are checked on the settings [`Self::apply`]
+    /// gives.
+    pub fn check(&self, s: &NmpcSettings) -> Result<(), MpcError> {
         for (what, value) in [
             ("nmpc lag.weight_rate", self.weight_rate),
             ("nmpc lag.weight_accel_rate", self.weight_accel_rate),
@@ -110,6 +112,15 @@ impl LagOverrides {
             if !(value.is_finite() && (-4.0..=4.0).contains(&value)) {
                 return Err(MpcError::OutOfRange {
                     what: "nmpc lag.intensity_power (-4 to 4)",
+                    value,
+                });
+            }
+        }
+        if let Some(value) = self.weight_accel_rate {
+            if s.coil_tau_s > 0.0 && value > 0.0 && s.weight_accel <= 0.0 {
+                return Err(MpcError::OutOfRange {
+                    what: "nmpc lag.weight_accel_rate (needs weight_accel > 0; set it to 0 \
+                           with weight_accel = 0 under a coil lag)",
                     value,
                 });
             }

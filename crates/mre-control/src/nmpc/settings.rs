@@ -111,7 +111,7 @@ impl NmpcSettings {
     /// [`ObjectiveSettings::check`]: crate::nmpc::objective::ObjectiveSettings::check
     pub fn validate(&self) -> Result<(), MpcError> {
         self.objective().check(&ObjectiveSection::NMPC)?;
-        self.lag.check()?;
+        self.lag.check(self)?;
         for (what, value) in [
             ("nmpc hardening_ref_n (N)", self.hardening_ref_n),
             ("nmpc accel_rate_ref (m/s² per period)", self.accel_rate_ref),
