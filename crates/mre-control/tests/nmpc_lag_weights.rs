@@ -115,19 +115,24 @@ fn with_a_lag_the_overrides_are_the_keys_they_name() {
 }
 
 #[test]
-fn the_default_override_is_the_force_rate_weight_alone() {
+fn the_default_overrides_are_the_three_tuned_weights_alone() {
+    use mre_control::nmpc::lag::{
+        LAG_WEIGHT_ACCEL_RATE, LAG_WEIGHT_HARDENING, LAG_WEIGHT_TERMINAL,
+    };
     let d = NmpcSettings {
         coil_tau_s: TAU,
         ..NmpcSettings::default()
     };
     let e = d.effective();
-    assert_eq!(
-        e.weight_accel_rate,
-        mre_control::nmpc::lag::LAG_WEIGHT_ACCEL_RATE
-    );
+    assert_eq!(e.weight_accel_rate, LAG_WEIGHT_ACCEL_RATE);
+    assert_eq!(e.weight_terminal, LAG_WEIGHT_TERMINAL);
+    assert_eq!(e.weight_hardening, LAG_WEIGHT_HARDENING);
+    // Every other key is nmpc's own.
     assert_eq!(
         NmpcSettings {
             weight_accel_rate: d.weight_accel_rate,
+            weight_terminal: d.weight_terminal,
+            weight_hardening: d.weight_hardening,
             ..e
         },
         d

@@ -15,9 +15,21 @@
 use super::settings::NmpcSettings;
 use crate::mpc::MpcError;
 
-/// Weight of the force-rate term under a modelled lag (README "nmpc", lag-aware weights:
-/// `mre-sim tune nmpc --objective j1j2 --config lag.toml` on the tuning records, 20 ms).
-pub const LAG_WEIGHT_ACCEL_RATE: f64 = 10.0;
+// The three defaults below were chosen together by `mre-sim tune nmpc --objective j1j2
+// --config lag.toml --param controllers.nmpc.lag.…` on the tuning records (Corralitos 000/090,
+// Sylmar 090/360 at 0.1–0.3 g) through a 20 ms coil (`[coil] tau_s = 0.02`): the lagged
+// median score 0.9646 at nmpc's own weights, 0.9298 with these (worst 1.1382 → 1.1472,
+// 0 diverged); the unlagged score is untouched (0.9058), so the mean of the two is 0.9178
+// against 0.9352 (README "nmpc", "Lag-aware weights").
+
+/// Weight of the force-rate term under a modelled lag (nmpc's own: 3).
+pub const LAG_WEIGHT_ACCEL_RATE: f64 = 20.0;
+
+/// Weight of the terminal cost under a modelled lag (nmpc's own: 0.2).
+pub const LAG_WEIGHT_TERMINAL: f64 = 0.5;
+
+/// Weight of the hardening term under a modelled lag (nmpc's own: 10).
+pub const LAG_WEIGHT_HARDENING: f64 = 2.0;
 
 /// The keys of `[controllers.nmpc]` that a modelled coil lag may override (`None`: nmpc's own
 /// value). Each has the meaning, unit and range of the key of the same name.
@@ -27,17 +39,17 @@ pub struct LagOverrides {
     /// `weight_rate` under the lag (the command's changes). Default: nmpc's own.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub weight_rate: Option<f64>,
-    /// `weight_accel_rate` under the lag (the force-rate term). Default 10
+    /// `weight_accel_rate` under the lag (the force-rate term). Default 20
     /// ([`LAG_WEIGHT_ACCEL_RATE`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub weight_accel_rate: Option<f64>,
-    /// `weight_terminal` under the lag. Default: nmpc's own.
+    /// `weight_terminal` under the lag. Default 0.5 ([`LAG_WEIGHT_TERMINAL`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub weight_terminal: Option<f64>,
     /// `terminal_current_a` (A) under the lag. Default: nmpc's own.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub terminal_current_a: Option<f64>,
-    /// `weight_hardening` under the lag. Default: nmpc's own.
+    /// `weight_hardening` under the lag. Default 2 ([`LAG_WEIGHT_HARDENING`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub weight_hardening: Option<f64>,
     /// `weight_current` under the lag. Default: nmpc's own.
@@ -56,9 +68,9 @@ impl Default for LagOverrides {
         Self {
             weight_rate: None,
             weight_accel_rate: Some(LAG_WEIGHT_ACCEL_RATE),
-            weight_terminal: None,
+            weight_terminal: Some(LAG_WEIGHT_TERMINAL),
             terminal_current_a: None,
-            weight_hardening: None,
+            weight_hardening: Some(LAG_WEIGHT_HARDENING),
             weight_current: None,
             weight_stroke: None,
             intensity_power: None,

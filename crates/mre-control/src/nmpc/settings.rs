@@ -92,7 +92,8 @@ objective_settings! {
         pub intensity_tau_s: f64 = 2.0,
         /// Settings that replace the ones above only where a coil lag is modelled
         /// (`[controllers.nmpc.lag]`, [`crate::nmpc::lag`]); without a lag they do nothing.
-        /// Default: `weight_accel_rate = 10`, the rest nmpc's own.
+        /// Default: `weight_accel_rate = 20`, `weight_terminal = 0.5`, `weight_hardening = 2`
+        /// (chosen on the tuning records through a 20 ms coil), the rest nmpc's own.
         pub lag: LagOverrides = LagOverrides::default(),
     }
 }
