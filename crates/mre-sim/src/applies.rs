@@ -74,6 +74,9 @@ pub fn run_warnings(cfg: &Config, controller: &str) -> Vec<String> {
     if cfg.preview_oracle && controller == mre_control::nmpc::NMPC {
         w.push(PREVIEW_ORACLE_NOTE.to_string());
     }
+    if controller == mre_control::nmpc::NMPC {
+        w.extend(nmpc_lag_note(cfg));
+    }
     let read = sections_read_by(controller);
     for s in sections_set(&cfg.controllers) {
         if !read.contains(&s.as_str()) {
@@ -84,6 +87,19 @@ pub fn run_warnings(cfg: &Config, controller: &str) -> Vec<String> {
         }
     }
     w
+}
+
+/// nmpc's `[controllers.nmpc.lag]` set away from its defaults on a run that models no coil lag
+/// (neither `coil_tau_s` nor the run's `[coil] tau_s` through `coil_lag_from_run`): the
+/// lag-aware weights do nothing there (`nmpc/lag.rs`).
+fn nmpc_lag_note(cfg: &Config) -> Option<String> {
+    let ns = &cfg.controllers.nmpc;
+    let lagged = ns.coil_tau_s > 0.0 || (ns.coil_lag_from_run && cfg.coil.tau_s > 0.0);
+    (!lagged && ns.lag != mre_control::nmpc::LagOverrides::default()).then(|| {
+        "[controllers.nmpc.lag] is set, but this run models no coil lag (`[coil] tau_s` or \
+         `coil_tau_s`): the lag-aware weights are not applied"
+            .to_string()
+    })
 }
 
 /// Refuses a `tune` grid key that `controller` never reads (every candidate would be the same
