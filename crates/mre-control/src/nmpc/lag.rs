@@ -6,13 +6,12 @@
 //! is the command filtered by `1 − e^{−t/τ}`, so a weight chosen for the ideal coil (where the
 //! command is the current) weighs the wrong thing there. The overrides are chosen on the
 //! tuning records under a 20 ms lag (README "nmpc", "Lag-aware weights") and leave every run
-//! without a modelled lag bit for bit as it was: [`LagOverrides::apply`] returns the settings
-//! unchanged when `coil_tau_s` is 0.
+//! without a modelled lag bit for bit as it was: `NmpcSettings::effective`
+//! ([`super::lag_apply`]) returns the settings unchanged when `coil_tau_s` is 0.
 //!
 //! In TOML: `[controllers.nmpc.lag]` with any of the keys below; a key left out keeps nmpc's
 //! own value under the lag too.
 
-use super::settings::NmpcSettings;
 use crate::mpc::MpcError;
 
 // The three defaults below were chosen together by `mre-sim tune nmpc --objective j1j2
@@ -92,11 +91,11 @@ impl LagOverrides {
     };
 
     /// Checks the values that are set: every one finite and ≥ 0 (`weight_current` > 0),
-    /// `intensity_power` in −4 to 4; and, where `s` models a lag, that a force-rate override
-    /// has the acceleration term it needs (`weight_accel > 0`). Errors name the key (`nmpc
-    /// lag.weight_rate`). The other combinations are checked on the settings [`Self::apply`]
-    /// gives.
-    pub fn check(&self, s: &NmpcSettings) -> Result<(), MpcError> {
+    /// `intensity_power` in −4 to 4; and, where a lag is modelled (`lagged`), that a
+    /// force-rate override has the acceleration term it needs (`weight_accel > 0`, nmpc's own
+    /// weight). Errors name the key (`nmpc lag.weight_rate`). The other combinations are
+    /// checked on the settings in effect (`NmpcSettings::effective`).
+    pub fn check(&self, lagged: bool, weight_accel: f64) -> Result<(), MpcError> {
         for (what, value) in [
             ("nmpc lag.weight_rate", self.weight_rate),
             ("nmpc lag.weight_accel_rate", self.weight_accel_rate),
@@ -129,7 +128,7 @@ impl LagOverrides {
             }
         }
         if let Some(value) = self.weight_accel_rate {
-            if s.coil_tau_s > 0.0 && value > 0.0 && s.weight_accel <= 0.0 {
+            if lagged && value > 0.0 && weight_accel <= 0.0 {
                 return Err(MpcError::OutOfRange {
                     what: "nmpc lag.weight_accel_rate (needs weight_accel > 0; set it to 0 \
                            with weight_accel = 0 under a coil lag)",
@@ -138,36 +137,5 @@ impl LagOverrides {
             }
         }
         Ok(())
-    }
-
-    /// The settings nmpc runs with: `s` itself without a modelled lag (`coil_tau_s` 0), `s`
-    /// with the overrides that are set otherwise.
-    pub fn apply(&self, s: &NmpcSettings) -> NmpcSettings {
-        let mut out = *s;
-        if s.coil_tau_s <= 0.0 {
-            return out;
-        }
-        let set = |field: &mut f64, value: Option<f64>| {
-            if let Some(v) = value {
-                *field = v;
-            }
-        };
-        set(&mut out.weight_rate, self.weight_rate);
-        set(&mut out.weight_accel_rate, self.weight_accel_rate);
-        set(&mut out.weight_terminal, self.weight_terminal);
-        set(&mut out.terminal_current_a, self.terminal_current_a);
-        set(&mut out.weight_hardening, self.weight_hardening);
-        set(&mut out.weight_current, self.weight_current);
-        set(&mut out.weight_stroke, self.weight_stroke);
-        set(&mut out.intensity_power, self.intensity_power);
-        out
-    }
-}
-
-impl NmpcSettings {
-    /// The settings in effect: nmpc's own, with the lag's overrides ([`LagOverrides::apply`])
-    /// when a coil lag is modelled.
-    pub fn effective(&self) -> NmpcSettings {
-        self.lag.apply(self)
     }
 }

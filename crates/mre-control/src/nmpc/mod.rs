@@ -19,7 +19,8 @@
 //!   horizon for the plant linearised at a nominal current);
 //! - [`hardening`]: the stroke-aware term (the cubic hardening force along the horizon);
 //! - [`jerk`]: the force-rate term (floor-acceleration changes between period ends);
-//! - [`lag`]: the lag-aware weights (settings that apply only where a coil lag is modelled);
+//! - [`lag`]: the lag-aware weights (settings that apply only where a coil lag is modelled),
+//!   [`lag_apply`]: the settings in effect with them;
 //! - [`intensity`]: the current-rate weight scheduled by a running estimate of the ground intensity;
 //! - [`controller`]: the [`Nmpc`] law (RTI, fallbacks) and the host reference that iterates the
 //!   same NLP to convergence ([`controller::converged_plan`], `std`).
@@ -33,6 +34,7 @@ pub mod hardening;
 pub mod intensity;
 pub mod jerk;
 pub mod lag;
+pub mod lag_apply;
 pub mod model;
 pub mod objective;
 #[cfg(feature = "std")]

@@ -112,7 +112,7 @@ impl NmpcSettings {
     /// [`ObjectiveSettings::check`]: crate::nmpc::objective::ObjectiveSettings::check
     pub fn validate(&self) -> Result<(), MpcError> {
         self.objective().check(&ObjectiveSection::NMPC)?;
-        self.lag.check(self)?;
+        self.lag.check(self.coil_tau_s > 0.0, self.weight_accel)?;
         for (what, value) in [
             ("nmpc hardening_ref_n (N)", self.hardening_ref_n),
             ("nmpc accel_rate_ref (m/s² per period)", self.accel_rate_ref),
