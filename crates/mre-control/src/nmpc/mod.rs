@@ -21,6 +21,8 @@
 //! - [`blocks`]: move blocking (each decision's length in control periods, the plan's shift);
 //! - [`horizons`]: one instance per compiled horizon ([`NmpcAtHorizon`], the registry's);
 //! - [`jerk`]: the force-rate term (floor-acceleration changes between period ends);
+//! - [`lag`]: the lag-aware weights (settings that apply only where a coil lag is modelled),
+//!   [`lag_apply`]: the settings in effect with them;
 //! - [`intensity`]: the current-rate weight scheduled by a running estimate of the ground intensity;
 //! - [`controller`]: the [`Nmpc`] law (RTI, fallbacks) and the host reference that iterates the
 //!   same NLP to convergence ([`controller::converged_plan`], `std`).
@@ -35,6 +37,8 @@ pub mod hardening;
 pub mod horizons;
 pub mod intensity;
 pub mod jerk;
+pub mod lag;
+pub mod lag_apply;
 pub mod model;
 pub mod objective;
 #[cfg(feature = "std")]
@@ -46,6 +50,7 @@ pub mod terminal;
 pub use controller::{Nmpc, RtiQp, NMPC};
 pub use cost::AccelCost;
 pub use horizons::NmpcAtHorizon;
+pub use lag::LagOverrides;
 pub use model::{forward, linearise, CoilLag, LinearPart, Linearisation, Sensitivities};
 pub use objective::{ObjectiveSection, ObjectiveSettings, ScaledWeights};
 pub use preview::NmpcPreview;
