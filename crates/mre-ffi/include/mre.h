@@ -42,7 +42,7 @@
  * Bytes of storage an `nmpc` controller needs (covers 32- and 64-bit targets; checked at
  * compile time).
  */
-#define MRE_NMPC_CONTROLLER_SIZE 14336
+#define MRE_NMPC_CONTROLLER_SIZE 15360
 
 /**
  * What a call did.

@@ -25,7 +25,7 @@ use crate::{
 
 /// Bytes of storage an `nmpc` controller needs (covers 32- and 64-bit targets; checked at
 /// compile time).
-pub const MRE_NMPC_CONTROLLER_SIZE: usize = 14336;
+pub const MRE_NMPC_CONTROLLER_SIZE: usize = 15360;
 
 /// Opaque, caller-owned storage for one `nmpc` controller.
 #[repr(C, align(8))]

@@ -76,6 +76,7 @@ pub fn run_warnings(cfg: &Config, controller: &str) -> Vec<String> {
     }
     if controller == mre_control::nmpc::NMPC {
         w.extend(nmpc_lag_note(cfg));
+        w.extend(nmpc_lag_replaced(cfg).into_iter().map(|(_, m)| m));
     }
     let read = sections_read_by(controller);
     for s in sections_set(&cfg.controllers) {
@@ -100,6 +101,76 @@ fn nmpc_lag_note(cfg: &Config) -> Option<String> {
          `coil_tau_s`): the lag-aware weights are not applied"
             .to_string()
     })
+}
+
+/// A `[controllers.nmpc]` key set away from its default on a run that models a coil lag, where
+/// `[controllers.nmpc.lag]` (its default or the user's) replaces it: the value the user wrote
+/// would otherwise be silently not the one the run uses. Each item: the key and the warning.
+pub fn nmpc_lag_replaced(cfg: &Config) -> Vec<(&'static str, String)> {
+    let mut ns = cfg.controllers.nmpc;
+    if ns.coil_tau_s <= 0.0 && ns.coil_lag_from_run {
+        ns.coil_tau_s = cfg.coil.tau_s;
+    }
+    if ns.coil_tau_s <= 0.0 {
+        return Vec::new();
+    }
+    let (d, e) = (mre_control::nmpc::NmpcSettings::default(), ns.effective());
+    [
+        ("weight_rate", ns.weight_rate, d.weight_rate, e.weight_rate),
+        (
+            "weight_accel_rate",
+            ns.weight_accel_rate,
+            d.weight_accel_rate,
+            e.weight_accel_rate,
+        ),
+        (
+            "weight_terminal",
+            ns.weight_terminal,
+            d.weight_terminal,
+            e.weight_terminal,
+        ),
+        (
+            "terminal_current_a",
+            ns.terminal_current_a,
+            d.terminal_current_a,
+            e.terminal_current_a,
+        ),
+        (
+            "weight_hardening",
+            ns.weight_hardening,
+            d.weight_hardening,
+            e.weight_hardening,
+        ),
+        (
+            "weight_current",
+            ns.weight_current,
+            d.weight_current,
+            e.weight_current,
+        ),
+        (
+            "weight_stroke",
+            ns.weight_stroke,
+            d.weight_stroke,
+            e.weight_stroke,
+        ),
+        (
+            "intensity_power",
+            ns.intensity_power,
+            d.intensity_power,
+            e.intensity_power,
+        ),
+    ]
+    .into_iter()
+    .filter(|&(_, own, default, used)| own != default && used != own)
+    .map(|(key, own, _, used)| {
+        let m = format!(
+            "controllers.nmpc.{key} = {own} is replaced by controllers.nmpc.lag.{key} = {used} \
+             on this run, which models a coil lag; set controllers.nmpc.lag.{key} to choose the \
+             value under a lag"
+        );
+        (key, m)
+    })
+    .collect()
 }
 
 /// Refuses a `tune` grid key that `controller` never reads (every candidate would be the same

@@ -227,6 +227,9 @@ pub fn tune(
             Ok(c)
         })
         .collect::<Result<_>>()?;
+    if spec.controller == mre_control::nmpc::NMPC {
+        refuse_replaced_under_lag(&configs, &keys)?;
+    }
     let sweep = sweep_currents(base.limits.i_max);
     let total = cs.len() * (sweep.len() + configs.len());
     let done = std::sync::atomic::AtomicUsize::new(0);
@@ -372,6 +375,27 @@ pub fn table_markdown(spec: &TuneSpec, res: &TuneResult) -> String {
         );
     }
     s
+}
+
+/// Refuses an nmpc grid over a `[controllers.nmpc]` key that the run's coil lag replaces by
+/// `[controllers.nmpc.lag]` (every candidate would run the lag's value, the same run).
+fn refuse_replaced_under_lag(configs: &[Config], keys: &[&str]) -> Result<()> {
+    for c in configs {
+        for (key, _) in crate::applies::nmpc_lag_replaced(c) {
+            let full = format!("controllers.nmpc.{key}");
+            if keys.contains(&full.as_str()) {
+                return Err(Error::config(
+                    "tune",
+                    format!(
+                        "--param {full}: this run models a coil lag, where \
+                         controllers.nmpc.lag.{key} replaces it (every candidate would be the \
+                         same run); grid controllers.nmpc.lag.{key} instead"
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -297,8 +297,17 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
     pub fn new(s: &NmpcSettings, plant: IsolatedPlant<T, F>) -> Result<Self, MpcError> {
         s.validate()?;
         // The lag-aware weights where a coil lag is modelled (`nmpc/lag.rs`; `s` itself without).
-        let s = &s.effective();
-        s.validate()?;
+        // `validate` has checked them (`LagOverrides::check`: each set value in its key's range,
+        // the force-rate one with its acceleration term), so they are not checked again here
+        // (a second inlined check cost the MCU build about 10 KiB of flash). Without a lag `s`
+        // is used as given.
+        let lagged;
+        let s = if s.coil_tau_s > 0.0 {
+            lagged = s.effective();
+            &lagged
+        } else {
+            s
+        };
         if N < 2 {
             return Err(MpcError::Horizon {
                 got: N,

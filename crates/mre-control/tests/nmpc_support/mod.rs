@@ -194,6 +194,7 @@ pub fn worst_vs_plant_rk4<const N: usize>(
 ) -> f64 {
     let mut s = *state;
     let mut worst = 0.0_f64;
+    #[allow(clippy::needless_range_loop)]
     for j in 0..N {
         for i in 0..SUBSTEPS {
             let tt = t0 + j as f64 * TS + i as f64 * PLANT_DT;
