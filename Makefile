@@ -192,7 +192,8 @@ nn-weights-wide:
 # ---- Firmware (README "Firmware") -------------------------------------------------------
 # firmware/qemu-m4f is its own workspace (target thumbv7em-none-eabihf, QEMU runner, LTO,
 # panic = abort). `make firmware`: builds the demo and the controller-only firmware of both
-# controllers (mpc-nn: demo, controller-only; nmpc: nmpc-demo, nmpc-only), builds them again
+# controllers (mpc-nn: demo, controller-only; nmpc: nmpc-demo, nmpc-only; its fast variant:
+# nmpc-fast-demo), builds them again
 # with the panic handler as an undefined symbol (links only if no panic is reachable), runs
 # them on QEMU mps2-an386, requires each demo's summary and hash to be the committed ones
 # (expected-summary.txt, expected-summary-nmpc.txt), runs the host twins (same no_std code:
@@ -208,7 +209,8 @@ QEMU := qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -icount sh
 
 firmware: firmware-build firmware-run firmware-host
 	python3 firmware/check_budgets.py firmware/budgets.toml demo $(FW_BIN)/demo $(FW_OUT)/demo.out controller $(FW_BIN)/controller-only $(FW_OUT)/controller.out \
-	  nmpc_demo $(FW_BIN)/nmpc-demo $(FW_OUT)/nmpc-demo.out nmpc_controller $(FW_BIN)/nmpc-only $(FW_OUT)/nmpc-controller.out
+	  nmpc_demo $(FW_BIN)/nmpc-demo $(FW_OUT)/nmpc-demo.out nmpc_controller $(FW_BIN)/nmpc-only $(FW_OUT)/nmpc-controller.out \
+	  nmpc_fast_demo $(FW_BIN)/nmpc-fast-demo $(FW_OUT)/nmpc-fast-demo.out
 
 firmware-build:
 	cd $(FW) && $(CARGO) build --release --bins --features no-panic
@@ -227,6 +229,10 @@ firmware-run: firmware-build
 	head -n $$(wc -l < $(FW)/expected-summary-nmpc.txt) $(FW_OUT)/nmpc-demo.out | diff -u $(FW)/expected-summary-nmpc.txt - \
 	  || { echo "!!! the MCU's nmpc summary/hash differs from $(FW)/expected-summary-nmpc.txt (make firmware-bless after a deliberate change)"; exit 1; }
 	@echo "== MCU nmpc summary and hash identical to $(FW)/expected-summary-nmpc.txt"
+	$(QEMU) $(FW_BIN)/nmpc-fast-demo | tee $(FW_OUT)/nmpc-fast-demo.out
+	head -n $$(wc -l < $(FW)/expected-summary-nmpc-fast.txt) $(FW_OUT)/nmpc-fast-demo.out | diff -u $(FW)/expected-summary-nmpc-fast.txt - \
+	  || { echo "!!! the MCU's fast nmpc summary/hash differs from $(FW)/expected-summary-nmpc-fast.txt (make firmware-bless after a deliberate change)"; exit 1; }
+	@echo "== MCU fast nmpc summary and hash identical to $(FW)/expected-summary-nmpc-fast.txt"
 
 firmware-host:
 	cd $(FW) && $(CARGO) test --release --target $(HOST_TRIPLE) -- --nocapture
@@ -240,6 +246,9 @@ firmware-bless: firmware-build
 	$(QEMU) $(FW_BIN)/nmpc-demo > $(FW_OUT)/nmpc-demo.out
 	head -n 7 $(FW_OUT)/nmpc-demo.out > $(FW)/expected-summary-nmpc.txt
 	cat $(FW)/expected-summary-nmpc.txt
+	$(QEMU) $(FW_BIN)/nmpc-fast-demo > $(FW_OUT)/nmpc-fast-demo.out
+	head -n 7 $(FW_OUT)/nmpc-fast-demo.out > $(FW)/expected-summary-nmpc-fast.txt
+	cat $(FW)/expected-summary-nmpc-fast.txt
 
 # The C API: header generation and its check, the C example on QEMU and the host C test.
 FFI := crates/mre-ffi

@@ -2,7 +2,8 @@
 //! sensitivities, Gauss–Newton QP, fixed-size solve), f64 and f32, N = 20, on the measurements
 //! of El Centro ×1.0 from 2 to 4 s (the strong motion); and f64 at N = 10 with non-uniform move
 //! blocking over 100 ms (`horizon = 10`, `block_span = 20`, `block_ones = 2`, the alternative
-//! README "nmpc" scores). Prints the per-step median and p99, each step timed alone.
+//! README "nmpc" scores); and the documented fast variant (`nmpc::fast`: the same blocking with
+//! two RK4 substeps per period). Prints the per-step median and p99, each step timed alone.
 //!
 //! `cargo bench -p mre-benches --bench nmpc`.
 
@@ -12,6 +13,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use mre_control::nmpc::fast::fast_settings;
 use mre_control::nmpc::{Nmpc, NmpcSettings};
 use mre_control::{Controller, Measurement};
 use mre_model::{IsolatedPlant, Isolator, ShearBuilding};
@@ -64,6 +66,19 @@ fn benches(c: &mut Criterion) {
     g.bench_function("nmpc N=10 blocked f64", |b| {
         b.iter(|| {
             let cmd = Controller::<f64, 3>::step(&mut c10, black_box(&ms[i % ms.len()]));
+            i += 1;
+            black_box(cmd.current)
+        })
+    });
+    let plant = IsolatedPlant::new(ShearBuilding::cabinet(), Isolator::default()).expect("plant");
+    let mut fast = Nmpc::<f64, 3, 10>::new(&fast_settings(), plant).expect("nmpc fast");
+    common::per_step_times("nmpc: fast variant f64", &ms, 4, |m| {
+        Controller::<f64, 3>::step(&mut fast, m).diag.status.is_ok()
+    });
+    let mut i = 0;
+    g.bench_function("nmpc fast f64", |b| {
+        b.iter(|| {
+            let cmd = Controller::<f64, 3>::step(&mut fast, black_box(&ms[i % ms.len()]));
             i += 1;
             black_box(cmd.current)
         })

@@ -45,3 +45,29 @@ pub fn nmpc_in<T: Real>(
     let c = Nmpc::new(&settings, plant).map_err(SetupError::Mpc)?;
     Ok(slot.write(FailSafe::new(c, &iso)))
 }
+
+/// The embedded fast variant of `nmpc` in float type `T` ([`crate::nmpc::fast`]: N = 10
+/// blocked over 100 ms, two RK4 substeps per period), behind the same fail-safe.
+pub type NmpcFastEmbedded<T> =
+    FailSafe<Nmpc<T, CABINET_FLOORS, { crate::nmpc::fast::FAST_HORIZON }>, T>;
+
+/// The firmware's fast `nmpc` (`f32`).
+pub type NmpcFastF32 = NmpcFastEmbedded<f32>;
+
+/// Builds the embedded fast `nmpc` ([`crate::nmpc::fast::fast_settings`]) into `slot`, on the
+/// model [`nmpc_in`] uses. Errors as [`nmpc_in`]'s.
+#[inline(always)]
+pub fn nmpc_fast_in<T: Real>(
+    slot: &mut MaybeUninit<NmpcFastEmbedded<T>>,
+) -> Result<&mut NmpcFastEmbedded<T>, SetupError> {
+    let iso = Isolator::<T>::default();
+    let building = ShearBuilding::<T, CABINET_FLOORS>::cabinet();
+    let btu = Btu::for_mass(building.total_mass()).map_err(SetupError::Model)?;
+    let plant = IsolatedPlant {
+        building,
+        isolator: iso,
+        btu,
+    };
+    let c = Nmpc::new(&crate::nmpc::fast::fast_settings(), plant).map_err(SetupError::Mpc)?;
+    Ok(slot.write(FailSafe::new(c, &iso)))
+}

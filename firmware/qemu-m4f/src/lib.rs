@@ -60,6 +60,24 @@ pub fn nmpc_by_value<T: Real>() -> Option<mre_control::embedded_nmpc::NmpcEmbedd
         .ok()
 }
 
+/// The fast variant of `nmpc` (f32, N = 10 blocked over 100 ms, two RK4 substeps per period;
+/// `mre_control::nmpc::fast`), behind the stroke fail-safe.
+pub type NmpcFastCtrl = mre_control::embedded_nmpc::NmpcFastF32;
+
+/// Builds the fast `nmpc` into `slot` (a static on the MCU) and returns it, or `None`.
+#[inline(always)]
+pub fn nmpc_fast_in(slot: &mut core::mem::MaybeUninit<NmpcFastCtrl>) -> Option<&mut NmpcFastCtrl> {
+    mre_control::embedded_nmpc::nmpc_fast_in(slot).ok()
+}
+
+/// Builds the fast `nmpc` in float type `T` by value (the host twin).
+pub fn nmpc_fast_by_value<T: Real>() -> Option<mre_control::embedded_nmpc::NmpcFastEmbedded<T>> {
+    let mut slot = core::mem::MaybeUninit::uninit();
+    mre_control::embedded_nmpc::nmpc_fast_in::<T>(&mut slot)
+        .map(|c| c.clone())
+        .ok()
+}
+
 /// Ground acceleration (m/s²) at half-millisecond `j` (t = j · 0.5 ms), linear between the
 /// record's samples, 0 after the last one.
 #[inline]

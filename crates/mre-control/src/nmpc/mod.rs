@@ -19,6 +19,7 @@
 //!   horizon for the plant linearised at a nominal current);
 //! - [`hardening`]: the stroke-aware term (the cubic hardening force along the horizon);
 //! - [`blocks`]: move blocking (each decision's length in control periods, the plan's shift);
+//! - [`fast`]: the documented fast variant (N = 10 blocked, two substeps per period);
 //! - [`horizons`]: one instance per compiled horizon ([`NmpcAtHorizon`], the registry's);
 //! - [`jerk`]: the force-rate term (floor-acceleration changes between period ends);
 //! - [`lag`]: the lag-aware weights (settings that apply only where a coil lag is modelled),
@@ -33,6 +34,7 @@
 pub mod blocks;
 pub mod controller;
 pub mod cost;
+pub mod fast;
 pub mod hardening;
 pub mod horizons;
 pub mod intensity;

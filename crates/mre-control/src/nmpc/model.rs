@@ -226,18 +226,37 @@ impl<T: Real, const F: usize, const N: usize> Linearisation<T, F, N> {
     /// `x·0` is `±0` for finite `x` and NaN for an infinity or a NaN, so the sum of the
     /// products is 0 exactly when every value is finite (it cannot overflow).
     pub fn is_finite(&self) -> bool {
-        // One out-of-line copy of the loop (flash), called for each field.
+        // One out-of-line copy of the loop (flash), called for each small field.
         #[inline(never)]
         fn zeros<T: Real>(acc: T, values: &[T]) -> T {
             values.iter().fold(acc, |a, v| a + *v * T::zero())
+        }
+        // The same for the two large fields (the sensitivity rows: `N·F·N` and `N·N` values),
+        // with four partial sums (each a sum of `±0` exactly while every value is finite):
+        // four independent chains of additions instead of one, so the host's pipelined adder
+        // does not wait on the previous sum (the same answer; on the small fields the lanes'
+        // set-up cost more instructions than it saved on the MCU).
+        #[inline(never)]
+        fn zeros4<T: Real>(acc: T, values: &[T]) -> T {
+            let mut lanes = [acc, T::zero(), T::zero(), T::zero()];
+            let mut quads = values.chunks_exact(4);
+            for q in &mut quads {
+                for (l, v) in lanes.iter_mut().zip(q) {
+                    *l += *v * T::zero();
+                }
+            }
+            for v in quads.remainder() {
+                lanes[0] += *v * T::zero();
+            }
+            (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
         }
         let mut z = T::zero();
         for s in &self.states {
             z = zeros(zeros(z, s.x.as_slice()), s.v.as_slice());
         }
         z = zeros(z, self.accel.as_flattened());
-        z = zeros(z, self.d_accel.as_flattened().as_flattened());
-        z = zeros(z, self.d_x1_end.as_flattened());
+        z = zeros4(z, self.d_accel.as_flattened().as_flattened());
+        z = zeros4(z, self.d_x1_end.as_flattened());
         for v in self.d_x_end.iter().chain(&self.d_v_end) {
             z = zeros(z, v.as_slice());
         }
@@ -550,8 +569,15 @@ pub fn forward_blocks<T: Real, const F: usize, const N: usize>(
             // The earlier columns through the period's transition: Φ_j·col.
             apply_transition(&phi_x, &phi_v, &mut sens[..j]);
         }
+        // The force slopes at the decision's end: the one-step tangent's last stage and the
+        // end accelerations' rows below (computed once for both).
+        let fe = if with_derivatives {
+            slopes(plant, &z, i, t_z)
+        } else {
+            ForceSlopes::default()
+        };
         if one_step {
-            let fs = [f_start, f_mid, f_mid, slopes(plant, &z, i, t_z)];
+            let fs = [f_start, f_mid, f_mid, fe];
             if mode == Sensitivities::OneStep && transition_pays(j, F, 1) {
                 // Φ_j from the 2F basis columns through the period's one tangent step, then
                 // the earlier columns by Φ_j (without a lag they get no current term).
@@ -579,7 +605,6 @@ pub fn forward_blocks<T: Real, const F: usize, const N: usize>(
             out.accel[j][f] = a[f];
         }
         if with_derivatives {
-            let fe = slopes(plant, &z, i, t_z);
             for k in 0..N {
                 if k > j {
                     out.d_x1_end[j][k] = T::zero();
