@@ -158,9 +158,15 @@ impl<T: Real, const N: usize> AccelCost<T, N> {
                 self.g2[k] += rk[f] * r[f];
             }
             // The same upper-triangle storage as `add` (column k contiguous), which
-            // `add_to` reads.
-            let col = &mut self.h2.as_mut_slice()[k * N..k * N + k + 1];
-            for (l, h) in col.iter_mut().enumerate() {
+            // `add_to` reads. Column k by `chunks_exact_mut`, its entries 0..=k by `take`: no
+            // slice bound is left to check (with the range `k·N..k·N + k + 1`, N = 10's
+            // instance kept a reachable panic in the firmware's no-panic build; this form
+            // costs the MCU's N = 20 step about 1k instructions more, as `get_mut` or the
+            // storage's column arrays do; at N = 10 it is 1k cheaper than `get_mut`).
+            let Some(column) = self.h2.as_mut_slice().chunks_exact_mut(N).nth(k) else {
+                continue;
+            };
+            for (l, h) in column.iter_mut().take(k + 1).enumerate() {
                 let mut acc = *h;
                 for f in 0..F {
                     acc += rk[f] * d[f][l];

@@ -226,37 +226,20 @@ impl<T: Real, const F: usize, const N: usize> Linearisation<T, F, N> {
     /// `x·0` is `±0` for finite `x` and NaN for an infinity or a NaN, so the sum of the
     /// products is 0 exactly when every value is finite (it cannot overflow).
     pub fn is_finite(&self) -> bool {
-        // One out-of-line copy of the loop (flash), called for each small field.
+        // One out-of-line copy of the loop (flash), called for each field. (Four partial sums
+        // on the large fields were tried: the same host count, +1k instructions a step on the
+        // MCU.)
         #[inline(never)]
         fn zeros<T: Real>(acc: T, values: &[T]) -> T {
             values.iter().fold(acc, |a, v| a + *v * T::zero())
-        }
-        // The same for the two large fields (the sensitivity rows: `N·F·N` and `N·N` values),
-        // with four partial sums (each a sum of `±0` exactly while every value is finite):
-        // four independent chains of additions instead of one, so the host's pipelined adder
-        // does not wait on the previous sum (the same answer; on the small fields the lanes'
-        // set-up cost more instructions than it saved on the MCU).
-        #[inline(never)]
-        fn zeros4<T: Real>(acc: T, values: &[T]) -> T {
-            let mut lanes = [acc, T::zero(), T::zero(), T::zero()];
-            let mut quads = values.chunks_exact(4);
-            for q in &mut quads {
-                for (l, v) in lanes.iter_mut().zip(q) {
-                    *l += *v * T::zero();
-                }
-            }
-            for v in quads.remainder() {
-                lanes[0] += *v * T::zero();
-            }
-            (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
         }
         let mut z = T::zero();
         for s in &self.states {
             z = zeros(zeros(z, s.x.as_slice()), s.v.as_slice());
         }
         z = zeros(z, self.accel.as_flattened());
-        z = zeros4(z, self.d_accel.as_flattened().as_flattened());
-        z = zeros4(z, self.d_x1_end.as_flattened());
+        z = zeros(z, self.d_accel.as_flattened().as_flattened());
+        z = zeros(z, self.d_x1_end.as_flattened());
         for v in self.d_x_end.iter().chain(&self.d_v_end) {
             z = zeros(z, v.as_slice());
         }
