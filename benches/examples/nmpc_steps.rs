@@ -13,7 +13,7 @@
 //! default is 20), for the cost of a shorter horizon; the optional third and fourth the
 //! non-uniform move blocking (`block_span`, `block_ones`; default 0 0, uniform); the optional
 //! fifth the RK4 substeps per period of the prediction (`substeps`, default 5; the fast
-//! variant of the README's "nmpc step cost" uses `10 20 2 2`). Prints the number of steps and
+//! variant, README "Firmware", uses `10 20 2 2`). Prints the number of steps and
 //! the sum of the currents (a checksum of the run).
 
 #[path = "../benches/common/mod.rs"]

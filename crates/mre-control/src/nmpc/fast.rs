@@ -1,6 +1,6 @@
-//! The documented fast variant of `nmpc` (README "nmpc step cost"): the cheapest setting found
-//! within about 1 % of the defaults' tuning score, for an MCU that cannot afford the default
-//! N = 20 step.
+//! The documented fast variant of `nmpc` (README "Firmware", its seventh-round step cost): the
+//! cheapest setting found within about 1 % of the defaults' tuning score, for an MCU that
+//! cannot afford the default N = 20 step.
 //!
 //! It is the default objective with
 //! - `horizon = 10` decisions over the same 100 ms (`block_span = 20` control periods,
@@ -12,13 +12,13 @@
 //! right-hand side with a 2.5-ms step. Its floor accelerations over the
 //! horizon agree with the 1-ms prediction's within the tolerance stated and tested in
 //! `tests/nmpc_fast.rs`; the default (5 substeps) stays the plant's own integrator (the 1e-9
-//! test of `tests/nmpc_model.rs`).
+//! test `prediction_is_the_plants_rk4_with_the_ground_known` of `tests/nmpc.rs`).
 //!
 //! Chosen by `mre-sim tune nmpc --objective j1j2` on the tuning records only (README): the
 //! blocked N = 10 scores the same to 1e-3 with 1, 2 or 5 substeps. Two is the cheapest: with
 //! one substep per period the one-step sensitivities do not apply (they need a point inside
 //! the period) and the exact per-substep tangents cost more than the four substeps saved
-//! (callgrind on the host: 103.6k instructions per step with 1, 86.9k with 2, 123.1k with 5).
+//! (callgrind on the host: 103.6k instructions per step with 1, 86.3k with 2, 123.1k with 5).
 //! `examples/nmpc-fast.toml` is the same setting for `mre-sim`.
 
 use super::settings::NmpcSettings;
