@@ -226,7 +226,9 @@ impl<T: Real, const F: usize, const N: usize> Linearisation<T, F, N> {
     /// `x·0` is `±0` for finite `x` and NaN for an infinity or a NaN, so the sum of the
     /// products is 0 exactly when every value is finite (it cannot overflow).
     pub fn is_finite(&self) -> bool {
-        // One out-of-line copy of the loop (flash), called for each field.
+        // One out-of-line copy of the loop (flash), called for each field. (Four partial sums
+        // on the large fields were tried: the same host count, +1k instructions a step on the
+        // MCU.)
         #[inline(never)]
         fn zeros<T: Real>(acc: T, values: &[T]) -> T {
             values.iter().fold(acc, |a, v| a + *v * T::zero())
@@ -550,8 +552,15 @@ pub fn forward_blocks<T: Real, const F: usize, const N: usize>(
             // The earlier columns through the period's transition: Φ_j·col.
             apply_transition(&phi_x, &phi_v, &mut sens[..j]);
         }
+        // The force slopes at the decision's end: the one-step tangent's last stage and the
+        // end accelerations' rows below (computed once for both).
+        let fe = if with_derivatives {
+            slopes(plant, &z, i, t_z)
+        } else {
+            ForceSlopes::default()
+        };
         if one_step {
-            let fs = [f_start, f_mid, f_mid, slopes(plant, &z, i, t_z)];
+            let fs = [f_start, f_mid, f_mid, fe];
             if mode == Sensitivities::OneStep && transition_pays(j, F, 1) {
                 // Φ_j from the 2F basis columns through the period's one tangent step, then
                 // the earlier columns by Φ_j (without a lag they get no current term).
@@ -579,7 +588,6 @@ pub fn forward_blocks<T: Real, const F: usize, const N: usize>(
             out.accel[j][f] = a[f];
         }
         if with_derivatives {
-            let fe = slopes(plant, &z, i, t_z);
             for k in 0..N {
                 if k > j {
                     out.d_x1_end[j][k] = T::zero();
