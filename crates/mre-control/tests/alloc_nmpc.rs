@@ -14,7 +14,7 @@ fn nmpc_step_allocates_nothing() {
     // The defaults, and every option of the objective and the prediction on (the peak
     // surrogate, the substep accelerations, a second Gauss–Newton iteration, the coil lag,
     // the decaying preview, the terminal cost, the hardening term, move blocking, the force-rate
-    // term, the intensity-scheduled current weights).
+    // term, the intensity-scheduled current weights, the peak-memory term).
     let all_on = NmpcSettings {
         weight_peak: 20.0,
         accel_every_substep: true,
@@ -26,6 +26,9 @@ fn nmpc_step_allocates_nothing() {
         move_block: 2,
         weight_accel_rate: 1.0,
         intensity_power: 2.0,
+        weight_exceed: 1.0,
+        exceed_tau_s: 1.0,
+        exceed_per_floor: true,
         ..NmpcSettings::default()
     };
     // The one-step sensitivities (an option of the prediction's cost, issue 26).

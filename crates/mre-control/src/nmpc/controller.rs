@@ -23,6 +23,7 @@ use mre_model::{c, Actuation, IsolatedPlant, Plant, Real, State};
 use nalgebra::SMatrix;
 
 use super::cost::AccelCost;
+use super::exceed::{add_exceedance, PeakMemory};
 use super::hardening::add_hardening;
 use super::intensity::IntensitySchedule;
 use super::jerk::{add_period_ends, RateFactor};
@@ -54,6 +55,8 @@ struct Weights<T> {
     terminal: T,
     /// `weight_hardening / hardening_ref²`.
     hardening: T,
+    /// `weight_exceed / accel_ref²` (0: off).
+    exceed: T,
     /// The force-rate term's weight relative to the least-squares acceleration term's:
     /// `(weight_accel_rate / acc_point)·(accel_ref / accel_rate_ref)²` (0: off).
     accel_rate: T,
@@ -129,6 +132,8 @@ pub struct Nmpc<T, const F: usize, const N: usize> {
     sensitivities_one_step: bool,
     /// The intensity-scheduled current-rate weight (`intensity_power`; off at 0).
     intensity: IntensitySchedule<T>,
+    /// The peak memory of the exceedance term (`weight_exceed`; updated only when on).
+    exceed: PeakMemory<T, F>,
     /// The preview oracle's buffer (host studies only, [`super::oracle`]).
     #[cfg(feature = "std")]
     oracle: super::oracle::GroundOracle<T>,
@@ -354,6 +359,7 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             acc_point: c(acc_point),
             terminal: c(s.weight_terminal),
             hardening: c(s.weight_hardening / sq(s.hardening_ref_n)),
+            exceed: c(s.weight_exceed / sq(s.accel_ref)),
             accel_rate: c(if s.weight_accel_rate > 0.0 {
                 s.weight_accel_rate / acc_point * sq(s.accel_ref / s.accel_rate_ref)
             } else {
@@ -450,6 +456,13 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
                 s.intensity_ref,
                 s.intensity_power,
             ),
+            exceed: PeakMemory::new(
+                s.ts,
+                s.exceed_tau_s,
+                s.exceed_per_floor,
+                s.exceed_ratio,
+                s.exceed_floor,
+            ),
         })
     }
 
@@ -472,6 +485,11 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
     /// weight (1 with `intensity_power = 0`).
     pub fn intensity(&self) -> (T, T) {
         (self.intensity.estimate(), self.intensity.scale())
+    }
+
+    /// The peak memory of the exceedance term (m/s² per floor; zero while `weight_exceed` is 0).
+    pub fn peak_memory(&self) -> &PeakMemory<T, F> {
+        &self.exceed
     }
 
     /// The terminal cost's P, when `weight_terminal > 0`.
@@ -566,6 +584,11 @@ impl<T: Real, const F: usize, const N: usize> Nmpc<T, F, N> {
             &mut h,
             &mut step.g,
         );
+        // Floor accelerations beyond the peak memory's thresholds (exceed.rs; off at 0).
+        if w.exceed > T::zero() {
+            let theta = self.exceed.thresholds();
+            add_exceedance(w.exceed, &self.block_w, lin, &theta, &mut h, &mut step.g);
+        }
         for j in 0..N {
             // Stroke beyond the soft bound (Gauss–Newton on the active side at the base).
             let x = lin.x1_end[j];
@@ -693,6 +716,13 @@ impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N>
         if self.intensity.is_on() {
             self.intensity.update(m.ag);
         }
+        if self.w.exceed > T::zero() {
+            // The measured floor accelerations under the current in effect (exceed.rs).
+            let a = self
+                .plant
+                .absolute_accel(&m.state, m.ag, Actuation::Current(self.coil_i));
+            self.exceed.update(&core::array::from_fn(|f| a[f]));
+        }
         self.preview.observe(m.ag);
         let base = self.shifted_plan();
         let warm = if self.shift_due() || !self.have_plan {
@@ -784,6 +814,7 @@ impl<T: Real, const F: usize, const N: usize> Controller<T, F> for Nmpc<T, F, N>
         self.since_shift = 0;
         self.coil_i = T::zero();
         self.intensity.reset();
+        self.exceed.reset();
         self.preview.reset();
         #[cfg(feature = "std")]
         self.oracle.disarm();

@@ -18,6 +18,7 @@
 //! - [`terminal`]: the terminal cost (the acceleration term's value function past the
 //!   horizon for the plant linearised at a nominal current);
 //! - [`hardening`]: the stroke-aware term (the cubic hardening force along the horizon);
+//! - [`exceed`]: the peak-memory term (accelerations beyond a decaying memory of the peak);
 //! - [`blocks`]: move blocking (each decision's length in control periods, the plan's shift);
 //! - [`horizons`]: one instance per compiled horizon ([`NmpcAtHorizon`], the registry's);
 //! - [`jerk`]: the force-rate term (floor-acceleration changes between period ends);
@@ -33,6 +34,7 @@
 pub mod blocks;
 pub mod controller;
 pub mod cost;
+pub mod exceed;
 pub mod hardening;
 pub mod horizons;
 pub mod intensity;

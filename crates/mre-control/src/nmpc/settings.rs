@@ -71,6 +71,21 @@ objective_settings! {
         pub weight_hardening: f64 = 10.0,
         /// Reference hardening force (N). Default 100 N.
         pub hardening_ref_n: f64 = 100.0,
+        /// Weight of the peak-memory (exceedance) term ([`crate::nmpc::exceed`]):
+        /// `½·w·Σ_j b_j·Σ_f (max(0, |a_jf| − θ_f) / accel_ref)²` over the period ends, with the
+        /// threshold `θ = max(exceed_ratio · m, exceed_floor)` and `m` the decaying memory of the
+        /// measured absolute floor-acceleration peak. 0: off. Default 0.
+        pub weight_exceed: f64 = 0.0,
+        /// The threshold as a fraction of the peak memory (0.1 to 2). Default 1.
+        pub exceed_ratio: f64 = 1.0,
+        /// Decay time constant (s) of the peak memory; 0: held (no decay). Default 0.
+        pub exceed_tau_s: f64 = 0.0,
+        /// The threshold's least value (m/s², ≥ 0), so that the record's start is not a hard
+        /// least squares on tiny accelerations. Default 1 m/s².
+        pub exceed_floor: f64 = 1.0,
+        /// One peak memory per floor (else every floor's threshold follows the largest
+        /// acceleration over the floors). Default false.
+        pub exceed_per_floor: bool = false,
         /// The horizon: the number of decision currents (10, 15 or 20, the instances the
         /// registry compiles; a controller built directly must be given its own `N`). Default 20.
         pub horizon: usize = 20,
@@ -138,13 +153,20 @@ impl NmpcSettings {
     /// `terminal_current_a`, `weight_hardening` and `weight_accel_rate` finite and ≥ 0 (the
     /// last only with `weight_accel > 0`); `move_block` in 1–10 with `move_block · substeps ≤
     /// MAX_SUBSTEPS`; `horizon` in 2–200 (the registry takes 10, 15, 20); `block_span` and
-    /// `block_ones` as [`crate::nmpc::blocks::check`] says; `intensity_power` in −4 to 4; `sqp_iterations` in 1–10. Errors name the
+    /// `block_ones` as [`crate::nmpc::blocks::check`] says; `intensity_power` in −4 to 4; `sqp_iterations` in 1–10; the peak-memory keys as
+    /// [`crate::nmpc::exceed::check`] says. Errors name the
     /// key (`nmpc weight_rate`).
     ///
     /// [`ObjectiveSettings::check`]: crate::nmpc::objective::ObjectiveSettings::check
     pub fn validate(&self) -> Result<(), MpcError> {
         self.objective().check(&ObjectiveSection::NMPC)?;
         self.lag.check(self.coil_tau_s > 0.0, self.weight_accel)?;
+        super::exceed::check(
+            self.weight_exceed,
+            self.exceed_ratio,
+            self.exceed_tau_s,
+            self.exceed_floor,
+        )?;
         for (what, value) in [
             ("nmpc hardening_ref_n (N)", self.hardening_ref_n),
             ("nmpc accel_rate_ref (m/s² per period)", self.accel_rate_ref),
