@@ -127,6 +127,7 @@ fn the_controllers_contribution_is_the_term_at_its_memory() {
     // controllers' first commands make differ.
     let rate_off = NmpcSettings {
         weight_accel_rate: 0.0,
+        weight_exceed: 0.0,
         ..NmpcSettings::default()
     };
     let with_s = NmpcSettings {
@@ -249,16 +250,20 @@ fn reset_clears_the_memory_and_a_reset_controller_repeats_a_fresh_one() {
 
 #[test]
 fn off_the_law_is_bit_identical_whatever_the_other_keys() {
-    // weight_exceed = 0 (the default): the memory is not even updated, and the other keys of
-    // the term change nothing; the term on changes the commands.
+    // weight_exceed = 0: the memory is not even updated, and the other keys of the term change
+    // nothing; the term on changes the commands.
+    let zero = NmpcSettings {
+        weight_exceed: 0.0,
+        ..NmpcSettings::default()
+    };
     let off = NmpcSettings {
         exceed_ratio: 0.3,
         exceed_tau_s: 0.5,
         exceed_floor: 0.0,
         exceed_per_floor: true,
-        ..NmpcSettings::default()
+        ..zero
     };
-    let mut a = Nmpc::<f64, 3, N>::new(&NmpcSettings::default(), plant()).unwrap();
+    let mut a = Nmpc::<f64, 3, N>::new(&zero, plant()).unwrap();
     let mut b = Nmpc::<f64, 3, N>::new(&off, plant()).unwrap();
     let ca = commands(&mut a, 4.0);
     assert_eq!(ca, commands(&mut b, 4.0));

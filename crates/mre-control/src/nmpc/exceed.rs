@@ -14,7 +14,7 @@
 //! linearisation, like the soft stroke bound and [`super::hardening`]: the residual's gradient
 //! is `sign(a_jf)·∂a_jf/∂u / a_ref`.
 
-use mre_model::{c, Real};
+use mre_model::{c, Actuation, IsolatedPlant, Plant, Real, State};
 use nalgebra::{SMatrix, SVector};
 
 use super::model::Linearisation;
@@ -82,6 +82,21 @@ impl<T: Real, const F: usize> PeakMemory<T, F> {
     }
 }
 
+/// The absolute floor accelerations (m/s²) at state `z` with ground acceleration `ag` (m/s²)
+/// and coil current `i` (A): the plant's own, out of line so that the step's callers (the peak
+/// memory and the force-rate term's start) share one copy of the plant's derivative in the
+/// firmware's flash.
+#[inline(never)]
+pub fn floor_accel<T: Real, const F: usize>(
+    plant: &IsolatedPlant<T, F>,
+    z: &State<T, F>,
+    ag: T,
+    i: T,
+) -> [T; F] {
+    let a = plant.absolute_accel(z, ag, Actuation::Current(i));
+    core::array::from_fn(|f| a[f])
+}
+
 /// The term's value `½·w_ref·Σ_j b_j·Σ_f max(0, |a_jf| − θ_f)²` for the accelerations `accel`
 /// (m/s²) at the period ends, `w_ref = weight / a_ref²` (for tests and studies).
 pub fn exceedance_cost<T: Real, const F: usize, const N: usize>(
@@ -104,7 +119,9 @@ pub fn exceedance_cost<T: Real, const F: usize, const N: usize>(
 
 /// Adds `w_ref = weight / a_ref²` times the Gauss–Newton model of the term (thresholds
 /// `theta`, m/s²) over the period ends of `lin` where an acceleration exceeds its threshold
-/// (`b_j` the decision's length in periods) to the upper triangle of `h` and to `g`.
+/// (`b_j` the decision's length in periods) to the upper triangle of `h` and to `g`. Out of
+/// line: inlined into the QP's assembly it cost the firmware 1.6 KiB of flash.
+#[inline(never)]
 pub fn add_exceedance<T: Real, const F: usize, const N: usize>(
     w_ref: T,
     blocks: &[T; N],

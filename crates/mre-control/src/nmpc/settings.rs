@@ -74,11 +74,16 @@ objective_settings! {
         /// Weight of the peak-memory (exceedance) term ([`crate::nmpc::exceed`]):
         /// `½·w·Σ_j b_j·Σ_f (max(0, |a_jf| − θ_f) / accel_ref)²` over the period ends, with the
         /// threshold `θ = max(exceed_ratio · m, exceed_floor)` and `m` the decaying memory of the
-        /// measured absolute floor-acceleration peak. 0: off. Default 0.
-        pub weight_exceed: f64 = 0.0,
-        /// The threshold as a fraction of the peak memory (0.1 to 2). Default 1.
-        pub exceed_ratio: f64 = 1.0,
-        /// Decay time constant (s) of the peak memory; 0: held (no decay). Default 0.
+        /// measured absolute floor-acceleration peak. 0: off. Default 30 (chosen by `mre-sim
+        /// tune nmpc --objective j1j2` on the tuning records with `exceed_ratio`: 0.9058 → 0.8973,
+        /// worst 1.0985 → 1.0591, 0 diverged; through a 20 ms coil lag 0.9298 → 0.9297, README
+        /// "Peak memory term").
+        pub weight_exceed: f64 = 30.0,
+        /// The threshold as a fraction of the peak memory (0.1 to 2). Default 1.3 (chosen with
+        /// `weight_exceed`; 0.8 and 1.0 scored worse than the term off).
+        pub exceed_ratio: f64 = 1.3,
+        /// Decay time constant (s) of the peak memory; 0: held (no decay). Default 0 (2 and 5 s
+        /// scored worse).
         pub exceed_tau_s: f64 = 0.0,
         /// The threshold's least value (m/s², ≥ 0), so that the record's start is not a hard
         /// least squares on tiny accelerations. Default 1 m/s².
