@@ -48,6 +48,9 @@ pub struct MpcAnalyticSettings {
 }
 
 /// A controller with its settings (or the fixed base, the reference plant without isolator).
+// `Nmpc(NmpcSettings)` is the largest variant (416 B with the peak-memory keys); a controller is
+// built once per run, so its size does not matter and boxing it would change every match.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum Controller {
