@@ -25,7 +25,7 @@
 //! a second set of `N·F` rank-one updates of the Hessian: the same gradient and Gauss–Newton
 //! Hessian, to rounding.
 
-use mre_model::{c, Real};
+use mre_model::Real;
 
 use super::cost::AccelCost;
 use super::model::Linearisation;
@@ -51,28 +51,9 @@ impl<T: Real, const N: usize> RateFactor<T, N> {
     /// `(GᵀG)_{jj} = g_j² + h_{j+1}²`, `(GᵀG)_{j,j+1} = h_{j+1}·g_{j+1}`. Every pivot is ≥ 1
     /// (`M − I` is positive semi-definite), so the square roots and divisions are safe.
     pub fn new(s: T) -> Self {
-        let mut diag = [T::one(); N];
-        let mut sub = [T::zero(); N];
-        if N == 0 {
-            return Self {
-                diag,
-                sub,
-                s,
-                s_first: s,
-            };
-        }
-        let two = c::<T>(2.0);
-        diag[N - 1] = (T::one() + s).sqrt();
-        for j in (1..N).rev() {
-            sub[j] = -s / diag[j];
-            diag[j - 1] = (T::one() + two * s - sub[j] * sub[j]).sqrt();
-        }
-        Self {
-            diag,
-            sub,
-            s,
-            s_first: s,
-        }
+        // Every decision one period long: `s·1 = s` and `s·1 + s·1 = 2s` exactly, so this is
+        // bit for bit the uniform factor (test `nmpc_blocks`).
+        Self::blocked(s, &[T::one(); N], &[T::one(); N])
     }
 
     /// The factor for move blocking ([`super::blocks`]): the period-end point `j` weighs `p_j`
