@@ -94,9 +94,8 @@ pub fn run_warnings(cfg: &Config, controller: &str) -> Vec<String> {
 /// (neither `coil_tau_s` nor the run's `[coil] tau_s` through `coil_lag_from_run`): the
 /// lag-aware weights do nothing there (`nmpc/lag.rs`).
 fn nmpc_lag_note(cfg: &Config) -> Option<String> {
-    let ns = &cfg.controllers.nmpc;
-    let lagged = ns.coil_tau_s > 0.0 || (ns.coil_lag_from_run && cfg.coil.tau_s > 0.0);
-    (!lagged && ns.lag != mre_control::nmpc::LagOverrides::default()).then(|| {
+    let ns = cfg.controllers.nmpc.with_run_lag(cfg.coil.tau_s);
+    (!ns.lag_modelled() && ns.lag != mre_control::nmpc::LagOverrides::default()).then(|| {
         "[controllers.nmpc.lag] is set, but this run models no coil lag (`[coil] tau_s` or \
          `coil_tau_s`): the lag-aware weights are not applied"
             .to_string()
@@ -107,11 +106,8 @@ fn nmpc_lag_note(cfg: &Config) -> Option<String> {
 /// `[controllers.nmpc.lag]` (its default or the user's) replaces it: the value the user wrote
 /// would otherwise be silently not the one the run uses. Each item: the key and the warning.
 pub fn nmpc_lag_replaced(cfg: &Config) -> Vec<(&'static str, String)> {
-    let mut ns = cfg.controllers.nmpc;
-    if ns.coil_tau_s <= 0.0 && ns.coil_lag_from_run {
-        ns.coil_tau_s = cfg.coil.tau_s;
-    }
-    if ns.coil_tau_s <= 0.0 {
+    let ns = cfg.controllers.nmpc.with_run_lag(cfg.coil.tau_s);
+    if !ns.lag_modelled() {
         return Vec::new();
     }
     let (d, e) = (mre_control::nmpc::NmpcSettings::default(), ns.effective());

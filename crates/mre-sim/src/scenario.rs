@@ -284,10 +284,7 @@ fn run_sized<const N: usize, const S: usize>(
     // The controllers are built from the nominal model; the plant may differ (`[plant]`).
     // nmpc models the run's coil lag where `[coil] tau_s` is set (`coil_lag_from_run`).
     let mut controllers = cfg.controllers.clone();
-    let ns = &mut controllers.nmpc;
-    if ns.coil_lag_from_run && ns.coil_tau_s == 0.0 {
-        ns.coil_tau_s = cfg.coil.tau_s;
-    }
+    controllers.nmpc = controllers.nmpc.with_run_lag(cfg.coil.tau_s);
     let mut ctl = registry::build::<N, S>(
         controller,
         &controllers,
