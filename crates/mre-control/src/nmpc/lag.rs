@@ -12,6 +12,7 @@
 //! In TOML: `[controllers.nmpc.lag]` with any of the keys below; a key left out keeps nmpc's
 //! own value under the lag too.
 
+use super::ranges;
 use crate::mpc::MpcError;
 
 // The three defaults below were chosen together by `mre-sim tune nmpc --objective j1j2
@@ -90,52 +91,32 @@ impl LagOverrides {
         intensity_power: None,
     };
 
-    /// Checks the values that are set: every one finite and ≥ 0 (`weight_current` > 0),
-    /// `intensity_power` in −4 to 4; and, where a lag is modelled (`lagged`), that a
-    /// force-rate override has the acceleration term it needs (`weight_accel > 0`, nmpc's own
-    /// weight). Errors name the key (`nmpc lag.weight_rate`). The other combinations are
-    /// checked on the settings in effect (`NmpcSettings::effective`).
+    /// Checks the values that are set, each with the range of nmpc's key of the same name
+    /// ([`super::ranges`]: finite and ≥ 0, `weight_current` > 0, `intensity_power` in −4 to
+    /// 4); and, where a lag is modelled (`lagged`), that a force-rate override has the
+    /// acceleration term it needs (`weight_accel > 0`, nmpc's own weight). Errors name the key
+    /// (`nmpc lag.weight_rate`). The other combinations are checked on the settings in effect
+    /// (`NmpcSettings::effective`).
     pub fn check(&self, lagged: bool, weight_accel: f64) -> Result<(), MpcError> {
-        for (what, value) in [
-            ("nmpc lag.weight_rate", self.weight_rate),
-            ("nmpc lag.weight_accel_rate", self.weight_accel_rate),
-            ("nmpc lag.weight_terminal", self.weight_terminal),
-            ("nmpc lag.terminal_current_a (A)", self.terminal_current_a),
-            ("nmpc lag.weight_hardening", self.weight_hardening),
-            ("nmpc lag.weight_stroke", self.weight_stroke),
+        for (key, value) in [
+            (&ranges::WEIGHT_RATE, self.weight_rate),
+            (&ranges::WEIGHT_ACCEL_RATE, self.weight_accel_rate),
+            (&ranges::WEIGHT_TERMINAL, self.weight_terminal),
+            (&ranges::TERMINAL_CURRENT_A, self.terminal_current_a),
+            (&ranges::WEIGHT_HARDENING, self.weight_hardening),
+            (&ranges::WEIGHT_STROKE, self.weight_stroke),
+            (&ranges::WEIGHT_CURRENT, self.weight_current),
+            (&ranges::INTENSITY_POWER, self.intensity_power),
         ] {
-            if let Some(value) = value {
-                if !(value.is_finite() && value >= 0.0) {
-                    return Err(MpcError::Negative { what, value });
-                }
-            }
+            key.check_lag(value)?;
         }
-        if let Some(value) = self.weight_current {
-            // As `weight_current` itself: > 0 keeps the Hessian positive definite.
-            if !(value.is_finite() && value > 0.0) {
-                return Err(MpcError::NotPositive {
-                    what: "nmpc lag.weight_current",
-                    value,
-                });
-            }
+        match self.weight_accel_rate {
+            Some(value) if lagged => ranges::accel_rate_needs_accel(
+                ranges::ACCEL_RATE_NEEDS_ACCEL.1,
+                value,
+                weight_accel,
+            ),
+            _ => Ok(()),
         }
-        if let Some(value) = self.intensity_power {
-            if !(value.is_finite() && (-4.0..=4.0).contains(&value)) {
-                return Err(MpcError::OutOfRange {
-                    what: "nmpc lag.intensity_power (-4 to 4)",
-                    value,
-                });
-            }
-        }
-        if let Some(value) = self.weight_accel_rate {
-            if lagged && value > 0.0 && weight_accel <= 0.0 {
-                return Err(MpcError::OutOfRange {
-                    what: "nmpc lag.weight_accel_rate (needs weight_accel > 0; set it to 0 \
-                           with weight_accel = 0 under a coil lag)",
-                    value,
-                });
-            }
-        }
-        Ok(())
     }
 }

@@ -22,7 +22,8 @@
 //! - [`horizons`]: one instance per compiled horizon ([`NmpcAtHorizon`], the registry's);
 //! - [`jerk`]: the force-rate term (floor-acceleration changes between period ends);
 //! - [`lag`]: the lag-aware weights (settings that apply only where a coil lag is modelled),
-//!   [`lag_apply`]: the settings in effect with them;
+//!   [`lag_apply`]: the settings in effect with them, [`ranges`]: the range of each key they
+//!   may override (shared by the two checks);
 //! - [`intensity`]: the current-rate weight scheduled by a running estimate of the ground intensity;
 //! - [`controller`]: the [`Nmpc`] law (RTI, fallbacks) and the host reference that iterates the
 //!   same NLP to convergence ([`controller::converged_plan`], `std`).
@@ -44,6 +45,7 @@ pub mod objective;
 #[cfg(feature = "std")]
 pub mod oracle;
 pub mod preview;
+pub mod ranges;
 pub mod settings;
 pub mod terminal;
 

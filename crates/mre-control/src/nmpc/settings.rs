@@ -9,6 +9,7 @@
 
 use super::lag::LagOverrides;
 use super::objective::{objective_settings, ObjectiveSection};
+use super::ranges;
 use crate::mpc::MpcError;
 
 /// Default horizon of the registered `nmpc` (decisions; with one control period each, steps of
@@ -158,14 +159,19 @@ impl NmpcSettings {
         for (what, value) in [
             ("nmpc sqp_step_a (A)", self.sqp_step_a),
             ("nmpc coil_tau_s (s)", self.coil_tau_s),
-            ("nmpc weight_terminal", self.weight_terminal),
-            ("nmpc terminal_current_a (A)", self.terminal_current_a),
-            ("nmpc weight_hardening", self.weight_hardening),
-            ("nmpc weight_accel_rate", self.weight_accel_rate),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(MpcError::Negative { what, value });
             }
+        }
+        // The keys a coil lag may override: the ranges their overrides are checked with too.
+        for (key, value) in [
+            (&ranges::WEIGHT_TERMINAL, self.weight_terminal),
+            (&ranges::TERMINAL_CURRENT_A, self.terminal_current_a),
+            (&ranges::WEIGHT_HARDENING, self.weight_hardening),
+            (&ranges::WEIGHT_ACCEL_RATE, self.weight_accel_rate),
+        ] {
+            key.check_own(value)?;
         }
         if self.move_block == 0
             || self.move_block > 10
@@ -183,18 +189,12 @@ impl NmpcSettings {
             });
         }
         super::blocks::check(&self.schedule(), self.horizon, MAX_SUBSTEPS)?;
-        if self.weight_accel_rate > 0.0 && self.weight_accel <= 0.0 {
-            return Err(MpcError::OutOfRange {
-                what: "nmpc weight_accel_rate (needs weight_accel > 0)",
-                value: self.weight_accel_rate,
-            });
-        }
-        if !(self.intensity_power.is_finite() && (-4.0..=4.0).contains(&self.intensity_power)) {
-            return Err(MpcError::OutOfRange {
-                what: "nmpc intensity_power (-4 to 4)",
-                value: self.intensity_power,
-            });
-        }
+        ranges::accel_rate_needs_accel(
+            ranges::ACCEL_RATE_NEEDS_ACCEL.0,
+            self.weight_accel_rate,
+            self.weight_accel,
+        )?;
+        ranges::INTENSITY_POWER.check_own(self.intensity_power)?;
         if self.sqp_iterations == 0 || self.sqp_iterations > 10 {
             return Err(MpcError::OutOfRange {
                 what: "nmpc sqp_iterations (1 to 10)",
