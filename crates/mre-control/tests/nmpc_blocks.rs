@@ -13,8 +13,7 @@ mod nmpc_support;
 use mpc_support::*;
 use mre_control::nmpc::{Linearisation, Nmpc, NmpcAtHorizon, NmpcSettings};
 use mre_control::Controller;
-use mre_model::{Actuation, Plant, State};
-use nalgebra::{SMatrix, SVector};
+use mre_model::{Actuation, Plant};
 use nmpc_support::*;
 
 const N: usize = 10;
@@ -34,39 +33,17 @@ fn blocked() -> NmpcSettings {
     }
 }
 
-fn strong_motion_state() -> (State<f64, 3>, f64) {
-    let (s, _, ag) = nmpc_support::strong_motion_state();
-    (s, ag)
-}
-
 #[test]
 fn non_uniform_prediction_is_the_plants_rk4_over_each_decision() {
-    let p = plant();
-    let (z0, ag) = strong_motion_state();
+    let (z0, ag) = strong_motion_held();
     let u: [f64; N] = core::array::from_fn(|j| (j as f64 * 1.37) % 6.0);
     for one_step in [false, true] {
         let s = NmpcSettings {
             sensitivities_one_step: one_step,
             ..blocked()
         };
-        let ctl = Nmpc::<f64, 3, N>::new(&s, p).unwrap();
-        let mut lin = Linearisation::<f64, 3, N>::default();
-        ctl.predict_into(&z0, ag, &u, &mut lin);
-        let mut st = z0;
-        let mut worst = 0.0_f64;
-        for j in 0..N {
-            assert_eq!(lin.x1_start[j], st.x[0], "decision {j} start");
-            for _ in 0..LENGTHS[j] * SUBSTEPS {
-                st = p.rk4_step(&st, PLANT_DT, [ag; 3], Actuation::Current(u[j]));
-            }
-            worst = worst
-                .max((lin.states[j].x - st.x).norm() / st.x.norm().max(1e-6))
-                .max((lin.states[j].v - st.v).norm() / st.v.norm().max(1e-6));
-            let a = p.absolute_accel(&st, ag, Actuation::Current(u[j]));
-            for f in 0..3 {
-                worst = worst.max((lin.accel[j][f] - a[f]).abs() / a.norm().max(1e-6));
-            }
-        }
+        let ctl = Nmpc::<f64, 3, N>::new(&s, plant()).unwrap();
+        let worst = worst_held_vs_plant_rk4(&ctl, &z0, ag, &u, &LENGTHS);
         assert!(
             worst <= 1e-9,
             "one_step {one_step}: non-uniform prediction vs plant RK4: {worst:e}"
@@ -74,27 +51,10 @@ fn non_uniform_prediction_is_the_plants_rk4_over_each_decision() {
     }
 }
 
-/// The QP's Hessian, linear term and prediction of `ctl` at `z` along `base`.
-fn qp_of(
-    ctl: &Nmpc<f64, 3, N>,
-    z: &State<f64, 3>,
-    ag: f64,
-    base: &[f64; N],
-) -> (
-    SMatrix<f64, N, N>,
-    SVector<f64, N>,
-    Linearisation<f64, 3, N>,
-) {
-    let mut lin = Linearisation::<f64, 3, N>::default();
-    let cost = ctl.predict_into(z, ag, base, &mut lin);
-    let qp = ctl.build_qp(&lin, &cost, base, base[0]);
-    (qp.h, qp.step.g, lin)
-}
-
 #[test]
 fn non_uniform_sensitivities_match_central_differences() {
     let ctl = Nmpc::<f64, 3, N>::new(&blocked(), plant()).unwrap();
-    let (z, ag) = strong_motion_state();
+    let (z, ag) = strong_motion_held();
     let base: [f64; N] = core::array::from_fn(|j| 1.0 + 0.3 * j as f64);
     let lin = qp_of(&ctl, &z, ag, &base).2;
     let h = 1e-5;
@@ -104,17 +64,9 @@ fn non_uniform_sensitivities_match_central_differences() {
         up[k] += h;
         dn[k] -= h;
         let (lu, ld) = (qp_of(&ctl, &z, ag, &up).2, qp_of(&ctl, &z, ag, &dn).2);
-        for j in 0..N {
-            let fd = (lu.x1_end[j] - ld.x1_end[j]) / (2.0 * h);
-            // Scales: 0.1 mm/A for the stroke, 1 m/s² per A for the accelerations.
-            worst = worst.max((fd - lin.d_x1_end[j][k]).abs() / 1e-4);
-            for f in 0..3 {
-                let fd = (lu.accel[j][f] - ld.accel[j][f]) / (2.0 * h);
-                worst = worst.max((fd - lin.d_accel[j][f][k]).abs());
-            }
-            if j < k {
-                assert_eq!(lin.d_x1_end[j][k], 0.0, "causality");
-            }
+        worst = worst.max(worst_sensitivity_gap(&lin, &lu, &ld, k, h));
+        for j in 0..k {
+            assert_eq!(lin.d_x1_end[j][k], 0.0, "causality");
         }
     }
     assert!(
@@ -140,7 +92,7 @@ fn accel_value(l: &Linearisation<f64, 3, N>, a_ref: f64, b: &[usize; N]) -> f64 
 /// force-rate term's own weight does not depend on weight_accel) against differences, each
 /// decision end weighing `b[j]`.
 fn check_accel_term(s: &NmpcSettings, a_ref: f64, b: &[usize; N], what: &str) {
-    let (z, ag) = strong_motion_state();
+    let (z, ag) = strong_motion_held();
     let base: [f64; N] = core::array::from_fn(|j| 1.0 + 0.3 * j as f64);
     let at = |w: f64| {
         let c = NmpcSettings {
@@ -173,88 +125,9 @@ fn check_accel_term(s: &NmpcSettings, a_ref: f64, b: &[usize; N], what: &str) {
     );
 }
 
-/// `½·Σ_j Σ_f B_j·((a_{j,f} − a_{j−1,f}) / (B_j·rate_ref))²`: the per-period rate over each
-/// decision's `B_j` periods, `a_{−1} = a_start`.
-fn rate_value(l: &Linearisation<f64, 3, N>, a_start: &[f64; 3], rate_ref: f64) -> f64 {
-    let mut v = 0.0;
-    for j in 0..N {
-        for f in 0..3 {
-            let before = if j == 0 {
-                a_start[f]
-            } else {
-                l.accel[j - 1][f]
-            };
-            let b = LENGTHS[j] as f64;
-            let r = (l.accel[j][f] - before) / (b * rate_ref);
-            v += 0.5 * b * r * r;
-        }
-    }
-    v
-}
-
-/// The gradient `dg` and Gauss–Newton curvature `dh` of a term against central differences of
-/// its value `value(lin)` and of its residual rows (`rows(lin)`, the residuals whose squares
-/// with weights `row_w` make the value).
-#[allow(clippy::too_many_arguments)]
-fn check_term(
-    ctl: &Nmpc<f64, 3, N>,
-    z: &State<f64, 3>,
-    ag: f64,
-    base: &[f64; N],
-    dh: &SMatrix<f64, N, N>,
-    dg: &SVector<f64, N>,
-    value: impl Fn(&Linearisation<f64, 3, N>) -> f64,
-    rows: impl Fn(&Linearisation<f64, 3, N>) -> Vec<(f64, f64)>,
-    what: &str,
-) {
-    let h = 1e-5;
-    let mut d_rows: Vec<Vec<f64>> = Vec::new();
-    let mut weights = Vec::new();
-    for k in 0..N {
-        let (mut up, mut dn) = (*base, *base);
-        up[k] += h;
-        dn[k] -= h;
-        let (lu, ld) = (qp_of(ctl, z, ag, &up).2, qp_of(ctl, z, ag, &dn).2);
-        let fd = (value(&lu) - value(&ld)) / (2.0 * h);
-        assert!(
-            (fd - dg[k]).abs() <= 1e-5 * dg.amax().max(1e-9),
-            "{what}: gradient[{k}] {} vs {fd}",
-            dg[k]
-        );
-        let (ru, rd) = (rows(&lu), rows(&ld));
-        if d_rows.is_empty() {
-            d_rows = vec![vec![0.0; N]; ru.len()];
-            weights = ru.iter().map(|r| r.0).collect();
-        }
-        for (i, (a, b)) in ru.iter().zip(&rd).enumerate() {
-            d_rows[i][k] = (a.1 - b.1) / (2.0 * h);
-        }
-    }
-    let mut worst = 0.0_f64;
-    for k in 0..N {
-        for l in 0..N {
-            let gn: f64 = d_rows
-                .iter()
-                .zip(&weights)
-                .map(|(r, w)| w * r[k] * r[l])
-                .sum();
-            worst = worst.max((gn - dh[(k, l)]).abs());
-        }
-    }
-    assert!(
-        worst <= 1e-5 * dh.amax(),
-        "{what}: curvature vs differences {worst:e} (scale {:e})",
-        dh.amax()
-    );
-    assert!(
-        dh.amax() > 0.0 && dg.amax() > 0.0,
-        "{what}: the term is active"
-    );
-}
-
 #[test]
 fn blocked_objective_gradient_and_curvature_match_differences() {
-    let (z, ag) = strong_motion_state();
+    let (z, ag) = strong_motion_held();
     let base: [f64; N] = core::array::from_fn(|j| 1.0 + 0.3 * j as f64);
     let (a_ref, rate_ref, w_rate) = (1.5, 0.5, 3.0);
     let s = NmpcSettings {
@@ -302,21 +175,10 @@ fn blocked_objective_gradient_and_curvature_match_differences() {
         &base,
         &(h1 - h0),
         &(g1 - g0),
-        |l| w_rate * rate_value(l, &a_start, rate_ref),
+        |l| w_rate * rate_value(l, &a_start, rate_ref, &LENGTHS),
         |l| {
-            let mut r = Vec::new();
-            for j in 0..N {
-                for f in 0..3 {
-                    let before = if j == 0 {
-                        a_start[f]
-                    } else {
-                        l.accel[j - 1][f]
-                    };
-                    let b = LENGTHS[j] as f64;
-                    r.push((w_rate * b, (l.accel[j][f] - before) / (b * rate_ref)));
-                }
-            }
-            r
+            let rows = rate_rows(l, &a_start, rate_ref, &LENGTHS);
+            rows.into_iter().map(|(b, r)| (w_rate * b, r)).collect()
         },
         "force-rate term",
     );

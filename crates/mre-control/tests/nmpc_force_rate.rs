@@ -11,54 +11,15 @@ mod nmpc_support;
 
 use mpc_support::*;
 use mre_control::nmpc::intensity::IntensitySchedule;
-use mre_control::nmpc::{Linearisation, Nmpc, NmpcSettings};
-use mre_model::{Actuation, Plant, State};
-use nalgebra::{SMatrix, SVector};
+use mre_control::nmpc::{Nmpc, NmpcSettings};
+use mre_model::{Actuation, Plant};
 use nmpc_support::*;
 
 const N: usize = 20;
 
-/// A state of the strong motion and the ground acceleration there (see
-/// [`nmpc_support::strong_motion_state`]).
-fn strong_motion_state() -> (State<f64, 3>, f64) {
-    let (s, _, ag) = nmpc_support::strong_motion_state();
-    (s, ag)
-}
-
-type QpParts = (
-    SMatrix<f64, N, N>,
-    SVector<f64, N>,
-    Linearisation<f64, 3, N>,
-);
-
-/// The QP's Hessian (full), linear term and prediction of a controller at `z` along `base`.
-fn qp_of(ctl: &Nmpc<f64, 3, N>, z: &State<f64, 3>, ag: f64, base: &[f64; N]) -> QpParts {
-    let mut lin = Linearisation::<f64, 3, N>::default();
-    let cost = ctl.predict_into(z, ag, base, &mut lin);
-    let qp = ctl.build_qp(&lin, &cost, base, base[0]);
-    (qp.h, qp.step.g, lin)
-}
-
-/// `½ Σ_j Σ_f ((a_{j,f} − a_{j−1,f}) / a_rate_ref)²` of a prediction, `a_{−1} = a_start`.
-fn accel_rate_value(lin: &Linearisation<f64, 3, N>, a_start: &[f64; 3], rate_ref: f64) -> f64 {
-    let mut v = 0.0;
-    for j in 0..N {
-        for f in 0..3 {
-            let before = if j == 0 {
-                a_start[f]
-            } else {
-                lin.accel[j - 1][f]
-            };
-            let r = (lin.accel[j][f] - before) / rate_ref;
-            v += 0.5 * r * r;
-        }
-    }
-    v
-}
-
 #[test]
 fn accel_rate_gradient_and_curvature_match_differences() {
-    let (z, ag) = strong_motion_state();
+    let (z, ag) = strong_motion_held();
     let (w, rate_ref) = (3.0, 0.5);
     // weight_accel 2 and accel_ref 1.5: the term's scale must not depend on them.
     let off = NmpcSettings {
@@ -79,61 +40,26 @@ fn accel_rate_gradient_and_curvature_match_differences() {
     let b = Nmpc::<f64, 3, N>::new(&off, plant()).unwrap();
     let (ha, ga, lin) = qp_of(&a, &z, ag, &base);
     let (hb, gb, _) = qp_of(&b, &z, ag, &base);
-    let (dh, dg) = (ha - hb, ga - gb);
     // A fresh controller's current in effect is 0 A (its coil estimate).
     let a0 = plant().absolute_accel(&z, ag, Actuation::Current(0.0));
     let a_start = [a0[0], a0[1], a0[2]];
-    assert!(accel_rate_value(&lin, &a_start, rate_ref) > 0.0);
-    let lin_of = |u: &[f64; N]| qp_of(&a, &z, ag, u).2;
-    let h = 1e-5;
-    // Residual rows by differences: r_{j,f} = (a_{j,f} − a_{j−1,f}) / rate_ref.
-    let mut rows = vec![[[0.0; N]; 3]; N];
-    for k in 0..N {
-        let (mut up, mut dn) = (base, base);
-        up[k] += h;
-        dn[k] -= h;
-        let (lu, ld) = (lin_of(&up), lin_of(&dn));
-        let fd = w
-            * (accel_rate_value(&lu, &a_start, rate_ref)
-                - accel_rate_value(&ld, &a_start, rate_ref))
-            / (2.0 * h);
-        assert!(
-            (fd - dg[k]).abs() <= 1e-5 * dg.amax().max(1e-9),
-            "gradient[{k}]: {} vs {fd}",
-            dg[k]
-        );
-        for j in 0..N {
-            for f in 0..3 {
-                let r = |l: &Linearisation<f64, 3, N>| {
-                    let before = if j == 0 {
-                        a_start[f]
-                    } else {
-                        l.accel[j - 1][f]
-                    };
-                    (l.accel[j][f] - before) / rate_ref
-                };
-                rows[j][f][k] = (r(&lu) - r(&ld)) / (2.0 * h);
-            }
-        }
-    }
-    let mut worst = 0.0_f64;
-    for k in 0..N {
-        for l in 0..N {
-            let mut gn = 0.0;
-            for j in 0..N {
-                for f in 0..3 {
-                    gn += rows[j][f][k] * rows[j][f][l];
-                }
-            }
-            worst = worst.max((w * gn - dh[(k, l)]).abs());
-        }
-    }
-    assert!(
-        worst <= 1e-5 * dh.amax(),
-        "curvature vs differences: {worst:e} (scale {:e})",
-        dh.amax()
+    // Every period its own decision: r_{j,f} = (a_{j,f} − a_{j−1,f}) / rate_ref.
+    let ones = [1; N];
+    assert!(rate_value(&lin, &a_start, rate_ref, &ones) > 0.0);
+    check_term(
+        &a,
+        &z,
+        ag,
+        &base,
+        &(ha - hb),
+        &(ga - gb),
+        |l| w * rate_value(l, &a_start, rate_ref, &ones),
+        |l| {
+            let rows = rate_rows(l, &a_start, rate_ref, &ones);
+            rows.into_iter().map(|(_, r)| (w, r)).collect()
+        },
+        "force-rate term",
     );
-    assert!(dh.amax() > 0.0 && dg.amax() > 0.0, "the term is active");
 }
 
 #[test]
@@ -161,7 +87,7 @@ fn intensity_estimate_is_the_decaying_maximum_and_scales_the_rate_weight() {
     // In the QP: a fresh controller has seen no ground motion (estimate clamped to a_ref/10),
     // so its current-rate weight is 10^p times the set one: the same Hessian and gradient as an
     // unscheduled controller with that weight multiplied by 10^p (the level weight unchanged).
-    let (z, ag) = strong_motion_state();
+    let (z, ag) = strong_motion_held();
     let base: [f64; N] = core::array::from_fn(|j| 2.0 + 0.1 * j as f64);
     let sched = NmpcSettings {
         intensity_power: p,

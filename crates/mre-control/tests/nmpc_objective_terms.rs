@@ -44,13 +44,6 @@ fn new_on() -> NmpcSettings {
     }
 }
 
-/// A state of the strong motion and the ground acceleration there (see
-/// [`nmpc_support::strong_motion_state`]).
-fn strong_motion_state() -> (State<f64, 3>, f64) {
-    let (s, _, ag) = nmpc_support::strong_motion_state();
-    (s, ag)
-}
-
 #[test]
 fn decay_preview_is_the_exponential_and_hold_zero_are_constant() {
     let tau = 0.07;
@@ -128,20 +121,6 @@ fn terminal_value_is_the_plants_free_response_cost() {
     }
 }
 
-/// The QP's Hessian (full) and linear term of a controller at state `z` along `base`.
-fn qp_of(ctl: &Nmpc<f64, 3, N>, z: &State<f64, 3>, ag: f64, base: &[f64; N]) -> QpParts {
-    let mut lin = Linearisation::<f64, 3, N>::default();
-    let cost = ctl.predict_into(z, ag, base, &mut lin);
-    let qp = ctl.build_qp(&lin, &cost, base, base[0]);
-    (qp.h, qp.step.g, lin)
-}
-
-type QpParts = (
-    nalgebra::SMatrix<f64, N, N>,
-    SVector<f64, N>,
-    Linearisation<f64, 3, N>,
-);
-
 /// The contribution of one term to the QP: the difference of two controllers that differ only
 /// in it.
 fn term_contribution(
@@ -160,7 +139,7 @@ fn term_contribution(
 
 #[test]
 fn terminal_gradient_and_curvature_match_differences() {
-    let (z, ag) = strong_motion_state();
+    let (z, ag) = strong_motion_held();
     let w = 0.7;
     let on = NmpcSettings {
         weight_terminal: w,
@@ -238,7 +217,7 @@ fn hardening_value(
 
 #[test]
 fn hardening_gradient_and_curvature_match_differences() {
-    let (z, ag) = strong_motion_state();
+    let (z, ag) = strong_motion_held();
     let (w, f_ref) = (2.0, 150.0);
     let on = NmpcSettings {
         weight_hardening: w,
@@ -307,23 +286,10 @@ fn blocked_prediction_is_the_plants_rk4_over_the_longer_horizon() {
         move_block: 2,
         ..NmpcSettings::default()
     };
-    let p = plant();
-    let ctl = Nmpc::<f64, 3, N>::new(&s, p).unwrap();
-    let (z0, ag) = strong_motion_state();
+    let ctl = Nmpc::<f64, 3, N>::new(&s, plant()).unwrap();
+    let (z0, ag) = strong_motion_held();
     let u: [f64; N] = core::array::from_fn(|j| (j as f64 * 1.37) % 6.0);
-    let mut lin = Linearisation::<f64, 3, N>::default();
-    ctl.predict_into(&z0, ag, &u, &mut lin);
-    let mut st = z0;
-    let mut worst = 0.0_f64;
-    for j in 0..N {
-        assert_eq!(lin.x1_start[j], st.x[0], "block {j} start");
-        for _ in 0..2 * SUBSTEPS {
-            st = p.rk4_step(&st, PLANT_DT, [ag; 3], Actuation::Current(u[j]));
-        }
-        worst = worst
-            .max((lin.states[j].x - st.x).norm() / st.x.norm().max(1e-6))
-            .max((lin.states[j].v - st.v).norm() / st.v.norm().max(1e-6));
-    }
+    let worst = worst_held_vs_plant_rk4(&ctl, &z0, ag, &u, &[2; N]);
     assert!(worst <= 1e-9, "blocked prediction vs plant RK4: {worst:e}");
 }
 

@@ -127,14 +127,7 @@ fn lagged_and_inner_sensitivities_match_central_differences() {
             predict(&z0, t0, &up, 1.5, false),
             predict(&z0, t0, &dn, 1.5, false),
         );
-        for j in 0..N {
-            let fd = (lu.x1_end[j] - ld.x1_end[j]) / (2.0 * h);
-            worst = worst.max((fd - lin.d_x1_end[j][k]).abs() / 1e-4);
-            for f in 0..3 {
-                let fd = (lu.accel[j][f] - ld.accel[j][f]) / (2.0 * h);
-                worst = worst.max((fd - lin.d_accel[j][f][k]).abs());
-            }
-        }
+        worst = worst.max(worst_sensitivity_gap(&lin, &lu, &ld, k, h));
         for (q, (a, d)) in inner.iter().enumerate() {
             for f in 0..3 {
                 let fd = (iu[q].0[f] - id[q].0[f]) / (2.0 * h);

@@ -2,13 +2,18 @@
 //! cabinet (current held over each period, optionally through a first-order coil), the f32
 //! twin's worst current gap along it, the bound checks of a command and of a plan, a state
 //! of the strong motion, a prediction's worst error against the plant's RK4 under the true
-//! ground, and the check that bad settings are refused naming their key. Each test crate declares `mod mpc_support;` beside `mod
+//! ground, and the check that bad settings are refused naming their key; the QP of a
+//! controller at a state ([`qp_of`]), its prediction with the ground held against the plant's
+//! RK4, sensitivities and a term's gradient and curvature against central differences, and
+//! the force-rate term's residuals. Each test crate declares `mod mpc_support;` beside `mod
 //! nmpc_support;` (the record, plant and step sizes come from there).
 #![allow(dead_code)]
+#![allow(clippy::needless_range_loop)]
 
 use mre_control::nmpc::{Linearisation, Nmpc, NmpcSettings};
 use mre_control::{Command, Controller, Measurement};
 use mre_model::{Actuation, IsolatedPlant, Plant, State};
+use nalgebra::{SMatrix, SVector};
 
 use crate::mpc_support::{ag_at, elcentro, plant, PLANT_DT, SUBSTEPS};
 
@@ -214,4 +219,187 @@ pub fn worst_vs_plant_rk4<const N: usize>(
         }
     }
     worst
+}
+
+/// A state of the strong motion ([`strong_motion_state`]) and the ground acceleration there
+/// (m/s²), without its time: what a prediction with the ground held starts from.
+pub fn strong_motion_held() -> (State<f64, 3>, f64) {
+    let (s, _, ag) = strong_motion_state();
+    (s, ag)
+}
+
+/// The QP's Hessian (full), linear term and prediction of `ctl` at state `z` along `base`.
+pub type QpParts<const N: usize> = (
+    SMatrix<f64, N, N>,
+    SVector<f64, N>,
+    Linearisation<f64, 3, N>,
+);
+
+/// The QP of `ctl` at state `z` (ground `ag`, m/s², held) linearised along `base` (A): its
+/// Hessian, linear term and prediction.
+pub fn qp_of<const N: usize>(
+    ctl: &Nmpc<f64, 3, N>,
+    z: &State<f64, 3>,
+    ag: f64,
+    base: &[f64; N],
+) -> QpParts<N> {
+    let mut lin = Linearisation::<f64, 3, N>::default();
+    let cost = ctl.predict_into(z, ag, base, &mut lin);
+    let qp = ctl.build_qp(&lin, &cost, base, base[0]);
+    (qp.h, qp.step.g, lin)
+}
+
+/// The worst error of `ctl`'s prediction from `z0` with the ground `ag` (m/s²) held and the
+/// current `u[j]` (A) over decision `j` of `periods[j]` control periods, against the plant's
+/// own RK4 over the same substeps: each decision's start stroke exactly, states relative to
+/// their norm and the floor accelerations at each decision's end relative to their norm (each
+/// scale at least 1e-6).
+pub fn worst_held_vs_plant_rk4<const N: usize>(
+    ctl: &Nmpc<f64, 3, N>,
+    z0: &State<f64, 3>,
+    ag: f64,
+    u: &[f64; N],
+    periods: &[usize; N],
+) -> f64 {
+    let p = plant();
+    let mut lin = Linearisation::<f64, 3, N>::default();
+    ctl.predict_into(z0, ag, u, &mut lin);
+    let mut st = *z0;
+    let mut worst = 0.0_f64;
+    for j in 0..N {
+        assert_eq!(lin.x1_start[j], st.x[0], "decision {j} start");
+        for _ in 0..periods[j] * SUBSTEPS {
+            st = p.rk4_step(&st, PLANT_DT, [ag; 3], Actuation::Current(u[j]));
+        }
+        worst = worst
+            .max((lin.states[j].x - st.x).norm() / st.x.norm().max(1e-6))
+            .max((lin.states[j].v - st.v).norm() / st.v.norm().max(1e-6));
+        let a = p.absolute_accel(&st, ag, Actuation::Current(u[j]));
+        for f in 0..3 {
+            worst = worst.max((lin.accel[j][f] - a[f]).abs() / a.norm().max(1e-6));
+        }
+    }
+    worst
+}
+
+/// The worst gap, over every decision end, between the sensitivities of `lin` to move `k` and
+/// the central differences of the predictions `up` and `dn` (move `k` ± `h`, A): the stroke
+/// on a scale of 0.1 mm/A, the floor accelerations on 1 m/s² per A.
+pub fn worst_sensitivity_gap<const N: usize>(
+    lin: &Linearisation<f64, 3, N>,
+    up: &Linearisation<f64, 3, N>,
+    dn: &Linearisation<f64, 3, N>,
+    k: usize,
+    h: f64,
+) -> f64 {
+    let mut worst = 0.0_f64;
+    for j in 0..N {
+        let fd = (up.x1_end[j] - dn.x1_end[j]) / (2.0 * h);
+        worst = worst.max((fd - lin.d_x1_end[j][k]).abs() / 1e-4);
+        for f in 0..3 {
+            let fd = (up.accel[j][f] - dn.accel[j][f]) / (2.0 * h);
+            worst = worst.max((fd - lin.d_accel[j][f][k]).abs());
+        }
+    }
+    worst
+}
+
+/// The residual rows of the force-rate term of `l`: for each decision end `j` and floor `f`,
+/// the weight `B_j` (its length in periods, `lengths[j]`) and the per-period rate
+/// `(a_{j,f} − a_{j−1,f}) / (B_j·rate_ref)`, `a_{−1} = a_start` (m/s²). The term's value of
+/// weight 1 is `½·Σ B_j·r²` ([`rate_value`]).
+pub fn rate_rows<const N: usize>(
+    l: &Linearisation<f64, 3, N>,
+    a_start: &[f64; 3],
+    rate_ref: f64,
+    lengths: &[usize; N],
+) -> Vec<(f64, f64)> {
+    let mut rows = Vec::with_capacity(3 * N);
+    for j in 0..N {
+        for f in 0..3 {
+            let before = if j == 0 {
+                a_start[f]
+            } else {
+                l.accel[j - 1][f]
+            };
+            let b = lengths[j] as f64;
+            rows.push((b, (l.accel[j][f] - before) / (b * rate_ref)));
+        }
+    }
+    rows
+}
+
+/// `½·Σ_j Σ_f B_j·r_{j,f}²` over [`rate_rows`]: the force-rate term of weight 1.
+pub fn rate_value<const N: usize>(
+    l: &Linearisation<f64, 3, N>,
+    a_start: &[f64; 3],
+    rate_ref: f64,
+    lengths: &[usize; N],
+) -> f64 {
+    rate_rows(l, a_start, rate_ref, lengths)
+        .iter()
+        .map(|(b, r)| 0.5 * b * r * r)
+        .sum()
+}
+
+/// The gradient `dg` and Gauss–Newton curvature `dh` of one term of `ctl`'s QP at `z` along
+/// `base` against central differences (step 1e-5 A) of its value `value(lin)` and of its
+/// residual rows (`rows(lin)`: each row's weight and residual, the value being
+/// `½·Σ w·r²`): the gradient within 1e-5 of its largest entry, the curvature within 1e-5 of
+/// its largest, and the term active (both non-zero). `what` names the term in a failure.
+#[allow(clippy::too_many_arguments)]
+pub fn check_term<const N: usize>(
+    ctl: &Nmpc<f64, 3, N>,
+    z: &State<f64, 3>,
+    ag: f64,
+    base: &[f64; N],
+    dh: &SMatrix<f64, N, N>,
+    dg: &SVector<f64, N>,
+    value: impl Fn(&Linearisation<f64, 3, N>) -> f64,
+    rows: impl Fn(&Linearisation<f64, 3, N>) -> Vec<(f64, f64)>,
+    what: &str,
+) {
+    let h = 1e-5;
+    let mut d_rows: Vec<Vec<f64>> = Vec::new();
+    let mut weights = Vec::new();
+    for k in 0..N {
+        let (mut up, mut dn) = (*base, *base);
+        up[k] += h;
+        dn[k] -= h;
+        let (lu, ld) = (qp_of(ctl, z, ag, &up).2, qp_of(ctl, z, ag, &dn).2);
+        let fd = (value(&lu) - value(&ld)) / (2.0 * h);
+        assert!(
+            (fd - dg[k]).abs() <= 1e-5 * dg.amax().max(1e-9),
+            "{what}: gradient[{k}] {} vs {fd}",
+            dg[k]
+        );
+        let (ru, rd) = (rows(&lu), rows(&ld));
+        if d_rows.is_empty() {
+            d_rows = vec![vec![0.0; N]; ru.len()];
+            weights = ru.iter().map(|r| r.0).collect();
+        }
+        for (i, (a, b)) in ru.iter().zip(&rd).enumerate() {
+            d_rows[i][k] = (a.1 - b.1) / (2.0 * h);
+        }
+    }
+    let mut worst = 0.0_f64;
+    for k in 0..N {
+        for l in 0..N {
+            let gn: f64 = d_rows
+                .iter()
+                .zip(&weights)
+                .map(|(r, w)| w * r[k] * r[l])
+                .sum();
+            worst = worst.max((gn - dh[(k, l)]).abs());
+        }
+    }
+    assert!(
+        worst <= 1e-5 * dh.amax(),
+        "{what}: curvature vs differences {worst:e} (scale {:e})",
+        dh.amax()
+    );
+    assert!(
+        dh.amax() > 0.0 && dg.amax() > 0.0,
+        "{what}: the term is active"
+    );
 }
