@@ -5,10 +5,10 @@
 //! `MreMeasurement`, `MreCommand` and `MreStatus`, no allocation, no reachable panic.
 //!
 //! ```c
-//! static MreNmpcController ctl;                 /* .bss, 14 KiB */
-//! if (mre_nmpc_init(&ctl) != MRE_OK) { ... }    /* ~161k instructions, ~12 KB of stack */
+//! static MreNmpcController ctl;                 /* .bss, 15 KiB */
+//! if (mre_nmpc_init(&ctl) != MRE_OK) { ... }    /* ~2.5M instructions, ~29 KB of stack */
 //! every 5 ms:
-//!   MreStatus s = mre_nmpc_step(&ctl, &m, &c);  /* ~690k instructions, ~17 KB of stack */
+//!   MreStatus s = mre_nmpc_step(&ctl, &m, &c);  /* ~270k instructions, ~11 KB of stack */
 //! ```
 //! In the command, `force_desired_n` is NaN (nmpc asks for a current, not a force) and
 //! `inverse_out_of_range` is 0 (no inverse).
@@ -63,18 +63,28 @@ pub unsafe extern "C" fn mre_nmpc_init(storage: *mut MreNmpcController) -> MreSt
         return MreStatus::MreMisaligned;
     }
     let p = storage.cast::<NmpcInner>();
-    // SAFETY: as documented; the controller is written in place, then the magic.
+    // SAFETY: as documented: `storage` is valid, writable, aligned (checked above) and not
+    // used elsewhere during the call; `NmpcInner` fits it (compile-time assert), so the magic
+    // and the controller's slot are inside it. The magic is 0 until the controller is built.
     unsafe {
         core::ptr::addr_of_mut!((*p).magic).write(0);
         let slot = &mut *core::ptr::addr_of_mut!((*p).ctrl).cast::<MaybeUninit<NmpcF32>>();
-        match nmpc_in(slot) {
-            Ok(_) => {
-                core::ptr::addr_of_mut!((*p).magic).write(MAGIC);
-                MreStatus::MreOk
-            }
-            Err(_) => MreStatus::MreSetupFailed,
+        if !build_in(slot) {
+            return MreStatus::MreSetupFailed;
         }
+        core::ptr::addr_of_mut!((*p).magic).write(MAGIC);
     }
+    MreStatus::MreOk
+}
+
+/// Builds the controller into `slot`, as the Rust firmware does (`firmware/qemu-m4f`, its
+/// `init`): in a frame of its own, released on return, and through a `&mut` argument (which
+/// the compiler knows aliases nothing), so that the controller is assembled once on the
+/// stack and copied straight into the caller's storage, not through a second temporary
+/// (before: a 29 KB frame in `mre_nmpc_init`, two copies of the 14 KB controller).
+#[inline(never)]
+fn build_in(slot: &mut MaybeUninit<NmpcF32>) -> bool {
+    nmpc_in(slot).is_ok()
 }
 
 /// One `nmpc` control step: the command for measurement `m`, written to `out`. On any status

@@ -1,12 +1,13 @@
 /* QEMU mps2-an386 (Cortex-M4F) for the C example: code at 0x0, data at 0x20000000.
- * RAM 128 KiB: the staticlib's mre_nmpc_init builds the controller on its stack before it is
- * moved into the caller's storage (a 29 KB frame at the sixth round of issue 26; the Rust
- * firmware's in-place build peaks at 16 KB), and with the controller's 15 KB of storage 64 KiB
- * no longer held both (the stack ran into the data; a fault, exit 3, no output). */
+ * RAM 64 KiB. The nmpc example needs 48 KiB (measured: it runs at 48 KiB, faults at 44):
+ * 18.6 KB of statics (the controller's 15 KB storage, the plant, newlib) and mre_nmpc_init's
+ * construction, a 29 KB frame (the controller assembled on the stack, then copied into the
+ * storage; before issue 26's seventh round also Nmpc::new's own 14 KB frame on top, which
+ * needed 128 KiB). The Rust firmware's in-place build peaks at 16 KB. */
 MEMORY
 {
   FLASH (rx) : ORIGIN = 0x00000000, LENGTH = 512K
-  RAM (rwx)  : ORIGIN = 0x20000000, LENGTH = 128K
+  RAM (rwx)  : ORIGIN = 0x20000000, LENGTH = 64K
 }
 ENTRY(Reset_Handler)
 _estack = ORIGIN(RAM) + LENGTH(RAM);
