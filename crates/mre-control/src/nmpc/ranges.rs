@@ -1,9 +1,10 @@
 //! The range rules of the nmpc keys that `[controllers.nmpc.lag]` may override, kept once:
 //! [`NmpcSettings::validate`](super::NmpcSettings::validate) checks nmpc's own value of a key
 //! with its [`Key`], and [`LagOverrides::check`](super::LagOverrides::check) checks the
-//! override with the same [`Key`], so the two cannot drift apart. Each check is one call of a
-//! small function (not the whole of `validate` run again on the settings in effect: that cost
-//! about 10 KiB of MCU flash).
+//! override with the same [`Key`], so the two cannot drift apart. Each check is a small
+//! inlinable function (not the whole of `validate` run again on the settings in effect: that
+//! cost about 10 KiB of MCU flash); on the firmware, whose settings are constants, the compiler
+//! folds them away (`#[inline(never)]` here cost the nmpc demo 524 B).
 
 use crate::mpc::MpcError;
 
@@ -20,7 +21,7 @@ pub enum Range {
 
 impl Range {
     /// `Ok` when `value` is in the range, else the error naming `what`.
-    #[inline(never)]
+    #[inline]
     pub fn check(self, what: &'static str, value: f64) -> Result<(), MpcError> {
         let ok = value.is_finite()
             && match self {
