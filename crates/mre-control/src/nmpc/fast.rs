@@ -20,6 +20,13 @@
 //! the period) and the exact per-substep tangents cost more than the four substeps saved
 //! (callgrind on the host: 103.6k instructions per step with 1, 86.3k with 2, 123.1k with 5).
 //! `examples/nmpc-fast.toml` is the same setting for `mre-sim`.
+//!
+//! - `weight_exceed = 0`: the peak-memory term ([`super::exceed`]), on by default at N = 20,
+//!   is off here. On the fast variant the tuning records score it worse on the mean of the
+//!   unlagged and 20-ms-lag medians (off 0.9194 / 0.9354, mean 0.9274; the default's
+//!   `weight_exceed = 30, exceed_ratio = 1.3` 0.9265 / 0.9379, mean 0.9322; the best of a
+//!   4 × 2 grid, 20 and 1.5, 0.9173 / 0.9382, mean 0.9278), though it lowers the worst
+//!   record's score (1.0884 -> 1.0396 at 30 and 1.3).
 
 use super::settings::NmpcSettings;
 
@@ -36,9 +43,14 @@ pub const FAST_BLOCK_SPAN: usize = 20;
 /// See [`FAST_BLOCK_SPAN`].
 pub const FAST_BLOCK_ONES: usize = 2;
 
-/// The fast variant's settings: the defaults with the horizon, blocking and substeps above.
+/// The fast variant's peak-memory weight: off (see the module's notes).
+pub const FAST_WEIGHT_EXCEED: f64 = 0.0;
+
+/// The fast variant's settings: the defaults with the horizon, blocking, substeps and
+/// peak-memory weight above.
 pub fn fast_settings() -> NmpcSettings {
     NmpcSettings {
+        weight_exceed: FAST_WEIGHT_EXCEED,
         horizon: FAST_HORIZON,
         block_span: FAST_BLOCK_SPAN,
         block_ones: FAST_BLOCK_ONES,
@@ -60,6 +72,7 @@ mod tests {
             block_span: 0,
             block_ones: 0,
             substeps: NmpcSettings::default().substeps,
+            weight_exceed: NmpcSettings::default().weight_exceed,
             ..f
         };
         assert_eq!(back, NmpcSettings::default());
