@@ -23,12 +23,11 @@ pub type NmpcEmbedded<T> = FailSafe<Nmpc<T, CABINET_FLOORS, NMPC_HORIZON>, T>;
 /// The firmware's `nmpc` (`f32`).
 pub type NmpcF32 = NmpcEmbedded<f32>;
 
-/// Builds the embedded `nmpc` into `slot` and returns it. Errors: the rolling-resistance
-/// model or the settings (neither happens with the defaults; both are checked, not assumed).
+/// The prediction model both embedded builds use (the registry's on a default run): the
+/// default isolator, the cabinet's rolling supports, the cabinet building; with the isolator
+/// the fail-safe guards. Errors: the rolling-resistance model.
 #[inline(always)]
-pub fn nmpc_in<T: Real>(
-    slot: &mut MaybeUninit<NmpcEmbedded<T>>,
-) -> Result<&mut NmpcEmbedded<T>, SetupError> {
+fn cabinet_plant<T: Real>() -> Result<(IsolatedPlant<T, CABINET_FLOORS>, Isolator<T>), SetupError> {
     let iso = Isolator::<T>::default();
     let building = ShearBuilding::<T, CABINET_FLOORS>::cabinet();
     let btu = Btu::for_mass(building.total_mass()).map_err(SetupError::Model)?;
@@ -37,6 +36,16 @@ pub fn nmpc_in<T: Real>(
         isolator: iso,
         btu,
     };
+    Ok((plant, iso))
+}
+
+/// Builds the embedded `nmpc` into `slot` and returns it. Errors: the rolling-resistance
+/// model or the settings (neither happens with the defaults; both are checked, not assumed).
+#[inline(always)]
+pub fn nmpc_in<T: Real>(
+    slot: &mut MaybeUninit<NmpcEmbedded<T>>,
+) -> Result<&mut NmpcEmbedded<T>, SetupError> {
+    let (plant, iso) = cabinet_plant::<T>()?;
     // The documented defaults at the compiled horizon (the default one, `NMPC_HORIZON`).
     let settings = NmpcSettings {
         horizon: NMPC_HORIZON,
@@ -60,14 +69,7 @@ pub type NmpcFastF32 = NmpcFastEmbedded<f32>;
 pub fn nmpc_fast_in<T: Real>(
     slot: &mut MaybeUninit<NmpcFastEmbedded<T>>,
 ) -> Result<&mut NmpcFastEmbedded<T>, SetupError> {
-    let iso = Isolator::<T>::default();
-    let building = ShearBuilding::<T, CABINET_FLOORS>::cabinet();
-    let btu = Btu::for_mass(building.total_mass()).map_err(SetupError::Model)?;
-    let plant = IsolatedPlant {
-        building,
-        isolator: iso,
-        btu,
-    };
+    let (plant, iso) = cabinet_plant::<T>()?;
     let c = Nmpc::new(&crate::nmpc::fast::fast_settings(), plant).map_err(SetupError::Mpc)?;
     Ok(slot.write(FailSafe::new(c, &iso)))
 }
